@@ -1,0 +1,1 @@
+"""The robosim language grammar (robosim.lark), shipped as package data."""

@@ -1,0 +1,156 @@
+"""Diagnostics and the one exception family of robosim.
+
+Every stage reports problems as `Diagnostic`s with a source position; the CLI is
+the only place that prints them (see `cli.main`). Exit codes follow click:
+1 for bad input, 2 for usage.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+
+@dataclass(frozen=True, slots=True)
+class Pos:
+    """A place in a source file: 1-based line and column."""
+
+    file: str
+    line: int
+    col: int
+
+    def __str__(self) -> str:
+        return f"{self.file}:{self.line}:{self.col}"
+
+
+@dataclass(frozen=True)
+class Note:
+    pos: Pos | None
+    message: str
+
+
+@dataclass(frozen=True)
+class Diagnostic:
+    severity: str  # "error" or "warning"
+    message: str
+    pos: Pos | None = None
+    notes: tuple[Note, ...] = ()
+
+
+def error(message: str, pos: Pos | None, *notes: Note) -> Diagnostic:
+    return Diagnostic("error", message, pos, tuple(notes))
+
+
+def warning(message: str, pos: Pos | None, *notes: Note) -> Diagnostic:
+    return Diagnostic("warning", message, pos, tuple(notes))
+
+
+class RobosimError(Exception):
+    """Base of every error robosim reports to a user; carries its exit code."""
+
+    exit_code = 1
+
+    def __init__(self, message: str) -> None:
+        super().__init__(message)
+        self.message = message
+
+    def diagnostics(self) -> list[Diagnostic]:
+        return [Diagnostic("error", self.message)]
+
+
+class CompileError(RobosimError):
+    """One or more located diagnostics from a stage of the pipeline."""
+
+    def __init__(self, diagnostics: Sequence[Diagnostic]) -> None:
+        self._diagnostics = list(diagnostics)
+        errors = [d for d in self._diagnostics if d.severity == "error"]
+        first = errors[0] if errors else self._diagnostics[0]
+        super().__init__(first.message)
+
+    def diagnostics(self) -> list[Diagnostic]:
+        return self._diagnostics
+
+
+class InputError(RobosimError):
+    """Bad input without a source position (missing file, unwritable output...)."""
+
+
+class Diagnostics:
+    """Collects independent diagnostics so a stage can report them together."""
+
+    def __init__(self) -> None:
+        self.items: list[Diagnostic] = []
+
+    def add(self, diagnostic: Diagnostic) -> None:
+        self.items.append(diagnostic)
+
+    def extend(self, diagnostics: Iterable[Diagnostic]) -> None:
+        self.items.extend(diagnostics)
+
+    @property
+    def has_errors(self) -> bool:
+        return any(d.severity == "error" for d in self.items)
+
+    def raise_if_errors(self) -> None:
+        if self.has_errors:
+            raise CompileError(self.items)
+
+    def warnings(self) -> list[Diagnostic]:
+        return [d for d in self.items if d.severity == "warning"]
+
+
+def did_you_mean(name: str, candidates: Iterable[str]) -> str:
+    """' (did you mean 'x'?)' for the closest candidate, or ''."""
+    close = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.6)
+    return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def by_closeness(name: str, candidates: Iterable[str]) -> list[str]:
+    """Candidates with the closest matches to `name` first, the rest in order."""
+    candidates = list(candidates)
+    close = difflib.get_close_matches(name, candidates, n=len(candidates), cutoff=0.0)
+    return close
+
+
+# -- formatting ---------------------------------------------------------------
+
+_source_cache: dict[str, list[str]] = {}
+
+
+def remember_source(file: str, text: str) -> None:
+    """Keep a file's text so diagnostics can quote its lines."""
+    _source_cache[file] = text.splitlines()
+
+
+def _source_line(pos: Pos) -> str | None:
+    lines = _source_cache.get(pos.file)
+    if lines is None:
+        try:
+            lines = Path(pos.file).read_text(encoding="utf-8").splitlines()
+        except (OSError, UnicodeDecodeError):
+            return None
+        _source_cache[pos.file] = lines
+    if 1 <= pos.line <= len(lines):
+        return lines[pos.line - 1]
+    return None
+
+
+def _located(severity: str, message: str, pos: Pos | None) -> list[str]:
+    if pos is None:
+        return [f"{severity}: {message}"]
+    out = [f"{pos}: {severity}: {message}"]
+    line = _source_line(pos)
+    if line is not None:
+        # Tabs keep their width so the caret lines up under the column.
+        pad = "".join("\t" if c == "\t" else " " for c in line[: pos.col - 1])
+        out += [f"  {line}", f"  {pad}^"]
+    return out
+
+
+def format_diagnostic(d: Diagnostic) -> str:
+    out = _located(d.severity, d.message, d.pos)
+    for note in d.notes:
+        out += _located("note", note.message, note.pos)
+    return "\n".join(out)

@@ -1,0 +1,29 @@
+"""Atomic output: after any error nothing is written and old files are untouched."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+from .errors import InputError
+
+
+def write_atomic(files: dict[Path, bytes]) -> None:
+    """Write every file to a temporary neighbour first, then move them all in place."""
+    staged: list[tuple[str, Path]] = []
+    try:
+        for path, data in files.items():
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+            staged.append((tmp, path))
+            with os.fdopen(fd, "wb") as fh:
+                fh.write(data)
+        for tmp, path in staged:
+            os.replace(tmp, path)
+    except OSError as exc:
+        for tmp, _ in staged:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+        where = exc.filename or (staged[-1][1] if staged else "output")
+        raise InputError(f"cannot write {where}: {exc.strerror or exc}") from exc

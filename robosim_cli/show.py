@@ -1,0 +1,104 @@
+"""`robosim show`: the paper's "retrieve the value of a slot of an object"."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from .errors import CompileError, Diagnostic, Pos, did_you_mean, error
+from .evaluator import EvalFailure
+from .frames import STRUCTURAL_SLOTS
+from .pipeline import Frames
+from .reader import to_text
+from .values import Symbol, Value, to_json, to_lisp
+
+
+@dataclass
+class SlotReport:
+    name: str
+    value: Value | None  # None when it failed to evaluate
+    source: str  # the expression as written
+    frame: str  # where it is defined
+    pos: Pos
+
+
+@dataclass
+class ObjectReport:
+    name: str
+    pos: Pos
+    lineage: list[str]
+    slots: list[SlotReport]
+    failures: list[Diagnostic] = field(default_factory=list)
+
+    def to_json(self) -> dict:
+        return {
+            "object": self.name,
+            "file": self.pos.file,
+            "line": self.pos.line,
+            "lineage": self.lineage,
+            "slots": {
+                s.name: {
+                    "value": None if s.value is None else to_json(s.value),
+                    "text": None if s.value is None else to_lisp(s.value),
+                    "expression": s.source,
+                    "from": s.frame,
+                    "own": s.frame == self.name,
+                    "file": s.pos.file,
+                    "line": s.pos.line,
+                }
+                for s in self.slots
+            },
+        }
+
+
+def lineage(loaded: Frames, name: str) -> list[str]:
+    """The frames searched for a slot of `name`, in lookup order (depth first)."""
+    out: list[str] = []
+    stack = [name]
+    while stack:
+        n = stack.pop()
+        if n in out:
+            continue
+        out.append(n)
+        stack.extend(reversed(loaded.frames[n].parents))
+    return out
+
+
+def describe_object(loaded: Frames, name: str, wanted: tuple[str, ...]) -> ObjectReport:
+    frames = loaded.frames
+    if name not in frames:
+        raise CompileError([error(f"no object named '{name}'{did_you_mean(name, frames)}", None)])
+    rf = frames[name]
+    missing = [s for s in wanted if s not in rf.slots]
+    if missing:
+        raise CompileError(
+            [error(f"'{name}' has no slot '{s}'{did_you_mean(s, rf.slots)}", rf.frame.pos) for s in missing]
+        )
+    report = ObjectReport(name, rf.frame.pos, lineage(loaded, name)[1:], [])
+    for slot in wanted or tuple(rf.slots):
+        sd = rf.slots[slot]
+        value: Value | None
+        if slot in STRUCTURAL_SLOTS:
+            value = tuple(Symbol(s.name) for s in rf.frame.names(slot))
+        else:
+            try:
+                value = loaded.evaluator.value(name, slot)
+            except EvalFailure as exc:
+                value = None
+                report.failures.append(exc.diagnostic)
+        report.slots.append(SlotReport(slot, value, to_text(sd.value), sd.frame, sd.pos))
+    return report
+
+
+def render_table(report: ObjectReport) -> str:
+    kinds = " -> ".join(report.lineage) if report.lineage else "(no a-kind-of)"
+    lines = [f"{report.name}  ({report.pos})  inherits: {kinds}"]
+    rows = []
+    for s in report.slots:
+        value = "<error>" if s.value is None else to_lisp(s.value)
+        origin = "own" if s.frame == report.name else f"from {s.frame}"
+        rows.append((s.name, value, f"{origin}  {s.pos.file}:{s.pos.line}"))
+    w0 = max((len(r[0]) for r in rows), default=4)
+    w1 = min(max((len(r[1]) for r in rows), default=5), 60)
+    for name, value, origin in rows:
+        lines.append(f"  {name:<{w0}}  {value:<{w1}}  {origin}")
+    return "\n".join(lines)

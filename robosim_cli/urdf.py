@@ -1,0 +1,145 @@
+"""Stage 5: the kinematic tree -> URDF text (plus generated mesh files for cones).
+
+The URDF carries no trace of inheritance: every link, joint and visual is
+written out in full. Boxes, cylinders and spheres become URDF primitives;
+cones (which URDF lacks) become small STL files; polylines have no URDF form
+and are kept for `export` only.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import struct
+from dataclasses import dataclass, field
+from pathlib import Path
+from xml.sax.saxutils import quoteattr
+
+from .tree import JointSpec, LinkSpec, RobotSpec
+from .values import Box, Cone, Cylinder, Mesh, Point, Polyline, Sphere
+
+CONE_SECTIONS = 48
+
+
+@dataclass
+class UrdfDocument:
+    text: str
+    files: dict[Path, bytes] = field(default_factory=dict)  # generated meshes, by path
+    polylines: int = 0  # polylines left out (URDF has no line geometry)
+
+
+def num(x: float) -> str:
+    """Shortest exact text for a float, without '-0' or a trailing '.0'."""
+    if x == 0 or abs(x) < 1e-15:
+        return "0"
+    text = repr(float(x))
+    return text[:-2] if text.endswith(".0") else text
+
+
+def vec(v) -> str:
+    return " ".join(num(c) for c in v)
+
+
+def to_urdf(robot: RobotSpec, out_dir: Path, mesh_folder: str | None = None) -> UrdfDocument:
+    """URDF for `robot`; mesh paths are written relative to `out_dir`."""
+    doc = UrdfDocument("")
+    mesh_folder = mesh_folder or f"{robot.name}_meshes"
+    lines = ['<?xml version="1.0"?>', f"<robot name={quoteattr(robot.name)}>"]
+    for link in robot.links:
+        lines.extend(_link(link, out_dir, mesh_folder, doc))
+    for joint in robot.joints:
+        lines.extend(_joint(joint))
+    lines.append("</robot>")
+    doc.text = "\n".join(lines) + "\n"
+    return doc
+
+
+def _link(link: LinkSpec, out_dir: Path, mesh_folder: str, doc: UrdfDocument) -> list[str]:
+    visuals: list[str] = []
+    lp = link.local_point
+    for i, prim in enumerate(link.primitives):
+        if isinstance(prim, Polyline):
+            doc.polylines += 1
+            continue
+        center, geometry = _geometry(prim, link, i, out_dir, mesh_folder, doc)
+        xyz = (center[0] - lp[0], center[1] - lp[1], center[2] - lp[2])
+        visuals += [
+            "    <visual>",
+            f'      <origin xyz="{vec(xyz)}" rpy="0 0 0"/>',
+            f"      <geometry>{geometry}</geometry>",
+        ]
+        if link.rgba is not None:
+            visuals += [
+                f"      <material name={quoteattr(link.name + '_color')}>"
+                f'<color rgba="{vec(link.rgba)}"/></material>'
+            ]
+        visuals.append("    </visual>")
+    if not visuals:
+        return [f"  <link name={quoteattr(link.name)}/>"]
+    return [f"  <link name={quoteattr(link.name)}>", *visuals, "  </link>"]
+
+
+def _geometry(prim, link: LinkSpec, i: int, out_dir: Path, mesh_folder: str, doc: UrdfDocument):
+    if isinstance(prim, Box):
+        a, b = prim.corner1, prim.corner2
+        center = tuple((x + y) / 2 for x, y in zip(a, b))
+        size = tuple(abs(y - x) for x, y in zip(a, b))
+        return center, f'<box size="{vec(size)}"/>'
+    if isinstance(prim, Cylinder):
+        c = prim.base
+        center = (c[0], c[1], c[2] + prim.height / 2)
+        return center, (
+            f'<cylinder radius="{num(prim.radius)}" length="{num(abs(prim.height))}"/>'
+        )
+    if isinstance(prim, Sphere):
+        return prim.center, f'<sphere radius="{num(prim.radius)}"/>'
+    if isinstance(prim, Cone):
+        rel = f"{mesh_folder}/{link.name}_cone{i}.stl"
+        doc.files[out_dir / rel] = cone_stl(prim.radius, prim.height)
+        return prim.base, f"<mesh filename={quoteattr(rel)}/>"
+    if isinstance(prim, Mesh):
+        rel = os.path.relpath(prim.path, out_dir.resolve())
+        scale = "" if prim.scale == (1.0, 1.0, 1.0) else f' scale="{vec(prim.scale)}"'
+        return (0.0, 0.0, 0.0), f"<mesh filename={quoteattr(Path(rel).as_posix())}{scale}/>"
+    raise TypeError(f"no URDF geometry for {prim!r}")
+
+
+def _joint(j: JointSpec) -> list[str]:
+    out = [
+        f"  <joint name={quoteattr(j.name)} type={quoteattr(j.type)}>",
+        f"    <parent link={quoteattr(j.parent)}/>",
+        f"    <child link={quoteattr(j.child)}/>",
+        f'    <origin xyz="{vec(j.xyz)}" rpy="{vec(j.rpy)}"/>',
+    ]
+    if j.type != "fixed":
+        out.append(f'    <axis xyz="{vec(j.axis)}"/>')
+        limit = f'effort="{num(j.effort)}" velocity="{num(j.velocity)}"'
+        if j.type in ("revolute", "prismatic"):
+            limit = f'lower="{num(j.lower)}" upper="{num(j.upper)}" ' + limit
+        out.append(f"    <limit {limit}/>")
+    out.append("  </joint>")
+    return out
+
+
+def cone_stl(radius: float, height: float, sections: int = CONE_SECTIONS) -> bytes:
+    """A closed cone (base disc on z = 0, apex at z = height) as binary STL."""
+    ring = [
+        (radius * math.cos(2 * math.pi * k / sections), radius * math.sin(2 * math.pi * k / sections), 0.0)
+        for k in range(sections)
+    ]
+    apex, centre = (0.0, 0.0, height), (0.0, 0.0, 0.0)
+    tris: list[tuple[Point, Point, Point]] = []
+    for k in range(sections):
+        a, b = ring[k], ring[(k + 1) % sections]
+        side, base = (a, b, apex), (centre, b, a)
+        if height < 0:  # keep normals outward when the cone points down
+            side, base = (b, a, apex), (centre, a, b)
+        tris += [side, base]
+    out = [b"robosim cone".ljust(80, b" "), struct.pack("<I", len(tris))]
+    for p, q, r in tris:
+        u = [q[i] - p[i] for i in range(3)]
+        v = [r[i] - p[i] for i in range(3)]
+        n = (u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0])
+        length = math.sqrt(sum(c * c for c in n)) or 1.0
+        out.append(struct.pack("<12fH", *(c / length for c in n), *p, *q, *r, 0))
+    return b"".join(out)

@@ -1,0 +1,1 @@
+"""Example frame programs, shipped so that `robosim demo` finds the paper robot."""
