@@ -1,0 +1,183 @@
+"""The command line through click's CliRunner: output, messages, exit codes."""
+
+from __future__ import annotations
+
+import json
+import xml.etree.ElementTree as ET
+
+import pytest
+from click.testing import CliRunner
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from conftest import ROBOTS
+from robosim_cli.cli import cli
+
+TWO_LINKS = "(base (children (arm)))\n(arm (parents (base)) (joint prismatic) (limits (0 1)))\n"
+
+
+def run(*args: str):
+    return CliRunner().invoke(cli, [str(a) for a in args])
+
+
+def test_compile_writes_urdf_beside_the_input(write):
+    src = write(TWO_LINKS)
+    result = run("compile", src)
+    assert result.exit_code == 0, result.output
+    out = src.with_suffix(".urdf")
+    root = ET.parse(out).getroot()
+    assert [e.get("name") for e in root.iter("link")] == ["base", "arm"]
+    assert "wrote" in result.stderr and "2 links, 1 joints (1 prismatic)" in result.stderr
+
+
+def test_compile_to_stdout(write):
+    result = run("compile", write(TWO_LINKS), "-o", "-")
+    assert result.exit_code == 0
+    assert ET.fromstring(result.stdout).tag == "robot"
+    assert "1 prismatic" in result.stderr
+
+
+def test_compile_to_named_output(write, tmp_path):
+    out = tmp_path / "build" / "r.urdf"
+    result = run("compile", write(TWO_LINKS), "-o", out)
+    assert result.exit_code == 0 and out.exists()
+
+
+def test_failed_compile_leaves_existing_output_untouched(write):
+    src = write(TWO_LINKS)
+    out = src.with_suffix(".urdf")
+    out.write_text("previous")
+    write("(base (children (arm)))\n(arm (parents (base)) (v (/ 1 0)))")
+    result = run("compile", src)
+    assert result.exit_code == 1
+    assert out.read_text() == "previous"
+    assert not [p for p in src.parent.iterdir() if p.name.endswith(".tmp")]
+
+
+def test_error_format_is_file_line_col_with_caret(write):
+    src = write("(base (children (arm)))\n(arm (parents (base))\n     (v (/ 1 0)))")
+    result = run("check", src)
+    assert result.exit_code == 1
+    lines = result.stderr.splitlines()
+    assert lines[0] == f"{src}:3:9: error: division by zero"
+    assert lines[1] == "       (v (/ 1 0)))"
+    assert lines[2] == "          ^"
+    assert "Traceback" not in result.output
+
+
+def test_independent_errors_reported_together(write):
+    src = write(
+        "(base (children (arm1 arm2)))\n"
+        "(arm1 (parents (base)) (joint sliding))\n"
+        "(arm2 (parents (base)) (axis (0 0 0)))\n"
+    )
+    result = run("check", src)
+    assert result.exit_code == 1
+    assert ":2:31: error: unknown joint type sliding" in result.stderr
+    assert ":3:30: error: 'axis' of 'arm2' is zero" in result.stderr
+    assert "2 errors" in result.stderr
+
+
+def test_check_clean_exits_zero(write):
+    result = run("check", write(TWO_LINKS))
+    assert result.exit_code == 0 and "ok" in result.stderr
+
+
+def test_missing_file_is_a_usage_error(tmp_path):
+    result = run("compile", tmp_path / "nope.lsp")
+    assert result.exit_code == 2 and "does not exist" in result.output
+
+
+def test_unknown_option_is_a_usage_error(write):
+    assert run("compile", write(TWO_LINKS), "--bogus").exit_code == 2
+
+
+def test_tree_errors(write):
+    src = write(
+        "(a (children (b)))\n(b (parents (c)))\n(c (children (d)))\n(d (parents (a)))\n"
+    )
+    result = run("check", src)
+    assert result.exit_code == 1
+    assert "'b' has two different parents, 'a' and 'c'" in result.stderr
+
+
+def test_tree_cycle(write):
+    src = write("(r (children (a)))\n(a (parents (r)))\n(x (children (y)))\n(y (children (x)))\n")
+    result = run("check", src)
+    assert "cycle in the tree" in result.stderr and result.exit_code == 1
+
+
+def test_several_roots_need_root_option(write):
+    src = write("(a (children (b)))\n(b (w 1))\n(c (children (d)))\n(d (w 1))\n")
+    result = run("check", src)
+    assert result.exit_code == 1
+    assert "several objects could be the root: a, c; choose one with --root" in result.stderr
+    ok = run("compile", src, "--root", "c", "-o", "-")
+    assert ok.exit_code == 0
+    assert [e.get("name") for e in ET.fromstring(ok.stdout).iter("link")] == ["c", "d"]
+
+
+def test_unknown_root(write):
+    result = run("check", write(TWO_LINKS), "--root", "bsae")
+    assert result.exit_code == 1 and "did you mean 'base'" in result.stderr
+
+
+def test_unknown_draw_command_lists_supported(write):
+    src = write('(a (children (b)))\n(b (parents (a)) (draw (command "torus" 1)))')
+    result = run("check", src)
+    assert '2:24: error: unknown drawing command "torus"' in result.stderr
+    assert '"box", "cylinder", "cone", "sphere", "line"' in result.stderr
+
+
+def test_show_table_and_json():
+    result = run("show", ROBOTS / "paper_robot.lsp", "arm4")
+    assert result.exit_code == 0
+    assert "inherits: arm3 -> box0 -> basedraw" in result.stdout
+    row = next(line for line in result.stdout.splitlines() if line.strip().startswith("width"))
+    assert row.split()[1] == "1" and "from arm3" in row
+
+    result = run("show", ROBOTS / "paper_robot.lsp", "arm4", "draw", "model_point", "--format", "json")
+    data = json.loads(result.stdout)
+    assert data["object"] == "arm4"
+    assert list(data["slots"]) == ["draw", "model_point"]
+    draw = data["slots"]["draw"]
+    assert draw["from"] == "box0" and not draw["own"]
+    assert draw["value"] == [{"command": "box", "corner1": [0, 0, 0], "corner2": [1, 5, 0.5]}]
+    assert data["slots"]["model_point"]["value"] == [0, 4, -0.5]
+
+
+def test_show_unknown_slot_and_object():
+    result = run("show", ROBOTS / "paper_robot.lsp", "arm4", "widht")
+    assert result.exit_code == 1 and "did you mean 'width'" in result.stderr
+    result = run("show", ROBOTS / "paper_robot.lsp", "amr4")
+    assert result.exit_code == 1 and "did you mean 'arm4'" in result.stderr
+
+
+def test_demo_writes_the_paper_robot(tmp_path):
+    result = run("demo", "--out-dir", tmp_path)
+    assert result.exit_code == 0, result.output
+    root = ET.parse(tmp_path / "paper_robot.urdf").getroot()
+    assert len(list(root.iter("joint"))) == 4
+    assert str(tmp_path / "paper_robot.urdf") in result.stdout
+
+
+def test_help_has_examples():
+    for command in ([], ["compile"], ["check"], ["show"], ["demo"]):
+        result = run(*command, "--help")
+        assert result.exit_code == 0 and "Example" in result.output
+
+
+program_parts = st.sampled_from(
+    ["(", ")", " ", "\n", "'", '"', "a", "b", "children", "parents", "(a-kind-of (box0))",
+     "(draw (command \"box\" '(0 0 0) '(1 1 1)))", "(the 'w)", "(w (/ 1 0))", "1", "-",
+     "(joint prismatic)", "(include \"x.lsp\")", "(limits (1 0))", ";", "(axis (0 0 0))"]
+)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.lists(program_parts, max_size=25))
+def test_no_input_gives_a_traceback(write, parts):
+    src = write("".join(parts))
+    result = run("check", src)
+    assert result.exit_code in (0, 1), result.output
+    assert result.exception is None or isinstance(result.exception, SystemExit), repr(result.exception)

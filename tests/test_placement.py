@@ -1,0 +1,149 @@
+"""Placement maths: URDF link frames from Pinocchio equal J_O composed by hand.
+
+J_O = D_P · Trans(model_point) · Rz · Ry · Rx · Motion(q),  D_O = J_O · Trans(-local_point)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import ROBOTS, pinocchio_placements, rot_axis, rotx, roty, rotz, trans
+from robosim_cli.pipeline import compile_file
+
+
+def paper_robot_by_hand(q1=0.0, q2=0.0, q3=0.0, q4=0.0) -> dict[str, np.ndarray]:
+    """Table 4 with (width 1), slot values typed from the paper, angles in degrees."""
+    j_robot = np.eye(4)  # root: model_point (0 0 0), rotatez 0
+    d_robot = j_robot
+    j_arm1 = d_robot @ trans(0, 0, 1) @ rotz(q1)
+    d_arm1 = j_arm1 @ trans(0, 0, 0)
+    j_arm2 = d_arm1 @ trans(0, 0, 4) @ rotx(90) @ rotz(q2)
+    d_arm2 = j_arm2 @ trans(0, 0, -1)  # local_point (0 0 1)
+    j_arm3 = d_arm2 @ trans(0, 0, -0.5) @ rotz(45) @ rotz(q3)
+    d_arm3 = j_arm3
+    j_arm4 = d_arm3 @ trans(0, 4, -0.5) @ rotz(90) @ rotz(q4)
+    return {"robot": j_robot, "arm1": j_arm1, "arm2": j_arm2, "arm3": j_arm3, "arm4": j_arm4}
+
+
+@pytest.mark.parametrize(
+    "q", [(0, 0, 0, 0), (45, 0, 0, 0), (0, 0, 0, 90), (30, -60, 120, -150), (180, 90, -90, 10)]
+)
+def test_paper_robot_link_frames_equal_hand_composition(q):
+    compiled = compile_file(ROBOTS / "paper_robot.lsp")
+    got = pinocchio_placements(
+        compiled.urdf.text, {f"arm{i + 1}": np.radians(v) for i, v in enumerate(q)}
+    )
+    for name, expected in paper_robot_by_hand(*q).items():
+        np.testing.assert_allclose(got[name], expected, atol=1e-12, err_msg=name)
+
+
+PLACED = """
+(base
+  (a-kind-of (box0)) (width 1) (length 1) (height 1)
+  (model_point (1 2 3)) (rotatez 30) (rotatey 20) (rotatex 10)
+  (local_point (0.5 0.5 0))
+  (children (link1)))
+(link1
+  (a-kind-of (box0)) (width 0.2) (length 0.2) (height 2)
+  (parents (base))
+  (model_point (0.1 0.2 1)) (rotatez 40) (rotatey -25) (rotatex 60)
+  (local_point (0.1 0.1 0))
+  (axis (1 1 0)) (limits (-90 90))
+  (children (slider)))
+(slider
+  (a-kind-of (box0)) (width 0.1) (length 0.1) (height 0.5)
+  (parents (link1))
+  (model_point (0 0 2)) (rotatex -90)
+  (joint prismatic) (axis (0 0 2)) (limits (0 0.8)))
+"""
+
+
+def placed_by_hand(q_link1_deg: float, q_slider: float) -> dict[str, np.ndarray]:
+    j_base = trans(1, 2, 3) @ rotz(30) @ roty(20) @ rotx(10)
+    d_base = j_base @ trans(-0.5, -0.5, 0)
+    j_link1 = d_base @ trans(0.1, 0.2, 1) @ rotz(40) @ roty(-25) @ rotx(60) @ rot_axis((1, 1, 0), q_link1_deg)
+    d_link1 = j_link1 @ trans(-0.1, -0.1, 0)
+    j_slider = d_link1 @ trans(0, 0, 2) @ rotx(-90) @ trans(0, 0, q_slider)
+    return {"base": j_base, "link1": j_link1, "slider": j_slider}
+
+
+def test_root_placement_rotation_order_local_point_and_prismatic(compile_text):
+    compiled = compile_text(PLACED)
+    rng = np.random.default_rng(7)
+    for _ in range(10):
+        q1, s = rng.uniform(-90, 90), rng.uniform(0, 0.8)
+        got = pinocchio_placements(compiled.urdf.text, {"link1": np.radians(q1), "slider": s})
+        for name, expected in placed_by_hand(q1, s).items():
+            np.testing.assert_allclose(got[name], expected, atol=1e-12, err_msg=name)
+
+
+def test_placed_root_gets_a_world_link(compile_text):
+    robot = compile_text(PLACED).robot
+    assert robot.links[0].name == "world"
+    base_joint = robot.joints[0]
+    assert (base_joint.parent, base_joint.child, base_joint.type) == ("world", "base", "fixed")
+    assert base_joint.xyz == (1, 2, 3)
+    np.testing.assert_allclose(base_joint.rpy, np.radians([10, 20, 30]))
+
+
+def test_urdf_rpy_is_rotatex_rotatey_rotatez(compile_text):
+    text = compile_text(PLACED).urdf.text
+    import math
+
+    rpy = [math.radians(a) for a in (60, -25, 40)]
+    assert f'rpy="{rpy[0]!r} {rpy[1]!r} {rpy[2]!r}"' in text
+
+
+def test_geometry_is_drawn_in_d(compile_text):
+    """Box corners in the world equal D_O applied to the drawn corners."""
+    import yourdfpy
+
+    compiled = compile_text(PLACED)
+    link = next(link for link in compiled.robot.links if link.name == "link1")
+    assert link.primitives[0].corner2 == (0.2, 0.2, 2.0)
+    # The URDF visual origin is the box centre in J: (0.1 0.1 1) - local_point.
+    urdf = yourdfpy.URDF.load(str(_write(compiled)), load_meshes=False)
+    visual = urdf.link_map["link1"].visuals[0]
+    np.testing.assert_allclose(visual.origin[:3, 3], [0.0, 0.0, 1.0], atol=1e-12)
+    np.testing.assert_allclose(visual.geometry.box.size, [0.2, 0.2, 2.0])
+
+
+def _write(compiled):
+    import tempfile
+    from pathlib import Path
+
+    path = Path(tempfile.mkdtemp()) / "r.urdf"
+    path.write_text(compiled.urdf.text)
+    return path
+
+
+def test_joint_defaults_and_types(compile_text):
+    robot = compile_text(PLACED).robot
+    link1 = robot.joint("link1")
+    assert link1.type == "revolute"
+    np.testing.assert_allclose(link1.axis, np.array([1, 1, 0]) / np.sqrt(2))
+    np.testing.assert_allclose([link1.lower, link1.upper], np.radians([-90, 90]))
+    slider = robot.joint("slider")
+    assert slider.type == "prismatic" and (slider.lower, slider.upper) == (0, 0.8)
+    assert slider.axis == (0, 0, 1)
+
+
+def test_default_revolute_limits_are_plus_minus_180(compile_text):
+    robot = compile_text(
+        "(a (children (b))) (b (parents (a)))"
+    ).robot
+    j = robot.joint("b")
+    assert (j.type, j.axis) == ("revolute", (0, 0, 1))
+    np.testing.assert_allclose([j.lower, j.upper], [-np.pi, np.pi])
+
+
+def test_fixed_inherits_like_any_slot(compile_text):
+    robot = compile_text(
+        """(bracket (joint fixed))
+           (a (children (b c)))
+           (b (a-kind-of (bracket)) (parents (a)))
+           (c (a-kind-of (b)) (parents (a)) (joint continuous))"""
+    ).robot
+    assert robot.joint("b").type == "fixed"
+    assert robot.joint("c").type == "continuous"
