@@ -141,8 +141,10 @@ def _rem(*args):
     for n in nums[1:]:
         if n == 0:
             raise LispError("division by zero in 'rem'")
-        out = math.fmod(out, n) if not (isinstance(out, int) and isinstance(n, int)) else (
-            int(math.fmod(out, n))
+        out = (
+            math.fmod(out, n)
+            if not (isinstance(out, int) and isinstance(n, int))
+            else (int(math.fmod(out, n)))
         )
     return out
 
@@ -274,9 +276,7 @@ def _strcat(*args):
 
 def _mapcar(fn, *lists):
     if not isinstance(fn, Symbol) or fn.name not in FUNCTIONS:
-        raise LispError(
-            f"'mapcar' needs a quoted built-in function such as '+, got {to_lisp(fn)}"
-        )
+        raise LispError(f"'mapcar' needs a quoted built-in function such as '+, got {to_lisp(fn)}")
     if not lists:
         raise LispError("'mapcar' needs at least one list")
     f = FUNCTIONS[fn.name][0]
@@ -372,9 +372,7 @@ def make_mesh(args: tuple, folder: Path) -> Drawing:
         raise LispError('mesh takes a file name and an optional scale: (mesh "part.stl" 0.001)')
     path = (folder / args[0]).resolve()
     if path.suffix.lower() not in MESH_SUFFIXES:
-        raise LispError(
-            f"mesh file {args[0]!r} is not one of {', '.join(MESH_SUFFIXES)}"
-        )
+        raise LispError(f"mesh file {args[0]!r} is not one of {', '.join(MESH_SUFFIXES)}")
     if not path.is_file():
         raise LispError(f"mesh file not found: {path}")
     scale: tuple[float, float, float] = (1.0, 1.0, 1.0)

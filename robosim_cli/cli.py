@@ -42,7 +42,9 @@ class RobosimGroup(click.Group):
             ctx.exit(exc.exit_code)
 
 
-@click.group(cls=RobosimGroup, epilog=EXAMPLES, context_settings={"help_option_names": ["-h", "--help"]})
+@click.group(
+    cls=RobosimGroup, epilog=EXAMPLES, context_settings={"help_option_names": ["-h", "--help"]}
+)
 @click.version_option(package_name="robosim")
 def cli() -> None:
     """robosim: robots as parametric, inheritable frame programs, compiled to URDF."""
@@ -58,7 +60,9 @@ def _summary(compiled) -> str:
     for j in robot.joints:
         counts[j.type] = counts.get(j.type, 0) + 1
     kinds = ", ".join(f"{n} {t}" for t, n in sorted(counts.items()))
-    text = f"{len(robot.links)} links, {len(robot.joints)} joints" + (f" ({kinds})" if kinds else "")
+    text = f"{len(robot.links)} links, {len(robot.joints)} joints" + (
+        f" ({kinds})" if kinds else ""
+    )
     if compiled.urdf.polylines:
         text += f"; {compiled.urdf.polylines} polyline(s) have no URDF form, kept for export"
     return text
@@ -75,7 +79,10 @@ Examples:
 )
 @_program_arg()
 @click.option(
-    "-o", "--output", "output", default=None,
+    "-o",
+    "--output",
+    "output",
+    default=None,
     help="Output URDF file, or - for stdout. Default: FILE with .urdf beside the input.",
 )
 @click.option("--root", default=None, metavar="NAME", help="Object to use as the root link.")
@@ -123,7 +130,9 @@ def check(file: Path, root: str | None) -> None:
 @_program_arg()
 @click.argument("object_name", metavar="OBJECT")
 @click.argument("slots", nargs=-1, metavar="[SLOT]...")
-@click.option("--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True)
+@click.option(
+    "--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True
+)
 def show(file: Path, object_name: str, slots: tuple[str, ...], fmt: str) -> None:
     """Every resolved slot of OBJECT (or the named SLOTs): value and origin.
 
@@ -156,8 +165,11 @@ def raise_failures(diags: list[Diagnostic]) -> None:
 
 @cli.command()
 @click.option(
-    "--out-dir", type=click.Path(file_okay=False, path_type=Path), default=Path("robosim-demo"),
-    show_default=True, help="Folder for what the demo writes.",
+    "--out-dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=Path("robosim-demo"),
+    show_default=True,
+    help="Folder for what the demo writes.",
 )
 def demo(out_dir: Path) -> None:
     """Compile the paper's robot (Table 4) and show what came out.

@@ -146,9 +146,7 @@ class Evaluator:
         self._depth += 1
         try:
             if self._depth > MAX_DEPTH:
-                raise EvalFailure(
-                    error(f"expressions nested more than {MAX_DEPTH} deep", node.pos)
-                )
+                raise EvalFailure(error(f"expressions nested more than {MAX_DEPTH} deep", node.pos))
             head = items[0]
             if isinstance(head, Sym):
                 name = head.name
@@ -235,7 +233,9 @@ class Evaluator:
 
     def _the(self, args: tuple[Node, ...], node: Lst, obj: str) -> Value:
         if not 1 <= len(args) <= 2:
-            raise EvalFailure(error("the takes a slot and an optional object: (the 'slot)", node.pos))
+            raise EvalFailure(
+                error("the takes a slot and an optional object: (the 'slot)", node.pos)
+            )
         slot = self._name(self._eval(args[0], obj), "slot", node)
         target = obj
         if len(args) == 2:

@@ -71,7 +71,10 @@ def describe_object(loaded: Frames, name: str, wanted: tuple[str, ...]) -> Objec
     missing = [s for s in wanted if s not in rf.slots]
     if missing:
         raise CompileError(
-            [error(f"'{name}' has no slot '{s}'{did_you_mean(s, rf.slots)}", rf.frame.pos) for s in missing]
+            [
+                error(f"'{name}' has no slot '{s}'{did_you_mean(s, rf.slots)}", rf.frame.pos)
+                for s in missing
+            ]
         )
     report = ObjectReport(name, rf.frame.pos, lineage(loaded, name)[1:], [])
     for slot in wanted or tuple(rf.slots):

@@ -14,12 +14,13 @@ joint from a `world` link when it is not the identity.
 
 from __future__ import annotations
 
+import difflib
 import math
 from dataclasses import dataclass, field
 
-from .errors import CompileError, Diagnostic, Diagnostics, Note, Pos, did_you_mean, error, warning
+from .errors import Diagnostic, Diagnostics, Note, Pos, did_you_mean, error, warning
 from .evaluator import FUNCTION_NAMES, EvalFailure, Evaluator, drawing_primitives
-from .frames import STRUCTURAL_SLOTS, ResolvedFrame, SlotDef, check_names
+from .frames import STRUCTURAL_SLOTS, ResolvedFrame, check_names
 from .reader import Lst, Sym
 from .values import NIL, Point, Primitive, Symbol, Value, is_number, to_lisp
 
@@ -169,7 +170,11 @@ def _choose_root(frames, parent_of, children, root, diags: Diagnostics) -> str:
         listing = ", ".join(candidates)
         notes = [Note(frames[c].frame.pos, f"'{c}' could be the root") for c in candidates]
         diags.add(
-            error(f"several objects could be the root: {listing}; choose one with --root", None, *notes)
+            error(
+                f"several objects could be the root: {listing}; choose one with --root",
+                None,
+                *notes,
+            )
         )
         return candidates[0]
     if not children and not parent_of:
@@ -178,9 +183,7 @@ def _choose_root(frames, parent_of, children, root, diags: Diagnostics) -> str:
         singles = [n for n in user if n not in kinds]
         if len(singles) == 1:
             return singles[0]
-        diags.add(
-            error("no robot found: no object has children (name the root with --root)", None)
-        )
+        diags.add(error("no robot found: no object has children (name the root with --root)", None))
         return ""
     return next(iter(children))  # every object has a parent: a cycle, reported below
 
@@ -250,7 +253,9 @@ class _SlotReader:
         sd = self.ev.slot_def(obj, slot)
         notes = []
         if sd is not None and sd.frame != obj:
-            notes.append(Note(self.ev.frames[obj].frame.pos, f"inherited by '{obj}' from '{sd.frame}'"))
+            notes.append(
+                Note(self.ev.frames[obj].frame.pos, f"inherited by '{obj}' from '{sd.frame}'")
+            )
         self.report(error(message, sd.value.pos if sd else None, *notes))
 
     def number(self, obj: str, slot: str, default: float) -> float:
@@ -278,8 +283,27 @@ class _SlotReader:
         if isinstance(v, tuple) and len(v) in n and all(is_number(c) for c in v):
             return tuple(float(c) for c in v)
         counts = " or ".join(str(k) for k in n)
-        self.bad(obj, slot, f"'{slot}' of '{obj}' must be a list of {counts} numbers, got {to_lisp(v)}")
+        self.bad(
+            obj, slot, f"'{slot}' of '{obj}' must be a list of {counts} numbers, got {to_lisp(v)}"
+        )
         return None
+
+
+KNOWN_SLOTS = (
+    "model_point",
+    "local_point",
+    "rotatex",
+    "rotatey",
+    "rotatez",
+    "joint",
+    "axis",
+    "limits",
+    "draw",
+    "color",
+    "velocity",
+    "effort",
+    *STRUCTURAL_SLOTS,
+)
 
 
 def _evaluate_all(rf: ResolvedFrame, reader: _SlotReader) -> None:
@@ -287,6 +311,17 @@ def _evaluate_all(rf: ResolvedFrame, reader: _SlotReader) -> None:
     for slot in rf.slots:
         if slot not in STRUCTURAL_SLOTS:
             reader.raw(rf.name, slot)
+    for slot, sd in rf.frame.slots.items():  # a misspelt placement slot is silently ignored
+        if slot not in KNOWN_SLOTS:
+            close = difflib.get_close_matches(slot, KNOWN_SLOTS, n=1, cutoff=0.85)
+            if close:
+                reader.report(
+                    warning(
+                        f"slot '{slot}' of '{rf.name}' looks like a misspelling of "
+                        f"'{close[0]}', which robosim reads",
+                        sd.pos,
+                    )
+                )
 
 
 def _link(obj: str, rf: ResolvedFrame, reader: _SlotReader) -> LinkSpec:
@@ -301,8 +336,12 @@ def _link(obj: str, rf: ResolvedFrame, reader: _SlotReader) -> LinkSpec:
                 head = sd.value.items[0].name
                 if head not in FUNCTION_NAMES:
                     hint = did_you_mean(head, ["command", "mesh", "progn"])
-            reader.bad(obj, "draw", f"'draw' of '{obj}' must give (command ...) or (mesh ...) calls, "
-                       f"got {to_lisp(v)}{hint}")
+            reader.bad(
+                obj,
+                "draw",
+                f"'draw' of '{obj}' must give (command ...) or (mesh ...) calls, "
+                f"got {to_lisp(v)}{hint}",
+            )
         else:
             primitives = tuple(prims)
     rgba = None
@@ -322,7 +361,9 @@ def _rgba(obj: str, c: tuple[float, ...], reader: _SlotReader):
 
 
 def _rotation(obj: str, reader: _SlotReader) -> Point:
-    return tuple(math.radians(reader.number(obj, s, 0.0)) for s in ("rotatex", "rotatey", "rotatez"))
+    return tuple(
+        math.radians(reader.number(obj, s, 0.0)) for s in ("rotatex", "rotatey", "rotatez")
+    )
 
 
 def _base_joint(root: str, reader: _SlotReader, names: set[str]) -> JointSpec | None:
@@ -332,7 +373,17 @@ def _base_joint(root: str, reader: _SlotReader, names: set[str]) -> JointSpec | 
         return None
     world = WORLD_LINK if WORLD_LINK not in names else f"{WORLD_LINK}_"
     return JointSpec(
-        f"{world}_to_{root}", "fixed", world, root, xyz, rpy, (0.0, 0.0, 1.0), 0.0, 0.0, 0.0, 0.0,
+        f"{world}_to_{root}",
+        "fixed",
+        world,
+        root,
+        xyz,
+        rpy,
+        (0.0, 0.0, 1.0),
+        0.0,
+        0.0,
+        0.0,
+        0.0,
         None,
     )
 
@@ -368,8 +419,18 @@ def _joint(obj: str, parent: str, reader: _SlotReader) -> JointSpec:
     sd = reader.ev.slot_def(obj, "joint")
     pos = sd.pos if sd else reader.ev.frames[obj].frame.pos
     return JointSpec(
-        obj, jtype, parent, obj, xyz, _rotation(obj, reader), axis, lower, upper, velocity,
-        effort, pos,
+        obj,
+        jtype,
+        parent,
+        obj,
+        xyz,
+        _rotation(obj, reader),
+        axis,
+        lower,
+        upper,
+        velocity,
+        effort,
+        pos,
     )
 
 
@@ -380,10 +441,12 @@ def _limits(obj: str, jtype: str, reader: _SlotReader) -> tuple[float, float]:
     if lim is None:
         if jtype == "prismatic":
             if not reader.ev.has(obj, "limits"):
-                reader.report(error(
-                    f"prismatic joint '{obj}' needs (limits (lo hi)) in length units",
-                    reader.ev.frames[obj].frame.pos,
-                ))
+                reader.report(
+                    error(
+                        f"prismatic joint '{obj}' needs (limits (lo hi)) in length units",
+                        reader.ev.frames[obj].frame.pos,
+                    )
+                )
             return (0.0, 0.0)
         lim = DEFAULT_LIMITS_DEG
     lo, hi = lim
@@ -391,10 +454,13 @@ def _limits(obj: str, jtype: str, reader: _SlotReader) -> tuple[float, float]:
         reader.bad(obj, "limits", f"'limits' of '{obj}' are reversed: {lo:g} > {hi:g}")
     elif not lo <= 0 <= hi:
         sd = reader.ev.slot_def(obj, "limits")
-        reader.report(warning(
-            f"q = 0 (the pose the file describes) is outside the limits of '{obj}' "
-            f"({lo:g} {hi:g})", sd.value.pos,
-        ))
+        reader.report(
+            warning(
+                f"q = 0 (the pose the file describes) is outside the limits of '{obj}' "
+                f"({lo:g} {hi:g})",
+                sd.value.pos,
+            )
+        )
     if jtype == "revolute":
         return (math.radians(lo), math.radians(hi))
     return (lo, hi)

@@ -88,9 +88,7 @@ def _geometry(prim, link: LinkSpec, i: int, out_dir: Path, mesh_folder: str, doc
     if isinstance(prim, Cylinder):
         c = prim.base
         center = (c[0], c[1], c[2] + prim.height / 2)
-        return center, (
-            f'<cylinder radius="{num(prim.radius)}" length="{num(abs(prim.height))}"/>'
-        )
+        return center, (f'<cylinder radius="{num(prim.radius)}" length="{num(abs(prim.height))}"/>')
     if isinstance(prim, Sphere):
         return prim.center, f'<sphere radius="{num(prim.radius)}"/>'
     if isinstance(prim, Cone):
@@ -124,7 +122,11 @@ def _joint(j: JointSpec) -> list[str]:
 def cone_stl(radius: float, height: float, sections: int = CONE_SECTIONS) -> bytes:
     """A closed cone (base disc on z = 0, apex at z = height) as binary STL."""
     ring = [
-        (radius * math.cos(2 * math.pi * k / sections), radius * math.sin(2 * math.pi * k / sections), 0.0)
+        (
+            radius * math.cos(2 * math.pi * k / sections),
+            radius * math.sin(2 * math.pi * k / sections),
+            0.0,
+        )
         for k in range(sections)
     ]
     apex, centre = (0.0, 0.0, height), (0.0, 0.0, 0.0)

@@ -5,12 +5,11 @@ from __future__ import annotations
 import json
 import xml.etree.ElementTree as ET
 
-import pytest
 from click.testing import CliRunner
+from conftest import ROBOTS
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from conftest import ROBOTS
 from robosim_cli.cli import cli
 
 TWO_LINKS = "(base (children (arm)))\n(arm (parents (base)) (joint prismatic) (limits (0 1)))\n"
@@ -93,9 +92,7 @@ def test_unknown_option_is_a_usage_error(write):
 
 
 def test_tree_errors(write):
-    src = write(
-        "(a (children (b)))\n(b (parents (c)))\n(c (children (d)))\n(d (parents (a)))\n"
-    )
+    src = write("(a (children (b)))\n(b (parents (c)))\n(c (children (d)))\n(d (parents (a)))\n")
     result = run("check", src)
     assert result.exit_code == 1
     assert "'b' has two different parents, 'a' and 'c'" in result.stderr
@@ -136,7 +133,9 @@ def test_show_table_and_json():
     row = next(line for line in result.stdout.splitlines() if line.strip().startswith("width"))
     assert row.split()[1] == "1" and "from arm3" in row
 
-    result = run("show", ROBOTS / "paper_robot.lsp", "arm4", "draw", "model_point", "--format", "json")
+    result = run(
+        "show", ROBOTS / "paper_robot.lsp", "arm4", "draw", "model_point", "--format", "json"
+    )
     data = json.loads(result.stdout)
     assert data["object"] == "arm4"
     assert list(data["slots"]) == ["draw", "model_point"]
@@ -168,16 +167,40 @@ def test_help_has_examples():
 
 
 program_parts = st.sampled_from(
-    ["(", ")", " ", "\n", "'", '"', "a", "b", "children", "parents", "(a-kind-of (box0))",
-     "(draw (command \"box\" '(0 0 0) '(1 1 1)))", "(the 'w)", "(w (/ 1 0))", "1", "-",
-     "(joint prismatic)", "(include \"x.lsp\")", "(limits (1 0))", ";", "(axis (0 0 0))"]
+    [
+        "(",
+        ")",
+        " ",
+        "\n",
+        "'",
+        '"',
+        "a",
+        "b",
+        "children",
+        "parents",
+        "(a-kind-of (box0))",
+        "(draw (command \"box\" '(0 0 0) '(1 1 1)))",
+        "(the 'w)",
+        "(w (/ 1 0))",
+        "1",
+        "-",
+        "(joint prismatic)",
+        '(include "x.lsp")',
+        "(limits (1 0))",
+        ";",
+        "(axis (0 0 0))",
+    ]
 )
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(
+    max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
 @given(st.lists(program_parts, max_size=25))
 def test_no_input_gives_a_traceback(write, parts):
     src = write("".join(parts))
     result = run("check", src)
     assert result.exit_code in (0, 1), result.output
-    assert result.exception is None or isinstance(result.exception, SystemExit), repr(result.exception)
+    assert result.exception is None or isinstance(result.exception, SystemExit), repr(
+        result.exception
+    )

@@ -185,7 +185,7 @@ def test_missing_include_is_located(errors_of):
         ("(not nil)", T),
         ("(/= 1 2)", T),
         ("(<= 1 1 2)", T),
-        ("(strcat \"a\" \"b\")", "ab"),
+        ('(strcat "a" "b")', "ab"),
         ("(progn 1 2)", 2),
         ("pi", math.pi),
     ],
@@ -205,7 +205,7 @@ def test_self_reference_loop_shows_the_chain(eval_error):
     "expr, col, message",
     [
         ("(/ 1 0)", 5, "division by zero"),
-        ("(+ 1 \"a\")", 5, "expects numbers"),
+        ('(+ 1 "a")', 5, "expects numbers"),
         ("(car 1 2)", 5, "takes 1 argument"),
         ("(sqrt -1)", 5, "negative"),
         ("(expt 10.0 400)", 5, "too large"),
@@ -227,5 +227,17 @@ def test_deep_nesting_is_an_error_not_a_crash(eval_error):
 
 def test_no_escape_from_the_sandbox(value):
     # Python-looking names are plain data, never evaluated.
-    got = value('(o (v (eval "__import__(\'os\')")))', "o", "v")
+    got = value("(o (v (eval \"__import__('os')\")))", "o", "v")
     assert got == (Symbol("eval"), "__import__('os')")
+
+
+def test_misspelt_placement_slot_is_warned(compile_text):
+    compiled = compile_text("(a (children (b)))\n(b (parents (a)) (rotatz 30))")
+    (w,) = compiled.warnings
+    assert w.severity == "warning" and (w.pos.line, w.pos.col) == (2, 18)
+    assert "'rotatez'" in w.message
+
+
+def test_non_finite_result_is_an_error(eval_error):
+    line, col, msg = eval_error("(o\n (v (* 1e300 1e300)))", "o", "v")
+    assert (line, col) == (2, 5) and "non-finite" in msg

@@ -3,13 +3,11 @@ a URDF that yourdfpy and Pinocchio load where it does not."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 from click.testing import CliRunner
-
 from conftest import ROBOTS, ROOT
+
 from robosim_cli.cli import cli
 from robosim_cli.errors import CompileError
 from robosim_cli.pipeline import compile_file

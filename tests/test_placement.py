@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from conftest import ROBOTS, pinocchio_placements, rot_axis, rotx, roty, rotz, trans
+
 from robosim_cli.pipeline import compile_file
 
 
@@ -62,7 +62,14 @@ PLACED = """
 def placed_by_hand(q_link1_deg: float, q_slider: float) -> dict[str, np.ndarray]:
     j_base = trans(1, 2, 3) @ rotz(30) @ roty(20) @ rotx(10)
     d_base = j_base @ trans(-0.5, -0.5, 0)
-    j_link1 = d_base @ trans(0.1, 0.2, 1) @ rotz(40) @ roty(-25) @ rotx(60) @ rot_axis((1, 1, 0), q_link1_deg)
+    j_link1 = (
+        d_base
+        @ trans(0.1, 0.2, 1)
+        @ rotz(40)
+        @ roty(-25)
+        @ rotx(60)
+        @ rot_axis((1, 1, 0), q_link1_deg)
+    )
     d_link1 = j_link1 @ trans(-0.1, -0.1, 0)
     j_slider = d_link1 @ trans(0, 0, 2) @ rotx(-90) @ trans(0, 0, q_slider)
     return {"base": j_base, "link1": j_link1, "slider": j_slider}
@@ -130,9 +137,7 @@ def test_joint_defaults_and_types(compile_text):
 
 
 def test_default_revolute_limits_are_plus_minus_180(compile_text):
-    robot = compile_text(
-        "(a (children (b))) (b (parents (a)))"
-    ).robot
+    robot = compile_text("(a (children (b))) (b (parents (a)))").robot
     j = robot.joint("b")
     assert (j.type, j.axis) == ("revolute", (0, 0, 1))
     np.testing.assert_allclose([j.lower, j.upper], [-np.pi, np.pi])

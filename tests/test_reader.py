@@ -22,7 +22,15 @@ def test_positions_on_every_node():
 
 @pytest.mark.parametrize(
     "text, value",
-    [("1", 1), ("-2", -2), ("0.5", 0.5), (".5", 0.5), ("1e-3", 0.001), ("-.25", -0.25), ("3.", 3.0)],
+    [
+        ("1", 1),
+        ("-2", -2),
+        ("0.5", 0.5),
+        (".5", 0.5),
+        ("1e-3", 0.001),
+        ("-.25", -0.25),
+        ("3.", 3.0),
+    ],
 )
 def test_numbers(text, value):
     (node,) = read_text(text)
