@@ -181,7 +181,9 @@ def floats(text: str | None) -> tuple[float, ...]:
 
 
 def close(a: tuple[float, ...], b: tuple[float, ...]) -> bool:
-    return len(a) == len(b) and all(math.isclose(x, y, rel_tol=TOL, abs_tol=TOL) for x, y in zip(a, b))
+    return len(a) == len(b) and all(
+        math.isclose(x, y, rel_tol=TOL, abs_tol=TOL) for x, y in zip(a, b)
+    )
 
 
 def summarize_urdf(path: Path) -> dict:
@@ -229,7 +231,9 @@ def compare_urdfs(a_path: Path, b_path: Path, samples: list[str]) -> tuple[bool,
     if set(a["links"]) != set(b["links"]):
         problems.append(f"link names differ, e.g. {sorted(set(a['links']) ^ set(b['links']))[:5]}")
     if set(a["joints"]) != set(b["joints"]):
-        problems.append(f"joint names differ, e.g. {sorted(set(a['joints']) ^ set(b['joints']))[:5]}")
+        problems.append(
+            f"joint names differ, e.g. {sorted(set(a['joints']) ^ set(b['joints']))[:5]}"
+        )
     for name in sorted(set(a["joints"]) & set(b["joints"])):
         ja, jb = a["joints"][name], b["joints"][name]
         for key in ("type", "parent", "child"):
@@ -243,8 +247,13 @@ def compare_urdfs(a_path: Path, b_path: Path, samples: list[str]) -> tuple[bool,
     for name in sorted(set(a["links"]) & set(b["links"])):
         la, lb = a["links"][name], b["links"][name]
         if (la is None) != (lb is None) or (
-            la is not None and not (close(la[0], lb[0]) and la[1] is not None and lb[1] is not None
-                                    and close(la[1], lb[1]))
+            la is not None
+            and not (
+                close(la[0], lb[0])
+                and la[1] is not None
+                and lb[1] is not None
+                and close(la[1], lb[1])
+            )
         ):
             problems.append(f"link {name} visual: xacro {la}, robosim {lb}")
     for name in samples:
@@ -288,8 +297,10 @@ def main() -> int:
     print(f"python:  {sys.executable} ({sys.version.split()[0]})")
     print(f"robosim: {' '.join(robosim)}")
     print(f"xacro:   {' '.join(xacro) if xacro else 'NOT FOUND'}")
-    print(f"timing:  whole subprocess runs, start-up included; best of {args.runs} "
-          f"(--help: best of {args.help_runs}), median shown too")
+    print(
+        f"timing:  whole subprocess runs, start-up included; best of {args.runs} "
+        f"(--help: best of {args.help_runs}), median shown too"
+    )
     print()
 
     tmp_ctx = tempfile.TemporaryDirectory(prefix="robosim-bench-")
@@ -304,17 +315,27 @@ def main() -> int:
         rs_out = tmp / f"chain{n}_robosim.urdf"
         rs_cmd = [*robosim, "compile", str(lsp), "-o", str(rs_out)]
         if xacro is None:
-            print("  xacro not found (neither next to sys.executable nor on PATH): "
-                  "skipping part 1 (pip install xacro to enable it)")
-            rows.append((f"xacro/robosim speed-up, {n} links", "skipped (no xacro)",
-                         f">= {XACRO_SPEEDUP_MIN:g}x", "SKIP"))
+            print(
+                "  xacro not found (neither next to sys.executable nor on PATH): "
+                "skipping part 1 (pip install xacro to enable it)"
+            )
+            rows.append(
+                (
+                    f"xacro/robosim speed-up, {n} links",
+                    "skipped (no xacro)",
+                    f">= {XACRO_SPEEDUP_MIN:g}x",
+                    "SKIP",
+                )
+            )
         else:
             xf = tmp / f"chain{n}.xacro"
             xf.write_text(xacro_program(n))
             xa_out = tmp / f"chain{n}_xacro.urdf"
             xa_cmd = [*xacro, str(xf), "-o", str(xa_out)]
-            print(f"  inputs: {xf.name} ({xf.stat().st_size:,} bytes), "
-                  f"{lsp.name} ({lsp.stat().st_size:,} bytes)")
+            print(
+                f"  inputs: {xf.name} ({xf.stat().st_size:,} bytes), "
+                f"{lsp.name} ({lsp.stat().st_size:,} bytes)"
+            )
             t_x = time_runs(xa_cmd, tmp, args.runs)
             print(f"  xacro:   {t_x}")
             t_r = time_runs(rs_cmd, tmp, args.runs)
@@ -326,9 +347,17 @@ def main() -> int:
             print("\n".join(lines))
             rows.append((f"xacro {n}-link chain", f"{t_x.best:.3f} s", "-", "-"))
             rows.append((f"robosim {n}-link chain", f"{t_r.best:.3f} s", "-", "-"))
-            rows.append((f"speed-up xacro/robosim", f"{speedup:.2f}x", f">= {XACRO_SPEEDUP_MIN:g}x",
-                         "PASS" if speedup >= XACRO_SPEEDUP_MIN else "FAIL"))
-            rows.append(("URDFs equivalent", "yes" if ok else "NO", "yes", "PASS" if ok else "FAIL"))
+            rows.append(
+                (
+                    f"speed-up xacro/robosim",
+                    f"{speedup:.2f}x",
+                    f">= {XACRO_SPEEDUP_MIN:g}x",
+                    "PASS" if speedup >= XACRO_SPEEDUP_MIN else "FAIL",
+                )
+            )
+            rows.append(
+                ("URDFs equivalent", "yes" if ok else "NO", "yes", "PASS" if ok else "FAIL")
+            )
         print()
 
         # -- part 2 ------------------------------------------------------------------
@@ -341,28 +370,56 @@ def main() -> int:
             t = time_runs([*robosim, "compile", str(f), "-o", str(out)], tmp, args.runs)
             links, joints = count_links_joints(out)
             good = links == size + 1 and joints == size
-            print(f"  {size:>6} objects: {t}   -> {links} links, {joints} joints"
-                  + ("" if good else f"  (EXPECTED {size + 1} links, {size} joints)"))
+            print(
+                f"  {size:>6} objects: {t}   -> {links} links, {joints} joints"
+                + ("" if good else f"  (EXPECTED {size + 1} links, {size} joints)")
+            )
             scaling[size] = t
             if not good:
-                rows.append((f"robosim {size} chain structure", f"{links}L/{joints}J",
-                             f"{size + 1}L/{size}J", "FAIL"))
+                rows.append(
+                    (
+                        f"robosim {size} chain structure",
+                        f"{links}L/{joints}J",
+                        f"{size + 1}L/{size}J",
+                        "FAIL",
+                    )
+                )
         ratio = scaling[10000].best / scaling[1000].best
-        print(f"  ratio 10k/1k (best/best): {ratio:.2f}x  (sys.getrecursionlimit() untouched: "
-              f"{sys.getrecursionlimit()} here; robosim runs with its own default)")
+        print(
+            f"  ratio 10k/1k (best/best): {ratio:.2f}x  (sys.getrecursionlimit() untouched: "
+            f"{sys.getrecursionlimit()} here; robosim runs with its own default)"
+        )
         rows.append(("robosim 1k chain", f"{scaling[1000].best:.3f} s", "-", "-"))
-        rows.append(("robosim 10k chain", f"{scaling[10000].best:.3f} s", f"< {CHAIN_10K_MAX_S:g} s",
-                     "PASS" if scaling[10000].best < CHAIN_10K_MAX_S else "FAIL"))
-        rows.append(("ratio 10k/1k", f"{ratio:.2f}x", f"<= {SCALING_MAX:g}x",
-                     "PASS" if ratio <= SCALING_MAX else "FAIL"))
+        rows.append(
+            (
+                "robosim 10k chain",
+                f"{scaling[10000].best:.3f} s",
+                f"< {CHAIN_10K_MAX_S:g} s",
+                "PASS" if scaling[10000].best < CHAIN_10K_MAX_S else "FAIL",
+            )
+        )
+        rows.append(
+            (
+                "ratio 10k/1k",
+                f"{ratio:.2f}x",
+                f"<= {SCALING_MAX:g}x",
+                "PASS" if ratio <= SCALING_MAX else "FAIL",
+            )
+        )
         print()
 
         # -- part 3 ------------------------------------------------------------------
         print("== 3. robosim --help start-up ==")
         t_h = time_runs([*robosim, "--help"], tmp, args.help_runs)
         print(f"  robosim --help: {t_h}")
-        rows.append(("robosim --help", f"{t_h.best:.3f} s", f"< {HELP_MAX_S:g} s",
-                     "PASS" if t_h.best < HELP_MAX_S else "FAIL"))
+        rows.append(
+            (
+                "robosim --help",
+                f"{t_h.best:.3f} s",
+                f"< {HELP_MAX_S:g} s",
+                "PASS" if t_h.best < HELP_MAX_S else "FAIL",
+            )
+        )
         print()
     except RunFailed as exc:
         print(f"\nERROR: {exc}", file=sys.stderr)
@@ -379,9 +436,14 @@ def main() -> int:
                 pass
 
     # -- summary ---------------------------------------------------------------------
-    print(f"== summary (wall time of whole runs, best of {args.runs}; --help best of "
-          f"{args.help_runs}) ==")
-    w = [max(len(r[i]) for r in rows + [("figure", "measured", "target", "result")]) for i in range(4)]
+    print(
+        f"== summary (wall time of whole runs, best of {args.runs}; --help best of "
+        f"{args.help_runs}) =="
+    )
+    w = [
+        max(len(r[i]) for r in rows + [("figure", "measured", "target", "result")])
+        for i in range(4)
+    ]
     header = ("figure", "measured", "target", "result")
     print("  " + "  ".join(h.ljust(w[i]) for i, h in enumerate(header)))
     print("  " + "  ".join("-" * w[i] for i in range(4)))
@@ -389,7 +451,9 @@ def main() -> int:
         print("  " + "  ".join(c.ljust(w[i]) for i, c in enumerate(r)))
     failed = [r[0] for r in rows if r[3] == "FAIL"]
     print()
-    print("ALL TARGETS MET" if not failed else f"{len(failed)} target(s) missed: {', '.join(failed)}")
+    print(
+        "ALL TARGETS MET" if not failed else f"{len(failed)} target(s) missed: {', '.join(failed)}"
+    )
     return 1 if failed else 0
 
 

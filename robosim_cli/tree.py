@@ -352,12 +352,15 @@ def _link(obj: str, rf: ResolvedFrame, reader: _SlotReader) -> LinkSpec:
 
 
 def _rgba(obj: str, c: tuple[float, ...], reader: _SlotReader):
-    if any(x > 1 for x in c):  # 0-255 integers, as colour pickers give them
-        c = tuple(x / 255.0 for x in c)
-    if any(not 0 <= x <= 1 for x in c):
-        reader.bad(obj, "color", f"'color' of '{obj}' needs components in 0..1 (or 0..255)")
+    rgb, alpha = c[:3], c[3] if len(c) == 4 else 1.0
+    if any(x > 1 for x in rgb):  # 0..255, as colour pickers give them; alpha stays 0..1
+        rgb = tuple(x / 255.0 for x in rgb)
+    if any(not 0 <= x <= 1 for x in (*rgb, alpha)):
+        reader.bad(
+            obj, "color", f"'color' of '{obj}' needs r g b in 0..1 (or 0..255) and alpha in 0..1"
+        )
         return None
-    return (c[0], c[1], c[2], c[3] if len(c) == 4 else 1.0)
+    return (*rgb, alpha)
 
 
 def _rotation(obj: str, reader: _SlotReader) -> Point:
@@ -403,7 +406,7 @@ def _joint(obj: str, parent: str, reader: _SlotReader) -> JointSpec:
             hint = did_you_mean(name, JOINT_TYPES) if name else ""
             reader.bad(obj, "joint", f"unknown joint type {to_lisp(v)}{hint}; use one of {choices}")
     axis = (0.0, 0.0, 1.0)
-    a = reader.numbers(obj, "axis", (3,))
+    a = reader.numbers(obj, "axis", (3,)) if jtype != "fixed" else None
     if a is not None:
         norm = math.sqrt(sum(x * x for x in a))
         if norm < 1e-12:
@@ -436,6 +439,19 @@ def _joint(obj: str, parent: str, reader: _SlotReader) -> JointSpec:
 
 def _limits(obj: str, jtype: str, reader: _SlotReader) -> tuple[float, float]:
     if jtype in ("fixed", "continuous"):
+        sd = reader.ev.slot_def(obj, "limits")
+        if sd is not None and sd.frame == obj:  # inherited limits are a template's business
+            reader.report(
+                warning(
+                    f"'{obj}' is a {jtype} joint: its limits are ignored"
+                    + (
+                        " (use (joint revolute) for a limited rotation)"
+                        if jtype == "continuous"
+                        else ""
+                    ),
+                    sd.value.pos,
+                )
+            )
         return (0.0, 0.0)
     lim = reader.numbers(obj, "limits", (2,))
     if lim is None:
@@ -452,6 +468,11 @@ def _limits(obj: str, jtype: str, reader: _SlotReader) -> tuple[float, float]:
     lo, hi = lim
     if lo > hi:
         reader.bad(obj, "limits", f"'limits' of '{obj}' are reversed: {lo:g} > {hi:g}")
+    elif lo == hi:
+        sd = reader.ev.slot_def(obj, "limits")
+        reader.report(
+            warning(f"limits ({lo:g} {hi:g}) lock '{obj}'; write (joint fixed)", sd.value.pos)
+        )
     elif not lo <= 0 <= hi:
         sd = reader.ev.slot_def(obj, "limits")
         reader.report(

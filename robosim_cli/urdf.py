@@ -29,11 +29,10 @@ class UrdfDocument:
 
 
 def num(x: float) -> str:
-    """Shortest exact text for a float, without '-0' or a trailing '.0'."""
+    """A float in 15 significant digits (hides 0.1 - 0.09 noise), no '-0'."""
     if x == 0 or abs(x) < 1e-15:
         return "0"
-    text = repr(float(x))
-    return text[:-2] if text.endswith(".0") else text
+    return format(float(x), ".15g")
 
 
 def vec(v) -> str:

@@ -241,3 +241,41 @@ def test_misspelt_placement_slot_is_warned(compile_text):
 def test_non_finite_result_is_an_error(eval_error):
     line, col, msg = eval_error("(o\n (v (* 1e300 1e300)))", "o", "v")
     assert (line, col) == (2, 5) and "non-finite" in msg
+
+
+@pytest.mark.parametrize(
+    "color, rgba",
+    [
+        ("(255 0 128)", (1.0, 0.0, 128 / 255, 1.0)),
+        ("(255 0 0 0.5)", (1.0, 0.0, 0.0, 0.5)),
+        ("(0.2 0.4 0.6)", (0.2, 0.4, 0.6, 1.0)),
+    ],
+)
+def test_colours(compile_text, color, rgba):
+    robot = compile_text(f"(a (children (b)))\n(b (parents (a)) (color {color}))").robot
+    assert robot.links[1].rgba == pytest.approx(rgba)
+
+
+def test_colour_out_of_range_is_an_error(errors_of):
+    ((line, col, msg),) = errors_of(
+        "(a (children (b)))\n(b (parents (a)) (color (0.5 0.5 0.5 1.5)))"
+    )
+    assert (line, col) == (2, 25) and "alpha in 0..1" in msg
+
+
+@pytest.mark.parametrize(
+    "slots, message",
+    [
+        ("(joint continuous) (limits (-90 90))", "limits are ignored"),
+        ("(limits (0 0))", "lock 'b'"),
+        ("(limits (10 90))", "outside the limits"),
+    ],
+)
+def test_joint_limit_warnings(compile_text, slots, message):
+    compiled = compile_text(f"(a (children (b)))\n(b (parents (a)) {slots})")
+    assert any(message in w.message for w in compiled.warnings)
+
+
+def test_fixed_joint_ignores_axis(compile_text):
+    robot = compile_text("(a (children (b)))\n(b (parents (a)) (joint fixed) (axis (0 0 0)))").robot
+    assert robot.joint("b").type == "fixed"

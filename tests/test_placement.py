@@ -98,8 +98,8 @@ def test_urdf_rpy_is_rotatex_rotatey_rotatez(compile_text):
     text = compile_text(PLACED).urdf.text
     import math
 
-    rpy = [math.radians(a) for a in (60, -25, 40)]
-    assert f'rpy="{rpy[0]!r} {rpy[1]!r} {rpy[2]!r}"' in text
+    rpy = [format(math.radians(a), ".15g") for a in (60, -25, 40)]
+    assert f'rpy="{rpy[0]} {rpy[1]} {rpy[2]}"' in text
 
 
 def test_geometry_is_drawn_in_d(compile_text):
@@ -152,3 +152,48 @@ def test_fixed_inherits_like_any_slot(compile_text):
     ).robot
     assert robot.joint("b").type == "fixed"
     assert robot.joint("c").type == "continuous"
+
+
+OWN_ROBOTS = [p for p in sorted(ROBOTS.glob("*.lsp")) if not p.name.startswith("paper_table")]
+
+
+@pytest.mark.parametrize("path", OWN_ROBOTS, ids=lambda p: p.stem)
+def test_example_robots_agree_in_pinocchio_and_yourdfpy(path, tmp_path):
+    """Two independent URDF readers give the same link frames at seeded random poses."""
+    import pinocchio as pin
+    import yourdfpy
+
+    compiled = compile_file(path, out_dir=tmp_path)
+    for file, data in compiled.urdf.files.items():
+        file.parent.mkdir(parents=True, exist_ok=True)
+        file.write_bytes(data)
+    out = tmp_path / f"{path.stem}.urdf"
+    out.write_text(compiled.urdf.text)
+    urdf = yourdfpy.URDF.load(str(out))
+    assert urdf.validate()
+    model = pin.buildModelFromXML(compiled.urdf.text)
+    data = model.createData()
+    rng = np.random.default_rng(11)
+    movable = [j for j in compiled.robot.joints if j.movable]
+    for _ in range(5):
+        q = pin.neutral(model)
+        cfg = {}
+        for j in movable:
+            lo, hi = (j.lower, j.upper) if j.type != "continuous" else (-np.pi, np.pi)
+            value = rng.uniform(lo, hi)
+            cfg[j.name] = value
+            idx = model.joints[model.getJointId(j.name)].idx_q
+            if j.type == "continuous":
+                q[idx : idx + 2] = np.cos(value), np.sin(value)
+            else:
+                q[idx] = value
+        urdf.update_cfg(cfg)
+        pin.framesForwardKinematics(model, data, q)
+        for link in compiled.robot.links:
+            fid = model.getFrameId(link.name, pin.FrameType.BODY)
+            np.testing.assert_allclose(
+                data.oMf[fid].homogeneous,
+                urdf.get_transform(link.name),
+                atol=1e-9,
+                err_msg=f"{path.stem}:{link.name}",
+            )

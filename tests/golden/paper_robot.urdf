@@ -35,27 +35,27 @@
     <child link="arm1"/>
     <origin xyz="0 0 1" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.141592653589793" upper="3.141592653589793" effort="100" velocity="2"/>
+    <limit lower="-3.14159265358979" upper="3.14159265358979" effort="100" velocity="2"/>
   </joint>
   <joint name="arm2" type="revolute">
     <parent link="arm1"/>
     <child link="arm2"/>
-    <origin xyz="0 0 4" rpy="1.5707963267948966 0 0"/>
+    <origin xyz="0 0 4" rpy="1.5707963267949 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.141592653589793" upper="3.141592653589793" effort="100" velocity="2"/>
+    <limit lower="-3.14159265358979" upper="3.14159265358979" effort="100" velocity="2"/>
   </joint>
   <joint name="arm3" type="revolute">
     <parent link="arm2"/>
     <child link="arm3"/>
-    <origin xyz="0 0 -1.5" rpy="0 0 0.7853981633974483"/>
+    <origin xyz="0 0 -1.5" rpy="0 0 0.785398163397448"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.141592653589793" upper="3.141592653589793" effort="100" velocity="2"/>
+    <limit lower="-3.14159265358979" upper="3.14159265358979" effort="100" velocity="2"/>
   </joint>
   <joint name="arm4" type="revolute">
     <parent link="arm3"/>
     <child link="arm4"/>
-    <origin xyz="0 4 -0.5" rpy="0 0 1.5707963267948966"/>
+    <origin xyz="0 4 -0.5" rpy="0 0 1.5707963267949"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.141592653589793" upper="3.141592653589793" effort="100" velocity="2"/>
+    <limit lower="-3.14159265358979" upper="3.14159265358979" effort="100" velocity="2"/>
   </joint>
 </robot>
