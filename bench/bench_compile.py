@@ -349,7 +349,7 @@ def main() -> int:
             rows.append((f"robosim {n}-link chain", f"{t_r.best:.3f} s", "-", "-"))
             rows.append(
                 (
-                    f"speed-up xacro/robosim",
+                    "speed-up xacro/robosim",
                     f"{speedup:.2f}x",
                     f">= {XACRO_SPEEDUP_MIN:g}x",
                     "PASS" if speedup >= XACRO_SPEEDUP_MIN else "FAIL",
