@@ -103,7 +103,9 @@ class Diagnostics:
 
 def did_you_mean(name: str, candidates: Iterable[str]) -> str:
     """' (did you mean 'x'?)' for the closest candidate, or ''."""
-    close = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.6)
+    candidates = list(candidates)
+    prefixed = sorted((c for c in candidates if c.startswith(name) and c != name), key=len)
+    close = prefixed[:1] or difflib.get_close_matches(name, candidates, n=1, cutoff=0.6)
     return f" (did you mean '{close[0]}'?)" if close else ""
 
 
@@ -111,7 +113,8 @@ def by_closeness(name: str, candidates: Iterable[str]) -> list[str]:
     """Candidates with the closest matches to `name` first, the rest in order."""
     candidates = list(candidates)
     close = difflib.get_close_matches(name, candidates, n=len(candidates), cutoff=0.0)
-    return close
+    # 'ur5' should offer 'ur5_robot' before 'ur3': names it starts first.
+    return [c for c in close if c.startswith(name)] + [c for c in close if not c.startswith(name)]
 
 
 # -- formatting ---------------------------------------------------------------
@@ -154,3 +157,35 @@ def format_diagnostic(d: Diagnostic) -> str:
     for note in d.notes:
         out += _located("note", note.message, note.pos)
     return "\n".join(out)
+
+
+class UnknownNameError(InputError):
+    """A joint, frame or robot name that does not exist; lists the valid ones."""
+
+    def __init__(self, kind: str, name: str, valid: Iterable[str], hint: str = "") -> None:
+        self.kind, self.name = kind, name
+        self.valid = by_closeness(name, valid)
+        shown = self.valid[:12]
+        more = (
+            f", ... ({len(self.valid) - len(shown)} more)" if len(self.valid) > len(shown) else ""
+        )
+        listing = f"; valid {kind}s, closest first: {', '.join(shown)}{more}" if shown else ""
+        super().__init__(f"unknown {kind} '{name}'{did_you_mean(name, self.valid)}{listing}{hint}")
+
+
+class JointValueError(InputError):
+    """A joint value that cannot be used: out of limits, for a fixed joint, not a number."""
+
+    def __init__(
+        self,
+        message: str,
+        joint: str,
+        value: float | str | None = None,
+        limits: tuple[float, float] | None = None,
+    ) -> None:
+        super().__init__(message)
+        self.joint, self.value, self.limits = joint, value, limits
+
+
+class SourceError(InputError):
+    """A robot source (program, URDF file, bundled name) that cannot be loaded."""

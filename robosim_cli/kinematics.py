@@ -1,0 +1,248 @@
+"""A thin typed layer over Pinocchio: joints with units and limits, frame poses.
+
+Values a user gives are in degrees for revolute and continuous joints (radians
+with `degrees=False`) and in length units for prismatic ones; inside, q is
+Pinocchio's (a continuous joint takes cos and sin: use nq/nv, never the joint
+count).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import JointValueError, UnknownNameError
+
+LIMIT_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class JointInfo:
+    name: str
+    kind: str  # revolute, continuous, prismatic, or other (floating, planar...)
+    axis: tuple[float, float, float] | None
+    lower: float | None  # SI: radians or length units; None when unbounded
+    upper: float | None
+    idx_q: int
+    nq: int
+    idx_v: int
+    nv: int
+
+    @property
+    def angular(self) -> bool:
+        return self.kind in ("revolute", "continuous")
+
+    def unit(self, degrees: bool = True) -> str:
+        if self.angular:
+            return "deg" if degrees else "rad"
+        return "m" if self.kind == "prismatic" else "-"
+
+    def to_user(self, si: float, degrees: bool = True) -> float:
+        return math.degrees(si) if self.angular and degrees else si
+
+    def from_user(self, value: float, degrees: bool = True) -> float:
+        return math.radians(value) if self.angular and degrees else value
+
+
+def _kind(shortname: str) -> str:
+    name = shortname.removeprefix("JointModel")
+    if name in ("RX", "RY", "RZ", "RevoluteUnaligned"):
+        return "revolute"
+    if name in ("RUBX", "RUBY", "RUBZ", "RevoluteUnboundedUnaligned"):
+        return "continuous"
+    if name in ("PX", "PY", "PZ", "PrismaticUnaligned"):
+        return "prismatic"
+    return "other"
+
+
+def _axis(joint) -> tuple[float, float, float] | None:
+    model = joint.extract()
+    if hasattr(model, "axis"):
+        a = model.axis
+    elif hasattr(model, "getMotionAxis"):
+        a = model.getMotionAxis()
+    else:
+        return None
+    return (float(a[0]), float(a[1]), float(a[2]))
+
+
+class Kinematics:
+    """Pinocchio model and data of one robot, with names and units."""
+
+    def __init__(self, model: pin.Model, name: str = "robot") -> None:
+        self.model = model
+        self.data = model.createData()
+        self.name = name
+        self.joints: list[JointInfo] = []
+        for jid in range(1, model.njoints):
+            j = model.joints[jid]
+            kind = _kind(j.shortname())
+            lower = upper = None
+            if kind in ("revolute", "prismatic"):
+                lo, hi = model.lowerPositionLimit[j.idx_q], model.upperPositionLimit[j.idx_q]
+                if np.isfinite(lo) and np.isfinite(hi) and lo < hi and hi - lo < 1e10:
+                    lower, upper = float(lo), float(hi)
+            self.joints.append(
+                JointInfo(
+                    model.names[jid],
+                    kind,
+                    _axis(j) if kind != "other" else None,
+                    lower,
+                    upper,
+                    j.idx_q,
+                    j.nq,
+                    j.idx_v,
+                    j.nv,
+                )
+            )
+        self._by_name = {j.name: j for j in self.joints}
+        self.fixed_joints = {
+            f.name for f in model.frames if f.type == pin.FrameType.FIXED_JOINT
+        } - {"universe"}
+
+    # -- names ---------------------------------------------------------------------
+
+    @property
+    def settable(self) -> list[JointInfo]:
+        """Joints a user sets by one number: revolute, continuous, prismatic."""
+        return [j for j in self.joints if j.kind != "other"]
+
+    def joint(self, name: str) -> JointInfo:
+        info = self._by_name.get(name)
+        if info is None:
+            if name in self.fixed_joints:
+                raise JointValueError(f"joint '{name}' is fixed and takes no value", name)
+            raise UnknownNameError("joint", name, [j.name for j in self.settable])
+        if info.kind == "other":
+            raise JointValueError(
+                f"joint '{name}' is a multi-dof joint; only 1-dof joints take values", name
+            )
+        return info
+
+    def link_names(self) -> list[str]:
+        return [f.name for f in self.model.frames if f.type == pin.FrameType.BODY]
+
+    def frame_id(self, name: str) -> int:
+        """A frame by name; a link wins over the joint of the same name."""
+        if self.model.existFrame(name, pin.FrameType.BODY):
+            return self.model.getFrameId(name, pin.FrameType.BODY)
+        for i, f in enumerate(self.model.frames):
+            if f.name == name:
+                return i
+        names = dict.fromkeys(f.name for f in self.model.frames)
+        raise UnknownNameError("frame", name, names)
+
+    # -- configurations ------------------------------------------------------------------
+
+    def check_value(self, info: JointInfo, si: float, degrees: bool, where: str = "") -> None:
+        if info.lower is None:
+            return
+        if si < info.lower - LIMIT_TOLERANCE or si > info.upper + LIMIT_TOLERANCE:
+            unit = info.unit(degrees)
+            lo, hi = info.to_user(info.lower, degrees), info.to_user(info.upper, degrees)
+            value = info.to_user(si, degrees)
+            raise JointValueError(
+                f"{where}{info.name} = {value:g} {unit} is outside its limits "
+                f"[{lo:g}, {hi:g}] {unit}",
+                info.name,
+                value,
+                (lo, hi),
+            )
+
+    def configuration(
+        self, values: Mapping[str, float], degrees: bool = True, limits: bool = True
+    ) -> np.ndarray:
+        """q from user values; joints not given stay at Pinocchio's neutral."""
+        q = pin.neutral(self.model)
+        for name, value in values.items():
+            info = self.joint(name)
+            si = info.from_user(value, degrees)
+            if limits:
+                self.check_value(info, si, degrees)
+            set_q(q, info, si)
+        return q
+
+    def user_values(self, q: np.ndarray, degrees: bool = True) -> dict[str, float]:
+        """The settable joints' values in q, in user units."""
+        out = {}
+        for j in self.settable:
+            si = math.atan2(q[j.idx_q + 1], q[j.idx_q]) if j.kind == "continuous" else q[j.idx_q]
+            out[j.name] = j.to_user(float(si), degrees)
+        return out
+
+    # -- kinematics --------------------------------------------------------------------
+
+    def poses(self, q: np.ndarray, frame_ids: Sequence[int]) -> list[np.ndarray]:
+        pin.framesForwardKinematics(self.model, self.data, q)
+        return [self.data.oMf[i].homogeneous.copy() for i in frame_ids]
+
+    def jacobian(self, q: np.ndarray, frame_id: int) -> np.ndarray:
+        """6 x nv, world-aligned axes at the frame's origin (LOCAL_WORLD_ALIGNED)."""
+        return pin.computeFrameJacobian(
+            self.model, self.data, q, frame_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        )
+
+    def batch_configurations(
+        self,
+        columns: Sequence[JointInfo],
+        values: np.ndarray,
+        degrees: bool,
+        base_q: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """N x nq from N x len(columns) user values (vectorised); other joints from base_q."""
+        n = values.shape[0]
+        base = pin.neutral(self.model) if base_q is None else base_q
+        q = np.tile(base, (n, 1))
+        for k, info in enumerate(columns):
+            si = np.radians(values[:, k]) if info.angular and degrees else values[:, k]
+            if info.kind == "continuous":
+                q[:, info.idx_q] = np.cos(si)
+                q[:, info.idx_q + 1] = np.sin(si)
+            else:
+                q[:, info.idx_q] = si
+        return q
+
+    def batch_poses(
+        self,
+        qs: np.ndarray,
+        frame_ids: Sequence[int],
+        progress: Callable[[int], None] | None = None,
+        chunk: int = 20000,
+    ) -> np.ndarray:
+        """N x F x 4 x 4 world poses of the frames."""
+        n, ids = qs.shape[0], list(frame_ids)
+        out = np.empty((n, len(ids), 4, 4))
+        model, data = self.model, self.data
+        fk, update = pin.forwardKinematics, pin.updateFramePlacement
+        for start in range(0, n, chunk):
+            for i in range(start, min(n, start + chunk)):
+                fk(model, data, qs[i])
+                for k, fid in enumerate(ids):
+                    out[i, k] = update(model, data, fid).homogeneous
+            if progress is not None:
+                progress(min(n, start + chunk))
+        return out
+
+
+def set_q(q: np.ndarray, info: JointInfo, si: float) -> None:
+    if info.kind == "continuous":
+        q[info.idx_q], q[info.idx_q + 1] = math.cos(si), math.sin(si)
+    else:
+        q[info.idx_q] = si
+
+
+def pose_fields(m: np.ndarray) -> dict:
+    """xyz, rpy (degrees), quaternion (x y z w) and the matrix of a 4x4 pose."""
+    rot = m[:3, :3]
+    rpy = pin.rpy.matrixToRpy(rot)
+    quat = pin.Quaternion(rot).coeffs()
+    return {
+        "xyz": [float(c) for c in m[:3, 3]],
+        "rpy": [math.degrees(float(a)) for a in rpy],
+        "quat": [float(c) for c in quat],
+        "matrix": [[float(c) for c in row] for row in m],
+    }

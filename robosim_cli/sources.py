@@ -1,0 +1,140 @@
+"""Robot sources: a frame program, a URDF file, or a robot of example-robot-data.
+
+Every source becomes URDF text plus where its relative and package:// paths
+resolve. Programs are compiled in memory; nothing is written.
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import os
+import tempfile
+from contextlib import contextmanager
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+from .errors import SourceError, UnknownNameError
+
+
+@dataclass(frozen=True)
+class RobotSource:
+    name: str
+    kind: str  # "program", "urdf" or "bundled"
+    urdf_text: str
+    base_dir: Path  # relative mesh paths resolve from here
+    package_dirs: tuple[Path, ...] = ()
+    compiled: object | None = None  # pipeline.Compiled for programs
+
+
+def robots_folder() -> Path:
+    """example-robot-data's robots/ folder (the wheel ships data, no module)."""
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError as exc:
+        raise SourceError(
+            "example-robot-data is not installed (pip install example-robot-data)"
+        ) from exc
+    return Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data/robots")))
+
+
+@lru_cache(maxsize=1)
+def bundled_robots() -> dict[str, Path]:
+    """Robot name -> URDF path; a name is the file's stem, with the description
+    folder in front where two stems collide (two robots are called anymal)."""
+    folder = robots_folder()
+    paths = sorted(folder.rglob("*.urdf"))
+    stems: dict[str, int] = {}
+    for p in paths:
+        stems[p.stem] = stems.get(p.stem, 0) + 1
+    out: dict[str, Path] = {}
+    for p in paths:
+        package = p.relative_to(folder).parts[0]
+        out[p.stem if stems[p.stem] == 1 else f"{package}/{p.stem}"] = p
+    return out
+
+
+def package_dirs() -> tuple[Path, ...]:
+    # package://example-robot-data/robots/... resolves from the share/ folder.
+    return (robots_folder().parent.parent,)
+
+
+def resolve_source(spec: str, root: str | None = None) -> RobotSource:
+    """SOURCE as the commands take it: FILE.lsp, FILE.urdf or a bundled robot name."""
+    path = Path(spec)
+    suffix = path.suffix.lower()
+    if suffix in (".lsp", ".urdf") or path.is_file():
+        if not path.is_file():
+            raise SourceError(f"no such file: {spec}")
+        if suffix == ".lsp":
+            return _program(path, root)
+        if suffix == ".urdf":
+            return _urdf_file(path)
+        raise SourceError(f"{spec}: a source is a .lsp program, a .urdf file or a robot name")
+    robots = bundled_robots()
+    if spec not in robots:
+        raise UnknownNameError("robot", spec, robots, hint=" (robosim robots lists them)")
+    p = robots[spec]
+    return RobotSource(spec, "bundled", p.read_text(encoding="utf-8"), p.parent, package_dirs())
+
+
+def _program(path: Path, root: str | None) -> RobotSource:
+    from .pipeline import compile_file
+
+    compiled = compile_file(path, out_dir=path.parent, root=root)
+    return RobotSource(
+        path.stem, "program", compiled.urdf.text, path.parent.resolve(), (), compiled
+    )
+
+
+def _urdf_file(path: Path) -> RobotSource:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SourceError(f"cannot read {path}: {exc}") from exc
+    return RobotSource(path.stem, "urdf", text, path.parent.resolve(), package_dirs_for(path))
+
+
+def package_dirs_for(path: Path) -> tuple[Path, ...]:
+    """Folders where package:// names of a URDF file may resolve."""
+    parents = list(path.resolve().parents)[:4]
+    return tuple(parents)
+
+
+@contextmanager
+def captured_stderr():
+    """Capture what C code writes to file descriptor 2 (urdfdom's reasons)."""
+    captured: list[str] = []
+    with tempfile.TemporaryFile(mode="w+b") as tmp:
+        saved = os.dup(2)
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield captured
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            captured.append(tmp.read().decode("utf-8", "replace"))
+
+
+def build_model(source: RobotSource):
+    """Pinocchio model of the source's URDF; a bad URDF raises SourceError with the reason."""
+    import pinocchio as pin
+
+    with captured_stderr() as err:
+        try:
+            model = pin.buildModelFromXML(source.urdf_text)
+        except (ValueError, RuntimeError) as exc:
+            failure = exc
+        else:
+            failure = None
+    if failure is not None:
+        reason = _reason(err[0]) or str(failure)
+        raise SourceError(f"{source.name}: Pinocchio cannot load this URDF: {reason}") from failure
+    return model
+
+
+def _reason(stderr: str) -> str:
+    lines = [ln.strip() for ln in stderr.splitlines() if ln.strip()]
+    keep = [ln.removeprefix("Error:").strip() for ln in lines if not ln.startswith("at line")]
+    return " ".join(keep)
