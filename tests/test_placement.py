@@ -7,23 +7,18 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import ROBOTS, pinocchio_placements, rot_axis, rotx, roty, rotz, trans
+from conftest import (
+    ROBOTS,
+    paper_robot_by_hand,
+    pinocchio_placements,
+    rot_axis,
+    rotx,
+    roty,
+    rotz,
+    trans,
+)
 
 from robosim_cli.pipeline import compile_file
-
-
-def paper_robot_by_hand(q1=0.0, q2=0.0, q3=0.0, q4=0.0) -> dict[str, np.ndarray]:
-    """Table 4 with (width 1), slot values typed from the paper, angles in degrees."""
-    j_robot = np.eye(4)  # root: model_point (0 0 0), rotatez 0
-    d_robot = j_robot
-    j_arm1 = d_robot @ trans(0, 0, 1) @ rotz(q1)
-    d_arm1 = j_arm1 @ trans(0, 0, 0)
-    j_arm2 = d_arm1 @ trans(0, 0, 4) @ rotx(90) @ rotz(q2)
-    d_arm2 = j_arm2 @ trans(0, 0, -1)  # local_point (0 0 1)
-    j_arm3 = d_arm2 @ trans(0, 0, -0.5) @ rotz(45) @ rotz(q3)
-    d_arm3 = j_arm3
-    j_arm4 = d_arm3 @ trans(0, 4, -0.5) @ rotz(90) @ rotz(q4)
-    return {"robot": j_robot, "arm1": j_arm1, "arm2": j_arm2, "arm3": j_arm3, "arm4": j_arm4}
 
 
 @pytest.mark.parametrize(

@@ -1,0 +1,347 @@
+"""robosim fk / joints / robots against Pinocchio run directly and by-hand transforms."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from click.testing import CliRunner
+
+from conftest import ROBOTS, paper_robot_by_hand
+from robosim_cli.cli import cli
+from robosim_cli.fk import quaternions
+from robosim_cli.sources import bundled_robots
+
+
+def run(*args):
+    return CliRunner().invoke(cli, [str(a) for a in args])
+
+
+def fk_json(*args) -> dict:
+    result = run("fk", *args, "--format", "json")
+    assert result.exit_code == 0, result.output
+    return json.loads(result.stdout)
+
+
+def direct_model(name: str):
+    path = bundled_robots()[name]
+    return pin.buildModelFromUrdf(str(path))
+
+
+def random_q(model, rng):
+    """A random configuration within limits; continuous joints by angle."""
+    values = {}
+    for jid in range(1, model.njoints):
+        j = model.joints[jid]
+        name = model.names[jid]
+        if j.nq == 2:  # continuous: (cos, sin)
+            values[name] = rng.uniform(-math.pi, math.pi)
+        else:
+            values[name] = rng.uniform(
+                model.lowerPositionLimit[j.idx_q], model.upperPositionLimit[j.idx_q]
+            )
+    return values
+
+
+@pytest.mark.parametrize("robot", ["ur5_robot", "panda", "tiago_no_hand", "kinova"])
+def test_bundled_robot_fk_equals_pinocchio_directly(robot):
+    model = direct_model(robot)
+    data = model.createData()
+    rng = np.random.default_rng(2024)
+    for _ in range(3):
+        values = random_q(model, rng)
+        spec = ",".join(f"{k}={v!r}" for k, v in values.items())
+        got = fk_json(robot, "--rad", "-j", spec)
+        q = pin.neutral(model)
+        for name, v in values.items():
+            j = model.joints[model.getJointId(name)]
+            if j.nq == 2:
+                q[j.idx_q : j.idx_q + 2] = math.cos(v), math.sin(v)
+            else:
+                q[j.idx_q] = v
+        pin.framesForwardKinematics(model, data, q)
+        bodies = [f for f in model.frames if f.type == pin.FrameType.BODY]
+        assert list(got["links"]) == [f.name for f in bodies]
+        for f in bodies:
+            fid = model.getFrameId(f.name, pin.FrameType.BODY)
+            np.testing.assert_allclose(
+                got["links"][f.name]["matrix"],
+                data.oMf[fid].homogeneous,
+                atol=1e-9,
+                err_msg=f"{robot}:{f.name}",
+            )
+        for name, v in values.items():
+            assert got["joints"][name] == pytest.approx(v)
+
+
+def test_continuous_joint_takes_one_value_in_degrees():
+    got = fk_json("tiago_no_hand", "-j", "wheel_left_joint=90", "--frame", "wheel_left_link")
+    model = direct_model("tiago_no_hand")
+    data = model.createData()
+    q = pin.neutral(model)
+    j = model.joints[model.getJointId("wheel_left_joint")]
+    q[j.idx_q : j.idx_q + 2] = 0.0, 1.0
+    pin.framesForwardKinematics(model, data, q)
+    fid = model.getFrameId("wheel_left_link", pin.FrameType.BODY)
+    np.testing.assert_allclose(
+        got["links"]["wheel_left_link"]["matrix"], data.oMf[fid].homogeneous, atol=1e-12
+    )
+    assert got["joints"]["wheel_left_joint"] == pytest.approx(90)
+
+
+@pytest.mark.parametrize("q", [(45, 0, 0, 0), (10, -20, 30, -40), (-170, 90, 135, 60)])
+def test_paper_robot_fk_equals_hand_composition(q):
+    spec = ",".join(f"arm{i + 1}={v}" for i, v in enumerate(q))
+    got = fk_json(ROBOTS / "paper_robot.lsp", "-j", spec)
+    for name, m in paper_robot_by_hand(*q).items():
+        np.testing.assert_allclose(got["links"][name]["matrix"], m, atol=1e-12)
+        np.testing.assert_allclose(got["links"][name]["xyz"], m[:3, 3], atol=1e-12)
+
+
+def test_urdf_file_source(tmp_path):
+    out = tmp_path / "paper.urdf"
+    assert run("compile", ROBOTS / "paper_robot.lsp", "-o", out).exit_code == 0
+    got = fk_json(out, "-j", "arm1=45", "--frame", "arm4")
+    np.testing.assert_allclose(
+        got["links"]["arm4"]["matrix"], paper_robot_by_hand(45)["arm4"], atol=1e-12
+    )
+
+
+def test_pose_fields_are_consistent():
+    got = fk_json(ROBOTS / "paper_robot.lsp", "-j", "arm1=30,arm2=-50,arm3=70,arm4=20")
+    for link in got["links"].values():
+        m = np.array(link["matrix"])
+        r, p, y = np.radians(link["rpy"])
+        # URDF rpy: R = Rz(yaw) Ry(pitch) Rx(roll)
+        rz = np.array([[np.cos(y), -np.sin(y), 0], [np.sin(y), np.cos(y), 0], [0, 0, 1]])
+        ry = np.array([[np.cos(p), 0, np.sin(p)], [0, 1, 0], [-np.sin(p), 0, np.cos(p)]])
+        rx = np.array([[1, 0, 0], [0, np.cos(r), -np.sin(r)], [0, np.sin(r), np.cos(r)]])
+        np.testing.assert_allclose(rz @ ry @ rx, m[:3, :3], atol=1e-9)
+        x, yq, z, w = link["quat"]
+        q_mat = np.array(
+            [
+                [1 - 2 * (yq * yq + z * z), 2 * (x * yq - z * w), 2 * (x * z + yq * w)],
+                [2 * (x * yq + z * w), 1 - 2 * (x * x + z * z), 2 * (yq * z - x * w)],
+                [2 * (x * z - yq * w), 2 * (yq * z + x * w), 1 - 2 * (x * x + yq * yq)],
+            ]
+        )
+        np.testing.assert_allclose(q_mat, m[:3, :3], atol=1e-9)
+
+
+def test_table_and_csv_formats():
+    table = run("fk", ROBOTS / "paper_robot.lsp", "-j", "arm1=45")
+    assert table.exit_code == 0
+    rows = table.stdout.splitlines()
+    assert rows[0].split() == ["link", "x", "y", "z", "roll", "pitch", "yaw"]
+    arm1 = rows[2].split()
+    assert arm1[0] == "arm1" and float(arm1[3]) == 1.0 and float(arm1[6]) == 45.0
+    result = run("fk", ROBOTS / "paper_robot.lsp", "-j", "arm1=45", "--format", "csv")
+    parsed = list(csv.DictReader(io.StringIO(result.stdout)))
+    assert [r["link"] for r in parsed] == ["robot", "arm1", "arm2", "arm3", "arm4"]
+    expected = paper_robot_by_hand(45)["arm4"][:3, 3]
+    arm4 = parsed[-1]
+    np.testing.assert_allclose([float(arm4[k]) for k in "xyz"], expected, atol=1e-12)
+
+
+def test_jacobian_matches_finite_differences():
+    got = fk_json(
+        ROBOTS / "paper_robot.lsp", "-j", "arm1=20,arm2=30", "--jacobian", "arm4", "--frame", "arm4"
+    )
+    jac = np.array(got["jacobian"]["matrix"])
+    assert jac.shape == (6, 4) and got["jacobian"]["columns"] == ["arm1", "arm2", "arm3", "arm4"]
+    h = 1e-6
+    base = paper_robot_by_hand(20, 30)["arm4"]
+    for k in range(4):
+        q = [20.0, 30.0, 0.0, 0.0]
+        q[k] += math.degrees(h)
+        moved = paper_robot_by_hand(*q)["arm4"]
+        np.testing.assert_allclose(jac[:3, k], (moved[:3, 3] - base[:3, 3]) / h, atol=1e-5)
+        skew = (moved[:3, :3] - base[:3, :3]) / h @ base[:3, :3].T  # world angular velocity
+        np.testing.assert_allclose(jac[3:, k], [skew[2, 1], skew[0, 2], skew[1, 0]], atol=1e-5)
+
+
+# -- errors --------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "args, code, message",
+    [
+        (
+            ["-j", "armm1=10"],
+            1,
+            "unknown joint 'armm1' (did you mean 'arm1'?); valid joints, closest first: arm1,",
+        ),
+        (["-j", "arm1=200"], 1, "arm1 = 200 deg is outside its limits [-180, 180] deg"),
+        (["-j", "arm1=ten"], 1, "'ten' is not a number"),
+        (["-j", "arm1"], 2, "expected NAME=VALUE"),
+        (["--frame", "hand"], 1, "unknown frame 'hand'"),
+        (["--batch", ROBOTS / "paper_robot.lsp"], 2, "--batch needs -o"),
+    ],
+)
+def test_fk_errors(args, code, message):
+    result = run("fk", ROBOTS / "paper_robot.lsp", *args)
+    assert result.exit_code == code
+    assert message in result.output
+    assert "Traceback" not in result.output
+
+
+def test_value_for_a_fixed_joint_is_an_error():
+    result = run("fk", ROBOTS / "six_axis.lsp", "-j", "tool_flange=5")
+    assert result.exit_code == 1 and "'tool_flange' is fixed and takes no value" in result.stderr
+
+
+def test_unknown_robot_suggests_and_ur3_reports_why():
+    result = run("fk", "ur5")
+    assert result.exit_code == 1 and "did you mean 'ur5_robot'" in result.stderr
+    result = run("fk", "ur3")
+    assert result.exit_code == 1 and "No name given for the robot" in result.stderr
+
+
+def test_malformed_urdf_reason_is_shown(tmp_path):
+    bad = tmp_path / "bad.urdf"
+    bad.write_text(
+        '<robot name="r"><link name="a"/><joint name="j" type="revolute">'
+        '<parent link="a"/><child link="missing"/></joint></robot>'
+    )
+    result = run("fk", bad)
+    assert result.exit_code == 1
+    assert "Pinocchio cannot load this URDF" in result.stderr
+    assert "does not specify limits" in result.stderr  # urdfdom's reason, from C stderr
+
+
+# -- joints and robots ---------------------------------------------------------------------
+
+
+def test_joints_lists_movable_joints_in_order():
+    result = run("joints", "tiago_no_hand", "--format", "json")
+    rows = json.loads(result.stdout)
+    model = direct_model("tiago_no_hand")
+    assert [r["name"] for r in rows] == list(model.names)[1:]
+    torso = rows[0]
+    assert torso["type"] == "prismatic" and torso["unit"] == "m"
+    assert torso["limits"] == pytest.approx([0, 0.35])
+    wheel = next(r for r in rows if r["name"] == "wheel_left_joint")
+    assert wheel["type"] == "continuous" and wheel["limits"] is None
+    table = run("joints", ROBOTS / "scara.lsp").stdout
+    assert table.splitlines()[0].split() == ["joint", "type", "axis", "limits", "unit"]
+
+
+def test_robots_lists_names_with_dof():
+    result = run("robots", "--format", "json")
+    entries = {e["name"]: e for e in json.loads(result.stdout)}
+    assert entries["ur5_robot"]["dof"] == 6 and entries["panda"]["dof"] == 9
+    assert entries["talos_full_v2"]["loads"]
+    assert not entries["ur3"]["loads"] and "No name" in entries["ur3"]["problem"]
+    assert "anymal_b_simple_description/anymal" in entries and "anymal" not in entries
+    text = run("robots").stdout
+    assert "Left out, 1 that Pinocchio cannot load" in text and "ur3:" in text
+
+
+# -- batches -------------------------------------------------------------------------
+
+
+def test_batch_npy_equals_single_poses(tmp_path):
+    rng = np.random.default_rng(5)
+    values = rng.uniform(-170, 170, size=(6, 4))
+    batch = tmp_path / "q.npy"
+    np.save(batch, values)
+    out = tmp_path / "poses.npy"
+    result = run(
+        "fk",
+        ROBOTS / "paper_robot.lsp",
+        "--batch",
+        batch,
+        "-o",
+        out,
+        "--frame",
+        "arm4",
+        "--frame",
+        "arm2",
+    )
+    assert result.exit_code == 0, result.output
+    poses = np.load(out)
+    assert poses.shape == (6, 2, 4, 4)
+    for i, row in enumerate(values):
+        single = fk_json(
+            ROBOTS / "paper_robot.lsp",
+            "-j",
+            ",".join(f"arm{k + 1}={float(v)!r}" for k, v in enumerate(row)),
+        )
+        np.testing.assert_allclose(poses[i, 0], single["links"]["arm4"]["matrix"], atol=1e-12)
+        np.testing.assert_allclose(poses[i, 1], single["links"]["arm2"]["matrix"], atol=1e-12)
+
+
+def test_batch_csv_subset_of_joints_to_csv(tmp_path):
+    batch = tmp_path / "q.csv"
+    batch.write_text("arm3,arm1\n10,20\n-30,45\n\n0,0\n")
+    out = tmp_path / "poses.csv"
+    result = run("fk", ROBOTS / "paper_robot.lsp", "--batch", batch, "-o", out, "-j", "arm2=15")
+    assert result.exit_code == 0, result.output
+    rows = list(csv.DictReader(io.StringIO(out.read_text())))
+    assert [r["frame"] for r in rows] == ["arm4"] * 3  # the leaf link by default
+    for row, (q3, q1) in zip(rows, [(10, 20), (-30, 45), (0, 0)]):
+        expected = paper_robot_by_hand(q1, 15, q3)["arm4"]
+        np.testing.assert_allclose([float(row[k]) for k in "xyz"], expected[:3, 3], atol=1e-12)
+        quat = [float(row[k]) for k in ("qx", "qy", "qz", "qw")]
+        np.testing.assert_allclose(np.abs(quat), np.abs(quaternions(expected[:3, :3])), atol=1e-12)
+
+
+def test_batch_errors(tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("arm1,arm2\n10,20\n30,abc\n")
+    result = run("fk", ROBOTS / "paper_robot.lsp", "--batch", bad, "-o", tmp_path / "o.npy")
+    assert result.exit_code == 1 and f"{bad}:3:4: error: 'abc' is not a number" in result.stderr
+    limits = tmp_path / "lim.csv"
+    limits.write_text("arm1\n10\n20\n190\n200\n")
+    result = run("fk", ROBOTS / "paper_robot.lsp", "--batch", limits, "-o", tmp_path / "o.npy")
+    assert result.exit_code == 1
+    assert "row 3 (line 4): arm1 = 190 deg is outside its limits" in result.stderr
+    assert not (tmp_path / "o.npy").exists()
+    result = run(
+        "fk", ROBOTS / "paper_robot.lsp", "--batch", limits, "-o", tmp_path / "o.npy", "--no-limits"
+    )
+    assert result.exit_code == 0 and np.load(tmp_path / "o.npy").shape == (4, 1, 4, 4)
+    shape = tmp_path / "s.npy"
+    np.save(shape, np.zeros((3, 2)))
+    result = run("fk", ROBOTS / "paper_robot.lsp", "--batch", shape, "-o", tmp_path / "o2.npy")
+    assert (
+        result.exit_code == 1
+        and "expected an N x 4 array" in result.stderr
+        and "arm1, arm2, arm3, arm4" in result.stderr
+    )
+    result = run("fk", ROBOTS / "paper_robot.lsp", "--batch", shape, "-o", tmp_path / "o.txt")
+    assert result.exit_code == 2
+
+
+def test_quaternions_match_pinocchio():
+    rng = np.random.default_rng(0)
+    mats = np.array([pin.SE3.Random().rotation for _ in range(200)])
+    mats[0] = np.diag([1, -1, -1])  # w = 0 corner cases
+    mats[1] = np.diag([-1, 1, -1])
+    ours = quaternions(mats)
+    for m, q in zip(mats, ours):
+        ref = pin.Quaternion(m).coeffs()
+        assert np.allclose(q, ref, atol=1e-12) or np.allclose(q, -ref, atol=1e-12)
+    del rng
+
+
+def test_progress_shows_only_on_a_terminal_after_a_second(monkeypatch, capsys):
+    import robosim_cli.fk as fkmod
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    fake = Tty()
+    monkeypatch.setattr(fkmod.sys, "stderr", fake)
+    p = fkmod.Progress(100, "fk")
+    p(50)
+    assert fake.getvalue() == ""  # under a second: silent
+    p.start -= 2
+    p(100)
+    assert "fk: 100/100 (100%)" in fake.getvalue()
