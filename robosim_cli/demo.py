@@ -10,12 +10,18 @@ import click
 from .output import write_atomic
 from .pipeline import compile_file
 
+# The paper's figure: home, main axis rotated, last joint rotated.
+DEMO_POSES = {"home": {}, "main axis rotated": {"arm1": 45.0}, "last joint rotated": {"arm4": 60.0}}
+
 
 def paper_robot_path() -> Path:
     return Path(str(resources.files("robosim_cli.robots").joinpath("paper_robot.lsp")))
 
 
 def run_demo(out_dir: Path) -> None:
+    from .kinematics import Kinematics
+    from .sources import RobotSource, build_model
+
     source = paper_robot_path()
     out = out_dir / "paper_robot.urdf"
     compiled = compile_file(source, out_dir=out_dir)
@@ -25,3 +31,14 @@ def run_demo(out_dir: Path) -> None:
     click.echo(f"  wrote {out} ({len(robot.links)} links, {len(robot.joints)} joints)")
     for j in robot.joints:
         click.echo(f"  joint {j.name:<6} {j.type:<9} {j.parent} -> {j.child}")
+    src = RobotSource("paper_robot", "program", compiled.urdf.text, out_dir)
+    kin = Kinematics(build_model(src), "paper_robot")
+    tip = kin.frame_id("arm4")
+    # The centre of the far face of arm4's box (1 x 5 x 0.5, drawn from its origin).
+    far_end = (0.5, 5.0, 0.25, 1.0)
+    click.echo("  the end of arm4 (Pinocchio forward kinematics):")
+    for label, values in DEMO_POSES.items():
+        (pose,) = kin.poses(kin.configuration(values), [tip])
+        x, y, z = (pose @ far_end)[:3]
+        given = ", ".join(f"{k}={v:g}" for k, v in values.items()) or "all joints 0"
+        click.echo(f"    {label:<19} ({given:<12}) x={x:8.4f} y={y:8.4f} z={z:8.4f}")

@@ -158,6 +158,19 @@ def test_demo_writes_the_paper_robot(tmp_path):
     root = ET.parse(tmp_path / "paper_robot.urdf").getroot()
     assert len(list(root.iter("joint"))) == 4
     assert str(tmp_path / "paper_robot.urdf") in result.stdout
+    import numpy as np
+
+    from conftest import paper_robot_by_hand
+
+    rows = {line.split("(")[0].strip(): line for line in result.stdout.splitlines() if "x=" in line}
+    for label, q in (
+        ("home", ()),
+        ("main axis rotated", (45,)),
+        ("last joint rotated", (0, 0, 0, 60)),
+    ):
+        end = paper_robot_by_hand(*q)["arm4"] @ np.array([0.5, 5.0, 0.25, 1.0])
+        shown = [float(rows[label].split(f"{k}=")[1].split()[0]) for k in "xyz"]
+        np.testing.assert_allclose(shown, end[:3], atol=1e-4)
 
 
 def test_help_has_examples():
