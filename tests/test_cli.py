@@ -159,7 +159,6 @@ def test_demo_writes_the_paper_robot(tmp_path):
     assert len(list(root.iter("joint"))) == 4
     assert str(tmp_path / "paper_robot.urdf") in result.stdout
     import numpy as np
-
     from conftest import paper_robot_by_hand
 
     rows = {line.split("(")[0].strip(): line for line in result.stdout.splitlines() if "x=" in line}

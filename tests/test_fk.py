@@ -11,8 +11,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from click.testing import CliRunner
-
 from conftest import ROBOTS, paper_robot_by_hand
+
 from robosim_cli.cli import cli
 from robosim_cli.fk import quaternions
 from robosim_cli.sources import bundled_robots
