@@ -1,0 +1,412 @@
+"""Forward-kinematics benchmark: `robosim fk --batch` against a hand-written Pinocchio loop.
+
+Run from anywhere:
+
+    python bench/bench_fk.py [--n 200000] [--runs 3] [--pose-runs 10] [--urdfpy-n 2000] [--keep]
+
+Process figures are wall times of whole subprocess runs (interpreter start-up,
+imports, model building, reading q.npy, the loop and writing out.npy all
+included), reported as the best (minimum) of N runs with the median beside
+it. The two batch commands are run alternately, so that drift in the machine's
+speed affects both alike. Generated inputs and outputs go to a temporary
+directory, never into the repository.
+
+Parts:
+  1. a batch of N seeded random UR5 configurations (uniform within the joint
+     limits, in the column order `robosim joints ur5_robot` prints), .npy in,
+     .npy out, one frame (tool0):
+       (a) `robosim fk ur5_robot --rad --batch q.npy --frame tool0 -o out.npy`;
+       (b) a plain Python script (written to the temporary directory) that
+           builds the model with pin.buildModelFromUrdf and loops
+           pin.framesForwardKinematics over the rows;
+     both outputs must agree (np.allclose, atol 1e-9); target robosim/baseline
+     <= 1.3. For comparison, in-process per-configuration figures:
+       (c) yourdfpy (update_cfg + get_transform('tool0'), scene graph, no
+           meshes) on the first --urdfpy-n configurations, extrapolated to N;
+           and Pinocchio's per-configuration time, measured inside the
+           baseline's loop.
+  2. one pose: `robosim fk robots/paper_robot.lsp --joint arm1=45` (target
+     < 1.0 s), and a check with `python -X importtime` that this command
+     imports none of trimesh, yourdfpy, matplotlib.
+
+Exit status: 0 when every target passes, 1 otherwise (2 when a command fails).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+# Targets.
+BATCH_RATIO_MAX = 1.3  # robosim wall time / baseline wall time, N configurations
+ONE_POSE_MAX_S = 1.0  # robosim fk robots/paper_robot.lsp --joint arm1=45
+HEAVY_MODULES = ("trimesh", "yourdfpy", "matplotlib")  # must stay out of a one-pose fk
+
+ROBOT = "ur5_robot"
+FRAME = "tool0"
+ATOL = 1e-9
+
+REPO = Path(__file__).resolve().parent.parent
+ONE_POSE_PROGRAM = "robots/paper_robot.lsp"
+ONE_POSE_ARGS = ["fk", ONE_POSE_PROGRAM, "--joint", "arm1=45"]
+
+
+# The baseline: what a user would write by hand. Phase times go to stdout as JSON.
+BASELINE = '''\
+"""Baseline FK batch: plain Pinocchio, one frame, .npy in, .npy out."""
+import json
+import sys
+import time
+
+t0 = time.perf_counter()
+import numpy as np
+import pinocchio as pin
+
+t1 = time.perf_counter()
+urdf, q_path, out_path, frame = sys.argv[1:5]
+model = pin.buildModelFromUrdf(urdf)
+data = model.createData()
+fid = model.getFrameId(frame)
+t2 = time.perf_counter()
+q = np.load(q_path)
+N = q.shape[0]
+out = np.empty((N, 1, 4, 4))
+t3 = time.perf_counter()
+for i in range(N):
+    pin.framesForwardKinematics(model, data, q[i])
+    out[i, 0] = data.oMf[fid].homogeneous
+t4 = time.perf_counter()
+np.save(out_path, out)
+t5 = time.perf_counter()
+print(json.dumps({"import": t1 - t0, "model": t2 - t1, "load": t3 - t2,
+                  "loop": t4 - t3, "save": t5 - t4, "n": N}))
+'''
+
+
+# -- finding the tools ------------------------------------------------------------
+
+
+def find_executable(name: str) -> str | None:
+    """`name` next to sys.executable first (no pyenv shim in between), else PATH."""
+    beside = Path(sys.executable).parent / name
+    if beside.is_file() and os.access(beside, os.X_OK):
+        return str(beside)
+    return shutil.which(name)
+
+
+def robosim_command() -> list[str]:
+    exe = find_executable("robosim")
+    if exe:
+        return [exe]
+    return [sys.executable, "-m", "robosim_cli.cli"]
+
+
+# -- running and timing ----------------------------------------------------------------
+
+
+class RunFailed(Exception):
+    def __init__(self, cmd: list[str], proc: subprocess.CompletedProcess) -> None:
+        self.cmd = cmd
+        self.proc = proc
+        super().__init__(
+            f"command failed (exit {proc.returncode}): {' '.join(cmd)}\n"
+            f"--- stderr (last 3000 chars) ---\n{proc.stderr[-3000:].strip()}\n"
+            f"--- stdout (first 2000 chars) ---\n{proc.stdout[:2000].strip()}"
+        )
+
+
+def run(cmd: list[str], cwd: Path) -> tuple[float, subprocess.CompletedProcess]:
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, cwd=cwd, stdin=subprocess.DEVNULL, capture_output=True, text=True)
+    elapsed = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise RunFailed(cmd, proc)
+    return elapsed, proc
+
+
+class Timing:
+    def __init__(self, times: list[float]) -> None:
+        self.times = times
+        self.best = min(times)
+        self.median = statistics.median(times)
+
+    def __str__(self) -> str:
+        return f"best {self.best:.3f} s, median {self.median:.3f} s (of {len(self.times)})"
+
+
+# -- part 1: the batch -----------------------------------------------------------------
+
+
+def ur5_columns(robosim: list[str], tmp: Path) -> list[dict]:
+    """The movable joints in `robosim joints` order, limits in radians."""
+    _, proc = run([*robosim, "joints", ROBOT, "--rad", "--format", "json"], tmp)
+    return json.loads(proc.stdout)
+
+
+def random_configurations(columns: list[dict], n: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    lo = np.array([c["limits"][0] if c["limits"] else -math.pi for c in columns])
+    hi = np.array([c["limits"][1] if c["limits"] else math.pi for c in columns])
+    return rng.uniform(lo, hi, size=(n, len(columns)))
+
+
+def check_model_order(urdf: Path, columns: list[dict]) -> None:
+    """The baseline feeds rows to Pinocchio as q: the columns must be q's layout."""
+    import pinocchio as pin
+
+    model = pin.buildModelFromUrdf(str(urdf))
+    names = [model.names[j] for j in range(1, model.njoints)]
+    cols = [c["name"] for c in columns]
+    if names != cols or model.nq != len(cols):
+        raise SystemExit(
+            f"column order {cols} is not Pinocchio's q layout {names} (nq {model.nq}); "
+            "the baseline would compute something else"
+        )
+
+
+def time_yourdfpy(urdf: Path, qs: np.ndarray, names: list[str], runs: int):
+    """Seconds per configuration (best of runs) and the poses, or None without yourdfpy."""
+    try:
+        import yourdfpy
+    except ImportError:
+        return None
+    robot = yourdfpy.URDF.load(str(urdf), load_meshes=False, build_scene_graph=True)
+    order = [names.index(j) for j in robot.actuated_joint_names]
+    cfgs = qs[:, order]
+    poses = np.empty((len(cfgs), 4, 4))
+    robot.update_cfg(cfgs[0])  # warm-up
+    robot.get_transform(FRAME)
+    best = math.inf
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        for i in range(len(cfgs)):
+            robot.update_cfg(cfgs[i])
+            poses[i] = robot.get_transform(FRAME)
+        best = min(best, time.perf_counter() - t0)
+    return best / len(cfgs), poses
+
+
+# -- part 2: one pose --------------------------------------------------------------------
+
+
+IMPORT_LINE = re.compile(r"^import time:\s+\d+\s+\|\s+\d+\s+\|\s*(\S+)\s*$")
+
+
+def heavy_imports(cwd: Path) -> tuple[list[str], int]:
+    """Heavy modules a one-pose fk imports (python -X importtime), and the module count."""
+    code = (
+        "import sys; from robosim_cli.cli import main; "
+        f"sys.argv = ['robosim', *{ONE_POSE_ARGS!r}]; main()"
+    )
+    cmd = [sys.executable, "-X", "importtime", "-c", code]
+    _, proc = run(cmd, cwd)
+    modules = [m.group(1) for m in map(IMPORT_LINE.match, proc.stderr.splitlines()) if m]
+    found = sorted({m for m in modules if m.split(".")[0] in HEAVY_MODULES})
+    return found, len(modules)
+
+
+# -- the benchmark -------------------------------------------------------------------
+
+
+def row(figure: str, measured: str, target: str = "-", ok: bool | None = None):
+    return (figure, measured, target, "-" if ok is None else "PASS" if ok else "FAIL")
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--n", type=int, default=200_000, help="configurations (default 200000)")
+    ap.add_argument("--runs", type=int, default=3, help="timed runs per batch figure (default 3)")
+    ap.add_argument(
+        "--pose-runs", type=int, default=10, help="timed runs of the one-pose fk (default 10)"
+    )
+    ap.add_argument(
+        "--urdfpy-n",
+        type=int,
+        default=2000,
+        help="configurations timed with yourdfpy, in-process (default 2000)",
+    )
+    ap.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    ap.add_argument("--keep", action="store_true", help="keep the temporary directory and print it")
+    args = ap.parse_args()
+
+    robosim = robosim_command()
+    rows: list[tuple[str, str, str, str]] = []
+    try:
+        from robosim_cli.sources import bundled_robots
+
+        urdf = bundled_robots()[ROBOT]
+    except Exception as exc:  # noqa: BLE001 - any failure here means no benchmark
+        print(f"cannot find the {ROBOT} URDF via robosim_cli.sources: {exc}", file=sys.stderr)
+        return 2
+
+    print(f"python:  {sys.executable} ({sys.version.split()[0]})")
+    print(f"robosim: {' '.join(robosim)}")
+    print(f"urdf:    {urdf}")
+    print(
+        f"timing:  wall time of whole subprocess runs, start-up included; best of {args.runs} "
+        f"(one pose: best of {args.pose_runs}), median shown too"
+    )
+    print()
+
+    tmp_ctx = tempfile.TemporaryDirectory(prefix="robosim-bench-fk-")
+    tmp = Path(tmp_ctx.name)
+    keep = args.keep
+    try:
+        # -- part 1 ------------------------------------------------------------------
+        n = args.n
+        print(f"== 1. batch: {n:,} random {ROBOT} configurations, .npy -> .npy, frame {FRAME} ==")
+        columns = ur5_columns(robosim, tmp)
+        names = [c["name"] for c in columns]
+        check_model_order(urdf, columns)
+        qs = random_configurations(columns, n, args.seed)
+        q_path = tmp / "q.npy"
+        np.save(q_path, qs)
+        print(f"  columns (robosim joints order): {', '.join(names)}")
+        print(
+            f"  q.npy: {qs.shape[0]} x {qs.shape[1]} float64, radians, seed {args.seed}, "
+            f"uniform within the limits ({q_path.stat().st_size:,} bytes)"
+        )
+        base_py = tmp / "baseline_fk.py"
+        base_py.write_text(BASELINE)
+        rs_out, bl_out = tmp / "out_robosim.npy", tmp / "out_baseline.npy"
+        rs_cmd = [*robosim, "fk", ROBOT, "--rad", "--batch", str(q_path), "--frame", FRAME]
+        rs_cmd += ["-o", str(rs_out)]
+        bl_cmd = [sys.executable, str(base_py), str(urdf), str(q_path), str(bl_out), FRAME]
+
+        rs_times, bl_times, phases = [], [], []
+        for _ in range(args.runs):  # alternate the two
+            for p in (rs_out, bl_out):
+                p.unlink(missing_ok=True)
+            t, _ = run(rs_cmd, tmp)
+            rs_times.append(t)
+            t, proc = run(bl_cmd, tmp)
+            bl_times.append(t)
+            phases.append(json.loads(proc.stdout.strip().splitlines()[-1]))
+        t_rs, t_bl = Timing(rs_times), Timing(bl_times)
+        ratio = t_rs.best / t_bl.best
+        print(f"  (a) robosim fk:       {t_rs}")
+        print(f"  (b) baseline script:  {t_bl}")
+        print(f"  ratio robosim/baseline (best/best): {ratio:.3f}  (target <= {BATCH_RATIO_MAX})")
+        ph = {k: min(p[k] for p in phases) for k in ("import", "model", "load", "loop", "save")}
+        print(
+            "  baseline phases, in-process (best of runs): "
+            + ", ".join(f"{k} {v * 1000:.0f} ms" for k, v in ph.items())
+        )
+
+        a, b = np.load(rs_out), np.load(bl_out)
+        same_shape = a.shape == b.shape == (n, 1, 4, 4)
+        agree = same_shape and bool(np.allclose(a, b, rtol=0, atol=ATOL))
+        diff = float(np.max(np.abs(a - b))) if a.shape == b.shape else math.inf
+        print(
+            f"  outputs: robosim {a.shape}, baseline {b.shape}; max |diff| {diff:.3g}; "
+            f"np.allclose(atol={ATOL:g}): {'yes' if agree else 'NO'}"
+        )
+
+        pin_per = ph["loop"] / n
+        print(
+            f"  Pinocchio in the baseline loop (in-process, best of {args.runs}): "
+            f"{pin_per * 1e6:.2f} us per configuration "
+            f"(framesForwardKinematics + copying oMf[tool0].homogeneous)"
+        )
+        m = min(args.urdfpy_n, n)
+        yd = time_yourdfpy(urdf, qs[:m], names, args.runs)
+        if yd is None:
+            print("  (c) yourdfpy: not installed, skipped")
+            rows_yd = [row("yourdfpy per configuration", "skipped (no yourdfpy)")]
+        else:
+            yd_per, yd_poses = yd
+            yd_diff = float(np.max(np.abs(yd_poses - b[:m, 0])))
+            print(
+                f"  (c) yourdfpy, in-process, update_cfg + get_transform('{FRAME}') over {m:,} "
+                f"configurations (best of {args.runs}): {yd_per * 1e6:.1f} us per configuration,"
+                f" extrapolated to {n:,}: {yd_per * n:.1f} s "
+                f"({yd_per / pin_per:.0f}x Pinocchio's loop); max |diff| to Pinocchio "
+                f"{yd_diff:.3g}"
+            )
+            rows_yd = [
+                row("yourdfpy per configuration", f"{yd_per * 1e6:.1f} us"),
+                row(f"yourdfpy extrapolated to {n:,}", f"{yd_per * n:.1f} s"),
+            ]
+        rows += [
+            row(f"robosim fk batch {n:,}", f"{t_rs.best:.3f} s"),
+            row(f"baseline script batch {n:,}", f"{t_bl.best:.3f} s"),
+            row("ratio robosim/baseline", f"{ratio:.3f}", f"<= {BATCH_RATIO_MAX}",
+                ratio <= BATCH_RATIO_MAX),
+            row("batch outputs agree", f"{'yes' if agree else 'NO'} (max {diff:.1g})",
+                f"atol {ATOL:g}", agree),
+            row("Pinocchio per configuration", f"{pin_per * 1e6:.2f} us"),
+            *rows_yd,
+        ]
+        print()
+
+        # -- part 2 ------------------------------------------------------------------
+        print(f"== 2. one pose: robosim {' '.join(ONE_POSE_ARGS)} ==")
+        pose_cmd = [*robosim, *ONE_POSE_ARGS]
+        pose_times = []
+        for _ in range(args.pose_runs):
+            t, proc = run(pose_cmd, REPO)
+            pose_times.append(t)
+        t_pose = Timing(pose_times)
+        print(f"  wall time: {t_pose}   (target < {ONE_POSE_MAX_S:g} s)")
+        print("  output:")
+        print("\n".join("    " + ln for ln in proc.stdout.rstrip("\n").splitlines()))
+        heavy, count = heavy_imports(REPO)
+        print(
+            f"  python -X importtime: {count} modules imported; "
+            f"{', '.join(HEAVY_MODULES)}: " + (", ".join(heavy) if heavy else "none")
+        )
+        rows += [
+            row("one pose fk paper_robot.lsp", f"{t_pose.best:.3f} s", f"< {ONE_POSE_MAX_S:g} s",
+                t_pose.best < ONE_POSE_MAX_S),
+            row("one pose imports trimesh/yourdfpy/matplotlib",
+                ", ".join(heavy[:3]) + (" ..." if len(heavy) > 3 else "") if heavy else "none",
+                "none", not heavy),
+        ]
+        print()
+    except RunFailed as exc:
+        print(f"\nERROR: {exc}", file=sys.stderr)
+        print(f"inputs kept in {tmp} (not deleted)", file=sys.stderr)
+        keep = True
+        return 2
+    finally:
+        if keep:
+            print(f"(kept temporary directory {tmp})")
+        else:
+            try:
+                tmp_ctx.cleanup()
+            except OSError:
+                pass
+
+    # -- summary ---------------------------------------------------------------------
+    print(
+        f"== summary (process figures: wall time of whole runs, best of {args.runs}; "
+        f"one pose best of {args.pose_runs}) =="
+    )
+    header = ("figure", "measured", "target", "result")
+    w = [max(len(r[i]) for r in [header, *rows]) for i in range(4)]
+    print("  " + "  ".join(h.ljust(w[i]) for i, h in enumerate(header)))
+    print("  " + "  ".join("-" * w[i] for i in range(4)))
+    for r in rows:
+        print("  " + "  ".join(c.ljust(w[i]) for i, c in enumerate(r)).rstrip())
+    failed = [r[0] for r in rows if r[3] == "FAIL"]
+    print()
+    print(
+        "ALL TARGETS MET" if not failed else f"{len(failed)} target(s) missed: {', '.join(failed)}"
+    )
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
