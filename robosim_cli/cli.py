@@ -25,6 +25,8 @@ Examples:
   robosim fk robots/paper_robot.lsp -j arm1=45   where every link is
   robosim fk ur5_robot --frame tool0         a robot of example-robot-data
   robosim robots                             the names of those robots
+  robosim export ur5_robot -o ur5.glb        posed meshes for any glTF viewer
+  robosim render robots/paper_robot.lsp -o fig.png   the paper's four viewports
 """
 
 
@@ -310,6 +312,7 @@ def fk(source, root, rad, joint_specs, frames, fmt, jacobian, batch, output, no_
 
 def _fk_batch(kin, src, batch, output, frames, base_q, degrees, limits):
     from . import fk as fkmod
+    from .progress import Progress
 
     columns, values, lines = fkmod.read_batch(batch, kin)
     if limits:
@@ -317,7 +320,7 @@ def _fk_batch(kin, src, batch, output, frames, base_q, degrees, limits):
     names = list(frames) or fkmod.leaf_links(src.urdf_text)
     ids = [kin.frame_id(n) for n in names]
     qs = kin.batch_configurations(columns, values, degrees, base_q)
-    poses = kin.batch_poses(qs, ids, fkmod.Progress(len(qs), "fk"))
+    poses = kin.batch_poses(qs, ids, Progress(len(qs), "fk"))
     fkmod.write_batch(output, poses, names)
     click.echo(
         f"wrote {output}: {len(qs)} configurations x {len(names)} frames ({', '.join(names)})",
@@ -372,6 +375,134 @@ def robots(fmt):
         click.echo(json.dumps([e.to_json() for e in entries], indent=2))
     else:
         click.echo(render_catalog(entries))
+
+
+# -- meshes and pictures: export, render ------------------------------------------------
+
+
+def _drawing_options(f):
+    f = click.option(
+        "--from", "from_", metavar="OBJECT", help="Draw OBJECT with all its descendants."
+    )(f)
+    f = click.option("--part", metavar="OBJECT", help="Draw OBJECT alone, in its own frame.")(f)
+    f = click.option(
+        "--sections",
+        type=click.IntRange(min=3),
+        default=48,
+        show_default=True,
+        help="Facets around cylinders, cones and spheres (48 looks round; boxes "
+        "always keep their 8 corners).",
+    )(f)
+    return click.option("--no-limits", is_flag=True, help="Allow values outside the limits.")(f)
+
+
+@cli.command(
+    epilog="""
+\b
+Examples:
+  robosim export robots/paper_robot.lsp -j arm1=45 -o pose.glb
+  robosim export talos_full_v2 -o talos.glb
+  robosim export robots/scara.lsp -o scara.stl
+  robosim export robots/paper_robot.lsp --sweep arm1=0:90:30 --fps 15 -o sweep.glb
+  robosim export robots/paper_robot.lsp --sweep arm4=0:180:10 -o frames/pose_%03d.stl
+  robosim export robots/paper_robot.lsp --part arm3 -o arm3.glb
+"""
+)
+@_source_options
+@_joint_option
+@click.option(
+    "-o",
+    "--output",
+    required=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="OUT.glb, .gltf, .stl, .obj or .ply; a name with %03d writes a series.",
+)
+@click.option(
+    "--sweep",
+    "sweeps",
+    multiple=True,
+    metavar="NAME=FROM:TO[:STEPS]",
+    help="Move joints together over STEPS keyframes (default 30): a glTF animation, "
+    "or one file per step with a numbered output name.",
+)
+@click.option(
+    "--fps",
+    type=click.FloatRange(min=0.1),
+    default=15.0,
+    show_default=True,
+    help="Keyframes per second of a sweep's animation.",
+)
+@_drawing_options
+def export(source, root, rad, joint_specs, output, sweeps, fps, no_limits, sections, part, from_):
+    """The posed robot as a mesh file, in world coordinates.
+
+    GLB/glTF keep one node per link, named after it, with its colours, the
+    real meshes of URDF robots, and polylines as line primitives. STL, OBJ and
+    PLY hold one merged mesh (lines left out). Cylinders, cones and spheres
+    are tessellated with --sections facets.
+    """
+    from . import export as ex
+    from .output import write_atomic
+
+    fmt = ex.output_format(output)
+    series = ex.SERIES_RE.search(output.name) is not None
+    if part and from_:
+        raise click.UsageError("give --part or --from, not both")
+    if series and not sweeps:
+        raise click.UsageError(f"-o {output}: a numbered series needs --sweep")
+    if sweeps and not series and fmt not in (".glb", ".gltf"):
+        raise click.UsageError(
+            f"-o {output}: an animated sweep needs .glb or .gltf; for {fmt} snapshots use a "
+            f"numbered name such as pose_%03d{fmt}"
+        )
+    try:
+        parsed = [ex.parse_sweep(s) for s in sweeps]
+    except ValueError as exc:
+        raise click.BadParameter(str(exc), param_hint="'--sweep'") from exc
+    src, kin = _load(source, root)
+    degrees = not rad
+    values = _joint_values(kin, joint_specs)
+    base_q = kin.configuration(values, degrees, limits=not no_limits)
+    notify = lambda msg: click.echo(f"note: {msg}", err=True)  # noqa: E731
+    links = ex.geometry(src, sections, notify)
+    sel = ex.select(src, kin, part, from_)
+    ex.check_not_empty(links, sel)
+    if not parsed:
+        write_atomic({output: ex.scene_bytes(fmt, links, ex.link_poses(kin, base_q, sel), notify)})
+        click.echo(f"wrote {output}: {len(sel.links)} links", err=True)
+        return
+    steps = ex.sweep_steps(parsed)
+    qs = []
+    for k in range(steps):
+        step_values = dict(values)
+        for s in parsed:
+            step_values[s.joint] = s.start + (s.stop - s.start) * k / (steps - 1)
+        qs.append(kin.configuration(step_values, degrees, limits=not no_limits))
+    from .progress import Progress
+
+    progress = Progress(steps, "export")
+    if series:
+        files = {}
+        for k, path in enumerate(ex.series_paths(output, steps)):
+            files[path] = ex.scene_bytes(fmt, links, ex.link_poses(kin, qs[k], sel), notify)
+            progress(k + 1)
+        write_atomic(files)
+        click.echo(f"wrote {steps} files: {min(files)} .. {max(files)}", err=True)
+        return
+    import numpy as np
+
+    from .gltf import Animation
+
+    frames = [ex.link_poses(kin, q, sel) for q in qs]
+    anim = Animation(
+        np.arange(steps) / fps, {n: np.stack([f[n] for f in frames]) for n in frames[0]}
+    )
+    write_atomic({output: ex.scene_bytes(fmt, links, frames[0], notify, anim)})
+    click.echo(
+        f"wrote {output}: {len(sel.links)} links, {steps} keyframes at {fps:g} fps "
+        f"({steps / fps:.2f} s)",
+        err=True,
+    )
 
 
 def main() -> None:

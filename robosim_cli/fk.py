@@ -6,8 +6,6 @@ import csv
 import io
 import json
 import math
-import sys
-import time
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -15,6 +13,7 @@ import numpy as np
 
 from .errors import CompileError, InputError, JointValueError, Pos, error, remember_source
 from .kinematics import JointInfo, Kinematics, pose_fields
+from .transforms import quaternions
 
 
 def parse_joint_values(specs: Sequence[str]) -> dict[str, str]:
@@ -261,75 +260,6 @@ def leaf_links(urdf_text: str) -> list[str]:
         j.find("parent").get("link") for j in root.iter("joint") if j.find("parent") is not None
     }
     return [link.get("name") for link in root.iter("link") if link.get("name") not in parents]
-
-
-class Progress:
-    """A progress line on stderr, only for a terminal and work longer than a second."""
-
-    def __init__(self, total: int, label: str) -> None:
-        self.total, self.label = total, label
-        self.start = time.perf_counter()
-        self.shown = False
-        self.enabled = sys.stderr.isatty()
-
-    def __call__(self, done: int) -> None:
-        elapsed = time.perf_counter() - self.start
-        if not self.enabled or (elapsed < 1.0 and not self.shown):
-            return
-        self.shown = True
-        pct = 100 * done / max(1, self.total)
-        sys.stderr.write(f"\r{self.label}: {done}/{self.total} ({pct:3.0f}%) {elapsed:5.1f} s")
-        if done >= self.total:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
-
-
-def quaternions(rot: np.ndarray) -> np.ndarray:
-    """(..., 3, 3) rotation matrices -> (..., 4) quaternions x y z w (w >= 0)."""
-    m = rot
-    t = np.stack(
-        [
-            1 + m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2],
-            1 + m[..., 0, 0] - m[..., 1, 1] - m[..., 2, 2],
-            1 - m[..., 0, 0] + m[..., 1, 1] - m[..., 2, 2],
-            1 - m[..., 0, 0] - m[..., 1, 1] + m[..., 2, 2],
-        ],
-        axis=-1,
-    )
-    best = np.argmax(t, axis=-1)  # Shepperd: divide by the largest, for stability
-    q = np.empty(m.shape[:-2] + (4,))
-    s = np.sqrt(np.maximum(np.take_along_axis(t, best[..., None], -1)[..., 0], 1e-300)) * 2
-    cases = [
-        (
-            s / 4,
-            (m[..., 2, 1] - m[..., 1, 2]) / s,
-            (m[..., 0, 2] - m[..., 2, 0]) / s,
-            (m[..., 1, 0] - m[..., 0, 1]) / s,
-        ),
-        (
-            (m[..., 2, 1] - m[..., 1, 2]) / s,
-            s / 4,
-            (m[..., 0, 1] + m[..., 1, 0]) / s,
-            (m[..., 0, 2] + m[..., 2, 0]) / s,
-        ),
-        (
-            (m[..., 0, 2] - m[..., 2, 0]) / s,
-            (m[..., 0, 1] + m[..., 1, 0]) / s,
-            s / 4,
-            (m[..., 1, 2] + m[..., 2, 1]) / s,
-        ),
-        (
-            (m[..., 1, 0] - m[..., 0, 1]) / s,
-            (m[..., 0, 2] + m[..., 2, 0]) / s,
-            (m[..., 1, 2] + m[..., 2, 1]) / s,
-            s / 4,
-        ),
-    ]
-    for k, (w, x, y, z) in enumerate(cases):
-        sel = best == k
-        q[sel] = np.stack([x, y, z, w], axis=-1)[sel]
-    q *= np.where(q[..., 3:4] < 0, -1.0, 1.0)
-    return q
 
 
 def write_batch(out: Path, poses: np.ndarray, frames: list[str]) -> None:

@@ -14,8 +14,8 @@ from click.testing import CliRunner
 from conftest import ROBOTS, paper_robot_by_hand
 
 from robosim_cli.cli import cli
-from robosim_cli.fk import quaternions
 from robosim_cli.sources import bundled_robots
+from robosim_cli.transforms import quaternions
 
 
 def run(*args):
@@ -331,7 +331,7 @@ def test_quaternions_match_pinocchio():
 
 
 def test_progress_shows_only_on_a_terminal_after_a_second(monkeypatch, capsys):
-    import robosim_cli.fk as fkmod
+    import robosim_cli.progress as fkmod
 
     class Tty(io.StringIO):
         def isatty(self):

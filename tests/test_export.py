@@ -1,0 +1,259 @@
+"""robosim export: GLB nodes and transforms, box corners, animations, series, errors."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from conftest import ROBOTS, ROOT, paper_robot_by_hand
+from glb import Glb
+
+from robosim_cli.cli import cli
+
+PAPER = ROBOTS / "paper_robot.lsp"
+BOX_CORNERS = {"robot": (2, 3, 0.5), "arm3": (1, 5, 0.5), "arm4": (1, 5, 0.5)}
+
+
+def run(*args):
+    return CliRunner().invoke(cli, [str(a) for a in args])
+
+
+def corners(size) -> np.ndarray:
+    sx, sy, sz = size
+    return np.array([[x, y, z, 1.0] for x in (0, sx) for y in (0, sy) for z in (0, sz)])
+
+
+def test_glb_nodes_are_links_posed_by_the_placement_rules(tmp_path):
+    out = tmp_path / "pose.glb"
+    result = run("export", PAPER, "-j", "arm1=45,arm3=-30", "-o", out)
+    assert result.exit_code == 0, result.output
+    glb = Glb(out)
+    expected = paper_robot_by_hand(45, 0, -30)
+    assert [n["name"] for n in glb.json["nodes"]] == ["robot", "arm1", "arm2", "arm3", "arm4"]
+    for name, m in expected.items():
+        np.testing.assert_allclose(glb.node_matrix(name), m, atol=1e-6)
+    # Box vertices, posed into the world, are exactly D_O applied to the drawn corners.
+    for name, size in BOX_CORNERS.items():
+        (prim,) = glb.primitives(name)
+        local = glb.accessor(prim["attributes"]["POSITION"]).astype(float)
+        world = local @ glb.node_matrix(name)[:3, :3].T + glb.node_matrix(name)[:3, 3]
+        want = (expected[name] @ corners(size).T).T[:, :3]
+        assert len(world) == 8
+        got = sorted(map(tuple, np.round(world, 5)))
+        assert got == sorted(map(tuple, np.round(want, 5)))
+
+
+def test_colours_become_materials(tmp_path, write):
+    src = write(
+        "(a (children (b)) (a-kind-of (box0)) (width 1) (length 1) (height 1) (color (1 0 0)))\n"
+        "(b (parents (a)) (a-kind-of (sphere0)) (radius 0.5) (color (0 0 255 0.5)))"
+    )
+    out = tmp_path / "c.glb"
+    assert run("export", src, "-o", out).exit_code == 0
+    glb = Glb(out)
+    mats = glb.json["materials"]
+    colour = {
+        n: mats[glb.primitives(n)[0]["material"]]["pbrMetallicRoughness"]["baseColorFactor"]
+        for n in ("a", "b")
+    }
+    assert colour == {"a": [1, 0, 0, 1], "b": [0, 0, 1, 0.5]}
+    assert mats[glb.primitives("b")[0]["material"]]["alphaMode"] == "BLEND"
+
+
+def test_polylines_are_line_primitives_in_glb_and_left_out_of_stl(tmp_path, write):
+    src = write(
+        "(r (a-kind-of (rect)) (width 2) (height 1) (children (b)))\n"
+        "(b (parents (r)) (a-kind-of (box0)) (width 1) (length 1) (height 1))"
+    )
+    out = tmp_path / "lines.glb"
+    assert run("export", src, "-o", out).exit_code == 0
+    glb = Glb(out)
+    (prim,) = glb.primitives("r")
+    assert prim["mode"] == 1  # LINES
+    idx = glb.accessor(prim["indices"]).reshape(-1, 2)
+    pts = glb.accessor(prim["attributes"]["POSITION"])
+    assert len(idx) == 3  # Table 1's rect: an open polyline of 3 segments
+    np.testing.assert_allclose(pts[0], [-1, -0.5, 0])
+    result = run("export", src, "-o", tmp_path / "lines.stl")
+    assert result.exit_code == 0 and "1 polyline(s) left out" in result.stderr
+
+
+def test_stl_is_one_watertight_mesh(tmp_path, write):
+    import trimesh
+
+    src = write(
+        "(base (a-kind-of (box0)) (width 1) (length 1) (height 0.2) (children (post)))\n"
+        "(post (parents (base)) (a-kind-of (cyl)) (radius 0.1) (depth 1) (model_point (0.5 0.5 0.5))\n"
+        "  (children (ball)))\n"
+        "(ball (parents (post)) (a-kind-of (sphere0)) (radius 0.2) (model_point (0 0 1.5)) (children (tip)))\n"
+        "(tip (parents (ball)) (a-kind-of (cone0)) (radius 0.1) (depth 0.3) (model_point (0 0 0.5)))"
+    )
+    for fmt in ("stl", "ply", "obj"):
+        out = tmp_path / f"m.{fmt}"
+        assert run("export", src, "-o", out, "--sections", "32").exit_code == 0
+        mesh = trimesh.load(out, force="mesh")
+        assert mesh.is_watertight, fmt
+        assert len(mesh.split(only_watertight=True)) == 4
+    # The box keeps its 8 corners exactly.
+    mesh = trimesh.load(tmp_path / "m.stl")
+    for corner in [(0, 0, 0), (1, 1, 0.2), (1, 0, 0.2)]:
+        assert np.min(np.linalg.norm(mesh.vertices - corner, axis=1)) < 1e-6
+
+
+def test_sections_control_tessellation(tmp_path, write):
+    src = write("(a (a-kind-of (cyl)) (radius 1) (depth 1) (children (b)))\n(b (parents (a)))")
+    counts = {}
+    for n in (12, 96):
+        out = tmp_path / f"c{n}.glb"
+        assert run("export", src, "--sections", n, "-o", out).exit_code == 0
+        glb = Glb(out)
+        counts[n] = glb.json["accessors"][glb.primitives("a")[0]["attributes"]["POSITION"]]["count"]
+    assert counts[96] > 6 * counts[12]
+
+
+def test_sweep_animation_channels_and_keyframes(tmp_path):
+    out = tmp_path / "sweep.glb"
+    result = run(
+        "export", PAPER, "--sweep", "arm1=0:90:7", "--sweep", "arm4=0:-60", "--fps", "12", "-o", out
+    )
+    assert result.exit_code == 0, result.output
+    glb = Glb(out)
+    (anim,) = glb.json["animations"]
+    assert len(anim["channels"]) == 2 * 5  # translation + rotation per link
+    assert {c["target"]["path"] for c in anim["channels"]} == {"translation", "rotation"}
+    sampler = anim["samplers"][0]
+    times = glb.accessor(sampler["input"])
+    np.testing.assert_allclose(times, np.arange(7) / 12, atol=1e-7)
+    # Keyframe k of arm4 is the pose at arm1 = 15k, arm4 = -10k.
+    node = [n["name"] for n in glb.json["nodes"]].index("arm4")
+    tr = next(c for c in anim["channels"] if c["target"] == {"node": node, "path": "translation"})
+    keys = glb.accessor(anim["samplers"][tr["sampler"]]["output"])
+    assert keys.shape == (7, 3)
+    for k in range(7):
+        np.testing.assert_allclose(
+            keys[k], paper_robot_by_hand(15 * k, 0, 0, -10 * k)["arm4"][:3, 3], atol=1e-5
+        )
+
+
+def test_numbered_series(tmp_path):
+    pattern = tmp_path / "frames" / "pose_%03d.stl"
+    result = run("export", PAPER, "--sweep", "arm4=0:90:4", "-o", pattern)
+    assert result.exit_code == 0, result.output
+    assert sorted(p.name for p in (tmp_path / "frames").iterdir()) == [
+        f"pose_{k:03d}.stl" for k in range(4)
+    ]
+
+
+def test_part_and_from(tmp_path):
+    out = tmp_path / "part.glb"
+    assert run("export", PAPER, "--part", "arm3", "-j", "arm1=30", "-o", out).exit_code == 0
+    glb = Glb(out)
+    assert [n["name"] for n in glb.json["nodes"]] == ["arm3"]
+    np.testing.assert_allclose(glb.node_matrix("arm3"), np.eye(4), atol=1e-7)  # its own frame
+    out = tmp_path / "from.glb"
+    assert run("export", PAPER, "--from", "arm2", "-j", "arm1=30", "-o", out).exit_code == 0
+    glb = Glb(out)
+    assert [n["name"] for n in glb.json["nodes"]] == ["arm2", "arm3", "arm4"]
+    np.testing.assert_allclose(glb.node_matrix("arm4"), paper_robot_by_hand(30)["arm4"], atol=1e-6)
+
+
+def test_urdf_robot_exports_its_real_meshes_with_colours(tmp_path):
+    out = tmp_path / "talos.glb"
+    result = run("export", "talos_full_v2", "-o", out)
+    assert result.exit_code == 0, result.output
+    glb = Glb(out)
+    with_mesh = [n for n in glb.json["nodes"] if "mesh" in n]
+    assert len(with_mesh) > 40
+    colours = {tuple(m["pbrMetallicRoughness"]["baseColorFactor"]) for m in glb.json["materials"]}
+    assert (0.1, 0.1, 0.1, 1.0) in colours  # talos' FlatBlack material
+    positions = sum(
+        glb.json["accessors"][p["attributes"]["POSITION"]]["count"]
+        for n in with_mesh
+        for p in glb.json["meshes"][n["mesh"]]["primitives"]
+    )
+    assert positions > 50000
+
+
+@pytest.mark.parametrize(
+    "args, code, message",
+    [
+        (["-o", "{tmp}/x.fbx"], 1, "unknown format .fbx"),
+        (["-o", "{tmp}/file.txt/x.glb"], 1, "cannot write"),
+        (["--part", "arm3", "--from", "arm2", "-o", "{tmp}/x.glb"], 2, "not both"),
+        (["--sweep", "arm1=0:90", "-o", "{tmp}/x.stl"], 2, "numbered name"),
+        (["--sweep", "arm1=0:x", "-o", "{tmp}/x.glb"], 2, "must be numbers"),
+        (["--sweep", "arm1=0:400", "-o", "{tmp}/x.glb"], 1, "outside its limits"),
+        (["--sweep", "arm1=0:90:5", "--sweep", "arm2=0:9:6", "-o", "{tmp}/x.glb"], 1, "same steps"),
+        (["-o", "{tmp}/p_%02d.glb"], 2, "needs --sweep"),
+        (["--part", "arm9", "-o", "{tmp}/x.glb"], 1, "unknown link 'arm9'"),
+    ],
+)
+def test_export_errors(tmp_path, args, code, message):
+    (tmp_path / "file.txt").write_text("a file, not a folder")
+    result = run("export", PAPER, *[a.replace("{tmp}", str(tmp_path)) for a in args])
+    assert result.exit_code == code, result.output
+    assert message in result.output
+    assert not list(tmp_path.glob("*.glb")) and not list(tmp_path.glob("*.tmp"))
+
+
+def test_empty_scene_is_an_error(tmp_path, write):
+    src = write("(a (children (b)))\n(b (parents (a)))")
+    result = run("export", src, "-o", tmp_path / "e.glb")
+    assert result.exit_code == 1 and "nothing to draw" in result.stderr
+    assert not (tmp_path / "e.glb").exists()
+
+
+# -- the Khronos glTF Validator --------------------------------------------------------
+
+VALIDATOR = ROOT / "tests" / "js"
+
+
+def _validator_missing() -> str | None:
+    if shutil.which("node") is None:
+        return "node is not installed"
+    if not (VALIDATOR / "node_modules" / "gltf-validator").is_dir():
+        return "gltf-validator is not installed (npm ci --prefix tests/js)"
+    return None
+
+
+def validate(*paths: Path) -> list[dict]:
+    missing = _validator_missing()
+    if missing:
+        if os.environ.get("CI") or os.environ.get("ROBOSIM_REQUIRE_VALIDATOR"):
+            pytest.fail(f"the glTF validator must run in CI: {missing}")
+        pytest.skip(f"glTF validator unavailable: {missing}")
+    out = subprocess.run(
+        ["node", str(VALIDATOR / "validate.js"), *map(str, paths)],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return [json.loads(line) for line in out.stdout.splitlines()]
+
+
+def test_every_glb_passes_the_khronos_validator(tmp_path, write):
+    lines = write(
+        "(r (a-kind-of (rect)) (width 2) (height 1) (children (b)))\n"
+        "(b (parents (r)) (a-kind-of (cone0)) (radius 0.3) (depth 1) (color (0 0 1 0.4)))"
+    )
+    files = {
+        "pose.glb": [PAPER, "-j", "arm1=45"],
+        "sweep.glb": [PAPER, "--sweep", "arm1=0:90:5"],
+        "pose.gltf": [PAPER],
+        "lines.glb": [lines],
+        "talos.glb": ["talos_full_v2"],
+        "ur5.glb": ["ur5_robot", "--sweep", "shoulder_pan_joint=0:90:4"],
+        "scara.glb": [ROBOTS / "scara.lsp"],
+    }
+    for name, args in files.items():
+        result = run("export", *args, "-o", tmp_path / name)
+        assert result.exit_code == 0, result.output
+    for report in validate(*(tmp_path / n for n in files)):
+        assert report["errors"] == 0, report
+        assert report["warnings"] == 0, report
