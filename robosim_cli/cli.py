@@ -505,6 +505,60 @@ def export(source, root, rad, joint_specs, output, sweeps, fps, no_limits, secti
     )
 
 
+@cli.command(
+    epilog="""
+\b
+Examples:
+  robosim render robots/paper_robot.lsp -o figure.png
+  robosim render robots/paper_robot.lsp --pose "" --pose arm1=45 --pose arm4=60 -o paper.png
+  robosim render talos_full_v2 --labels -o talos.png
+  robosim render robots/six_axis.lsp --from wrist1 -o wrist.png
+"""
+)
+@_source_options
+@_joint_option
+@click.option(
+    "--pose",
+    "pose_specs",
+    multiple=True,
+    metavar='"a=10,b=20"',
+    help='One row of viewports per pose (repeatable; "" is home). '
+    "Without --pose: one row at the --joint values.",
+)
+@click.option(
+    "-o",
+    "--output",
+    required=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="The picture, a .png file.",
+)
+@click.option("--labels", is_flag=True, help="Write link names at their origins.")
+@_drawing_options
+def render(
+    source, root, rad, joint_specs, pose_specs, output, labels, no_limits, sections, part, from_
+):
+    """The paper's figure: each pose a row of four viewports (top, front,
+    side, isometric), shaded, on a ground grid. Needs no display or GPU.
+
+    --pose values add to the --joint ones.
+    """
+    from .errors import InputError
+    from .figure import figure_rows
+    from .render import render_figure
+
+    if output.suffix.lower() != ".png":
+        raise InputError(f"-o {output}: render writes a .png picture")
+    if part and from_:
+        raise click.UsageError("give --part or --from, not both")
+    src, kin = _load(source, root)
+    base = _joint_values(kin, joint_specs)
+    poses = [(spec, _joint_values(kin, (spec,))) for spec in pose_specs] or [(None, {})]
+    notify = lambda msg: click.echo(f"note: {msg}", err=True)  # noqa: E731
+    rows = figure_rows(src, kin, base, poses, not rad, not no_limits, sections, part, from_, notify)
+    render_figure(rows, output, labels=labels, title=src.name)
+    click.echo(f"wrote {output}: {len(rows)} pose(s) x 4 viewports", err=True)
+
+
 def main() -> None:
     cli(prog_name="robosim")
 
