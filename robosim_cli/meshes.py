@@ -104,7 +104,7 @@ class MeshCache:
 
 def _load_mesh_file(path: Path) -> list[Visual]:
     try:
-        loaded = trimesh.load(path, process=False)
+        loaded = trimesh.load(path)  # merges duplicate vertices: STL files repeat them per face
     except (ValueError, OSError, KeyError, IndexError) as exc:
         raise InputError(f"cannot read mesh {path}: {exc}") from exc
     if isinstance(loaded, trimesh.Scene):

@@ -12,6 +12,16 @@ from typing import BinaryIO
 from .errors import InputError
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+# mkstemp makes 0600 files; a written output should get the usual permissions.
+FILE_MODE = 0o666 & ~_umask()
+
+
 def write_atomic(files: dict[Path, bytes]) -> None:
     """Write every file to a temporary neighbour first, then move them all in place."""
     staged: list[tuple[str, Path]] = []
@@ -22,6 +32,7 @@ def write_atomic(files: dict[Path, bytes]) -> None:
             staged.append((tmp, path))
             with os.fdopen(fd, "wb") as fh:
                 fh.write(data)
+            os.chmod(tmp, FILE_MODE)
         for tmp, path in staged:
             os.replace(tmp, path)
     except OSError as exc:
@@ -43,6 +54,7 @@ def atomic_file(path: Path) -> Iterator[BinaryIO]:
     try:
         with os.fdopen(fd, "wb") as fh:
             yield fh
+        os.chmod(tmp, FILE_MODE)
         os.replace(tmp, path)
     except OSError as exc:
         raise InputError(f"cannot write {path}: {exc.strerror or exc}") from exc

@@ -216,3 +216,15 @@ def test_no_input_gives_a_traceback(write, parts):
     assert result.exception is None or isinstance(result.exception, SystemExit), repr(
         result.exception
     )
+
+
+def test_outputs_get_ordinary_permissions(write):
+    import os
+    import stat
+
+    src = write(TWO_LINKS)
+    assert run("compile", src).exit_code == 0
+    mode = stat.S_IMODE(os.stat(src.with_suffix(".urdf")).st_mode)
+    umask = os.umask(0)
+    os.umask(umask)
+    assert mode == 0o666 & ~umask

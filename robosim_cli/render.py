@@ -1,0 +1,560 @@
+"""Pictures of posed robots: the paper's four AutoCAD viewports per pose.
+
+`render_figure` draws one row per pose, each row being four 400 x 400 px
+viewports (top, front, side, isometric) with one shared scale, a ground grid
+and flat (Lambert) shading. It projects the geometry itself and paints it on
+plain 2D axes, farthest faces first (the painter's algorithm), which is both
+exact for orthographic views and much faster than mplot3d:
+
+1. meshes heavier than `face_budget` are reduced by vertex clustering (snap to
+   a voxel grid, merge, drop degenerate and duplicate faces);
+2. faces and segments much larger than the scene's detail are split, so that
+   sorting by centroid depth stays right where big faces meet small parts;
+3. per viewport: project, cull back faces of closed meshes, shade each face
+   from its normal with a light fixed relative to the viewer, sort by depth
+   and draw everything as one PolyCollection.
+
+matplotlib is imported inside `render_figure` only, so `robosim --help` and
+every other command stay fast.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputError
+from .output import atomic_file
+from .scene import WorldPart
+
+TILE_PX = 400  # each viewport is TILE_PX x TILE_PX pixels
+DPI = 100
+HEADER_PX = 24  # viewport title strip, inside the tile
+TITLE_PX = 22  # extra strip for the figure title (reserved in every tile, drawn once)
+PAD_PX = 14  # free margin around the drawing
+
+BACKGROUND = "#f6f7f9"
+HEADER_BG = "#e7eaef"
+BORDER = "#b9bfc8"
+TEXT = "#1f2329"
+GRID = "#d3d7de"
+GRID_AXIS = "#aab1bb"
+
+AMBIENT = 0.38
+DIFFUSE = 0.62
+# Light direction in view space (x right, y up, z toward the viewer): from the
+# upper left, in front. Fixed relative to the viewer so every viewport reads.
+LIGHT = np.array([-0.45, 0.55, 0.70]) / np.linalg.norm([-0.45, 0.55, 0.70])
+
+SMALL_PART_FACES = 256  # parts this light keep their geometry when decimating
+SPLIT_DIVISIONS = 40  # faces/segments longer than diagonal/this are split for sorting
+
+
+def _view_matrix(toward: tuple[float, float, float], up: tuple[float, float, float]) -> np.ndarray:
+    """Rows: screen right, screen up, toward the viewer (an orthonormal right-handed frame)."""
+    t = np.asarray(toward, float)
+    t /= np.linalg.norm(t)
+    u = np.asarray(up, float)
+    u = u - u.dot(t) * t
+    u /= np.linalg.norm(u)
+    r = np.cross(u, t)
+    return np.array([r, u, t])
+
+
+_ISO_ELEV = math.atan(1 / math.sqrt(2))  # 35.26 degrees: the true isometric
+_ISO_AZIM = math.radians(-45.0)
+VIEWS: tuple[tuple[str, np.ndarray], ...] = (
+    ("top", _view_matrix((0, 0, 1), (0, 1, 0))),  # looks down -z: x right, y up
+    ("front", _view_matrix((0, -1, 0), (0, 0, 1))),  # looks along +y: x right, z up
+    ("side", _view_matrix((1, 0, 0), (0, 0, 1))),  # looks along -x: y right, z up
+    (
+        "isometric",
+        _view_matrix(
+            (
+                math.cos(_ISO_ELEV) * math.cos(_ISO_AZIM),
+                math.cos(_ISO_ELEV) * math.sin(_ISO_AZIM),
+                math.sin(_ISO_ELEV),
+            ),
+            (0, 0, 1),
+        ),
+    ),
+)
+
+
+# -- geometry preparation -----------------------------------------------------
+
+
+@dataclass
+class _Mesh:
+    vertices: np.ndarray  # (N, 3)
+    faces: np.ndarray  # (M, 3)
+    rgba: np.ndarray  # (4,)
+    closed: bool
+
+
+@dataclass
+class _Soup:
+    """One row's drawable geometry as independent triangles and segments."""
+
+    tris: np.ndarray  # (M, 3, 3)
+    normals: np.ndarray  # (M, 3) unit
+    tri_rgba: np.ndarray  # (M, 4)
+    closed: np.ndarray  # (M,) bool: cull back faces
+    segs: np.ndarray  # (K, 2, 3)
+    seg_rgba: np.ndarray  # (K, 4)
+
+
+def _valid_faces(part: WorldPart) -> np.ndarray | None:
+    if part.faces is None:
+        return None
+    f = np.asarray(part.faces, dtype=np.int64).reshape(-1, 3)
+    n = len(part.vertices)
+    f = f[((f >= 0) & (f < n)).all(axis=1)]
+    return f if len(f) else None
+
+
+def _valid_segments(part: WorldPart) -> np.ndarray | None:
+    if part.segments is None:
+        return None
+    s = np.asarray(part.segments, dtype=np.int64).reshape(-1, 2)
+    n = len(part.vertices)
+    s = s[((s >= 0) & (s < n)).all(axis=1)]
+    return s if len(s) else None
+
+
+def _weld(vertices: np.ndarray) -> np.ndarray:
+    """Index of each vertex among the distinct positions (to 1e-6 of the part's size)."""
+    lo = vertices.min(axis=0)
+    span = float(np.ptp(vertices, axis=0).max()) or 1.0
+    q = np.rint((vertices - lo) * ((2**20 - 1) / span)).astype(np.int64)
+    key = (q[:, 0] << 42) | (q[:, 1] << 21) | q[:, 2]
+    return np.unique(key, return_inverse=True)[1].reshape(-1)
+
+
+def is_closed(vertices: np.ndarray, faces: np.ndarray) -> bool:
+    """Whether the triangles bound a volume: every edge is shared by exactly two
+    faces that run it in opposite directions (after welding coincident vertices)."""
+    if len(faces) < 4:
+        return False
+    f = _weld(np.asarray(vertices, float))[faces]
+    f = f[(f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 2] != f[:, 0])]
+    if len(f) < 4:
+        return False
+    n = int(f.max()) + 1
+    a = f.reshape(-1)
+    b = f[:, [1, 2, 0]].reshape(-1)
+    directed = np.sort(a * n + b)
+    if (np.diff(directed) == 0).any():
+        return False
+    reverse = b * n + a
+    i = np.searchsorted(directed, reverse).clip(max=len(directed) - 1)
+    return bool((directed[i] == reverse).all())
+
+
+def _signed_volume(vertices: np.ndarray, faces: np.ndarray) -> float:
+    v = vertices[faces]
+    return float(np.einsum("ij,ij->i", v[:, 0], np.cross(v[:, 1], v[:, 2])).sum()) / 6.0
+
+
+def _area(vertices: np.ndarray, faces: np.ndarray) -> float:
+    v = vertices[faces]
+    return 0.5 * float(np.linalg.norm(np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0]), axis=1).sum())
+
+
+def _cluster(
+    vertices: np.ndarray, faces: np.ndarray, origin: np.ndarray, cell: float, dims: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Vertex clustering on a grid of `cell`-sized voxels anchored at `origin`."""
+    q = np.floor((vertices - origin) / cell).astype(np.int64)
+    q = np.clip(q, 0, dims - 1)
+    key = (q[:, 0] * dims[1] + q[:, 1]) * dims[2] + q[:, 2]
+    uniq, inv = np.unique(key, return_inverse=True)
+    inv = inv.reshape(-1)
+    count = np.bincount(inv, minlength=len(uniq)).astype(float)[:, None]
+    merged = np.stack([np.bincount(inv, vertices[:, k], len(uniq)) for k in range(3)], 1) / count
+    f = inv[faces]
+    f = f[(f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 2] != f[:, 0])]
+    if len(f):
+        # Canonical rotation (smallest index first) keeps the winding, so a face
+        # and its back side both survive; only true duplicates merge.
+        r = np.argmin(f, axis=1)
+        idx = (r[:, None] + np.arange(3)) % 3
+        f = np.take_along_axis(f, idx, axis=1)
+        f = np.unique(f, axis=0)
+    # Drop the vertices no face uses any more.
+    used = np.zeros(len(merged), bool)
+    used[f.reshape(-1)] = True
+    remap = np.cumsum(used) - 1
+    return merged[used], remap[f]
+
+
+def decimate(meshes: list[tuple[np.ndarray, np.ndarray]], face_budget: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Reduce meshes (vertices, faces) to about `face_budget` faces in all by vertex
+    clustering on one voxel grid sized from their common bounding box.
+
+    Light meshes (a few hundred faces: boxes, cylinders) are kept as they are so
+    that small parts do not vanish; a mesh never loses all its faces.
+    """
+    total = sum(len(f) for _, f in meshes)
+    if total <= face_budget or not meshes:
+        return meshes
+    small = [len(f) <= SMALL_PART_FACES for _, f in meshes]
+    kept = sum(len(f) for (_, f), s in zip(meshes, small) if s)
+    if kept > face_budget // 2:
+        small = [False] * len(meshes)
+        kept = 0
+    heavy = [i for i, s in enumerate(small) if not s]
+    target = max(face_budget - kept, len(heavy))
+    allv = np.concatenate([meshes[i][0] for i in heavy])
+    lo, hi = allv.min(axis=0), allv.max(axis=0)
+    diag = float(np.linalg.norm(hi - lo)) or 1.0
+    area = sum(_area(*meshes[i]) for i in heavy)
+    # A surface clustered on cells of size h keeps about 2 area / h^2 triangles.
+    cell = math.sqrt(2.0 * area / target) if area > 0 else diag / 100
+    cell = max(cell, diag * 1e-5)
+
+    def attempt(h: float) -> tuple[list[tuple[np.ndarray, np.ndarray]], int]:
+        origin = lo - 0.5 * h
+        dims = np.floor((hi - origin) / h).astype(np.int64) + 2
+        out = []
+        for i in heavy:
+            v, f = meshes[i]
+            cv, cf = _cluster(v, f, origin, h, dims)
+            if len(cf) == 0:  # never lose a part: fall back to its own coarse copy
+                cv, cf = v, f[:1]
+            out.append((cv, cf))
+        return out, sum(len(f) for _, f in out)
+
+    best: tuple[list, int] | None = None
+    for _ in range(10):
+        result, n = attempt(cell)
+        if n <= target and (best is None or n > best[1]):
+            best = (result, n)
+        if n > target:
+            cell *= max(1.04, math.sqrt(n / target) * 1.02)
+        elif n < 0.8 * target:
+            cell *= max(0.6, math.sqrt(n / target))
+        else:
+            break
+    if best is None:
+        best = (result, n)
+    reduced = iter(best[0])
+    return [meshes[i] if small[i] else next(reduced) for i in range(len(meshes))]
+
+
+def _split_triangles(tris: np.ndarray, src: np.ndarray, limit: float, cap: int):
+    """Bisect triangles on their longest edge until every edge is under `limit`
+    (or the count reaches `cap`). `src` maps each triangle to its original."""
+    done_t, done_s = [], []
+    for _ in range(40):
+        e = np.stack(
+            [
+                np.linalg.norm(tris[:, 1] - tris[:, 0], axis=1),
+                np.linalg.norm(tris[:, 2] - tris[:, 1], axis=1),
+                np.linalg.norm(tris[:, 0] - tris[:, 2], axis=1),
+            ],
+            axis=1,
+        )
+        long = e.max(axis=1) > limit
+        total = sum(len(t) for t in done_t) + len(tris)
+        if not long.any() or total + long.sum() > cap:
+            break
+        done_t.append(tris[~long])
+        done_s.append(src[~long])
+        t, s = tris[long], src[long]
+        w = np.argmax(e[long], axis=1)
+        idx = (w[:, None] + np.arange(3)) % 3  # rotate: longest edge becomes a-b
+        t = np.take_along_axis(t, idx[:, :, None], axis=1)
+        a, b, c = t[:, 0], t[:, 1], t[:, 2]
+        m = 0.5 * (a + b)
+        tris = np.concatenate([np.stack([a, m, c], 1), np.stack([m, b, c], 1)])
+        src = np.concatenate([s, s])
+    done_t.append(tris)
+    done_s.append(src)
+    return np.concatenate(done_t), np.concatenate(done_s)
+
+
+def _split_segments(segs: np.ndarray, rgba: np.ndarray, limit: float):
+    length = np.linalg.norm(segs[:, 1] - segs[:, 0], axis=1)
+    n = np.clip(np.ceil(length / limit), 1, 64).astype(np.int64)
+    if (n == 1).all():
+        return segs, rgba
+    rep = np.repeat(np.arange(len(segs)), n)
+    start = np.cumsum(n) - n
+    k = np.arange(len(rep)) - np.repeat(start, n)
+    t0 = (k / n[rep])[:, None]
+    t1 = ((k + 1) / n[rep])[:, None]
+    a, b = segs[rep, 0], segs[rep, 1]
+    return np.stack([a + (b - a) * t0, a + (b - a) * t1], 1), rgba[rep]
+
+
+def _prepare_row(parts: list[WorldPart], face_budget: int, split_len: float) -> _Soup:
+    meshes: list[_Mesh] = []
+    segs, seg_rgba = [], []
+    for p in parts:
+        v = np.asarray(p.vertices, dtype=float).reshape(-1, 3)
+        rgba = np.clip(np.asarray(p.rgba, dtype=float).reshape(-1)[:4], 0, 1)
+        if len(rgba) < 4:
+            rgba = np.concatenate([rgba, np.ones(4 - len(rgba))])
+        f = _valid_faces(p)
+        if f is not None:
+            closed = is_closed(v, f)
+            if closed and _signed_volume(v, f) < 0:
+                f = f[:, ::-1]  # inside out: turn the normals outward for culling
+            meshes.append(_Mesh(v, f, rgba, closed))
+        s = _valid_segments(p)
+        if s is not None:
+            segs.append(v[s])
+            seg_rgba.append(np.repeat(rgba[None], len(s), axis=0))
+
+    reduced = decimate([(m.vertices, m.faces) for m in meshes], face_budget)
+    tris = [v[f] for v, f in reduced]
+    tri_rgba = [np.repeat(m.rgba[None], len(t), axis=0) for m, t in zip(meshes, tris)]
+    closed = [np.full(len(t), m.closed) for m, t in zip(meshes, tris)]
+
+    if tris:
+        t = np.concatenate(tris)
+        n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+        norm = np.linalg.norm(n, axis=1)
+        ok = norm > 0
+        t, n, norm = t[ok], n[ok], norm[ok]
+        normals = n / norm[:, None]
+        rgba_all = np.concatenate(tri_rgba)[ok]
+        closed_all = np.concatenate(closed)[ok]
+        cap = max(int(face_budget * 1.5), len(t) + face_budget // 4)
+        t, src = _split_triangles(t, np.arange(len(t)), split_len, cap)
+        soup_t, soup_n, soup_c, soup_k = t, normals[src], rgba_all[src], closed_all[src]
+    else:
+        soup_t = np.zeros((0, 3, 3))
+        soup_n = np.zeros((0, 3))
+        soup_c = np.zeros((0, 4))
+        soup_k = np.zeros(0, bool)
+    if segs:
+        s, sc = _split_segments(np.concatenate(segs), np.concatenate(seg_rgba), split_len)
+    else:
+        s, sc = np.zeros((0, 2, 3)), np.zeros((0, 4))
+    return _Soup(soup_t, soup_n, soup_c, soup_k, s, sc)
+
+
+def _geometry_points(parts: list[WorldPart]) -> list[np.ndarray]:
+    pts = []
+    for p in parts:
+        v = np.asarray(p.vertices, dtype=float).reshape(-1, 3)
+        for idx in (_valid_faces(p), _valid_segments(p)):
+            if idx is not None:
+                pts.append(v[np.unique(idx)])
+    return pts
+
+
+def _nice_step(span: float) -> float:
+    raw = span / 8.0
+    mag = 10 ** math.floor(math.log10(raw))
+    for m in (1, 2, 2.5, 5, 10):
+        if m * mag >= raw:
+            return m * mag
+    return 10 * mag
+
+
+def _ground_grid(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Grid lines (L, 2, 3) on z = lo[2] a little beyond the footprint, and which
+    of them run through the world origin."""
+    size = max(hi[0] - lo[0], hi[1] - lo[1], 0.3 * (hi[2] - lo[2]), 1e-6)
+    margin = 0.15 * size
+    step = _nice_step(size + 2 * margin)
+    x0 = math.floor((lo[0] - margin) / step) * step
+    x1 = math.ceil((hi[0] + margin) / step) * step
+    y0 = math.floor((lo[1] - margin) / step) * step
+    y1 = math.ceil((hi[1] + margin) / step) * step
+    z = lo[2]
+    xs = np.arange(round((x1 - x0) / step) + 1) * step + x0
+    ys = np.arange(round((y1 - y0) / step) + 1) * step + y0
+    lines = [((x, y0, z), (x, y1, z)) for x in xs] + [((x0, y, z), (x1, y, z)) for y in ys]
+    axis = [abs(x) < step * 1e-6 for x in xs] + [abs(y) < step * 1e-6 for y in ys]
+    return np.array(lines, float), np.array(axis, bool)
+
+
+# -- drawing ------------------------------------------------------------------
+
+
+def _shade(rgba: np.ndarray, normals_view: np.ndarray) -> np.ndarray:
+    lam = np.clip(normals_view @ LIGHT, 0.0, 1.0)
+    k = AMBIENT + DIFFUSE * lam
+    out = rgba.copy()
+    out[:, :3] = np.clip(rgba[:, :3] * k[:, None], 0, 1)
+    return out
+
+
+def _project_view(soup: _Soup, R: np.ndarray, bias: float):
+    """2D polygons (n, 3, 2), face colours, edge colours and line widths, farthest first."""
+    nz = soup.normals @ R[2]
+    vis = np.where(soup.closed, nz > 1e-9, np.abs(nz) > 1e-9)
+    tris = soup.tris[vis] @ R.T
+    sign = np.where(nz[vis] < 0, -1.0, 1.0)
+    colours = _shade(soup.tri_rgba[vis], (soup.normals[vis] @ R.T) * sign[:, None])
+    segs = soup.segs @ R.T
+    depth = np.concatenate([tris[:, :, 2].mean(axis=1), segs[:, :, 2].mean(axis=1) + bias])
+    polys = np.concatenate([tris[:, :, :2], segs[:, [0, 1, 1], :2]])
+    face = np.concatenate([colours, np.zeros((len(segs), 4))])
+    edge = np.concatenate([colours, soup.seg_rgba])
+    width = np.concatenate([np.full(len(tris), 0.35), np.full(len(segs), 1.4)])
+    order = np.argsort(depth, kind="stable")
+    return polys[order], face[order], edge[order], width[order]
+
+
+def render_figure(
+    rows: list[tuple[str, list[WorldPart], dict[str, np.ndarray]]],
+    out: Path,
+    labels: bool = False,
+    title: str | None = None,
+    face_budget: int = 40000,
+) -> None:
+    """Draw each pose as a row of top, front, side and isometric viewports into a PNG
+    of 1600 x 400*len(rows) pixels, written atomically to `out`.
+
+    `face_budget` bounds the triangles drawn per row (each pose is one scene).
+    Raises InputError when no row has any geometry.
+    """
+    out = Path(out)
+    all_pts = [pts for _, parts, _ in rows for pts in _geometry_points(parts)]
+    all_pts = [p for p in all_pts if len(p)]
+    if not all_pts:
+        raise InputError(
+            "nothing to draw: no part has triangles or line segments"
+            + ("" if rows else " (no poses given)")
+        )
+    pts = np.concatenate(all_pts)
+    pts = pts[np.isfinite(pts).all(axis=1)]
+    if not len(pts):
+        raise InputError("nothing to draw: every vertex is NaN or infinite")
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    diag = float(np.linalg.norm(hi - lo)) or 1.0
+    split_len = diag / SPLIT_DIVISIONS
+    soups = [_prepare_row(parts, face_budget, split_len) for _, parts, _ in rows]
+    grid, grid_axis = _ground_grid(lo, hi)
+
+    # One scale for every viewport: the view that needs the most room decides.
+    header = HEADER_PX + (TITLE_PX if title else 0)
+    avail_w = TILE_PX - 2 * PAD_PX
+    avail_h = TILE_PX - header - 2 * PAD_PX
+    centres, scale = [], 0.0
+    for _, R in VIEWS:
+        xy = [grid.reshape(-1, 3) @ R[:2].T]
+        for s in soups:
+            xy.append(s.tris.reshape(-1, 3) @ R[:2].T)
+            xy.append(s.segs.reshape(-1, 3) @ R[:2].T)
+        xy = np.concatenate(xy)
+        a, b = xy.min(axis=0), xy.max(axis=0)
+        centres.append((a + b) / 2)
+        scale = max(scale, (b[0] - a[0]) / avail_w, (b[1] - a[1]) / avail_h)
+    scale = scale or diag / avail_w  # units per pixel
+
+    from matplotlib import patheffects
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.collections import LineCollection, PolyCollection
+    from matplotlib.figure import Figure
+
+    n_rows = len(rows)
+    fig = Figure(figsize=(4 * TILE_PX / DPI, n_rows * TILE_PX / DPI), dpi=DPI, facecolor=BACKGROUND)
+    FigureCanvasAgg(fig)
+    halo = [patheffects.withStroke(linewidth=2.2, foreground=BACKGROUND)]
+    tile_w, tile_h = 1 / 4, 1 / n_rows
+
+    for r, ((label, _, poses), soup) in enumerate(zip(rows, soups)):
+        for c, (view, R) in enumerate(VIEWS):
+            ax = fig.add_axes((c * tile_w, 1 - (r + 1) * tile_h, tile_w, tile_h))
+            ax.set_facecolor(BACKGROUND)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            for spine in ax.spines.values():
+                spine.set_color(BORDER)
+                spine.set_linewidth(0.8)
+            cx, cy = centres[c]
+            half = TILE_PX / 2 * scale
+            ax.set_xlim(cx - half, cx + half)
+            y0 = cy - (avail_h / 2 + PAD_PX) * scale
+            ax.set_ylim(y0, y0 + TILE_PX * scale)
+
+            g = grid @ R[:, :2]
+            ax.add_collection(
+                LineCollection(
+                    g,
+                    colors=[GRID_AXIS if a else GRID for a in grid_axis],
+                    linewidths=[0.9 if a else 0.6 for a in grid_axis],
+                    zorder=1,
+                ),
+                autolim=False,
+            )
+            polys, face, edge, width = _project_view(soup, R, bias=diag * 1e-4)
+            if len(polys):
+                pc = PolyCollection(
+                    polys,
+                    facecolors=face,
+                    edgecolors=edge,
+                    linewidths=width,
+                    antialiased=True,
+                    zorder=2,
+                )
+                pc.set_joinstyle("round")
+                pc.set_capstyle("round")
+                ax.add_collection(pc, autolim=False)
+            _triad(ax, R, halo)
+            if labels:
+                _labels(ax, poses, R, scale, halo)
+
+            # Title strip inside the tile.
+            ax.axhspan(y0 + (TILE_PX - header) * scale, y0 + TILE_PX * scale,
+                       color=HEADER_BG, zorder=6, lw=0)
+            ax.axhline(y0 + (TILE_PX - header) * scale, color=BORDER, lw=0.6, zorder=6)
+            ax.text(
+                0.5, 1 - (header - HEADER_PX / 2) / TILE_PX, f"{label} — {view}",
+                transform=ax.transAxes, ha="center", va="center",
+                fontsize=10, color=TEXT, zorder=7, clip_on=True,
+            )
+    if title:
+        fig.text(0.5, 1 - (TITLE_PX / 2) / (n_rows * TILE_PX), title, ha="center", va="center",
+                 fontsize=11, fontweight="bold", color=TEXT, zorder=8)
+
+    with atomic_file(out) as fh:
+        fig.savefig(fh, format="png", dpi=DPI, facecolor=BACKGROUND)
+
+
+def _triad(ax, R: np.ndarray, halo) -> None:
+    """The x/y/z axis directions, AutoCAD's UCS icon, in the lower left corner."""
+    ox, oy, length = 0.075, 0.075, 0.055
+    for axis, name, colour in ((0, "x", "#c8413b"), (1, "y", "#3f9a4a"), (2, "z", "#3a6fc4")):
+        d = R[:2, axis]
+        if np.linalg.norm(d) < 0.2:
+            continue
+        ex, ey = ox + length * d[0], oy + length * d[1]
+        ax.annotate(
+            "", xy=(ex, ey), xytext=(ox, oy), xycoords="axes fraction",
+            arrowprops={"arrowstyle": "-|>", "color": colour, "lw": 1.1,
+                        "shrinkA": 0, "shrinkB": 0, "mutation_scale": 7},
+            zorder=5,
+        )
+        ax.text(ox + 1.45 * length * d[0], oy + 1.45 * length * d[1], name,
+                transform=ax.transAxes, ha="center", va="center", fontsize=7,
+                color=colour, zorder=5, path_effects=halo)
+
+
+def _labels(ax, poses: dict[str, np.ndarray], R: np.ndarray, scale: float, halo) -> None:
+    """Link names at the link origins; names at the same spot share one label."""
+    spots: list[tuple[np.ndarray, float, list[str]]] = []
+    for name, m in poses.items():
+        p = np.asarray(m, float)[:3, 3]
+        if not np.isfinite(p).all():
+            continue
+        q = R @ p
+        for xy, _depth, names in spots:
+            if np.hypot(*(xy - q[:2])) < 4 * scale:
+                names.append(name)
+                break
+        else:
+            spots.append((q[:2], q[2], [name]))
+    for xy, _depth, names in spots:
+        ax.plot(xy[0], xy[1], "o", ms=2.2, color=TEXT, zorder=4, clip_on=True)
+        ax.text(xy[0] + 3 * scale, xy[1] + 2 * scale, ", ".join(names), fontsize=6,
+                color=TEXT, zorder=4, path_effects=halo, clip_on=True)
