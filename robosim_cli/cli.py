@@ -552,7 +552,7 @@ def render(
         raise click.UsageError("give --part or --from, not both")
     src, kin = _load(source, root)
     base = _joint_values(kin, joint_specs)
-    poses = [(spec, _joint_values(kin, (spec,))) for spec in pose_specs] or [(None, {})]
+    poses = [(None, _joint_values(kin, (spec,))) for spec in pose_specs] or [(None, {})]
     notify = lambda msg: click.echo(f"note: {msg}", err=True)  # noqa: E731
     rows = figure_rows(src, kin, base, poses, not rad, not no_limits, sections, part, from_, notify)
     render_figure(rows, output, labels=labels, title=src.name)

@@ -31,7 +31,7 @@ def run_demo(out_dir: Path) -> None:
     click.echo(f"  wrote {out} ({len(robot.links)} links, {len(robot.joints)} joints)")
     for j in robot.joints:
         click.echo(f"  joint {j.name:<6} {j.type:<9} {j.parent} -> {j.child}")
-    src = RobotSource("paper_robot", "program", compiled.urdf.text, out_dir)
+    src = RobotSource("paper_robot", "program", compiled.urdf.text, out_dir, (), compiled)
     kin = Kinematics(build_model(src), "paper_robot")
     tip = kin.frame_id("arm4")
     # The centre of the far face of arm4's box (1 x 5 x 0.5, drawn from its origin).
@@ -42,3 +42,26 @@ def run_demo(out_dir: Path) -> None:
         x, y, z = (pose @ far_end)[:3]
         given = ", ".join(f"{k}={v:g}" for k, v in values.items()) or "all joints 0"
         click.echo(f"    {label:<19} ({given:<12}) x={x:8.4f} y={y:8.4f} z={z:8.4f}")
+    _pictures(src, kin, out_dir)
+
+
+def _pictures(src, kin, out_dir: Path) -> None:
+    """The paper's figure (three poses, four viewports) and the posed robot as GLB."""
+    from . import export as ex
+    from .figure import figure_rows
+    from .render import render_figure
+
+    figure = out_dir / "paper_robot.png"
+    glb = out_dir / "paper_robot.glb"
+    notify = lambda msg: click.echo(f"note: {msg}", err=True)  # noqa: E731
+    poses = [(label, values) for label, values in DEMO_POSES.items()]
+    rows = figure_rows(src, kin, {}, poses, True, True, 48, None, None, notify)
+    render_figure(rows, figure, title="robosim: the robot of the paper (Table 4)")
+    links = ex.geometry(src, 48, notify)
+    sel = ex.select(src, kin, None, None)
+    q = kin.configuration(DEMO_POSES["main axis rotated"])
+    write_atomic({glb: ex.scene_bytes(".glb", links, ex.link_poses(kin, q, sel), notify)})
+    click.echo(
+        f"  wrote {figure} (the paper's figure: home, main axis rotated, last joint rotated)"
+    )
+    click.echo(f"  wrote {glb} (the robot with its main axis rotated 45 degrees)")

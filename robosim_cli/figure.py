@@ -9,12 +9,21 @@ from .kinematics import Kinematics
 from .scene import pose_scene
 from .sources import RobotSource
 
+MAX_LABEL = 42  # characters that fit a viewport title beside the view's name
 
-def pose_label(values: dict[str, float], degrees: bool) -> str:
+
+def pose_label(kin: Kinematics, values: dict[str, float], degrees: bool) -> str:
+    """'arm1=45°, lift=0.2 m', shortened to '..., +3 more' when it would not fit."""
     if not values:
         return "home"
-    unit = "°" if degrees else ""
-    return ", ".join(f"{k}={v:g}{unit}" for k, v in values.items())
+    marks = {"deg": "°", "rad": " rad", "m": " m"}
+    items = [f"{k}={v:g}{marks.get(kin.joint(k).unit(degrees), '')}" for k, v in values.items()]
+    label = ", ".join(items)
+    for shown in range(len(items) - 1, 0, -1):
+        if len(label) <= MAX_LABEL:
+            break
+        label = ", ".join(items[:shown]) + f", +{len(items) - shown} more"
+    return label
 
 
 def figure_rows(
@@ -33,9 +42,12 @@ def figure_rows(
     sel = ex.select(src, kin, part, from_)
     ex.check_not_empty(links, sel)
     rows = []
-    for _, extra in poses:
+    for name, extra in poses:
         values = {**base, **extra}
         q = kin.configuration(values, degrees, limits)
         link_poses = ex.link_poses(kin, q, sel)
-        rows.append((pose_label(values, degrees), pose_scene(links, link_poses), link_poses))
+        label = pose_label(kin, values, degrees)
+        if name:
+            label = f"{name} ({label})" if values else name
+        rows.append((label, pose_scene(links, link_poses), link_poses))
     return rows

@@ -12,7 +12,9 @@ exact for orthographic views and much faster than mplot3d:
    sorting by centroid depth stays right where big faces meet small parts;
 3. per viewport: project, cull back faces of closed meshes, shade each face
    from its normal with a light fixed relative to the viewer, sort by depth
-   and draw everything as one PolyCollection.
+   and draw everything as one PolyCollection;
+4. the figure is drawn at twice the size with aliased faces (so neighbouring
+   faces tile without seams) and averaged down to the exact size.
 
 matplotlib is imported inside `render_figure` only, so `robosim --help` and
 every other command stay fast.
@@ -43,14 +45,23 @@ TEXT = "#1f2329"
 GRID = "#d3d7de"
 GRID_AXIS = "#aab1bb"
 
-AMBIENT = 0.38
-DIFFUSE = 0.62
-# Light direction in view space (x right, y up, z toward the viewer): from the
-# upper left, in front. Fixed relative to the viewer so every viewport reads.
+AMBIENT = 0.36
+DIFFUSE = 0.56  # key light
+FILL = 0.16  # weaker light from the other side, so no face is left at ambient only
+# Light directions in view space (x right, y up, z toward the viewer), fixed
+# relative to the viewer so every viewport reads: the key from the upper left
+# in front, the fill from the right.
 LIGHT = np.array([-0.45, 0.55, 0.70]) / np.linalg.norm([-0.45, 0.55, 0.70])
+FILL_LIGHT = np.array([0.7, -0.1, 0.7]) / np.linalg.norm([0.7, -0.1, 0.7])
+DARKEST = 0.30  # colours darker than this (max channel) are lifted so shading shows
 
 SMALL_PART_FACES = 256  # parts this light keep their geometry when decimating
-SPLIT_DIVISIONS = 40  # faces/segments longer than diagonal/this are split for sorting
+SPLIT_DIVISIONS = 24  # faces/segments longer than diagonal/this are split for sorting
+LINE_PX = 1.8  # segments: drawn as quads this many (output) pixels wide
+SUPERSAMPLE = 2  # faces are drawn aliased at this multiple, then averaged down
+LABEL_MERGE_PX = 5.0  # link origins this close share one label
+LABEL_CHAR_PX = 4.4  # rough width of a label character (6 pt)
+LABEL_LINE_PX = 8.0
 
 
 def _view_matrix(toward: tuple[float, float, float], up: tuple[float, float, float]) -> np.ndarray:
@@ -111,8 +122,7 @@ def _valid_faces(part: WorldPart) -> np.ndarray | None:
     if part.faces is None:
         return None
     f = np.asarray(part.faces, dtype=np.int64).reshape(-1, 3)
-    n = len(part.vertices)
-    f = f[((f >= 0) & (f < n)).all(axis=1)]
+    f = f[_usable(part, f)]
     return f if len(f) else None
 
 
@@ -120,9 +130,17 @@ def _valid_segments(part: WorldPart) -> np.ndarray | None:
     if part.segments is None:
         return None
     s = np.asarray(part.segments, dtype=np.int64).reshape(-1, 2)
-    n = len(part.vertices)
-    s = s[((s >= 0) & (s < n)).all(axis=1)]
+    s = s[_usable(part, s)]
     return s if len(s) else None
+
+
+def _usable(part: WorldPart, index: np.ndarray) -> np.ndarray:
+    """Rows of `index` whose vertices exist and are finite."""
+    v = np.asarray(part.vertices, dtype=float).reshape(-1, 3)
+    ok = ((index >= 0) & (index < len(v))).all(axis=1)
+    finite = np.isfinite(v).all(axis=1)
+    ok[ok] = finite[index[ok]].all(axis=1)
+    return ok
 
 
 def _weld(vertices: np.ndarray) -> np.ndarray:
@@ -191,7 +209,10 @@ def _cluster(
     return merged[used], remap[f]
 
 
-def decimate(meshes: list[tuple[np.ndarray, np.ndarray]], face_budget: int) -> list[tuple[np.ndarray, np.ndarray]]:
+Mesh = tuple[np.ndarray, np.ndarray]  # (vertices (N, 3), faces (M, 3))
+
+
+def decimate(meshes: list[Mesh], face_budget: int) -> list[Mesh]:
     """Reduce meshes (vertices, faces) to about `face_budget` faces in all by vertex
     clustering on one voxel grid sized from their common bounding box.
 
@@ -301,10 +322,12 @@ def _prepare_row(parts: list[WorldPart], face_budget: int, split_len: float) -> 
             rgba = np.concatenate([rgba, np.ones(4 - len(rgba))])
         f = _valid_faces(p)
         if f is not None:
-            closed = is_closed(v, f)
-            if closed and _signed_volume(v, f) < 0:
+            used, f = np.unique(f, return_inverse=True)  # only the vertices faces use
+            mv, f = v[used], f.reshape(-1, 3)
+            closed = is_closed(mv, f)
+            if closed and _signed_volume(mv, f) < 0:
                 f = f[:, ::-1]  # inside out: turn the normals outward for culling
-            meshes.append(_Mesh(v, f, rgba, closed))
+            meshes.append(_Mesh(mv, f, rgba, closed))
         s = _valid_segments(p)
         if s is not None:
             segs.append(v[s])
@@ -380,15 +403,25 @@ def _ground_grid(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray
 
 
 def _shade(rgba: np.ndarray, normals_view: np.ndarray) -> np.ndarray:
-    lam = np.clip(normals_view @ LIGHT, 0.0, 1.0)
-    k = AMBIENT + DIFFUSE * lam
+    k = (
+        AMBIENT
+        + DIFFUSE * np.clip(normals_view @ LIGHT, 0.0, 1.0)
+        + FILL * np.clip(normals_view @ FILL_LIGHT, 0.0, 1.0)
+    )
     out = rgba.copy()
-    out[:, :3] = np.clip(rgba[:, :3] * k[:, None], 0, 1)
+    rgb = rgba[:, :3]
+    lift = np.clip(DARKEST - rgb.max(axis=1), 0.0, None)[:, None]  # black would hide the shape
+    out[:, :3] = np.clip((rgb + lift) * np.minimum(k, 1.0)[:, None], 0, 1)
     return out
 
 
-def _project_view(soup: _Soup, R: np.ndarray, bias: float):
-    """2D polygons (n, 3, 2), face colours, edge colours and line widths, farthest first."""
+def _project_view(soup: _Soup, R: np.ndarray, bias: float, px: float):
+    """2D polygons (n, 4, 2) and their colours, farthest first.
+
+    Triangles repeat their last corner; segments become quads LINE_PX wide (`px`
+    is the size of an output pixel in data units). One (n, 4, 2) array lets
+    segments sort among the faces and keeps matplotlib on its fast path.
+    """
     nz = soup.normals @ R[2]
     vis = np.where(soup.closed, nz > 1e-9, np.abs(nz) > 1e-9)
     tris = soup.tris[vis] @ R.T
@@ -396,12 +429,16 @@ def _project_view(soup: _Soup, R: np.ndarray, bias: float):
     colours = _shade(soup.tri_rgba[vis], (soup.normals[vis] @ R.T) * sign[:, None])
     segs = soup.segs @ R.T
     depth = np.concatenate([tris[:, :, 2].mean(axis=1), segs[:, :, 2].mean(axis=1) + bias])
-    polys = np.concatenate([tris[:, :, :2], segs[:, [0, 1, 1], :2]])
-    face = np.concatenate([colours, np.zeros((len(segs), 4))])
-    edge = np.concatenate([colours, soup.seg_rgba])
-    width = np.concatenate([np.full(len(tris), 0.35), np.full(len(segs), 1.4)])
+    a, b = segs[:, 0, :2], segs[:, 1, :2]
+    d = b - a
+    length = np.linalg.norm(d, axis=1, keepdims=True)
+    d = np.where(length > 0, d / np.where(length > 0, length, 1), [1.0, 0.0])
+    off = d[:, ::-1] * [-1.0, 1.0] * (LINE_PX / 2 * px)
+    quads = np.stack([a - off, b - off, b + off, a + off], axis=1)
+    polys = np.concatenate([tris[:, [0, 1, 2, 2], :2], quads])
+    colour = np.concatenate([colours, soup.seg_rgba])
     order = np.argsort(depth, kind="stable")
-    return polys[order], face[order], edge[order], width[order]
+    return polys[order], colour[order]
 
 
 def render_figure(
@@ -457,8 +494,12 @@ def render_figure(
     from matplotlib.figure import Figure
 
     n_rows = len(rows)
-    fig = Figure(figsize=(4 * TILE_PX / DPI, n_rows * TILE_PX / DPI), dpi=DPI, facecolor=BACKGROUND)
-    FigureCanvasAgg(fig)
+    fig = Figure(
+        figsize=(4 * TILE_PX / DPI, n_rows * TILE_PX / DPI),
+        dpi=DPI * SUPERSAMPLE,
+        facecolor=BACKGROUND,
+    )
+    canvas = FigureCanvasAgg(fig)
     halo = [patheffects.withStroke(linewidth=2.2, foreground=BACKGROUND)]
     tile_w, tile_h = 1 / 4, 1 / n_rows
 
@@ -477,7 +518,7 @@ def render_figure(
             y0 = cy - (avail_h / 2 + PAD_PX) * scale
             ax.set_ylim(y0, y0 + TILE_PX * scale)
 
-            g = grid @ R[:, :2]
+            g = grid @ R[:2].T
             ax.add_collection(
                 LineCollection(
                     g,
@@ -487,38 +528,64 @@ def render_figure(
                 ),
                 autolim=False,
             )
-            polys, face, edge, width = _project_view(soup, R, bias=diag * 1e-4)
+            polys, colour = _project_view(soup, R, bias=diag * 1e-4, px=scale)
             if len(polys):
                 pc = PolyCollection(
                     polys,
-                    facecolors=face,
-                    edgecolors=edge,
-                    linewidths=width,
-                    antialiased=True,
+                    facecolors=colour,
+                    edgecolors=colour,
+                    linewidths=0,
+                    antialiased=False,  # adjacent faces tile exactly: no seams
                     zorder=2,
                 )
-                pc.set_joinstyle("round")
-                pc.set_capstyle("round")
                 ax.add_collection(pc, autolim=False)
             _triad(ax, R, halo)
             if labels:
-                _labels(ax, poses, R, scale, halo)
+                _labels(ax, poses, R, scale, header, halo)
 
             # Title strip inside the tile.
-            ax.axhspan(y0 + (TILE_PX - header) * scale, y0 + TILE_PX * scale,
-                       color=HEADER_BG, zorder=6, lw=0)
+            ax.axhspan(
+                y0 + (TILE_PX - header) * scale,
+                y0 + TILE_PX * scale,
+                color=HEADER_BG,
+                zorder=6,
+                lw=0,
+            )
             ax.axhline(y0 + (TILE_PX - header) * scale, color=BORDER, lw=0.6, zorder=6)
             ax.text(
-                0.5, 1 - (header - HEADER_PX / 2) / TILE_PX, f"{label} — {view}",
-                transform=ax.transAxes, ha="center", va="center",
-                fontsize=10, color=TEXT, zorder=7, clip_on=True,
+                0.5,
+                1 - (header - HEADER_PX / 2) / TILE_PX,
+                f"{label} — {view}",
+                transform=ax.transAxes,
+                ha="center",
+                va="center",
+                fontsize=10,
+                color=TEXT,
+                zorder=7,
+                clip_on=True,
             )
     if title:
-        fig.text(0.5, 1 - (TITLE_PX / 2) / (n_rows * TILE_PX), title, ha="center", va="center",
-                 fontsize=11, fontweight="bold", color=TEXT, zorder=8)
+        fig.text(
+            0.5,
+            1 - (TITLE_PX / 2) / (n_rows * TILE_PX),
+            title,
+            ha="center",
+            va="center",
+            fontsize=11,
+            fontweight="bold",
+            color=TEXT,
+            zorder=8,
+        )
 
+    # Average SUPERSAMPLE x SUPERSAMPLE blocks: anti-aliasing without seams
+    # between faces, and the exact size of 400 px per viewport.
+    canvas.draw()
+    from PIL import Image  # a dependency of matplotlib
+
+    image = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba())
+    image = image.convert("RGB").reduce(SUPERSAMPLE)
     with atomic_file(out) as fh:
-        fig.savefig(fh, format="png", dpi=DPI, facecolor=BACKGROUND)
+        image.save(fh, format="png")
 
 
 def _triad(ax, R: np.ndarray, halo) -> None:
@@ -530,18 +597,40 @@ def _triad(ax, R: np.ndarray, halo) -> None:
             continue
         ex, ey = ox + length * d[0], oy + length * d[1]
         ax.annotate(
-            "", xy=(ex, ey), xytext=(ox, oy), xycoords="axes fraction",
-            arrowprops={"arrowstyle": "-|>", "color": colour, "lw": 1.1,
-                        "shrinkA": 0, "shrinkB": 0, "mutation_scale": 7},
+            "",
+            xy=(ex, ey),
+            xytext=(ox, oy),
+            xycoords="axes fraction",
+            arrowprops={
+                "arrowstyle": "-|>",
+                "color": colour,
+                "lw": 1.1,
+                "shrinkA": 0,
+                "shrinkB": 0,
+                "mutation_scale": 7,
+            },
             zorder=5,
         )
-        ax.text(ox + 1.45 * length * d[0], oy + 1.45 * length * d[1], name,
-                transform=ax.transAxes, ha="center", va="center", fontsize=7,
-                color=colour, zorder=5, path_effects=halo)
+        ax.text(
+            ox + 1.45 * length * d[0],
+            oy + 1.45 * length * d[1],
+            name,
+            transform=ax.transAxes,
+            ha="center",
+            va="center",
+            fontsize=7,
+            color=colour,
+            zorder=5,
+            path_effects=halo,
+        )
 
 
-def _labels(ax, poses: dict[str, np.ndarray], R: np.ndarray, scale: float, halo) -> None:
-    """Link names at the link origins; names at the same spot share one label."""
+def _labels(
+    ax, poses: dict[str, np.ndarray], R: np.ndarray, scale: float, header: float, halo
+) -> None:
+    """Link names at the link origins. Names at (nearly) the same spot share one
+    label; each label takes the first corner around its spot that overlaps no
+    label placed before it (nearest the viewer first)."""
     spots: list[tuple[np.ndarray, float, list[str]]] = []
     for name, m in poses.items():
         p = np.asarray(m, float)[:3, 3]
@@ -549,12 +638,58 @@ def _labels(ax, poses: dict[str, np.ndarray], R: np.ndarray, scale: float, halo)
             continue
         q = R @ p
         for xy, _depth, names in spots:
-            if np.hypot(*(xy - q[:2])) < 4 * scale:
+            if np.hypot(*(xy - q[:2])) < LABEL_MERGE_PX * scale:
                 names.append(name)
                 break
         else:
             spots.append((q[:2], q[2], [name]))
+    if not spots:
+        return
+    spots.sort(key=lambda s: -s[1])
+    placed: list[tuple[float, float, float, float]] = []  # pixel boxes x0, y0, x1, y1
+    (xa, xb), (ya, yb) = ax.get_xlim(), ax.get_ylim()
+    inside = (xa / scale, ya / scale, xb / scale, (yb / scale) - header)
     for xy, _depth, names in spots:
-        ax.plot(xy[0], xy[1], "o", ms=2.2, color=TEXT, zorder=4, clip_on=True)
-        ax.text(xy[0] + 3 * scale, xy[1] + 2 * scale, ", ".join(names), fontsize=6,
-                color=TEXT, zorder=4, path_effects=halo, clip_on=True)
+        text = ", ".join(names[:2]) + (f" +{len(names) - 2}" if len(names) > 2 else "")
+        w, h = LABEL_CHAR_PX * len(text), LABEL_LINE_PX
+        px, py = xy / scale
+        candidates = [
+            (3, 1, "left", "bottom"),
+            (3, -1, "left", "top"),
+            (-3, 1, "right", "bottom"),
+            (-3, -1, "right", "top"),
+        ]
+        chosen = candidates[0]
+        for dx, dy, ha, va in candidates:
+            x0 = px + dx if ha == "left" else px + dx - w
+            y0 = py + dy if va == "bottom" else py + dy - h
+            box = (x0, y0, x0 + w, y0 + h)
+            fits = (
+                inside[0] <= box[0]
+                and box[2] <= inside[2]
+                and inside[1] <= box[1]
+                and box[3] <= inside[3]
+            )
+            if fits and not any(
+                box[0] < b[2] and b[0] < box[2] and box[1] < b[3] and b[1] < box[3] for b in placed
+            ):
+                chosen = (dx, dy, ha, va)
+                break
+        dx, dy, ha, va = chosen
+        x0 = px + dx if ha == "left" else px + dx - w
+        y0 = py + dy if va == "bottom" else py + dy - h
+        placed.append((x0, y0, x0 + w, y0 + h))
+        ax.text(
+            xy[0] + dx * scale,
+            xy[1] + dy * scale,
+            text,
+            ha=ha,
+            va=va,
+            fontsize=6,
+            color=TEXT,
+            zorder=4,
+            path_effects=halo,
+            clip_on=True,
+        )
+    dots = np.array([xy for xy, _, _ in spots])
+    ax.scatter(dots[:, 0], dots[:, 1], s=3.5, color=TEXT, zorder=4, linewidths=0, clip_on=True)

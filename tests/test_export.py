@@ -254,6 +254,8 @@ def test_every_glb_passes_the_khronos_validator(tmp_path, write):
     for name, args in files.items():
         result = run("export", *args, "-o", tmp_path / name)
         assert result.exit_code == 0, result.output
-    for report in validate(*(tmp_path / n for n in files)):
+    assert run("demo", "--out-dir", tmp_path / "demo").exit_code == 0
+    paths = [tmp_path / n for n in files] + [tmp_path / "demo" / "paper_robot.glb"]
+    for report in validate(*paths):
         assert report["errors"] == 0, report
         assert report["warnings"] == 0, report
