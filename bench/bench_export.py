@@ -26,10 +26,10 @@ from robosim_cli.sources import bundled_robots, package_dirs
 
 share = str(package_dirs()[0])
 
-def handler(name):
-    if name.startswith("package://"):  # example-robot-data writes package:///...
-        return share + "/" + name[len("package://"):].lstrip("/")
-    return name
+def handler(fname):
+    if fname.startswith("package://"):  # example-robot-data writes package:///...
+        return share + "/" + fname[len("package://"):].lstrip("/")
+    return fname
 
 urdf = yourdfpy.URDF.load(str(bundled_robots()["talos_full_v2"]), filename_handler=handler,
                           load_meshes=True, build_scene_graph=True)
@@ -71,17 +71,29 @@ def main() -> int:
         script = tmp / "yourdfpy_export.py"
         script.write_text(YOURDFPY_SCRIPT)
         print(f"timing: whole processes, start-up included; best of {args.runs} (median)")
-        best, med = timed([*robosim, "export", "talos_full_v2", "-o", str(tmp / "r.glb")], args.runs)
-        print(f"robosim export talos_full_v2 -> GLB: best {best:.3f} s, median {med:.3f} s, "
-              f"{(tmp / 'r.glb').stat().st_size / 1e6:.1f} MB")
+        best, med = timed(
+            [*robosim, "export", "talos_full_v2", "-o", str(tmp / "r.glb")], args.runs
+        )
+        print(
+            f"robosim export talos_full_v2 -> GLB: best {best:.3f} s, median {med:.3f} s, "
+            f"{(tmp / 'r.glb').stat().st_size / 1e6:.1f} MB"
+        )
         rows.append(("robosim export talos_full_v2 GLB", f"{best:.2f} s", "< 3 s", best < 3))
         ybest, ymed = timed([sys.executable, str(script), str(tmp / "y.glb")], args.runs)
-        print(f"yourdfpy load + scene export -> GLB: best {ybest:.3f} s, median {ymed:.3f} s, "
-              f"{(tmp / 'y.glb').stat().st_size / 1e6:.1f} MB")
+        print(
+            f"yourdfpy load + scene export -> GLB: best {ybest:.3f} s, median {ymed:.3f} s, "
+            f"{(tmp / 'y.glb').stat().st_size / 1e6:.1f} MB"
+        )
         rows.append(("yourdfpy scene export, same pose", f"{ybest:.2f} s", "-", None))
-        rbest, rmed = timed([*robosim, "render", "talos_full_v2", "-o", str(tmp / "t.png")], args.runs)
-        print(f"robosim render talos_full_v2 (4 viewports): best {rbest:.3f} s, median {rmed:.3f} s")
-        rows.append(("robosim render talos_full_v2, 4 viewports", f"{rbest:.2f} s", "< 8 s", rbest < 8))
+        rbest, rmed = timed(
+            [*robosim, "render", "talos_full_v2", "-o", str(tmp / "t.png")], args.runs
+        )
+        print(
+            f"robosim render talos_full_v2 (4 viewports): best {rbest:.3f} s, median {rmed:.3f} s"
+        )
+        rows.append(
+            ("robosim render talos_full_v2, 4 viewports", f"{rbest:.2f} s", "< 8 s", rbest < 8)
+        )
     print("\nfigure                                      measured  target  result")
     for name, value, target, ok in rows:
         verdict = "-" if ok is None else "PASS" if ok else "FAIL"

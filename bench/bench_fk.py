@@ -342,10 +342,18 @@ def main() -> int:
         rows += [
             row(f"robosim fk batch {n:,}", f"{t_rs.best:.3f} s"),
             row(f"baseline script batch {n:,}", f"{t_bl.best:.3f} s"),
-            row("ratio robosim/baseline", f"{ratio:.3f}", f"<= {BATCH_RATIO_MAX}",
-                ratio <= BATCH_RATIO_MAX),
-            row("batch outputs agree", f"{'yes' if agree else 'NO'} (max {diff:.1g})",
-                f"atol {ATOL:g}", agree),
+            row(
+                "ratio robosim/baseline",
+                f"{ratio:.3f}",
+                f"<= {BATCH_RATIO_MAX}",
+                ratio <= BATCH_RATIO_MAX,
+            ),
+            row(
+                "batch outputs agree",
+                f"{'yes' if agree else 'NO'} (max {diff:.1g})",
+                f"atol {ATOL:g}",
+                agree,
+            ),
             row("Pinocchio per configuration", f"{pin_per * 1e6:.2f} us"),
             *rows_yd,
         ]
@@ -368,11 +376,18 @@ def main() -> int:
             f"{', '.join(HEAVY_MODULES)}: " + (", ".join(heavy) if heavy else "none")
         )
         rows += [
-            row("one pose fk paper_robot.lsp", f"{t_pose.best:.3f} s", f"< {ONE_POSE_MAX_S:g} s",
-                t_pose.best < ONE_POSE_MAX_S),
-            row("one pose imports trimesh/yourdfpy/matplotlib",
+            row(
+                "one pose fk paper_robot.lsp",
+                f"{t_pose.best:.3f} s",
+                f"< {ONE_POSE_MAX_S:g} s",
+                t_pose.best < ONE_POSE_MAX_S,
+            ),
+            row(
+                "one pose imports trimesh/yourdfpy/matplotlib",
                 ", ".join(heavy[:3]) + (" ..." if len(heavy) > 3 else "") if heavy else "none",
-                "none", not heavy),
+                "none",
+                not heavy,
+            ),
         ]
         print()
     except RunFailed as exc:
