@@ -259,3 +259,12 @@ def test_every_glb_passes_the_khronos_validator(tmp_path, write):
     for report in validate(*paths):
         assert report["errors"] == 0, report
         assert report["warnings"] == 0, report
+
+
+def test_dae_meshes_keep_their_colours(tmp_path):
+    """ur5_robot's visuals are Collada files with their own (blue-grey) materials."""
+    out = tmp_path / "ur5.glb"
+    assert run("export", "ur5_robot", "-o", out).exit_code == 0
+    colours = [m["pbrMetallicRoughness"]["baseColorFactor"] for m in Glb(out).json["materials"]]
+    assert any(b - r > 0.1 for r, g, b, a in colours)  # not only the default grey
+    assert len(colours) > 3
