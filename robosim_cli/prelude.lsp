@@ -52,3 +52,11 @@
 (cone0
   (a-kind-of (basedraw))
   (draw (command "cone" '(0 0 0) (the 'radius) (the 'depth))))
+
+; A frame-only link (a tool centre point, a sensor mount): fixed, nothing
+; drawn, and a tiny explicit body so simulators take it without complaint.
+(marker
+  (a-kind-of (basedraw))
+  (joint fixed)
+  (mass 0.001)
+  (inertia (1e-9 1e-9 1e-9)))

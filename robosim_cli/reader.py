@@ -141,7 +141,7 @@ def _scanner() -> tuple[re.Pattern, frozenset[str]]:
     )
     groups = [f"(?P<{t.name}>{t.pattern.to_regexp()})" for t in terminals]
     groups.append("(?P<_BAD>.)")
-    return re.compile("|".join(groups), re.S), frozenset(parser.ignore_tokens)
+    return re.compile("|".join(groups)), frozenset(parser.ignore_tokens)
 
 
 def _fast_read(text: str, file: str) -> list[Node] | None:

@@ -16,11 +16,13 @@ from __future__ import annotations
 
 import difflib
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from .errors import Diagnostic, Diagnostics, Note, Pos, did_you_mean, error, warning
 from .evaluator import FUNCTION_NAMES, EvalFailure, Evaluator, drawing_primitives
 from .frames import STRUCTURAL_SLOTS, ResolvedFrame, check_names
+from .inertia import MassProperties
+from .physics import joint_mimic, link_collisions, link_inertial
 from .reader import Lst, Sym
 from .values import NIL, Point, Primitive, Symbol, Value, is_number, to_lisp
 
@@ -37,6 +39,8 @@ class LinkSpec:
     local_point: Point  # geometry frame D = J · Trans(-local_point)
     primitives: tuple[Primitive, ...]
     rgba: tuple[float, float, float, float] | None
+    inertial: MassProperties | None = None  # centre of mass in J; None for the world link
+    collisions: tuple[Primitive, ...] = ()  # in D, like the primitives
 
 
 @dataclass(frozen=True)
@@ -53,6 +57,7 @@ class JointSpec:
     velocity: float
     effort: float
     pos: Pos | None
+    mimic: tuple[str, float, float] | None = None  # (joint, multiplier, offset)
 
     @property
     def movable(self) -> bool:
@@ -104,6 +109,11 @@ def build_tree(
             parent = parent_of[obj][0]
             joints.append(_joint(obj, parent, reader))
         links.append(link)
+    # Mimics name other joints of the tree, so they are read once all joints are known.
+    movable = {j.name: j.type for j in joints if j.movable}
+    for k, j in enumerate(joints):
+        if j.name in frames and reader.ev.has(j.name, "mimic"):
+            joints[k] = replace(j, mimic=joint_mimic(j.name, reader, movable))
     diags.raise_if_errors()
     return RobotSpec(name, root, tuple(links), tuple(joints), tuple(diags.warnings()))
 
@@ -302,6 +312,12 @@ KNOWN_SLOTS = (
     "color",
     "velocity",
     "effort",
+    "density",
+    "mass",
+    "inertia",
+    "com",
+    "collision",
+    "mimic",
     *STRUCTURAL_SLOTS,
 )
 
@@ -348,7 +364,10 @@ def _link(obj: str, rf: ResolvedFrame, reader: _SlotReader) -> LinkSpec:
     color = reader.numbers(obj, "color", (3, 4))
     if color is not None:
         rgba = _rgba(obj, color, reader)
-    return LinkSpec(obj, rf.frame.pos, reader.point(obj, "local_point"), primitives, rgba)
+    local_point = reader.point(obj, "local_point")
+    inertial = link_inertial(obj, primitives, local_point, reader)
+    collisions = link_collisions(obj, primitives, reader)
+    return LinkSpec(obj, rf.frame.pos, local_point, primitives, rgba, inertial, collisions)
 
 
 def _rgba(obj: str, c: tuple[float, ...], reader: _SlotReader):

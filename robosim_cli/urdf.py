@@ -54,31 +54,55 @@ def to_urdf(robot: RobotSpec, out_dir: Path, mesh_folder: str | None = None) -> 
 
 
 def _link(link: LinkSpec, out_dir: Path, mesh_folder: str, doc: UrdfDocument) -> list[str]:
-    visuals: list[str] = []
+    body: list[str] = _inertial(link)
     lp = link.local_point
     for i, prim in enumerate(link.primitives):
         if isinstance(prim, Polyline):
             doc.polylines += 1
             continue
-        center, geometry = _geometry(prim, link, i, out_dir, mesh_folder, doc)
+        center, geometry = _geometry(prim, link, f"{i}", out_dir, mesh_folder, doc)
         xyz = (center[0] - lp[0], center[1] - lp[1], center[2] - lp[2])
-        visuals += [
+        body += [
             "    <visual>",
             f'      <origin xyz="{vec(xyz)}" rpy="0 0 0"/>',
             f"      <geometry>{geometry}</geometry>",
         ]
         if link.rgba is not None:
-            visuals += [
+            body += [
                 f"      <material name={quoteattr(link.name + '_color')}>"
                 f'<color rgba="{vec(link.rgba)}"/></material>'
             ]
-        visuals.append("    </visual>")
-    if not visuals:
+        body.append("    </visual>")
+    for i, prim in enumerate(link.collisions):
+        center, geometry = _geometry(prim, link, f"c{i}", out_dir, mesh_folder, doc)
+        xyz = (center[0] - lp[0], center[1] - lp[1], center[2] - lp[2])
+        body += [
+            "    <collision>",
+            f'      <origin xyz="{vec(xyz)}" rpy="0 0 0"/>',
+            f"      <geometry>{geometry}</geometry>",
+            "    </collision>",
+        ]
+    if not body:
         return [f"  <link name={quoteattr(link.name)}/>"]
-    return [f"  <link name={quoteattr(link.name)}>", *visuals, "  </link>"]
+    return [f"  <link name={quoteattr(link.name)}>", *body, "  </link>"]
 
 
-def _geometry(prim, link: LinkSpec, i: int, out_dir: Path, mesh_folder: str, doc: UrdfDocument):
+def _inertial(link: LinkSpec) -> list[str]:
+    m = link.inertial
+    if m is None:
+        return []
+    i = m.inertia
+    return [
+        "    <inertial>",
+        f'      <origin xyz="{vec(m.com)}" rpy="0 0 0"/>',
+        f'      <mass value="{num(m.mass)}"/>',
+        f'      <inertia ixx="{num(i[0, 0])}" ixy="{num(i[0, 1])}" ixz="{num(i[0, 2])}" '
+        f'iyy="{num(i[1, 1])}" iyz="{num(i[1, 2])}" izz="{num(i[2, 2])}"/>',
+        "    </inertial>",
+    ]
+
+
+def _geometry(prim, link: LinkSpec, i: str, out_dir: Path, mesh_folder: str, doc: UrdfDocument):
     if isinstance(prim, Box):
         a, b = prim.corner1, prim.corner2
         center = tuple((x + y) / 2 for x, y in zip(a, b))
@@ -91,7 +115,7 @@ def _geometry(prim, link: LinkSpec, i: int, out_dir: Path, mesh_folder: str, doc
     if isinstance(prim, Sphere):
         return prim.center, f'<sphere radius="{num(prim.radius)}"/>'
     if isinstance(prim, Cone):
-        rel = f"{mesh_folder}/{link.name}_cone{i}.stl"
+        rel = f"{mesh_folder}/{link.name}_cone_r{num(prim.radius)}_h{num(prim.height)}.stl"
         doc.files[out_dir / rel] = cone_stl(prim.radius, prim.height)
         return prim.base, f"<mesh filename={quoteattr(rel)}/>"
     if isinstance(prim, Mesh):
@@ -108,6 +132,10 @@ def _joint(j: JointSpec) -> list[str]:
         f"    <child link={quoteattr(j.child)}/>",
         f'    <origin xyz="{vec(j.xyz)}" rpy="{vec(j.rpy)}"/>',
     ]
+    if j.mimic is not None:
+        other, factor, offset = j.mimic
+        attrs = f'multiplier="{num(factor)}" offset="{num(offset)}"'
+        out.append(f"    <mimic joint={quoteattr(other)} {attrs}/>")
     if j.type != "fixed":
         out.append(f'    <axis xyz="{vec(j.axis)}"/>')
         limit = f'effort="{num(j.effort)}" velocity="{num(j.velocity)}"'

@@ -115,7 +115,7 @@
 
 ; The middle of the tray's top surface: where a load would sit.
 (tray_top
-  (a-kind-of (basedraw))
+  (a-kind-of (marker))
   (parents (carriage))
   (model_point (list (/ (the 'tray_depth 'carriage) 2.0) 0
                      (the 'tray_thickness 'carriage)))

@@ -124,6 +124,6 @@
 
 ; Tool centre point: an empty frame at the cup's mouth.
 (tcp
-  (a-kind-of (basedraw))
+  (a-kind-of (marker))
   (parents (tool))
   (joint fixed))

@@ -198,7 +198,7 @@
 
 ; Tool centre point between the fingertips, 1 cm in from their ends.
 (tcp
-  (a-kind-of (basedraw))
+  (a-kind-of (marker))
   (parents (palm))
   (model_point (list 0 0 (+ (the 'height 'palm)
                             (- (the 'finger_length 'finger1) 0.01))))

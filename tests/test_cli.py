@@ -58,9 +58,9 @@ def test_error_format_is_file_line_col_with_caret(write):
     result = run("check", src)
     assert result.exit_code == 1
     lines = result.stderr.splitlines()
-    assert lines[0] == f"{src}:3:9: error: division by zero"
-    assert lines[1] == "       (v (/ 1 0)))"
-    assert lines[2] == "          ^"
+    at = lines.index(f"{src}:3:9: error: division by zero")
+    assert lines[at + 1] == "       (v (/ 1 0)))"
+    assert lines[at + 2] == "          ^"
     assert "Traceback" not in result.output
 
 

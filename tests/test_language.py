@@ -233,7 +233,7 @@ def test_no_escape_from_the_sandbox(value):
 
 def test_misspelt_placement_slot_is_warned(compile_text):
     compiled = compile_text("(a (children (b)))\n(b (parents (a)) (rotatz 30))")
-    (w,) = compiled.warnings
+    (w,) = [w for w in compiled.warnings if "misspelling" in w.message]
     assert w.severity == "warning" and (w.pos.line, w.pos.col) == (2, 18)
     assert "'rotatez'" in w.message
 

@@ -1,34 +1,79 @@
 <?xml version="1.0"?>
 <robot name="paper_robot">
   <link name="robot">
+    <inertial>
+      <origin xyz="1 1.5 0.25" rpy="0 0 0"/>
+      <mass value="3000"/>
+      <inertia ixx="2312.5" ixy="0" ixz="0" iyy="1062.5" iyz="0" izz="3250"/>
+    </inertial>
     <visual>
       <origin xyz="1 1.5 0.25" rpy="0 0 0"/>
       <geometry><box size="2 3 0.5"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="1 1.5 0.25" rpy="0 0 0"/>
+      <geometry><box size="2 3 0.5"/></geometry>
+    </collision>
   </link>
   <link name="arm1">
+    <inertial>
+      <origin xyz="0 0 2.5" rpy="0 0 0"/>
+      <mass value="1413.71669411541"/>
+      <inertia ixx="2977.05173835803" ixy="0" ixz="0" iyy="2977.05173835803" iyz="0" izz="63.6172512351933"/>
+    </inertial>
     <visual>
       <origin xyz="0 0 2.5" rpy="0 0 0"/>
       <geometry><cylinder radius="0.3" length="5"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0 2.5" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.3" length="5"/></geometry>
+    </collision>
   </link>
   <link name="arm2">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="565.486677646163"/>
+      <inertia ixx="201.219009462426" ixy="0" ixz="0" iyy="201.219009462426" iyz="0" izz="25.4469004940773"/>
+    </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><cylinder radius="0.3" length="2"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.3" length="2"/></geometry>
+    </collision>
   </link>
   <link name="arm3">
+    <inertial>
+      <origin xyz="0.5 2.5 0.25" rpy="0 0 0"/>
+      <mass value="2500"/>
+      <inertia ixx="5260.41666666667" ixy="0" ixz="0" iyy="260.416666666667" iyz="0" izz="5416.66666666667"/>
+    </inertial>
     <visual>
       <origin xyz="0.5 2.5 0.25" rpy="0 0 0"/>
       <geometry><box size="1 5 0.5"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0.5 2.5 0.25" rpy="0 0 0"/>
+      <geometry><box size="1 5 0.5"/></geometry>
+    </collision>
   </link>
   <link name="arm4">
+    <inertial>
+      <origin xyz="0.5 2.5 0.25" rpy="0 0 0"/>
+      <mass value="2500"/>
+      <inertia ixx="5260.41666666667" ixy="0" ixz="0" iyy="260.416666666667" iyz="0" izz="5416.66666666667"/>
+    </inertial>
     <visual>
       <origin xyz="0.5 2.5 0.25" rpy="0 0 0"/>
       <geometry><box size="1 5 0.5"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0.5 2.5 0.25" rpy="0 0 0"/>
+      <geometry><box size="1 5 0.5"/></geometry>
+    </collision>
   </link>
   <joint name="arm1" type="revolute">
     <parent link="robot"/>
