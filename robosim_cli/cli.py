@@ -27,6 +27,7 @@ Examples:
   robosim robots                             the names of those robots
   robosim export ur5_robot -o ur5.glb        posed meshes for any glTF viewer
   robosim render robots/paper_robot.lsp -o fig.png   the paper's four viewports
+  robosim dyn robots/scara.lsp               mass, gravity torques, mass matrix
 """
 
 
@@ -557,6 +558,37 @@ def render(
     rows = figure_rows(src, kin, base, poses, not rad, not no_limits, sections, part, from_, notify)
     render_figure(rows, output, labels=labels, title=src.name)
     click.echo(f"wrote {output}: {len(rows)} pose(s) x 4 viewports", err=True)
+
+
+@cli.command(
+    epilog="""
+\b
+Examples:
+  robosim dyn robots/paper_robot.lsp -j arm2=90
+  robosim dyn ur5_robot -j shoulder_lift_joint=-90 --format json
+"""
+)
+@_source_options
+@_joint_option
+@click.option(
+    "--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True
+)
+@click.option("--no-limits", is_flag=True, help="Allow values outside the joint limits.")
+def dyn(source, root, rad, joint_specs, fmt, no_limits):
+    """Mass, centre of mass, gravity torques and mass matrix of SOURCE at a pose.
+
+    Gravity torque: what each movable joint must apply to hold the pose
+    (Pinocchio's generalized gravity, -9.81 m/s^2 along world z), N·m for
+    revolute joints, N for prismatic ones. Programs get their inertials from
+    their geometry; URDF robots use their own. JSON: {"mass", "com",
+    "joints", "gravity_torque": {NAME: value}, "mass_matrix"}.
+    """
+    from . import dyn as dynmod
+
+    _, kin = _load(source, root)
+    q = kin.configuration(_joint_values(kin, joint_specs), not rad, limits=not no_limits)
+    report = dynmod.dynamics_report(kin, q)
+    click.echo(dynmod.render_json(report) if fmt == "json" else dynmod.render_table(report, kin))
 
 
 def main() -> None:
