@@ -280,7 +280,10 @@ def test_dyn_equals_pinocchio_directly_for_a_urdf_robot():
     assert np.all(np.linalg.eigvalsh(mm) > 0)
     # Centre of mass by hand: every inertial's centre, placed by Pinocchio's joint poses.
     pin.forwardKinematics(model, data, q)
-    centres = [data.oMi[i].act(model.inertias[i].lever) * model.inertias[i].mass for i in range(model.njoints)]
+    centres = [
+        data.oMi[i].act(model.inertias[i].lever) * model.inertias[i].mass
+        for i in range(model.njoints)
+    ]
     np.testing.assert_allclose(report["com"], np.sum(centres, axis=0) / sum(masses), atol=1e-9)
 
 
