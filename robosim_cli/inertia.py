@@ -100,6 +100,66 @@ def primitive_properties(p: Primitive, density: float) -> MassProperties | None:
     return None
 
 
+UNION_SECTIONS = 128  # facets of round primitives when overlapping parts are merged
+
+
+def _bounds(p: Primitive) -> np.ndarray | None:
+    """Axis-aligned bounds (2, 3) of a solid primitive in D."""
+    if isinstance(p, Box):
+        a, b = np.asarray(p.corner1, float), np.asarray(p.corner2, float)
+        return np.array([np.minimum(a, b), np.maximum(a, b)])
+    if isinstance(p, (Cylinder, Cone)):
+        c = np.asarray(p.base, float)
+        lo = c + (-p.radius, -p.radius, min(0.0, p.height))
+        hi = c + (p.radius, p.radius, max(0.0, p.height))
+        return np.array([lo, hi])
+    if isinstance(p, Sphere):
+        c = np.asarray(p.center, float)
+        return np.array([c - p.radius, c + p.radius])
+    return None  # meshes: their bounds need the file; lines have no volume
+
+
+def overlapping(primitives) -> bool:
+    """Whether two solid primitives' bounding boxes share volume."""
+    boxes = [b for b in (_bounds(p) for p in primitives) if b is not None]
+    for i, a in enumerate(boxes):
+        for b in boxes[i + 1 :]:
+            if np.all(np.minimum(a[1], b[1]) - np.maximum(a[0], b[0]) > 1e-12):
+                return True
+    return False
+
+
+def union_properties(primitives, density: float) -> MassProperties | None:
+    """Mass properties of the union of overlapping primitives (each counted once),
+    from a boolean union of finely tessellated meshes."""
+    import trimesh
+
+    from .meshes import box_mesh, cone_mesh, cylinder_mesh, sphere_mesh
+
+    meshes = []
+    for p in primitives:
+        if isinstance(p, Box):
+            if (
+                box_properties(np.asarray(p.corner1, float), np.asarray(p.corner2, float), 1)
+                is None
+            ):
+                continue
+            meshes.append(box_mesh(p.corner1, p.corner2))
+        elif isinstance(p, Cylinder):
+            meshes.append(cylinder_mesh(p.base, p.radius, p.height, UNION_SECTIONS))
+        elif isinstance(p, Cone):
+            meshes.append(cone_mesh(p.base, p.radius, p.height, UNION_SECTIONS))
+        elif isinstance(p, Sphere):
+            meshes.append(sphere_mesh(p.center, p.radius, UNION_SECTIONS))
+    solid = trimesh.boolean.union(meshes, engine="manifold") if len(meshes) > 1 else meshes[0]
+    solid.density = density
+    union = MassProperties(
+        float(solid.mass), np.asarray(solid.center_mass), np.asarray(solid.moment_inertia)
+    )
+    others = [primitive_properties(p, density) for p in primitives if isinstance(p, Mesh)]
+    return combine([union, *others])
+
+
 def combine(parts: list[MassProperties]) -> MassProperties | None:
     """The compound body: total mass, common centre, parallel-axis shifted inertia."""
     parts = [p for p in parts if p is not None and p.mass > 0]

@@ -12,7 +12,15 @@ import numpy as np
 
 from .errors import did_you_mean, error, warning
 from .evaluator import drawing_primitives
-from .inertia import MassProperties, combine, inertia_problem, placeholder, primitive_properties
+from .inertia import (
+    MassProperties,
+    combine,
+    inertia_problem,
+    overlapping,
+    placeholder,
+    primitive_properties,
+    union_properties,
+)
 from .values import NIL, Polyline, Primitive, Symbol, is_number, to_lisp
 
 DEFAULT_DENSITY = 1000.0
@@ -24,7 +32,10 @@ def link_inertial(obj: str, primitives, local_point, reader) -> MassProperties:
     if density <= 0:
         reader.bad(obj, "density", f"'density' of '{obj}' must be positive, got {density:g}")
         density = DEFAULT_DENSITY
-    body = combine([primitive_properties(p, density) for p in primitives])
+    if overlapping(primitives):  # the union counts shared volume once
+        body = union_properties(primitives, density)
+    else:  # disjoint primitives: exact, analytic
+        body = combine([primitive_properties(p, density) for p in primitives])
     has_mass, has_inertia = reader.ev.has(obj, "mass"), reader.ev.has(obj, "inertia")
     mass = reader.number(obj, "mass", 0.0) if has_mass else None
     if mass is not None and mass <= 0:

@@ -13,8 +13,8 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
-
 from conftest import ROBOTS
+
 from robosim_cli.pipeline import compile_file
 
 PROGRAMS = [p for p in sorted(ROBOTS.glob("*.lsp")) if not p.name.startswith("paper_table")]

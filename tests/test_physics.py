@@ -223,21 +223,21 @@ ARM = """
 
 @pytest.mark.parametrize("angle", [0, 30, -60])
 def test_horizontal_arm_gravity_torque_is_m_g_l(write, angle):
-    l, m = 0.8, 2.5
-    src = write(ARM.format(l=l, m=m))
+    length, m = 0.8, 2.5
+    src = write(ARM.format(l=length, m=m))
     result = run("dyn", src, "-j", f"arm={angle}", "--format", "json")
     assert result.exit_code == 0, result.output
     report = json.loads(result.stdout)
     # The arm's centre is l/2 out along x; rotating about +y by `angle` lifts it to
     # lever arm (l/2) cos(angle); holding it takes -m g (l/2) cos(angle) about +y.
-    expected = -m * G * (l / 2) * math.cos(math.radians(angle))
+    expected = -m * G * (length / 2) * math.cos(math.radians(angle))
     assert report["gravity_torque"]["arm"] == pytest.approx(expected, rel=1e-9)
     assert report["joints"] == ["arm"]
     m_base = 1000 * 0.2**3
     assert report["mass"] == pytest.approx(m_base + m)
     # M = I_yy about the joint = m (w^2 + l^2) / 12 + m (l/2)^2 for a box of l x w x w
     assert report["mass_matrix"][0][0] == pytest.approx(
-        m * (0.05**2 + l**2) / 12 + m * (l / 2) ** 2
+        m * (0.05**2 + length**2) / 12 + m * (length / 2) ** 2
     )
 
 
@@ -313,3 +313,24 @@ def test_cone_mesh_writer_volume():
 
     mesh = trimesh.load(io.BytesIO(cone_stl(0.1, 0.3, 64)), file_type="stl")
     assert mesh.volume == pytest.approx(math.pi * 0.01 * 0.3 / 3, rel=0.01)
+
+
+def test_overlapping_primitives_count_their_shared_volume_once(compile_text):
+    # Two 1 x 1 x 1 boxes overlapping in a 0.5 x 1 x 1 slab: the union is 1.5 x 1 x 1.
+    slots = "(draw (progn (command \"box\" '(0 0 0) '(1 1 1)) (command \"box\" '(0.5 0 0) '(1.5 1 1))))"
+    mass, com, tensor = inertial(compile_text(ONE.format(slots=slots)).urdf.text, "part")
+    m = 1000 * 1.5
+    assert mass == pytest.approx(m)
+    np.testing.assert_allclose(com, [0.75, 0.5, 0.5], atol=1e-9)
+    np.testing.assert_allclose(np.diag(tensor), [m * 2 / 12, m * (1 + 2.25) / 12, m * (1 + 2.25) / 12], rtol=1e-9)
+
+
+def test_cylinder_through_a_box_is_one_solid(compile_text):
+    # A cylinder (r 0.1, h 1) standing through a 1 x 1 x 0.2 plate: the plate's
+    # hole is filled once, so the mass is plate + the cylinder outside the plate.
+    slots = ("(draw (progn (command \"box\" '(-0.5 -0.5 0) '(0.5 0.5 0.2)) "
+             "(command \"cylinder\" '(0 0 0) 0.1 1)))")
+    mass, _, _ = inertial(compile_text(ONE.format(slots=slots)).urdf.text, "part")
+    plate = 1000 * 0.2
+    outside = 1000 * math.pi * 0.01 * 0.8
+    assert mass == pytest.approx(plate + outside, rel=1e-3)  # tessellated at 128 facets
