@@ -1,0 +1,187 @@
+"""Commands on kinematics and dynamics: fk, joints, robots, dyn."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from .cli_options import joint_option, joint_values, load, source_options
+
+
+@click.command(
+    epilog="""
+\b
+Examples:
+  robosim fk robots/paper_robot.lsp --joint arm1=45
+  robosim fk ur5_robot -j shoulder_pan_joint=30,elbow_joint=-60 --frame tool0
+  robosim fk panda --format json --jacobian panda_hand
+  robosim fk robot.urdf --rad -j j1=1.57 --format csv
+  robosim fk ur5_robot --batch configs.npy --frame tool0 -o poses.npy
+"""
+)
+@source_options
+@joint_option
+@click.option(
+    "--frame",
+    "frames",
+    multiple=True,
+    metavar="NAME",
+    help="Only these frames (repeatable; any link, joint or Pinocchio frame name).",
+)
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["table", "json", "csv"]),
+    default="table",
+    show_default=True,
+)
+@click.option(
+    "--jacobian",
+    metavar="FRAME",
+    help="Add FRAME's 6xN Jacobian, world-aligned axes at its origin.",
+)
+@click.option(
+    "--batch",
+    type=click.Path(exists=True, dir_okay=False, path_type=Path),
+    help="Many configurations: a .csv (header of joint names) or .npy "
+    "(N x joints, in `robosim joints` order). Needs -o.",
+)
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Write to this file (.npy or .csv for --batch).",
+)
+@click.option("--no-limits", is_flag=True, help="Allow values outside the joint limits.")
+def fk(source, root, rad, joint_specs, frames, fmt, jacobian, batch, output, no_limits):
+    """World pose of every link of SOURCE at the given joint values.
+
+    SOURCE is a .lsp program (compiled in memory), a .urdf file, or a robot
+    name from `robosim robots`. Positions are in the URDF's length units,
+    roll/pitch/yaw in degrees (URDF's fixed-axis convention). JSON:
+    {"joints": {NAME: value}, "links": {LINK: {"xyz", "rpy", "quat" (x y z w),
+    "matrix" (4x4 row-major)}}}.
+    """
+    from . import fk as fkmod
+
+    if batch is not None and output is None:
+        raise click.UsageError("--batch needs -o OUT.npy or -o OUT.csv")
+    if batch is not None and output.suffix.lower() not in (".npy", ".csv"):
+        raise click.UsageError(f"-o {output}: batch output must be .npy or .csv")
+    src, kin = load(source, root)
+    degrees = not rad
+    values = joint_values(kin, joint_specs)
+    base_q = kin.configuration(values, degrees, limits=not no_limits)
+    if batch is not None:
+        _fk_batch(kin, src, batch, output, frames, base_q, degrees, not no_limits)
+        return
+    report = fkmod.pose_report(kin, base_q, frames, degrees, jacobian)
+    render = {"table": fkmod.render_table, "json": fkmod.render_json, "csv": fkmod.render_csv}
+    text = render[fmt](report)
+    if output is not None:
+        from .output import write_atomic
+
+        write_atomic({output: (text.rstrip("\n") + "\n").encode()})
+        click.echo(f"wrote {output}", err=True)
+    else:
+        click.echo(text.rstrip("\n"))
+
+
+def _fk_batch(kin, src, batch, output, frames, base_q, degrees, limits):
+    from . import fk as fkmod
+    from .progress import Progress
+
+    columns, values, lines = fkmod.read_batch(batch, kin)
+    if limits:
+        fkmod.check_batch_limits(kin, columns, values, degrees, lines, batch)
+    names = list(frames) or fkmod.leaf_links(src.urdf_text)
+    ids = [kin.frame_id(n) for n in names]
+    qs = kin.batch_configurations(columns, values, degrees, base_q)
+    poses = kin.batch_poses(qs, ids, Progress(len(qs), "fk"))
+    fkmod.write_batch(output, poses, names)
+    click.echo(
+        f"wrote {output}: {len(qs)} configurations x {len(names)} frames ({', '.join(names)})",
+        err=True,
+    )
+
+
+@click.command(
+    epilog="""
+\b
+Examples:
+  robosim joints robots/scara.lsp
+  robosim joints talos_full_v2 --format json
+"""
+)
+@source_options
+@click.option(
+    "--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True
+)
+def joints(source, root, rad, fmt):
+    """The movable joints of SOURCE in order: type, axis, limits, units.
+
+    This is the column order of a .npy batch for `robosim fk --batch`.
+    """
+    from .fk import joints_rows, render_joints
+
+    _, kin = load(source, root)
+    rows = joints_rows(kin, degrees=not rad)
+    click.echo(json.dumps(rows, indent=2) if fmt == "json" else render_joints(rows))
+
+
+@click.command(
+    epilog="""
+\b
+Examples:
+  robosim robots
+  robosim robots --format json
+"""
+)
+@click.option(
+    "--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True
+)
+def robots(fmt):
+    """The robots of example-robot-data, by the names SOURCE takes, with their DoF.
+
+    Robots whose URDF Pinocchio cannot load are listed apart, with the reason.
+    """
+    from .catalog import catalog, render_catalog
+
+    entries = catalog()
+    if fmt == "json":
+        click.echo(json.dumps([e.to_json() for e in entries], indent=2))
+    else:
+        click.echo(render_catalog(entries))
+
+
+@click.command(
+    epilog="""
+\b
+Examples:
+  robosim dyn robots/paper_robot.lsp -j arm2=90
+  robosim dyn ur5_robot -j shoulder_lift_joint=-90 --format json
+"""
+)
+@source_options
+@joint_option
+@click.option(
+    "--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True
+)
+@click.option("--no-limits", is_flag=True, help="Allow values outside the joint limits.")
+def dyn(source, root, rad, joint_specs, fmt, no_limits):
+    """Mass, centre of mass, gravity torques and mass matrix of SOURCE at a pose.
+
+    Gravity torque: what each movable joint must apply to hold the pose
+    (Pinocchio's generalized gravity, -9.81 m/s^2 along world z), N·m for
+    revolute joints, N for prismatic ones. Programs get their inertials from
+    their geometry; URDF robots use their own. JSON: {"mass", "com",
+    "joints", "gravity_torque": {NAME: value}, "mass_matrix"}.
+    """
+    from . import dyn as dynmod
+
+    _, kin = load(source, root)
+    q = kin.configuration(joint_values(kin, joint_specs), not rad, limits=not no_limits)
+    report = dynmod.dynamics_report(kin, q)
+    click.echo(dynmod.render_json(report) if fmt == "json" else dynmod.render_table(report, kin))
