@@ -317,19 +317,25 @@ def test_cone_mesh_writer_volume():
 
 def test_overlapping_primitives_count_their_shared_volume_once(compile_text):
     # Two 1 x 1 x 1 boxes overlapping in a 0.5 x 1 x 1 slab: the union is 1.5 x 1 x 1.
-    slots = "(draw (progn (command \"box\" '(0 0 0) '(1 1 1)) (command \"box\" '(0.5 0 0) '(1.5 1 1))))"
+    slots = (
+        "(draw (progn (command \"box\" '(0 0 0) '(1 1 1)) (command \"box\" '(0.5 0 0) '(1.5 1 1))))"
+    )
     mass, com, tensor = inertial(compile_text(ONE.format(slots=slots)).urdf.text, "part")
     m = 1000 * 1.5
     assert mass == pytest.approx(m)
     np.testing.assert_allclose(com, [0.75, 0.5, 0.5], atol=1e-9)
-    np.testing.assert_allclose(np.diag(tensor), [m * 2 / 12, m * (1 + 2.25) / 12, m * (1 + 2.25) / 12], rtol=1e-9)
+    np.testing.assert_allclose(
+        np.diag(tensor), [m * 2 / 12, m * (1 + 2.25) / 12, m * (1 + 2.25) / 12], rtol=1e-9
+    )
 
 
 def test_cylinder_through_a_box_is_one_solid(compile_text):
     # A cylinder (r 0.1, h 1) standing through a 1 x 1 x 0.2 plate: the plate's
     # hole is filled once, so the mass is plate + the cylinder outside the plate.
-    slots = ("(draw (progn (command \"box\" '(-0.5 -0.5 0) '(0.5 0.5 0.2)) "
-             "(command \"cylinder\" '(0 0 0) 0.1 1)))")
+    slots = (
+        "(draw (progn (command \"box\" '(-0.5 -0.5 0) '(0.5 0.5 0.2)) "
+        '(command "cylinder" \'(0 0 0) 0.1 1)))'
+    )
     mass, _, _ = inertial(compile_text(ONE.format(slots=slots)).urdf.text, "part")
     plate = 1000 * 0.2
     outside = 1000 * math.pi * 0.01 * 0.8

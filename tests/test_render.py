@@ -11,7 +11,8 @@ import trimesh
 from PIL import Image
 
 from robosim_cli.errors import InputError
-from robosim_cli.render import HEADER_PX, TILE_PX, TITLE_PX, decimate, is_closed, render_figure
+from robosim_cli.render import HEADER_PX, TILE_PX, TITLE_PX, render_figure
+from robosim_cli.render_geometry import decimate, is_closed
 from robosim_cli.scene import WorldPart
 
 RED = (0.85, 0.20, 0.18, 1.0)
