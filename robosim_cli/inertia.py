@@ -130,34 +130,56 @@ def overlapping(primitives) -> bool:
 
 
 def union_properties(primitives, density: float) -> MassProperties | None:
-    """Mass properties of the union of overlapping primitives (each counted once),
-    from a boolean union of finely tessellated meshes."""
-    import trimesh
+    """Mass properties of the union of overlapping primitives (each volume counted
+    once), from manifold3d's boolean union of finely tessellated solids."""
+    import manifold3d as m3
 
-    from .meshes import box_mesh, cone_mesh, cylinder_mesh, sphere_mesh
-
-    meshes = []
+    solids = []
     for p in primitives:
         if isinstance(p, Box):
-            if (
-                box_properties(np.asarray(p.corner1, float), np.asarray(p.corner2, float), 1)
-                is None
-            ):
-                continue
-            meshes.append(box_mesh(p.corner1, p.corner2))
-        elif isinstance(p, Cylinder):
-            meshes.append(cylinder_mesh(p.base, p.radius, p.height, UNION_SECTIONS))
-        elif isinstance(p, Cone):
-            meshes.append(cone_mesh(p.base, p.radius, p.height, UNION_SECTIONS))
+            lo = np.minimum(p.corner1, p.corner2)
+            size = np.abs(np.subtract(p.corner2, p.corner1))
+            if np.all(size > 0):
+                solids.append(m3.Manifold.cube(tuple(size)).translate(tuple(lo)))
+        elif isinstance(p, (Cylinder, Cone)):
+            top = p.radius if isinstance(p, Cylinder) else 0.0
+            low, high = (p.radius, top) if p.height > 0 else (top, p.radius)
+            solid = m3.Manifold.cylinder(abs(p.height), low, high, UNION_SECTIONS)
+            shift = np.asarray(p.base, float) + (0, 0, min(0.0, p.height))
+            solids.append(solid.translate(tuple(shift)))
         elif isinstance(p, Sphere):
-            meshes.append(sphere_mesh(p.center, p.radius, UNION_SECTIONS))
-    solid = trimesh.boolean.union(meshes, engine="manifold") if len(meshes) > 1 else meshes[0]
-    solid.density = density
-    union = MassProperties(
-        float(solid.mass), np.asarray(solid.center_mass), np.asarray(solid.moment_inertia)
-    )
-    others = [primitive_properties(p, density) for p in primitives if isinstance(p, Mesh)]
-    return combine([union, *others])
+            solids.append(m3.Manifold.sphere(p.radius, UNION_SECTIONS).translate(tuple(p.center)))
+    parts = [primitive_properties(p, density) for p in primitives if isinstance(p, Mesh)]
+    if solids:
+        union = m3.Manifold.batch_boolean(solids, m3.OpType.Add).to_mesh()
+        vertices = np.asarray(union.vert_properties, float)[:, :3]
+        parts.append(solid_properties(vertices, np.asarray(union.tri_verts), density))
+    return combine(parts)
+
+
+def solid_properties(
+    vertices: np.ndarray, faces: np.ndarray, density: float
+) -> MassProperties | None:
+    """Mass properties of a closed, outward-facing triangle mesh (divergence theorem:
+    a signed tetrahedron from the origin per face)."""
+    a, b, c = (vertices[faces[:, k]] for k in range(3))
+    det = np.einsum("ij,ij->i", a, np.cross(b, c))  # 6 x signed volume
+    volume = det.sum() / 6
+    if volume <= 0:
+        return None
+    s = a + b + c
+    centre = (det[:, None] * s).sum(axis=0) / 24 / volume
+    # Second moment about the origin, per tetrahedron det/120 (s s^T + a a^T + b b^T + c c^T).
+    outer = (
+        np.einsum("i,ij,ik->jk", det, s, s)
+        + np.einsum("i,ij,ik->jk", det, a, a)
+        + np.einsum("i,ij,ik->jk", det, b, b)
+        + np.einsum("i,ij,ik->jk", det, c, c)
+    ) / 120
+    mass = density * volume
+    second = density * outer - mass * np.outer(centre, centre)  # about the centre of mass
+    inertia = np.trace(second) * np.eye(3) - second
+    return MassProperties(mass, centre, inertia)
 
 
 def combine(parts: list[MassProperties]) -> MassProperties | None:

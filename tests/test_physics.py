@@ -340,3 +340,34 @@ def test_cylinder_through_a_box_is_one_solid(compile_text):
     plate = 1000 * 0.2
     outside = 1000 * math.pi * 0.01 * 0.8
     assert mass == pytest.approx(plate + outside, rel=1e-3)  # tessellated at 128 facets
+
+
+def test_solid_properties_equal_trimesh_on_a_closed_mesh():
+    import trimesh
+
+    from robosim_cli.inertia import solid_properties
+
+    mesh = trimesh.creation.icosphere(subdivisions=3, radius=0.7)
+    mesh.apply_transform(trimesh.transformations.random_rotation_matrix(np.random.default_rng(1).random(3)))
+    mesh.apply_scale((1.0, 2.0, 0.5))
+    mesh.apply_translation((0.3, -0.2, 1.0))
+    mesh.density = 800
+    got = solid_properties(np.asarray(mesh.vertices), np.asarray(mesh.faces), 800)
+    assert got.mass == pytest.approx(mesh.mass, rel=1e-12)
+    np.testing.assert_allclose(got.com, mesh.center_mass, atol=1e-12)
+    np.testing.assert_allclose(got.inertia, mesh.moment_inertia, atol=1e-9)
+
+
+@pytest.mark.parametrize("height", [0.4, -0.4])
+def test_union_of_round_solids_approaches_the_formulas(height):
+    from robosim_cli.inertia import cone_properties, cylinder_properties, union_properties
+    from robosim_cli.values import Cone, Cylinder
+
+    for prim, exact in (
+        (Cone((0.1, 0.2, 0.3), 0.15, height), cone_properties((0.1, 0.2, 0.3), 0.15, height, 1000)),
+        (Cylinder((0.1, 0.2, 0.3), 0.15, height), cylinder_properties((0.1, 0.2, 0.3), 0.15, height, 1000)),
+    ):
+        got = union_properties([prim], 1000)
+        assert got.mass == pytest.approx(exact.mass, rel=2e-3)
+        np.testing.assert_allclose(got.com, exact.com, atol=1e-6)
+        np.testing.assert_allclose(np.diag(got.inertia), np.diag(exact.inertia), rtol=5e-3)
