@@ -26,15 +26,23 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
-import shutil
-import statistics
-import subprocess
 import sys
 import tempfile
-import time
 import xml.etree.ElementTree as ET
 from pathlib import Path
+
+# The shared helpers are bench/common.py, beside this file (see its docstring for why the
+# folder is put on sys.path here too).
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import (
+    RunFailed,
+    Timing,
+    find_executable,
+    print_summary,
+    robosim_command,
+    row,
+    time_runs,
+)
 
 # Targets.
 XACRO_SPEEDUP_MIN = 3.0  # xacro time / robosim time, 2,000-link chain
@@ -54,21 +62,6 @@ TOL = 1e-9
 
 
 # -- finding the tools ------------------------------------------------------------
-
-
-def find_executable(name: str) -> str | None:
-    """`name` next to sys.executable first (no pyenv shim in between), else PATH."""
-    beside = Path(sys.executable).parent / name
-    if beside.is_file() and os.access(beside, os.X_OK):
-        return str(beside)
-    return shutil.which(name)
-
-
-def robosim_command() -> list[str]:
-    exe = find_executable("robosim")
-    if exe:
-        return [exe]
-    return [sys.executable, "-m", "robosim_cli.cli"]
 
 
 def xacro_command() -> list[str] | None:
@@ -134,43 +127,6 @@ def xacro_program(n: int) -> str:
         parent = f"seg_{i}"
     lines.append("</robot>")
     return "\n".join(lines) + "\n"
-
-
-# -- running and timing ----------------------------------------------------------------
-
-
-class RunFailed(Exception):
-    def __init__(self, cmd: list[str], proc: subprocess.CompletedProcess) -> None:
-        self.cmd = cmd
-        self.proc = proc
-        super().__init__(
-            f"command failed (exit {proc.returncode}): {' '.join(cmd)}\n"
-            f"--- stderr ---\n{proc.stderr.strip()}\n--- stdout (first 2000 chars) ---\n"
-            f"{proc.stdout[:2000].strip()}"
-        )
-
-
-def run_once(cmd: list[str], cwd: Path) -> float:
-    t0 = time.perf_counter()
-    proc = subprocess.run(cmd, cwd=cwd, stdin=subprocess.DEVNULL, capture_output=True, text=True)
-    elapsed = time.perf_counter() - t0
-    if proc.returncode != 0:
-        raise RunFailed(cmd, proc)
-    return elapsed
-
-
-class Timing:
-    def __init__(self, times: list[float]) -> None:
-        self.times = times
-        self.best = min(times)
-        self.median = statistics.median(times)
-
-    def __str__(self) -> str:
-        return f"best {self.best:.3f} s, median {self.median:.3f} s (of {len(self.times)})"
-
-
-def time_runs(cmd: list[str], cwd: Path, runs: int) -> Timing:
-    return Timing([run_once(cmd, cwd) for _ in range(runs)])
 
 
 # -- URDF comparison -----------------------------------------------------------------
@@ -324,7 +280,7 @@ def main() -> int:
                     f"xacro/robosim speed-up, {n} links",
                     "skipped (no xacro)",
                     f">= {XACRO_SPEEDUP_MIN:g}x",
-                    "SKIP",
+                    "SKIP",  # not a missed target: the exit status stays 0
                 )
             )
         else:
@@ -336,28 +292,26 @@ def main() -> int:
                 f"  inputs: {xf.name} ({xf.stat().st_size:,} bytes), "
                 f"{lsp.name} ({lsp.stat().st_size:,} bytes)"
             )
-            t_x = time_runs(xa_cmd, tmp, args.runs)
+            t_x = time_runs(xa_cmd, args.runs, tmp)
             print(f"  xacro:   {t_x}")
-            t_r = time_runs(rs_cmd, tmp, args.runs)
+            t_r = time_runs(rs_cmd, args.runs, tmp)
             print(f"  robosim: {t_r}")
             speedup = t_x.best / t_r.best
             print(f"  speed-up (xacro best / robosim best): {speedup:.2f}x")
             ok, lines = compare_urdfs(xa_out, rs_out, ["seg_1", "seg_2", "seg_1000", f"seg_{n}"])
             print("  equivalence check:")
             print("\n".join(lines))
-            rows.append((f"xacro {n}-link chain", f"{t_x.best:.3f} s", "-", "-"))
-            rows.append((f"robosim {n}-link chain", f"{t_r.best:.3f} s", "-", "-"))
-            rows.append(
-                (
+            rows += [
+                row(f"xacro {n}-link chain", f"{t_x.best:.3f} s"),
+                row(f"robosim {n}-link chain", f"{t_r.best:.3f} s"),
+                row(
                     "speed-up xacro/robosim",
                     f"{speedup:.2f}x",
                     f">= {XACRO_SPEEDUP_MIN:g}x",
-                    "PASS" if speedup >= XACRO_SPEEDUP_MIN else "FAIL",
-                )
-            )
-            rows.append(
-                ("URDFs equivalent", "yes" if ok else "NO", "yes", "PASS" if ok else "FAIL")
-            )
+                    speedup >= XACRO_SPEEDUP_MIN,
+                ),
+                row("URDFs equivalent", "yes" if ok else "NO", "yes", ok),
+            ]
         print()
 
         # -- part 2 ------------------------------------------------------------------
@@ -367,7 +321,7 @@ def main() -> int:
             f = tmp / f"chain{size}.lsp"
             f.write_text(frame_program(size))
             out = tmp / f"chain{size}.urdf"
-            t = time_runs([*robosim, "compile", str(f), "-o", str(out)], tmp, args.runs)
+            t = time_runs([*robosim, "compile", str(f), "-o", str(out)], args.runs, tmp)
             links, joints = count_links_joints(out)
             good = links == size + 1 and joints == size
             print(
@@ -377,11 +331,11 @@ def main() -> int:
             scaling[size] = t
             if not good:
                 rows.append(
-                    (
+                    row(
                         f"robosim {size} chain structure",
                         f"{links}L/{joints}J",
                         f"{size + 1}L/{size}J",
-                        "FAIL",
+                        False,
                     )
                 )
         ratio = scaling[10000].best / scaling[1000].best
@@ -389,36 +343,24 @@ def main() -> int:
             f"  ratio 10k/1k (best/best): {ratio:.2f}x  (sys.getrecursionlimit() untouched: "
             f"{sys.getrecursionlimit()} here; robosim runs with its own default)"
         )
-        rows.append(("robosim 1k chain", f"{scaling[1000].best:.3f} s", "-", "-"))
-        rows.append(
-            (
+        rows += [
+            row("robosim 1k chain", f"{scaling[1000].best:.3f} s"),
+            row(
                 "robosim 10k chain",
                 f"{scaling[10000].best:.3f} s",
                 f"< {CHAIN_10K_MAX_S:g} s",
-                "PASS" if scaling[10000].best < CHAIN_10K_MAX_S else "FAIL",
-            )
-        )
-        rows.append(
-            (
-                "ratio 10k/1k",
-                f"{ratio:.2f}x",
-                f"<= {SCALING_MAX:g}x",
-                "PASS" if ratio <= SCALING_MAX else "FAIL",
-            )
-        )
+                scaling[10000].best < CHAIN_10K_MAX_S,
+            ),
+            row("ratio 10k/1k", f"{ratio:.2f}x", f"<= {SCALING_MAX:g}x", ratio <= SCALING_MAX),
+        ]
         print()
 
         # -- part 3 ------------------------------------------------------------------
         print("== 3. robosim --help start-up ==")
-        t_h = time_runs([*robosim, "--help"], tmp, args.help_runs)
+        t_h = time_runs([*robosim, "--help"], args.help_runs, tmp)
         print(f"  robosim --help: {t_h}")
         rows.append(
-            (
-                "robosim --help",
-                f"{t_h.best:.3f} s",
-                f"< {HELP_MAX_S:g} s",
-                "PASS" if t_h.best < HELP_MAX_S else "FAIL",
-            )
+            row("robosim --help", f"{t_h.best:.3f} s", f"< {HELP_MAX_S:g} s", t_h.best < HELP_MAX_S)
         )
         print()
     except RunFailed as exc:
@@ -436,25 +378,9 @@ def main() -> int:
                 pass
 
     # -- summary ---------------------------------------------------------------------
-    print(
-        f"== summary (wall time of whole runs, best of {args.runs}; --help best of "
-        f"{args.help_runs}) =="
+    return print_summary(
+        f"wall time of whole runs, best of {args.runs}; --help best of {args.help_runs}", rows
     )
-    w = [
-        max(len(r[i]) for r in rows + [("figure", "measured", "target", "result")])
-        for i in range(4)
-    ]
-    header = ("figure", "measured", "target", "result")
-    print("  " + "  ".join(h.ljust(w[i]) for i, h in enumerate(header)))
-    print("  " + "  ".join("-" * w[i] for i in range(4)))
-    for r in rows:
-        print("  " + "  ".join(c.ljust(w[i]) for i, c in enumerate(r)))
-    failed = [r[0] for r in rows if r[3] == "FAIL"]
-    print()
-    print(
-        "ALL TARGETS MET" if not failed else f"{len(failed)} target(s) missed: {', '.join(failed)}"
-    )
-    return 1 if failed else 0
 
 
 if __name__ == "__main__":

@@ -11,13 +11,14 @@
 from __future__ import annotations
 
 import argparse
-import shutil
-import statistics
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
+
+# The shared helpers are bench/common.py, beside this file (see its docstring for why the
+# folder is put on sys.path here too).
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import RunFailed, robosim_command, row, time_runs
 
 YOURDFPY_SCRIPT = """
 import sys
@@ -38,67 +39,64 @@ urdf.scene.export(sys.argv[1])
 """
 
 
-def tool(name: str) -> list[str]:
-    beside = Path(sys.executable).with_name(name)
-    if beside.exists():
-        return [str(beside)]
-    found = shutil.which(name)
-    if found:
-        return [found]
-    return [sys.executable, "-m", "robosim_cli.cli"]
-
-
-def timed(cmd: list[str], runs: int) -> tuple[float, float]:
-    times = []
-    for _ in range(runs):
-        t = time.perf_counter()
-        proc = subprocess.run(cmd, capture_output=True, text=True)
-        times.append(time.perf_counter() - t)
-        if proc.returncode != 0:
-            print(f"FAILED: {' '.join(cmd)}\n{proc.stderr}{proc.stdout}")
-            sys.exit(2)
-    return min(times), statistics.median(times)
-
-
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=3)
     args = ap.parse_args()
-    robosim = tool("robosim")
+    robosim = robosim_command()
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         script = tmp / "yourdfpy_export.py"
         script.write_text(YOURDFPY_SCRIPT)
         print(f"timing: whole processes, start-up included; best of {args.runs} (median)")
-        best, med = timed(
-            [*robosim, "export", "talos_full_v2", "-o", str(tmp / "r.glb")], args.runs
-        )
-        print(
-            f"robosim export talos_full_v2 -> GLB: best {best:.3f} s, median {med:.3f} s, "
-            f"{(tmp / 'r.glb').stat().st_size / 1e6:.1f} MB"
-        )
-        rows.append(("robosim export talos_full_v2 GLB", f"{best:.2f} s", "< 3 s", best < 3))
-        ybest, ymed = timed([sys.executable, str(script), str(tmp / "y.glb")], args.runs)
-        print(
-            f"yourdfpy load + scene export -> GLB: best {ybest:.3f} s, median {ymed:.3f} s, "
-            f"{(tmp / 'y.glb').stat().st_size / 1e6:.1f} MB"
-        )
-        rows.append(("yourdfpy scene export, same pose", f"{ybest:.2f} s", "-", None))
-        rbest, rmed = timed(
-            [*robosim, "render", "talos_full_v2", "-o", str(tmp / "t.png")], args.runs
-        )
-        print(
-            f"robosim render talos_full_v2 (4 viewports): best {rbest:.3f} s, median {rmed:.3f} s"
-        )
-        rows.append(
-            ("robosim render talos_full_v2, 4 viewports", f"{rbest:.2f} s", "< 8 s", rbest < 8)
-        )
+        try:
+            t_export = time_runs(
+                [*robosim, "export", "talos_full_v2", "-o", str(tmp / "r.glb")], args.runs
+            )
+            print(
+                f"robosim export talos_full_v2 -> GLB: best {t_export.best:.3f} s, "
+                f"median {t_export.median:.3f} s, {(tmp / 'r.glb').stat().st_size / 1e6:.1f} MB"
+            )
+            rows.append(
+                row(
+                    "robosim export talos_full_v2 GLB",
+                    f"{t_export.best:.2f} s",
+                    "< 3 s",
+                    t_export.best < 3,
+                )
+            )
+            t_yourdfpy = time_runs([sys.executable, str(script), str(tmp / "y.glb")], args.runs)
+            print(
+                f"yourdfpy load + scene export -> GLB: best {t_yourdfpy.best:.3f} s, "
+                f"median {t_yourdfpy.median:.3f} s, {(tmp / 'y.glb').stat().st_size / 1e6:.1f} MB"
+            )
+            rows.append(row("yourdfpy scene export, same pose", f"{t_yourdfpy.best:.2f} s"))
+            t_render = time_runs(
+                [*robosim, "render", "talos_full_v2", "-o", str(tmp / "t.png")], args.runs
+            )
+            print(
+                f"robosim render talos_full_v2 (4 viewports): best {t_render.best:.3f} s, "
+                f"median {t_render.median:.3f} s"
+            )
+            rows.append(
+                row(
+                    "robosim render talos_full_v2, 4 viewports",
+                    f"{t_render.best:.2f} s",
+                    "< 8 s",
+                    t_render.best < 8,
+                )
+            )
+        except RunFailed as exc:
+            # This script's failure report: on stdout, the command's stderr then its stdout.
+            print(f"FAILED: {' '.join(exc.cmd)}\n{exc.proc.stderr}{exc.proc.stdout}")
+            return 2
+    # This table keeps its own fixed-width layout (not common.print_summary's), so that the
+    # output stays what it was.
     print("\nfigure                                      measured  target  result")
-    for name, value, target, ok in rows:
-        verdict = "-" if ok is None else "PASS" if ok else "FAIL"
+    for name, value, target, verdict in rows:
         print(f"{name:<43} {value:>8}  {target:>6}  {verdict}")
-    failed = [r for r in rows if r[3] is False]
+    failed = [r for r in rows if r[3] == "FAIL"]
     print("\nALL TARGETS MET" if not failed else f"\n{len(failed)} TARGET(S) MISSED")
     return 1 if failed else 0
 

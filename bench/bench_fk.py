@@ -37,17 +37,18 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import re
-import shutil
-import statistics
-import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+
+# The shared helpers are bench/common.py, beside this file (see its docstring for why the
+# folder is put on sys.path here too).
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import RunFailed, Timing, print_summary, robosim_command, row, run
 
 # Targets.
 BATCH_RATIO_MAX = 1.3  # robosim wall time / baseline wall time, N configurations
@@ -93,57 +94,6 @@ t5 = time.perf_counter()
 print(json.dumps({"import": t1 - t0, "model": t2 - t1, "load": t3 - t2,
                   "loop": t4 - t3, "save": t5 - t4, "n": N}))
 '''
-
-
-# -- finding the tools ------------------------------------------------------------
-
-
-def find_executable(name: str) -> str | None:
-    """`name` next to sys.executable first (no pyenv shim in between), else PATH."""
-    beside = Path(sys.executable).parent / name
-    if beside.is_file() and os.access(beside, os.X_OK):
-        return str(beside)
-    return shutil.which(name)
-
-
-def robosim_command() -> list[str]:
-    exe = find_executable("robosim")
-    if exe:
-        return [exe]
-    return [sys.executable, "-m", "robosim_cli.cli"]
-
-
-# -- running and timing ----------------------------------------------------------------
-
-
-class RunFailed(Exception):
-    def __init__(self, cmd: list[str], proc: subprocess.CompletedProcess) -> None:
-        self.cmd = cmd
-        self.proc = proc
-        super().__init__(
-            f"command failed (exit {proc.returncode}): {' '.join(cmd)}\n"
-            f"--- stderr (last 3000 chars) ---\n{proc.stderr[-3000:].strip()}\n"
-            f"--- stdout (first 2000 chars) ---\n{proc.stdout[:2000].strip()}"
-        )
-
-
-def run(cmd: list[str], cwd: Path) -> tuple[float, subprocess.CompletedProcess]:
-    t0 = time.perf_counter()
-    proc = subprocess.run(cmd, cwd=cwd, stdin=subprocess.DEVNULL, capture_output=True, text=True)
-    elapsed = time.perf_counter() - t0
-    if proc.returncode != 0:
-        raise RunFailed(cmd, proc)
-    return elapsed, proc
-
-
-class Timing:
-    def __init__(self, times: list[float]) -> None:
-        self.times = times
-        self.best = min(times)
-        self.median = statistics.median(times)
-
-    def __str__(self) -> str:
-        return f"best {self.best:.3f} s, median {self.median:.3f} s (of {len(self.times)})"
 
 
 # -- part 1: the batch -----------------------------------------------------------------
@@ -218,10 +168,6 @@ def heavy_imports(cwd: Path) -> tuple[list[str], int]:
 
 
 # -- the benchmark -------------------------------------------------------------------
-
-
-def row(figure: str, measured: str, target: str = "-", ok: bool | None = None):
-    return (figure, measured, target, "-" if ok is None else "PASS" if ok else "FAIL")
 
 
 def main() -> int:
@@ -405,22 +351,11 @@ def main() -> int:
                 pass
 
     # -- summary ---------------------------------------------------------------------
-    print(
-        f"== summary (process figures: wall time of whole runs, best of {args.runs}; "
-        f"one pose best of {args.pose_runs}) =="
+    return print_summary(
+        f"process figures: wall time of whole runs, best of {args.runs}; "
+        f"one pose best of {args.pose_runs}",
+        rows,
     )
-    header = ("figure", "measured", "target", "result")
-    w = [max(len(r[i]) for r in [header, *rows]) for i in range(4)]
-    print("  " + "  ".join(h.ljust(w[i]) for i, h in enumerate(header)))
-    print("  " + "  ".join("-" * w[i] for i in range(4)))
-    for r in rows:
-        print("  " + "  ".join(c.ljust(w[i]) for i, c in enumerate(r)).rstrip())
-    failed = [r[0] for r in rows if r[3] == "FAIL"]
-    print()
-    print(
-        "ALL TARGETS MET" if not failed else f"{len(failed)} target(s) missed: {', '.join(failed)}"
-    )
-    return 1 if failed else 0
 
 
 if __name__ == "__main__":
