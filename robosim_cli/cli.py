@@ -6,6 +6,7 @@ codes (1 for bad input; click's own usage errors exit 2).
 
 from __future__ import annotations
 
+import gc
 import json
 import sys
 from pathlib import Path
@@ -197,6 +198,9 @@ _register()
 
 
 def main() -> None:
+    # The compiler allocates many small, long-lived nodes; collecting less often
+    # saves about a sixth of a 10,000-object compile (mypy does the same).
+    gc.set_threshold(200_000, 30, 30)
     cli(prog_name="robosim")
 
 

@@ -62,6 +62,7 @@ class Evaluator:
         self.frames = frames
         self._memo: dict[tuple[str, str], Value | _Failed] = {}
         self._active: dict[tuple[str, str], Pos | None] = {}  # insertion-ordered chain
+        self._shared: dict[int, Value] = {}  # id(SlotDef) -> value, for slot-free values
         self._depth = 0
 
     # -- public -----------------------------------------------------------------
@@ -92,6 +93,12 @@ class Evaluator:
         sd = self.frames[obj].slots.get(slot)
         if sd is None:
             raise EvalFailure(self._missing_slot(obj, slot, at))
+        # A value that reads no slot is the same for every object that inherits it:
+        # evaluate it once (a 10,000-object chain shares its template's constants).
+        shared = self._shared.get(id(sd)) if sd.frame != obj else None
+        if shared is not None:
+            self._memo[key] = shared
+            return shared
         self._active[key] = at
         try:
             v = self._eval(sd.value, obj)
@@ -106,6 +113,8 @@ class Evaluator:
         finally:
             del self._active[key]
         self._memo[key] = v
+        if not reads_slots(sd.value):
+            self._shared[id(sd)] = v
         return v
 
     def _in_context(self, diag: Diagnostic, obj: str, sd: SlotDef) -> Diagnostic:
@@ -252,6 +261,18 @@ class Evaluator:
         if isinstance(v, str):
             return v
         raise EvalFailure(error(f"the expects a {what} name such as 'width", node.pos))
+
+
+def reads_slots(node: Node) -> bool:
+    """Whether evaluating `node` may depend on the object: it calls `the`."""
+    stack = [node]
+    while stack:
+        n = stack.pop()
+        if isinstance(n, Lst):
+            if n.items and isinstance(n.items[0], Sym) and n.items[0].name == "the":
+                return True
+            stack.extend(n.items)
+    return False
 
 
 def drawing_primitives(v: Value) -> list | None:

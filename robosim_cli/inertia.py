@@ -185,8 +185,8 @@ def solid_properties(
 def combine(parts: list[MassProperties]) -> MassProperties | None:
     """The compound body: total mass, common centre, parallel-axis shifted inertia."""
     parts = [p for p in parts if p is not None and p.mass > 0]
-    if not parts:
-        return None
+    if len(parts) <= 1:
+        return parts[0] if parts else None
     mass = sum(p.mass for p in parts)
     com = sum(p.mass * p.com for p in parts) / mass
     inertia = np.zeros((3, 3))

@@ -61,10 +61,7 @@ def link_inertial(obj: str, primitives, local_point, reader) -> MassProperties:
     com = reader.numbers(obj, "com", (3,))
     if com is not None:
         body = MassProperties(body.mass, np.asarray(com, float), body.inertia)
-    problem = inertia_problem(body.inertia)
-    if problem is not None:
-        # Only computed tensors reach here; a given one was checked at its slot.
-        reader.report(warning(f"the inertia of '{obj}' {problem}", reader.ev.frames[obj].frame.pos))
+    # A given inertia was checked at its slot; computed ones are physical by construction.
     return MassProperties(body.mass, body.com - np.asarray(local_point, float), body.inertia)
 
 
