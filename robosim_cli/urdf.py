@@ -55,36 +55,36 @@ def to_urdf(robot: RobotSpec, out_dir: Path, mesh_folder: str | None = None) -> 
 
 def _link(link: LinkSpec, out_dir: Path, mesh_folder: str, doc: UrdfDocument) -> list[str]:
     body: list[str] = _inertial(link)
-    lp = link.local_point
+    material = None
+    if link.rgba is not None:
+        material = (
+            f"      <material name={quoteattr(link.name + '_color')}>"
+            f'<color rgba="{vec(link.rgba)}"/></material>'
+        )
     for i, prim in enumerate(link.primitives):
         if isinstance(prim, Polyline):
             doc.polylines += 1
             continue
-        center, geometry = _geometry(prim, link, f"{i}", out_dir, mesh_folder, doc)
-        xyz = (center[0] - lp[0], center[1] - lp[1], center[2] - lp[2])
-        body += [
-            "    <visual>",
-            f'      <origin xyz="{vec(xyz)}" rpy="0 0 0"/>',
-            f"      <geometry>{geometry}</geometry>",
-        ]
-        if link.rgba is not None:
-            body += [
-                f"      <material name={quoteattr(link.name + '_color')}>"
-                f'<color rgba="{vec(link.rgba)}"/></material>'
-            ]
-        body.append("    </visual>")
+        body += _shape("visual", prim, link, f"{i}", out_dir, mesh_folder, doc, material)
     for i, prim in enumerate(link.collisions):
-        center, geometry = _geometry(prim, link, f"c{i}", out_dir, mesh_folder, doc)
-        xyz = (center[0] - lp[0], center[1] - lp[1], center[2] - lp[2])
-        body += [
-            "    <collision>",
-            f'      <origin xyz="{vec(xyz)}" rpy="0 0 0"/>',
-            f"      <geometry>{geometry}</geometry>",
-            "    </collision>",
-        ]
+        body += _shape("collision", prim, link, f"c{i}", out_dir, mesh_folder, doc, None)
     if not body:
         return [f"  <link name={quoteattr(link.name)}/>"]
     return [f"  <link name={quoteattr(link.name)}>", *body, "  </link>"]
+
+
+def _shape(tag, prim, link, key, out_dir, mesh_folder, doc, material) -> list[str]:
+    """A <visual> or <collision>: the primitive drawn in D, placed in J."""
+    center, geometry = _geometry(prim, link, key, out_dir, mesh_folder, doc)
+    lp = link.local_point
+    xyz = (center[0] - lp[0], center[1] - lp[1], center[2] - lp[2])
+    return [
+        f"    <{tag}>",
+        f'      <origin xyz="{vec(xyz)}" rpy="0 0 0"/>',
+        f"      <geometry>{geometry}</geometry>",
+        *([material] if material else []),
+        f"    </{tag}>",
+    ]
 
 
 def _inertial(link: LinkSpec) -> list[str]:
