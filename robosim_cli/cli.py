@@ -57,7 +57,7 @@ def _program_arg():
     return click.argument("file", type=click.Path(exists=True, dir_okay=False, path_type=Path))
 
 
-def _summary(compiled) -> str:
+def _summary(compiled, wrote_meshes: bool = False) -> str:
     robot = compiled.robot
     counts: dict[str, int] = {}
     for j in robot.joints:
@@ -68,6 +68,9 @@ def _summary(compiled) -> str:
     )
     if compiled.urdf.polylines:
         text += f"; {compiled.urdf.polylines} polyline(s) have no URDF form, kept for export"
+    if wrote_meshes and compiled.urdf.files:
+        folders = sorted({str(p.parent) for p in compiled.urdf.files})
+        text += f"; {len(compiled.urdf.files)} cone mesh(es) in {', '.join(folders)}"
     return text
 
 
@@ -106,10 +109,10 @@ def compile(file: Path, output: str | None, root: str | None) -> None:
     if to_stdout:
         write_atomic(compiled.urdf.files)
         sys.stdout.write(compiled.urdf.text)
-        click.echo(f"{file}: {_summary(compiled)}", err=True)
+        click.echo(f"{file}: {_summary(compiled, wrote_meshes=True)}", err=True)
         return
     write_atomic({**compiled.urdf.files, out: compiled.urdf.text.encode("utf-8")})
-    click.echo(f"wrote {out}: {_summary(compiled)}", err=True)
+    click.echo(f"wrote {out}: {_summary(compiled, wrote_meshes=True)}", err=True)
 
 
 @cli.command()
