@@ -8,6 +8,7 @@ or, progn, the) live in evaluator.py because they control evaluation.
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Callable
 from pathlib import Path
 
@@ -105,6 +106,7 @@ def _sub(*args):
 
 
 _INT_LIMIT = 2**1023  # beyond a double's range: reject, so no program can build huge ints
+NUMBER_LIMIT = sys.float_info.max
 
 
 def _mul(*args):

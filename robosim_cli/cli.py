@@ -101,8 +101,11 @@ def compile(file: Path, output: str | None, root: str | None) -> None:
     from .output import write_atomic
     from .pipeline import compile_file
 
+    from .output import refuse_inputs
+
     to_stdout = output == "-"
     out = None if to_stdout else Path(output) if output else file.with_suffix(".urdf")
+    refuse_inputs([out], [file])
     out_dir = Path.cwd() if out is None else out.parent
     compiled = compile_file(file, out_dir=out_dir, root=root)
     print_diagnostics(compiled.warnings)

@@ -72,6 +72,9 @@ def export(source, root, rad, joint_specs, output, sweeps, fps, no_limits, secti
         parsed = [ex.parse_sweep(s) for s in sweeps]
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="'--sweep'") from exc
+    from .output import refuse_inputs
+
+    refuse_inputs([output], [source])
     src, kin = load(source, root)
     degrees = not rad
     values = joint_values(kin, joint_specs)
@@ -163,6 +166,9 @@ def render(
         raise InputError(f"-o {output}: render writes a .png picture")
     if part and from_:
         raise click.UsageError("give --part or --from, not both")
+    from .output import refuse_inputs
+
+    refuse_inputs([output], [source])
     src, kin = load(source, root)
     base = joint_values(kin, joint_specs)
     poses = [(None, joint_values(kin, (spec,))) for spec in pose_specs] or [(None, {})]

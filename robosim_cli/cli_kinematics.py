@@ -70,6 +70,9 @@ def fk(source, root, rad, joint_specs, frames, fmt, jacobian, batch, output, no_
         raise click.UsageError("--batch needs -o OUT.npy or -o OUT.csv")
     if batch is not None and output.suffix.lower() not in (".npy", ".csv"):
         raise click.UsageError(f"-o {output}: batch output must be .npy or .csv")
+    from .output import refuse_inputs
+
+    refuse_inputs([output], [source, batch])
     src, kin = load(source, root)
     degrees = not rad
     values = joint_values(kin, joint_specs)

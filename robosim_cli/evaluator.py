@@ -178,9 +178,15 @@ class Evaluator:
                 error(f"'{name}' takes {want} argument(s), got {len(args)}", node.pos)
             )
         try:
-            return func(*args)
+            result = func(*args)
         except B.LispError as exc:
             raise EvalFailure(error(str(exc), node.pos)) from exc
+        except (OverflowError, ValueError) as exc:
+            # math's own domain and range errors, e.g. (sin 1e308) or a huge (fix x)
+            raise EvalFailure(error(f"'{name}': {exc}", node.pos)) from exc
+        if isinstance(result, (int, float)) and abs(result) > B.NUMBER_LIMIT:
+            raise EvalFailure(error(f"'{name}' gave a number too large", node.pos))
+        return result
 
     def _special(self, name: str, node: Lst, obj: str) -> Value:
         args = node.items[1:]

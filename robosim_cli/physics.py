@@ -26,23 +26,33 @@ from .values import NIL, Polyline, Primitive, Symbol, is_number, to_lisp
 DEFAULT_DENSITY = 1000.0
 
 
-def link_inertial(obj: str, primitives, local_point, reader) -> MassProperties:
-    """The link's mass properties with the centre of mass in its frame J."""
+def link_inertial(
+    obj: str, primitives, local_point, reader, drawn_ok: bool = True
+) -> MassProperties:
+    """The link's mass properties with the centre of mass in its frame J.
+
+    `drawn_ok` is False when the draw slot already failed: no second message then."""
     density = reader.number(obj, "density", DEFAULT_DENSITY)
     if density <= 0:
         reader.bad(obj, "density", f"'density' of '{obj}' must be positive, got {density:g}")
         density = DEFAULT_DENSITY
-    if overlapping(primitives):  # the union counts shared volume once
-        body = union_properties(primitives, density)
-    else:  # disjoint primitives: exact, analytic
-        body = combine([primitive_properties(p, density) for p in primitives])
+    with np.errstate(all="ignore"):  # overflow is reported below, not as numpy warnings
+        if overlapping(primitives):  # the union counts shared volume once
+            body = union_properties(primitives, density)
+        else:  # disjoint primitives: exact, analytic
+            body = combine([primitive_properties(p, density) for p in primitives])
+    if body is not None and not (np.isfinite(body.mass) and np.all(np.isfinite(body.inertia))):
+        pos = reader.ev.frames[obj].frame.pos
+        reader.report(error(f"the mass of '{obj}' overflows: its geometry is too large", pos))
+        body = None
+        drawn_ok = False
     has_mass, has_inertia = reader.ev.has(obj, "mass"), reader.ev.has(obj, "inertia")
     mass = reader.number(obj, "mass", 0.0) if has_mass else None
     if mass is not None and mass <= 0:
         reader.bad(obj, "mass", f"'mass' of '{obj}' must be positive, got {mass:g}")
         mass = None
     if body is None:
-        if not (has_mass and has_inertia):
+        if drawn_ok and not (has_mass and has_inertia):
             pos = reader.ev.frames[obj].frame.pos
             reader.report(
                 warning(

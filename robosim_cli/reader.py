@@ -8,6 +8,7 @@ built: this keeps a 10,000-object program fast to read.
 from __future__ import annotations
 
 import re
+import sys
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
@@ -51,6 +52,21 @@ def _unescape(body: str) -> str:
     return _ESCAPE_RE.sub(lambda m: _ESCAPES.get(m.group(1), m.group(1)), body)
 
 
+NUMBER_LIMIT = sys.float_info.max  # beyond a double every later step would overflow
+
+
+def number_node(text: str, pos: Pos) -> Num:
+    """A number literal; one too large for a double is an error at the literal."""
+    try:
+        value: int | float = int(text)
+    except ValueError:
+        value = float(text)
+    if abs(value) > NUMBER_LIMIT:  # 1e400 reads as inf; 400-digit integers do not fit
+        message = f"number {text[:24]} is too large (the limit is about 1e308)"
+        raise CompileError([error(message, pos)])
+    return Num(value, pos)
+
+
 def grammar_text() -> str:
     return resources.files("robosim_cli.grammar").joinpath("robosim.lark").read_text("utf-8")
 
@@ -71,12 +87,7 @@ def _parser():
 
         def number(self, items):
             (tok,) = items
-            text = str(tok)
-            try:
-                value: int | float = int(text)
-            except ValueError:
-                value = float(text)
-            return Num(value, self._pos(tok))
+            return number_node(str(tok), self._pos(tok))
 
         def string(self, items):
             (tok,) = items
@@ -176,10 +187,7 @@ def _fast_read(text: str, file: str) -> list[Node] | None:
                 return None
             node: Node = Lst(tuple(stack.pop()), opened.pop())
         elif kind == "NUMBER":
-            try:
-                node = Num(int(tok), pos)
-            except ValueError:
-                node = Num(float(tok), pos)
+            node = number_node(tok, pos)
         elif kind == "SYMBOL":
             node = Sym(tok, pos)
         elif kind == "STRING":
@@ -201,6 +209,10 @@ def _fast_read(text: str, file: str) -> list[Node] | None:
 
 
 def read_file(path: Path) -> list[Node]:
+    if path.is_dir():
+        raise InputError(f"{path} is a directory, not a program")
+    if path.exists() and not path.is_file():  # a device or a pipe could block or never end
+        raise InputError(f"{path} is not a regular file")
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError as exc:

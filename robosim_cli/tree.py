@@ -343,6 +343,7 @@ def _evaluate_all(rf: ResolvedFrame, reader: _SlotReader) -> None:
 def _link(obj: str, rf: ResolvedFrame, reader: _SlotReader) -> LinkSpec:
     primitives: tuple[Primitive, ...] = ()
     v = reader.raw(obj, "draw")
+    drawn_ok = v is not None or not reader.ev.has(obj, "draw")
     if v is not None and v != NIL:
         prims = drawing_primitives(v)
         if prims is None:
@@ -358,6 +359,7 @@ def _link(obj: str, rf: ResolvedFrame, reader: _SlotReader) -> LinkSpec:
                 f"'draw' of '{obj}' must give (command ...) or (mesh ...) calls, "
                 f"got {to_lisp(v)}{hint}",
             )
+            drawn_ok = False
         else:
             primitives = tuple(prims)
     rgba = None
@@ -365,7 +367,7 @@ def _link(obj: str, rf: ResolvedFrame, reader: _SlotReader) -> LinkSpec:
     if color is not None:
         rgba = _rgba(obj, color, reader)
     local_point = reader.point(obj, "local_point")
-    inertial = link_inertial(obj, primitives, local_point, reader)
+    inertial = link_inertial(obj, primitives, local_point, reader, drawn_ok)
     collisions = link_collisions(obj, primitives, reader)
     return LinkSpec(obj, rf.frame.pos, local_point, primitives, rgba, inertial, collisions)
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import xml.etree.ElementTree as ET
 
+import pytest
 from click.testing import CliRunner
 from conftest import ROBOTS
 from hypothesis import HealthCheck, given, settings
@@ -228,3 +229,60 @@ def test_outputs_get_ordinary_permissions(write):
     umask = os.umask(0)
     os.umask(umask)
     assert mode == 0o666 & ~umask
+
+
+@pytest.mark.parametrize(
+    "expr, message",
+    [
+        ("1e400", "number 1e400 is too large"),
+        ("(+ 1e308 1e308)", "overflow"),
+        ("(sin 1e300)", "-0.8"),  # fine: a finite answer
+        ("(fix 1e400)", "too large"),
+        ("(float " + "9" * 400 + ")", "too large"),
+    ],
+)
+def test_huge_numbers_are_located_errors_not_tracebacks(write, expr, message):
+    src = write(f"(r (children (c)) (foo {expr}))\n(c (parents (r)))\n")
+    result = run("show", src, "r", "foo")
+    assert message in result.output
+    assert (
+        "Traceback" not in result.output
+        and result.exception is None
+        or isinstance(result.exception, SystemExit)
+    )
+
+
+def test_output_that_is_an_input_is_refused(write):
+    src = write(TWO_LINKS)
+    before = src.read_text()
+    for args in (["compile", src, "-o", src], ["fk", src, "-o", src]):
+        result = run(*args)
+        assert result.exit_code == 1 and "is an input of this command" in result.stderr
+    assert src.read_text() == before
+
+
+def test_special_files_are_written_not_replaced(write, tmp_path):
+    import os
+    import stat
+    import threading
+
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    got = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_bytes()))
+    reader.start()
+    assert run("compile", write(TWO_LINKS), "-o", fifo).exit_code == 0
+    reader.join(5)
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode) and got and got[0].startswith(b"<?xml")
+    target, link = tmp_path / "real.urdf", tmp_path / "link.urdf"
+    link.symlink_to(target)
+    assert run("compile", write(TWO_LINKS), "-o", link).exit_code == 0
+    assert link.is_symlink() and target.read_text().startswith("<?xml")
+
+
+def test_programs_must_be_regular_files(write):
+    result = run("check", "/dev/zero")
+    assert result.exit_code in (1, 2) and "Traceback" not in result.output
+    src = write('(include "/dev/zero")')
+    result = run("check", src)
+    assert result.exit_code == 1 and "is not a regular file" in result.stderr

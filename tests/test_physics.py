@@ -348,7 +348,9 @@ def test_solid_properties_equal_trimesh_on_a_closed_mesh():
     from robosim_cli.inertia import solid_properties
 
     mesh = trimesh.creation.icosphere(subdivisions=3, radius=0.7)
-    mesh.apply_transform(trimesh.transformations.random_rotation_matrix(np.random.default_rng(1).random(3)))
+    mesh.apply_transform(
+        trimesh.transformations.random_rotation_matrix(np.random.default_rng(1).random(3))
+    )
     mesh.apply_scale((1.0, 2.0, 0.5))
     mesh.apply_translation((0.3, -0.2, 1.0))
     mesh.density = 800
@@ -365,7 +367,10 @@ def test_union_of_round_solids_approaches_the_formulas(height):
 
     for prim, exact in (
         (Cone((0.1, 0.2, 0.3), 0.15, height), cone_properties((0.1, 0.2, 0.3), 0.15, height, 1000)),
-        (Cylinder((0.1, 0.2, 0.3), 0.15, height), cylinder_properties((0.1, 0.2, 0.3), 0.15, height, 1000)),
+        (
+            Cylinder((0.1, 0.2, 0.3), 0.15, height),
+            cylinder_properties((0.1, 0.2, 0.3), 0.15, height, 1000),
+        ),
     ):
         got = union_properties([prim], 1000)
         assert got.mass == pytest.approx(exact.mass, rel=2e-3)
