@@ -98,10 +98,8 @@ def compile(file: Path, output: str | None, root: str | None) -> None:
     Writes atomically: after any error nothing is written and an existing
     output file is left untouched. A one-line summary goes to stderr.
     """
-    from .output import write_atomic
+    from .output import refuse_inputs, write_atomic
     from .pipeline import compile_file
-
-    from .output import refuse_inputs
 
     to_stdout = output == "-"
     out = None if to_stdout else Path(output) if output else file.with_suffix(".urdf")
