@@ -131,7 +131,12 @@ def joints(source, root, rad, fmt):
 
     _, kin = load(source, root)
     rows = joints_rows(kin, degrees=not rad)
-    click.echo(json.dumps(rows, indent=2) if fmt == "json" else render_joints(rows))
+    if fmt == "json":
+        click.echo(json.dumps(rows, indent=2))
+        return
+    click.echo(render_joints(rows))
+    for name in kin.mimics:
+        click.echo(f"mimic: {kin.mimic_text(name)} (follows, takes no value)")
 
 
 @click.command(

@@ -28,13 +28,13 @@ def joint_option(f):
 
 
 def load(source: str, root: str | None):
-    from .kinematics import Kinematics
+    from .kinematics import Kinematics, urdf_mimics
     from .sources import build_model, resolve_source
 
     src = resolve_source(source, root)
     if src.compiled is not None:
         print_diagnostics(src.compiled.warnings)
-    return src, Kinematics(build_model(src), src.name)
+    return src, Kinematics(build_model(src), src.name, urdf_mimics(src.urdf_text))
 
 
 def joint_values(kin, joint_specs: tuple[str, ...]) -> dict[str, float]:

@@ -70,10 +70,37 @@ def _axis(joint) -> tuple[float, float, float] | None:
     return (float(a[0]), float(a[1]), float(a[2]))
 
 
-class Kinematics:
-    """Pinocchio model and data of one robot, with names and units."""
+Mimic = tuple[str, float, float]  # (driving joint, multiplier, offset in SI units)
 
-    def __init__(self, model: pin.Model, name: str = "robot") -> None:
+
+def urdf_mimics(urdf_text: str) -> dict[str, Mimic]:
+    """The URDF's <mimic> joints: name -> (driving joint, multiplier, offset)."""
+    if "<mimic" not in urdf_text:
+        return {}
+    import xml.etree.ElementTree as ET
+
+    out = {}
+    for joint in ET.fromstring(urdf_text).iter("joint"):
+        m = joint.find("mimic")
+        if m is not None and m.get("joint"):
+            out[joint.get("name")] = (
+                m.get("joint"),
+                float(m.get("multiplier", 1.0)),
+                float(m.get("offset", 0.0)),
+            )
+    return out
+
+
+class Kinematics:
+    """Pinocchio model and data of one robot, with names and units.
+
+    Mimic joints follow their driving joint, q_mimic = multiplier * q + offset,
+    applied here rather than by Pinocchio's mimic parsing, which refuses robots
+    whose mimicked joint comes later in the file (talos_full_v2)."""
+
+    def __init__(
+        self, model: pin.Model, name: str = "robot", mimics: Mapping[str, Mimic] | None = None
+    ) -> None:
         self.model = model
         self.data = model.createData()
         self.name = name
@@ -100,6 +127,9 @@ class Kinematics:
                 )
             )
         self._by_name = {j.name: j for j in self.joints}
+        self.mimics = {
+            n: m for n, m in (mimics or {}).items() if n in self._by_name and m[0] in self._by_name
+        }
         self.fixed_joints = {
             f.name for f in model.frames if f.type == pin.FrameType.FIXED_JOINT
         } - {"universe"}
@@ -108,8 +138,14 @@ class Kinematics:
 
     @property
     def settable(self) -> list[JointInfo]:
-        """Joints a user sets by one number: revolute, continuous, prismatic."""
-        return [j for j in self.joints if j.kind != "other"]
+        """Joints a user sets by one number: revolute, continuous, prismatic, not mimics."""
+        return [j for j in self.joints if j.kind != "other" and j.name not in self.mimics]
+
+    def mimic_text(self, name: str) -> str:
+        other, factor, offset = self.mimics[name]
+        info = self._by_name[name]
+        shift = info.to_user(offset)
+        return f"{name} = {factor:g} * {other}" + (f" + {shift:g} {info.unit()}" if shift else "")
 
     def joint(self, name: str) -> JointInfo:
         info = self._by_name.get(name)
@@ -120,6 +156,12 @@ class Kinematics:
         if info.kind == "other":
             raise JointValueError(
                 f"joint '{name}' is a multi-dof joint; only 1-dof joints take values", name
+            )
+        if name in self.mimics:
+            raise JointValueError(
+                f"joint '{name}' mimics '{self.mimics[name][0]}' ({self.mimic_text(name)}); "
+                f"set '{self.mimics[name][0]}' instead",
+                name,
             )
         return info
 
@@ -164,12 +206,28 @@ class Kinematics:
             if limits:
                 self.check_value(info, si, degrees)
             set_q(q, info, si)
+        self.apply_mimics(q[None, :])
         return q
 
+    def apply_mimics(self, qs: np.ndarray) -> None:
+        """Set every mimic joint of the N x nq configurations from its driver, in place."""
+        for _ in range(len(self.mimics)):  # a chain of mimics settles in as many passes
+            for name, (other, factor, offset) in self.mimics.items():
+                src, dst = self._by_name[other], self._by_name[name]
+                if src.kind == "continuous":
+                    si = np.arctan2(qs[:, src.idx_q + 1], qs[:, src.idx_q])
+                else:
+                    si = qs[:, src.idx_q]
+                value = factor * si + offset
+                if dst.kind == "continuous":
+                    qs[:, dst.idx_q], qs[:, dst.idx_q + 1] = np.cos(value), np.sin(value)
+                else:
+                    qs[:, dst.idx_q] = value
+
     def user_values(self, q: np.ndarray, degrees: bool = True) -> dict[str, float]:
-        """The settable joints' values in q, in user units."""
+        """Every 1-dof joint's value in q (mimics too), in user units."""
         out = {}
-        for j in self.settable:
+        for j in (j for j in self.joints if j.kind != "other"):
             si = math.atan2(q[j.idx_q + 1], q[j.idx_q]) if j.kind == "continuous" else q[j.idx_q]
             out[j.name] = j.to_user(float(si), degrees)
         return out
@@ -204,6 +262,7 @@ class Kinematics:
                 q[:, info.idx_q + 1] = np.sin(si)
             else:
                 q[:, info.idx_q] = si
+        self.apply_mimics(q)
         return q
 
     def batch_poses(

@@ -134,6 +134,11 @@ def joint_mimic(obj: str, reader, movable: dict[str, str]):
         message = f"'{obj}' mimics '{other}', which is not another movable joint{hint}"
         reader.report(error(message, sd.value.pos))
         return None
+    if reader.ev.has(other, "mimic"):
+        sd = reader.ev.slot_def(obj, "mimic")
+        message = f"'{obj}' mimics '{other}', which is itself a mimic; mimic the driving joint"
+        reader.report(error(message, sd.value.pos))
+        return None
     factor = float(nums[0]) if nums else 1.0
     offset = float(nums[1]) if len(nums) > 1 else 0.0
     if movable[other] == "revolute" or movable[other] == "continuous":

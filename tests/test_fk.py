@@ -48,14 +48,34 @@ def random_q(model, rng):
     return values
 
 
+def mimic_tags(robot: str) -> dict:
+    """<mimic> of the URDF, read here independently: joint -> (driver, multiplier, offset)."""
+    import xml.etree.ElementTree as ET
+
+    out = {}
+    for j in ET.parse(bundled_robots()[robot]).getroot().iter("joint"):
+        m = j.find("mimic")
+        if m is not None:
+            out[j.get("name")] = (
+                m.get("joint"),
+                float(m.get("multiplier", 1)),
+                float(m.get("offset", 0)),
+            )
+    return out
+
+
 @pytest.mark.parametrize("robot", ["ur5_robot", "panda", "tiago_no_hand", "kinova"])
 def test_bundled_robot_fk_equals_pinocchio_directly(robot):
     model = direct_model(robot)
     data = model.createData()
     rng = np.random.default_rng(2024)
+    mimics = mimic_tags(robot)
+    assert (robot == "panda") == bool(mimics)  # panda's second finger mimics the first
     for _ in range(3):
         values = random_q(model, rng)
-        spec = ",".join(f"{k}={v!r}" for k, v in values.items())
+        for name, (driver, factor, offset) in mimics.items():
+            values[name] = factor * values[driver] + offset
+        spec = ",".join(f"{k}={v!r}" for k, v in values.items() if k not in mimics)
         got = fk_json(robot, "--rad", "-j", spec)
         q = pin.neutral(model)
         for name, v in values.items():
@@ -345,3 +365,32 @@ def test_progress_shows_only_on_a_terminal_after_a_second(monkeypatch, capsys):
     p.start -= 2
     p(100)
     assert "fk: 100/100 (100%)" in fake.getvalue()
+
+
+def test_mimic_joints_follow_their_driver(write):
+    src = write(
+        "(r (a-kind-of (box0)) (width 1) (length 1) (height 1) (children (c d)))\n"
+        "(c (parents (r)) (a-kind-of (box0)) (width 0.1) (length 0.1) (height 0.1))\n"
+        "(d (parents (r)) (a-kind-of (box0)) (width 0.1) (length 0.1) (height 0.1) (mimic (c 2 5)))\n"
+    )
+    got = fk_json(src, "-j", "c=10")
+    assert got["joints"]["d"] == pytest.approx(25)
+    np.testing.assert_allclose(got["links"]["d"]["rpy"], [0, 0, 25], atol=1e-9)
+    result = run("fk", src, "-j", "d=10")
+    assert (
+        result.exit_code == 1 and "mimics 'c' (d = 2 * c + 5 deg); set 'c' instead" in result.stderr
+    )
+    rows = json.loads(run("joints", src, "--format", "json").stdout)
+    assert [r["name"] for r in rows] == ["c"]  # the .npy batch columns: drivers only
+    batch = write("c\n10\n-20\n", "q.csv")
+    out = batch.parent / "p.npy"
+    assert run("fk", src, "--batch", batch, "-o", out, "--frame", "d").exit_code == 0
+    yaw = [np.degrees(np.arctan2(m[1, 0], m[0, 0])) for m in np.load(out)[:, 0]]
+    np.testing.assert_allclose(yaw, [25, -35], atol=1e-9)
+
+
+def test_mimic_of_a_mimic_is_an_error(errors_of):
+    errs = errors_of(
+        "(r (children (a b c)))\n(a (parents (r)))\n(b (parents (r)) (mimic a))\n(c (parents (r)) (mimic b))\n"
+    )
+    assert any("which is itself a mimic" in m for _, _, m in errs)
