@@ -40,7 +40,7 @@ Examples:
 )
 @click.option(
     "--fps",
-    type=click.FloatRange(min=0.1),
+    type=click.FloatRange(min=0.1, max=1000),
     default=15.0,
     show_default=True,
     help="Keyframes per second of a sweep's animation.",
@@ -70,6 +70,9 @@ def export(source, root, rad, joint_specs, output, sweeps, fps, no_limits, secti
         )
     try:
         parsed = [ex.parse_sweep(s) for s in sweeps]
+        ex.check_sweeps(
+            parsed, [p.split("=")[0].strip() for s in joint_specs for p in s.split(",")]
+        )
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="'--sweep'") from exc
     from .output import refuse_inputs

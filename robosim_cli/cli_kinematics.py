@@ -70,6 +70,12 @@ def fk(source, root, rad, joint_specs, frames, fmt, jacobian, batch, output, no_
         raise click.UsageError("--batch needs -o OUT.npy or -o OUT.csv")
     if batch is not None and output.suffix.lower() not in (".npy", ".csv"):
         raise click.UsageError(f"-o {output}: batch output must be .npy or .csv")
+    if batch is not None and (jacobian or fmt != "table"):
+        raise click.UsageError("--batch writes poses only: --jacobian and --format do not apply")
+    if batch is None and output is not None and output.suffix.lower() == ".npy":
+        raise click.UsageError(f"-o {output}: a .npy output needs --batch (one pose is text)")
+    if jacobian and fmt == "csv":
+        raise click.UsageError("--jacobian needs --format table or json")
     from .output import refuse_inputs
 
     refuse_inputs([output], [source, batch])

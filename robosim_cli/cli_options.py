@@ -32,6 +32,8 @@ def load(source: str, root: str | None):
     from .sources import build_model, resolve_source
 
     src = resolve_source(source, root)
+    if root is not None and src.kind != "program":
+        raise click.UsageError(f"--root chooses the root object of a .lsp program, not of {source}")
     if src.compiled is not None:
         print_diagnostics(src.compiled.warnings)
     return src, Kinematics(build_model(src), src.name, urdf_mimics(src.urdf_text))

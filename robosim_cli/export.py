@@ -17,6 +17,7 @@ from .scene import LinkGeometry, WorldPart, pose_scene
 from .sources import RobotSource
 
 FORMATS = (".glb", ".gltf", ".stl", ".obj", ".ply")
+MAX_STEPS = 10_000  # keyframes of one sweep: enough for minutes of smooth motion
 SERIES_RE = re.compile(r"%0?\d*d")
 
 
@@ -34,14 +35,27 @@ def parse_sweep(spec: str) -> Sweep:
     parts = rng.split(":")
     if not eq or not name.strip() or len(parts) not in (2, 3):
         raise ValueError(f"expected NAME=FROM:TO[:STEPS], got {spec!r}")
-    try:
-        start, stop = float(parts[0]), float(parts[1])
-        steps = int(parts[2]) if len(parts) == 3 else None
-    except ValueError as exc:
-        raise ValueError(f"{spec!r}: FROM and TO must be numbers and STEPS an integer") from exc
-    if steps is not None and steps < 2:
-        raise ValueError(f"{spec!r}: STEPS must be at least 2")
+    from .fk import parse_number
+
+    start, stop = parse_number(parts[0]), parse_number(parts[1])
+    steps_text = parts[2].strip() if len(parts) == 3 else None
+    if start is None or stop is None or (steps_text is not None and not steps_text.isdigit()):
+        raise ValueError(f"{spec!r}: FROM and TO must be finite numbers and STEPS an integer")
+    steps = int(steps_text) if steps_text is not None else None
+    if steps is not None and not 2 <= steps <= MAX_STEPS:
+        raise ValueError(f"{spec!r}: STEPS must be between 2 and {MAX_STEPS}")
     return Sweep(name.strip(), start, stop, steps)
+
+
+def check_sweeps(sweeps: Sequence[Sweep], fixed: Sequence[str]) -> None:
+    """Each joint sweeps once, and not also held by --joint."""
+    seen: set[str] = set()
+    for s in sweeps:
+        if s.joint in seen:
+            raise ValueError(f"joint '{s.joint}' is swept twice")
+        if s.joint in fixed:
+            raise ValueError(f"joint '{s.joint}' is both swept and set with --joint")
+        seen.add(s.joint)
 
 
 def sweep_steps(sweeps: Sequence[Sweep], default: int = 30) -> int:

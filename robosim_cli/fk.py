@@ -6,6 +6,7 @@ import csv
 import io
 import json
 import math
+import re
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -27,22 +28,37 @@ def parse_joint_values(specs: Sequence[str]) -> dict[str, str]:
             if not part:
                 continue
             name, eq, value = part.partition("=")
-            if not eq or not name.strip():
+            name = name.strip()
+            if not eq or not name:
                 raise ValueError(f"expected NAME=VALUE, got {part!r}")
-            out[name.strip()] = value.strip()
+            if name in out:
+                raise ValueError(f"joint '{name}' is given twice ({out[name]} and {value.strip()})")
+            out[name] = value.strip()
     return out
+
+
+# Plain ASCII decimals only: Python's float() would also take '1_0' and other scripts' digits.
+NUMBER_RE = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
+
+
+def parse_number(text: str) -> float | None:
+    """A finite number, or None."""
+    text = text.strip()
+    if not NUMBER_RE.fullmatch(text):
+        return None
+    value = float(text)
+    return value if math.isfinite(value) else None
 
 
 def numeric_values(raw: dict[str, str], kin: Kinematics) -> dict[str, float]:
     out: dict[str, float] = {}
     for name, text in raw.items():
         kin.joint(name)  # unknown or fixed joints first: the clearer message
-        try:
-            value = float(text)
-        except ValueError:
-            value = math.nan
-        if not math.isfinite(value):
-            raise JointValueError(f"--joint {name}={text}: {text!r} is not a number", name, text)
+        value = parse_number(text)
+        if value is None:
+            raise JointValueError(
+                f"--joint {name}={text}: {text!r} is not a finite number", name, text
+            )
         out[name] = value
     return out
 
@@ -168,7 +184,8 @@ def read_batch(path: Path, kin: Kinematics) -> tuple[list[JointInfo], np.ndarray
         try:
             values = np.load(path, allow_pickle=False)
         except (OSError, ValueError) as exc:
-            raise InputError(f"{path}: not a readable .npy array ({exc})") from exc
+            # numpy's own message talks of pickles for any unreadable file: say it plainly.
+            raise InputError(f"{path}: not a .npy array of numbers") from exc
         columns = kin.settable
         if values.ndim == 1 and len(columns) == values.shape[0]:
             values = values[None, :]
@@ -178,9 +195,19 @@ def read_batch(path: Path, kin: Kinematics) -> tuple[list[JointInfo], np.ndarray
                 f"{path}: expected an N x {len(columns)} array (one column per movable joint, "
                 f"in this order: {order}), got shape {values.shape}"
             )
-        if not np.issubdtype(values.dtype, np.number):
-            raise InputError(f"{path}: expected numbers, got dtype {values.dtype}")
-        return columns, values.astype(float), None
+        if not (
+            np.issubdtype(values.dtype, np.integer) or np.issubdtype(values.dtype, np.floating)
+        ):
+            raise InputError(f"{path}: expected real numbers, got dtype {values.dtype}")
+        values = values.astype(float)
+        bad = np.argwhere(~np.isfinite(values))
+        if bad.size:
+            r, c = bad[0]
+            raise InputError(
+                f"{path}: row {r + 1}, column {c + 1} ({columns[c].name}) is {values[r, c]}, "
+                "not a finite number"
+            )
+        return columns, values, None
     if suffix == ".csv":
         return _read_csv(path, kin)
     raise InputError(f"--batch {path}: expected a .csv or .npy file")
@@ -188,7 +215,7 @@ def read_batch(path: Path, kin: Kinematics) -> tuple[list[JointInfo], np.ndarray
 
 def _read_csv(path: Path, kin: Kinematics):
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")  # a spreadsheet's byte-order mark
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"cannot read {path}: {exc}") from exc
     remember_source(str(path), text)
@@ -198,6 +225,11 @@ def _read_csv(path: Path, kin: Kinematics):
     if not rows:
         raise InputError(f"{path}: empty batch file (expected a header row of joint names)")
     header = [c.strip() for c in rows[0]]
+    twice = sorted({n for n in header if header.count(n) > 1})
+    if twice:
+        raise CompileError(
+            [error(f"joint '{twice[0]}' is named twice in the header", Pos(str(path), lines[0], 1))]
+        )
     columns = [kin.joint(name) for name in header]
     values = np.empty((len(rows) - 1, len(columns)))
     for r, (row, line) in enumerate(zip(rows[1:], lines[1:])):
@@ -211,15 +243,12 @@ def _read_csv(path: Path, kin: Kinematics):
                 ]
             )
         for c, cell in enumerate(row):
-            try:
-                values[r, c] = float(cell)
-            except ValueError:
-                values[r, c] = math.nan
-            if not math.isfinite(values[r, c]):
+            value = parse_number(cell)
+            if value is None:
                 col = sum(len(x) + 1 for x in row[:c]) + 1
-                raise CompileError(
-                    [error(f"{cell.strip()!r} is not a number", Pos(str(path), line, col))]
-                )
+                message = f"{cell.strip()!r} is not a finite number"
+                raise CompileError([error(message, Pos(str(path), line, col))])
+            values[r, c] = value
     return columns, values, lines[1:]
 
 

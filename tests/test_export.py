@@ -187,7 +187,7 @@ def test_urdf_robot_exports_its_real_meshes_with_colours(tmp_path):
         (["-o", "{tmp}/file.txt/x.glb"], 1, "cannot write"),
         (["--part", "arm3", "--from", "arm2", "-o", "{tmp}/x.glb"], 2, "not both"),
         (["--sweep", "arm1=0:90", "-o", "{tmp}/x.stl"], 2, "numbered name"),
-        (["--sweep", "arm1=0:x", "-o", "{tmp}/x.glb"], 2, "must be numbers"),
+        (["--sweep", "arm1=0:x", "-o", "{tmp}/x.glb"], 2, "must be finite numbers"),
         (["--sweep", "arm1=0:400", "-o", "{tmp}/x.glb"], 1, "outside its limits"),
         (["--sweep", "arm1=0:90:5", "--sweep", "arm2=0:9:6", "-o", "{tmp}/x.glb"], 1, "same steps"),
         (["-o", "{tmp}/p_%02d.glb"], 2, "needs --sweep"),
@@ -268,3 +268,20 @@ def test_dae_meshes_keep_their_colours(tmp_path):
     colours = [m["pbrMetallicRoughness"]["baseColorFactor"] for m in Glb(out).json["materials"]]
     assert any(b - r > 0.1 for r, g, b, a in colours)  # not only the default grey
     assert len(colours) > 3
+
+
+@pytest.mark.parametrize(
+    "sweeps, message",
+    [
+        (["arm1=nan:1"], "finite numbers"),
+        (["arm1=0:1:1"], "between 2 and"),
+        (["arm1=0:1", "arm1=0:2"], "swept twice"),
+    ],
+)
+def test_bad_sweeps_are_usage_errors(tmp_path, sweeps, message):
+    args = [a for s in sweeps for a in ("--sweep", s)]
+    result = run("export", PAPER, *args, "-o", tmp_path / "s.glb")
+    assert result.exit_code == 2 and message in result.output
+    result = run("export", PAPER, "--sweep", "arm1=0:1", "-j", "arm1=3", "-o", tmp_path / "s.glb")
+    assert result.exit_code == 2 and "both swept and set" in result.output
+    assert not (tmp_path / "s.glb").exists()

@@ -197,7 +197,7 @@ def test_jacobian_matches_finite_differences():
             "unknown joint 'armm1' (did you mean 'arm1'?); valid joints, closest first: arm1,",
         ),
         (["-j", "arm1=200"], 1, "arm1 = 200 deg is outside its limits [-180, 180] deg"),
-        (["-j", "arm1=ten"], 1, "'ten' is not a number"),
+        (["-j", "arm1=ten"], 1, "'ten' is not a finite number"),
         (["-j", "arm1"], 2, "expected NAME=VALUE"),
         (["--frame", "hand"], 1, "unknown frame 'hand'"),
         (["--batch", ROBOTS / "paper_robot.lsp"], 2, "--batch needs -o"),
@@ -315,7 +315,9 @@ def test_batch_errors(tmp_path):
     bad = tmp_path / "bad.csv"
     bad.write_text("arm1,arm2\n10,20\n30,abc\n")
     result = run("fk", ROBOTS / "paper_robot.lsp", "--batch", bad, "-o", tmp_path / "o.npy")
-    assert result.exit_code == 1 and f"{bad}:3:4: error: 'abc' is not a number" in result.stderr
+    assert (
+        result.exit_code == 1 and f"{bad}:3:4: error: 'abc' is not a finite number" in result.stderr
+    )
     limits = tmp_path / "lim.csv"
     limits.write_text("arm1\n10\n20\n190\n200\n")
     result = run("fk", ROBOTS / "paper_robot.lsp", "--batch", limits, "-o", tmp_path / "o.npy")
@@ -394,3 +396,67 @@ def test_mimic_of_a_mimic_is_an_error(errors_of):
         "(r (children (a b c)))\n(a (parents (r)))\n(b (parents (r)) (mimic a))\n(c (parents (r)) (mimic b))\n"
     )
     assert any("which is itself a mimic" in m for _, _, m in errs)
+
+
+@pytest.mark.parametrize(
+    "args, code, message",
+    [
+        (["-j", "arm1=1", "-j", "arm1=2"], 2, "joint 'arm1' is given twice"),
+        (["-j", "arm1=1_0"], 1, "is not a finite number"),
+        (["-j", "arm1=inf"], 1, "is not a finite number"),
+        (["-j", "arm1=nan"], 1, "is not a finite number"),
+        (["--jacobian", "arm4", "--format", "csv"], 2, "--jacobian needs"),
+        (["-o", "{tmp}/x.npy"], 2, "needs --batch"),
+        (["--root", "robot"], 0, ""),
+    ],
+)
+def test_fk_ambiguous_or_malformed_input(tmp_path, args, code, message):
+    result = run(
+        "fk", ROBOTS / "paper_robot.lsp", *[str(a).replace("{tmp}", str(tmp_path)) for a in args]
+    )
+    assert result.exit_code == code, result.output
+    assert message in result.output
+
+
+def test_root_is_for_programs_only():
+    result = run("fk", "ur5_robot", "--root", "base_link")
+    assert (
+        result.exit_code == 2
+        and "--root chooses the root object of a .lsp program" in result.output
+    )
+
+
+def test_batch_rejects_non_finite_and_odd_arrays(tmp_path):
+    for name, array in (
+        ("nan.npy", np.full((2, 4), np.nan)),
+        ("c.npy", np.ones((2, 4), complex)),
+        ("inf.npy", np.array([[0, 0, np.inf, 0]])),
+    ):
+        np.save(tmp_path / name, array)
+        result = run(
+            "fk",
+            ROBOTS / "paper_robot.lsp",
+            "--batch",
+            tmp_path / name,
+            "-o",
+            tmp_path / "o.npy",
+            "--no-limits",
+        )
+        assert result.exit_code == 1, name
+        assert "not a finite number" in result.stderr or "expected real numbers" in result.stderr
+    (tmp_path / "junk.npy").write_bytes(b"\x93NUMPY garbage" * 10)
+    result = run(
+        "fk", ROBOTS / "paper_robot.lsp", "--batch", tmp_path / "junk.npy", "-o", tmp_path / "o.npy"
+    )
+    assert result.exit_code == 1 and "not a .npy array of numbers" in result.stderr
+    dup = tmp_path / "dup.csv"
+    dup.write_text("arm1,arm1\n1,2\n")
+    result = run("fk", ROBOTS / "paper_robot.lsp", "--batch", dup, "-o", tmp_path / "o.npy")
+    assert result.exit_code == 1 and "named twice in the header" in result.stderr
+    bom = tmp_path / "bom.csv"
+    bom.write_bytes("\ufeffarm1\n10\n".encode())
+    assert (
+        run("fk", ROBOTS / "paper_robot.lsp", "--batch", bom, "-o", tmp_path / "b.npy").exit_code
+        == 0
+    )
+    assert not (tmp_path / "o.npy").exists()
