@@ -54,7 +54,9 @@ def cli() -> None:
 
 
 def _program_arg():
-    return click.argument("file", type=click.Path(exists=True, dir_okay=False, path_type=Path))
+    # Existence is checked by the reader, so a missing file is bad input (exit 1)
+    # like every other command's SOURCE, not a usage error.
+    return click.argument("file", type=click.Path(path_type=Path))
 
 
 def _summary(compiled, wrote_meshes: bool = False) -> str:
@@ -89,6 +91,7 @@ Examples:
     "--output",
     "output",
     default=None,
+    metavar="FILE",
     help="Output URDF file, or - for stdout. Default: FILE with .urdf beside the input.",
 )
 @click.option("--root", default=None, metavar="NAME", help="Object to use as the root link.")
@@ -141,7 +144,7 @@ def check(file: Path, root: str | None) -> None:
     "--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True
 )
 def show(file: Path, object_name: str, slots: tuple[str, ...], fmt: str) -> None:
-    """Every resolved slot of OBJECT (or the named SLOTs): value and origin.
+    """The slots of OBJECT: values and where they come from.
 
     Each slot's evaluated value, and where it comes from: the object's own
     definition or the ancestor it is inherited from, with file:line.
@@ -179,7 +182,7 @@ def raise_failures(diags: list[Diagnostic]) -> None:
     help="Folder for what the demo writes.",
 )
 def demo(out_dir: Path) -> None:
-    """Compile the paper's robot (Table 4) and show what came out.
+    """The paper's robot (Table 4): URDF, poses, figure and GLB.
 
     \b
     Example:

@@ -9,6 +9,10 @@ import click
 from .cli_options import drawing_options, joint_option, joint_values, load, source_options
 
 
+def warn(message: str) -> None:
+    click.echo(f"warning: {message}", err=True)
+
+
 @click.command(
     epilog="""
 \b
@@ -83,7 +87,7 @@ def export(source, root, rad, joint_specs, output, sweeps, fps, no_limits, secti
     values = joint_values(kin, joint_specs)
     base_q = kin.configuration(values, degrees, limits=not no_limits)
     notify = lambda msg: click.echo(f"note: {msg}", err=True)  # noqa: E731
-    links = ex.geometry(src, sections, notify)
+    links = ex.geometry(src, sections, warn)
     sel = ex.select(src, kin, part, from_)
     ex.check_not_empty(links, sel)
     if not parsed:
@@ -156,8 +160,10 @@ Examples:
 def render(
     source, root, rad, joint_specs, pose_specs, output, labels, no_limits, sections, part, from_
 ):
-    """The paper's figure: each pose a row of four viewports (top, front,
-    side, isometric), shaded, on a ground grid. Needs no display or GPU.
+    """The paper's figure: four viewports per pose, as a PNG.
+
+    Each pose is a row of top, front, side and isometric views, shaded, on a
+    ground grid. Needs no display or GPU.
 
     --pose values add to the --joint ones.
     """
@@ -175,7 +181,6 @@ def render(
     src, kin = load(source, root)
     base = joint_values(kin, joint_specs)
     poses = [(None, joint_values(kin, (spec,))) for spec in pose_specs] or [(None, {})]
-    notify = lambda msg: click.echo(f"note: {msg}", err=True)  # noqa: E731
-    rows = figure_rows(src, kin, base, poses, not rad, not no_limits, sections, part, from_, notify)
+    rows = figure_rows(src, kin, base, poses, not rad, not no_limits, sections, part, from_, warn)
     render_figure(rows, output, labels=labels, title=src.name)
     click.echo(f"wrote {output}: {len(rows)} pose(s) x 4 viewports", err=True)

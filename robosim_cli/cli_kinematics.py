@@ -157,7 +157,7 @@ Examples:
     "--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True
 )
 def robots(fmt):
-    """The robots of example-robot-data, by the names SOURCE takes, with their DoF.
+    """Robots of example-robot-data by name, with their DoF.
 
     Robots whose URDF Pinocchio cannot load are listed apart, with the reason.
     """
@@ -185,7 +185,7 @@ Examples:
 )
 @click.option("--no-limits", is_flag=True, help="Allow values outside the joint limits.")
 def dyn(source, root, rad, joint_specs, fmt, no_limits):
-    """Mass, centre of mass, gravity torques and mass matrix of SOURCE at a pose.
+    """Mass, gravity torques and mass matrix of SOURCE at a pose.
 
     Gravity torque: what each movable joint must apply to hold the pose
     (Pinocchio's generalized gravity, -9.81 m/s^2 along world z), N·m for

@@ -10,8 +10,15 @@ SOURCE_HELP = "SOURCE is a .lsp program, a .urdf file or a robot name from `robo
 
 
 def source_options(f):
-    f = click.option("--root", default=None, metavar="NAME", help="Root object (programs only).")(f)
-    f = click.option("--rad", is_flag=True, help="Revolute/continuous values in radians.")(f)
+    f = click.option(
+        "--root",
+        default=None,
+        metavar="NAME",
+        help="Root object of a .lsp program (an error for other sources).",
+    )(f)
+    f = click.option(
+        "--rad", is_flag=True, help="Angles (values, limits) in radians, not degrees."
+    )(f)
     return click.argument("source")(f)
 
 

@@ -146,10 +146,28 @@ def _located(severity: str, message: str, pos: Pos | None) -> list[str]:
     out = [f"{pos}: {severity}: {message}"]
     line = _source_line(pos)
     if line is not None:
-        # Tabs keep their width so the caret lines up under the column.
-        pad = "".join("\t" if c == "\t" else " " for c in line[: pos.col - 1])
-        out += [f"  {line}", f"  {pad}^"]
+        start = 0
+        if len(line) > MAX_QUOTED:  # quote a window around the column, not 10,000 characters
+            start = max(0, pos.col - 1 - MAX_QUOTED // 2)
+            line = ("..." if start else "") + line[start : start + MAX_QUOTED] + "..."
+            start -= 3 if start else 0
+        before = line[: pos.col - 1 - start]
+        out += [f"  {line}", f"  {_caret_pad(before)}^"]
     return out
+
+
+MAX_QUOTED = 120
+
+
+def _caret_pad(text: str) -> str:
+    """Blank space as wide as `text` on a terminal: tabs stay tabs, wide
+    (CJK) characters take two columns."""
+    import unicodedata
+
+    return "".join(
+        "\t" if c == "\t" else "  " if unicodedata.east_asian_width(c) in "WF" else " "
+        for c in text
+    )
 
 
 def format_diagnostic(d: Diagnostic) -> str:

@@ -155,7 +155,11 @@ class Evaluator:
         self._depth += 1
         try:
             if self._depth > MAX_DEPTH:
-                raise EvalFailure(error(f"expressions nested more than {MAX_DEPTH} deep", node.pos))
+                message = (
+                    f"evaluation goes more than {MAX_DEPTH} levels deep (nested expressions, "
+                    "or a chain of (the ...) references from object to object)"
+                )
+                raise EvalFailure(error(message, node.pos))
             head = items[0]
             if isinstance(head, Sym):
                 name = head.name

@@ -68,9 +68,7 @@ def mesh_properties(mesh: Mesh, density: float) -> MassProperties | None:
 
     from .meshes import MeshCache
 
-    parts = MeshCache().load(mesh.path, mesh.scale)
-    if not parts:
-        return None
+    parts = MeshCache().load(mesh.path, mesh.scale, pos=mesh.pos)
     offsets = np.cumsum([0] + [len(p.vertices) for p in parts[:-1]])
     tm = trimesh.Trimesh(
         np.vstack([p.vertices for p in parts]),

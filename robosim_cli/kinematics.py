@@ -188,8 +188,8 @@ class Kinematics:
             lo, hi = info.to_user(info.lower, degrees), info.to_user(info.upper, degrees)
             value = info.to_user(si, degrees)
             raise JointValueError(
-                f"{where}{info.name} = {value:g} {unit} is outside its limits "
-                f"[{lo:g}, {hi:g}] {unit}",
+                f"{where}{info.name} = {value:.10g} {unit} is outside its limits "
+                f"[{lo:.10g}, {hi:.10g}] {unit}",
                 info.name,
                 value,
                 (lo, hi),

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from .errors import InputError
+from .errors import CompileError, InputError, error
 from .scene import DEFAULT_SECTIONS, MESH_GREY, PALETTE, LinkGeometry, Visual
 from .tree import RobotSpec
 from .values import Box, Cone, Cylinder, Mesh, Polyline, Sphere
@@ -67,7 +67,7 @@ def program_geometry(robot: RobotSpec, sections: int = DEFAULT_SECTIONS) -> list
                 geom.visuals.append(Visual(pts, None, np.array(pairs, np.int64), rgba))
                 continue
             if isinstance(prim, Mesh):
-                for v in cache.load(prim.path, prim.scale, link.rgba):
+                for v in cache.load(prim.path, prim.scale, link.rgba, prim.pos):
                     geom.visuals.append(Visual(v.vertices + shift, v.faces, None, v.rgba))
                 continue
             if isinstance(prim, Box):
@@ -92,9 +92,15 @@ class MeshCache:
     def __init__(self) -> None:
         self._cache: dict[Path, list[Visual]] = {}
 
-    def load(self, path: Path, scale=(1.0, 1.0, 1.0), rgba=None) -> list[Visual]:
+    def load(self, path: Path, scale=(1.0, 1.0, 1.0), rgba=None, pos=None) -> list[Visual]:
+        """The file's parts; an unreadable file is an error (at `pos`, the mesh call)."""
         if path not in self._cache:
-            self._cache[path] = _load_mesh_file(path)
+            try:
+                self._cache[path] = _load_mesh_file(path)
+            except InputError as exc:
+                if pos is None:
+                    raise
+                raise CompileError([error(exc.message, pos)]) from exc
         s = np.asarray(scale, float)
         return [
             Visual(v.vertices * s, v.faces, None, tuple(rgba) if rgba is not None else v.rgba)
@@ -105,15 +111,19 @@ class MeshCache:
 def _load_mesh_file(path: Path) -> list[Visual]:
     try:
         loaded = trimesh.load(path)  # merges duplicate vertices: STL files repeat them per face
-    except (ValueError, OSError, KeyError, IndexError) as exc:
-        raise InputError(f"cannot read mesh {path}: {exc}") from exc
+    except (ValueError, OSError, KeyError, IndexError, TypeError, AttributeError) as exc:
+        # trimesh's loaders fail with whatever their parser hit; say what it means
+        raise InputError(f"cannot read mesh {path}: not a valid {path.suffix} file") from exc
     if isinstance(loaded, trimesh.Scene):
         meshes = [g for g in loaded.dump(concatenate=False) if isinstance(g, trimesh.Trimesh)]
     elif isinstance(loaded, trimesh.Trimesh):
         meshes = [loaded]
     else:
         meshes = []
-    return [_triangles(m, _mesh_colour(m)) for m in meshes if len(m.faces)]
+    parts = [_triangles(m, _mesh_colour(m)) for m in meshes if len(m.faces)]
+    if not parts:
+        raise InputError(f"cannot read mesh {path}: it holds no triangles")
+    return parts
 
 
 def _mesh_colour(mesh: trimesh.Trimesh):

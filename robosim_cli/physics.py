@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import did_you_mean, error, warning
+from .errors import CompileError, did_you_mean, error, warning
 from .evaluator import drawing_primitives
 from .inertia import (
     MassProperties,
@@ -36,11 +36,16 @@ def link_inertial(
     if density <= 0:
         reader.bad(obj, "density", f"'density' of '{obj}' must be positive, got {density:g}")
         density = DEFAULT_DENSITY
-    with np.errstate(all="ignore"):  # overflow is reported below, not as numpy warnings
-        if overlapping(primitives):  # the union counts shared volume once
-            body = union_properties(primitives, density)
-        else:  # disjoint primitives: exact, analytic
-            body = combine([primitive_properties(p, density) for p in primitives])
+    try:
+        with np.errstate(all="ignore"):  # overflow is reported below, not as numpy warnings
+            if overlapping(primitives):  # the union counts shared volume once
+                body = union_properties(primitives, density)
+            else:  # disjoint primitives: exact, analytic
+                body = combine([primitive_properties(p, density) for p in primitives])
+    except CompileError as exc:  # an unreadable mesh file, located at its (mesh ...) call
+        for d in exc.diagnostics():
+            reader.report(d)
+        body, drawn_ok = None, False
     if body is not None and not (np.isfinite(body.mass) and np.all(np.isfinite(body.inertia))):
         pos = reader.ev.frames[obj].frame.pos
         reader.report(error(f"the mass of '{obj}' overflows: its geometry is too large", pos))

@@ -23,6 +23,7 @@ every other command stay fast.
 from __future__ import annotations
 
 import math
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -300,7 +301,10 @@ def render_figure(
 
     # Average SUPERSAMPLE x SUPERSAMPLE blocks: anti-aliasing without seams
     # between faces, and the exact size of 400 px per viewport.
-    canvas.draw()
+    with warnings.catch_warnings():
+        # Link names in scripts DejaVu Sans lacks draw as boxes; no need to say so per glyph.
+        warnings.filterwarnings("ignore", message="Glyph .* missing from")
+        canvas.draw()
     from PIL import Image  # a dependency of matplotlib
 
     image = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba())

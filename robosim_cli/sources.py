@@ -64,8 +64,12 @@ def resolve_source(spec: str, root: str | None = None) -> RobotSource:
     path = Path(spec)
     suffix = path.suffix.lower()
     if suffix in (".lsp", ".urdf") or path.is_file():
-        if not path.is_file():
+        if path.is_dir():
+            raise SourceError(f"{spec} is a directory, not a program or URDF file")
+        if not path.exists():
             raise SourceError(f"no such file: {spec}")
+        if not path.is_file():
+            raise SourceError(f"{spec} is not a regular file")
         if suffix == ".lsp":
             return _program(path, root)
         if suffix == ".urdf":

@@ -151,7 +151,8 @@ def _edges(frames: dict[str, ResolvedFrame], diags: Diagnostics) -> dict[str, tu
                         error(f"{what} '{sym.name}' of '{name}' is not defined{hint}", sym.pos)
                     )
                 elif sym.name == name:
-                    diags.add(error(f"'{name}' cannot be its own {slot[:-1]}", sym.pos))
+                    own = "child" if slot == "children" else "parent"
+                    diags.add(error(f"'{name}' cannot be its own {own}", sym.pos))
                 elif slot == "children":
                     link(name, sym.name, sym.pos)
                 else:
@@ -193,7 +194,10 @@ def _choose_root(frames, parent_of, children, root, diags: Diagnostics) -> str:
         singles = [n for n in user if n not in kinds]
         if len(singles) == 1:
             return singles[0]
-        diags.add(error("no robot found: no object has children (name the root with --root)", None))
+        message = "no robot found: no object has children (name the root with --root)"
+        if not user:
+            message = "empty program: it defines no objects"
+        diags.add(error(message, None))
         return ""
     return next(iter(children))  # every object has a parent: a cycle, reported below
 

@@ -94,7 +94,8 @@ def to_lisp(v: Value) -> str:
     if isinstance(v, tuple):
         return "nil" if not v else "(" + " ".join(to_lisp(x) for x in v) + ")"
     if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+        escaped = v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
+        return '"' + escaped.replace("\t", "\\t") + '"'
     if isinstance(v, float):
         return repr(v)
     if isinstance(v, Drawing):

@@ -83,9 +83,12 @@ def test_check_clean_exits_zero(write):
     assert result.exit_code == 0 and "ok" in result.stderr
 
 
-def test_missing_file_is_a_usage_error(tmp_path):
-    result = run("compile", tmp_path / "nope.lsp")
-    assert result.exit_code == 2 and "does not exist" in result.output
+def test_missing_file_is_bad_input_for_every_command(tmp_path):
+    for command in ("compile", "check", "fk", "joints", "dyn"):
+        result = run(command, tmp_path / "nope.lsp")
+        assert result.exit_code == 1 and "no such file" in result.output, command
+    result = run("check", tmp_path)
+    assert result.exit_code == 1 and "is a directory" in result.output
 
 
 def test_unknown_option_is_a_usage_error(write):
@@ -286,3 +289,28 @@ def test_programs_must_be_regular_files(write):
     src = write('(include "/dev/zero")')
     result = run("check", src)
     assert result.exit_code == 1 and "is not a regular file" in result.stderr
+
+
+def test_caret_under_wide_characters_and_long_lines(write):
+    src = write("(ロボット (children (腕)))\n(腕 (parents (ロボット)) (v (/ 1 0)))\n")
+    lines = run("check", src).stderr.splitlines()
+    at = next(i for i, ln in enumerate(lines) if "division by zero" in ln)
+    source, caret = lines[at + 1], lines[at + 2]
+    # the caret sits under '(' of (/ 1 0): CJK characters are two columns wide
+    import unicodedata
+
+    width = sum(2 if unicodedata.east_asian_width(c) in "WF" else 1 for c in source[: source.index("(/")])
+    assert caret.index("^") == width
+    long = write("(a (children (b)))\n(b (parents (a)) (v (+ " + "1 " * 3000 + '"x")))\n', "long.lsp")
+    lines = run("check", long).stderr.splitlines()
+    at = next(i for i, ln in enumerate(lines) if "expects numbers" in ln)
+    assert len(lines[at + 1]) < 200 and lines[at + 2].strip() == "^"
+
+
+def test_messages_name_things_whole(write):
+    result = run("check", write("(r (children (r)))"))
+    assert "'r' cannot be its own child" in result.stderr and "childre " not in result.stderr
+    result = run("check", write("; nothing here\n", "empty.lsp"))
+    assert result.exit_code == 1 and "empty program" in result.stderr
+    result = run("show", write('(o (s "two\\nlines"))', "s.lsp"), "o", "s")
+    assert '"two\\nlines"' in result.stdout

@@ -222,7 +222,7 @@ def test_evaluation_errors_at_the_expression(eval_error, expr, col, message):
 def test_deep_nesting_is_an_error_not_a_crash(eval_error):
     expr = "(+ 1 " * 400 + "1" + ")" * 400
     line, col, msg = eval_error(f"(o (v {expr}))", "o", "v")
-    assert "nested more than" in msg
+    assert "levels deep" in msg
 
 
 def test_no_escape_from_the_sandbox(value):
