@@ -92,10 +92,23 @@ def _program(path: Path, root: str | None) -> RobotSource:
 
 
 def _urdf_file(path: Path) -> RobotSource:
+    import xml.etree.ElementTree as ET
+
+    from .errors import CompileError, Pos, error, remember_source
+
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise SourceError(f"cannot read {path}: {exc}") from exc
+    try:  # urdfdom says only "XML_ERROR_PARSING_TEXT"; the XML parser says where
+        ET.fromstring(text)
+    except ET.ParseError as exc:
+        remember_source(str(path), text)
+        line, col = exc.position
+        reason = str(exc).split(":")[0]
+        raise CompileError(
+            [error(f"not well-formed XML: {reason}", Pos(str(path), line, col + 1))]
+        ) from exc
     return RobotSource(path.stem, "urdf", text, path.parent.resolve(), package_dirs_for(path))
 
 

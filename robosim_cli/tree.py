@@ -143,7 +143,14 @@ def _edges(frames: dict[str, ResolvedFrame], diags: Diagnostics) -> dict[str, tu
             sd = rf.frame.slots.get(slot)
             if sd is None or not check_names(sd, diags):
                 continue
+            seen: set[str] = set()
             for sym in rf.frame.names(slot):
+                if sym.name in seen:
+                    diags.add(
+                        warning(f"'{sym.name}' is listed twice in {slot} of '{name}'", sym.pos)
+                    )
+                    continue
+                seen.add(sym.name)
                 if sym.name not in frames:
                     what = "child" if slot == "children" else "parent"
                     hint = did_you_mean(sym.name, frames)

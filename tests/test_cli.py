@@ -299,9 +299,13 @@ def test_caret_under_wide_characters_and_long_lines(write):
     # the caret sits under '(' of (/ 1 0): CJK characters are two columns wide
     import unicodedata
 
-    width = sum(2 if unicodedata.east_asian_width(c) in "WF" else 1 for c in source[: source.index("(/")])
+    width = sum(
+        2 if unicodedata.east_asian_width(c) in "WF" else 1 for c in source[: source.index("(/")]
+    )
     assert caret.index("^") == width
-    long = write("(a (children (b)))\n(b (parents (a)) (v (+ " + "1 " * 3000 + '"x")))\n', "long.lsp")
+    long = write(
+        "(a (children (b)))\n(b (parents (a)) (v (+ " + "1 " * 3000 + '"x")))\n', "long.lsp"
+    )
     lines = run("check", long).stderr.splitlines()
     at = next(i for i, ln in enumerate(lines) if "expects numbers" in ln)
     assert len(lines[at + 1]) < 200 and lines[at + 2].strip() == "^"

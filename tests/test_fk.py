@@ -460,3 +460,11 @@ def test_batch_rejects_non_finite_and_odd_arrays(tmp_path):
         == 0
     )
     assert not (tmp_path / "o.npy").exists()
+
+
+def test_malformed_xml_is_located(tmp_path):
+    bad = tmp_path / "bad.urdf"
+    bad.write_text('<robot name="x">\n  <link name="a">\n</robot>\n')
+    result = run("fk", bad)
+    assert result.exit_code == 1
+    assert result.stderr.startswith(f"{bad}:3:3: error: not well-formed XML: mismatched tag")

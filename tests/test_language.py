@@ -279,3 +279,9 @@ def test_joint_limit_warnings(compile_text, slots, message):
 def test_fixed_joint_ignores_axis(compile_text):
     robot = compile_text("(a (children (b)))\n(b (parents (a)) (joint fixed) (axis (0 0 0)))").robot
     assert robot.joint("b").type == "fixed"
+
+
+def test_child_listed_twice_is_warned(compile_text):
+    compiled = compile_text("(a (children (b b)))\n(b (parents (a)))")
+    assert any("'b' is listed twice in children of 'a'" in w.message for w in compiled.warnings)
+    assert [link.name for link in compiled.robot.links] == ["a", "b"]
