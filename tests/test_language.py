@@ -285,3 +285,28 @@ def test_child_listed_twice_is_warned(compile_text):
     compiled = compile_text("(a (children (b b)))\n(b (parents (a)))")
     assert any("'b' is listed twice in children of 'a'" in w.message for w in compiled.warnings)
     assert [link.name for link in compiled.robot.links] == ["a", "b"]
+
+
+@pytest.mark.parametrize(
+    "program, line, col, message",
+    [
+        ("(a (a-kind-of (b)))\n(b (a-kind-of (a)))", 2, 16, "inheritance cycle: a -> b -> a"),
+        (
+            "(a (children (b)))\n(c (children (b)))\n(b (w 1))",
+            2,
+            15,
+            "'b' has two different parents, 'a' and 'c'",
+        ),
+        (
+            "(r (children (a)))\n(a (parents (r)))\n(x (children (y)))\n(y (children (x)))",
+            3,
+            15,
+            "cycle in the tree",
+        ),
+        ("(a (children (b)))\n(b (parents (a)) (joint hinge))", 2, 25, "unknown joint type hinge"),
+        ("(a (children (zz)))", 1, 15, "child 'zz' of 'a' is not defined"),
+    ],
+)
+def test_structure_diagnostics_are_located(errors_of, program, line, col, message):
+    errs = errors_of(program)
+    assert any((ln, c) == (line, col) and message in m for ln, c, m in errs), errs
