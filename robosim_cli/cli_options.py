@@ -6,8 +6,6 @@ import click
 
 from .cli_report import print_diagnostics
 
-SOURCE_HELP = "SOURCE is a .lsp program, a .urdf file or a robot name from `robosim robots`."
-
 
 def source_options(f):
     f = click.option(

@@ -39,15 +39,6 @@ class _Failed:
         self.diagnostic = diagnostic
 
 
-def is_expression(node: Node) -> bool:
-    return (
-        isinstance(node, Lst)
-        and bool(node.items)
-        and isinstance(node.items[0], Sym)
-        and node.items[0].name in FUNCTION_NAMES
-    )
-
-
 def quote_value(node: Node) -> Value:
     """A datum as data, unevaluated: names stay names."""
     if isinstance(node, (Num, Str)):

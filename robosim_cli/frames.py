@@ -14,7 +14,7 @@ from importlib import resources
 from pathlib import Path
 
 from .errors import CompileError, Diagnostics, InputError, Note, Pos, did_you_mean, error
-from .reader import Lst, Node, Str, Sym, read_file, read_text, to_text
+from .reader import Lst, Node, Str, Sym, read_file, to_text
 
 STRUCTURAL_SLOTS = frozenset({"a-kind-of", "children", "parents"})
 
@@ -83,18 +83,6 @@ def load_program(path: Path, with_prelude: bool = True) -> Program:
         _collect(read_file(prelude), frames, diags, from_prelude=True)
     loader = _Loader(frames, diags)
     loader.load(Path(path), include_pos=None)
-    diags.raise_if_errors()
-    return Program(frames, loader.files, diags.warnings())
-
-
-def load_text(text: str, file: str = "<input>", with_prelude: bool = True) -> Program:
-    """Like `load_program` for text in memory (includes resolve from the cwd)."""
-    diags = Diagnostics()
-    frames: dict[str, FrameDef] = {}
-    if with_prelude:
-        _collect(read_file(prelude_path()), frames, diags, from_prelude=True)
-    loader = _Loader(frames, diags)
-    loader.load_forms(read_text(text, file), Path(file).resolve().parent)
     diags.raise_if_errors()
     return Program(frames, loader.files, diags.warnings())
 

@@ -25,9 +25,6 @@ class MassProperties:
         k = mass / self.mass
         return MassProperties(mass, self.com, self.inertia * k)
 
-    def moved(self, offset) -> MassProperties:
-        return MassProperties(self.mass, self.com + np.asarray(offset, float), self.inertia)
-
 
 def box_properties(lo, hi, density: float) -> MassProperties | None:
     lo, hi = np.minimum(lo, hi), np.maximum(lo, hi)
