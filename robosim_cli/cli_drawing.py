@@ -116,7 +116,10 @@ def export(source, root, rad, joint_specs, output, sweeps, fps, no_limits, secti
 
     from .gltf import Animation
 
-    frames = [ex.link_poses(kin, q, sel) for q in qs]
+    frames = []
+    for k, q in enumerate(qs):
+        frames.append(ex.link_poses(kin, q, sel))
+        progress(k + 1)
     anim = Animation(
         np.arange(steps) / fps, {n: np.stack([f[n] for f in frames]) for n in frames[0]}
     )
