@@ -19,6 +19,7 @@ class SlotReport:
     source: str  # the expression as written
     frame: str  # where it is defined
     pos: Pos
+    needs: str | None = None  # a slot the object lacks, for a template's expression
 
 
 @dataclass
@@ -38,6 +39,7 @@ class ObjectReport:
             "slots": {
                 s.name: {
                     "value": None if s.value is None else to_json(s.value),
+                    "needs": s.needs,
                     "text": None if s.value is None else to_lisp(s.value),
                     "expression": s.source,
                     "from": s.frame,
@@ -87,9 +89,25 @@ def describe_object(loaded: Frames, name: str, wanted: tuple[str, ...]) -> Objec
                 value = loaded.evaluator.value(name, slot)
             except EvalFailure as exc:
                 value = None
+                missing = _missing_own_slot(exc.diagnostic.message, name)
+                in_tree = "children" in rf.frame.slots or "parents" in rf.frame.slots
+                if missing is not None and not in_tree:
+                    # A template's expression reads slots only its kinds define
+                    # (box0's draw needs a width): show the expression, not an error.
+                    report.slots.append(
+                        SlotReport(slot, None, to_text(sd.value), sd.frame, sd.pos, missing)
+                    )
+                    continue
                 report.failures.append(exc.diagnostic)
         report.slots.append(SlotReport(slot, value, to_text(sd.value), sd.frame, sd.pos))
     return report
+
+
+def _missing_own_slot(message: str, name: str) -> str | None:
+    prefix = f"'{name}' has no slot '"
+    if message.startswith(prefix):
+        return message[len(prefix) :].split("'")[0]
+    return None
 
 
 def render_table(report: ObjectReport) -> str:
@@ -97,7 +115,10 @@ def render_table(report: ObjectReport) -> str:
     lines = [f"{report.name}  ({report.pos})  inherits: {kinds}"]
     rows = []
     for s in report.slots:
-        value = "<error>" if s.value is None else to_lisp(s.value)
+        if s.needs is not None:
+            value = f"{s.source}   ; needs '{s.needs}'"
+        else:
+            value = "<error>" if s.value is None else to_lisp(s.value)
         origin = "own" if s.frame == report.name else f"from {s.frame}"
         rows.append((s.name, value, f"{origin}  {s.pos.file}:{s.pos.line}"))
     w0 = max((len(r[0]) for r in rows), default=4)

@@ -318,3 +318,16 @@ def test_messages_name_things_whole(write):
     assert result.exit_code == 1 and "empty program" in result.stderr
     result = run("show", write('(o (s "two\\nlines"))', "s.lsp"), "o", "s")
     assert '"two\\nlines"' in result.stdout
+
+
+def test_show_a_template_shows_what_its_expressions_need(write):
+    result = run("show", ROBOTS / "paper_robot.lsp", "box0", "--format", "json")
+    assert result.exit_code == 0
+    draw = json.loads(result.stdout)["slots"]["draw"]
+    assert (
+        draw["needs"] == "width" and draw["value"] is None and "(the 'width)" in draw["expression"]
+    )
+    # An object of the robot missing a slot is still an error.
+    src = write("(a (children (b)))\n(b (parents (a)) (a-kind-of (box0)))")
+    result = run("show", src, "b", "draw")
+    assert result.exit_code == 1 and "'b' has no slot 'width'" in result.stderr
