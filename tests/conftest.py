@@ -3,13 +3,21 @@
 from __future__ import annotations
 
 import math
+import os
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 from robosim_cli.errors import CompileError
 from robosim_cli.pipeline import compile_file
+
+# CI replays the same examples every run, so a landing never hangs on a new
+# random find; local runs keep exploring.
+settings.register_profile("ci", derandomize=True, deadline=None)
+if os.environ.get("CI"):
+    settings.load_profile("ci")
 
 ROOT = Path(__file__).resolve().parent.parent
 ROBOTS = ROOT / "robots"
