@@ -27,7 +27,6 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-import tempfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -35,13 +34,13 @@ from pathlib import Path
 # folder is put on sys.path here too).
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import (
-    RunFailed,
     Timing,
     find_executable,
     print_summary,
     robosim_command,
     row,
     time_runs,
+    workdir,
 )
 
 # Targets.
@@ -259,10 +258,7 @@ def main() -> int:
     )
     print()
 
-    tmp_ctx = tempfile.TemporaryDirectory(prefix="robosim-bench-")
-    tmp = Path(tmp_ctx.name)
-    keep = args.keep
-    try:
+    with workdir("robosim-bench-", args.keep) as tmp:
         # -- part 1 ------------------------------------------------------------------
         n = 2000
         print(f"== 1. {n}-link serial chain: xacro macro vs frame program ==")
@@ -363,19 +359,6 @@ def main() -> int:
             row("robosim --help", f"{t_h.best:.3f} s", f"< {HELP_MAX_S:g} s", t_h.best < HELP_MAX_S)
         )
         print()
-    except RunFailed as exc:
-        print(f"\nERROR: {exc}", file=sys.stderr)
-        print(f"inputs kept in {tmp} (not deleted)", file=sys.stderr)
-        keep = True
-        return 2
-    finally:
-        if keep:
-            print(f"(kept temporary directory {tmp})")
-        else:
-            try:
-                tmp_ctx.cleanup()
-            except OSError:
-                pass
 
     # -- summary ---------------------------------------------------------------------
     return print_summary(

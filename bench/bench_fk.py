@@ -39,7 +39,6 @@ import json
 import math
 import re
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -48,7 +47,7 @@ import numpy as np
 # The shared helpers are bench/common.py, beside this file (see its docstring for why the
 # folder is put on sys.path here too).
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import RunFailed, Timing, print_summary, robosim_command, row, run
+from common import Timing, print_summary, robosim_command, row, run, workdir
 
 # Targets.
 BATCH_RATIO_MAX = 1.3  # robosim wall time / baseline wall time, N configurations
@@ -206,10 +205,7 @@ def main() -> int:
     )
     print()
 
-    tmp_ctx = tempfile.TemporaryDirectory(prefix="robosim-bench-fk-")
-    tmp = Path(tmp_ctx.name)
-    keep = args.keep
-    try:
+    with workdir("robosim-bench-fk-", args.keep) as tmp:
         # -- part 1 ------------------------------------------------------------------
         n = args.n
         print(f"== 1. batch: {n:,} random {ROBOT} configurations, .npy -> .npy, frame {FRAME} ==")
@@ -336,19 +332,6 @@ def main() -> int:
             ),
         ]
         print()
-    except RunFailed as exc:
-        print(f"\nERROR: {exc}", file=sys.stderr)
-        print(f"inputs kept in {tmp} (not deleted)", file=sys.stderr)
-        keep = True
-        return 2
-    finally:
-        if keep:
-            print(f"(kept temporary directory {tmp})")
-        else:
-            try:
-                tmp_ctx.cleanup()
-            except OSError:
-                pass
 
     # -- summary ---------------------------------------------------------------------
     return print_summary(

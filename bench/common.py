@@ -10,6 +10,7 @@ Pieces:
     `sys.executable -m robosim_cli.cli`;
   - running and timing whole subprocesses: `run`, `time_runs`, `Timing` (best and median),
     `RunFailed`;
+  - `workdir`: a temporary folder for generated inputs, kept when a run fails;
   - the summary table: `row` builds a (figure, measured, target, result) row, `print_summary`
     prints the table and the verdict and returns the exit status.
 """
@@ -21,7 +22,10 @@ import shutil
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 # -- finding the tools ------------------------------------------------------------
@@ -113,3 +117,29 @@ def print_summary(note: str, rows: list[tuple[str, str, str, str]]) -> int:
         "ALL TARGETS MET" if not failed else f"{len(failed)} target(s) missed: {', '.join(failed)}"
     )
     return 1 if failed else 0
+
+
+# -- the working folder -------------------------------------------------------------
+
+
+@contextmanager
+def workdir(prefix: str, keep: bool) -> Iterator[Path]:
+    """A temporary folder for generated inputs. A failed run (RunFailed) ends the script
+    with exit status 2 and keeps the folder, so the inputs can be looked at."""
+    ctx = tempfile.TemporaryDirectory(prefix=prefix)
+    tmp = Path(ctx.name)
+    try:
+        yield tmp
+    except RunFailed as exc:
+        print(f"\nERROR: {exc}", file=sys.stderr)
+        print(f"inputs kept in {tmp} (not deleted)", file=sys.stderr)
+        keep = True
+        raise SystemExit(2) from None
+    finally:
+        if keep:
+            print(f"(kept temporary directory {tmp})")
+        else:
+            try:
+                ctx.cleanup()
+            except OSError:
+                pass

@@ -14,7 +14,7 @@ from pathlib import Path
 import click
 
 from .cli_report import print_diagnostics
-from .errors import Diagnostic, RobosimError
+from .errors import CompileError, RobosimError
 
 EXAMPLES = """
 \b
@@ -164,13 +164,7 @@ def show(file: Path, object_name: str, slots: tuple[str, ...], fmt: str) -> None
     else:
         click.echo(render_table(report))
     if report.failures:
-        raise_failures(report.failures)
-
-
-def raise_failures(diags: list[Diagnostic]) -> None:
-    from .errors import CompileError
-
-    raise CompileError(diags)
+        raise CompileError(report.failures)
 
 
 @cli.command()

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pinocchio as pin
 
-from .fk import _fixed, velocity_names
+from .fk import fixed_decimals, velocity_names
 from .kinematics import Kinematics
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
@@ -53,7 +53,7 @@ def units(kin: Kinematics) -> dict[str, str]:
 
 
 def render_table(report: dict, kin: Kinematics) -> str:
-    x, y, z = (_fixed(c, 6) for c in report["com"])
+    x, y, z = (fixed_decimals(c, 6) for c in report["com"])
     lines = [
         f"mass            {report['mass']:.6g} kg",
         f"centre of mass  {x} {y} {z} (world)",
@@ -64,13 +64,13 @@ def render_table(report: dict, kin: Kinematics) -> str:
     names = report["joints"]
     w = max([5, *(len(n) for n in names)])
     for n in names:
-        lines.append(f"  {n:<{w}}  {_fixed(report['gravity_torque'][n], 6):>14} {unit[n]}")
+        lines.append(f"  {n:<{w}}  {fixed_decimals(report['gravity_torque'][n], 6):>14} {unit[n]}")
     lines += ["", "mass matrix M(q) (joint space)"]
-    cells = [_fixed(v, 6) for row in report["mass_matrix"] for v in row]
+    cells = [fixed_decimals(v, 6) for row in report["mass_matrix"] for v in row]
     cw = max([w, *(len(c) + 1 for c in cells)])
     lines.append(" " * (w + 2) + " ".join(f"{n:>{cw}}" for n in names))
     for n, row in zip(names, report["mass_matrix"]):
-        lines.append(f"{n:<{w + 2}}" + " ".join(f"{_fixed(v, 6):>{cw}}" for v in row))
+        lines.append(f"{n:<{w + 2}}" + " ".join(f"{fixed_decimals(v, 6):>{cw}}" for v in row))
     return "\n".join(lines)
 
 

@@ -4,7 +4,6 @@ STL/OBJ/PLY mesh, or a numbered series of snapshots."""
 from __future__ import annotations
 
 import re
-import xml.etree.ElementTree as ET
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,7 +13,7 @@ import numpy as np
 from .errors import InputError, UnknownNameError
 from .kinematics import Kinematics
 from .scene import LinkGeometry, WorldPart, pose_scene
-from .sources import RobotSource
+from .sources import RobotSource, joint_edges
 
 FORMATS = (".glb", ".gltf", ".stl", ".obj", ".ply")
 MAX_STEPS = 10_000  # keyframes of one sweep: enough for minutes of smooth motion
@@ -76,12 +75,9 @@ def geometry(src: RobotSource, sections: int, warn: Callable[[str], None]) -> li
 
 
 def subtree(urdf_text: str, link: str) -> list[str]:
-    root = ET.fromstring(urdf_text)
     children: dict[str, list[str]] = {}
-    for j in root.iter("joint"):
-        p, c = j.find("parent"), j.find("child")
-        if p is not None and c is not None:
-            children.setdefault(p.get("link"), []).append(c.get("link"))
+    for p, c in joint_edges(urdf_text):
+        children.setdefault(p, []).append(c)
     out, stack = [], [link]
     while stack:
         n = stack.pop()

@@ -115,7 +115,7 @@ def render_table(report: dict) -> str:
         ]
         lines.append("    " + " ".join(f"{c:>{cw}}" for c in cols))
         for label, row in zip(("vx", "vy", "vz", "wx", "wy", "wz"), jac["matrix"]):
-            lines.append(f"{label:<4}" + " ".join(f"{_fixed(v, 6):>{cw}}" for v in row))
+            lines.append(f"{label:<4}" + " ".join(f"{fixed_decimals(v, 6):>{cw}}" for v in row))
     return "\n".join(lines)
 
 
@@ -132,7 +132,7 @@ def render_json(report: dict) -> str:
     return json.dumps(report, indent=2)
 
 
-def _fixed(x: float, decimals: int) -> str:
+def fixed_decimals(x: float, decimals: int) -> str:
     text = f"{x:.{decimals}f}"
     return text[1:] if text.startswith("-") and not text.strip("-0.") else text  # no "-0.000"
 
@@ -284,11 +284,11 @@ def leaf_links(urdf_text: str) -> list[str]:
     """Links that are no joint's parent, in file order."""
     import xml.etree.ElementTree as ET
 
-    root = ET.fromstring(urdf_text)
-    parents = {
-        j.find("parent").get("link") for j in root.iter("joint") if j.find("parent") is not None
-    }
-    return [link.get("name") for link in root.iter("link") if link.get("name") not in parents]
+    from .sources import joint_edges
+
+    parents = {p for p, _ in joint_edges(urdf_text)}
+    links = ET.fromstring(urdf_text).iter("link")
+    return [link.get("name") for link in links if link.get("name") not in parents]
 
 
 def write_batch(out: Path, poses: np.ndarray, frames: list[str]) -> None:

@@ -187,12 +187,6 @@ def resolve_mesh_path(filename: str, base_dir: Path, package_dirs) -> Path | Non
         for d in package_dirs:
             if (Path(d) / rest).is_file():
                 return Path(d) / rest
-        # package://NAME/... where NAME is a folder above the URDF
-        for parent in [base_dir, *base_dir.parents][:5]:
-            if (parent / rest).is_file():
-                return parent / rest
-            if (parent.parent / rest).is_file():
-                return parent.parent / rest
         return None
     if filename.startswith("file://"):
         p = Path(filename[len("file://") :])

@@ -113,9 +113,21 @@ def _urdf_file(path: Path) -> RobotSource:
 
 
 def package_dirs_for(path: Path) -> tuple[Path, ...]:
-    """Folders where package:// names of a URDF file may resolve."""
-    parents = list(path.resolve().parents)[:4]
-    return tuple(parents)
+    """Folders where package:// names of a URDF file may resolve: package://NAME/...
+    names a folder NAME somewhere above the file."""
+    return tuple(list(path.resolve().parents)[:7])
+
+
+def joint_edges(urdf_text: str) -> list[tuple[str, str]]:
+    """(parent link, child link) of every URDF joint, in file order."""
+    import xml.etree.ElementTree as ET
+
+    edges = []
+    for j in ET.fromstring(urdf_text).iter("joint"):
+        p, c = j.find("parent"), j.find("child")
+        if p is not None and c is not None:
+            edges.append((p.get("link"), c.get("link")))
+    return edges
 
 
 @contextmanager
