@@ -189,11 +189,14 @@ def main() -> int:
     robosim = robosim_command()
     rows: list[tuple[str, str, str, str]] = []
     try:
-        from robosim_cli.sources import bundled_robots
+        from robosim_cli.kinematics.sources import bundled_robots
 
         urdf = bundled_robots()[ROBOT]
     except Exception as exc:  # noqa: BLE001 - any failure here means no benchmark
-        print(f"cannot find the {ROBOT} URDF via robosim_cli.sources: {exc}", file=sys.stderr)
+        print(
+            f"cannot find the {ROBOT} URDF via robosim_cli.kinematics.sources: {exc}",
+            file=sys.stderr,
+        )
         return 2
 
     print(f"python:  {sys.executable} ({sys.version.split()[0]})")

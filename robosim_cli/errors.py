@@ -207,3 +207,11 @@ class JointValueError(InputError):
 
 class SourceError(InputError):
     """A robot source (program, URDF file, bundled name) that cannot be loaded."""
+
+
+class UrdfLoadError(SourceError):
+    """Pinocchio refuses a URDF; `reason` is what its parser said."""
+
+    def __init__(self, source: str, reason: str) -> None:
+        super().__init__(f"{source}: Pinocchio cannot load this URDF: {reason}")
+        self.source, self.reason = source, reason

@@ -11,7 +11,7 @@ import pytest
 from hypothesis import settings
 
 from robosim_cli.errors import CompileError
-from robosim_cli.pipeline import compile_file
+from robosim_cli.model.compile import compile_file
 
 # CI replays the same examples every run, so a landing never hangs on a new
 # random find; local runs keep exploring.

@@ -14,8 +14,8 @@ from click.testing import CliRunner
 from conftest import ROBOTS, paper_robot_by_hand
 
 from robosim_cli.cli import cli
-from robosim_cli.sources import bundled_robots
-from robosim_cli.transforms import quaternions
+from robosim_cli.kinematics.sources import bundled_robots
+from robosim_cli.kinematics.transforms import quaternions
 
 
 def run(*args):

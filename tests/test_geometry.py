@@ -7,7 +7,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from robosim_cli.urdf import cone_stl
+from robosim_cli.primitives.cone import cone_stl
 
 SHAPES = """
 (base (children (part)))
@@ -84,7 +84,7 @@ def test_mesh_reference_resolves_from_the_output_folder(write, tmp_path):
         '(tip (parents (base)) (draw (mesh "../parts/tip.stl" (1 1 2))) (color (0 128 255)))',
         "prog/robot.lsp",
     )
-    from robosim_cli.pipeline import compile_file
+    from robosim_cli.model.compile import compile_file
 
     out_dir = tmp_path / "build"
     out_dir.mkdir()

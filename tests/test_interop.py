@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 from conftest import ROBOTS
 
-from robosim_cli.pipeline import compile_file
+from robosim_cli.model.compile import compile_file
 
 PROGRAMS = [p for p in sorted(ROBOTS.glob("*.lsp")) if not p.name.startswith("paper_table")]
 WARNING_WORDS = ("warn", "error", "no inertial", "invalid", "failed", "cannot")

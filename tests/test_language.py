@@ -7,8 +7,8 @@ import math
 import pytest
 
 from robosim_cli.errors import CompileError
-from robosim_cli.pipeline import load_frames
-from robosim_cli.values import NIL, Symbol, T
+from robosim_cli.language.program import load as load_frames
+from robosim_cli.language.values import NIL, Symbol, T
 
 
 @pytest.fixture
@@ -25,7 +25,7 @@ def value(write):
 @pytest.fixture
 def eval_error(write):
     """eval_error(program, obj, slot) -> (line, col, message) of the failure."""
-    from robosim_cli.evaluator import EvalFailure
+    from robosim_cli.language.evaluator import EvalFailure
 
     def _err(text: str, obj: str, slot: str):
         loaded = load_frames(write(text))
@@ -78,9 +78,9 @@ def test_structural_slots_are_not_inherited(write):
     (arm2 (a-kind-of (arm1)) (parents (arm1)))
     """
     loaded = load_frames(write(program))
-    assert "children" not in loaded.frames["arm2"].slots
-    assert "parents" in loaded.frames["arm2"].slots  # its own
-    assert loaded.frames["arm2"].slots["width"].frame == "arm1"
+    assert "children" not in loaded.objects["arm2"].slots
+    assert "parents" in loaded.objects["arm2"].slots  # its own
+    assert loaded.objects["arm2"].slots["width"].owner == "arm1"
 
 
 def test_user_frames_replace_prelude_frames(value):

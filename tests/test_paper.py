@@ -10,7 +10,7 @@ from conftest import ROBOTS, ROOT
 
 from robosim_cli.cli import cli
 from robosim_cli.errors import CompileError
-from robosim_cli.pipeline import compile_file
+from robosim_cli.model.compile import compile_file
 
 GOLDEN = ROOT / "tests" / "golden"
 

@@ -13,7 +13,7 @@ from click.testing import CliRunner
 
 from robosim_cli.cli import cli
 from robosim_cli.errors import CompileError
-from robosim_cli.urdf import cone_stl
+from robosim_cli.primitives.cone import cone_stl
 
 G = 9.81
 
@@ -252,7 +252,7 @@ def test_prismatic_gravity_force_is_m_g(write):
 
 
 def test_dyn_equals_pinocchio_directly_for_a_urdf_robot():
-    from robosim_cli.sources import bundled_robots
+    from robosim_cli.kinematics.sources import bundled_robots
 
     path = bundled_robots()["ur5_robot"]
     report = json.loads(
@@ -299,7 +299,7 @@ def test_dyn_table():
 def test_compile_error_for_bad_inertia_has_the_slot_line(write):
     src = write(ONE.format(slots="(mass 1)\n  (inertia (1 1 5))"))
     with pytest.raises(CompileError) as info:
-        from robosim_cli.pipeline import compile_file
+        from robosim_cli.model.compile import compile_file
 
         compile_file(src)
     (d,) = [d for d in info.value.diagnostics() if d.severity == "error"]
@@ -345,7 +345,7 @@ def test_cylinder_through_a_box_is_one_solid(compile_text):
 def test_solid_properties_equal_trimesh_on_a_closed_mesh():
     import trimesh
 
-    from robosim_cli.inertia import solid_properties
+    from robosim_cli.primitives.mass import solid_properties
 
     mesh = trimesh.creation.icosphere(subdivisions=3, radius=0.7)
     mesh.apply_transform(
@@ -362,17 +362,14 @@ def test_solid_properties_equal_trimesh_on_a_closed_mesh():
 
 @pytest.mark.parametrize("height", [0.4, -0.4])
 def test_union_of_round_solids_approaches_the_formulas(height):
-    from robosim_cli.inertia import cone_properties, cylinder_properties, union_properties
-    from robosim_cli.values import Cone, Cylinder
+    from robosim_cli.model.inertia import union_properties
+    from robosim_cli.model.mesh_files import MeshCache
+    from robosim_cli.primitives import Cone, Cylinder
 
-    for prim, exact in (
-        (Cone((0.1, 0.2, 0.3), 0.15, height), cone_properties((0.1, 0.2, 0.3), 0.15, height, 1000)),
-        (
-            Cylinder((0.1, 0.2, 0.3), 0.15, height),
-            cylinder_properties((0.1, 0.2, 0.3), 0.15, height, 1000),
-        ),
-    ):
-        got = union_properties([prim], 1000)
+    meshes = MeshCache()
+    for prim in (Cone((0.1, 0.2, 0.3), 0.15, height), Cylinder((0.1, 0.2, 0.3), 0.15, height)):
+        exact = prim.mass_properties(1000, meshes)
+        got = union_properties([prim], 1000, meshes)
         assert got.mass == pytest.approx(exact.mass, rel=2e-3)
         np.testing.assert_allclose(got.com, exact.com, atol=1e-6)
         np.testing.assert_allclose(np.diag(got.inertia), np.diag(exact.inertia), rtol=5e-3)

@@ -18,7 +18,7 @@ from conftest import (
     trans,
 )
 
-from robosim_cli.pipeline import compile_file
+from robosim_cli.model.compile import compile_file
 
 
 @pytest.mark.parametrize(

@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from robosim_cli.errors import CompileError
-from robosim_cli.reader import Lst, Num, Str, Sym, read_text, read_text_lalr, to_text
+from robosim_cli.language.reader import Lst, Num, Str, Sym, read_text, read_text_lalr, to_text
 
 
 def test_positions_on_every_node():

@@ -10,10 +10,10 @@ import pytest
 import trimesh
 from PIL import Image
 
+from robosim_cli.drawing.render import HEADER_PX, TILE_PX, TITLE_PX, render_figure
+from robosim_cli.drawing.render_geometry import decimate, is_closed
+from robosim_cli.drawing.scene import WorldPart
 from robosim_cli.errors import InputError
-from robosim_cli.render import HEADER_PX, TILE_PX, TITLE_PX, render_figure
-from robosim_cli.render_geometry import decimate, is_closed
-from robosim_cli.scene import WorldPart
 
 RED = (0.85, 0.20, 0.18, 1.0)
 BLUE = (0.20, 0.42, 0.85, 1.0)
@@ -222,7 +222,7 @@ def test_large_decimated_scene_renders(tmp_path):
 
 
 def test_importing_render_does_not_import_matplotlib():
-    code = "import sys, robosim_cli.render; print('matplotlib' in sys.modules)"
+    code = "import sys, robosim_cli.drawing.render; print('matplotlib' in sys.modules)"
     result = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
     )

@@ -1,0 +1,38 @@
+"""`robosim dyn`: mass, centre of mass, gravity torques and mass matrix at a pose."""
+
+from __future__ import annotations
+
+import click
+
+from .options import joint_option, joint_values, load, source_options
+
+
+@click.command(
+    epilog="""
+\b
+Examples:
+  robosim dyn robots/paper_robot.lsp -j arm2=90
+  robosim dyn ur5_robot -j shoulder_lift_joint=-90 --format json
+"""
+)
+@source_options
+@joint_option
+@click.option(
+    "--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True
+)
+@click.option("--no-limits", is_flag=True, help="Allow values outside the joint limits.")
+def dyn(source, root, rad, joint_specs, fmt, no_limits):
+    """Mass, gravity torques and mass matrix of SOURCE at a pose.
+
+    Gravity torque: what each movable joint must apply to hold the pose
+    (Pinocchio's generalized gravity, -9.81 m/s^2 along world z), N·m for
+    revolute joints, N for prismatic ones. Programs get their inertials from
+    their geometry; URDF robots use their own. JSON: {"mass", "com",
+    "joints", "gravity_torque": {NAME: value}, "mass_matrix"}.
+    """
+    from ..kinematics import dyn as dynmod
+
+    _, kin = load(source, root)
+    q = kin.configuration(joint_values(kin, joint_specs), not rad, limits=not no_limits)
+    report = dynmod.dynamics_report(kin, q)
+    click.echo(dynmod.render_json(report) if fmt == "json" else dynmod.render_table(report, kin))

@@ -1,0 +1,126 @@
+"""`robosim export`: the posed robot as meshes (GLB/glTF with animation, STL, OBJ, PLY)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from .boundary import note, warn
+from .options import (
+    drawing_options,
+    joint_names,
+    joint_option,
+    joint_values,
+    load,
+    source_options,
+    sweeps_option_values,
+)
+
+
+@click.command(
+    epilog="""
+\b
+Examples:
+  robosim export robots/paper_robot.lsp -j arm1=45 -o pose.glb
+  robosim export talos_full_v2 -o talos.glb
+  robosim export robots/scara.lsp -o scara.stl
+  robosim export robots/paper_robot.lsp --sweep arm1=0:90:30 --fps 15 -o sweep.glb
+  robosim export robots/paper_robot.lsp --sweep arm4=0:180:10 -o frames/pose_%03d.stl
+  robosim export robots/paper_robot.lsp --part arm3 -o arm3.glb
+"""
+)
+@source_options
+@joint_option
+@click.option(
+    "-o",
+    "--output",
+    required=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="OUT.glb, .gltf, .stl, .obj or .ply; a name with %03d writes a series.",
+)
+@click.option(
+    "--sweep",
+    "sweeps",
+    multiple=True,
+    metavar="NAME=FROM:TO[:STEPS]",
+    help="Move joints together over STEPS keyframes (default 30): a glTF animation, "
+    "or one file per step with a numbered output name.",
+)
+@click.option(
+    "--fps",
+    type=click.FloatRange(min=0.1, max=1000),
+    default=15.0,
+    show_default=True,
+    help="Keyframes per second of a sweep's animation.",
+)
+@drawing_options
+def export(source, root, rad, joint_specs, output, sweeps, fps, no_limits, sections, part, from_):
+    """The posed robot as a mesh file, in world coordinates.
+
+    GLB/glTF keep one node per link, named after it, with its colours, the
+    real meshes of URDF robots, and polylines as line primitives. STL, OBJ and
+    PLY hold one merged mesh (lines left out). Cylinders, cones and spheres
+    are tessellated with --sections facets.
+    """
+    from ..drawing.geometry import link_geometry
+    from ..drawing.keyframes import keyframe_values, sweep_steps
+    from ..drawing.mesh_export import SERIES_RE, output_format, scene_bytes, series_paths
+    from ..drawing.selection import check_not_empty, link_poses, select
+    from ..output import refuse_inputs, write_atomic
+    from ..progress import Progress
+
+    fmt = output_format(output)
+    series = SERIES_RE.search(output.name) is not None
+    if part and from_:
+        raise click.UsageError("give --part or --from, not both")
+    if series and not sweeps:
+        raise click.UsageError(f"-o {output}: a numbered series needs --sweep")
+    if sweeps and not series and fmt not in (".glb", ".gltf"):
+        raise click.UsageError(
+            f"-o {output}: an animated sweep needs .glb or .gltf; for {fmt} snapshots use a "
+            f"numbered name such as pose_%03d{fmt}"
+        )
+    parsed = sweeps_option_values(sweeps, joint_names(joint_specs))
+    refuse_inputs([output], [source])
+    src, kin = load(source, root)
+    degrees = not rad
+    values = joint_values(kin, joint_specs)
+    base_q = kin.configuration(values, degrees, limits=not no_limits)
+    links = link_geometry(src, sections, warn)
+    sel = select(src, kin, part, from_)
+    check_not_empty(links, sel)
+    if not parsed:
+        write_atomic({output: scene_bytes(fmt, links, link_poses(kin, base_q, sel), note)})
+        click.echo(f"wrote {output}: {len(sel.links)} links", err=True)
+        return
+    steps = sweep_steps(parsed)
+    qs = [
+        kin.configuration(v, degrees, limits=not no_limits)
+        for v in keyframe_values(values, parsed, steps)
+    ]
+    progress = Progress(steps, "export")
+    if series:
+        files = {}
+        for k, path in enumerate(series_paths(output, steps)):
+            files[path] = scene_bytes(fmt, links, link_poses(kin, qs[k], sel), note)
+            progress(k + 1)
+        write_atomic(files)
+        click.echo(f"wrote {steps} files: {min(files)} .. {max(files)}", err=True)
+        return
+    import numpy as np
+
+    from ..drawing.gltf import Animation
+
+    keyframes = []
+    for k, q in enumerate(qs):
+        keyframes.append(link_poses(kin, q, sel))
+        progress(k + 1)
+    poses = {n: np.stack([f[n] for f in keyframes]) for n in keyframes[0]}
+    anim = Animation(np.arange(steps) / fps, poses)
+    write_atomic({output: scene_bytes(fmt, links, keyframes[0], note, anim)})
+    click.echo(
+        f"wrote {output}: {len(sel.links)} links, {steps} keyframes at {fps:g} fps "
+        f"({steps / fps:.2f} s)",
+        err=True,
+    )

@@ -1,0 +1,67 @@
+"""`robosim render`: the paper's figure, four viewports per pose, as a PNG."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from .boundary import warn
+from .options import drawing_options, joint_option, joint_values, load, source_options
+
+
+@click.command(
+    epilog="""
+\b
+Examples:
+  robosim render robots/paper_robot.lsp -o figure.png
+  robosim render robots/paper_robot.lsp --pose "" --pose arm1=45 --pose arm4=60 -o paper.png
+  robosim render talos_full_v2 --labels -o talos.png
+  robosim render robots/six_axis.lsp --from wrist1 -o wrist.png
+"""
+)
+@source_options
+@joint_option
+@click.option(
+    "--pose",
+    "pose_specs",
+    multiple=True,
+    metavar='"a=10,b=20"',
+    help='One row of viewports per pose (repeatable; "" is home). '
+    "Without --pose: one row at the --joint values.",
+)
+@click.option(
+    "-o",
+    "--output",
+    required=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="The picture, a .png file.",
+)
+@click.option("--labels", is_flag=True, help="Write link names at their origins.")
+@drawing_options
+def render(
+    source, root, rad, joint_specs, pose_specs, output, labels, no_limits, sections, part, from_
+):
+    """The paper's figure: four viewports per pose, as a PNG.
+
+    Each pose is a row of top, front, side and isometric views, shaded, on a
+    ground grid. Needs no display or GPU.
+
+    --pose values add to the --joint ones.
+    """
+    from ..drawing.figure import figure_rows
+    from ..drawing.render import render_figure
+    from ..errors import InputError
+    from ..output import refuse_inputs
+
+    if output.suffix.lower() != ".png":
+        raise InputError(f"-o {output}: render writes a .png picture")
+    if part and from_:
+        raise click.UsageError("give --part or --from, not both")
+    refuse_inputs([output], [source])
+    src, kin = load(source, root)
+    base = joint_values(kin, joint_specs)
+    poses = [(None, joint_values(kin, (spec,))) for spec in pose_specs] or [(None, {})]
+    rows = figure_rows(src, kin, base, poses, not rad, not no_limits, sections, part, from_, warn)
+    render_figure(rows, output, labels=labels, title=src.name)
+    click.echo(f"wrote {output}: {len(rows)} pose(s) x 4 viewports", err=True)

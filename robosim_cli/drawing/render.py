@@ -1,0 +1,309 @@
+"""Pictures of posed robots: the paper's four AutoCAD viewports per pose.
+
+`render_figure` draws one row per pose, each row being four 400 x 400 px
+viewports (top, front, side, isometric) with one shared scale, a ground grid
+and flat (Lambert) shading. It projects the geometry itself and paints it on
+plain 2D axes, farthest faces first (the painter's algorithm), which is both
+exact for orthographic views and much faster than mplot3d:
+
+1. meshes heavier than `face_budget` are reduced by vertex clustering (snap to
+   a voxel grid, merge, drop degenerate and duplicate faces);
+2. faces and segments much larger than the scene's detail are split, so that
+   sorting by centroid depth stays right where big faces meet small parts;
+3. per viewport: project, cull back faces of closed meshes, shade each face
+   from its normal with a light fixed relative to the viewer, sort by depth
+   and draw everything as one PolyCollection;
+4. the figure is drawn at twice the size with aliased faces (so neighbouring
+   faces tile without seams) and averaged down to the exact size.
+
+matplotlib is imported inside `render_figure` only, so `robosim --help` and
+every other command stay fast.
+"""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..output import atomic_file
+from .projection import VIEWS, ground_grid, project_view
+from .render_geometry import SPLIT_DIVISIONS, geometry_points, prepare_row
+from .scene import FigureRow
+
+TILE_PX = 400  # each viewport is TILE_PX x TILE_PX pixels
+DPI = 100
+HEADER_PX = 24  # viewport title strip, inside the tile
+TITLE_PX = 22  # extra strip for the figure title (reserved in every tile, drawn once)
+PAD_PX = 14  # free margin around the drawing
+
+BACKGROUND = "#f6f7f9"
+HEADER_BG = "#e7eaef"
+BORDER = "#b9bfc8"
+TEXT = "#1f2329"
+GRID = "#d3d7de"
+GRID_AXIS = "#aab1bb"
+
+SUPERSAMPLE = 2  # faces are drawn aliased at this multiple, then averaged down
+LABEL_MERGE_PX = 5.0  # link origins this close share one label
+LABEL_CHAR_PX = 4.4  # rough width of a label character (6 pt)
+LABEL_LINE_PX = 8.0
+
+
+def render_figure(
+    rows: list[FigureRow],
+    out: Path,
+    labels: bool = False,
+    title: str | None = None,
+    face_budget: int = 40000,
+) -> None:
+    """Draw each pose as a row of top, front, side and isometric viewports into a PNG
+    of 1600 x 400*len(rows) pixels, written atomically to `out`.
+
+    `face_budget` bounds the triangles drawn per row (each pose is one scene).
+    Raises InputError when no row has any geometry.
+    """
+    out = Path(out)
+    all_pts = [pts for _, parts, _ in rows for pts in geometry_points(parts)]
+    all_pts = [p for p in all_pts if len(p)]
+    if not all_pts:
+        raise InputError(
+            "nothing to draw: no part has triangles or line segments"
+            + ("" if rows else " (no poses given)")
+        )
+    pts = np.concatenate(all_pts)
+    pts = pts[np.isfinite(pts).all(axis=1)]
+    if not len(pts):
+        raise InputError("nothing to draw: every vertex is NaN or infinite")
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    diag = float(np.linalg.norm(hi - lo)) or 1.0
+    split_len = diag / SPLIT_DIVISIONS
+    soups = [prepare_row(parts, face_budget, split_len) for _, parts, _ in rows]
+    grid, grid_axis = ground_grid(lo, hi)
+
+    # One scale for every viewport: the view that needs the most room decides.
+    header = HEADER_PX + (TITLE_PX if title else 0)
+    avail_w = TILE_PX - 2 * PAD_PX
+    avail_h = TILE_PX - header - 2 * PAD_PX
+    centres, scale = [], 0.0
+    for _, R in VIEWS:
+        xy = [grid.reshape(-1, 3) @ R[:2].T]
+        for s in soups:
+            xy.append(s.tris.reshape(-1, 3) @ R[:2].T)
+            xy.append(s.segs.reshape(-1, 3) @ R[:2].T)
+        xy = np.concatenate(xy)
+        a, b = xy.min(axis=0), xy.max(axis=0)
+        centres.append((a + b) / 2)
+        scale = max(scale, (b[0] - a[0]) / avail_w, (b[1] - a[1]) / avail_h)
+    scale = scale or diag / avail_w  # units per pixel
+
+    from matplotlib import patheffects
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.collections import LineCollection, PolyCollection
+    from matplotlib.figure import Figure
+
+    n_rows = len(rows)
+    fig = Figure(
+        figsize=(4 * TILE_PX / DPI, n_rows * TILE_PX / DPI),
+        dpi=DPI * SUPERSAMPLE,
+        facecolor=BACKGROUND,
+    )
+    canvas = FigureCanvasAgg(fig)
+    halo = [patheffects.withStroke(linewidth=2.2, foreground=BACKGROUND)]
+    tile_w, tile_h = 1 / 4, 1 / n_rows
+
+    for r, ((label, _, poses), soup) in enumerate(zip(rows, soups)):
+        for c, (view, R) in enumerate(VIEWS):
+            ax = fig.add_axes((c * tile_w, 1 - (r + 1) * tile_h, tile_w, tile_h))
+            ax.set_facecolor(BACKGROUND)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            for spine in ax.spines.values():
+                spine.set_color(BORDER)
+                spine.set_linewidth(0.8)
+            cx, cy = centres[c]
+            half = TILE_PX / 2 * scale
+            ax.set_xlim(cx - half, cx + half)
+            y0 = cy - (avail_h / 2 + PAD_PX) * scale
+            ax.set_ylim(y0, y0 + TILE_PX * scale)
+
+            g = grid @ R[:2].T
+            ax.add_collection(
+                LineCollection(
+                    g,
+                    colors=[GRID_AXIS if a else GRID for a in grid_axis],
+                    linewidths=[0.9 if a else 0.6 for a in grid_axis],
+                    zorder=1,
+                ),
+                autolim=False,
+            )
+            polys, colour = project_view(soup, R, bias=diag * 1e-4, px=scale)
+            if len(polys):
+                pc = PolyCollection(
+                    polys,
+                    facecolors=colour,
+                    edgecolors=colour,
+                    linewidths=0,
+                    antialiased=False,  # adjacent faces tile exactly: no seams
+                    zorder=2,
+                )
+                ax.add_collection(pc, autolim=False)
+            _triad(ax, R, halo)
+            if labels:
+                _labels(ax, poses, R, scale, header, halo)
+
+            # Title strip inside the tile.
+            ax.axhspan(
+                y0 + (TILE_PX - header) * scale,
+                y0 + TILE_PX * scale,
+                color=HEADER_BG,
+                zorder=6,
+                lw=0,
+            )
+            ax.axhline(y0 + (TILE_PX - header) * scale, color=BORDER, lw=0.6, zorder=6)
+            ax.text(
+                0.5,
+                1 - (header - HEADER_PX / 2) / TILE_PX,
+                f"{label} — {view}",
+                transform=ax.transAxes,
+                ha="center",
+                va="center",
+                fontsize=10,
+                color=TEXT,
+                zorder=7,
+                clip_on=True,
+            )
+    if title:
+        fig.text(
+            0.5,
+            1 - (TITLE_PX / 2) / (n_rows * TILE_PX),
+            title,
+            ha="center",
+            va="center",
+            fontsize=11,
+            fontweight="bold",
+            color=TEXT,
+            zorder=8,
+        )
+
+    # Average SUPERSAMPLE x SUPERSAMPLE blocks: anti-aliasing without seams
+    # between faces, and the exact size of 400 px per viewport.
+    with warnings.catch_warnings():
+        # Link names in scripts DejaVu Sans lacks draw as boxes; no need to say so per glyph.
+        warnings.filterwarnings("ignore", message="Glyph .* missing from")
+        canvas.draw()
+    from PIL import Image  # a dependency of matplotlib
+
+    image = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba())
+    image = image.convert("RGB").reduce(SUPERSAMPLE)
+    with atomic_file(out) as fh:
+        image.save(fh, format="png")
+
+
+def _triad(ax, R: np.ndarray, halo) -> None:
+    """The x/y/z axis directions, AutoCAD's UCS icon, in the lower left corner."""
+    ox, oy, length = 0.075, 0.075, 0.055
+    for axis, name, colour in ((0, "x", "#c8413b"), (1, "y", "#3f9a4a"), (2, "z", "#3a6fc4")):
+        d = R[:2, axis]
+        if np.linalg.norm(d) < 0.2:
+            continue
+        ex, ey = ox + length * d[0], oy + length * d[1]
+        ax.annotate(
+            "",
+            xy=(ex, ey),
+            xytext=(ox, oy),
+            xycoords="axes fraction",
+            arrowprops={
+                "arrowstyle": "-|>",
+                "color": colour,
+                "lw": 1.1,
+                "shrinkA": 0,
+                "shrinkB": 0,
+                "mutation_scale": 7,
+            },
+            zorder=5,
+        )
+        ax.text(
+            ox + 1.45 * length * d[0],
+            oy + 1.45 * length * d[1],
+            name,
+            transform=ax.transAxes,
+            ha="center",
+            va="center",
+            fontsize=7,
+            color=colour,
+            zorder=5,
+            path_effects=halo,
+        )
+
+
+def _labels(
+    ax, poses: dict[str, np.ndarray], R: np.ndarray, scale: float, header: float, halo
+) -> None:
+    """Link names at the link origins. Names at (nearly) the same spot share one
+    label; each label takes the first corner around its spot that overlaps no
+    label placed before it (nearest the viewer first)."""
+    spots: list[tuple[np.ndarray, float, list[str]]] = []
+    for name, m in poses.items():
+        p = np.asarray(m, float)[:3, 3]
+        if not np.isfinite(p).all():
+            continue
+        q = R @ p
+        for xy, _depth, names in spots:
+            if np.hypot(*(xy - q[:2])) < LABEL_MERGE_PX * scale:
+                names.append(name)
+                break
+        else:
+            spots.append((q[:2], q[2], [name]))
+    if not spots:
+        return
+    spots.sort(key=lambda s: -s[1])
+    placed: list[tuple[float, float, float, float]] = []  # pixel boxes x0, y0, x1, y1
+    (xa, xb), (ya, yb) = ax.get_xlim(), ax.get_ylim()
+    inside = (xa / scale, ya / scale, xb / scale, (yb / scale) - header)
+    for xy, _depth, names in spots:
+        text = ", ".join(names[:2]) + (f" +{len(names) - 2}" if len(names) > 2 else "")
+        w, h = LABEL_CHAR_PX * len(text), LABEL_LINE_PX
+        px, py = xy / scale
+        candidates = [
+            (3, 1, "left", "bottom"),
+            (3, -1, "left", "top"),
+            (-3, 1, "right", "bottom"),
+            (-3, -1, "right", "top"),
+        ]
+        chosen = candidates[0]
+        for dx, dy, ha, va in candidates:
+            x0 = px + dx if ha == "left" else px + dx - w
+            y0 = py + dy if va == "bottom" else py + dy - h
+            box = (x0, y0, x0 + w, y0 + h)
+            fits = (
+                inside[0] <= box[0]
+                and box[2] <= inside[2]
+                and inside[1] <= box[1]
+                and box[3] <= inside[3]
+            )
+            if fits and not any(
+                box[0] < b[2] and b[0] < box[2] and box[1] < b[3] and b[1] < box[3] for b in placed
+            ):
+                chosen = (dx, dy, ha, va)
+                break
+        dx, dy, ha, va = chosen
+        x0 = px + dx if ha == "left" else px + dx - w
+        y0 = py + dy if va == "bottom" else py + dy - h
+        placed.append((x0, y0, x0 + w, y0 + h))
+        ax.text(
+            xy[0] + dx * scale,
+            xy[1] + dy * scale,
+            text,
+            ha=ha,
+            va=va,
+            fontsize=6,
+            color=TEXT,
+            zorder=4,
+            path_effects=halo,
+            clip_on=True,
+        )
+    dots = np.array([xy for xy, _, _ in spots])
+    ax.scatter(dots[:, 0], dots[:, 1], s=3.5, color=TEXT, zorder=4, linewidths=0, clip_on=True)

@@ -1,0 +1,142 @@
+"""Batches of configurations for `robosim fk --batch`: reading CSV (a header of
+joint names) or .npy (N x settable joints) with located errors, checking limits,
+writing the poses as .npy or CSV."""
+
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import CompileError, InputError, JointValueError, Pos, error, remember_source
+from ..numbers import parse_number
+from ..output import atomic_file
+from .layer import JointInfo, Kinematics
+from .transforms import quaternions
+
+
+def read_batch(path: Path, kin: Kinematics) -> tuple[list[JointInfo], np.ndarray, list[int] | None]:
+    """Columns, an N x C array of user values and (for CSV) each row's line number."""
+    suffix = path.suffix.lower()
+    if suffix == ".npy":
+        try:
+            values = np.load(path, allow_pickle=False)
+        except (OSError, ValueError) as exc:
+            # numpy's own message talks of pickles for any unreadable file: say it plainly.
+            raise InputError(f"{path}: not a .npy array of numbers") from exc
+        columns = kin.settable
+        if values.ndim == 1 and len(columns) == values.shape[0]:
+            values = values[None, :]
+        if values.ndim != 2 or values.shape[1] != len(columns):
+            order = ", ".join(j.name for j in columns)
+            raise InputError(
+                f"{path}: expected an N x {len(columns)} array (one column per movable joint, "
+                f"in this order: {order}), got shape {values.shape}"
+            )
+        if not (
+            np.issubdtype(values.dtype, np.integer) or np.issubdtype(values.dtype, np.floating)
+        ):
+            raise InputError(f"{path}: expected real numbers, got dtype {values.dtype}")
+        values = values.astype(float)
+        bad = np.argwhere(~np.isfinite(values))
+        if bad.size:
+            r, c = bad[0]
+            raise InputError(
+                f"{path}: row {r + 1}, column {c + 1} ({columns[c].name}) is {values[r, c]}, "
+                "not a finite number"
+            )
+        return columns, values, None
+    if suffix == ".csv":
+        return _read_csv(path, kin)
+    raise InputError(f"--batch {path}: expected a .csv or .npy file")
+
+
+def _read_csv(path: Path, kin: Kinematics):
+    try:
+        text = path.read_text(encoding="utf-8-sig")  # a spreadsheet's byte-order mark
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read {path}: {exc}") from exc
+    remember_source(str(path), text)
+    rows = list(csv.reader(io.StringIO(text)))
+    lines = [i + 1 for i, r in enumerate(rows) if any(c.strip() for c in r)]
+    rows = [r for r in rows if any(c.strip() for c in r)]
+    if not rows:
+        raise InputError(f"{path}: empty batch file (expected a header row of joint names)")
+    header = [c.strip() for c in rows[0]]
+    twice = sorted({n for n in header if header.count(n) > 1})
+    if twice:
+        raise CompileError(
+            [error(f"joint '{twice[0]}' is named twice in the header", Pos(str(path), lines[0], 1))]
+        )
+    columns = [kin.joint(name) for name in header]
+    values = np.empty((len(rows) - 1, len(columns)))
+    for r, (row, line) in enumerate(zip(rows[1:], lines[1:])):
+        if len(row) != len(columns):
+            raise CompileError(
+                [
+                    error(
+                        f"row has {len(row)} values, the header names {len(columns)} joints",
+                        Pos(str(path), line, 1),
+                    )
+                ]
+            )
+        for c, cell in enumerate(row):
+            value = parse_number(cell)
+            if value is None:
+                col = sum(len(x) + 1 for x in row[:c]) + 1
+                message = f"{cell.strip()!r} is not a finite number"
+                raise CompileError([error(message, Pos(str(path), line, col))])
+            values[r, c] = value
+    return columns, values, lines[1:]
+
+
+def check_batch_limits(
+    kin: Kinematics,
+    columns: list[JointInfo],
+    values: np.ndarray,
+    degrees: bool,
+    lines: list[int] | None,
+    path: Path,
+) -> None:
+    first_bad, bad_col = None, None
+    for c, info in enumerate(columns):
+        if info.lower is None:
+            continue
+        si = np.radians(values[:, c]) if info.angular and degrees else values[:, c]
+        bad = np.flatnonzero((si < info.lower - 1e-9) | (si > info.upper + 1e-9))
+        if bad.size and (first_bad is None or bad[0] < first_bad):
+            first_bad, bad_col = int(bad[0]), c
+    if first_bad is None:
+        return
+    info = columns[bad_col]
+    where = f"row {first_bad + 1}" + (f" (line {lines[first_bad]})" if lines else "") + ": "
+    try:
+        kin.check_value(info, info.from_user(values[first_bad, bad_col], degrees), degrees, where)
+    except JointValueError as exc:
+        raise JointValueError(
+            f"{path}: {exc.message} (--no-limits to allow)", exc.joint, exc.value, exc.limits
+        ) from None
+
+
+def write_batch(out: Path, poses: np.ndarray, frames: list[str]) -> None:
+    """N x F x 4 x 4 poses as .npy, or as CSV rows (index, frame, x y z, qx qy qz qw)."""
+    suffix = out.suffix.lower()
+    if suffix == ".npy":
+        with atomic_file(out) as fh:
+            np.save(fh, poses)
+        return
+    n, f = poses.shape[:2]
+    quat = quaternions(poses[..., :3, :3]).reshape(n * f, 4).tolist()
+    xyz = poses[..., :3, 3].reshape(n * f, 3).tolist()
+    index = np.repeat(np.arange(n), f).tolist()
+    names = frames * n
+    with atomic_file(out) as fh:
+        fh.write(b"index,frame,x,y,z,qx,qy,qz,qw\n")
+        body = io.StringIO()
+        for i, name, p, qq in zip(index, names, xyz, quat):
+            body.write(
+                f"{i},{name},{p[0]!r},{p[1]!r},{p[2]!r},{qq[0]!r},{qq[1]!r},{qq[2]!r},{qq[3]!r}\n"
+            )
+        fh.write(body.getvalue().encode())

@@ -1,0 +1,77 @@
+"""`robosim dyn`: mass, centre of mass, gravity torques and the mass matrix at a pose."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pinocchio as pin
+
+from ..numbers import fixed_decimals
+from .layer import Kinematics
+
+GRAVITY = np.array([0.0, 0.0, -9.81])
+
+
+def dynamics_report(kin: Kinematics, q: np.ndarray) -> dict:
+    """Pinocchio's generalized gravity g(q) (the torque that holds the pose, gravity
+    -9.81 along world z) and joint-space mass matrix M(q)."""
+    model, data = kin.model, kin.data
+    model.gravity.linear = GRAVITY
+    tau = pin.computeGeneralizedGravity(model, data, q)
+    mass_matrix = pin.crba(model, data, q)
+    mass_matrix = np.triu(mass_matrix) + np.triu(mass_matrix, 1).T  # crba fills the upper half
+    mass, com = total_mass_and_com(kin, q)
+    names = kin.velocity_names()
+    return {
+        "mass": mass,
+        "com": [float(c) for c in com],
+        "joints": names,
+        "gravity_torque": {n: float(t) for n, t in zip(names, tau)},
+        "mass_matrix": [[float(v) for v in row] for row in mass_matrix],
+    }
+
+
+def total_mass_and_com(kin: Kinematics, q: np.ndarray) -> tuple[float, np.ndarray]:
+    """Every link's mass, the fixed base's too (Pinocchio keeps it on the universe
+    joint, which computeTotalMass and centerOfMass leave out)."""
+    model, data = kin.model, kin.data
+    pin.forwardKinematics(model, data, q)
+    masses = np.array([model.inertias[i].mass for i in range(model.njoints)])
+    centres = np.array([data.oMi[i].act(model.inertias[i].lever) for i in range(model.njoints)])
+    mass = float(masses.sum())
+    return mass, (masses @ centres) / mass if mass > 0 else np.zeros(3)
+
+
+def units(kin: Kinematics) -> dict[str, str]:
+    """The unit of each generalized force: N for prismatic joints, N·m otherwise."""
+    unit = [""] * kin.model.nv
+    for j in kin.joints:
+        unit[j.idx_v : j.idx_v + j.nv] = ["N" if j.kind == "prismatic" else "N·m"] * j.nv
+    return dict(zip(kin.velocity_names(), unit))
+
+
+def render_table(report: dict, kin: Kinematics) -> str:
+    x, y, z = (fixed_decimals(c, 6) for c in report["com"])
+    lines = [
+        f"mass            {report['mass']:.6g} kg",
+        f"centre of mass  {x} {y} {z} (world)",
+        "",
+        "gravity torque (what each joint applies to hold the pose; gravity -9.81 m/s^2 along z)",
+    ]
+    unit = units(kin)
+    names = report["joints"]
+    w = max([5, *(len(n) for n in names)])
+    for n in names:
+        lines.append(f"  {n:<{w}}  {fixed_decimals(report['gravity_torque'][n], 6):>14} {unit[n]}")
+    lines += ["", "mass matrix M(q) (joint space)"]
+    cells = [fixed_decimals(v, 6) for row in report["mass_matrix"] for v in row]
+    cw = max([w, *(len(c) + 1 for c in cells)])
+    lines.append(" " * (w + 2) + " ".join(f"{n:>{cw}}" for n in names))
+    for n, row in zip(names, report["mass_matrix"]):
+        lines.append(f"{n:<{w + 2}}" + " ".join(f"{fixed_decimals(v, 6):>{cw}}" for v in row))
+    return "\n".join(lines)
+
+
+def render_json(report: dict) -> str:
+    return json.dumps(report, indent=2)

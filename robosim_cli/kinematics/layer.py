@@ -1,0 +1,288 @@
+"""A thin typed layer over Pinocchio: joints with units and limits, frame poses.
+
+Values a user gives are in degrees for revolute and continuous joints (radians
+with `degrees=False`) and in length units for prismatic ones; inside, q is
+Pinocchio's (a continuous joint takes cos and sin: use nq/nv, never the joint
+count).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import JointValueError, UnknownNameError
+from .sources import RobotSource, build_model
+from .urdf_tree import Mimic, urdf_mimics
+
+LIMIT_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class JointInfo:
+    name: str
+    kind: str  # revolute, continuous, prismatic, or other (floating, planar...)
+    axis: tuple[float, float, float] | None
+    lower: float | None  # SI: radians or length units; None when unbounded
+    upper: float | None
+    idx_q: int
+    nq: int
+    idx_v: int
+    nv: int
+
+    @property
+    def angular(self) -> bool:
+        return self.kind in ("revolute", "continuous")
+
+    def unit(self, degrees: bool = True) -> str:
+        if self.angular:
+            return "deg" if degrees else "rad"
+        return "m" if self.kind == "prismatic" else "-"
+
+    def to_user(self, si: float, degrees: bool = True) -> float:
+        return math.degrees(si) if self.angular and degrees else si
+
+    def from_user(self, value: float, degrees: bool = True) -> float:
+        return math.radians(value) if self.angular and degrees else value
+
+
+def _kind(shortname: str) -> str:
+    name = shortname.removeprefix("JointModel")
+    if name in ("RX", "RY", "RZ", "RevoluteUnaligned"):
+        return "revolute"
+    if name in ("RUBX", "RUBY", "RUBZ", "RevoluteUnboundedUnaligned"):
+        return "continuous"
+    if name in ("PX", "PY", "PZ", "PrismaticUnaligned"):
+        return "prismatic"
+    return "other"
+
+
+def _axis(joint) -> tuple[float, float, float] | None:
+    model = joint.extract()
+    if hasattr(model, "axis"):
+        a = model.axis
+    elif hasattr(model, "getMotionAxis"):
+        a = model.getMotionAxis()
+    else:
+        return None
+    return (float(a[0]), float(a[1]), float(a[2]))
+
+
+class Kinematics:
+    """Pinocchio model and data of one robot, with names and units.
+
+    Mimic joints follow their driving joint, q_mimic = multiplier * q + offset,
+    applied here rather than by Pinocchio's mimic parsing, which refuses robots
+    whose mimicked joint comes later in the file (talos_full_v2)."""
+
+    def __init__(
+        self, model: pin.Model, name: str = "robot", mimics: Mapping[str, Mimic] | None = None
+    ) -> None:
+        self.model = model
+        self.data = model.createData()
+        self.name = name
+        self.joints: list[JointInfo] = []
+        for jid in range(1, model.njoints):
+            j = model.joints[jid]
+            kind = _kind(j.shortname())
+            lower = upper = None
+            if kind in ("revolute", "prismatic"):
+                lo, hi = model.lowerPositionLimit[j.idx_q], model.upperPositionLimit[j.idx_q]
+                if np.isfinite(lo) and np.isfinite(hi) and lo < hi and hi - lo < 1e10:
+                    lower, upper = float(lo), float(hi)
+            self.joints.append(
+                JointInfo(
+                    model.names[jid],
+                    kind,
+                    _axis(j) if kind != "other" else None,
+                    lower,
+                    upper,
+                    j.idx_q,
+                    j.nq,
+                    j.idx_v,
+                    j.nv,
+                )
+            )
+        self._by_name = {j.name: j for j in self.joints}
+        self.mimics = {
+            n: m for n, m in (mimics or {}).items() if n in self._by_name and m[0] in self._by_name
+        }
+        self.fixed_joints = {
+            f.name for f in model.frames if f.type == pin.FrameType.FIXED_JOINT
+        } - {"universe"}
+
+    # -- names ---------------------------------------------------------------------
+
+    @property
+    def settable(self) -> list[JointInfo]:
+        """Joints a user sets by one number: revolute, continuous, prismatic, not mimics."""
+        return [j for j in self.joints if j.kind != "other" and j.name not in self.mimics]
+
+    def mimic_text(self, name: str) -> str:
+        other, factor, offset = self.mimics[name]
+        info = self._by_name[name]
+        shift = info.to_user(offset)
+        return f"{name} = {factor:g} * {other}" + (f" + {shift:g} {info.unit()}" if shift else "")
+
+    def joint(self, name: str) -> JointInfo:
+        info = self._by_name.get(name)
+        if info is None:
+            if name in self.fixed_joints:
+                raise JointValueError(f"joint '{name}' is fixed and takes no value", name)
+            raise UnknownNameError("joint", name, [j.name for j in self.settable])
+        if info.kind == "other":
+            raise JointValueError(
+                f"joint '{name}' is a multi-dof joint; only 1-dof joints take values", name
+            )
+        if name in self.mimics:
+            raise JointValueError(
+                f"joint '{name}' mimics '{self.mimics[name][0]}' ({self.mimic_text(name)}); "
+                f"set '{self.mimics[name][0]}' instead",
+                name,
+            )
+        return info
+
+    def velocity_names(self) -> list[str]:
+        """A name per velocity coordinate (nv): the joint's, or NAME[k] for a multi-dof one."""
+        cols = [""] * self.model.nv
+        for j in self.joints:
+            for k in range(j.nv):
+                cols[j.idx_v + k] = j.name if j.nv == 1 else f"{j.name}[{k}]"
+        return cols
+
+    def link_names(self) -> list[str]:
+        return [f.name for f in self.model.frames if f.type == pin.FrameType.BODY]
+
+    def frame_id(self, name: str) -> int:
+        """A frame by name; a link wins over the joint of the same name."""
+        if self.model.existFrame(name, pin.FrameType.BODY):
+            return self.model.getFrameId(name, pin.FrameType.BODY)
+        for i, f in enumerate(self.model.frames):
+            if f.name == name:
+                return i
+        names = dict.fromkeys(f.name for f in self.model.frames)
+        raise UnknownNameError("frame", name, names)
+
+    # -- configurations ------------------------------------------------------------------
+
+    def check_value(self, info: JointInfo, si: float, degrees: bool, where: str = "") -> None:
+        if info.lower is None:
+            return
+        if si < info.lower - LIMIT_TOLERANCE or si > info.upper + LIMIT_TOLERANCE:
+            unit = info.unit(degrees)
+            lo, hi = info.to_user(info.lower, degrees), info.to_user(info.upper, degrees)
+            value = info.to_user(si, degrees)
+            raise JointValueError(
+                f"{where}{info.name} = {value:.10g} {unit} is outside its limits "
+                f"[{lo:.10g}, {hi:.10g}] {unit}",
+                info.name,
+                value,
+                (lo, hi),
+            )
+
+    def configuration(
+        self, values: Mapping[str, float], degrees: bool = True, limits: bool = True
+    ) -> np.ndarray:
+        """q from user values; joints not given stay at Pinocchio's neutral."""
+        q = pin.neutral(self.model)
+        for name, value in values.items():
+            info = self.joint(name)
+            si = info.from_user(value, degrees)
+            if limits:
+                self.check_value(info, si, degrees)
+            set_q(q, info, si)
+        self.apply_mimics(q[None, :])
+        return q
+
+    def apply_mimics(self, qs: np.ndarray) -> None:
+        """Set every mimic joint of the N x nq configurations from its driver, in place."""
+        for _ in range(len(self.mimics)):  # a chain of mimics settles in as many passes
+            for name, (other, factor, offset) in self.mimics.items():
+                src, dst = self._by_name[other], self._by_name[name]
+                if src.kind == "continuous":
+                    si = np.arctan2(qs[:, src.idx_q + 1], qs[:, src.idx_q])
+                else:
+                    si = qs[:, src.idx_q]
+                value = factor * si + offset
+                if dst.kind == "continuous":
+                    qs[:, dst.idx_q], qs[:, dst.idx_q + 1] = np.cos(value), np.sin(value)
+                else:
+                    qs[:, dst.idx_q] = value
+
+    def user_values(self, q: np.ndarray, degrees: bool = True) -> dict[str, float]:
+        """Every 1-dof joint's value in q (mimics too), in user units."""
+        out = {}
+        for j in (j for j in self.joints if j.kind != "other"):
+            si = math.atan2(q[j.idx_q + 1], q[j.idx_q]) if j.kind == "continuous" else q[j.idx_q]
+            out[j.name] = j.to_user(float(si), degrees)
+        return out
+
+    # -- kinematics --------------------------------------------------------------------
+
+    def poses(self, q: np.ndarray, frame_ids: Sequence[int]) -> list[np.ndarray]:
+        pin.framesForwardKinematics(self.model, self.data, q)
+        return [self.data.oMf[i].homogeneous.copy() for i in frame_ids]
+
+    def jacobian(self, q: np.ndarray, frame_id: int) -> np.ndarray:
+        """6 x nv, world-aligned axes at the frame's origin (LOCAL_WORLD_ALIGNED)."""
+        return pin.computeFrameJacobian(
+            self.model, self.data, q, frame_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        )
+
+    def batch_configurations(
+        self,
+        columns: Sequence[JointInfo],
+        values: np.ndarray,
+        degrees: bool,
+        base_q: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """N x nq from N x len(columns) user values (vectorised); other joints from base_q."""
+        n = values.shape[0]
+        base = pin.neutral(self.model) if base_q is None else base_q
+        q = np.tile(base, (n, 1))
+        for k, info in enumerate(columns):
+            si = np.radians(values[:, k]) if info.angular and degrees else values[:, k]
+            if info.kind == "continuous":
+                q[:, info.idx_q] = np.cos(si)
+                q[:, info.idx_q + 1] = np.sin(si)
+            else:
+                q[:, info.idx_q] = si
+        self.apply_mimics(q)
+        return q
+
+    def batch_poses(
+        self,
+        qs: np.ndarray,
+        frame_ids: Sequence[int],
+        progress: Callable[[int], None] | None = None,
+        chunk: int = 20000,
+    ) -> np.ndarray:
+        """N x F x 4 x 4 world poses of the frames."""
+        n, ids = qs.shape[0], list(frame_ids)
+        out = np.empty((n, len(ids), 4, 4))
+        model, data = self.model, self.data
+        fk, update = pin.forwardKinematics, pin.updateFramePlacement
+        for start in range(0, n, chunk):
+            for i in range(start, min(n, start + chunk)):
+                fk(model, data, qs[i])
+                for k, fid in enumerate(ids):
+                    out[i, k] = update(model, data, fid).homogeneous
+            if progress is not None:
+                progress(min(n, start + chunk))
+        return out
+
+
+def set_q(q: np.ndarray, info: JointInfo, si: float) -> None:
+    if info.kind == "continuous":
+        q[info.idx_q], q[info.idx_q + 1] = math.cos(si), math.sin(si)
+    else:
+        q[info.idx_q] = si
+
+
+def kinematics_of(src: RobotSource) -> Kinematics:
+    """The Kinematics of a source, with its URDF's mimic joints."""
+    return Kinematics(build_model(src), src.name, urdf_mimics(src.urdf_text))

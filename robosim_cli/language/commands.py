@@ -1,0 +1,114 @@
+"""The AutoCAD drawing commands of `draw` slots, and `mesh`: their argument forms.
+
+`(command "box" ...)` and friends check their arguments here and make the
+primitive classes of robosim_cli.primitives; `(mesh "file" scale)` checks that
+the file exists (the one place evaluation looks at the filesystem).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..primitives import Box, Cone, Cylinder, Mesh, Point, Polyline, Sphere
+from .values import Drawing, LispError, Value, as_point, is_number, kind_of, to_lisp
+
+
+def _point(cmd: str, v: Value) -> Point:
+    point = as_point(v)
+    if point is None:
+        raise LispError(f'"{cmd}" expects a point (x y z), got {to_lisp(v)} ({kind_of(v)})')
+    return point
+
+
+def _positive(cmd: str, what: str, v: Value) -> float:
+    if not is_number(v) or v <= 0:
+        raise LispError(f'"{cmd}" {what} must be a positive number, got {to_lisp(v)}')
+    return float(v)
+
+
+def _length(cmd: str, what: str, v: Value) -> float:
+    if not is_number(v) or v == 0:
+        raise LispError(f'"{cmd}" {what} must be a non-zero number, got {to_lisp(v)}')
+    return float(v)
+
+
+def _arity(cmd: str, args: tuple, n: int, usage: str) -> None:
+    if len(args) != n:
+        raise LispError(f'"{cmd}" takes {usage}, got {len(args)} argument(s)')
+
+
+def _box(args):
+    _arity("box", args, 2, "two opposite corners")
+    return Box(_point("box", args[0]), _point("box", args[1]))
+
+
+def _cylinder(args):
+    _arity("cylinder", args, 3, "a base centre, a radius and a height")
+    return Cylinder(
+        _point("cylinder", args[0]),
+        _positive("cylinder", "radius", args[1]),
+        _length("cylinder", "height", args[2]),
+    )
+
+
+def _cone(args):
+    _arity("cone", args, 3, "a base centre, a radius and a height")
+    return Cone(
+        _point("cone", args[0]),
+        _positive("cone", "radius", args[1]),
+        _length("cone", "height", args[2]),
+    )
+
+
+def _sphere(args):
+    _arity("sphere", args, 2, "a centre and a radius")
+    return Sphere(_point("sphere", args[0]), _positive("sphere", "radius", args[1]))
+
+
+def _line(args):
+    if not args or args[-1] not in ("", "c", "C"):
+        raise LispError('"line" points must end with "" (open) or "c" (closed)')
+    pts = tuple(_point("line", a) for a in args[:-1])
+    closed = args[-1] in ("c", "C")
+    if len(pts) < 2:
+        raise LispError('"line" needs at least two points')
+    if closed and len(pts) < 3:
+        raise LispError('"line" closed with "c" needs at least three points')
+    return Polyline(pts, closed)
+
+
+COMMANDS = {"box": _box, "cylinder": _cylinder, "cone": _cone, "sphere": _sphere, "line": _line}
+
+
+def make_command(args: tuple) -> Drawing:
+    if not args or not isinstance(args[0], str):
+        raise LispError('command needs a command name first, e.g. (command "box" ...)')
+    name = args[0].lower().lstrip("_")
+    make = COMMANDS.get(name)
+    if make is None:
+        supported = ", ".join(f'"{c}"' for c in COMMANDS)
+        raise LispError(f'unknown drawing command "{args[0]}"; supported: {supported}')
+    return Drawing((make(args[1:]),))
+
+
+MESH_SUFFIXES = (".stl", ".obj", ".dae", ".glb", ".gltf", ".ply")
+
+
+def make_mesh(args: tuple, folder: Path) -> Drawing:
+    if not 1 <= len(args) <= 2 or not isinstance(args[0], str):
+        raise LispError('mesh takes a file name and an optional scale: (mesh "part.stl" 0.001)')
+    path = (folder / args[0]).resolve()
+    if path.suffix.lower() not in MESH_SUFFIXES:
+        raise LispError(f"mesh file {args[0]!r} is not one of {', '.join(MESH_SUFFIXES)}")
+    if not path.is_file():
+        raise LispError(f"mesh file not found: {path}")
+    scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    if len(args) == 2:
+        s = args[1]
+        if is_number(s) and s > 0:
+            scale = (float(s),) * 3
+        elif isinstance(s, tuple) and len(s) == 3 and all(is_number(c) and c > 0 for c in s):
+            scale = tuple(float(c) for c in s)
+        else:
+            raise LispError(f"mesh scale must be a positive number or (sx sy sz), got {to_lisp(s)}")
+    return Drawing((Mesh(path, scale),))

@@ -1,0 +1,307 @@
+"""Stage 2: forms -> objects (the frames of the frame language), includes
+followed, inheritance resolved.
+
+An object is `(NAME (SLOT VALUE) ...)`. `a-kind-of` lists its kinds in lookup
+order; a slot is found in the object itself, then depth first through K1 and
+everything K1 inherits, then K2, and so on. Structural slots are never
+inherited (Table 2's arm2, a kind of arm1, must not become its own child).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+from ..errors import (
+    CompileError,
+    Diagnostic,
+    Diagnostics,
+    InputError,
+    Note,
+    Pos,
+    did_you_mean,
+    error,
+)
+from .reader import Lst, Node, Str, Sym, read_file, to_text
+
+STRUCTURAL_SLOTS = frozenset({"a-kind-of", "children", "parents"})
+
+
+@dataclass(frozen=True)
+class SlotDef:
+    name: str
+    value: Node
+    owner: str  # the object that defines it
+    pos: Pos  # position of the `(SLOT VALUE)` form
+
+
+@dataclass(frozen=True)
+class ObjectDef:
+    name: str
+    pos: Pos
+    slots: dict[str, SlotDef]
+    from_prelude: bool = False
+
+    def names(self, slot: str) -> list[Sym]:
+        """A structural slot's value as a list of names (validated by `check_names`)."""
+        sd = self.slots.get(slot)
+        if sd is None:
+            return []
+        v = sd.value
+        if isinstance(v, Sym):
+            return [] if v.name == "nil" else [v]
+        if isinstance(v, Lst):
+            return [i for i in v.items if isinstance(i, Sym)]
+        return []
+
+
+@dataclass
+class Program:
+    objects: dict[str, ObjectDef]
+    files: list[Path]
+    warnings: list[Diagnostic] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class ResolvedObject:
+    """An object with every slot it can see, own or inherited, looked up once."""
+
+    definition: ObjectDef
+    kinds: tuple[str, ...]  # its a-kind-of objects, in lookup order
+    slots: dict[str, SlotDef]  # first-found wins, own slots first
+
+    @property
+    def name(self) -> str:
+        return self.definition.name
+
+
+# -- loading -------------------------------------------------------------------
+
+
+def prelude_path() -> Path:
+    return Path(str(resources.files("robosim_cli.language").joinpath("prelude.lsp")))
+
+
+def load_program(path: Path, with_prelude: bool = True) -> Program:
+    """Read a program and everything it includes; objects by name."""
+    diags = Diagnostics()
+    objects: dict[str, ObjectDef] = {}
+    if with_prelude:
+        prelude = prelude_path()
+        _collect(read_file(prelude), objects, diags, from_prelude=True)
+    loader = _Loader(objects, diags)
+    loader.load(Path(path), include_pos=None)
+    diags.raise_if_errors()
+    return Program(objects, loader.files, diags.warnings())
+
+
+class _Loader:
+    def __init__(self, objects: dict[str, ObjectDef], diags: Diagnostics) -> None:
+        self.objects = objects
+        self.diags = diags
+        self.files: list[Path] = []
+        self.active: list[Path] = []  # include stack, for cycles
+        self.done: set[Path] = set()
+
+    def load(self, path: Path, include_pos: Pos | None) -> None:
+        real = path.resolve()
+        if real in self.active:
+            chain = " -> ".join(p.name for p in [*self.active, real][self.active.index(real) :])
+            self.diags.add(error(f"include cycle: {chain}", include_pos))
+            return
+        if real in self.done:  # included twice along different paths: once is enough
+            return
+        try:
+            forms = read_file(path)
+        except CompileError as exc:
+            self.diags.extend(exc.diagnostics())
+            return
+        except InputError as exc:
+            if include_pos is None:
+                raise
+            self.diags.add(error(exc.message, include_pos))
+            return
+        self.files.append(path)
+        self.active.append(real)
+        self.load_forms(forms, real.parent)
+        self.active.pop()
+        self.done.add(real)
+
+    def load_forms(self, forms: list[Node], folder: Path) -> None:
+        for form in forms:
+            inc = _include_target(form, self.diags)
+            if inc is not None:
+                self.load(folder / inc.value, inc.pos)
+            elif not _is_include(form):
+                _collect([form], self.objects, self.diags, from_prelude=False)
+
+
+def _is_include(form: Node) -> bool:
+    return (
+        isinstance(form, Lst) and bool(form.items) and isinstance(form.items[0], Sym)
+    ) and form.items[0].name == "include"
+
+
+def _include_target(form: Node, diags: Diagnostics) -> Str | None:
+    if not _is_include(form):
+        return None
+    args = form.items[1:]
+    if len(args) != 1 or not isinstance(args[0], Str):
+        diags.add(error('include takes one file name: (include "other.lsp")', form.pos))
+        return None
+    return args[0]
+
+
+_TYPO_RE = re.compile(r"^([A-Za-z_-]*[A-Za-z_])(-?\d+(\.\d*)?)$")
+
+
+def _collect(
+    forms: list[Node], objects: dict[str, ObjectDef], diags: Diagnostics, from_prelude: bool
+) -> None:
+    for form in forms:
+        if not (isinstance(form, Lst) and form.items and isinstance(form.items[0], Sym)):
+            diags.add(error("expected an object definition (NAME (SLOT VALUE) ...)", form.pos))
+            continue
+        head = form.items[0]
+        slots: dict[str, SlotDef] = {}
+        for item in form.items[1:]:
+            sd = _slot(item, head.name, diags)
+            if sd is None:
+                continue
+            if sd.name in slots:
+                first = slots[sd.name]
+                diags.add(
+                    error(
+                        f"slot '{sd.name}' of '{head.name}' is defined twice",
+                        sd.pos,
+                        Note(first.pos, "first defined here"),
+                    )
+                )
+                continue
+            slots[sd.name] = sd
+        previous = objects.get(head.name)
+        if previous is not None and not previous.from_prelude:
+            diags.add(
+                error(
+                    f"object '{head.name}' is defined twice",
+                    head.pos,
+                    Note(previous.pos, "first defined here"),
+                )
+            )
+            continue
+        # A user object of a prelude name replaces the prelude's (the paper's
+        # Table 2 writes its own basedraw).
+        objects[head.name] = ObjectDef(head.name, head.pos, slots, from_prelude)
+
+
+def _slot(item: Node, owner: str, diags: Diagnostics) -> SlotDef | None:
+    if not (isinstance(item, Lst) and item.items and isinstance(item.items[0], Sym)):
+        diags.add(
+            error(f"expected a slot (NAME VALUE) in '{owner}', got {to_text(item)}", item.pos)
+        )
+        return None
+    name = item.items[0].name
+    values = item.items[1:]
+    if not values:
+        hint = ""
+        m = _TYPO_RE.match(name)
+        if m:
+            hint = f" (did you mean '({m.group(1)} {m.group(2)})'?)"
+        diags.add(error(f"slot '{name}' of '{owner}' has no value{hint}", item.items[0].pos))
+        return None
+    if len(values) > 1:
+        diags.add(
+            error(
+                f"slot '{name}' of '{owner}' has {len(values)} values; a slot has exactly one "
+                f"(for a list write ({name} ({' '.join(to_text(v) for v in values)})))",
+                values[1].pos,
+            )
+        )
+        return None
+    return SlotDef(name, values[0], owner, item.pos)
+
+
+# -- inheritance ---------------------------------------------------------------
+
+
+def resolve_inheritance(program: Program) -> dict[str, ResolvedObject]:
+    """Every object's visible slots, depth-first through a-kind-of; errors together."""
+    objects = program.objects
+    diags = Diagnostics()
+    kinds: dict[str, tuple[str, ...]] = {}
+    for name, od in objects.items():
+        ok: list[str] = []
+        sd = od.slots.get("a-kind-of")
+        if sd is not None and not check_names(sd, diags):
+            kinds[name] = ()
+            continue
+        for sym in od.names("a-kind-of"):
+            if sym.name not in objects:
+                hint = did_you_mean(sym.name, objects)
+                diags.add(error(f"unknown frame '{sym.name}' in a-kind-of{hint}", sym.pos))
+            elif sym.name == name:
+                diags.add(error(f"'{name}' cannot be a kind of itself", sym.pos))
+            else:
+                ok.append(sym.name)
+        kinds[name] = tuple(ok)
+
+    order = _topological(objects, kinds, diags)
+    diags.raise_if_errors()
+    resolved: dict[str, ResolvedObject] = {}
+    for name in order:  # kinds before the objects of that kind, so each merge is one pass
+        merged = dict(objects[name].slots)
+        for k in kinds[name]:
+            for slot, sd in resolved[k].slots.items():
+                if slot not in merged and slot not in STRUCTURAL_SLOTS:
+                    merged[slot] = sd
+        resolved[name] = ResolvedObject(objects[name], kinds[name], merged)
+    return resolved
+
+
+def _topological(
+    objects: dict[str, ObjectDef], parents: dict[str, tuple[str, ...]], diags: Diagnostics
+) -> list[str]:
+    """Objects with every a-kind-of object first; cycles reported. Iterative."""
+    state: dict[str, int] = {}  # 1 = on the stack, 2 = done
+    order: list[str] = []
+    for start in objects:
+        if start in state:
+            continue
+        stack: list[tuple[str, int]] = [(start, 0)]
+        path: list[str] = []
+        while stack:
+            name, i = stack.pop()
+            if i == 0:
+                state[name] = 1
+                path.append(name)
+            ps = parents[name]
+            if i < len(ps):
+                stack.append((name, i + 1))
+                p = ps[i]
+                if state.get(p) == 1:
+                    cycle = path[path.index(p) :] + [p]
+                    sym = next(s for s in objects[name].names("a-kind-of") if s.name == p)
+                    diags.add(error("inheritance cycle: " + " -> ".join(cycle), sym.pos))
+                elif p not in state:
+                    stack.append((p, 0))
+                continue
+            state[name] = 2
+            path.pop()
+            order.append(name)
+    return order
+
+
+def check_names(sd: SlotDef, diags: Diagnostics) -> bool:
+    """A structural slot holds names: (a b c), a single name, or ()."""
+    v = sd.value
+    if isinstance(v, Sym):
+        return True
+    bad: Node = v
+    if isinstance(v, Lst):
+        bad = next((i for i in v.items if not isinstance(i, Sym)), None)
+        if bad is None:
+            return True
+    diags.add(error(f"'{sd.name}' lists object names, got {to_text(bad)}", bad.pos))
+    return False

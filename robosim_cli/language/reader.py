@@ -1,0 +1,307 @@
+"""Stage 1: text -> syntax tree of s-expressions, every node with its position.
+
+The parser is built from grammar/robosim.lark (shipped as `robosim_cli.grammar`).
+The transformer runs inside the LALR parser, so no intermediate parse tree is
+built: this keeps a 10,000-object program fast to read.
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+from dataclasses import dataclass
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+from typing import Union
+
+from ..errors import CompileError, InputError, Pos, error, remember_source
+
+
+@dataclass(frozen=True, slots=True)
+class Num:
+    value: int | float
+    pos: Pos
+
+
+@dataclass(frozen=True, slots=True)
+class Str:
+    value: str
+    pos: Pos
+
+
+@dataclass(frozen=True, slots=True)
+class Sym:
+    name: str
+    pos: Pos
+
+
+@dataclass(frozen=True, slots=True)
+class Lst:
+    items: tuple[Node, ...]
+    pos: Pos
+
+
+Node = Union[Num, Str, Sym, Lst]
+
+_ESCAPES = {"n": "\n", "t": "\t", '"': '"', "\\": "\\", "r": "\r"}
+_ESCAPE_RE = re.compile(r"\\(.)", re.S)
+
+
+def _unescape(body: str) -> str:
+    return _ESCAPE_RE.sub(lambda m: _ESCAPES.get(m.group(1), m.group(1)), body)
+
+
+NUMBER_LIMIT = sys.float_info.max  # beyond a double every later step would overflow
+
+
+def number_node(text: str, pos: Pos) -> Num:
+    """A number literal; one too large for a double is an error at the literal."""
+    try:
+        value: int | float = int(text)
+    except ValueError:
+        value = float(text)
+    if abs(value) > NUMBER_LIMIT:  # 1e400 reads as inf; 400-digit integers do not fit
+        message = f"number {text[:24]} is too large (the limit is about 1e308)"
+        raise CompileError([error(message, pos)])
+    return Num(value, pos)
+
+
+def grammar_text() -> str:
+    return resources.files("robosim_cli.grammar").joinpath("robosim.lark").read_text("utf-8")
+
+
+@lru_cache(maxsize=1)
+def _parser():
+    import lark
+
+    class _ToNodes(lark.Transformer):
+        # `self.file` is set per parse; lark calls these at each reduction.
+        file = "<input>"
+
+        def _pos(self, tok) -> Pos:
+            return Pos(self.file, tok.line, tok.column)
+
+        def start(self, items):
+            return items
+
+        def number(self, items):
+            (tok,) = items
+            return number_node(str(tok), self._pos(tok))
+
+        def string(self, items):
+            (tok,) = items
+            return Str(_unescape(str(tok)[1:-1]), self._pos(tok))
+
+        def symbol(self, items):
+            (tok,) = items
+            return Sym(str(tok), self._pos(tok))
+
+        def list(self, items):
+            return Lst(tuple(items[1:-1]), self._pos(items[0]))
+
+        def quoted(self, items):
+            quote, datum = items
+            pos = self._pos(quote)
+            return Lst((Sym("quote", pos), datum), pos)
+
+    transformer = _ToNodes()
+    parser = lark.Lark(
+        grammar_text(),
+        parser="lalr",
+        lexer="contextual",
+        transformer=transformer,
+        maybe_placeholders=False,
+    )
+    return parser, transformer
+
+
+def read_text(text: str, file: str = "<input>") -> list[Node]:
+    """Parse a program's text into its top-level forms.
+
+    A fast scanner built from the grammar's own terminals reads well-formed
+    text; anything it does not accept is parsed again by the LALR parser, so
+    every syntax error is the grammar's (tests check both agree).
+    """
+    remember_source(file, text)
+    forms = _fast_read(text, file)
+    if forms is None:
+        forms = read_text_lalr(text, file)
+    return forms
+
+
+def read_text_lalr(text: str, file: str = "<input>") -> list[Node]:
+    """Parse with the LALR parser generated from grammar/robosim.lark."""
+    import lark
+
+    parser, transformer = _parser()
+    transformer.file = file
+    try:
+        return parser.parse(text)
+    except lark.exceptions.UnexpectedInput as exc:
+        raise CompileError([_syntax_error(exc, text, file)]) from exc
+
+
+@lru_cache(maxsize=1)
+def _scanner() -> tuple[re.Pattern, frozenset[str]]:
+    """One regular expression with a group per terminal, in lark's lexer order."""
+    parser, _ = _parser()
+    terminals = sorted(
+        parser.terminals,
+        key=lambda t: (-t.priority, -t.pattern.max_width, -len(t.pattern.value), t.name),
+    )
+    groups = [f"(?P<{t.name}>{t.pattern.to_regexp()})" for t in terminals]
+    groups.append("(?P<_BAD>.)")
+    return re.compile("|".join(groups)), frozenset(parser.ignore_tokens)
+
+
+def _fast_read(text: str, file: str) -> list[Node] | None:
+    """Forms of well-formed text, or None to let the LALR parser report the error."""
+    pattern, ignored = _scanner()
+    stack: list[list] = [[]]
+    opened: list[Pos] = []
+    quotes: list[int] = []  # stack depth at which a quote waits for its datum
+    line, line_start = 1, 0
+    for m in pattern.finditer(text):
+        kind = m.lastgroup
+        start = m.start()
+        if kind in ignored:
+            chunk = m.group()
+            if "\n" in chunk:
+                line += chunk.count("\n")
+                line_start = start + chunk.rindex("\n") + 1
+            continue
+        pos = Pos(file, line, start - line_start + 1)
+        if kind == "LPAR":
+            stack.append([])
+            opened.append(pos)
+            continue
+        if kind == "QUOTE":
+            stack.append([Sym("quote", pos)])
+            opened.append(pos)
+            quotes.append(len(stack))
+            continue
+        tok = m.group()
+        if kind == "RPAR":
+            if len(stack) == 1 or (quotes and quotes[-1] == len(stack)):
+                return None
+            node: Node = Lst(tuple(stack.pop()), opened.pop())
+        elif kind == "NUMBER":
+            node = number_node(tok, pos)
+        elif kind == "SYMBOL":
+            node = Sym(tok, pos)
+        elif kind == "STRING":
+            node = Str(_unescape(tok[1:-1]), pos)
+            if "\n" in tok:
+                line += tok.count("\n")
+                line_start = start + tok.rindex("\n") + 1
+        else:
+            return None
+        # A completed datum closes every quote waiting directly on it.
+        while quotes and quotes[-1] == len(stack):
+            quotes.pop()
+            stack[-1].append(node)
+            node = Lst(tuple(stack.pop()), opened.pop())
+        stack[-1].append(node)
+    if len(stack) != 1:
+        return None
+    return stack[0]
+
+
+def read_file(path: Path) -> list[Node]:
+    if path.is_dir():
+        raise InputError(f"{path} is a directory, not a program")
+    if path.exists() and not path.is_file():  # a device or a pipe could block or never end
+        raise InputError(f"{path} is not a regular file")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError as exc:
+        raise InputError(f"no such file: {path}") from exc
+    except IsADirectoryError as exc:
+        raise InputError(f"{path} is a directory, not a program") from exc
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{path} is not UTF-8 text ({exc.reason})") from exc
+    except OSError as exc:
+        raise InputError(f"cannot read {path}: {exc.strerror}") from exc
+    return read_text(text, str(path))
+
+
+def _syntax_error(exc, text: str, file: str):
+    import lark
+
+    line, col = getattr(exc, "line", 0), getattr(exc, "column", 0)
+    if isinstance(exc, lark.exceptions.UnexpectedEOF) or line in (0, -1):
+        unclosed = _innermost_unclosed(text)
+        if unclosed is not None:
+            return error("'(' is never closed", Pos(file, *unclosed))
+        return error("unexpected end of file", _end_pos(text, file))
+    pos = Pos(file, line, col)
+    if isinstance(exc, lark.exceptions.UnexpectedCharacters):
+        char = exc.char
+        if char == '"':
+            return error("unterminated string", pos)
+        return error(f"unexpected character {char!r}", pos)
+    token = getattr(exc, "token", None)
+    if token is not None and token.type == "$END":
+        unclosed = _innermost_unclosed(text)
+        if unclosed is not None:
+            return error("'(' is never closed", Pos(file, *unclosed))
+    if token is not None and token.type == "RPAR":
+        return error("unexpected ')' with no matching '('", pos)
+    if token is not None and token.type == "QUOTE" or str(token) == "'":
+        return error("quote must be followed by a value", pos)
+    return error(f"unexpected {str(token)!r}", pos)
+
+
+def _end_pos(text: str, file: str) -> Pos:
+    lines = text.split("\n")
+    return Pos(file, len(lines), len(lines[-1]) + 1)
+
+
+def _innermost_unclosed(text: str) -> tuple[int, int] | None:
+    """Line and column of the last '(' left open, skipping strings and comments."""
+    stack: list[tuple[int, int]] = []
+    line, col = 1, 1
+    i, n = 0, len(text)
+    while i < n:
+        c = text[i]
+        if c == ";":
+            while i < n and text[i] != "\n":
+                i += 1
+            continue
+        if c == '"':
+            i += 1
+            col += 1
+            while i < n and text[i] != '"':
+                if text[i] == "\\":
+                    i += 1
+                    col += 1
+                if i < n and text[i] == "\n":
+                    line, col = line + 1, 0
+                i += 1
+                col += 1
+        elif c == "(":
+            stack.append((line, col))
+        elif c == ")" and stack:
+            stack.pop()
+        if i < n and text[i] == "\n":
+            line, col = line + 1, 1
+        else:
+            col += 1
+        i += 1
+    return stack[-1] if stack else None
+
+
+def to_text(node: Node) -> str:
+    """Print a node back as source (used by `show` and in messages)."""
+    if isinstance(node, Num):
+        return repr(node.value)
+    if isinstance(node, Str):
+        return '"' + node.value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(node, Sym):
+        return node.name
+    items = node.items
+    if len(items) == 2 and isinstance(items[0], Sym) and items[0].name == "quote":
+        if items[0].pos == node.pos:
+            return "'" + to_text(items[1])
+    return "(" + " ".join(to_text(i) for i in items) + ")"

@@ -1,0 +1,34 @@
+"""The compiler's stages chained: program file -> objects -> values -> robot -> URDF.
+
+The CLI and the kinematics sources call these and nothing else of the compiler.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import Diagnostic
+from ..language.program import LoadedProgram, load
+from .robot import RobotSpec, build_robot
+from .urdf import UrdfDocument, to_urdf
+
+
+@dataclass
+class Compiled:
+    loaded: LoadedProgram
+    robot: RobotSpec
+    urdf: UrdfDocument
+
+    @property
+    def warnings(self) -> list[Diagnostic]:
+        return [*self.loaded.program.warnings, *self.robot.warnings]
+
+
+def compile_file(path: Path, out_dir: Path | None = None, root: str | None = None) -> Compiled:
+    """Compile a program; mesh paths in the URDF are relative to `out_dir`."""
+    path = Path(path)
+    loaded = load(path)
+    robot = build_robot(loaded.objects, loaded.evaluator, root=root, name=path.stem)
+    doc = to_urdf(robot, Path(out_dir) if out_dir is not None else path.parent)
+    return Compiled(loaded, robot, doc)

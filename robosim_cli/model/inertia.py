@@ -1,0 +1,55 @@
+"""Mass properties of a link's primitives together: analytic when they are
+disjoint, of their boolean union (shared volume counted once) when they overlap."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..primitives import MeshLoader, Primitive
+from ..primitives.mass import MassProperties, combine, solid_properties
+
+UNION_SECTIONS = 128  # facets of round primitives when overlapping parts are merged
+
+
+def overlapping(primitives: Sequence[Primitive]) -> bool:
+    """Whether two solid primitives' bounding boxes share volume."""
+    boxes = [b for b in (p.bounds() for p in primitives) if b is not None]
+    for i, a in enumerate(boxes):
+        for b in boxes[i + 1 :]:
+            if np.all(np.minimum(a[1], b[1]) - np.maximum(a[0], b[0]) > 1e-12):
+                return True
+    return False
+
+
+def body_properties(
+    primitives: Sequence[Primitive], density: float, meshes: MeshLoader
+) -> MassProperties | None:
+    """The link body's mass properties in D; None when it has no volume."""
+    if overlapping(primitives):
+        return union_properties(primitives, density, meshes)
+    return combine([p.mass_properties(density, meshes) for p in primitives])
+
+
+def union_properties(
+    primitives: Sequence[Primitive], density: float, meshes: MeshLoader
+) -> MassProperties | None:
+    """Mass properties of the union of overlapping primitives (each volume counted
+    once), from manifold3d's boolean union of finely tessellated solids. Primitives
+    without a solid for the union (meshes) are added by their own properties."""
+    import manifold3d as m3
+
+    solids = []
+    parts: list[MassProperties | None] = []
+    for p in primitives:
+        solid = p.manifold(UNION_SECTIONS)
+        if solid is not None:
+            solids.append(solid)
+        else:  # a mesh; lines and flat boxes have no volume (None)
+            parts.append(p.mass_properties(density, meshes))
+    if solids:
+        union = m3.Manifold.batch_boolean(solids, m3.OpType.Add).to_mesh()
+        vertices = np.asarray(union.vert_properties, float)[:, :3]
+        parts.append(solid_properties(vertices, np.asarray(union.tri_verts), density))
+    return combine(parts)

@@ -1,0 +1,189 @@
+"""Joint semantics: type, axis, limits, velocity, effort, mimic, and the joint origin
+from the placement slots.
+
+Placement follows the paper's UCS moves. For object O with parent P:
+
+    J_O = D_P · Trans(model_point) · Rz(rotatez) · Ry(rotatey) · Rx(rotatex) · Motion_O(q)
+    D_O = J_O · Trans(-local_point)
+
+so the joint origin of O in its parent's link frame J_P is
+xyz = model_point_O - local_point_P, rpy = (rotatex, rotatey, rotatez), which is
+exactly URDF's fixed-axis roll-pitch-yaw. The root has J = Trans(model_point) ·
+Rz · Ry · Rx, carried by a fixed joint from a `world` link when it is not the
+identity.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..errors import Pos, did_you_mean, error, warning
+from ..language.values import NIL, Symbol, is_number, to_lisp
+from ..primitives import Point
+from .slots import SlotReader
+
+JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed")
+DEFAULT_LIMITS_DEG = (-180.0, 180.0)
+DEFAULT_VELOCITY = 2.0  # rad/s or length units/s
+DEFAULT_EFFORT = 100.0  # N·m or N
+WORLD_LINK = "world"
+
+Mimic = tuple[str, float, float]  # (driving joint, multiplier, offset in SI units)
+
+
+@dataclass(frozen=True, kw_only=True)
+class JointSpec:
+    name: str
+    type: str
+    parent: str
+    child: str
+    xyz: Point
+    rpy: Point  # radians
+    axis: Point = (0.0, 0.0, 1.0)  # unit vector in the child's J frame
+    lower: float = 0.0  # radians for revolute, length units for prismatic
+    upper: float = 0.0
+    velocity: float = 0.0
+    effort: float = 0.0
+    pos: Pos | None = None
+    mimic: Mimic | None = None
+
+    @property
+    def movable(self) -> bool:
+        return self.type != "fixed"
+
+
+def rotation(obj: str, reader: SlotReader) -> Point:
+    """(rotatex, rotatey, rotatez) in radians: URDF's rpy."""
+    rx, ry, rz = (
+        math.radians(reader.number(obj, s, 0.0)) for s in ("rotatex", "rotatey", "rotatez")
+    )
+    return (rx, ry, rz)
+
+
+def base_joint(root: str, reader: SlotReader, names: set[str]) -> JointSpec | None:
+    """The fixed joint from a `world` link that carries a placed root, if it is placed."""
+    xyz = reader.point(root, "model_point")
+    rpy = rotation(root, reader)
+    if not any(xyz) and not any(rpy):
+        return None
+    world = WORLD_LINK if WORLD_LINK not in names else f"{WORLD_LINK}_"
+    return JointSpec(
+        name=f"{world}_to_{root}", type="fixed", parent=world, child=root, xyz=xyz, rpy=rpy
+    )
+
+
+def joint(obj: str, parent: str, reader: SlotReader) -> JointSpec:
+    """The joint of object `obj`, whose parent in the tree is `parent`."""
+    mp = reader.point(obj, "model_point")
+    lp_parent = reader.point(parent, "local_point")
+    xyz = (mp[0] - lp_parent[0], mp[1] - lp_parent[1], mp[2] - lp_parent[2])
+    jtype = _type(obj, reader)
+    axis = (0.0, 0.0, 1.0)
+    a = reader.numbers(obj, "axis", (3,)) if jtype != "fixed" else None
+    if a is not None:
+        norm = math.sqrt(sum(x * x for x in a))
+        if norm < 1e-12:
+            reader.bad(obj, "axis", f"'axis' of '{obj}' is zero; a joint needs a direction")
+        else:
+            axis = (a[0] / norm, a[1] / norm, a[2] / norm)
+    lower, upper = _limits(obj, jtype, reader)
+    velocity = reader.number(obj, "velocity", DEFAULT_VELOCITY)
+    effort = reader.number(obj, "effort", DEFAULT_EFFORT)
+    for slot, value in (("velocity", velocity), ("effort", effort)):
+        if value <= 0:
+            reader.bad(obj, slot, f"'{slot}' of '{obj}' must be positive, got {value:g}")
+    sd = reader.slot_def(obj, "joint")
+    return JointSpec(
+        name=obj,
+        type=jtype,
+        parent=parent,
+        child=obj,
+        xyz=xyz,
+        rpy=rotation(obj, reader),
+        axis=axis,
+        lower=lower,
+        upper=upper,
+        velocity=velocity,
+        effort=effort,
+        pos=sd.pos if sd else reader.where(obj),
+    )
+
+
+def _type(obj: str, reader: SlotReader) -> str:
+    v = reader.raw(obj, "joint")
+    if v is None:
+        return "revolute"
+    name = v.name if isinstance(v, Symbol) else v if isinstance(v, str) else None
+    if name in JOINT_TYPES:
+        return name
+    choices = ", ".join(JOINT_TYPES)
+    hint = did_you_mean(name, JOINT_TYPES) if name else ""
+    reader.bad(obj, "joint", f"unknown joint type {to_lisp(v)}{hint}; use one of {choices}")
+    return "revolute"
+
+
+def _limits(obj: str, jtype: str, reader: SlotReader) -> tuple[float, float]:
+    if jtype in ("fixed", "continuous"):
+        sd = reader.slot_def(obj, "limits")
+        if sd is not None and sd.owner == obj:  # inherited limits are a template's business
+            hint = " (use (joint revolute) for a limited rotation)" if jtype == "continuous" else ""
+            reader.report(
+                warning(f"'{obj}' is a {jtype} joint: its limits are ignored{hint}", sd.value.pos)
+            )
+        return (0.0, 0.0)
+    lim = reader.numbers(obj, "limits", (2,))
+    if lim is None:
+        if jtype == "prismatic":
+            if not reader.has(obj, "limits"):
+                message = f"prismatic joint '{obj}' needs (limits (lo hi)) in length units"
+                reader.report(error(message, reader.where(obj)))
+            return (0.0, 0.0)
+        lim = DEFAULT_LIMITS_DEG
+    lo, hi = lim
+    if lo > hi:
+        reader.bad(obj, "limits", f"'limits' of '{obj}' are reversed: {lo:g} > {hi:g}")
+    elif lo == hi:
+        message = f"limits ({lo:g} {hi:g}) lock '{obj}'; write (joint fixed)"
+        reader.report(warning(message, reader.value_pos(obj, "limits")))
+    elif not lo <= 0 <= hi:
+        message = (
+            f"q = 0 (the pose the file describes) is outside the limits of '{obj}' ({lo:g} {hi:g})"
+        )
+        reader.report(warning(message, reader.value_pos(obj, "limits")))
+    if jtype == "revolute":
+        return (math.radians(lo), math.radians(hi))
+    return (lo, hi)
+
+
+def mimic(obj: str, reader: SlotReader, movable: dict[str, str]) -> Mimic | None:
+    """(mimic OTHER) or (mimic (OTHER factor offset)) -> (joint, multiplier, offset) or None.
+
+    `movable` maps the tree's movable joints to their types."""
+    v = reader.raw(obj, "mimic")
+    if v is None or v == NIL:
+        return None
+    items = v if isinstance(v, tuple) else (v,)
+    name = items[0] if items else None
+    nums = items[1:]
+    if not isinstance(name, (Symbol, str)) or len(nums) > 2 or not all(is_number(x) for x in nums):
+        reader.bad(
+            obj, "mimic", f"'mimic' of '{obj}' is (OTHER [factor] [offset]), got {to_lisp(v)}"
+        )
+        return None
+    other = str(name)
+    where = reader.value_pos(obj, "mimic")
+    if other not in movable or other == obj:
+        hint = did_you_mean(other, [m for m in movable if m != obj])
+        message = f"'{obj}' mimics '{other}', which is not another movable joint{hint}"
+        reader.report(error(message, where))
+        return None
+    if reader.has(other, "mimic"):
+        message = f"'{obj}' mimics '{other}', which is itself a mimic; mimic the driving joint"
+        reader.report(error(message, where))
+        return None
+    factor = float(nums[0]) if nums else 1.0
+    offset = float(nums[1]) if len(nums) > 1 else 0.0
+    if movable[other] in ("revolute", "continuous"):
+        offset = math.radians(offset)  # degrees, like every angle in a program
+    return other, factor, offset

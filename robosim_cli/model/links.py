@@ -1,0 +1,121 @@
+"""Links: an object's drawing, colour, inertial and collisions, and the check that
+every slot it sees evaluates (so `check` reports errors in any of them)."""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass
+
+from ..errors import Pos, did_you_mean, warning
+from ..language.evaluator import FUNCTION_NAMES, drawing_primitives
+from ..language.objects import STRUCTURAL_SLOTS, ResolvedObject
+from ..language.reader import Lst, Sym
+from ..language.values import NIL, to_lisp
+from ..primitives import RGBA, MeshLoader, Point, Primitive
+from ..primitives.mass import MassProperties
+from .physics import link_collisions, link_inertial
+from .slots import SlotReader
+
+# The slots robosim reads; a close misspelling of one is a warning.
+KNOWN_SLOTS = (
+    "model_point",
+    "local_point",
+    "rotatex",
+    "rotatey",
+    "rotatez",
+    "joint",
+    "axis",
+    "limits",
+    "draw",
+    "color",
+    "velocity",
+    "effort",
+    "density",
+    "mass",
+    "inertia",
+    "com",
+    "collision",
+    "mimic",
+    *STRUCTURAL_SLOTS,
+)
+
+
+@dataclass(frozen=True, kw_only=True)
+class LinkSpec:
+    name: str
+    pos: Pos
+    local_point: Point = (0.0, 0.0, 0.0)  # geometry frame D = J · Trans(-local_point)
+    primitives: tuple[Primitive, ...] = ()
+    rgba: RGBA | None = None
+    inertial: MassProperties | None = None  # centre of mass in J; None for the world link
+    collisions: tuple[Primitive, ...] = ()  # in D, like the primitives
+
+
+def evaluate_all(ro: ResolvedObject, reader: SlotReader) -> None:
+    """Evaluate every slot an object sees; warn about misspelt slots robosim reads
+    (a misspelt placement slot would otherwise be silently ignored)."""
+    for slot in ro.slots:
+        if slot not in STRUCTURAL_SLOTS:
+            reader.raw(ro.name, slot)
+    for slot, sd in ro.definition.slots.items():
+        if slot not in KNOWN_SLOTS:
+            close = difflib.get_close_matches(slot, KNOWN_SLOTS, n=1, cutoff=0.85)
+            if close:
+                reader.report(
+                    warning(
+                        f"slot '{slot}' of '{ro.name}' looks like a misspelling of "
+                        f"'{close[0]}', which robosim reads",
+                        sd.pos,
+                    )
+                )
+
+
+def link(obj: str, reader: SlotReader, meshes: MeshLoader) -> LinkSpec:
+    primitives: tuple[Primitive, ...] = ()
+    v = reader.raw(obj, "draw")
+    drawn_ok = v is not None or not reader.has(obj, "draw")
+    if v is not None and v != NIL:
+        prims = drawing_primitives(v)
+        if prims is None:
+            hint = ""
+            sd = reader.slot_def(obj, "draw")
+            node = sd.value if sd is not None else None
+            if isinstance(node, Lst) and node.items and isinstance(node.items[0], Sym):
+                head = node.items[0].name
+                if head not in FUNCTION_NAMES:
+                    hint = did_you_mean(head, ["command", "mesh", "progn"])
+            reader.bad(
+                obj,
+                "draw",
+                f"'draw' of '{obj}' must give (command ...) or (mesh ...) calls, "
+                f"got {to_lisp(v)}{hint}",
+            )
+            drawn_ok = False
+        else:
+            primitives = tuple(prims)
+    rgba = None
+    color = reader.numbers(obj, "color", (3, 4))
+    if color is not None:
+        rgba = _rgba(obj, color, reader)
+    local_point = reader.point(obj, "local_point")
+    return LinkSpec(
+        name=obj,
+        pos=reader.where(obj),
+        local_point=local_point,
+        primitives=primitives,
+        rgba=rgba,
+        inertial=link_inertial(obj, primitives, local_point, reader, meshes, drawn_ok),
+        collisions=link_collisions(obj, primitives, reader),
+    )
+
+
+def _rgba(obj: str, c: tuple[float, ...], reader: SlotReader) -> RGBA | None:
+    rgb, alpha = c[:3], c[3] if len(c) == 4 else 1.0
+    if any(x > 1 for x in rgb):  # 0..255, as colour pickers give them; alpha stays 0..1
+        rgb = tuple(x / 255.0 for x in rgb)
+    if any(not 0 <= x <= 1 for x in (*rgb, alpha)):
+        reader.bad(
+            obj, "color", f"'color' of '{obj}' needs r g b in 0..1 (or 0..255) and alpha in 0..1"
+        )
+        return None
+    return (rgb[0], rgb[1], rgb[2], alpha)

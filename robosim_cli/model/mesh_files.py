@@ -1,0 +1,84 @@
+"""Mesh files (STL, OBJ, DAE, GLB, glTF, PLY) read once each, split by material,
+with the colours they name. A leaf of the model: the compiler needs it for the
+mass of `(mesh ...)`, the drawing stage for URDF robots' meshes.
+
+Imports trimesh only when a file is read.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import CompileError, InputError, Pos, error
+from ..primitives import RGBA, Point, Shape
+
+MESH_GREY: RGBA = (0.72, 0.72, 0.74, 1.0)  # a mesh file that names no colour
+
+
+class MeshCache:
+    """Mesh files loaded once each (a `MeshLoader` for the primitives)."""
+
+    def __init__(self) -> None:
+        self._cache: dict[Path, list[Shape]] = {}
+
+    def load(
+        self, path: Path, scale: Point = (1.0, 1.0, 1.0), pos: Pos | None = None
+    ) -> list[Shape]:
+        """The file's parts scaled, each with its colour (grey when the file names
+        none); an unreadable file is an error at `pos` (the mesh call) when given."""
+        if path not in self._cache:
+            try:
+                self._cache[path] = _load_mesh_file(path)
+            except InputError as exc:
+                if pos is None:
+                    raise
+                raise CompileError([error(exc.message, pos)]) from exc
+        s = np.asarray(scale, float)
+        return [Shape(v.vertices * s, v.faces, None, v.rgba) for v in self._cache[path]]
+
+
+def _load_mesh_file(path: Path) -> list[Shape]:
+    import trimesh
+
+    try:
+        loaded = trimesh.load(path)  # merges duplicate vertices: STL files repeat them per face
+    except (ValueError, OSError, KeyError, IndexError, TypeError, AttributeError) as exc:
+        # trimesh's loaders fail with whatever their parser hit; say what it means
+        raise InputError(f"cannot read mesh {path}: not a valid {path.suffix} file") from exc
+    if isinstance(loaded, trimesh.Scene):
+        meshes = [g for g in loaded.dump(concatenate=False) if isinstance(g, trimesh.Trimesh)]
+    elif isinstance(loaded, trimesh.Trimesh):
+        meshes = [loaded]
+    else:
+        meshes = []
+    parts = [
+        Shape(np.asarray(m.vertices, float), np.asarray(m.faces, np.int64), None, _mesh_colour(m))
+        for m in meshes
+        if len(m.faces)
+    ]
+    if not parts:
+        raise InputError(f"cannot read mesh {path}: it holds no triangles")
+    return parts
+
+
+def _mesh_colour(mesh) -> RGBA:
+    """The colour a mesh file gives (DAE/OBJ materials), else grey."""
+    visual = mesh.visual
+    material = getattr(visual, "material", None)
+    colour = None
+    if material is not None:
+        factor = getattr(material, "baseColorFactor", None)
+        colour = factor if factor is not None else getattr(material, "diffuse", None)
+    elif getattr(visual, "kind", None) in ("face", "vertex"):
+        colour = visual.main_color
+    if colour is None:
+        return MESH_GREY
+    c = np.asarray(colour, float).ravel()[:4]
+    if c.max() > 1.0:
+        c = c / 255.0
+    if len(c) == 3:
+        c = np.append(c, 1.0)
+    r, g, b, a = (float(x) for x in c)
+    return (r, g, b, a)

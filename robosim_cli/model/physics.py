@@ -1,0 +1,117 @@
+"""Each link's inertial and collision geometry from its slots.
+
+`density` (kg/m^3, default 1000 as MuJoCo's), `mass` (scales the computed
+inertia), `inertia` and `com` (given outright) inherit like any slot; a link
+without volume gets a small valid body and a warning. Collisions mirror the
+visuals unless `(collision ...)` draws others or `(collision nil)`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..errors import CompileError, error, warning
+from ..language.evaluator import drawing_primitives
+from ..language.values import NIL, to_lisp
+from ..primitives import MeshLoader, Point, Primitive
+from ..primitives.mass import MassProperties, inertia_problem, placeholder
+from .inertia import body_properties
+from .slots import SlotReader
+
+DEFAULT_DENSITY = 1000.0
+
+
+def link_inertial(
+    obj: str,
+    primitives: Sequence[Primitive],
+    local_point: Point,
+    reader: SlotReader,
+    meshes: MeshLoader,
+    drawn_ok: bool = True,
+) -> MassProperties:
+    """The link's mass properties with the centre of mass in its frame J.
+
+    `drawn_ok` is False when the draw slot already failed: no second message then."""
+    density = reader.number(obj, "density", DEFAULT_DENSITY)
+    if density <= 0:
+        reader.bad(obj, "density", f"'density' of '{obj}' must be positive, got {density:g}")
+        density = DEFAULT_DENSITY
+    body: MassProperties | None
+    try:
+        with np.errstate(all="ignore"):  # overflow is reported below, not as numpy warnings
+            body = body_properties(primitives, density, meshes)
+    except CompileError as exc:  # an unreadable mesh file, located at its (mesh ...) call
+        for d in exc.diagnostics():
+            reader.report(d)
+        body, drawn_ok = None, False
+    if body is not None and not (np.isfinite(body.mass) and np.all(np.isfinite(body.inertia))):
+        message = f"the mass of '{obj}' overflows: its geometry is too large"
+        reader.report(error(message, reader.where(obj)))
+        body = None
+        drawn_ok = False
+    has_mass, has_inertia = reader.has(obj, "mass"), reader.has(obj, "inertia")
+    mass = reader.number(obj, "mass", 0.0) if has_mass else None
+    if mass is not None and mass <= 0:
+        reader.bad(obj, "mass", f"'mass' of '{obj}' must be positive, got {mass:g}")
+        mass = None
+    if body is None:
+        if drawn_ok and not (has_mass and has_inertia):
+            reader.report(
+                warning(
+                    f"'{obj}' has no volume (lines only, or nothing drawn): it gets a small "
+                    "placeholder inertia; give it (mass M) and (inertia ...), or make a "
+                    "frame-only link a kind of marker",
+                    reader.where(obj),
+                )
+            )
+        body = placeholder(mass or 1e-3)
+    elif mass is not None:
+        body = body.scaled(mass)
+    inertia = _given_inertia(obj, reader)
+    if inertia is not None:
+        body = MassProperties(body.mass, body.com, inertia)
+    com = reader.numbers(obj, "com", (3,))
+    if com is not None:
+        body = MassProperties(body.mass, np.asarray(com, float), body.inertia)
+    # A given inertia was checked at its slot; computed ones are physical by construction.
+    return MassProperties(body.mass, body.com - np.asarray(local_point, float), body.inertia)
+
+
+def _given_inertia(obj: str, reader: SlotReader) -> np.ndarray | None:
+    """(ixx iyy izz) or URDF's (ixx ixy ixz iyy iyz izz), about the centre of mass."""
+    values = reader.numbers(obj, "inertia", (3, 6))
+    if values is None:
+        return None
+    if len(values) == 3:
+        tensor = np.diag(values)
+    else:
+        ixx, ixy, ixz, iyy, iyz, izz = values
+        tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    problem = inertia_problem(tensor)
+    if problem is not None:
+        reader.bad(obj, "inertia", f"the 'inertia' of '{obj}' {problem}")
+        return None
+    return tensor
+
+
+def link_collisions(
+    obj: str, primitives: Sequence[Primitive], reader: SlotReader
+) -> tuple[Primitive, ...]:
+    """Collision geometry in D: the visuals by default, or the `collision` slot's drawing."""
+    if not reader.has(obj, "collision"):
+        return tuple(p for p in primitives if not p.lines_only)
+    v = reader.raw(obj, "collision")
+    if v is None or v == NIL:
+        return ()
+    prims = drawing_primitives(v)
+    if prims is None:
+        reader.bad(
+            obj,
+            "collision",
+            f"'collision' of '{obj}' must give (command ...) or (mesh ...) calls, or nil; "
+            f"got {to_lisp(v)}",
+        )
+        return ()
+    return tuple(p for p in prims if not p.lines_only)

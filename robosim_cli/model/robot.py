@@ -1,0 +1,63 @@
+"""The robot the compiler produces: objects + slot values -> links and joints.
+
+`build_robot` walks the tree (structure.py) depth first and makes each object a
+link (links.py) and, but for the root, a joint (joints.py); a placed root gets a
+fixed joint from a `world` link.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+from ..errors import Diagnostic, Diagnostics
+from ..language.evaluator import Evaluator
+from ..language.objects import ResolvedObject
+from .joints import JointSpec, base_joint, joint, mimic
+from .links import LinkSpec, evaluate_all, link
+from .mesh_files import MeshCache
+from .slots import SlotReader
+from .structure import structure
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    name: str
+    root: str
+    links: tuple[LinkSpec, ...]  # depth first from the root
+    joints: tuple[JointSpec, ...]  # one per non-root link, same order; base first if any
+    warnings: tuple[Diagnostic, ...] = field(default=())
+
+    def joint(self, name: str) -> JointSpec:
+        return next(j for j in self.joints if j.name == name)
+
+
+def build_robot(
+    objects: dict[str, ResolvedObject],
+    ev: Evaluator,
+    root: str | None = None,
+    name: str = "robot",
+) -> RobotSpec:
+    diags = Diagnostics()
+    tree = structure(objects, root, diags)
+    links: list[LinkSpec] = []
+    joints: list[JointSpec] = []
+    reader = SlotReader(ev, diags)
+    meshes = MeshCache()
+    for obj in tree.order:
+        evaluate_all(objects[obj], reader)
+        this = link(obj, reader, meshes)
+        if obj == tree.root:
+            base = base_joint(obj, reader, {*objects})
+            if base is not None:
+                joints.append(base)
+                links.append(LinkSpec(name=base.parent, pos=reader.where(obj)))
+        else:
+            joints.append(joint(obj, tree.parent_of[obj], reader))
+        links.append(this)
+    # Mimics name other joints of the tree, so they are read once all joints are known.
+    movable = {j.name: j.type for j in joints if j.movable}
+    for k, j in enumerate(joints):
+        if j.name in objects and reader.has(j.name, "mimic"):
+            joints[k] = replace(j, mimic=mimic(j.name, reader, movable))
+    diags.raise_if_errors()
+    return RobotSpec(name, tree.root, tuple(links), tuple(joints), tuple(diags.warnings()))

@@ -1,0 +1,98 @@
+"""Typed reads of slot values for the model: each failure becomes one diagnostic
+and a default, so one compile reports every bad slot together."""
+
+from __future__ import annotations
+
+from ..errors import Diagnostic, Diagnostics, Note, Pos, error
+from ..language.evaluator import EvalFailure, Evaluator
+from ..language.objects import ResolvedObject, SlotDef
+from ..language.values import NIL, Value, as_point, is_number, to_lisp
+from ..primitives import Point
+
+
+class SlotReader:
+    """Slots of the objects of one evaluator, read as numbers, points and lists."""
+
+    def __init__(self, ev: Evaluator, diags: Diagnostics) -> None:
+        self.ev = ev
+        self.diags = diags
+        self._reported: set[int] = set()
+
+    # -- what the program says ------------------------------------------------------
+
+    def has(self, obj: str, slot: str) -> bool:
+        return self.ev.has(obj, slot)
+
+    def slot_def(self, obj: str, slot: str) -> SlotDef | None:
+        return self.ev.slot_def(obj, slot)
+
+    def object(self, obj: str) -> ResolvedObject:
+        return self.ev.objects[obj]
+
+    def where(self, obj: str) -> Pos:
+        """Where the object is defined."""
+        return self.ev.objects[obj].definition.pos
+
+    def value_pos(self, obj: str, slot: str) -> Pos:
+        """Where a slot's value is written (the object, when it has no such slot)."""
+        sd = self.ev.slot_def(obj, slot)
+        return sd.value.pos if sd is not None else self.where(obj)
+
+    # -- reporting -----------------------------------------------------------------------
+
+    def report(self, diag: Diagnostic) -> None:
+        key = hash((diag.message, diag.pos))
+        if key not in self._reported:
+            self._reported.add(key)
+            self.diags.add(diag)
+
+    def bad(self, obj: str, slot: str, message: str) -> None:
+        """An error at the slot's value, with a note when the object inherits it."""
+        sd = self.ev.slot_def(obj, slot)
+        notes = []
+        if sd is not None and sd.owner != obj:
+            notes.append(Note(self.where(obj), f"inherited by '{obj}' from '{sd.owner}'"))
+        self.report(error(message, sd.value.pos if sd else None, *notes))
+
+    # -- typed reads ---------------------------------------------------------------------
+
+    def raw(self, obj: str, slot: str) -> Value | None:
+        """The evaluated value; None when absent or when it failed (reported)."""
+        if not self.ev.has(obj, slot):
+            return None
+        try:
+            return self.ev.value(obj, slot)
+        except EvalFailure as exc:
+            self.report(exc.diagnostic)
+            return None
+
+    def number(self, obj: str, slot: str, default: float) -> float:
+        v = self.raw(obj, slot)
+        if v is None or v == NIL:
+            return default
+        if not is_number(v):
+            self.bad(obj, slot, f"'{slot}' of '{obj}' must be a number, got {to_lisp(v)}")
+            return default
+        return float(v)  # type: ignore[arg-type]
+
+    def point(self, obj: str, slot: str) -> Point:
+        v = self.raw(obj, slot)
+        if v is None or v == NIL:
+            return (0.0, 0.0, 0.0)
+        point = as_point(v)
+        if point is None:
+            self.bad(obj, slot, f"'{slot}' of '{obj}' must be a point (x y z), got {to_lisp(v)}")
+            return (0.0, 0.0, 0.0)
+        return point
+
+    def numbers(self, obj: str, slot: str, n: tuple[int, ...]) -> tuple[float, ...] | None:
+        v = self.raw(obj, slot)
+        if v is None:
+            return None
+        if isinstance(v, tuple) and len(v) in n and all(is_number(c) for c in v):
+            return tuple(float(c) for c in v)
+        counts = " or ".join(str(k) for k in n)
+        self.bad(
+            obj, slot, f"'{slot}' of '{obj}' must be a list of {counts} numbers, got {to_lisp(v)}"
+        )
+        return None

@@ -1,0 +1,132 @@
+"""The robot -> URDF text (plus generated mesh files for cones).
+
+The URDF carries no trace of inheritance: every link, joint and visual is
+written out in full. Each primitive gives its own URDF geometry (cones, which
+URDF lacks, become small STL files); polylines have no URDF form and are kept
+for `export` only.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from xml.sax.saxutils import quoteattr
+
+from ..numbers import num, vec
+from ..primitives import Primitive
+from .joints import JointSpec
+from .links import LinkSpec
+from .robot import RobotSpec
+
+
+@dataclass
+class UrdfDocument:
+    text: str
+    files: dict[Path, bytes] = field(default_factory=dict)  # generated meshes, by path
+    polylines: int = 0  # polylines left out (URDF has no line geometry)
+
+
+class _LinkFiles:
+    """The `UrdfFiles` of one link: generated meshes go to `mesh_folder`, beside the
+    URDF in `out_dir`; every mesh path is written relative to `out_dir`."""
+
+    def __init__(self, doc: UrdfDocument, out_dir: Path, mesh_folder: str, link: str) -> None:
+        self.doc, self.out_dir, self.mesh_folder, self.link = doc, out_dir, mesh_folder, link
+
+    def generated(self, stem: str, data: bytes) -> str:
+        rel = f"{self.mesh_folder}/{self.link}_{stem}.stl"
+        self.doc.files[self.out_dir / rel] = data
+        return rel
+
+    def mesh_path(self, path: Path) -> str:
+        return Path(os.path.relpath(path, self.out_dir.resolve())).as_posix()
+
+
+def to_urdf(robot: RobotSpec, out_dir: Path, mesh_folder: str | None = None) -> UrdfDocument:
+    """URDF for `robot`; mesh paths are written relative to `out_dir`."""
+    doc = UrdfDocument("")
+    folder = mesh_folder or f"{robot.name}_meshes"
+    lines = ['<?xml version="1.0"?>', f"<robot name={quoteattr(robot.name)}>"]
+    for link in robot.links:
+        lines.extend(_link(link, _LinkFiles(doc, out_dir, folder, link.name), doc))
+    for joint in robot.joints:
+        lines.extend(_joint(joint))
+    lines.append("</robot>")
+    doc.text = "\n".join(lines) + "\n"
+    return doc
+
+
+def _link(link: LinkSpec, files: _LinkFiles, doc: UrdfDocument) -> list[str]:
+    body: list[str] = _inertial(link)
+    material = None
+    if link.rgba is not None:
+        material = (
+            f"      <material name={quoteattr(link.name + '_color')}>"
+            f'<color rgba="{vec(link.rgba)}"/></material>'
+        )
+    for prim in link.primitives:
+        if prim.lines_only:
+            doc.polylines += 1
+            continue
+        body += _shape("visual", prim, link, files, material)
+    for prim in link.collisions:
+        body += _shape("collision", prim, link, files, None)
+    if not body:
+        return [f"  <link name={quoteattr(link.name)}/>"]
+    return [f"  <link name={quoteattr(link.name)}>", *body, "  </link>"]
+
+
+def _shape(
+    tag: str, prim: Primitive, link: LinkSpec, files: _LinkFiles, material: str | None
+) -> list[str]:
+    """A <visual> or <collision>: the primitive drawn in D, placed in J."""
+    geometry = prim.urdf_geometry(files)
+    if geometry is None:
+        return []
+    center, element = geometry
+    lp = link.local_point
+    xyz = (center[0] - lp[0], center[1] - lp[1], center[2] - lp[2])
+    return [
+        f"    <{tag}>",
+        f'      <origin xyz="{vec(xyz)}" rpy="0 0 0"/>',
+        f"      <geometry>{element}</geometry>",
+        *([material] if material else []),
+        f"    </{tag}>",
+    ]
+
+
+def _inertial(link: LinkSpec) -> list[str]:
+    m = link.inertial
+    if m is None:
+        return []
+    i = m.inertia
+    return [
+        "    <inertial>",
+        f'      <origin xyz="{vec(m.com)}" rpy="0 0 0"/>',
+        f'      <mass value="{num(m.mass)}"/>',
+        f'      <inertia ixx="{num(i[0, 0])}" ixy="{num(i[0, 1])}" ixz="{num(i[0, 2])}" '
+        f'iyy="{num(i[1, 1])}" iyz="{num(i[1, 2])}" izz="{num(i[2, 2])}"/>',
+        "    </inertial>",
+    ]
+
+
+def _joint(j: JointSpec) -> list[str]:
+    out = [
+        f"  <joint name={quoteattr(j.name)} type={quoteattr(j.type)}>",
+        f"    <parent link={quoteattr(j.parent)}/>",
+        f"    <child link={quoteattr(j.child)}/>",
+        f'    <origin xyz="{vec(j.xyz)}" rpy="{vec(j.rpy)}"/>',
+    ]
+    if j.mimic is not None:
+        other, factor, offset = j.mimic
+        attrs = f'multiplier="{num(factor)}" offset="{num(offset)}"'
+        out.append(f"    <mimic joint={quoteattr(other)} {attrs}/>")
+    if j.type != "fixed":
+        out.append(f'    <axis xyz="{vec(j.axis)}"/>')
+        limit = f'effort="{num(j.effort)}" velocity="{num(j.velocity)}"'
+        if j.type in ("revolute", "prismatic"):
+            limit = f'lower="{num(j.lower)}" upper="{num(j.upper)}" ' + limit
+        out.append(f"    <limit {limit}/>")
+    out.append("  </joint>")
+    return out

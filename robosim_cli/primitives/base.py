@@ -1,0 +1,103 @@
+"""What every drawing primitive knows, and the two services it may be handed.
+
+A primitive is drawn in its object's drawing frame D. Each kind is one class
+(box.py, cylinder.py, ...) that knows its description in the language, its
+JSON, its mass properties, its bounds, its solid for boolean unions, its
+triangle mesh and its URDF geometry, so no other code switches on the kind.
+
+Heavy libraries stay out of the module level: trimesh and manifold3d are
+imported inside the methods that use them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, ClassVar, Protocol
+
+import numpy as np
+
+from ..errors import Pos
+from .mass import MassProperties
+
+if TYPE_CHECKING:
+    import manifold3d
+
+Point = tuple[float, float, float]
+RGBA = tuple[float, float, float, float]
+
+
+@dataclass(frozen=True)
+class Shape:
+    """Triangles or line segments in the primitive's frame; a colour if it names one."""
+
+    vertices: np.ndarray  # (N, 3) float
+    faces: np.ndarray | None  # (M, 3) int for triangles; None for lines
+    segments: np.ndarray | None  # (K, 2) int vertex pairs for lines
+    rgba: RGBA | None = None
+
+
+class MeshLoader(Protocol):
+    """Reads mesh files (the model's `MeshCache`): parts in file units times `scale`."""
+
+    def load(
+        self, path: Path, scale: Point = (1.0, 1.0, 1.0), pos: Pos | None = None
+    ) -> list[Shape]: ...
+
+
+class UrdfFiles(Protocol):
+    """Where a URDF writer keeps generated mesh files and how it names mesh paths."""
+
+    def generated(self, stem: str, data: bytes) -> str:
+        """Store a generated mesh `stem`.stl; the filename the URDF writes for it."""
+        ...
+
+    def mesh_path(self, path: Path) -> str:
+        """The filename the URDF writes for an existing mesh file."""
+        ...
+
+
+def fmt_point(x: Point) -> str:
+    return "(" + " ".join(f"{c:g}" for c in x) + ")"
+
+
+class Primitive:
+    """Base of the primitive classes (each a frozen dataclass with a `pos` field)."""
+
+    kind: ClassVar[str]  # the AutoCAD command, or "mesh"
+    lines_only: ClassVar[bool] = False  # no surface: not a collision, no URDF form
+    pos: Pos | None
+
+    def describe(self) -> str:
+        """The primitive as the language writes it."""
+        raise NotImplementedError
+
+    def to_json(self) -> dict:
+        raise NotImplementedError
+
+    def mass_properties(self, density: float, meshes: MeshLoader) -> MassProperties | None:
+        """Exact mass properties in D; None for what has no volume."""
+        return None
+
+    def bounds(self) -> np.ndarray | None:
+        """Axis-aligned bounds (2, 3) in D of a solid; None for lines, or when the
+        bounds need a file (meshes)."""
+        return None
+
+    def manifold(self, sections: int) -> manifold3d.Manifold | None:
+        """The solid for a boolean union (round shapes with `sections` facets), or None
+        when the primitive is added to a union by its own mass properties."""
+        return None
+
+    def shapes(self, sections: int, meshes: MeshLoader) -> list[Shape]:
+        """Triangle meshes (or line segments) in D."""
+        raise NotImplementedError
+
+    def urdf_geometry(self, files: UrdfFiles) -> tuple[Point, str] | None:
+        """(centre in D, the <geometry> element's content), or None: no URDF form."""
+        return None
+
+
+def trimesh_shape(mesh) -> Shape:
+    """A trimesh.Trimesh as a Shape."""
+    return Shape(np.asarray(mesh.vertices, float), np.asarray(mesh.faces, np.int64), None)
