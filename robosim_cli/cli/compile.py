@@ -72,5 +72,6 @@ def compile(file: Path, output: str | None, root: str | None) -> None:
         sys.stdout.write(compiled.urdf.text)
         click.echo(f"{file}: {summary(compiled, wrote_meshes=True)}", err=True)
         return
+    assert out is not None
     write_atomic({**compiled.urdf.files, out: compiled.urdf.text.encode("utf-8")})
     click.echo(f"wrote {out}: {summary(compiled, wrote_meshes=True)}", err=True)

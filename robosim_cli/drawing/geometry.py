@@ -143,10 +143,10 @@ def urdf_geometry(
 ) -> list[LinkGeometry]:
     root = ET.fromstring(urdf_text)
     materials = {}
-    for mat in root.findall("material"):
-        colour = mat.find("color")
+    for named in root.findall("material"):
+        colour = named.find("color")
         if colour is not None:
-            materials[mat.get("name")] = _rgba(colour.get("rgba"))
+            materials[named.get("name")] = _rgba(colour.get("rgba"))
     meshes = MeshCache()
     out = []
     for link in root.iter("link"):
@@ -155,12 +155,8 @@ def urdf_geometry(
             rgba = None
             mat = visual.find("material")
             if mat is not None:
-                colour = mat.find("color")
-                rgba = (
-                    _rgba(colour.get("rgba"))
-                    if colour is not None
-                    else materials.get(mat.get("name"))
-                )
+                own = mat.find("color")
+                rgba = _rgba(own.get("rgba")) if own is not None else materials.get(mat.get("name"))
             shape = visual.find("geometry")
             element = shape[0] if shape is not None and len(shape) else None
             prim = _urdf_primitive(element, base_dir, package_dirs, warn)

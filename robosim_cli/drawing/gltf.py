@@ -109,12 +109,11 @@ def build(
         prims = []
         for v in link.visuals:
             pos = b.add(v.vertices.astype(np.float32), "VEC3", ARRAY_BUFFER, bounds=True)
-            if v.is_lines:
-                idx = v.segments.astype(np.uint32).reshape(-1)
-                mode = LINES
+            if v.faces is None:
+                assert v.segments is not None
+                idx, mode = v.segments.astype(np.uint32).reshape(-1), LINES
             else:
-                idx = v.faces.astype(np.uint32).reshape(-1)
-                mode = TRIANGLES
+                idx, mode = v.faces.astype(np.uint32).reshape(-1), TRIANGLES
             ind = b.add(idx, "SCALAR", ELEMENT_ARRAY_BUFFER)
             prims.append(
                 {

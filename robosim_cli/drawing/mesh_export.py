@@ -30,7 +30,11 @@ def output_format(out: Path) -> str:
 def series_paths(pattern: Path, n: int) -> list[Path]:
     """pose_%03d.stl -> pose_000.stl, pose_001.stl, ..."""
     text = str(pattern)
-    return [Path(SERIES_RE.sub(lambda m, k=k: m.group() % k, text, count=1)) for k in range(n)]
+    match = SERIES_RE.search(text)
+    if match is None:
+        return [pattern] * n
+    head, spec, tail = text[: match.start()], match.group(), text[match.end() :]
+    return [Path(head + spec % k + tail) for k in range(n)]
 
 
 def scene_bytes(
@@ -51,7 +55,7 @@ def scene_bytes(
 def merged_mesh_bytes(fmt: str, parts: list[WorldPart], notify: Callable[[str], None]) -> bytes:
     import trimesh
 
-    tris = [p for p in parts if p.faces is not None]
+    tris = [(p, p.faces) for p in parts if p.faces is not None]
     lines = len(parts) - len(tris)
     if lines:
         notify(
@@ -59,10 +63,14 @@ def merged_mesh_bytes(fmt: str, parts: list[WorldPart], notify: Callable[[str], 
         )
     if not tris:
         raise InputError("nothing to draw: the selected links have no triangle geometry")
-    offsets = np.cumsum([0] + [len(p.vertices) for p in tris[:-1]])
-    vertices = np.vstack([p.vertices for p in tris])
-    faces = np.vstack([p.faces + o for p, o in zip(tris, offsets)])
-    colours = np.vstack([np.tile(np.array(p.rgba) * 255, (len(p.faces), 1)) for p in tris])
+    offsets = np.cumsum([0] + [len(p.vertices) for p, _ in tris[:-1]])
+    vertices = np.vstack([p.vertices for p, _ in tris])
+    faces = np.vstack([f + o for (_, f), o in zip(tris, offsets)])
+    colours = np.vstack([np.tile(np.array(p.rgba) * 255, (len(f), 1)) for p, f in tris])
     mesh = trimesh.Trimesh(vertices, faces, face_colors=colours.astype(np.uint8), process=False)
     data = mesh.export(file_type=fmt[1:])
-    return data.encode("utf-8") if isinstance(data, str) else data
+    if isinstance(data, str):
+        return data.encode("utf-8")
+    if not isinstance(data, bytes):
+        raise TypeError(f"trimesh exported {type(data).__name__} for {fmt}")
+    return data

@@ -89,11 +89,11 @@ def render_figure(
     avail_h = TILE_PX - header - 2 * PAD_PX
     centres, scale = [], 0.0
     for _, R in VIEWS:
-        xy = [grid.reshape(-1, 3) @ R[:2].T]
+        projected = [grid.reshape(-1, 3) @ R[:2].T]
         for s in soups:
-            xy.append(s.tris.reshape(-1, 3) @ R[:2].T)
-            xy.append(s.segs.reshape(-1, 3) @ R[:2].T)
-        xy = np.concatenate(xy)
+            projected.append(s.tris.reshape(-1, 3) @ R[:2].T)
+            projected.append(s.segs.reshape(-1, 3) @ R[:2].T)
+        xy = np.concatenate(projected)
         a, b = xy.min(axis=0), xy.max(axis=0)
         centres.append((a + b) / 2)
         scale = max(scale, (b[0] - a[0]) / avail_w, (b[1] - a[1]) / avail_h)

@@ -53,7 +53,7 @@ def _valid_segments(part: WorldPart) -> np.ndarray | None:
 def _usable(part: WorldPart, index: np.ndarray) -> np.ndarray:
     """Rows of `index` whose vertices exist and are finite."""
     v = np.asarray(part.vertices, dtype=float).reshape(-1, 3)
-    ok = ((index >= 0) & (index < len(v))).all(axis=1)
+    ok: np.ndarray = np.asarray(((index >= 0) & (index < len(v))).all(axis=1))
     finite = np.isfinite(v).all(axis=1)
     ok[ok] = finite[index[ok]].all(axis=1)
     return ok
@@ -185,7 +185,8 @@ def decimate(meshes: list[Mesh], face_budget: int) -> list[Mesh]:
 def _split_triangles(tris: np.ndarray, src: np.ndarray, limit: float, cap: int):
     """Bisect triangles on their longest edge until every edge is under `limit`
     (or the count reaches `cap`). `src` maps each triangle to its original."""
-    done_t, done_s = [], []
+    done_t: list[np.ndarray] = []
+    done_s: list[np.ndarray] = []
     for _ in range(40):
         e = np.stack(
             [
@@ -197,7 +198,7 @@ def _split_triangles(tris: np.ndarray, src: np.ndarray, limit: float, cap: int):
         )
         long = e.max(axis=1) > limit
         total = sum(len(t) for t in done_t) + len(tris)
-        if not long.any() or total + long.sum() > cap:
+        if not long.any() or total + int(long.sum()) > cap:
             break
         done_t.append(tris[~long])
         done_s.append(src[~long])
@@ -252,7 +253,7 @@ def prepare_row(parts: list[WorldPart], face_budget: int, split_len: float) -> S
     reduced = decimate([(m.vertices, m.faces) for m in meshes], face_budget)
     tris = [v[f] for v, f in reduced]
     tri_rgba = [np.repeat(m.rgba[None], len(t), axis=0) for m, t in zip(meshes, tris)]
-    closed = [np.full(len(t), m.closed) for m, t in zip(meshes, tris)]
+    closed_flags = [np.full(len(t), m.closed) for m, t in zip(meshes, tris)]
 
     if tris:
         t = np.concatenate(tris)
@@ -262,7 +263,7 @@ def prepare_row(parts: list[WorldPart], face_budget: int, split_len: float) -> S
         t, n, norm = t[ok], n[ok], norm[ok]
         normals = n / norm[:, None]
         rgba_all = np.concatenate(tri_rgba)[ok]
-        closed_all = np.concatenate(closed)[ok]
+        closed_all = np.concatenate(closed_flags)[ok]
         cap = max(int(face_budget * 1.5), len(t) + face_budget // 4)
         t, src = _split_triangles(t, np.arange(len(t)), split_len, cap)
         soup_t, soup_n, soup_c, soup_k = t, normals[src], rgba_all[src], closed_all[src]

@@ -100,9 +100,9 @@ def check_batch_limits(
     lines: list[int] | None,
     path: Path,
 ) -> None:
-    first_bad, bad_col = None, None
+    first_bad, bad_col = None, 0
     for c, info in enumerate(columns):
-        if info.lower is None:
+        if info.lower is None or info.upper is None:
             continue
         si = np.radians(values[:, c]) if info.angular and degrees else values[:, c]
         bad = np.flatnonzero((si < info.lower - 1e-9) | (si > info.upper + 1e-9))
@@ -113,7 +113,8 @@ def check_batch_limits(
     info = columns[bad_col]
     where = f"row {first_bad + 1}" + (f" (line {lines[first_bad]})" if lines else "") + ": "
     try:
-        kin.check_value(info, info.from_user(values[first_bad, bad_col], degrees), degrees, where)
+        value = float(values[first_bad, bad_col])
+        kin.check_value(info, info.from_user(value, degrees), degrees, where)
     except JointValueError as exc:
         raise JointValueError(
             f"{path}: {exc.message} (--no-limits to allow)", exc.joint, exc.value, exc.limits

@@ -10,7 +10,7 @@ def joints_rows(kin: Kinematics, degrees: bool) -> list[dict]:
     rows = []
     for j in kin.settable:
         limits = None
-        if j.lower is not None:
+        if j.lower is not None and j.upper is not None:
             limits = [j.to_user(j.lower, degrees), j.to_user(j.upper, degrees)]
         rows.append(
             {

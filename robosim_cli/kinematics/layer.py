@@ -170,7 +170,7 @@ class Kinematics:
     # -- configurations ------------------------------------------------------------------
 
     def check_value(self, info: JointInfo, si: float, degrees: bool, where: str = "") -> None:
-        if info.lower is None:
+        if info.lower is None or info.upper is None:
             return
         if si < info.lower - LIMIT_TOLERANCE or si > info.upper + LIMIT_TOLERANCE:
             unit = info.unit(degrees)

@@ -152,6 +152,7 @@ def build_model(source: RobotSource) -> pin.Model:
     """Pinocchio model of the source's URDF; a bad URDF raises UrdfLoadError with the reason."""
     import pinocchio as pin
 
+    failure: Exception | None
     with captured_stderr() as err:
         try:
             model = pin.buildModelFromXML(source.urdf_text)

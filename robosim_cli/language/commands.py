@@ -102,13 +102,13 @@ def make_mesh(args: tuple, folder: Path) -> Drawing:
         raise LispError(f"mesh file {args[0]!r} is not one of {', '.join(MESH_SUFFIXES)}")
     if not path.is_file():
         raise LispError(f"mesh file not found: {path}")
-    scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    scale: Point = (1.0, 1.0, 1.0)
     if len(args) == 2:
         s = args[1]
         if is_number(s) and s > 0:
-            scale = (float(s),) * 3
+            scale = (float(s), float(s), float(s))
         elif isinstance(s, tuple) and len(s) == 3 and all(is_number(c) and c > 0 for c in s):
-            scale = tuple(float(c) for c in s)
+            scale = (float(s[0]), float(s[1]), float(s[2]))
         else:
             raise LispError(f"mesh scale must be a positive number or (sx sy sz), got {to_lisp(s)}")
     return Drawing((Mesh(path, scale),))

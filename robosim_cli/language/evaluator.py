@@ -9,7 +9,6 @@ the network or the environment.
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 
 from ..errors import Diagnostic, Note, Pos, did_you_mean, error
@@ -240,7 +239,7 @@ class Evaluator:
         except LispError as exc:
             raise EvalFailure(error(str(exc), node.pos)) from exc
         # Remember where each primitive was drawn, for later messages.
-        return Drawing(tuple(replace(p, pos=node.pos) for p in drawing.primitives))
+        return Drawing(tuple(p.located(node.pos) for p in drawing.primitives))
 
     def _progn(self, args: tuple[Node, ...], obj: str) -> Value:
         # A draw slot's (progn (command ...) (command ...)) keeps every primitive,

@@ -145,7 +145,7 @@ def _is_include(form: Node) -> bool:
 
 
 def _include_target(form: Node, diags: Diagnostics) -> Str | None:
-    if not _is_include(form):
+    if not isinstance(form, Lst) or not _is_include(form):
         return None
     args = form.items[1:]
     if len(args) != 1 or not isinstance(args[0], Str):
@@ -300,8 +300,9 @@ def check_names(sd: SlotDef, diags: Diagnostics) -> bool:
         return True
     bad: Node = v
     if isinstance(v, Lst):
-        bad = next((i for i in v.items if not isinstance(i, Sym)), None)
-        if bad is None:
+        first = next((i for i in v.items if not isinstance(i, Sym)), None)
+        if first is None:
             return True
+        bad = first
     diags.add(error(f"'{sd.name}' lists object names, got {to_text(bad)}", bad.pos))
     return False

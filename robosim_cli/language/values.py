@@ -8,7 +8,7 @@ stay different. A `Drawing` holds the primitives `command` and `mesh` make.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Union
+from typing import TypeGuard, Union
 
 from ..primitives import Point, Primitive
 
@@ -39,7 +39,7 @@ class LispError(Exception):
     """A run-time error inside an expression; the evaluator adds where."""
 
 
-def is_number(v: object) -> bool:
+def is_number(v: object) -> TypeGuard[int | float]:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 

@@ -11,7 +11,7 @@ imported inside the methods that use them.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, ClassVar, Protocol
 
@@ -22,6 +22,7 @@ from .mass import MassProperties
 
 if TYPE_CHECKING:
     import manifold3d
+    from typing_extensions import Self
 
 Point = tuple[float, float, float]
 RGBA = tuple[float, float, float, float]
@@ -61,12 +62,18 @@ def fmt_point(x: Point) -> str:
     return "(" + " ".join(f"{c:g}" for c in x) + ")"
 
 
+@dataclass(frozen=True)
 class Primitive:
-    """Base of the primitive classes (each a frozen dataclass with a `pos` field)."""
+    """Base of the primitive classes, each a frozen dataclass; `pos` is the call that
+    drew it (keyword-only, so each kind's own fields come first)."""
 
     kind: ClassVar[str]  # the AutoCAD command, or "mesh"
     lines_only: ClassVar[bool] = False  # no surface: not a collision, no URDF form
-    pos: Pos | None
+    pos: Pos | None = field(default=None, kw_only=True)
+
+    def located(self, pos: Pos) -> Self:
+        """The same primitive, drawn at `pos`."""
+        return replace(self, pos=pos)
 
     def describe(self) -> str:
         """The primitive as the language writes it."""

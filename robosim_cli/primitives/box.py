@@ -6,7 +6,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import Pos
 from ..numbers import vec
 from .base import MeshLoader, Point, Primitive, Shape, UrdfFiles, fmt_point, trimesh_shape
 from .mass import MassProperties
@@ -16,7 +15,6 @@ from .mass import MassProperties
 class Box(Primitive):
     corner1: Point
     corner2: Point
-    pos: Pos | None = None
 
     kind = "box"
 

@@ -8,7 +8,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import Pos
 from ..numbers import num
 from .base import MeshLoader, Point, Primitive, Shape, UrdfFiles, fmt_point, trimesh_shape
 from .mass import MassProperties
@@ -21,7 +20,6 @@ class Axial(Primitive):
     base: Point  # centre of the bottom face
     radius: float
     height: float  # along +z (negative: along -z)
-    pos: Pos | None = None
 
     def describe(self) -> str:
         return f'(command "{self.kind}" {fmt_point(self.base)} {self.radius:g} {self.height:g})'

@@ -8,7 +8,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import Pos
 from .base import MeshLoader, Point, Primitive, Shape, fmt_point
 
 
@@ -16,7 +15,6 @@ from .base import MeshLoader, Point, Primitive, Shape, fmt_point
 class Polyline(Primitive):
     points: tuple[Point, ...]
     closed: bool
-    pos: Pos | None = None
 
     kind = "line"
     lines_only = True

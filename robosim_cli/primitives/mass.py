@@ -54,7 +54,7 @@ def combine(parts: list[MassProperties | None]) -> MassProperties | None:
     if len(solid) <= 1:
         return solid[0] if solid else None
     mass = sum(p.mass for p in solid)
-    com = sum(p.mass * p.com for p in solid) / mass
+    com = np.sum([p.mass * p.com for p in solid], axis=0) / mass
     inertia = np.zeros((3, 3))
     for p in solid:
         d = p.com - com

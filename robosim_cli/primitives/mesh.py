@@ -8,7 +8,6 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from ..errors import Pos
 from ..numbers import vec
 from .base import MeshLoader, Point, Primitive, Shape, UrdfFiles, fmt_point
 from .mass import MassProperties
@@ -18,7 +17,6 @@ from .mass import MassProperties
 class Mesh(Primitive):
     path: Path
     scale: Point
-    pos: Pos | None = None
 
     kind = "mesh"
 

@@ -7,7 +7,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import Pos
 from ..numbers import num
 from .base import MeshLoader, Point, Primitive, Shape, UrdfFiles, fmt_point, trimesh_shape
 from .mass import MassProperties
@@ -17,7 +16,6 @@ from .mass import MassProperties
 class Sphere(Primitive):
     center: Point
     radius: float
-    pos: Pos | None = None
 
     kind = "sphere"
 
