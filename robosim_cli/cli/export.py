@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import click
 
 from .boundary import note, warn
@@ -13,6 +11,7 @@ from .options import (
     joint_option,
     joint_values,
     load,
+    output_option,
     source_options,
     sweeps_option_values,
 )
@@ -32,13 +31,7 @@ Examples:
 )
 @source_options
 @joint_option
-@click.option(
-    "-o",
-    "--output",
-    required=True,
-    type=click.Path(dir_okay=False, path_type=Path),
-    help="OUT.glb, .gltf, .stl, .obj or .ply; a name with %03d writes a series.",
-)
+@output_option("OUT.glb, .gltf, .stl, .obj or .ply; a name with %03d writes a series.")
 @click.option(
     "--sweep",
     "sweeps",

@@ -152,6 +152,17 @@ def sweeps_option_values(specs: Sequence[str], held: Sequence[str]) -> list[Swee
     return sweeps
 
 
+def output_option(help: str):
+    """-o/--output FILE, required, never a folder."""
+    return click.option(
+        "-o",
+        "--output",
+        required=True,
+        type=click.Path(dir_okay=False, path_type=Path),
+        help=help,
+    )
+
+
 def drawing_options(f):
     f = click.option(
         "--from", "from_", metavar="OBJECT", help="Draw OBJECT with all its descendants."

@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import click
 
 from .boundary import warn
-from .options import drawing_options, joint_option, joint_values, load, source_options
+from .options import (
+    drawing_options,
+    joint_option,
+    joint_values,
+    load,
+    output_option,
+    source_options,
+)
 
 
 @click.command(
@@ -30,13 +35,7 @@ Examples:
     help='One row of viewports per pose (repeatable; "" is home). '
     "Without --pose: one row at the --joint values.",
 )
-@click.option(
-    "-o",
-    "--output",
-    required=True,
-    type=click.Path(dir_okay=False, path_type=Path),
-    help="The picture, a .png file.",
-)
+@output_option("The picture, a .png file.")
 @click.option("--labels", is_flag=True, help="Write link names at their origins.")
 @drawing_options
 def render(

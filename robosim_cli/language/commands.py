@@ -7,10 +7,12 @@ the file exists (the one place evaluation looks at the filesystem).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
-from ..primitives import Box, Cone, Cylinder, Mesh, Point, Polyline, Sphere
-from .values import Drawing, LispError, Value, as_point, is_number, kind_of, to_lisp
+from ..primitives import Box, Cone, Cylinder, Mesh, Point, Polyline, Primitive, Sphere
+from .printer import kind_of, to_lisp
+from .values import Drawing, LispError, Value, as_point, is_number
 
 
 def _point(cmd: str, v: Value) -> Point:
@@ -37,35 +39,29 @@ def _arity(cmd: str, args: tuple, n: int, usage: str) -> None:
         raise LispError(f'"{cmd}" takes {usage}, got {len(args)} argument(s)')
 
 
-def _box(args):
+def _box(args: tuple) -> Primitive:
     _arity("box", args, 2, "two opposite corners")
     return Box(_point("box", args[0]), _point("box", args[1]))
 
 
-def _cylinder(args):
-    _arity("cylinder", args, 3, "a base centre, a radius and a height")
-    return Cylinder(
-        _point("cylinder", args[0]),
-        _positive("cylinder", "radius", args[1]),
-        _length("cylinder", "height", args[2]),
-    )
+def _axial(cls: type[Cylinder] | type[Cone]) -> Callable[[tuple], Primitive]:
+    """ "cylinder" and "cone": a base centre, a radius and a height."""
+    cmd = cls.kind
+
+    def make(args: tuple) -> Primitive:
+        _arity(cmd, args, 3, "a base centre, a radius and a height")
+        radius, height = _positive(cmd, "radius", args[1]), _length(cmd, "height", args[2])
+        return cls(_point(cmd, args[0]), radius, height)
+
+    return make
 
 
-def _cone(args):
-    _arity("cone", args, 3, "a base centre, a radius and a height")
-    return Cone(
-        _point("cone", args[0]),
-        _positive("cone", "radius", args[1]),
-        _length("cone", "height", args[2]),
-    )
-
-
-def _sphere(args):
+def _sphere(args: tuple) -> Primitive:
     _arity("sphere", args, 2, "a centre and a radius")
     return Sphere(_point("sphere", args[0]), _positive("sphere", "radius", args[1]))
 
 
-def _line(args):
+def _line(args: tuple) -> Primitive:
     if not args or args[-1] not in ("", "c", "C"):
         raise LispError('"line" points must end with "" (open) or "c" (closed)')
     pts = tuple(_point("line", a) for a in args[:-1])
@@ -77,7 +73,14 @@ def _line(args):
     return Polyline(pts, closed)
 
 
-COMMANDS = {"box": _box, "cylinder": _cylinder, "cone": _cone, "sphere": _sphere, "line": _line}
+# The AutoCAD command of each primitive class -> its argument form.
+COMMANDS: dict[str, Callable[[tuple], Primitive]] = {
+    Box.kind: _box,
+    Cylinder.kind: _axial(Cylinder),
+    Cone.kind: _axial(Cone),
+    Sphere.kind: _sphere,
+    Polyline.kind: _line,
+}
 
 
 def make_command(args: tuple) -> Drawing:

@@ -12,7 +12,8 @@ import math
 import sys
 from collections.abc import Callable
 
-from .values import NIL, LispError, Symbol, T, Value, is_number, kind_of, to_lisp
+from .printer import kind_of, to_lisp
+from .values import NIL, LispError, Symbol, T, Value, is_number
 
 
 def _num(fn: str, v: Value) -> int | float:

@@ -7,9 +7,10 @@ from dataclasses import dataclass, field
 from ..errors import CompileError, Diagnostic, Pos, did_you_mean, error
 from .evaluator import EvalFailure
 from .objects import STRUCTURAL_SLOTS
+from .printer import to_json, to_lisp
 from .program import LoadedProgram
 from .reader import to_text
-from .values import Symbol, Value, to_json, to_lisp
+from .values import Symbol, Value
 
 
 @dataclass

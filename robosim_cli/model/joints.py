@@ -19,7 +19,8 @@ import math
 from dataclasses import dataclass
 
 from ..errors import Pos, did_you_mean, error, warning
-from ..language.values import NIL, Symbol, is_number, to_lisp
+from ..language.printer import to_lisp
+from ..language.values import NIL, Symbol, is_number
 from ..primitives import Point
 from .slots import SlotReader
 

@@ -9,8 +9,9 @@ from dataclasses import dataclass
 from ..errors import Pos, did_you_mean, warning
 from ..language.evaluator import FUNCTION_NAMES, drawing_primitives
 from ..language.objects import STRUCTURAL_SLOTS, ResolvedObject
+from ..language.printer import to_lisp
 from ..language.reader import Lst, Sym
-from ..language.values import NIL, to_lisp
+from ..language.values import NIL
 from ..primitives import RGBA, MeshLoader, Point, Primitive
 from ..primitives.mass import MassProperties
 from .physics import link_collisions, link_inertial

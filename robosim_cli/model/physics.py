@@ -14,7 +14,8 @@ import numpy as np
 
 from ..errors import CompileError, error, warning
 from ..language.evaluator import drawing_primitives
-from ..language.values import NIL, to_lisp
+from ..language.printer import to_lisp
+from ..language.values import NIL
 from ..primitives import MeshLoader, Point, Primitive
 from ..primitives.mass import MassProperties, inertia_problem, placeholder
 from .inertia import body_properties

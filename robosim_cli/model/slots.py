@@ -6,7 +6,8 @@ from __future__ import annotations
 from ..errors import Diagnostic, Diagnostics, Note, Pos, error
 from ..language.evaluator import EvalFailure, Evaluator
 from ..language.objects import ResolvedObject, SlotDef
-from ..language.values import NIL, Value, as_point, is_number, to_lisp
+from ..language.printer import to_lisp
+from ..language.values import NIL, Value, as_point, is_number
 from ..primitives import Point
 
 
