@@ -22,7 +22,14 @@ class Pos:
     col: int
 
     def __str__(self) -> str:
+        if self.line <= 0:  # the file as a whole
+            return self.file
         return f"{self.file}:{self.line}:{self.col}"
+
+    @staticmethod
+    def of_file(file: str) -> Pos:
+        """A program-wide place: FILE, no line."""
+        return Pos(file, 0, 0)
 
 
 @dataclass(frozen=True)
@@ -101,11 +108,31 @@ class Diagnostics:
         return [d for d in self.items if d.severity == "warning"]
 
 
+MAX_CANDIDATES = 400  # names compared per suggestion, the most alike by length first
+_HINT_BUDGET = [20_000]  # suggestions per process: thousands of bad names stay fast
+
+
+def close_matches(name: str, candidates: Iterable[str], n: int = 1) -> list[str]:
+    """The candidates most like `name`, best first: names that extend it or that it
+    extends (`cyl` for `cylinder`), then difflib's closest. Bounded work: at most
+    MAX_CANDIDATES compared, and a budget of suggestions per process."""
+    if not name or _HINT_BUDGET[0] <= 0:
+        return []
+    _HINT_BUDGET[0] -= 1
+    pool = [c for c in dict.fromkeys(candidates) if c != name]
+    prefixed = sorted(
+        (c for c in pool if c.startswith(name) or (len(c) >= 3 and name.startswith(c))),
+        key=lambda c: (abs(len(c) - len(name)), c),
+    )
+    if len(pool) > MAX_CANDIDATES:
+        pool = sorted(pool, key=lambda c: abs(len(c) - len(name)))[:MAX_CANDIDATES]
+    close = difflib.get_close_matches(name, pool, n=n, cutoff=0.6)
+    return list(dict.fromkeys(prefixed + close))[:n]
+
+
 def did_you_mean(name: str, candidates: Iterable[str]) -> str:
     """' (did you mean 'x'?)' for the closest candidate, or ''."""
-    candidates = list(candidates)
-    prefixed = sorted((c for c in candidates if c.startswith(name) and c != name), key=len)
-    close = prefixed[:1] or difflib.get_close_matches(name, candidates, n=1, cutoff=0.6)
+    close = close_matches(name, candidates)
     return f" (did you mean '{close[0]}'?)" if close else ""
 
 

@@ -10,6 +10,11 @@ from __future__ import annotations
 import math
 import re
 
+# The range of lengths robosim draws and places (length units): beyond it, masses,
+# inertias and float32 mesh files would overflow or lose every digit.
+LENGTH_LIMIT = 1e9
+MIN_SIZE = 1e-9  # the smallest extent, radius or height of a primitive; the smallest scale
+
 NUMBER_RE = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
 
 

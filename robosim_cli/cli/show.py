@@ -29,7 +29,7 @@ def show(file: Path, object_name: str, slots: tuple[str, ...], fmt: str) -> None
       robosim show robots/paper_robot.lsp arm4
       robosim show robots/paper_robot.lsp arm4 draw model_point --format json
     """
-    from ..language.inspect import describe_object, render_table
+    from ..language.describe import describe_object, render_table
     from ..language.program import load
 
     loaded = load(file)

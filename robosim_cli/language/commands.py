@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
+from ..numbers import LENGTH_LIMIT, MIN_SIZE
 from ..primitives import Box, Cone, Cylinder, Mesh, Point, Polyline, Primitive, Sphere
 from .printer import kind_of, to_lisp
 from .values import Drawing, LispError, Value, as_point, is_number
@@ -18,20 +19,33 @@ from .values import Drawing, LispError, Value, as_point, is_number
 def _point(cmd: str, v: Value) -> Point:
     point = as_point(v)
     if point is None:
-        raise LispError(f'"{cmd}" expects a point (x y z), got {to_lisp(v)} ({kind_of(v)})')
+        # To blame: the first coordinate that is no number, else the value itself.
+        bad = next((c for c in v if not is_number(c)), v) if isinstance(v, tuple) else v
+        raise LispError(f'"{cmd}" expects a point (x y z), got {to_lisp(v)} ({kind_of(v)})', bad)
+    if any(abs(c) > LENGTH_LIMIT for c in point):
+        raise LispError(f'"{cmd}" point {to_lisp(v)} is beyond ±{LENGTH_LIMIT:g} length units', v)
     return point
 
 
 def _positive(cmd: str, what: str, v: Value) -> float:
     if not is_number(v) or v <= 0:
-        raise LispError(f'"{cmd}" {what} must be a positive number, got {to_lisp(v)}')
-    return float(v)
+        raise LispError(f'"{cmd}" {what} must be a positive number, got {to_lisp(v)}', v)
+    return _size(cmd, what, float(v), v)
 
 
 def _length(cmd: str, what: str, v: Value) -> float:
     if not is_number(v) or v == 0:
-        raise LispError(f'"{cmd}" {what} must be a non-zero number, got {to_lisp(v)}')
-    return float(v)
+        raise LispError(f'"{cmd}" {what} must be a non-zero number, got {to_lisp(v)}', v)
+    return _size(cmd, what, float(v), v)
+
+
+def _size(cmd: str, what: str, x: float, v: Value) -> float:
+    if not MIN_SIZE <= abs(x) <= LENGTH_LIMIT:
+        raise LispError(
+            f'"{cmd}" {what} {to_lisp(v)} is outside {MIN_SIZE:g} .. {LENGTH_LIMIT:g} length units',
+            v,
+        )
+    return x
 
 
 def _arity(cmd: str, args: tuple, n: int, usage: str) -> None:
@@ -41,7 +55,14 @@ def _arity(cmd: str, args: tuple, n: int, usage: str) -> None:
 
 def _box(args: tuple) -> Primitive:
     _arity("box", args, 2, "two opposite corners")
-    return Box(_point("box", args[0]), _point("box", args[1]))
+    a, b = _point("box", args[0]), _point("box", args[1])
+    flat = [axis for axis, p, q in zip("xyz", a, b) if abs(q - p) < MIN_SIZE]
+    if flat:
+        raise LispError(
+            f'"box" corners {to_lisp(args[0])} and {to_lisp(args[1])} give no extent along '
+            f"{' and '.join(flat)}: a box needs two opposite corners"
+        )
+    return Box(a, b)
 
 
 def _axial(cls: type[Cylinder] | type[Cone]) -> Callable[[tuple], Primitive]:
@@ -100,10 +121,17 @@ MESH_SUFFIXES = (".stl", ".obj", ".dae", ".glb", ".gltf", ".ply")
 def make_mesh(args: tuple, folder: Path) -> Drawing:
     if not 1 <= len(args) <= 2 or not isinstance(args[0], str):
         raise LispError('mesh takes a file name and an optional scale: (mesh "part.stl" 0.001)')
-    path = (folder / args[0]).resolve()
+    name = args[0]
+    if "\0" in name or any(len(part) > 255 for part in Path(name).parts):
+        raise LispError(f"mesh file name {to_lisp(name)} cannot be a file name")
+    path = (folder / name).resolve()
     if path.suffix.lower() not in MESH_SUFFIXES:
-        raise LispError(f"mesh file {args[0]!r} is not one of {', '.join(MESH_SUFFIXES)}")
-    if not path.is_file():
+        raise LispError(f"mesh file {name!r} is not one of {', '.join(MESH_SUFFIXES)}")
+    try:
+        found = path.is_file()
+    except OSError as exc:  # a name the file system refuses (too long, ...)
+        raise LispError(f"mesh file {to_lisp(name)}: {exc.strerror}") from exc
+    if not found:
         raise LispError(f"mesh file not found: {path}")
     scale: Point = (1.0, 1.0, 1.0)
     if len(args) == 2:
@@ -114,4 +142,6 @@ def make_mesh(args: tuple, folder: Path) -> Drawing:
             scale = (float(s[0]), float(s[1]), float(s[2]))
         else:
             raise LispError(f"mesh scale must be a positive number or (sx sy sz), got {to_lisp(s)}")
+        if not all(MIN_SIZE <= c <= LENGTH_LIMIT for c in scale):
+            raise LispError(f"mesh scale {to_lisp(s)} is outside {MIN_SIZE:g} .. {LENGTH_LIMIT:g}")
     return Drawing((Mesh(path, scale),))

@@ -9,14 +9,17 @@ the network or the environment.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import Diagnostic, Note, Pos, did_you_mean, error
+from ..errors import Diagnostic, Note, Pos, close_matches, did_you_mean, error
+from ..primitives import Primitive
 from . import functions as F
 from .commands import make_command, make_mesh
 from .objects import ResolvedObject, SlotDef
+from .printer import MESSAGE_CHARS, to_lisp
 from .reader import Lst, Node, Num, Str, Sym
-from .values import NIL, Drawing, LispError, Symbol, T, Value
+from .values import NIL, Drawing, LispError, Symbol, T, Value, check_value
 
 MAX_DEPTH = 150  # nested evaluations; beyond it a located error, never RecursionError
 
@@ -50,20 +53,43 @@ class _Failed:
 
 
 def quote_value(node: Node) -> Value:
-    """A datum as data, unevaluated: names stay names."""
-    if isinstance(node, (Num, Str)):
-        return node.value
-    if isinstance(node, Sym):
-        return NIL if node.name == "nil" else Symbol(node.name)
-    return tuple(quote_value(i) for i in node.items)
+    """A datum as data, unevaluated: names stay names. Iterative: a datum nested
+    thousands of levels deep is still data."""
+    done: dict[int, Value] = {}
+    stack: list[tuple[Node, bool]] = [(node, False)]
+    while stack:
+        n, ready = stack.pop()
+        if isinstance(n, (Num, Str)):
+            done[id(n)] = n.value
+        elif isinstance(n, Sym):
+            done[id(n)] = NIL if n.name == "nil" else Symbol(n.name)
+        elif ready:
+            done[id(n)] = tuple(done[id(i)] for i in n.items)
+        else:
+            stack.append((n, True))
+            stack.extend((i, False) for i in n.items)
+    return done[id(node)]
+
+
+@dataclass
+class _Frame:
+    """One slot being evaluated: what it read with `the` and what it drew."""
+
+    obj: str
+    sd: SlotDef
+    reads: list[tuple[str, str, Value]] = field(default_factory=list)
+    drawn: list[Drawing] = field(default_factory=list)
 
 
 class Evaluator:
     def __init__(self, objects: dict[str, ResolvedObject]) -> None:
         self.objects = objects
         self._memo: dict[tuple[str, str], Value | _Failed] = {}
+        self._drawn: dict[tuple[str, str], list[Drawing]] = {}  # what each slot drew
         self._active: dict[tuple[str, str], Pos | None] = {}  # insertion-ordered chain
-        self._shared: dict[int, Value] = {}  # id(SlotDef) -> value, for slot-free values
+        # id(SlotDef) -> (value, drawn), for slot-free values
+        self._shared: dict[int, tuple[Value, list[Drawing]]] = {}
+        self._frames: list[_Frame] = []
         self._depth = 0
 
     # -- public -----------------------------------------------------------------
@@ -79,6 +105,21 @@ class Evaluator:
         if default is not None and slot not in self.objects[obj].slots:
             return default
         return self._slot(obj, slot, None)
+
+    def drawing(self, obj: str, slot: str) -> list[Primitive] | None:
+        """The primitives a draw-like slot makes: every `command` and `mesh` call its
+        evaluation ran, in order (as AutoCAD runs them), and the drawings its value
+        holds from elsewhere (`(the 'shape)`); None when it draws nothing and its
+        value is no drawing."""
+        value = self.value(obj, slot)
+        drawn = self._drawn.get((obj, slot), [])
+        held = _drawings_in(value)
+        if held is None and not drawn:
+            return None
+        out = [p for d in drawn for p in d.primitives]
+        own = {id(d) for d in drawn}
+        out += [p for d in held or () if id(d) not in own for p in d.primitives]
+        return out
 
     # -- slots --------------------------------------------------------------------
 
@@ -98,9 +139,11 @@ class Evaluator:
         # evaluate it once (a 10,000-object chain shares its template's constants).
         shared = self._shared.get(id(sd)) if sd.owner != obj else None
         if shared is not None:
-            self._memo[key] = shared
-            return shared
+            self._memo[key], self._drawn[key] = shared
+            return shared[0]
         self._active[key] = at
+        frame = _Frame(obj, sd)
+        self._frames.append(frame)
         try:
             v = self._eval(sd.value, obj)
         except LispError as exc:
@@ -113,10 +156,32 @@ class Evaluator:
             raise
         finally:
             del self._active[key]
+            self._frames.pop()
         self._memo[key] = v
+        if frame.drawn:
+            self._drawn[key] = frame.drawn
         if not reads_slots(sd.value):
-            self._shared[id(sd)] = v
+            self._shared[id(sd)] = (v, frame.drawn)
         return v
+
+    def _failure(self, exc: LispError, node: Lst, obj: str) -> EvalFailure:
+        """A located error for a failed call. In an inherited expression, the user's
+        slot that supplied the offending value is to blame: the error goes there,
+        the expression becomes a note."""
+        diag = error(str(exc), node.pos)
+        frame = self._frames[-1] if self._frames else None
+        if frame is not None and frame.sd.owner != obj and exc.value is not None:
+            blamed = _blame(frame.reads, exc.value, self.objects)
+            if blamed is not None:
+                o, s, v = blamed
+                sd = self.objects[o].slots[s]
+                note = Note(
+                    node.pos,
+                    f"in '{frame.sd.name}' of '{obj}', inherited from '{frame.sd.owner}'",
+                )
+                message = f"'{s}' of '{o}' is {to_lisp(v, MESSAGE_CHARS)}, but {exc}"
+                diag = error(message, sd.value.pos, note)
+        return EvalFailure(diag)
 
     def _in_context(self, diag: Diagnostic, obj: str, sd: SlotDef) -> Diagnostic:
         if sd.owner == obj:
@@ -136,8 +201,22 @@ class Evaluator:
         return error(f"slot depends on itself: {text}", at, *notes)
 
     def _missing_slot(self, obj: str, slot: str, at: Pos | None) -> Diagnostic:
-        hint = did_you_mean(slot, self.objects[obj].slots)
         od = self.objects[obj].definition
+        frame = self._frames[-1] if self._frames else None
+        if frame is not None and frame.obj == obj and frame.sd.owner != obj:
+            # An inherited expression reads a slot the user's object lacks: say so at
+            # the user's object, at its likely misspelling when it has one.
+            own = {n: sd for n, sd in self.objects[obj].slots.items() if sd.owner == obj}
+            close = close_matches(slot, own)
+            reader = f"'{frame.sd.name}' (inherited from '{frame.sd.owner}')"
+            message = f"'{obj}' has no slot '{slot}', which {reader} reads"
+            notes = [Note(at, f"'{frame.sd.name}' of '{frame.sd.owner}' reads '{slot}' here")]
+            if close:
+                typo = own[close[0]]
+                message += f"; its slot '{close[0]}' looks like a misspelling of '{slot}'"
+                return error(message, typo.pos, *notes)
+            return error(message, od.pos, *notes)
+        hint = did_you_mean(slot, self.objects[obj].slots)
         return error(
             f"'{obj}' has no slot '{slot}'{hint}", at, Note(od.pos, f"'{obj}' is defined here")
         )
@@ -166,32 +245,30 @@ class Evaluator:
                 name = head.name
                 if name in SPECIAL_FORMS:
                     return self._special(name, node, obj)
-                fn = F.FUNCTIONS.get(name)
-                if fn is not None:
+                if name in F.FUNCTIONS:
                     args = [self._eval(a, obj) for a in items[1:]]
-                    return self._call(name, fn, args, node)
+                    return self._call(name, args, node, obj)
             # A literal list: its elements are evaluated, names stay names.
-            return tuple(self._eval(i, obj) for i in items)
+            value = tuple(self._eval(i, obj) for i in items)
+            self._checked(value, "list", node, obj)
+            return value
         finally:
             self._depth -= 1
 
-    def _call(self, name: str, fn, args: list[Value], node: Lst) -> Value:
-        func, lo, hi = fn
-        if len(args) < lo or (hi is not None and len(args) > hi):
-            want = f"{lo}" if lo == hi else (f"at least {lo}" if hi is None else f"{lo} to {hi}")
-            raise EvalFailure(
-                error(f"'{name}' takes {want} argument(s), got {len(args)}", node.pos)
-            )
+    def _call(self, name: str, args: list[Value], node: Lst, obj: str) -> Value:
+        """Every built-in call: guarded, its result validated at any depth."""
         try:
-            result = func(*args)
+            result = F.apply(name, args)
         except LispError as exc:
-            raise EvalFailure(error(str(exc), node.pos)) from exc
-        except (OverflowError, ValueError) as exc:
-            # math's own domain and range errors, e.g. (sin 1e308) or a huge (fix x)
-            raise EvalFailure(error(f"'{name}': {exc}", node.pos)) from exc
-        if isinstance(result, (int, float)) and abs(result) > F.NUMBER_LIMIT:
-            raise EvalFailure(error(f"'{name}' gave a number too large", node.pos))
+            raise self._failure(exc, node, obj) from exc
+        self._checked(result, f"'{name}'", node, obj)
         return result
+
+    def _checked(self, value: Value, what: str, node: Lst, obj: str) -> None:
+        try:
+            check_value(value)
+        except LispError as exc:
+            raise EvalFailure(error(f"{what} gave {exc}", node.pos)) from exc
 
     def _special(self, name: str, node: Lst, obj: str) -> Value:
         args = node.items[1:]
@@ -233,23 +310,24 @@ class Evaluator:
         values = tuple(self._eval(a, obj) for a in args)
         try:
             if name == "command":
-                drawing = make_command(values)
+                made = make_command(values)
             else:
-                drawing = make_mesh(values, Path(node.pos.file).parent)
+                made = make_mesh(values, Path(node.pos.file).parent)
         except LispError as exc:
-            raise EvalFailure(error(str(exc), node.pos)) from exc
+            raise self._failure(exc, node, obj) from exc
         # Remember where each primitive was drawn, for later messages.
-        return Drawing(tuple(p.located(node.pos) for p in drawing.primitives))
+        drawing = Drawing(tuple(p.located(node.pos) for p in made.primitives))
+        if self._frames:
+            self._frames[-1].drawn.append(drawing)
+        return drawing
 
     def _progn(self, args: tuple[Node, ...], obj: str) -> Value:
-        # A draw slot's (progn (command ...) (command ...)) keeps every primitive,
-        # not only the last value as plain progn would.
+        """AutoLISP's progn: every form in turn, the last one's value. (A draw slot's
+        commands are collected as they run: see `drawing`.)"""
         out: Value = NIL
-        drawn: list = []
         for a in args:
             out = self._eval(a, obj)
-            drawn.extend(drawing_primitives(out) or ())
-        return Drawing(tuple(drawn)) if drawn else out
+        return out
 
     def _the(self, args: tuple[Node, ...], node: Lst, obj: str) -> Value:
         if not 1 <= len(args) <= 2:
@@ -263,7 +341,10 @@ class Evaluator:
             if target not in self.objects:
                 hint = did_you_mean(target, self.objects)
                 raise EvalFailure(error(f"unknown object '{target}'{hint}", args[1].pos))
-        return self._slot(target, slot, node.pos)
+        value = self._slot(target, slot, node.pos)
+        if self._frames:
+            self._frames[-1].reads.append((target, slot, value))
+        return value
 
     @staticmethod
     def _name(v: Value, what: str, node: Lst) -> str:
@@ -286,16 +367,45 @@ def reads_slots(node: Node) -> bool:
     return False
 
 
-def drawing_primitives(v: Value) -> list | None:
-    """The primitives in a draw value (a drawing, or lists of drawings), else None."""
-    if isinstance(v, Drawing):
-        return list(v.primitives)
-    if isinstance(v, tuple) and v:
-        out: list = []
-        for x in v:
-            sub = drawing_primitives(x)
-            if sub is None:
-                return None
-            out.extend(sub)
-        return out
+def _drawings_in(v: Value) -> list[Drawing] | None:
+    """The drawings in a value (a drawing, or lists of drawings), else None. Iterative."""
+    out: list[Drawing] = []
+    stack = [v]
+    while stack:
+        x = stack.pop()
+        if isinstance(x, Drawing):
+            out.append(x)
+        elif isinstance(x, tuple) and x:
+            stack.extend(reversed(x))
+        else:
+            return None
+    return out
+
+
+def _blame(
+    reads: list[tuple[str, str, Value]], bad: Value, objects: dict[str, ResolvedObject]
+) -> tuple[str, str, Value] | None:
+    """The slot read by a failing expression that supplied `bad`: one whose value is
+    `bad`, else one whose value is part of it; a user's slot, not the prelude's."""
+    user = [
+        r for r in reads if not objects[objects[r[0]].slots[r[1]].owner].definition.from_prelude
+    ]
+    for o, s, v in user:
+        if type(v) is type(bad) and v == bad:
+            return o, s, v
+    for o, s, v in user:
+        if _contains(bad, v):
+            return o, s, v
     return None
+
+
+def _contains(container: Value, part: Value, budget: int = 10_000) -> bool:
+    stack = [container]
+    while stack and budget > 0:
+        budget -= 1
+        x = stack.pop()
+        if type(x) is type(part) and x == part:
+            return True
+        if isinstance(x, tuple):
+            stack.extend(x)
+    return False

@@ -9,28 +9,27 @@ drawing commands (`command`, `mesh`) in commands.py.
 from __future__ import annotations
 
 import math
-import sys
 from collections.abc import Callable
 
 from .printer import kind_of, to_lisp
-from .values import NIL, LispError, Symbol, T, Value, is_number
+from .values import NIL, LispError, Symbol, T, Value, check_value, is_number
 
 
 def _num(fn: str, v: Value) -> int | float:
     if not is_number(v):
-        raise LispError(f"'{fn}' expects numbers, got {to_lisp(v)} ({kind_of(v)})")
+        raise LispError(f"'{fn}' expects numbers, got {to_lisp(v)} ({kind_of(v)})", v)
     return v
 
 
 def _lst(fn: str, v: Value) -> tuple:
     if not isinstance(v, tuple):
-        raise LispError(f"'{fn}' expects a list, got {to_lisp(v)} ({kind_of(v)})")
+        raise LispError(f"'{fn}' expects a list, got {to_lisp(v)} ({kind_of(v)})", v)
     return v
 
 
 def _int(fn: str, v: Value) -> int:
     if not isinstance(v, int) or isinstance(v, bool):
-        raise LispError(f"'{fn}' expects an integer, got {to_lisp(v)} ({kind_of(v)})")
+        raise LispError(f"'{fn}' expects an integer, got {to_lisp(v)} ({kind_of(v)})", v)
     return v
 
 
@@ -73,7 +72,6 @@ def _sub(*args):
 
 
 _INT_LIMIT = 2**1023  # beyond a double's range: reject, so no program can build huge ints
-NUMBER_LIMIT = sys.float_info.max
 
 
 def _mul(*args):
@@ -110,11 +108,11 @@ def _rem(*args):
     for n in nums[1:]:
         if n == 0:
             raise LispError("division by zero in 'rem'")
-        out = (
-            math.fmod(out, n)
-            if not (isinstance(out, int) and isinstance(n, int))
-            else (int(math.fmod(out, n)))
-        )
+        if isinstance(out, int) and isinstance(n, int):
+            r = abs(out) % abs(n)  # exact; the sign of the dividend, as AutoLISP's rem
+            out = r if out >= 0 else -r
+        else:
+            out = math.fmod(out, n)
     return out
 
 
@@ -189,8 +187,17 @@ def _unary(fn: str, f: Callable[[float], float]):
 def _comparable(fn: str, args):
     if all(is_number(a) for a in args) or all(isinstance(a, str) for a in args):
         return args
-    bad = next(a for a in args if not (is_number(a) or isinstance(a, str)))
-    raise LispError(f"'{fn}' compares numbers or strings, got {to_lisp(bad)} ({kind_of(bad)})")
+    for a in args:
+        if not (is_number(a) or isinstance(a, str)):
+            message = f"'{fn}' compares numbers or strings, got {to_lisp(a)} ({kind_of(a)})"
+            raise LispError(message, a)
+    first = args[0]
+    other = next(a for a in args if isinstance(a, str) != isinstance(first, str))
+    raise LispError(
+        f"'{fn}' compares numbers with numbers or strings with strings, got "
+        f"{to_lisp(first)} ({kind_of(first)}) and {to_lisp(other)} ({kind_of(other)})",
+        other,
+    )
 
 
 def _chain(fn: str, op):
@@ -239,7 +246,7 @@ def _append(*args):
 def _strcat(*args):
     for a in args:
         if not isinstance(a, str):
-            raise LispError(f"'strcat' expects strings, got {to_lisp(a)} ({kind_of(a)})")
+            raise LispError(f"'strcat' expects strings, got {to_lisp(a)} ({kind_of(a)})", a)
     return "".join(args)
 
 
@@ -248,9 +255,30 @@ def _mapcar(fn, *lists):
         raise LispError(f"'mapcar' needs a quoted built-in function such as '+, got {to_lisp(fn)}")
     if not lists:
         raise LispError("'mapcar' needs at least one list")
-    f = FUNCTIONS[fn.name][0]
     cols = [_lst("mapcar", x) for x in lists]
-    return tuple(f(*row) for row in zip(*cols))
+    out = []
+    for row in zip(*cols):
+        value = apply(fn.name, list(row))
+        check_value(value)
+        out.append(value)
+    return tuple(out)
+
+
+def apply(name: str, args: list[Value]) -> Value:
+    """Call the built-in `name`: its arity from the table, then the function; every
+    failure (AutoLISP's own, and Python's arithmetic, value and type errors from a
+    helper) becomes a LispError. The one path for every built-in call."""
+    func, lo, hi = FUNCTIONS[name]
+    if len(args) < lo or (hi is not None and len(args) > hi):
+        want = f"{lo}" if lo == hi else (f"at least {lo}" if hi is None else f"{lo} to {hi}")
+        raise LispError(f"'{name}' takes {want} argument(s), got {len(args)}")
+    try:
+        return func(*args)
+    except LispError:
+        raise
+    except (ArithmeticError, ValueError, TypeError) as exc:
+        # math's own domain and range errors, e.g. (sin 1e308) or a huge (fix x)
+        raise LispError(f"'{name}': {exc}") from exc
 
 
 # name -> (function, min args, max args or None)

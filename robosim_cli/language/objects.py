@@ -165,6 +165,10 @@ def _collect(
             diags.add(error("expected an object definition (NAME (SLOT VALUE) ...)", form.pos))
             continue
         head = form.items[0]
+        if any(ord(c) < 32 or ord(c) == 127 for c in head.name):
+            shown = head.name.encode("unicode_escape").decode("ascii")
+            diags.add(error(f"object name '{shown}' holds a control character", head.pos))
+            continue
         slots: dict[str, SlotDef] = {}
         for item in form.items[1:]:
             sd = _slot(item, head.name, diags)

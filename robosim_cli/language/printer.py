@@ -23,10 +23,49 @@ def kind_of(v: Value) -> str:
     return "nil" if v == NIL else "a list"
 
 
-def to_lisp(v: Value) -> str:
-    """A value printed back as the language writes it."""
-    if isinstance(v, tuple):
-        return "nil" if not v else "(" + " ".join(to_lisp(x) for x in v) + ")"
+MESSAGE_CHARS = 240  # a value quoted in a message is cut here, with "..."
+
+
+def to_lisp(v: Value, max_chars: int | None = MESSAGE_CHARS) -> str:
+    """A value printed back as the language writes it; iterative, and cut after
+    `max_chars` characters (None: in full; values are bounded in size anyway)."""
+    out: list[str] = []
+    length = 0
+    stack: list[object] = [v]
+    while stack:
+        x = stack.pop()
+        if isinstance(x, _Text):
+            piece = x.text
+        elif isinstance(x, tuple):
+            if not x:
+                piece = "nil"
+            else:
+                stack.append(_CLOSE)
+                for k in range(len(x) - 1, -1, -1):
+                    stack.append(x[k])
+                    if k:
+                        stack.append(_SPACE)
+                piece = "("
+        else:
+            piece = _atom(x)  # type: ignore[arg-type]
+        out.append(piece)
+        length += len(piece)
+        if max_chars is not None and length > max_chars:
+            return "".join(out)[:max_chars] + "..."
+    return "".join(out)
+
+
+class _Text:
+    __slots__ = ("text",)
+
+    def __init__(self, text: str) -> None:
+        self.text = text
+
+
+_CLOSE, _SPACE = _Text(")"), _Text(" ")
+
+
+def _atom(v: Value) -> str:
     if isinstance(v, str):
         escaped = v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
         return '"' + escaped.replace("\t", "\\t") + '"'
@@ -38,10 +77,20 @@ def to_lisp(v: Value) -> str:
 
 
 def to_json(v: Value) -> object:
-    if isinstance(v, tuple):
-        return [to_json(x) for x in v]
-    if isinstance(v, Symbol):
-        return {"name": v.name}
-    if isinstance(v, Drawing):
-        return [p.to_json() for p in v.primitives]
-    return v
+    """A value as JSON data: lists, numbers, strings, {"name": ...} for names, and
+    the primitives of drawings. Iterative."""
+    root: list[object] = []
+    stack: list[tuple[Value, list[object]]] = [(v, root)]
+    while stack:
+        x, into = stack.pop()
+        if isinstance(x, tuple):
+            items: list[object] = []
+            into.append(items)
+            stack.extend((c, items) for c in reversed(x))
+        elif isinstance(x, Symbol):
+            into.append({"name": x.name})
+        elif isinstance(x, Drawing):
+            into.append([p.to_json() for p in x.primitives])
+        else:
+            into.append(x)
+    return root[0]

@@ -292,16 +292,40 @@ def _innermost_unclosed(text: str) -> tuple[int, int] | None:
     return stack[-1] if stack else None
 
 
-def to_text(node: Node) -> str:
-    """Print a node back as source (used by `show` and in messages)."""
-    if isinstance(node, Num):
-        return repr(node.value)
-    if isinstance(node, Str):
-        return '"' + node.value.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(node, Sym):
-        return node.name
-    items = node.items
-    if len(items) == 2 and isinstance(items[0], Sym) and items[0].name == "quote":
-        if items[0].pos == node.pos:
-            return "'" + to_text(items[1])
-    return "(" + " ".join(to_text(i) for i in items) + ")"
+TEXT_CHARS = 240  # a datum quoted in a message is cut here, with "..."
+
+
+def to_text(node: Node, max_chars: int | None = TEXT_CHARS) -> str:
+    """Print a node back as source (used by `show` and in messages); iterative, and
+    cut after `max_chars` characters (None: in full)."""
+    out: list[str] = []
+    length = 0
+    stack: list[Node | str] = [node]
+    while stack:
+        n = stack.pop()
+        if isinstance(n, str):
+            piece = n
+        elif isinstance(n, Num):
+            piece = repr(n.value)
+        elif isinstance(n, Str):
+            piece = '"' + n.value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+        elif isinstance(n, Sym):
+            piece = n.name
+        else:
+            items = n.items
+            quote = items[0] if len(items) == 2 else None
+            if isinstance(quote, Sym) and quote.name == "quote" and quote.pos == n.pos:
+                stack.append(items[1])
+                piece = "'"
+            else:
+                stack.append(")")
+                for k in range(len(items) - 1, -1, -1):
+                    stack.append(items[k])
+                    if k:
+                        stack.append(" ")
+                piece = "("
+        out.append(piece)
+        length += len(piece)
+        if max_chars is not None and length > max_chars:
+            return "".join(out)[:max_chars] + "..."
+    return "".join(out)

@@ -63,12 +63,15 @@ def rotation(obj: str, reader: SlotReader) -> Point:
 
 
 def base_joint(root: str, reader: SlotReader, names: set[str]) -> JointSpec | None:
-    """The fixed joint from a `world` link that carries a placed root, if it is placed."""
+    """The fixed joint from a `world` link that carries a placed root, if it is placed.
+    Its link and joint names are ones no object of the program has."""
     xyz = reader.point(root, "model_point")
     rpy = rotation(root, reader)
     if not any(xyz) and not any(rpy):
         return None
-    world = WORLD_LINK if WORLD_LINK not in names else f"{WORLD_LINK}_"
+    world = WORLD_LINK
+    while world in names or f"{world}_to_{root}" in names:
+        world += "_"
     return JointSpec(
         name=f"{world}_to_{root}", type="fixed", parent=world, child=root, xyz=xyz, rpy=rpy
     )
@@ -83,7 +86,8 @@ def joint(obj: str, parent: str, reader: SlotReader) -> JointSpec:
     axis = (0.0, 0.0, 1.0)
     a = reader.numbers(obj, "axis", (3,)) if jtype != "fixed" else None
     if a is not None:
-        norm = math.sqrt(sum(x * x for x in a))
+        biggest = max(abs(x) for x in a)  # scaled first: (1e200 0 0) has a norm too
+        norm = math.sqrt(sum((x / biggest) ** 2 for x in a)) * biggest if biggest else 0.0
         if norm < 1e-12:
             reader.bad(obj, "axis", f"'axis' of '{obj}' is zero; a joint needs a direction")
         else:
@@ -185,6 +189,7 @@ def mimic(obj: str, reader: SlotReader, movable: dict[str, str]) -> Mimic | None
         return None
     factor = float(nums[0]) if nums else 1.0
     offset = float(nums[1]) if len(nums) > 1 else 0.0
-    if movable[other] in ("revolute", "continuous"):
-        offset = math.radians(offset)  # degrees, like every angle in a program
+    if movable.get(obj) in ("revolute", "continuous"):
+        # URDF's offset is in the follower's unit: degrees in a program for a turning one
+        offset = math.radians(offset)
     return other, factor, offset

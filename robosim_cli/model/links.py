@@ -7,7 +7,7 @@ import difflib
 from dataclasses import dataclass
 
 from ..errors import Pos, did_you_mean, warning
-from ..language.evaluator import FUNCTION_NAMES, drawing_primitives
+from ..language.evaluator import FUNCTION_NAMES
 from ..language.objects import STRUCTURAL_SLOTS, ResolvedObject
 from ..language.printer import to_lisp
 from ..language.reader import Lst, Sym
@@ -73,10 +73,9 @@ def evaluate_all(ro: ResolvedObject, reader: SlotReader) -> None:
 
 def link(obj: str, reader: SlotReader, meshes: MeshLoader) -> LinkSpec:
     primitives: tuple[Primitive, ...] = ()
-    v = reader.raw(obj, "draw")
+    v, prims = reader.drawing(obj, "draw")
     drawn_ok = v is not None or not reader.has(obj, "draw")
-    if v is not None and v != NIL:
-        prims = drawing_primitives(v)
+    if v is not None and (v != NIL or prims):
         if prims is None:
             hint = ""
             sd = reader.slot_def(obj, "draw")

@@ -39,13 +39,49 @@ class MeshCache:
         return [Shape(v.vertices * s, v.faces, None, v.rgba) for v in self._cache[path]]
 
 
+def _check_stl(path: Path) -> None:
+    """A binary STL says how many triangles it holds: the file's size must agree
+    (trimesh reads any bytes as some triangles; Pinocchio's loader then refuses them)."""
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(84)
+        size = path.stat().st_size
+    except OSError as exc:
+        raise InputError(f"cannot read mesh {path}: {exc.strerror}") from exc
+    if head[:5].lower() == b"solid" and b"\0" not in head:
+        return  # ASCII STL: trimesh's parser checks it
+    if len(head) < 84 or size != 84 + 50 * int.from_bytes(head[80:84], "little"):
+        raise InputError(
+            f"cannot read mesh {path}: not a valid STL file (its size does not match the "
+            "triangle count of a binary STL, and it is not ASCII STL)"
+        )
+
+
+# What trimesh's loaders raise on a file they cannot parse (each parser fails with
+# whatever it hit first).
+_PARSE_ERRORS = (
+    ValueError,
+    OSError,
+    KeyError,
+    IndexError,
+    TypeError,
+    AttributeError,
+    NotImplementedError,
+    EOFError,
+    UnicodeDecodeError,
+)
+
+
 def _load_mesh_file(path: Path) -> list[Shape]:
+    import struct
+
     import trimesh
 
+    if path.suffix.lower() == ".stl":
+        _check_stl(path)
     try:
         loaded = trimesh.load(path)  # merges duplicate vertices: STL files repeat them per face
-    except (ValueError, OSError, KeyError, IndexError, TypeError, AttributeError) as exc:
-        # trimesh's loaders fail with whatever their parser hit; say what it means
+    except (*_PARSE_ERRORS, struct.error) as exc:
         raise InputError(f"cannot read mesh {path}: not a valid {path.suffix} file") from exc
     if isinstance(loaded, trimesh.Scene):
         meshes = [g for g in loaded.dump(concatenate=False) if isinstance(g, trimesh.Trimesh)]
@@ -60,6 +96,8 @@ def _load_mesh_file(path: Path) -> list[Shape]:
     ]
     if not parts:
         raise InputError(f"cannot read mesh {path}: it holds no triangles")
+    if not all(np.all(np.isfinite(p.vertices)) for p in parts):
+        raise InputError(f"cannot read mesh {path}: it has vertices that are not finite")
     return parts
 
 

@@ -13,7 +13,6 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..errors import CompileError, error, warning
-from ..language.evaluator import drawing_primitives
 from ..language.printer import to_lisp
 from ..language.values import NIL
 from ..primitives import MeshLoader, Point, Primitive
@@ -22,6 +21,8 @@ from .inertia import body_properties
 from .slots import SlotReader
 
 DEFAULT_DENSITY = 1000.0
+MAX_DENSITY = 1e9  # kg/m^3; osmium has 22,590
+MAX_MASS = 1e30  # kg, and kg·m^2 for inertias: every product stays a finite double
 
 
 def link_inertial(
@@ -35,7 +36,7 @@ def link_inertial(
     """The link's mass properties with the centre of mass in its frame J.
 
     `drawn_ok` is False when the draw slot already failed: no second message then."""
-    density = reader.number(obj, "density", DEFAULT_DENSITY)
+    density = reader.number(obj, "density", DEFAULT_DENSITY, MAX_DENSITY)
     if density <= 0:
         reader.bad(obj, "density", f"'density' of '{obj}' must be positive, got {density:g}")
         density = DEFAULT_DENSITY
@@ -53,7 +54,7 @@ def link_inertial(
         body = None
         drawn_ok = False
     has_mass, has_inertia = reader.has(obj, "mass"), reader.has(obj, "inertia")
-    mass = reader.number(obj, "mass", 0.0) if has_mass else None
+    mass = reader.number(obj, "mass", 0.0, MAX_MASS) if has_mass else None
     if mass is not None and mass <= 0:
         reader.bad(obj, "mass", f"'mass' of '{obj}' must be positive, got {mass:g}")
         mass = None
@@ -73,6 +74,9 @@ def link_inertial(
     inertia = _given_inertia(obj, reader)
     if inertia is not None:
         body = MassProperties(body.mass, body.com, inertia)
+    if not _finite(body):  # e.g. a huge (mass M) scaling a large computed inertia
+        reader.report(error(f"the mass properties of '{obj}' overflow", reader.where(obj)))
+        body = placeholder()
     com = reader.numbers(obj, "com", (3,))
     if com is not None:
         body = MassProperties(body.mass, np.asarray(com, float), body.inertia)
@@ -80,9 +84,18 @@ def link_inertial(
     return MassProperties(body.mass, body.com - np.asarray(local_point, float), body.inertia)
 
 
+def _finite(body: MassProperties) -> bool:
+    with np.errstate(all="ignore"):
+        return bool(
+            np.isfinite(body.mass)
+            and np.all(np.isfinite(body.inertia))
+            and np.all(np.abs(body.inertia) <= MAX_MASS * 1e30)
+        )
+
+
 def _given_inertia(obj: str, reader: SlotReader) -> np.ndarray | None:
     """(ixx iyy izz) or URDF's (ixx ixy ixz iyy iyz izz), about the centre of mass."""
-    values = reader.numbers(obj, "inertia", (3, 6))
+    values = reader.numbers(obj, "inertia", (3, 6), MAX_MASS)
     if values is None:
         return None
     if len(values) == 3:
@@ -90,7 +103,8 @@ def _given_inertia(obj: str, reader: SlotReader) -> np.ndarray | None:
     else:
         ixx, ixy, ixz, iyy, iyz, izz = values
         tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-    problem = inertia_problem(tensor)
+    with np.errstate(all="ignore"):
+        problem = inertia_problem(tensor)
     if problem is not None:
         reader.bad(obj, "inertia", f"the 'inertia' of '{obj}' {problem}")
         return None
@@ -103,10 +117,9 @@ def link_collisions(
     """Collision geometry in D: the visuals by default, or the `collision` slot's drawing."""
     if not reader.has(obj, "collision"):
         return tuple(p for p in primitives if not p.lines_only)
-    v = reader.raw(obj, "collision")
-    if v is None or v == NIL:
+    v, prims = reader.drawing(obj, "collision")
+    if v is None or (v == NIL and not prims):
         return ()
-    prims = drawing_primitives(v)
     if prims is None:
         reader.bad(
             obj,

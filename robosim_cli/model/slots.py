@@ -8,7 +8,8 @@ from ..language.evaluator import EvalFailure, Evaluator
 from ..language.objects import ResolvedObject, SlotDef
 from ..language.printer import to_lisp
 from ..language.values import NIL, Value, as_point, is_number
-from ..primitives import Point
+from ..numbers import LENGTH_LIMIT
+from ..primitives import Point, Primitive
 
 
 class SlotReader:
@@ -67,14 +68,29 @@ class SlotReader:
             self.report(exc.diagnostic)
             return None
 
-    def number(self, obj: str, slot: str, default: float) -> float:
+    def drawing(self, obj: str, slot: str) -> tuple[Value | None, list[Primitive] | None]:
+        """(value, primitives) of a draw-like slot: value None when absent or failed
+        (reported); primitives None when the slot draws nothing and holds no drawing."""
+        if not self.ev.has(obj, slot):
+            return None, None
+        try:
+            return self.ev.value(obj, slot), self.ev.drawing(obj, slot)
+        except EvalFailure as exc:
+            self.report(exc.diagnostic)
+            return None, None
+
+    def number(self, obj: str, slot: str, default: float, limit: float = LENGTH_LIMIT) -> float:
+        """A number within ±`limit` (every number robosim places, sizes or turns by)."""
         v = self.raw(obj, slot)
         if v is None or v == NIL:
             return default
         if not is_number(v):
             self.bad(obj, slot, f"'{slot}' of '{obj}' must be a number, got {to_lisp(v)}")
             return default
-        return float(v)  # type: ignore[arg-type]
+        if abs(v) > limit:
+            self.bad(obj, slot, f"'{slot}' of '{obj}' is {to_lisp(v)}, beyond ±{limit:g}")
+            return default
+        return float(v)
 
     def point(self, obj: str, slot: str) -> Point:
         v = self.raw(obj, slot)
@@ -84,13 +100,22 @@ class SlotReader:
         if point is None:
             self.bad(obj, slot, f"'{slot}' of '{obj}' must be a point (x y z), got {to_lisp(v)}")
             return (0.0, 0.0, 0.0)
+        if any(abs(c) > LENGTH_LIMIT for c in point):
+            message = f"'{slot}' of '{obj}' is beyond ±{LENGTH_LIMIT:g} length units"
+            self.bad(obj, slot, message)
+            return (0.0, 0.0, 0.0)
         return point
 
-    def numbers(self, obj: str, slot: str, n: tuple[int, ...]) -> tuple[float, ...] | None:
+    def numbers(
+        self, obj: str, slot: str, n: tuple[int, ...], limit: float = LENGTH_LIMIT
+    ) -> tuple[float, ...] | None:
         v = self.raw(obj, slot)
         if v is None:
             return None
         if isinstance(v, tuple) and len(v) in n and all(is_number(c) for c in v):
+            if any(abs(c) > limit for c in v):
+                self.bad(obj, slot, f"'{slot}' of '{obj}' has a number beyond ±{limit:g}")
+                return None
             return tuple(float(c) for c in v)
         counts = " or ".join(str(k) for k in n)
         self.bad(

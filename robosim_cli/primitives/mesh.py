@@ -38,8 +38,13 @@ class Mesh(Primitive):
             np.vstack([p.faces + o for p, o in zip(parts, offsets)]),
         )
         if not tm.is_volume:
-            tm = tm.convex_hull
-        if tm.volume <= 0:
+            from scipy.spatial import QhullError
+
+            try:
+                tm = tm.convex_hull
+            except (QhullError, ValueError):  # flat or a few triangles: no volume at all
+                return None
+        if not tm.volume > 0:
             return None
         tm.density = density
         return MassProperties(

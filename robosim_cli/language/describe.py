@@ -41,7 +41,7 @@ class ObjectReport:
                 s.name: {
                     "value": None if s.value is None else to_json(s.value),
                     "needs": s.needs,
-                    "text": None if s.value is None else to_lisp(s.value),
+                    "text": None if s.value is None else to_lisp(s.value, None),
                     "expression": s.source,
                     "from": s.owner,
                     "own": s.owner == self.name,
@@ -97,11 +97,11 @@ def describe_object(loaded: LoadedProgram, name: str, wanted: tuple[str, ...]) -
                     # (box0's draw needs a width): show the expression, not an error.
                     needs = exc.missing[1]
                     report.slots.append(
-                        SlotReport(slot, None, to_text(sd.value), sd.owner, sd.pos, needs)
+                        SlotReport(slot, None, to_text(sd.value, None), sd.owner, sd.pos, needs)
                     )
                     continue
                 report.failures.append(exc.diagnostic)
-        report.slots.append(SlotReport(slot, value, to_text(sd.value), sd.owner, sd.pos))
+        report.slots.append(SlotReport(slot, value, to_text(sd.value, None), sd.owner, sd.pos))
     return report
 
 
@@ -113,7 +113,7 @@ def render_table(report: ObjectReport) -> str:
         if s.needs is not None:
             value = f"{s.source}   ; needs '{s.needs}'"
         else:
-            value = "<error>" if s.value is None else to_lisp(s.value)
+            value = "<error>" if s.value is None else to_lisp(s.value, None)
         origin = "own" if s.owner == report.name else f"from {s.owner}"
         rows.append((s.name, value, f"{origin}  {s.pos.file}:{s.pos.line}"))
     w0 = max((len(r[0]) for r in rows), default=4)
