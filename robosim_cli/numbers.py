@@ -1,8 +1,9 @@
 """Numbers as people type them and as robosim writes them.
 
 Parsing: plain ASCII decimals only (Python's float() would also take '1_0' and
-other scripts' digits). Writing: `num`/`vec` for URDF attributes, `fixed` for
-aligned tables.
+other scripts' digits). Writing: `num`/`vec` give every number in the shortest
+form that reads back to the same double (URDF attributes); `fixed_decimals` is
+for aligned tables.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import re
 LENGTH_LIMIT = 1e9
 MIN_SIZE = 1e-9  # the smallest extent, radius or height of a primitive; the smallest scale
 
-NUMBER_RE = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
+NUMBER_RE = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?")  # no two parts share digits
 
 
 def parse_number(text: str) -> float | None:
@@ -28,10 +29,13 @@ def parse_number(text: str) -> float | None:
 
 
 def num(x: float) -> str:
-    """A float in 15 significant digits (hides 0.1 - 0.09 noise), no '-0'."""
-    if x == 0 or abs(x) < 1e-15:
+    """The shortest text that reads back to the same double (Python's repr), without a
+    trailing ".0"; "0" for both zeros."""
+    x = float(x)
+    if x == 0:
         return "0"
-    return format(float(x), ".15g")
+    text = repr(x)
+    return text[:-2] if text.endswith(".0") else text
 
 
 def vec(v) -> str:

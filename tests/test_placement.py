@@ -93,11 +93,11 @@ def test_urdf_rpy_is_rotatex_rotatey_rotatez(compile_text):
     text = compile_text(PLACED).urdf.text
     import math
 
-    rpy = [format(math.radians(a), ".15g") for a in (60, -25, 40)]
+    rpy = [repr(math.radians(a)) for a in (60, -25, 40)]  # shortest round-trip form
     assert f'rpy="{rpy[0]} {rpy[1]} {rpy[2]}"' in text
 
 
-def test_geometry_is_drawn_in_d(compile_text):
+def test_geometry_is_drawn_in_d(compile_text, tmp_path):
     """Box corners in the world equal D_O applied to the drawn corners."""
     import yourdfpy
 
@@ -105,19 +105,12 @@ def test_geometry_is_drawn_in_d(compile_text):
     link = next(link for link in compiled.robot.links if link.name == "link1")
     assert link.primitives[0].corner2 == (0.2, 0.2, 2.0)
     # The URDF visual origin is the box centre in J: (0.1 0.1 1) - local_point.
-    urdf = yourdfpy.URDF.load(str(_write(compiled)), load_meshes=False)
+    path = tmp_path / "r.urdf"
+    path.write_text(compiled.urdf.text)
+    urdf = yourdfpy.URDF.load(str(path), load_meshes=False)
     visual = urdf.link_map["link1"].visuals[0]
     np.testing.assert_allclose(visual.origin[:3, 3], [0.0, 0.0, 1.0], atol=1e-12)
     np.testing.assert_allclose(visual.geometry.box.size, [0.2, 0.2, 2.0])
-
-
-def _write(compiled):
-    import tempfile
-    from pathlib import Path
-
-    path = Path(tempfile.mkdtemp()) / "r.urdf"
-    path.write_text(compiled.urdf.text)
-    return path
 
 
 def test_joint_defaults_and_types(compile_text):
