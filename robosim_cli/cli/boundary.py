@@ -2,11 +2,15 @@
 and the one place diagnostics and notes are printed (on stderr).
 
 Exit codes follow click: 1 for bad input (`RobosimError`), 2 for usage errors
-(click's own `UsageError`s, raised by the commands for option combinations).
+(click's own `UsageError`s, raised by the commands for option combinations),
+3 for an internal error (any other exception: a bug, reported as one).
 """
 
 from __future__ import annotations
 
+import os
+import sys
+import traceback
 from collections.abc import Iterable
 
 import click
@@ -27,6 +31,9 @@ def note(message: str) -> None:
     click.echo(f"note: {message}", err=True)
 
 
+INTERNAL_ERROR = 3  # a bug of robosim's, not the user's input
+
+
 class RobosimGroup(click.Group):
     def invoke(self, ctx: click.Context):
         try:
@@ -38,3 +45,19 @@ class RobosimGroup(click.Group):
             if errors > 1:
                 click.echo(f"{errors} errors", err=True)
             ctx.exit(exc.exit_code)
+        except (click.ClickException, click.exceptions.Exit, click.Abort):
+            raise  # usage errors (exit 2) and click's own exits
+        except BrokenPipeError:
+            # The reader of our output went away (robosim ... | head): nothing to say.
+            sys.stderr.close()
+            ctx.exit(1)
+        except Exception as exc:  # the last net: whatever escaped is a bug, said plainly
+            if os.environ.get("ROBOSIM_DEBUG") == "1":
+                traceback.print_exc()
+            click.echo(f"internal error: {type(exc).__name__}: {exc}", err=True)
+            click.echo(
+                "This is a bug in robosim. Please report it with the command and its input "
+                "files; ROBOSIM_DEBUG=1 prints the traceback.",
+                err=True,
+            )
+            ctx.exit(INTERNAL_ERROR)

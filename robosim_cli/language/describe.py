@@ -69,7 +69,9 @@ def lineage(loaded: LoadedProgram, name: str) -> list[str]:
 def describe_object(loaded: LoadedProgram, name: str, wanted: tuple[str, ...]) -> ObjectReport:
     objects = loaded.objects
     if name not in objects:
-        raise CompileError([error(f"no object named '{name}'{did_you_mean(name, objects)}", None)])
+        program = Pos.of_file(str(loaded.program.files[0])) if loaded.program.files else None
+        hint = did_you_mean(name, objects)
+        raise CompileError([error(f"no object named '{name}'{hint}", program)])
     ro = objects[name]
     od = ro.definition
     absent = [s for s in wanted if s not in ro.slots]

@@ -106,7 +106,14 @@ class _Loader:
         self.done: set[Path] = set()
 
     def load(self, path: Path, include_pos: Pos | None) -> None:
-        real = path.resolve()
+        try:
+            real = path.resolve()
+        except (OSError, ValueError) as exc:  # a NUL byte, a name too long
+            message = f"cannot include {str(path)!r}: not a usable file name"
+            if include_pos is None:
+                raise InputError(message) from exc
+            self.diags.add(error(message, include_pos))
+            return
         if real in self.active:
             chain = " -> ".join(p.name for p in [*self.active, real][self.active.index(real) :])
             self.diags.add(error(f"include cycle: {chain}", include_pos))

@@ -209,10 +209,15 @@ def _fast_read(text: str, file: str) -> list[Node] | None:
 
 
 def read_file(path: Path) -> list[Node]:
-    if path.is_dir():
-        raise InputError(f"{path} is a directory, not a program")
-    if path.exists() and not path.is_file():  # a device or a pipe could block or never end
-        raise InputError(f"{path} is not a regular file")
+    if "\0" in str(path):
+        raise InputError(f"{str(path)!r} cannot be a file name (it holds a NUL byte)")
+    try:
+        if path.is_dir():
+            raise InputError(f"{path} is a directory, not a program")
+        if path.exists() and not path.is_file():  # a device or a pipe could block forever
+            raise InputError(f"{path} is not a regular file")
+    except OSError as exc:  # a name the file system refuses (too long, ...)
+        raise InputError(f"cannot read {path}: {exc.strerror}") from exc
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError as exc:
@@ -220,10 +225,23 @@ def read_file(path: Path) -> list[Node]:
     except IsADirectoryError as exc:
         raise InputError(f"{path} is a directory, not a program") from exc
     except UnicodeDecodeError as exc:
-        raise InputError(f"{path} is not UTF-8 text ({exc.reason})") from exc
+        raise CompileError([_not_utf8(path, exc)]) from exc
     except OSError as exc:
         raise InputError(f"cannot read {path}: {exc.strerror}") from exc
     return read_text(text, str(path))
+
+
+def _not_utf8(path: Path, exc: UnicodeDecodeError):
+    """The first byte that is not UTF-8, at its line and column."""
+    data = exc.object if isinstance(exc.object, bytes) else b""
+    before = data[: exc.start]
+    line = before.count(b"\n") + 1
+    start = before.rfind(b"\n") + 1
+    col = len(before[start:].decode("utf-8", "replace")) + 1
+    text = data.decode("utf-8", "replace")
+    remember_source(str(path), text)
+    byte = data[exc.start : exc.start + 1].hex() or "?"
+    return error(f"not UTF-8 text: byte 0x{byte} ({exc.reason})", Pos(str(path), line, col))
 
 
 def _syntax_error(exc, text: str, file: str):

@@ -29,6 +29,6 @@ def compile_file(path: Path, out_dir: Path | None = None, root: str | None = Non
     """Compile a program; mesh paths in the URDF are relative to `out_dir`."""
     path = Path(path)
     loaded = load(path)
-    robot = build_robot(loaded.objects, loaded.evaluator, root=root, name=path.stem)
+    robot = build_robot(loaded.objects, loaded.evaluator, root, path.stem, str(path))
     doc = to_urdf(robot, Path(out_dir) if out_dir is not None else path.parent)
     return Compiled(loaded, robot, doc)

@@ -36,9 +36,10 @@ def build_robot(
     ev: Evaluator,
     root: str | None = None,
     name: str = "robot",
+    file: str = "<program>",
 ) -> RobotSpec:
     diags = Diagnostics()
-    tree = structure(objects, root, diags)
+    tree = structure(objects, root, diags, file)
     links: list[LinkSpec] = []
     joints: list[JointSpec] = []
     reader = SlotReader(ev, diags)

@@ -16,17 +16,18 @@ class Structure:
 
 
 def structure(
-    objects: dict[str, ResolvedObject], root: str | None, diags: Diagnostics
+    objects: dict[str, ResolvedObject], root: str | None, diags: Diagnostics, file: str
 ) -> Structure:
-    """The tree of the program; every problem is added to `diags` (raised after edges
-    and again after root and cycles, so later steps see a sound graph)."""
+    """The tree of the program in `file`; every problem is added to `diags` (raised
+    after edges and again after root and cycles, so later steps see a sound graph).
+    Program-wide errors are placed at `file` itself."""
     parent_of = _edges(objects, diags)
     diags.raise_if_errors()
     children: dict[str, list[str]] = {}
     for child, (parent, _) in parent_of.items():
         children.setdefault(parent, []).append(child)
     _order_children(objects, children)
-    chosen = _choose_root(objects, parent_of, children, root, diags)
+    chosen = _choose_root(objects, parent_of, children, root, diags, Pos.of_file(file))
     _check_cycles(parent_of, children, diags)
     diags.raise_if_errors()
     order = _depth_first([chosen], children)
@@ -93,10 +94,12 @@ def _choose_root(
     children: dict[str, list[str]],
     root: str | None,
     diags: Diagnostics,
+    program: Pos,
 ) -> str:
     if root is not None:
         if root not in objects:
-            diags.add(error(f"--root: no object named '{root}'{did_you_mean(root, objects)}", None))
+            hint = did_you_mean(root, objects)
+            diags.add(error(f"--root: no object named '{root}'{hint}", program))
         return root
     candidates = [n for n in children if n not in parent_of]
     if len(candidates) == 1:
@@ -104,13 +107,8 @@ def _choose_root(
     if len(candidates) > 1:
         listing = ", ".join(candidates)
         notes = [Note(objects[c].definition.pos, f"'{c}' could be the root") for c in candidates]
-        diags.add(
-            error(
-                f"several objects could be the root: {listing}; choose one with --root",
-                None,
-                *notes,
-            )
-        )
+        message = f"several objects could be the root: {listing}; choose one with --root"
+        diags.add(error(message, program, *notes))
         return candidates[0]
     if not children and not parent_of:
         user = [n for n, ro in objects.items() if not ro.definition.from_prelude]
@@ -121,7 +119,7 @@ def _choose_root(
         message = "no robot found: no object has children (name the root with --root)"
         if not user:
             message = "empty program: it defines no objects"
-        diags.add(error(message, None))
+        diags.add(error(message, program))
         return ""
     return next(iter(children))  # every object has a parent: a cycle, reported below
 
