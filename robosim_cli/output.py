@@ -1,10 +1,16 @@
-"""Atomic output: after any error nothing is written and old files are untouched."""
+"""Output: one plan per command. Every file a command writes is staged in a
+temporary neighbour, checked (never an input of the command, never a folder,
+never outside the output folder), and moved in place only when all are ready;
+if anything fails, everything is rolled back and old files are untouched.
+"""
 
 from __future__ import annotations
 
 import os
+import secrets
+import shutil
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import BinaryIO
@@ -33,47 +39,152 @@ def _is_special(path: Path) -> bool:
     return path.exists() and not path.is_file() and not path.is_dir()
 
 
+def _resolved(path: Path | str) -> Path | None:
+    try:
+        return Path(path).resolve()
+    except (OSError, ValueError):
+        return None
+
+
+class OutputPlan:
+    """The files one command writes, written together or not at all.
+
+    `root`: the output folder; a file that resolves outside it is refused (a
+    generated name can never climb out). `inputs`: files the command reads; an
+    output that is one of them is refused before anything is written."""
+
+    def __init__(self, root: Path | None = None, inputs: Iterable[Path | str | None] = ()) -> None:
+        self.root = _resolved(root) if root is not None else None
+        self.inputs: set[Path] = set()
+        self.add_inputs(inputs)
+        self.files: dict[Path, bytes] = {}
+
+    def add_inputs(self, inputs: Iterable[Path | str | None]) -> None:
+        for p in inputs:
+            if p is not None and (real := _resolved(p)) is not None and real.exists():
+                self.inputs.add(real)
+
+    def check(self, path: Path) -> Path:
+        """The path a file will be written to, or an InputError saying why not."""
+        try:
+            target = _target(Path(path))
+            real = target.resolve()
+            is_dir = target.is_dir()
+        except (OSError, ValueError) as exc:
+            raise InputError(f"cannot write {path}: not a usable file name") from exc
+        if real in self.inputs:
+            raise InputError(f"-o {path} is an input of this command; choose another output")
+        if is_dir:
+            raise InputError(f"cannot write {path}: it is a folder")
+        if self.root is not None and not real.is_relative_to(self.root):
+            raise InputError(
+                f"refusing to write {path}: it is outside the output folder {self.root}"
+            )
+        return target
+
+    def add(self, path: Path, data: bytes) -> None:
+        self.files[self.check(path)] = data
+
+    def commit(self) -> None:
+        """Stage every file, then move them all in place; roll back on any failure."""
+        special = {p: d for p, d in self.files.items() if _is_special(p)}
+        regular = {p: d for p, d in self.files.items() if p not in special}
+        staged: list[tuple[str, Path]] = []
+        made_dirs: list[Path] = []
+        done: list[tuple[Path, str | None]] = []  # (target, backup of the old file)
+        current: Path | str = "output"
+        try:
+            for path, data in regular.items():
+                current = path
+                made_dirs += _make_parents(path.parent)
+                fd, tmp = tempfile.mkstemp(
+                    prefix=f".{path.name[:80]}.", suffix=".tmp", dir=path.parent
+                )
+                staged.append((tmp, path))
+                with os.fdopen(fd, "wb") as fh:
+                    fh.write(data)
+                os.chmod(tmp, FILE_MODE)
+            for tmp, path in staged:
+                current = path
+                backup = None
+                if path.exists():
+                    backup = str(path.with_name(f".{path.name[:80]}.{secrets.token_hex(4)}.bak"))
+                    try:
+                        os.link(path, backup)
+                    except OSError:  # no hard links here: a copy does
+                        shutil.copy2(path, backup)
+                done.append((path, backup))
+                os.replace(tmp, path)
+        except OSError as exc:
+            _roll_back(staged, done, made_dirs)
+            raise InputError(f"cannot write {current}: {exc.strerror or exc}") from exc
+        for _, backup in done:
+            if backup is not None:
+                _unlink(backup)
+        for path, data in special.items():
+            try:
+                with open(path, "wb") as fh:
+                    fh.write(data)
+            except OSError as exc:
+                raise InputError(f"cannot write {path}: {exc.strerror or exc}") from exc
+
+
+def _make_parents(folder: Path) -> list[Path]:
+    """Create `folder` and missing parents; the ones created, deepest last."""
+    missing = []
+    p = folder
+    while not p.exists():
+        missing.append(p)
+        p = p.parent
+    folder.mkdir(parents=True, exist_ok=True)
+    return list(reversed(missing))
+
+
+def _unlink(path: str | Path) -> None:
+    try:
+        os.unlink(path)
+    except OSError:
+        pass
+
+
+def _roll_back(staged, done, made_dirs) -> None:
+    for path, backup in reversed(done):
+        try:
+            if backup is not None:
+                os.replace(backup, path)
+            else:
+                os.unlink(path)
+        except OSError:
+            pass
+    for tmp, _ in staged:
+        _unlink(tmp)
+    for folder in reversed(made_dirs):
+        try:
+            folder.rmdir()
+        except OSError:
+            pass
+
+
 def refuse_inputs(outputs, inputs) -> None:
     """An output that is one of the inputs would destroy it: refuse before any work."""
-    sources = {Path(p).resolve() for p in inputs if p is not None and Path(p).exists()}
+    plan = OutputPlan(inputs=inputs)
     for out in outputs:
-        if out is not None and Path(out).resolve() in sources:
+        if out is not None and _resolved(out) in plan.inputs:
             raise InputError(f"-o {out} is an input of this command; choose another output")
 
 
-def write_atomic(files: dict[Path, bytes]) -> None:
-    """Write every file to a temporary neighbour first, then move them all in place."""
-    staged: list[tuple[str, Path]] = []
-    files = {_target(p): d for p, d in files.items()}
-    for path in [p for p in files if _is_special(p)]:
-        try:
-            with open(path, "wb") as fh:
-                fh.write(files.pop(path))
-        except OSError as exc:
-            raise InputError(f"cannot write {path}: {exc.strerror or exc}") from exc
-    current: Path | str = "output"
-    try:
-        for path, data in files.items():
-            current = path
-            path.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-            staged.append((tmp, path))
-            with os.fdopen(fd, "wb") as fh:
-                fh.write(data)
-            os.chmod(tmp, FILE_MODE)
-        for tmp, path in staged:
-            os.replace(tmp, path)
-    except OSError as exc:
-        for tmp, _ in staged:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-        raise InputError(f"cannot write {current}: {exc.strerror or exc}") from exc
+def write_atomic(files: dict[Path, bytes], inputs: Iterable[Path | str | None] = ()) -> None:
+    """Write every file through one OutputPlan."""
+    plan = OutputPlan(inputs=inputs)
+    for path, data in files.items():
+        plan.add(path, data)
+    plan.commit()
 
 
 @contextmanager
 def atomic_file(path: Path) -> Iterator[BinaryIO]:
     """A binary file that appears at `path` only if the block completes."""
-    path = _target(path)
+    path = OutputPlan().check(path)
     if _is_special(path):
         try:
             with open(path, "wb") as fh:
@@ -83,7 +194,7 @@ def atomic_file(path: Path) -> Iterator[BinaryIO]:
         return
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name[:80]}.", suffix=".tmp", dir=path.parent)
     except OSError as exc:
         raise InputError(f"cannot write {path}: {exc.strerror or exc}") from exc
     try:

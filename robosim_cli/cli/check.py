@@ -7,7 +7,7 @@ from pathlib import Path
 import click
 
 from .boundary import print_diagnostics
-from .compile import summary
+from .compile import output_plan, summary
 from .options import program_argument
 
 
@@ -25,4 +25,5 @@ def check(file: Path, root: str | None) -> None:
 
     compiled = compile_file(file, root=root)
     print_diagnostics(compiled.warnings)
+    output_plan(compiled, file.parent)  # every check compile runs, short of writing
     click.echo(f"{file}: ok, {summary(compiled)}", err=True)

@@ -13,6 +13,7 @@ from .options import program_argument
 
 if TYPE_CHECKING:
     from ..model.compile import Compiled
+    from ..output import OutputPlan
 
 
 def summary(compiled: Compiled, wrote_meshes: bool = False) -> str:
@@ -56,22 +57,37 @@ def compile(file: Path, output: str | None, root: str | None) -> None:
     """Compile a frame program FILE to URDF.
 
     Writes atomically: after any error nothing is written and an existing
-    output file is left untouched. A one-line summary goes to stderr.
+    output file is left untouched; no output may be one of the files the
+    program reads (itself, its includes, its meshes). Generated cone meshes go
+    to NAME_meshes/ beside the URDF; with -o - (stdout) beside the program,
+    named by absolute paths in the URDF. A one-line summary goes to stderr.
     """
     from ..model.compile import compile_file
-    from ..output import refuse_inputs, write_atomic
+    from ..output import refuse_inputs
 
     to_stdout = output == "-"
     out = None if to_stdout else Path(output) if output else file.with_suffix(".urdf")
     refuse_inputs([out], [file])
-    out_dir = Path.cwd() if out is None else out.parent
-    compiled = compile_file(file, out_dir=out_dir, root=root)
+    out_dir = file.parent if out is None else out.parent
+    compiled = compile_file(file, out_dir=out_dir, root=root, absolute=to_stdout)
     print_diagnostics(compiled.warnings)
+    plan = output_plan(compiled, out_dir)
+    if out is not None:
+        plan.add(out, compiled.urdf.text.encode("utf-8"))
+    plan.commit()
     if to_stdout:
-        write_atomic(compiled.urdf.files)
         sys.stdout.write(compiled.urdf.text)
         click.echo(f"{file}: {summary(compiled, wrote_meshes=True)}", err=True)
         return
-    assert out is not None
-    write_atomic({**compiled.urdf.files, out: compiled.urdf.text.encode("utf-8")})
     click.echo(f"wrote {out}: {summary(compiled, wrote_meshes=True)}", err=True)
+
+
+def output_plan(compiled: Compiled, out_dir: Path) -> OutputPlan:
+    """The plan of a compile's files: its generated meshes, inside `out_dir`, none of
+    them a file the program reads. `check` builds it too, to run every check."""
+    from ..output import OutputPlan
+
+    plan = OutputPlan(root=out_dir, inputs=compiled.inputs)
+    for path, data in compiled.urdf.files.items():
+        plan.add(path, data)
+    return plan

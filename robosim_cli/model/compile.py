@@ -24,11 +24,25 @@ class Compiled:
     def warnings(self) -> list[Diagnostic]:
         return [*self.loaded.program.warnings, *self.robot.warnings]
 
+    @property
+    def inputs(self) -> list[Path]:
+        """Every file the compile read: the program, its includes, its mesh files."""
+        meshes = [
+            f
+            for link in self.robot.links
+            for p in (*link.primitives, *link.collisions)
+            for f in p.input_files()
+        ]
+        return [*self.loaded.program.files, *meshes]
 
-def compile_file(path: Path, out_dir: Path | None = None, root: str | None = None) -> Compiled:
-    """Compile a program; mesh paths in the URDF are relative to `out_dir`."""
+
+def compile_file(
+    path: Path, out_dir: Path | None = None, root: str | None = None, absolute: bool = False
+) -> Compiled:
+    """Compile a program; mesh paths in the URDF are relative to `out_dir` (default:
+    the program's folder), or absolute."""
     path = Path(path)
     loaded = load(path)
     robot = build_robot(loaded.objects, loaded.evaluator, root, path.stem, str(path))
-    doc = to_urdf(robot, Path(out_dir) if out_dir is not None else path.parent)
+    doc = to_urdf(robot, Path(out_dir) if out_dir is not None else path.parent, None, absolute)
     return Compiled(loaded, robot, doc)

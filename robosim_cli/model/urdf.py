@@ -9,6 +9,7 @@ for `export` only.
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
@@ -27,29 +28,52 @@ class UrdfDocument:
     polylines: int = 0  # polylines left out (URDF has no line geometry)
 
 
+SAFE_NAME = re.compile(r"[^A-Za-z0-9_.-]+")
+MAX_STEM = 64  # characters of a link name kept in a generated file name
+
+
+def file_stem(name: str) -> str:
+    """A link name as part of a file name: letters, digits, _ . - only, no leading dot
+    (so never '..'), bounded in length."""
+    stem = SAFE_NAME.sub("_", name).lstrip(".")[:MAX_STEM]
+    return stem or "link"
+
+
 class _LinkFiles:
     """The `UrdfFiles` of one link: generated meshes go to `mesh_folder`, beside the
-    URDF in `out_dir`; every mesh path is written relative to `out_dir`."""
+    URDF in `out_dir`; mesh paths are written relative to `out_dir` (absolute when
+    the URDF has no folder of its own: on stdout)."""
 
-    def __init__(self, doc: UrdfDocument, out_dir: Path, mesh_folder: str, link: str) -> None:
-        self.doc, self.out_dir, self.mesh_folder, self.link = doc, out_dir, mesh_folder, link
+    def __init__(
+        self, doc: UrdfDocument, out_dir: Path, folder: str, link: str, absolute: bool
+    ) -> None:
+        self.doc, self.out_dir, self.folder, self.link = doc, out_dir, folder, link
+        self.absolute = absolute
 
     def generated(self, stem: str, data: bytes) -> str:
-        rel = f"{self.mesh_folder}/{self.link}_{stem}.stl"
+        base = f"{self.folder}/{file_stem(self.link)}_{stem}"
+        rel, k = f"{base}.stl", 1
+        while self.doc.files.get(self.out_dir / rel, data) != data:  # two names, one stem
+            rel, k = f"{base}_{k}.stl", k + 1
         self.doc.files[self.out_dir / rel] = data
-        return rel
+        return (self.out_dir.resolve() / rel).as_posix() if self.absolute else rel
 
     def mesh_path(self, path: Path) -> str:
+        if self.absolute:
+            return Path(path).resolve().as_posix()
         return Path(os.path.relpath(path, self.out_dir.resolve())).as_posix()
 
 
-def to_urdf(robot: RobotSpec, out_dir: Path, mesh_folder: str | None = None) -> UrdfDocument:
-    """URDF for `robot`; mesh paths are written relative to `out_dir`."""
+def to_urdf(
+    robot: RobotSpec, out_dir: Path, mesh_folder: str | None = None, absolute: bool = False
+) -> UrdfDocument:
+    """URDF for `robot`; mesh paths are written relative to `out_dir`, or absolute."""
     doc = UrdfDocument("")
-    folder = mesh_folder or f"{robot.name}_meshes"
+    folder = mesh_folder or f"{file_stem(robot.name)}_meshes"
     lines = ['<?xml version="1.0"?>', f"<robot name={quoteattr(robot.name)}>"]
     for link in robot.links:
-        lines.extend(_link(link, _LinkFiles(doc, out_dir, folder, link.name), doc))
+        files = _LinkFiles(doc, out_dir, folder, link.name, absolute)
+        lines.extend(_link(link, files, doc))
     for joint in robot.joints:
         lines.extend(_joint(joint))
     lines.append("</robot>")

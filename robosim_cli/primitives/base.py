@@ -104,6 +104,10 @@ class Primitive:
         """(centre in D, the <geometry> element's content), or None: no URDF form."""
         return None
 
+    def input_files(self) -> tuple[Path, ...]:
+        """The files the primitive reads (a compile must never overwrite them)."""
+        return ()
+
 
 def trimesh_shape(mesh) -> Shape:
     """A trimesh.Trimesh as a Shape."""

@@ -51,6 +51,9 @@ class Mesh(Primitive):
             float(tm.mass), np.asarray(tm.center_mass), np.asarray(tm.moment_inertia)
         )
 
+    def input_files(self) -> tuple[Path, ...]:
+        return (self.path,)
+
     def shapes(self, sections: int, meshes: MeshLoader) -> list[Shape]:
         return meshes.load(self.path, self.scale, pos=self.pos)
 
