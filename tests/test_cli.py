@@ -6,18 +6,12 @@ import json
 import xml.etree.ElementTree as ET
 
 import pytest
-from click.testing import CliRunner
-from conftest import ROBOTS
+from conftest import ROBOTS, assert_exit
+from conftest import run_cli as run
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from robosim_cli.cli import cli
-
 TWO_LINKS = "(base (children (arm)))\n(arm (parents (base)) (joint prismatic) (limits (0 1)))\n"
-
-
-def run(*args: str):
-    return CliRunner().invoke(cli, [str(a) for a in args])
 
 
 def test_compile_writes_urdf_beside_the_input(write):
@@ -57,12 +51,11 @@ def test_failed_compile_leaves_existing_output_untouched(write):
 def test_error_format_is_file_line_col_with_caret(write):
     src = write("(base (children (arm)))\n(arm (parents (base))\n     (v (/ 1 0)))")
     result = run("check", src)
-    assert result.exit_code == 1
+    assert_exit(result, 1)
     lines = result.stderr.splitlines()
     at = lines.index(f"{src}:3:9: error: division by zero")
     assert lines[at + 1] == "       (v (/ 1 0)))"
     assert lines[at + 2] == "          ^"
-    assert "Traceback" not in result.output
 
 
 def test_independent_errors_reported_together(write):
@@ -213,13 +206,11 @@ program_parts = st.sampled_from(
     max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
 )
 @given(st.lists(program_parts, max_size=25))
-def test_no_input_gives_a_traceback(write, parts):
+def test_no_input_crashes_check(write, parts):
     src = write("".join(parts))
     result = run("check", src)
-    assert result.exit_code in (0, 1), result.output
-    assert result.exception is None or isinstance(result.exception, SystemExit), repr(
-        result.exception
-    )
+    # ok (no exception at all) or a bad input (SystemExit(1)); never a crash or exit 3
+    assert_exit(result, 0 if result.exit_code == 0 else 1)
 
 
 def test_outputs_get_ordinary_permissions(write):
@@ -235,24 +226,22 @@ def test_outputs_get_ordinary_permissions(write):
 
 
 @pytest.mark.parametrize(
-    "expr, message",
+    "expr, code, message",
     [
-        ("1e400", "number 1e400 is too large"),
-        ("(+ 1e308 1e308)", "overflow"),
-        ("(sin 1e300)", "-0.8"),  # fine: a finite answer
-        ("(fix 1e400)", "too large"),
-        ("(float " + "9" * 400 + ")", "too large"),
+        ("1e400", 1, "number 1e400 is too large"),
+        ("(+ 1e308 1e308)", 1, "overflow"),
+        ("(sin 1e300)", 0, "-0.8"),  # fine: a finite answer
+        ("(fix 1e400)", 1, "too large"),
+        ("(float " + "9" * 400 + ")", 1, "too large"),
     ],
 )
-def test_huge_numbers_are_located_errors_not_tracebacks(write, expr, message):
+def test_huge_numbers_are_located_errors_not_crashes(write, expr, code, message):
     src = write(f"(r (children (c)) (foo {expr}))\n(c (parents (r)))\n")
     result = run("show", src, "r", "foo")
+    assert_exit(result, code)
     assert message in result.output
-    assert (
-        "Traceback" not in result.output
-        and result.exception is None
-        or isinstance(result.exception, SystemExit)
-    )
+    if code:
+        assert result.stderr.startswith(f"{src}:1:"), result.stderr  # located on the line
 
 
 def test_output_that_is_an_input_is_refused(write):
@@ -265,18 +254,36 @@ def test_output_that_is_an_input_is_refused(write):
 
 
 def test_special_files_are_written_not_replaced(write, tmp_path):
+    import fcntl
     import os
     import stat
-    import threading
 
     fifo = tmp_path / "pipe"
     os.mkfifo(fifo)
-    got = []
-    reader = threading.Thread(target=lambda: got.append(fifo.read_bytes()))
-    reader.start()
-    assert run("compile", write(TWO_LINKS), "-o", fifo).exit_code == 0
-    reader.join(5)
-    assert stat.S_ISFIFO(os.stat(fifo).st_mode) and got and got[0].startswith(b"<?xml")
+    # The read end is opened without blocking before robosim runs, so robosim's
+    # open for writing finds a reader at once, and nothing here can wait: not
+    # when compile fails before it opens the FIFO, nor after. The pipe holds
+    # 1 MiB (64 KiB by default), far more than this URDF, so robosim's writes never block either.
+    fd = os.open(fifo, os.O_RDONLY | os.O_NONBLOCK)
+    try:
+        if hasattr(fcntl, "F_SETPIPE_SZ"):  # Linux; elsewhere the URDF fits the default
+            fcntl.fcntl(fd, fcntl.F_SETPIPE_SZ, 1 << 20)
+        result = run("compile", write(TWO_LINKS), "-o", fifo)
+        chunks = []
+        while True:
+            try:
+                chunk = os.read(fd, 1 << 16)
+            except BlockingIOError:  # robosim still holds the write end open
+                pytest.fail("robosim returned without closing the FIFO")
+            if not chunk:  # every writer closed it (or none ever opened it)
+                break
+            chunks.append(chunk)
+    finally:
+        os.close(fd)
+    assert_exit(result, 0)
+    got = b"".join(chunks)
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode), "the FIFO was replaced"
+    assert got.startswith(b"<?xml") and got.rstrip().endswith(b"</robot>"), got[:200]
     target, link = tmp_path / "real.urdf", tmp_path / "link.urdf"
     link.symlink_to(target)
     assert run("compile", write(TWO_LINKS), "-o", link).exit_code == 0
@@ -285,7 +292,8 @@ def test_special_files_are_written_not_replaced(write, tmp_path):
 
 def test_programs_must_be_regular_files(write):
     result = run("check", "/dev/zero")
-    assert result.exit_code in (1, 2) and "Traceback" not in result.output
+    assert_exit(result, 1)
+    assert "/dev/zero is not a regular file" in result.stderr
     src = write('(include "/dev/zero")')
     result = run("check", src)
     assert result.exit_code == 1 and "is not a regular file" in result.stderr

@@ -3,25 +3,29 @@
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import subprocess
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
-from conftest import ROBOTS, ROOT, paper_robot_by_hand
+from conftest import ROBOTS, ROOT, assert_exit, paper_robot_by_hand, urdf_joints, urdf_origin
+from conftest import run_cli as run
 from glb import Glb
 
-from robosim_cli.cli import cli
+from robosim_cli.kinematics.sources import bundled_robots
 
 PAPER = ROBOTS / "paper_robot.lsp"
 BOX_CORNERS = {"robot": (2, 3, 0.5), "arm3": (1, 5, 0.5), "arm4": (1, 5, 0.5)}
 
 
-def run(*args):
-    return CliRunner().invoke(cli, [str(a) for a in args])
+def mesh_file(urdf: Path, filename: str) -> Path:
+    """A package:// mesh name of an example-robot-data URDF as the installed file:
+    package://NAME/... (or package:///NAME/...) names share/NAME/..."""
+    share = next(p for p in urdf.parents if p.name == "share")
+    assert filename.startswith("package://"), filename
+    return share / filename[len("package://") :].lstrip("/")
 
 
 def corners(size) -> np.ndarray:
@@ -32,7 +36,7 @@ def corners(size) -> np.ndarray:
 def test_glb_nodes_are_links_posed_by_the_placement_rules(tmp_path):
     out = tmp_path / "pose.glb"
     result = run("export", PAPER, "-j", "arm1=45,arm3=-30", "-o", out)
-    assert result.exit_code == 0, result.output
+    assert_exit(result, 0)
     glb = Glb(out)
     expected = paper_robot_by_hand(45, 0, -30)
     assert [n["name"] for n in glb.json["nodes"]] == ["robot", "arm1", "arm2", "arm3", "arm4"]
@@ -164,20 +168,57 @@ def test_part_and_from(tmp_path):
 
 
 def test_urdf_robot_exports_its_real_meshes_with_colours(tmp_path):
+    import trimesh
+
+    path = bundled_robots()["talos_full_v2"]
     out = tmp_path / "talos.glb"
     result = run("export", "talos_full_v2", "-o", out)
-    assert result.exit_code == 0, result.output
+    assert_exit(result, 0)
     glb = Glb(out)
-    with_mesh = [n for n in glb.json["nodes"] if "mesh" in n]
-    assert len(with_mesh) > 40
-    colours = {tuple(m["pbrMetallicRoughness"]["baseColorFactor"]) for m in glb.json["materials"]}
-    assert (0.1, 0.1, 0.1, 1.0) in colours  # talos' FlatBlack material
-    positions = sum(
-        glb.json["accessors"][p["attributes"]["POSITION"]]["count"]
-        for n in with_mesh
-        for p in glb.json["meshes"][n["mesh"]]["primitives"]
-    )
-    assert positions > 50000
+    # What to expect, read from the installed URDF and its mesh files.
+    root = ET.parse(path).getroot()
+    named = {
+        m.get("name"): m.find("color").get("rgba")
+        for m in root.findall("material")
+        if m.find("color") is not None
+    }
+    with_visual, meshes, colours = set(), {}, {}
+    for link in root.findall("link"):
+        name = link.get("name")
+        for visual in link.findall("visual"):
+            with_visual.add(name)
+            material = visual.find("material")
+            if material is not None:
+                own = material.find("color")
+                rgba = own.get("rgba") if own is not None else named.get(material.get("name"))
+                if rgba:
+                    colours.setdefault(name, set()).add(tuple(float(v) for v in rgba.split()))
+            element = visual.find("geometry/mesh")
+            if element is not None:
+                mesh = trimesh.load(mesh_file(path, element.get("filename")), force="mesh")
+                scale = [float(v) for v in (element.get("scale") or "1 1 1").split()]
+                local = np.asarray(mesh.vertices) * (scale * 3 if len(scale) == 1 else scale)
+                m = urdf_origin(visual.find("origin"))
+                meshes.setdefault(name, []).append(local @ m[:3, :3].T + m[:3, 3])
+    assert len(meshes) > 1 and colours
+    nodes = {n["name"]: n for n in glb.json["nodes"] if "mesh" in n}
+    assert set(nodes) == with_visual  # every link that has a visual, meshes found
+    for name, parts in meshes.items():
+        # The node's vertices (in the link frame) span the mesh files' vertices, placed
+        # by the visual origin and scale: the real meshes, not placeholders.
+        got = np.concatenate(
+            [glb.accessor(p["attributes"]["POSITION"]) for p in glb.primitives(name)]
+        )
+        want = np.concatenate(parts)
+        np.testing.assert_allclose(got.min(axis=0), want.min(axis=0), atol=1e-5, err_msg=name)
+        np.testing.assert_allclose(got.max(axis=0), want.max(axis=0), atol=1e-5, err_msg=name)
+    materials = glb.json["materials"]
+    for name, rgba in colours.items():
+        used = {
+            tuple(materials[p["material"]]["pbrMetallicRoughness"]["baseColorFactor"])
+            for p in glb.primitives(name)
+        }
+        assert used == rgba, name  # the URDF's material colour (FlatBlack, ...)
 
 
 @pytest.mark.parametrize(
@@ -214,27 +255,26 @@ def test_empty_scene_is_an_error(tmp_path, write):
 VALIDATOR = ROOT / "tests" / "js"
 
 
-def _validator_missing() -> str | None:
-    if shutil.which("node") is None:
-        return "node is not installed"
-    if not (VALIDATOR / "node_modules" / "gltf-validator").is_dir():
-        return "gltf-validator is not installed (npm ci --prefix tests/js)"
-    return None
-
-
 def validate(*paths: Path) -> list[dict]:
-    missing = _validator_missing()
-    if missing:
-        if os.environ.get("CI") or os.environ.get("ROBOSIM_REQUIRE_VALIDATOR"):
-            pytest.fail(f"the glTF validator must run in CI: {missing}")
-        pytest.skip(f"glTF validator unavailable: {missing}")
+    """Reports of the Khronos glTF Validator. It is part of the suite, never skipped:
+    the README's test command installs it (npm ci --prefix tests/js) first."""
+    node = shutil.which("node")
+    if node is None:
+        pytest.fail("node is not installed; the glTF validator needs it")
+    if not (VALIDATOR / "node_modules" / "gltf-validator").is_dir():
+        pytest.fail(
+            "the glTF validator is not installed: run the README's test command, "
+            "which starts with npm ci --prefix tests/js"
+        )
     out = subprocess.run(
-        ["node", str(VALIDATOR / "validate.js"), *map(str, paths)],
+        [node, str(VALIDATOR / "validate.js"), *map(str, paths)],
         capture_output=True,
         text=True,
-        check=True,
     )
-    return [json.loads(line) for line in out.stdout.splitlines()]
+    assert out.returncode == 0, out.stderr
+    reports = [json.loads(line) for line in out.stdout.splitlines()]
+    assert [r["file"] for r in reports] == [str(p) for p in paths]
+    return reports
 
 
 def test_every_glb_passes_the_khronos_validator(tmp_path, write):
@@ -242,19 +282,24 @@ def test_every_glb_passes_the_khronos_validator(tmp_path, write):
         "(r (a-kind-of (rect)) (width 2) (height 1) (children (b)))\n"
         "(b (parents (r)) (a-kind-of (cone0)) (radius 0.3) (depth 1) (color (0 0 1 0.4)))"
     )
+    ur5_first = next(
+        j.get("name")
+        for j in urdf_joints(bundled_robots()["ur5_robot"])
+        if j.get("type") != "fixed"
+    )
     files = {
         "pose.glb": [PAPER, "-j", "arm1=45"],
         "sweep.glb": [PAPER, "--sweep", "arm1=0:90:5"],
         "pose.gltf": [PAPER],
         "lines.glb": [lines],
         "talos.glb": ["talos_full_v2"],
-        "ur5.glb": ["ur5_robot", "--sweep", "shoulder_pan_joint=0:90:4"],
+        "ur5.glb": ["ur5_robot", "--sweep", f"{ur5_first}=0:90:4"],
         "scara.glb": [ROBOTS / "scara.lsp"],
     }
     for name, args in files.items():
         result = run("export", *args, "-o", tmp_path / name)
-        assert result.exit_code == 0, result.output
-    assert run("demo", "--out-dir", tmp_path / "demo").exit_code == 0
+        assert_exit(result, 0)
+    assert_exit(run("demo", "--out-dir", tmp_path / "demo"), 0)
     paths = [tmp_path / n for n in files] + [tmp_path / "demo" / "paper_robot.glb"]
     for report in validate(*paths):
         assert report["errors"] == 0, report
@@ -262,12 +307,39 @@ def test_every_glb_passes_the_khronos_validator(tmp_path, write):
 
 
 def test_dae_meshes_keep_their_colours(tmp_path):
-    """ur5_robot's visuals are Collada files with their own (blue-grey) materials."""
+    """ur5_robot's visuals are Collada files with their own materials and no URDF
+    material: each link is drawn in the diffuse colours its .dae file names."""
+    path = bundled_robots()["ur5_robot"]
     out = tmp_path / "ur5.glb"
-    assert run("export", "ur5_robot", "-o", out).exit_code == 0
-    colours = [m["pbrMetallicRoughness"]["baseColorFactor"] for m in Glb(out).json["materials"]]
-    assert any(b - r > 0.1 for r, g, b, a in colours)  # not only the default grey
-    assert len(colours) > 3
+    assert_exit(run("export", "ur5_robot", "-o", out), 0)
+    glb = Glb(out)
+    materials = glb.json["materials"]
+    collada = "{http://www.collada.org/2005/11/COLLADASchema}"
+    checked = 0
+    for link in ET.parse(path).getroot().findall("link"):
+        element = link.find("visual/geometry/mesh")
+        if element is None or not element.get("filename", "").lower().endswith(".dae"):
+            continue
+        assert link.find("visual/material") is None  # the file's colours are the only ones
+        dae = ET.parse(mesh_file(path, element.get("filename"))).getroot()
+        named = [
+            [float(v) for v in c.text.split()]
+            for c in dae.iterfind(f".//{collada}effect//{collada}diffuse/{collada}color")
+        ]
+        assert named, link.get("name")
+        used = [
+            materials[p["material"]]["pbrMetallicRoughness"]["baseColorFactor"]
+            for p in glb.primitives(link.get("name"))
+        ]
+        assert used, link.get("name")
+        for colour in used:  # each one of the file's colours (GLB keeps them to 1/255)
+            assert min(np.abs(np.subtract(colour, c)).max() for c in named) <= 1 / 255, (
+                link.get("name"),
+                colour,
+                named,
+            )
+        checked += 1
+    assert checked > 1
 
 
 @pytest.mark.parametrize(

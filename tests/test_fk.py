@@ -3,29 +3,34 @@
 from __future__ import annotations
 
 import csv
+import importlib.metadata
 import io
 import json
 import math
+import xml.etree.ElementTree as ET
+from collections import Counter
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
-from click.testing import CliRunner
-from conftest import ROBOTS, paper_robot_by_hand
+from conftest import ONE_DOF, ROBOTS, assert_exit, paper_robot_by_hand, rot_axis, urdf_joints
+from conftest import run_cli as run
 
-from robosim_cli.cli import cli
 from robosim_cli.kinematics.sources import bundled_robots
 from robosim_cli.kinematics.transforms import quaternions
 
 
-def run(*args):
-    return CliRunner().invoke(cli, [str(a) for a in args])
-
-
 def fk_json(*args) -> dict:
     result = run("fk", *args, "--format", "json")
-    assert result.exit_code == 0, result.output
+    assert_exit(result, 0)
     return json.loads(result.stdout)
+
+
+def pinocchio_quaternion(rotation: np.ndarray) -> np.ndarray:
+    """x y z w of a rotation matrix by Pinocchio, in robosim's sign convention w >= 0."""
+    q = np.array(pin.Quaternion(rotation).coeffs())  # x y z w
+    return -q if q[3] < 0 else q
 
 
 def direct_model(name: str):
@@ -69,8 +74,7 @@ def test_bundled_robot_fk_equals_pinocchio_directly(robot):
     model = direct_model(robot)
     data = model.createData()
     rng = np.random.default_rng(2024)
-    mimics = mimic_tags(robot)
-    assert (robot == "panda") == bool(mimics)  # panda's second finger mimics the first
+    mimics = mimic_tags(robot)  # read from the installed URDF, whatever its version has
     for _ in range(3):
         values = random_q(model, rng)
         for name, (driver, factor, offset) in mimics.items():
@@ -100,18 +104,21 @@ def test_bundled_robot_fk_equals_pinocchio_directly(robot):
 
 
 def test_continuous_joint_takes_one_value_in_degrees():
-    got = fk_json("tiago_no_hand", "-j", "wheel_left_joint=90", "--frame", "wheel_left_link")
+    continuous = [
+        j for j in urdf_joints(bundled_robots()["tiago_no_hand"]) if j.get("type") == "continuous"
+    ]
+    assert continuous, "tiago_no_hand has no continuous joint (its wheels) to test with"
+    joint, link = continuous[0].get("name"), continuous[0].find("child").get("link")
+    got = fk_json("tiago_no_hand", "-j", f"{joint}=90", "--frame", link)
     model = direct_model("tiago_no_hand")
     data = model.createData()
     q = pin.neutral(model)
-    j = model.joints[model.getJointId("wheel_left_joint")]
-    q[j.idx_q : j.idx_q + 2] = 0.0, 1.0
+    j = model.joints[model.getJointId(joint)]
+    q[j.idx_q : j.idx_q + 2] = 0.0, 1.0  # (cos, sin) of 90 degrees
     pin.framesForwardKinematics(model, data, q)
-    fid = model.getFrameId("wheel_left_link", pin.FrameType.BODY)
-    np.testing.assert_allclose(
-        got["links"]["wheel_left_link"]["matrix"], data.oMf[fid].homogeneous, atol=1e-12
-    )
-    assert got["joints"]["wheel_left_joint"] == pytest.approx(90)
+    fid = model.getFrameId(link, pin.FrameType.BODY)
+    np.testing.assert_allclose(got["links"][link]["matrix"], data.oMf[fid].homogeneous, atol=1e-12)
+    assert got["joints"][joint] == pytest.approx(90)
 
 
 @pytest.mark.parametrize("q", [(45, 0, 0, 0), (10, -20, 30, -40), (-170, 90, 135, 60)])
@@ -205,9 +212,8 @@ def test_jacobian_matches_finite_differences():
 )
 def test_fk_errors(args, code, message):
     result = run("fk", ROBOTS / "paper_robot.lsp", *args)
-    assert result.exit_code == code
+    assert_exit(result, code)
     assert message in result.output
-    assert "Traceback" not in result.output
 
 
 def test_value_for_a_fixed_joint_is_an_error():
@@ -215,11 +221,22 @@ def test_value_for_a_fixed_joint_is_an_error():
     assert result.exit_code == 1 and "'tool_flange' is fixed and takes no value" in result.stderr
 
 
-def test_unknown_robot_suggests_and_ur3_reports_why():
-    result = run("fk", "ur5")
-    assert result.exit_code == 1 and "did you mean 'ur5_robot'" in result.stderr
-    result = run("fk", "ur3")
-    assert result.exit_code == 1 and "No name given for the robot" in result.stderr
+def test_unknown_robot_suggests_and_a_nameless_urdf_reports_why(tmp_path):
+    assert "ur5_robto" not in bundled_robots()
+    result = run("fk", "ur5_robto")
+    assert_exit(result, 1)
+    assert "did you mean 'ur5_robot'" in result.stderr
+    nameless = tmp_path / "nameless.urdf"
+    nameless.write_text('<robot><link name="a"/></robot>')
+    result = run("fk", nameless)
+    assert_exit(result, 1)
+    assert "No name given for the robot" in result.stderr  # urdfdom's reason
+    # Bundled URDFs without a robot name (ur3 in example-robot-data 6.0.0), found here.
+    for name, path in bundled_robots().items():
+        if not ET.parse(path).getroot().get("name"):
+            result = run("fk", name)
+            assert_exit(result, 1)
+            assert "No name given for the robot" in result.stderr, name
 
 
 def test_malformed_urdf_reason_is_shown(tmp_path):
@@ -239,27 +256,73 @@ def test_malformed_urdf_reason_is_shown(tmp_path):
 
 def test_joints_lists_movable_joints_in_order():
     result = run("joints", "tiago_no_hand", "--format", "json")
+    assert_exit(result, 0)
     rows = json.loads(result.stdout)
     model = direct_model("tiago_no_hand")
     assert [r["name"] for r in rows] == list(model.names)[1:]
-    torso = rows[0]
-    assert torso["type"] == "prismatic" and torso["unit"] == "m"
-    assert torso["limits"] == pytest.approx([0, 0.35])
-    wheel = next(r for r in rows if r["name"] == "wheel_left_joint")
-    assert wheel["type"] == "continuous" and wheel["limits"] is None
+    # Each row against the installed URDF, read here.
+    urdf = {j.get("name"): j for j in urdf_joints(bundled_robots()["tiago_no_hand"])}
+    for row in rows:
+        j = urdf[row["name"]]
+        kind = j.get("type")
+        assert row["type"] == kind, row
+        axis = np.array([float(v) for v in j.find("axis").get("xyz").split()])
+        np.testing.assert_allclose(row["axis"], axis / np.linalg.norm(axis), atol=1e-12)
+        if kind == "continuous":
+            assert row["limits"] is None, row
+            continue
+        limit = [float(j.find("limit").get(k)) for k in ("lower", "upper")]
+        if kind == "revolute":
+            assert row["unit"] == "deg" and row["limits"] == pytest.approx(np.degrees(limit)), row
+        else:
+            assert row["unit"] == "m" and row["limits"] == pytest.approx(limit), row
+    kinds = {row["type"] for row in rows}
+    assert {"prismatic", "revolute", "continuous"} <= kinds, "tiago no longer has every kind"
     table = run("joints", ROBOTS / "scara.lsp").stdout
     assert table.splitlines()[0].split() == ["joint", "type", "axis", "limits", "unit"]
 
 
-def test_robots_lists_names_with_dof():
+def installed_urdfs() -> dict[str, Path]:
+    """Every URDF example-robot-data installed (its own file list), by the name robosim
+    should give it: the file's stem, or PACKAGE/STEM where two stems collide."""
+    dist = importlib.metadata.distribution("example-robot-data")
+    paths = [Path(str(dist.locate_file(f))) for f in dist.files or () if f.suffix == ".urdf"]
+    stems = Counter(p.stem for p in paths)
+    names = {}
+    for p in paths:
+        package = p.parts[p.parts.index("example-robot-data") + 2]  # .../robots/PACKAGE/...
+        names[p.stem if stems[p.stem] == 1 else f"{package}/{p.stem}"] = p
+    return names
+
+
+def test_robots_lists_every_installed_urdf_with_its_dof():
     result = run("robots", "--format", "json")
+    assert_exit(result, 0)
     entries = {e["name"]: e for e in json.loads(result.stdout)}
-    assert entries["ur5_robot"]["dof"] == 6 and entries["panda"]["dof"] == 9
-    assert entries["talos_full_v2"]["loads"]
-    assert not entries["ur3"]["loads"] and "No name" in entries["ur3"]["problem"]
-    assert "anymal_b_simple_description/anymal" in entries and "anymal" not in entries
+    installed = installed_urdfs()
+    assert installed and sorted(entries) == sorted(installed)
+    refused = []
+    for name, path in installed.items():
+        entry = entries[name]
+        assert Path(entry["file"]).resolve() == path.resolve(), name
+        try:
+            pin.buildModelFromUrdf(str(path))
+        except (RuntimeError, ValueError):
+            refused.append(name)
+            assert not entry["loads"] and entry["problem"], name
+            if not ET.parse(path).getroot().get("name"):
+                assert "No name given for the robot" in entry["problem"], name
+            continue
+        assert entry["loads"], name
+        # DoF from the URDF: one per revolute, continuous or prismatic joint, mimics too.
+        assert entry["dof"] == sum(ONE_DOF[j.get("type")] for j in urdf_joints(path)), name
     text = run("robots").stdout
-    assert "Left out, 1 that Pinocchio cannot load" in text and "ur3:" in text
+    if refused:
+        assert f"Left out, {len(refused)} that Pinocchio cannot load" in text
+        assert all(f"  {name}: " in text for name in refused)
+    else:
+        assert "Left out" not in text
+    assert f"{len(installed) - len(refused)} robots load in Pinocchio." in text
 
 
 # -- batches -------------------------------------------------------------------------
@@ -298,17 +361,20 @@ def test_batch_npy_equals_single_poses(tmp_path):
 
 def test_batch_csv_subset_of_joints_to_csv(tmp_path):
     batch = tmp_path / "q.csv"
-    batch.write_text("arm3,arm1\n10,20\n-30,45\n\n0,0\n")
+    # (10, 25): Pinocchio's own quaternion of that pose has w < 0, robosim's w > 0
+    batch.write_text("arm3,arm1\n10,25\n-30,45\n\n0,0\n")
     out = tmp_path / "poses.csv"
     result = run("fk", ROBOTS / "paper_robot.lsp", "--batch", batch, "-o", out, "-j", "arm2=15")
     assert result.exit_code == 0, result.output
     rows = list(csv.DictReader(io.StringIO(out.read_text())))
     assert [r["frame"] for r in rows] == ["arm4"] * 3  # the leaf link by default
-    for row, (q3, q1) in zip(rows, [(10, 20), (-30, 45), (0, 0)]):
+    for row, (q3, q1) in zip(rows, [(10, 25), (-30, 45), (0, 0)]):
         expected = paper_robot_by_hand(q1, 15, q3)["arm4"]
         np.testing.assert_allclose([float(row[k]) for k in "xyz"], expected[:3, 3], atol=1e-12)
         quat = [float(row[k]) for k in ("qx", "qy", "qz", "qw")]
-        np.testing.assert_allclose(np.abs(quat), np.abs(quaternions(expected[:3, :3])), atol=1e-12)
+        want = pinocchio_quaternion(expected[:3, :3])
+        assert want[3] > 1e-6  # w clear of 0: the sign is defined by w >= 0
+        np.testing.assert_allclose(quat, want, atol=1e-12)
 
 
 def test_batch_errors(tmp_path):
@@ -342,14 +408,17 @@ def test_batch_errors(tmp_path):
 
 def test_quaternions_match_pinocchio():
     rng = np.random.default_rng(0)
-    mats = np.array([pin.SE3.Random().rotation for _ in range(200)])
-    mats[0] = np.diag([1, -1, -1])  # w = 0 corner cases
-    mats[1] = np.diag([-1, 1, -1])
+    angles = np.concatenate([rng.uniform(-180, 180, 200), [179.9, -179.9, 0.0, 1e-7]])
+    mats = np.array([rot_axis(rng.normal(size=3), a)[:3, :3] for a in angles])
     ours = quaternions(mats)
     for m, q in zip(mats, ours):
-        ref = pin.Quaternion(m).coeffs()
+        np.testing.assert_allclose(q, pinocchio_quaternion(m), atol=1e-12)
+    # Half turns: w = 0, so both signs keep w >= 0; the rotation must still be right.
+    for m in (np.diag([1.0, -1, -1]), np.diag([-1.0, 1, -1]), np.diag([-1.0, -1, 1])):
+        (q,) = quaternions(m[None])
+        ref = np.array(pin.Quaternion(m).coeffs())
+        assert q[3] == pytest.approx(0, abs=1e-12)
         assert np.allclose(q, ref, atol=1e-12) or np.allclose(q, -ref, atol=1e-12)
-    del rng
 
 
 def test_progress_shows_only_on_a_terminal_after_a_second(monkeypatch, capsys):

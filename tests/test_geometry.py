@@ -60,14 +60,12 @@ def test_cone_mesh_is_watertight_and_points_the_right_way(tmp_path):
 
 
 def test_cone_files_are_written_beside_the_urdf(write, tmp_path):
-    from click.testing import CliRunner
-
-    from robosim_cli.cli import cli
+    from conftest import assert_exit, run_cli
 
     src = write(SHAPES)
     out = tmp_path / "out" / "shapes.urdf"
-    result = CliRunner().invoke(cli, ["compile", str(src), "-o", str(out)])
-    assert result.exit_code == 0, result.output
+    result = run_cli("compile", src, "-o", out)
+    assert_exit(result, 0)
     ((_, mesh),) = [v for v in visuals(out.read_text(), "part") if v[1].tag == "mesh"]
     assert (out.parent / mesh.get("filename")).is_file()
     assert "1 polyline(s) have no URDF form" in result.stderr

@@ -5,25 +5,17 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
-from conftest import ROBOTS, ROOT
+from conftest import ROBOTS, ROOT, assert_exit, run_cli
 
-from robosim_cli.cli import cli
 from robosim_cli.errors import CompileError
 from robosim_cli.model.compile import compile_file
 
 GOLDEN = ROOT / "tests" / "golden"
 
 
-def run_in_root(*args: str):
-    import os
-
-    old = os.getcwd()
-    os.chdir(ROOT)  # golden diagnostics name files relative to the project root
-    try:
-        return CliRunner().invoke(cli, list(args))
-    finally:
-        os.chdir(old)
+def run_in_root(monkeypatch, *args: str):
+    monkeypatch.chdir(ROOT)  # golden diagnostics name files relative to the project root
+    return run_cli(*args)
 
 
 def test_table4_typo_is_a_located_error():
@@ -35,9 +27,9 @@ def test_table4_typo_is_a_located_error():
 
 
 @pytest.mark.parametrize("name", ["paper_table4", "paper_table2"])
-def test_paper_diagnostics_match_golden(name):
-    result = run_in_root("check", f"robots/{name}.lsp")
-    assert result.exit_code == 1
+def test_paper_diagnostics_match_golden(monkeypatch, name):
+    result = run_in_root(monkeypatch, "check", f"robots/{name}.lsp")
+    assert_exit(result, 1)
     assert result.stderr == (GOLDEN / f"{name}.err").read_text()
 
 

@@ -9,17 +9,13 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pinocchio as pin
 import pytest
-from click.testing import CliRunner
+from conftest import assert_exit, urdf_joints, urdf_link_poses, urdf_origin
+from conftest import run_cli as run
 
-from robosim_cli.cli import cli
 from robosim_cli.errors import CompileError
 from robosim_cli.primitives.cone import cone_stl
 
 G = 9.81
-
-
-def run(*args):
-    return CliRunner().invoke(cli, [str(a) for a in args])
 
 
 def inertial(urdf_text: str, link: str):
@@ -226,7 +222,7 @@ def test_horizontal_arm_gravity_torque_is_m_g_l(write, angle):
     length, m = 0.8, 2.5
     src = write(ARM.format(l=length, m=m))
     result = run("dyn", src, "-j", f"arm={angle}", "--format", "json")
-    assert result.exit_code == 0, result.output
+    assert_exit(result, 0)
     report = json.loads(result.stdout)
     # The arm's centre is l/2 out along x; rotating about +y by `angle` lifts it to
     # lever arm (l/2) cos(angle); holding it takes -m g (l/2) cos(angle) about +y.
@@ -255,36 +251,37 @@ def test_dyn_equals_pinocchio_directly_for_a_urdf_robot():
     from robosim_cli.kinematics.sources import bundled_robots
 
     path = bundled_robots()["ur5_robot"]
-    report = json.loads(
-        run(
-            "dyn",
-            "ur5_robot",
-            "--rad",
-            "-j",
-            "shoulder_lift_joint=-1.2,elbow_joint=0.7",
-            "--format",
-            "json",
-        ).stdout
-    )
+    movable = [j.get("name") for j in urdf_joints(path) if j.get("type") != "fixed"]
+    assert len(movable) >= 3
+    values = {movable[1]: -1.2, movable[2]: 0.7}  # shoulder lift and elbow in 6.0.0
+    spec = ",".join(f"{k}={v}" for k, v in values.items())
+    result = run("dyn", "ur5_robot", "--rad", "-j", spec, "--format", "json")
+    assert_exit(result, 0)
+    report = json.loads(result.stdout)
     model = pin.buildModelFromUrdf(str(path))
     data = model.createData()
     q = np.zeros(model.nq)
-    q[model.joints[model.getJointId("shoulder_lift_joint")].idx_q] = -1.2
-    q[model.joints[model.getJointId("elbow_joint")].idx_q] = 0.7
+    for name, v in values.items():
+        q[model.joints[model.getJointId(name)].idx_q] = v
     tau = pin.computeGeneralizedGravity(model, data, q)
     np.testing.assert_allclose(list(report["gravity_torque"].values()), tau, atol=1e-9)
-    masses = [float(i.find("mass").get("value")) for i in ET.parse(path).getroot().iter("inertial")]
-    assert report["mass"] == pytest.approx(sum(masses))  # the fixed base counts too
     mm = np.array(report["mass_matrix"])
     np.testing.assert_allclose(mm, mm.T)
     assert np.all(np.linalg.eigvalsh(mm) > 0)
-    # Centre of mass by hand: every inertial's centre, placed by Pinocchio's joint poses.
-    pin.forwardKinematics(model, data, q)
-    centres = [
-        data.oMi[i].act(model.inertias[i].lever) * model.inertias[i].mass
-        for i in range(model.njoints)
-    ]
-    np.testing.assert_allclose(report["com"], np.sum(centres, axis=0) / sum(masses), atol=1e-9)
+    # Mass and centre of mass by hand from the URDF: every link's inertial, the fixed
+    # base's included, placed by the joint transforms composed in conftest.
+    poses = urdf_link_poses(path, values)
+    total, moment = 0.0, np.zeros(3)
+    for link in ET.parse(path).getroot().findall("link"):
+        el = link.find("inertial")
+        if el is None:
+            continue
+        m = float(el.find("mass").get("value"))
+        centre = poses[link.get("name")] @ urdf_origin(el.find("origin"))[:, 3]
+        total += m
+        moment += m * centre[:3]
+    assert report["mass"] == pytest.approx(total, rel=1e-12)
+    np.testing.assert_allclose(report["com"], moment / total, atol=1e-9)
 
 
 def test_dyn_table():

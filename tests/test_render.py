@@ -8,6 +8,8 @@ import sys
 import numpy as np
 import pytest
 import trimesh
+from conftest import ROBOTS, assert_exit
+from conftest import run_cli as _run
 from PIL import Image
 
 from robosim_cli.drawing.render import HEADER_PX, TILE_PX, TITLE_PX, render_figure
@@ -155,12 +157,32 @@ def test_rows_share_scale_and_limits(picture):
             assert abs(a[axis].max() - b[axis].max()) <= 1, view
 
 
-def test_labels_and_title_keep_the_size(tmp_path):
-    out = tmp_path / "labelled.png"
-    parts, poses = scene((0.5, 0.3, 0.1))
-    render_figure([("home", parts, poses)], out, labels=True, title="a robot")
-    with Image.open(out) as im:
-        assert im.size == (1600, 400)
+def test_labels_are_written_at_the_link_origins(tmp_path):
+    """The same two poses with and without --labels: the pictures have the same size and
+    differ only in a name drawn (dark text) right beside the labelled link's origin, which
+    moves with the link. Only the cube has a pose, so only the cube gets a label; it is
+    centred on its origin, so in every view the origin is the centre of its red pixels."""
+    rows = []
+    for at in ((0.5, 0.3, 0.1), (0.5, -0.3, 0.1)):
+        parts, poses = scene(at)
+        rows.append((f"cube at {at}", parts, {"cube": poses["cube"]}))
+    pictures = {}
+    for labels in (False, True):
+        out = tmp_path / f"labels-{labels}.png"
+        render_figure(rows, out, labels=labels, title="a robot")
+        with Image.open(out) as im:
+            assert im.size == (1600, 800)
+            pictures[labels] = np.asarray(im.convert("RGB")).astype(float) / 255.0
+    for row in (0, 1):
+        for view in VIEWS:
+            plain, labelled = tile(pictures[False], row, view), tile(pictures[True], row, view)
+            changed = np.abs(labelled - plain).max(axis=2) > 0
+            assert changed.sum() > 100, (row, view)  # a word, not a stray pixel
+            text = changed & (labelled.max(axis=2) < 0.45)  # drawn in the dark text colour
+            assert text.sum() > 10, (row, view)
+            cx, cy = centroid(coloured(plain, RED))
+            ys, xs = np.nonzero(changed)
+            assert np.hypot(xs - cx, ys - cy).max() < 35, (row, view)  # beside the origin
 
 
 def test_nothing_to_draw_is_an_input_error(tmp_path):
@@ -232,14 +254,6 @@ def test_importing_render_does_not_import_matplotlib():
 # -- through the command line ----------------------------------------------------------
 
 
-def _run(*args):
-    from click.testing import CliRunner
-
-    from robosim_cli.cli import cli
-
-    return CliRunner().invoke(cli, [str(a) for a in args])
-
-
 def _non_empty_tiles(path, rows: int) -> int:
     image = np.asarray(Image.open(path).convert("RGB")).astype(int)
     count = 0
@@ -252,13 +266,8 @@ def _non_empty_tiles(path, rows: int) -> int:
     return count
 
 
-def test_render_command_draws_a_row_per_pose():
-    import tempfile
-    from pathlib import Path
-
-    from conftest import ROBOTS
-
-    out = Path(tempfile.mkdtemp()) / "paper.png"
+def test_render_command_draws_a_row_per_pose(tmp_path):
+    out = tmp_path / "paper.png"
     result = _run(
         "render",
         ROBOTS / "paper_robot.lsp",
@@ -272,14 +281,12 @@ def test_render_command_draws_a_row_per_pose():
         "-o",
         out,
     )
-    assert result.exit_code == 0, result.output
+    assert_exit(result, 0)
     assert Image.open(out).size == (4 * TILE_PX, 3 * TILE_PX)
     assert _non_empty_tiles(out, 3) == 12
 
 
 def test_render_errors(tmp_path):
-    from conftest import ROBOTS
-
     result = _run("render", ROBOTS / "paper_robot.lsp", "-o", tmp_path / "x.jpg")
     assert result.exit_code == 1 and "render writes a .png" in result.stderr
     result = _run(
@@ -291,7 +298,7 @@ def test_render_errors(tmp_path):
 
 def test_demo_writes_figure_and_glb(tmp_path):
     result = _run("demo", "--out-dir", tmp_path)
-    assert result.exit_code == 0, result.output
+    assert_exit(result, 0)
     assert Image.open(tmp_path / "paper_robot.png").size == (4 * TILE_PX, 3 * TILE_PX)
     assert _non_empty_tiles(tmp_path / "paper_robot.png", 3) == 12
     assert (tmp_path / "paper_robot.glb").read_bytes()[:4] == b"glTF"
