@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from .options import joint_option, joint_values, load, source_options
+from .options import joint_option, joint_values, load, source_options, warn_if_radians
 
 
 @click.command(
@@ -12,7 +12,9 @@ from .options import joint_option, joint_values, load, source_options
 \b
 Examples:
   robosim dyn robots/paper_robot.lsp -j arm2=90
+  robosim dyn -j arm2=90                  the program of the current folder
   robosim dyn ur5_robot -j shoulder_lift_joint=-90 --format json
+  robosim dyn ur5_robot --rad -j shoulder_lift_joint=-1.5708
 """
 )
 @source_options
@@ -21,18 +23,23 @@ Examples:
     "--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True
 )
 @click.option("--no-limits", is_flag=True, help="Allow values outside the joint limits.")
-def dyn(source, root, rad, joint_specs, fmt, no_limits):
+def dyn(source, root, rad, package_dirs, joint_specs, fmt, no_limits):
     """Mass, gravity torques and mass matrix of SOURCE at a pose.
 
     Gravity torque: what each movable joint must apply to hold the pose
     (Pinocchio's generalized gravity, -9.81 m/s^2 along world z), N·m for
     revolute joints, N for prismatic ones. Programs get their inertials from
-    their geometry; URDF robots use their own. JSON: {"mass", "com",
-    "joints", "gravity_torque": {NAME: value}, "mass_matrix"}.
+    their geometry; URDF robots use their own. JSON: {"units", "values",
+    "mass", "com", "joints", "gravity_torque": {NAME: value}, "mass_matrix"};
+    "values" echoes the pose (every 1-dof joint, in its unit), "units" names
+    the unit of each entry.
     """
     from ..kinematics import dyn as dynmod
 
-    _, kin = load(source, root)
-    q = kin.configuration(joint_values(kin, joint_specs), not rad, limits=not no_limits)
-    report = dynmod.dynamics_report(kin, q)
+    _, kin = load(source, root, package_dirs)
+    degrees = not rad
+    values = joint_values(kin, joint_specs)
+    warn_if_radians(kin, values, degrees)
+    q = kin.configuration(values, degrees, limits=not no_limits)
+    report = dynmod.dynamics_report(kin, q, degrees, values)
     click.echo(dynmod.render_json(report) if fmt == "json" else dynmod.render_table(report, kin))

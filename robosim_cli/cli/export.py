@@ -6,6 +6,7 @@ import click
 
 from .boundary import note, warn
 from .options import (
+    default_output,
     drawing_options,
     joint_names,
     joint_option,
@@ -14,6 +15,7 @@ from .options import (
     output_option,
     source_options,
     sweeps_option_values,
+    warn_if_radians,
 )
 
 
@@ -22,7 +24,9 @@ from .options import (
 \b
 Examples:
   robosim export robots/paper_robot.lsp -j arm1=45 -o pose.glb
-  robosim export talos_full_v2 -o talos.glb
+  robosim export robots/paper_robot.lsp       writes robots/paper_robot.glb
+  robosim export talos_full_v2                writes ./talos_full_v2.glb
+  robosim export my_robot.urdf --package-dir ~/ws/src -o robot.glb
   robosim export robots/scara.lsp -o scara.stl
   robosim export robots/paper_robot.lsp --sweep arm1=0:90:30 --fps 15 -o sweep.glb
   robosim export robots/paper_robot.lsp --sweep arm4=0:180:10 -o frames/pose_%03d.stl
@@ -31,7 +35,10 @@ Examples:
 )
 @source_options
 @joint_option
-@output_option("OUT.glb, .gltf, .stl, .obj or .ply; a name with %03d writes a series.")
+@output_option(
+    "OUT.glb, .gltf, .stl, .obj or .ply; a name with %03d writes a series. "
+    "Default: NAME.glb beside a .lsp program, ./NAME.glb for a URDF file or a robot name."
+)
 @click.option(
     "--sweep",
     "sweeps",
@@ -48,21 +55,36 @@ Examples:
     help="Keyframes per second of a sweep's animation.",
 )
 @drawing_options
-def export(source, root, rad, joint_specs, output, sweeps, fps, no_limits, sections, part, from_):
+def export(
+    source,
+    root,
+    rad,
+    package_dirs,
+    joint_specs,
+    output,
+    sweeps,
+    fps,
+    no_limits,
+    sections,
+    part,
+    from_,
+):
     """The posed robot as a mesh file, in world coordinates.
 
     GLB/glTF keep one node per link, named after it, with its colours, the
     real meshes of URDF robots, and polylines as line primitives. STL, OBJ and
     PLY hold one merged mesh (lines left out). Cylinders, cones and spheres
-    are tessellated with --sections facets.
+    are tessellated with --sections facets. Coordinates are in metres.
     """
-    from ..drawing.geometry import link_geometry
+    from ..drawing.geometry import link_geometry, mesh_inputs
     from ..drawing.keyframes import keyframe_values, sweep_steps
     from ..drawing.mesh_export import SERIES_RE, output_format, scene_bytes, series_paths
     from ..drawing.selection import check_not_empty, link_poses, select
     from ..output import refuse_inputs, write_atomic
     from ..progress import Progress
 
+    if output is None:
+        output = default_output(source, ".glb")
     fmt = output_format(output)
     series = SERIES_RE.search(output.name) is not None
     if part and from_:
@@ -76,10 +98,16 @@ def export(source, root, rad, joint_specs, output, sweeps, fps, no_limits, secti
         )
     parsed = sweeps_option_values(sweeps, joint_names(joint_specs))
     refuse_inputs([output], [source])
-    src, kin = load(source, root)
+    src, kin = load(source, root, package_dirs)
     degrees = not rad
     values = joint_values(kin, joint_specs)
+    warn_if_radians(kin, values, degrees)
+    ends = [(s.joint, v) for s in parsed for v in (s.start, s.stop)]
+    warn_if_radians(kin, ends, degrees, "--sweep")
     base_q = kin.configuration(values, degrees, limits=not no_limits)
+    meshes = mesh_inputs(src)
+    if not series:
+        refuse_inputs([output], meshes)
     links = link_geometry(src, sections, warn)
     sel = select(src, kin, part, from_)
     check_not_empty(links, sel)
@@ -95,7 +123,9 @@ def export(source, root, rad, joint_specs, output, sweeps, fps, no_limits, secti
     progress = Progress(steps, "export")
     if series:
         files = {}
-        for k, path in enumerate(series_paths(output, steps)):
+        paths = series_paths(output, steps)
+        refuse_inputs(paths, [source, *meshes])
+        for k, path in enumerate(paths):
             files[path] = scene_bytes(fmt, links, link_poses(kin, qs[k], sel), note)
             progress(k + 1)
         write_atomic(files)

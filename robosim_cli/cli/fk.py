@@ -6,7 +6,16 @@ from pathlib import Path
 
 import click
 
-from .options import joint_option, joint_values, load, source_options
+from .options import (
+    is_stdout,
+    joint_option,
+    joint_values,
+    load,
+    source_options,
+    warn_if_radians,
+)
+
+FORMAT_BY_SUFFIX = {".json": "json", ".csv": "csv", ".txt": "table"}
 
 
 @click.command(
@@ -14,10 +23,14 @@ from .options import joint_option, joint_values, load, source_options
 \b
 Examples:
   robosim fk robots/paper_robot.lsp --joint arm1=45
+  robosim fk --joint arm1=45                  the program of the current folder
   robosim fk ur5_robot -j shoulder_pan_joint=30,elbow_joint=-60 --frame tool0
   robosim fk panda --format json --jacobian panda_hand
-  robosim fk robot.urdf --rad -j j1=1.57 --format csv
-  robosim fk ur5_robot --batch configs.npy --frame tool0 -o poses.npy
+  robosim fk robot.urdf --rad -j j1=1.57 -o pose.csv     CSV, from the extension
+  robosim fk robot.lsp -o -                   to standard output
+  robosim fk ur5_robot --batch configs.npy --frame tool0 -o poses.npy   radians in
+  robosim fk ur5_robot --batch configs.npy --deg -o poses.npy           degrees in
+  robosim fk robots/scara.lsp --batch q.csv -o poses.csv               degrees in
 """
 )
 @source_options
@@ -33,8 +46,8 @@ Examples:
     "--format",
     "fmt",
     type=click.Choice(["table", "json", "csv"]),
-    default="table",
-    show_default=True,
+    default=None,
+    help="Output format [default: from -o's extension (.json, .csv, .txt), else table].",
 )
 @click.option(
     "--jacobian",
@@ -44,70 +57,123 @@ Examples:
 @click.option(
     "--batch",
     type=click.Path(exists=True, dir_okay=False, path_type=Path),
-    help="Many configurations: a .csv (header of joint names) or .npy "
-    "(N x joints, in `robosim joints` order). Needs -o.",
+    help="Many configurations: a .csv (header of joint names; angles in degrees, or "
+    "radians with --rad) or a .npy (N x joints in `robosim joints` order; SI: radians "
+    "and metres, or degrees with --deg). Needs -o.",
+)
+@click.option(
+    "--deg",
+    is_flag=True,
+    help="A .npy batch's angles are in degrees (a .npy is radians otherwise).",
 )
 @click.option(
     "-o",
     "--output",
-    type=click.Path(dir_okay=False, path_type=Path),
-    help="Write to this file (.npy or .csv for --batch).",
+    type=click.Path(dir_okay=False, allow_dash=True, path_type=Path),
+    help="Write to this file, - for standard output; the format follows the extension. "
+    "With --batch: .npy (N x frames x 4 x 4, metres) or .csv (- writes CSV).",
 )
 @click.option("--no-limits", is_flag=True, help="Allow values outside the joint limits.")
-def fk(source, root, rad, joint_specs, frames, fmt, jacobian, batch, output, no_limits):
+def fk(
+    source,
+    root,
+    rad,
+    package_dirs,
+    joint_specs,
+    frames,
+    fmt,
+    jacobian,
+    batch,
+    deg,
+    output,
+    no_limits,
+):
     """World pose of every link of SOURCE at the given joint values.
 
-    SOURCE is a .lsp program (compiled in memory), a .urdf file, or a robot
-    name from `robosim robots`. Positions are in the URDF's length units,
-    roll/pitch/yaw in degrees (URDF's fixed-axis convention). JSON:
-    {"joints": {NAME: value}, "links": {LINK: {"xyz", "rpy", "quat" (x y z w),
-    "matrix" (4x4 row-major)}}}.
+    Positions are in metres (the URDF's length unit), roll/pitch/yaw in
+    degrees (URDF's fixed-axis convention). JSON: {"units", "joints": {NAME:
+    value}, "links": {LINK: {"xyz", "rpy", "quat" (x y z w), "matrix" (4x4
+    row-major)}}}; "units" names the unit of each.
     """
     from ..kinematics import fk as report
     from ..output import refuse_inputs, write_atomic
 
+    if rad and deg:
+        raise click.UsageError("give --rad or --deg, not both")
+    to_stdout = is_stdout(output)
+    suffix = output.suffix.lower() if output is not None and not to_stdout else ""
     if batch is not None and output is None:
         raise click.UsageError("--batch needs -o OUT.npy or -o OUT.csv")
-    if batch is not None and output.suffix.lower() not in (".npy", ".csv"):
-        raise click.UsageError(f"-o {output}: batch output must be .npy or .csv")
-    if batch is not None and (jacobian or fmt != "table"):
+    if batch is not None and not to_stdout and suffix not in (".npy", ".csv"):
+        raise click.UsageError(f"-o {output}: batch output must be .npy or .csv (or - for CSV)")
+    if batch is not None and (jacobian or fmt is not None):
         raise click.UsageError("--batch writes poses only: --jacobian and --format do not apply")
-    if batch is None and output is not None and output.suffix.lower() == ".npy":
+    if batch is None and suffix == ".npy":
         raise click.UsageError(f"-o {output}: a .npy output needs --batch (one pose is text)")
+    if batch is None:
+        fmt = _format(fmt, output, suffix)
     if jacobian and fmt == "csv":
         raise click.UsageError("--jacobian needs --format table or json")
-    refuse_inputs([output], [source, batch])
-    src, kin = load(source, root)
+    refuse_inputs([None if to_stdout else output], [source, batch])
+    src, kin = load(source, root, package_dirs)
     degrees = not rad
     values = joint_values(kin, joint_specs)
+    warn_if_radians(kin, values, degrees)
     base_q = kin.configuration(values, degrees, limits=not no_limits)
     if batch is not None:
-        _fk_batch(kin, src, batch, output, frames, base_q, degrees, not no_limits)
+        _fk_batch(kin, src, batch, output, frames, base_q, degrees, deg, not no_limits)
         return
-    pose = report.pose_report(kin, base_q, frames, degrees, jacobian)
+    pose = report.pose_report(kin, base_q, frames, degrees, jacobian, given=values)
     render = {"table": report.render_table, "json": report.render_json, "csv": report.render_csv}
     text = render[fmt](pose)
-    if output is not None:
+    if output is not None and not to_stdout:
         write_atomic({output: (text.rstrip("\n") + "\n").encode()})
-        click.echo(f"wrote {output}", err=True)
+        click.echo(f"wrote {output}: {len(pose['links'])} frames as {fmt}", err=True)
     else:
         click.echo(text.rstrip("\n"))
 
 
-def _fk_batch(kin, src, batch, output, frames, base_q, degrees, limits):
-    from ..kinematics.batches import check_batch_limits, read_batch, write_batch
+def _format(fmt: str | None, output: Path | None, suffix: str) -> str:
+    """--format, or the one the output's extension names; both and different: usage error."""
+    by_suffix = FORMAT_BY_SUFFIX.get(suffix)
+    if fmt is not None and by_suffix is not None and fmt != by_suffix:
+        raise click.UsageError(
+            f"--format {fmt} and -o {output} disagree ({suffix} is {by_suffix}); "
+            "drop --format or change the extension"
+        )
+    return fmt or by_suffix or "table"
+
+
+def _fk_batch(kin, src, batch, output, frames, base_q, degrees, deg, limits):
+    from ..kinematics.batches import (
+        batch_csv_text,
+        check_batch_limits,
+        read_batch,
+        units_read,
+        write_batch,
+    )
     from ..kinematics.urdf_tree import leaf_links
     from ..progress import Progress
 
     columns, values, lines = read_batch(batch, kin)
+    # A .npy array is SI (radians, metres) unless --deg; a CSV file follows --joint.
+    batch_degrees = deg if batch.suffix.lower() == ".npy" else degrees
     if limits:
-        check_batch_limits(kin, columns, values, degrees, lines, batch)
+        check_batch_limits(kin, columns, values, batch_degrees, lines, batch)
     names = list(frames) or leaf_links(src.urdf_text)
     ids = [kin.frame_id(n) for n in names]
-    qs = kin.batch_configurations(columns, values, degrees, base_q)
+    qs = kin.batch_configurations(columns, values, batch_degrees, base_q)
     poses = kin.batch_poses(qs, ids, Progress(len(qs), "fk"))
-    write_batch(output, poses, names)
+    read = units_read(batch, columns, batch_degrees)
+    if is_stdout(output):
+        click.echo(batch_csv_text(poses, names), nl=False)
+        where = "standard output"
+    else:
+        write_batch(output, poses, names)
+        where = str(output)
+    written = "4x4 poses in metres" if output.suffix.lower() == ".npy" else "xyz in metres"
     click.echo(
-        f"wrote {output}: {len(qs)} configurations x {len(names)} frames ({', '.join(names)})",
+        f"wrote {where}: {len(qs)} configurations x {len(names)} frames ({', '.join(names)}); "
+        f"{read}; {written}",
         err=True,
     )

@@ -6,6 +6,7 @@ import json
 
 import click
 
+from .boundary import print_diagnostics
 from .options import load, source_options
 
 
@@ -14,22 +15,31 @@ from .options import load, source_options
 \b
 Examples:
   robosim joints robots/scara.lsp
+  robosim joints                      the program of the current folder
   robosim joints talos_full_v2 --format json
+  robosim joints ur5_robot --rad      limits in radians
 """
 )
 @source_options
 @click.option(
     "--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True
 )
-def joints(source, root, rad, fmt):
+def joints(source, root, rad, package_dirs, fmt):
     """The movable joints of SOURCE in order: type, axis, limits, units.
 
-    This is the column order of a .npy batch for `robosim fk --batch`.
+    This is the column order of a .npy batch for `robosim fk --batch`. The axis
+    is the joint's unit axis in its own frame; limits are in the unit shown
+    (degrees for revolute joints, radians with --rad; metres for prismatic
+    ones). Reversed or zero-width limits are shown as they are, with a
+    warning: values outside them are refused unless --no-limits. JSON: a list
+    of {"name", "type", "axis", "limits", "unit", "limits_problem"}.
     """
-    from ..kinematics.joint_list import joints_rows, render_joints
+    from ..kinematics.joint_list import joints_rows, limit_warnings, render_joints
 
-    _, kin = load(source, root)
-    rows = joints_rows(kin, degrees=not rad)
+    src, kin = load(source, root, package_dirs)
+    degrees = not rad
+    print_diagnostics(limit_warnings(kin, src, degrees))
+    rows = joints_rows(kin, degrees)
     if fmt == "json":
         click.echo(json.dumps(rows, indent=2))
         return

@@ -8,15 +8,17 @@ not fit the robot (an unknown joint, a value outside its limits) is bad input
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import math
+import os
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import click
 
-from ..errors import JointValueError
+from ..errors import JointValueError, RobosimError
 from ..numbers import parse_number
-from .boundary import print_diagnostics
+from .boundary import note, print_diagnostics, warn
 
 if TYPE_CHECKING:
     from ..drawing.keyframes import Sweep
@@ -30,7 +32,28 @@ def program_argument(f):
     return click.argument("file", type=click.Path(path_type=Path))(f)
 
 
+SOURCE_HELP = """SOURCE is a .lsp program (compiled in memory), a .urdf file, or a robot
+name from `robosim robots`; a bare NAME means a local NAME.lsp or NAME.urdf
+first. Without SOURCE: the one .lsp program in the current folder, or
+robot.lsp when there are several."""
+
+
 def source_options(f):
+    """SOURCE (optional) and the options of reading it; the command's help gets
+    SOURCE_HELP (this runs before click.command reads the docstring)."""
+    import inspect
+
+    f.__doc__ = inspect.cleandoc(f.__doc__ or "") + "\n\n" + SOURCE_HELP
+    f = click.option(
+        "--package-dir",
+        "package_dirs",
+        multiple=True,
+        type=click.Path(exists=True, file_okay=False, path_type=Path),
+        metavar="DIR",
+        help="Where a URDF's package://NAME/... meshes are: DIR/NAME/..., or a package "
+        "below DIR whose package.xml is named NAME (repeatable; searched before "
+        "ROS_PACKAGE_PATH, colon-separated like ROS's, and the URDF's own folders).",
+    )(f)
     f = click.option(
         "--root",
         default=None,
@@ -40,7 +63,61 @@ def source_options(f):
     f = click.option(
         "--rad", is_flag=True, help="Angles (values, limits) in radians, not degrees."
     )(f)
-    return click.argument("source")(f)
+    return click.argument("source", required=False, callback=_source_argument)(f)
+
+
+MAX_LISTED = 20
+
+
+def _source_argument(ctx: click.Context, param: click.Parameter, value: str | None) -> str:
+    """SOURCE as given, the local NAME.lsp or NAME.urdf a bare NAME means, or,
+    when it is left out, the program of the current folder; said on stderr."""
+    from ..kinematics.sources import bundled_robots, local_file
+
+    if value is None:
+        return default_program(Path.cwd())
+    local = local_file(value)
+    if local is None:
+        return value
+    try:
+        shadows = value in bundled_robots()
+    except RobosimError:  # example-robot-data missing: nothing to shadow
+        shadows = False
+    also = " (before the bundled robot of that name)" if shadows else ""
+    note(f"{value} is {local}{also}")
+    return str(local)
+
+
+def default_program(folder: Path) -> str:
+    """The program a command without SOURCE uses: the one .lsp file in `folder`,
+    or robot.lsp among several; a usage error otherwise, listing them."""
+    programs = sorted(p.name for p in folder.glob("*.lsp") if p.is_file())
+    listed = ", ".join(programs[:MAX_LISTED]) + (
+        f", ... ({len(programs) - MAX_LISTED} more)" if len(programs) > MAX_LISTED else ""
+    )
+    if len(programs) == 1:
+        chosen, why = programs[0], "the one program in the current folder"
+    elif "robot.lsp" in programs:
+        chosen, why = "robot.lsp", f"of the {len(programs)} programs here: {listed}"
+    elif not programs:
+        raise click.UsageError(
+            "no SOURCE given and no .lsp program in the current folder; give a .lsp "
+            "program, a .urdf file or a robot name (robosim robots lists them)"
+        )
+    else:
+        raise click.UsageError(
+            f"no SOURCE given and {len(programs)} programs in the current folder, none "
+            f"of them robot.lsp: {listed}; name one"
+        )
+    note(f"using {chosen} ({why})")
+    return chosen
+
+
+def ros_package_path() -> list[Path]:
+    """ROS_PACKAGE_PATH's folders (colon-separated, as ROS tools read it; empty
+    entries and folders that do not exist are skipped)."""
+    value = os.environ.get("ROS_PACKAGE_PATH", "")
+    return [Path(p) for p in value.split(os.pathsep) if p and Path(p).is_dir()]
 
 
 def joint_option(f):
@@ -51,21 +128,28 @@ def joint_option(f):
         multiple=True,
         metavar="NAME=VALUE",
         help="Joint value (repeatable, or a=10,b=20): degrees for revolute and continuous "
-        "joints, length units for prismatic ones. Others stay at home (0).",
+        "joints (radians with --rad), metres for prismatic ones. Others stay at home (0).",
     )(f)
 
 
-def load(source: str, root: str | None) -> tuple[RobotSource, Kinematics]:
-    """The source and its Kinematics; a program's warnings are printed."""
+def load(
+    source: str, root: str | None, package_dirs: Sequence[Path] = ()
+) -> tuple[RobotSource, Kinematics]:
+    """The source and its Kinematics; the warnings of reading it are printed.
+    `package_dirs` (--package-dir) come before ROS_PACKAGE_PATH's."""
     from ..kinematics.layer import kinematics_of
     from ..kinematics.sources import resolve_source
 
-    src = resolve_source(source, root)
+    dirs = [*package_dirs, *ros_package_path()]
+    src = resolve_source(source, root, dirs)
     if root is not None and src.kind != "program":
         raise click.UsageError(f"--root chooses the root object of a .lsp program, not of {source}")
     if src.compiled is not None:
         print_diagnostics(src.compiled.warnings)
-    return src, kinematics_of(src)
+    print_diagnostics(src.warnings)
+    kin = kinematics_of(src)
+    print_diagnostics(kin.warnings)
+    return src, kin
 
 
 def joint_values(kin: Kinematics, joint_specs: Sequence[str]) -> dict[str, float]:
@@ -75,6 +159,30 @@ def joint_values(kin: Kinematics, joint_specs: Sequence[str]) -> dict[str, float
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="'--joint'") from exc
     return numeric_values(raw, kin)
+
+
+def warn_if_radians(
+    kin: Kinematics,
+    values: Mapping[str, float] | Iterable[tuple[str, float]],
+    degrees: bool,
+    option: str = "--joint",
+) -> None:
+    """A warning when angles given in degrees look like radians: every angle given
+    (but zero, the same in both) is a non-integer within ±2π, as in
+    `-j arm1=0.785` (0.785 degrees) or `--sweep arm1=0:1.57`."""
+    if not degrees:
+        return
+    pairs = list(values.items()) if isinstance(values, Mapping) else list(values)
+    angles = [(n, v) for n, v in pairs if v != 0 and kin.joint(n).angular]
+    if not angles or not all(v != int(v) and abs(v) <= 2 * math.pi for _, v in angles):
+        return
+    shown = ", ".join(f"{n}={v:g}" for n, v in angles[:4])
+    more = f" (and {len(angles) - 4} more)" if len(angles) > 4 else ""
+    value = angles[0][1]
+    warn(
+        f"{option} {shown}{more}: robosim reads angles in degrees, and these look like "
+        f"radians; add --rad if they are ({value:g} rad is {math.degrees(value):.4g} deg)"
+    )
 
 
 def joint_names(joint_specs: Sequence[str]) -> list[str]:
@@ -153,14 +261,30 @@ def sweeps_option_values(specs: Sequence[str], held: Sequence[str]) -> list[Swee
 
 
 def output_option(help: str):
-    """-o/--output FILE, required, never a folder."""
+    """-o/--output FILE, never a folder; without it the command's default
+    (see `default_output`)."""
     return click.option(
         "-o",
         "--output",
-        required=True,
         type=click.Path(dir_okay=False, path_type=Path),
         help=help,
     )
+
+
+def default_output(source: str, suffix: str) -> Path:
+    """Where export and render write without -o: NAME.SUFFIX beside a .lsp
+    program, in the current folder for a URDF file or a bundled robot."""
+    path = Path(source)
+    if path.suffix.lower() == ".lsp":
+        return path.with_suffix(suffix)
+    if path.suffix.lower() == ".urdf":
+        return Path(path.stem + suffix)
+    return Path(source.replace("/", "_") + suffix)
+
+
+def is_stdout(path: Path | None) -> bool:
+    """-o - writes to standard output."""
+    return path is not None and str(path) == "-"
 
 
 def drawing_options(f):

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..kinematics.sources import RobotSource
+from ..kinematics.sources import RobotSource, package_file, package_search_text
 from ..kinematics.transforms import rpy_matrix, transform_points
 from ..model.mesh_files import MESH_GREY, MeshCache
 from ..model.robot import RobotSpec
@@ -45,20 +45,51 @@ class Visual:
         return self.faces is None
 
 
+@dataclass(frozen=True)
+class MissingMesh:
+    """A URDF visual's mesh file that was not found, and where robosim looked."""
+
+    filename: str
+    looked: str
+
+
 @dataclass
 class LinkGeometry:
     name: str
     visuals: list[Visual] = field(default_factory=list)
+    missing: list[MissingMesh] = field(default_factory=list)  # left out
+
+
+def mesh_inputs(src: RobotSource) -> list[Path]:
+    """Every mesh file drawing the source reads, found without reading them (an
+    output must not overwrite one)."""
+    if src.compiled is not None:
+        return [
+            Path(p.path)
+            for link in src.compiled.robot.links
+            for p in link.primitives
+            if isinstance(p, Mesh)
+        ]
+    from ..kinematics.urdf_xml import urdf_root
+
+    found = []
+    for link in urdf_root(src.urdf_text).iter("link"):
+        for mesh in link.findall("visual/geometry/mesh"):
+            path = resolve_mesh_path(mesh.get("filename", ""), src)
+            if path is not None:
+                found.append(path)
+    return found
 
 
 def link_geometry(
     src: RobotSource, sections: int, warn: Callable[[str], None]
 ) -> list[LinkGeometry]:
     """The geometry of every link of a source: a program's primitives, or its URDF's
-    visuals (missing mesh files are left out with a warning)."""
+    visuals (missing mesh files are left out, with one warning that says where
+    robosim looked, and recorded in each link's `missing`)."""
     if src.compiled is not None:
         return program_geometry(src.compiled.robot, sections)
-    return urdf_geometry(src.urdf_text, src.base_dir, src.package_dirs, sections, warn)
+    return urdf_geometry(src, sections, warn)
 
 
 def _visuals(
@@ -116,32 +147,37 @@ def _rgba(text: str | None) -> RGBA | None:
     return (vals[0], vals[1], vals[2], vals[3])
 
 
-def resolve_mesh_path(filename: str, base_dir: Path, package_dirs: Sequence[Path]) -> Path | None:
-    """A URDF mesh filename as a file: package://, package:/// (seen in
-    example-robot-data), file:// or relative to the URDF's folder."""
+def resolve_mesh_path(filename: str, src: RobotSource) -> Path | None:
+    """A URDF mesh filename as a file: package:// (also package:/// as seen in
+    example-robot-data; see `package_file` for where it looks), file:// or
+    relative to the URDF's folder."""
     if filename.startswith("package://"):
-        rest = filename[len("package://") :].lstrip("/")
-        for d in package_dirs:
-            if (Path(d) / rest).is_file():
-                return Path(d) / rest
-        return None
+        return package_file(filename, src)
     if filename.startswith("file://"):
         p = Path(filename[len("file://") :])
     else:
         p = Path(filename)
         if not p.is_absolute():
-            p = base_dir / p
+            p = src.base_dir / p
     return p if p.is_file() else None
 
 
+def where_looked(filename: str, src: RobotSource) -> str:
+    if filename.startswith("package://"):
+        return f"package:// names looked for in {package_search_text(src)}"
+    if filename.startswith("file://") or Path(filename).is_absolute():
+        return "an absolute path"
+    return f"relative names looked for in {src.base_dir}"
+
+
 def urdf_geometry(
-    urdf_text: str,
-    base_dir: Path,
-    package_dirs: Sequence[Path] = (),
+    src: RobotSource,
     sections: int = DEFAULT_SECTIONS,
     warn: Callable[[str], None] | None = None,
 ) -> list[LinkGeometry]:
-    root = ET.fromstring(urdf_text)
+    from ..kinematics.urdf_xml import urdf_root
+
+    root = urdf_root(src.urdf_text)
     materials = {}
     for named in root.findall("material"):
         colour = named.find("color")
@@ -159,7 +195,7 @@ def urdf_geometry(
                 rgba = _rgba(own.get("rgba")) if own is not None else materials.get(mat.get("name"))
             shape = visual.find("geometry")
             element = shape[0] if shape is not None and len(shape) else None
-            prim = _urdf_primitive(element, base_dir, package_dirs, warn)
+            prim = _urdf_primitive(element, src, geom)
             if prim is None:
                 continue
             visuals = _visuals(prim, sections, meshes, MESH_GREY, _origin(visual.find("origin")))
@@ -167,14 +203,26 @@ def urdf_geometry(
                 visuals = [Visual(v.vertices, v.faces, v.segments, rgba) for v in visuals]
             geom.visuals.extend(visuals)
         out.append(geom)
+    missing = [m for g in out for m in g.missing]
+    if missing and warn:
+        warn(missing_text(missing) + "; left out")
     return out
 
 
+def missing_text(missing: Sequence[MissingMesh], shown: int = 3) -> str:
+    """'2 meshes not found (1 file: a.stl); package:// names looked for in ...'."""
+    names = list(dict.fromkeys(m.filename for m in missing))
+    listed = ", ".join(names[:shown])
+    if len(names) > shown:
+        listed += f", ... ({len(names) - shown} more)"
+    where = "; ".join(dict.fromkeys(m.looked for m in missing))
+    meshes = "1 mesh" if len(missing) == 1 else f"{len(missing)} meshes"
+    files = "1 file" if len(names) == 1 else f"{len(names)} files"
+    return f"{meshes} not found ({files}: {listed}); {where}"
+
+
 def _urdf_primitive(
-    element: ET.Element | None,
-    base_dir: Path,
-    package_dirs: Sequence[Path],
-    warn: Callable[[str], None] | None,
+    element: ET.Element | None, src: RobotSource, geom: LinkGeometry
 ) -> Primitive | None:
     """A URDF <geometry> element as the primitive that draws it, centred as URDF's are."""
     if element is None:
@@ -190,10 +238,9 @@ def _urdf_primitive(
         return Sphere((0.0, 0.0, 0.0), float(element.get("radius", 0)))
     if tag == "mesh":
         filename = element.get("filename", "")
-        path = resolve_mesh_path(filename, base_dir, package_dirs)
+        path = resolve_mesh_path(filename, src)
         if path is None:
-            if warn:
-                warn(f"mesh not found, left out: {filename}")
+            geom.missing.append(MissingMesh(filename, where_looked(filename, src)))
             return None
         scale = [float(v) for v in (element.get("scale") or "1").split()]
         sx, sy, sz = scale * 3 if len(scale) == 1 else scale

@@ -14,7 +14,7 @@ from ..errors import InputError, UnknownNameError
 from ..kinematics.layer import Kinematics
 from ..kinematics.sources import RobotSource
 from ..kinematics.urdf_tree import subtree
-from .geometry import LinkGeometry
+from .geometry import LinkGeometry, missing_text
 
 
 @dataclass
@@ -46,6 +46,14 @@ def link_poses(kin: Kinematics, q: np.ndarray, sel: Selection) -> dict[str, np.n
 
 
 def check_not_empty(links: list[LinkGeometry], sel: Selection) -> None:
+    """An error when no selected link has anything to draw; when their meshes were
+    not found it says how many, where robosim looked and how to point it at them."""
     chosen = set(sel.links)
     if not any(g.visuals for g in links if g.name in chosen):
+        missing = [m for g in links if g.name in chosen for m in g.missing]
+        if missing:
+            raise InputError(
+                f"nothing to draw: {missing_text(missing)}. Point robosim at the packages "
+                "with --package-dir DIR (repeatable) or ROS_PACKAGE_PATH"
+            )
         raise InputError("nothing to draw: the selected links have no visual geometry")

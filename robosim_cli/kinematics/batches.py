@@ -1,6 +1,10 @@
 """Batches of configurations for `robosim fk --batch`: reading CSV (a header of
 joint names) or .npy (N x settable joints) with located errors, checking limits,
-writing the poses as .npy or CSV."""
+writing the poses as .npy or CSV.
+
+Units: a .npy array is SI, radians and metres, in and out (`--deg` reads its
+angles in degrees); a CSV batch follows --joint (degrees unless --rad). The
+caller says which with `degrees`; prismatic columns are metres either way."""
 
 from __future__ import annotations
 
@@ -121,6 +125,16 @@ def check_batch_limits(
         ) from None
 
 
+def units_read(path: Path, columns: list[JointInfo], degrees: bool) -> str:
+    """How a batch was read, for the summary line: 'q.npy read in radians and metres'."""
+    angles = any(c.angular for c in columns)
+    lengths = any(c.kind == "prismatic" for c in columns)
+    parts = (["degrees" if degrees else "radians"] if angles else []) + (
+        ["metres"] if lengths else []
+    )
+    return f"{path.name} read in {' and '.join(parts) or 'no units (no columns)'}"
+
+
 def write_batch(out: Path, poses: np.ndarray, frames: list[str]) -> None:
     """N x F x 4 x 4 poses as .npy, or as CSV rows (index, frame, x y z, qx qy qz qw)."""
     suffix = out.suffix.lower()
@@ -128,16 +142,23 @@ def write_batch(out: Path, poses: np.ndarray, frames: list[str]) -> None:
         with atomic_file(out) as fh:
             np.save(fh, poses)
         return
+    text = batch_csv_text(poses, frames)
+    with atomic_file(out) as fh:
+        fh.write(text.encode())
+
+
+def batch_csv_text(poses: np.ndarray, frames: list[str]) -> str:
+    """CSV rows index, frame, x y z (metres), qx qy qz qw (w >= 0), numbers that
+    read back to the same double."""
     n, f = poses.shape[:2]
     quat = quaternions(poses[..., :3, :3]).reshape(n * f, 4).tolist()
     xyz = poses[..., :3, 3].reshape(n * f, 3).tolist()
     index = np.repeat(np.arange(n), f).tolist()
     names = frames * n
-    with atomic_file(out) as fh:
-        fh.write(b"index,frame,x,y,z,qx,qy,qz,qw\n")
-        body = io.StringIO()
-        for i, name, p, qq in zip(index, names, xyz, quat):
-            body.write(
-                f"{i},{name},{p[0]!r},{p[1]!r},{p[2]!r},{qq[0]!r},{qq[1]!r},{qq[2]!r},{qq[3]!r}\n"
-            )
-        fh.write(body.getvalue().encode())
+    body = io.StringIO()
+    body.write("index,frame,x,y,z,qx,qy,qz,qw\n")
+    for i, name, p, qq in zip(index, names, xyz, quat):
+        body.write(
+            f"{i},{name},{p[0]!r},{p[1]!r},{p[2]!r},{qq[0]!r},{qq[1]!r},{qq[2]!r},{qq[3]!r}\n"
+        )
+    return body.getvalue()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 
 import numpy as np
 import pinocchio as pin
@@ -13,9 +14,15 @@ from .layer import Kinematics
 GRAVITY = np.array([0.0, 0.0, -9.81])
 
 
-def dynamics_report(kin: Kinematics, q: np.ndarray) -> dict:
+def dynamics_report(
+    kin: Kinematics,
+    q: np.ndarray,
+    degrees: bool = True,
+    given: Mapping[str, float] | None = None,
+) -> dict:
     """Pinocchio's generalized gravity g(q) (the torque that holds the pose, gravity
-    -9.81 along world z) and joint-space mass matrix M(q)."""
+    -9.81 along world z) and joint-space mass matrix M(q), with the pose's joint
+    values (`given` ones as given) and the units of everything."""
     model, data = kin.model, kin.data
     model.gravity.linear = GRAVITY
     tau = pin.computeGeneralizedGravity(model, data, q)
@@ -24,6 +31,9 @@ def dynamics_report(kin: Kinematics, q: np.ndarray) -> dict:
     mass, com = total_mass_and_com(kin, q)
     names = kin.velocity_names()
     return {
+        "units": report_units(kin, degrees),
+        "values": kin.user_values(q, degrees, given),
+        "gravity": [float(g) for g in GRAVITY],
         "mass": mass,
         "com": [float(c) for c in com],
         "joints": names,
@@ -51,11 +61,29 @@ def units(kin: Kinematics) -> dict[str, str]:
     return dict(zip(kin.velocity_names(), unit))
 
 
+MASS_MATRIX_UNITS = (
+    "kg·m² between revolute joints, kg·m between a revolute and a prismatic one, "
+    "kg between prismatic joints"
+)
+
+
+def report_units(kin: Kinematics, degrees: bool) -> dict:
+    """The units of a dynamics report, as its JSON carries them."""
+    return {
+        "values": {j.name: j.unit(degrees) for j in kin.joints if j.kind != "other"},
+        "mass": "kg",
+        "com": "m (world)",
+        "gravity": "m/s² (world)",
+        "gravity_torque": units(kin),
+        "mass_matrix": MASS_MATRIX_UNITS,
+    }
+
+
 def render_table(report: dict, kin: Kinematics) -> str:
     x, y, z = (fixed_decimals(c, 6) for c in report["com"])
     lines = [
         f"mass            {report['mass']:.6g} kg",
-        f"centre of mass  {x} {y} {z} (world)",
+        f"centre of mass  {x} {y} {z} m (world)",
         "",
         "gravity torque (what each joint applies to hold the pose; gravity -9.81 m/s^2 along z)",
     ]
@@ -64,7 +92,7 @@ def render_table(report: dict, kin: Kinematics) -> str:
     w = max([5, *(len(n) for n in names)])
     for n in names:
         lines.append(f"  {n:<{w}}  {fixed_decimals(report['gravity_torque'][n], 6):>14} {unit[n]}")
-    lines += ["", "mass matrix M(q) (joint space)"]
+    lines += ["", f"mass matrix M(q) (joint space; {MASS_MATRIX_UNITS})"]
     cells = [fixed_decimals(v, 6) for row in report["mass_matrix"] for v in row]
     cw = max([w, *(len(c) + 1 for c in cells)])
     lines.append(" " * (w + 2) + " ".join(f"{n:>{cw}}" for n in names))
@@ -74,4 +102,4 @@ def render_table(report: dict, kin: Kinematics) -> str:
 
 
 def render_json(report: dict) -> str:
-    return json.dumps(report, indent=2)
+    return json.dumps(report, indent=2, ensure_ascii=False)

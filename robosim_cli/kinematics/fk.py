@@ -6,7 +6,7 @@ from __future__ import annotations
 import csv
 import io
 import json
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
@@ -16,13 +16,21 @@ from .transforms import pose_fields
 
 
 def pose_report(
-    kin: Kinematics, q: np.ndarray, frames: Sequence[str], degrees: bool, jacobian: str | None
+    kin: Kinematics,
+    q: np.ndarray,
+    frames: Sequence[str],
+    degrees: bool,
+    jacobian: str | None,
+    given: Mapping[str, float] | None = None,
 ) -> dict:
+    """Every frame's world pose at q, with the units used; `given` joint values
+    are echoed as given (no 29.999999999999996 for 30)."""
     names = list(frames) or kin.link_names()
     ids = [kin.frame_id(n) for n in names]
     poses = kin.poses(q, ids)
     report: dict = {
-        "joints": kin.user_values(q, degrees),
+        "units": units(kin, degrees, jacobian is not None),
+        "joints": kin.user_values(q, degrees, given),
         "links": {n: pose_fields(m) for n, m in zip(names, poses)},
     }
     if jacobian is not None:
@@ -36,6 +44,26 @@ def pose_report(
     return report
 
 
+def units(kin: Kinematics, degrees: bool, jacobian: bool = False) -> dict:
+    """The units of a pose report, as its JSON carries them."""
+    out = {
+        "joints": {j.name: j.unit(degrees) for j in kin.joints if j.kind != "other"},
+        "xyz": "m",
+        "rpy": "deg (roll, pitch, yaw about fixed x, y, z: URDF's convention)",
+        "quat": "x y z w, unit quaternion with w >= 0",
+        "matrix": "4x4 row-major, translation in m",
+    }
+    if jacobian:
+        out["jacobian"] = (
+            "rows vx vy vz in m and wx wy wz in rad, per rad (revolute, continuous) "
+            "or per m (prismatic) of each column's joint"
+        )
+    return out
+
+
+TABLE_UNITS = "(x y z in m; roll pitch yaw in degrees, about fixed x, y, z as URDF's rpy)"
+
+
 def render_table(report: dict) -> str:
     links = report["links"]
     w = max([4, *(len(n) for n in links)])
@@ -46,6 +74,7 @@ def render_table(report: dict) -> str:
         lines.append(
             f"{name:<{w}}  {x:>10.6f} {y:>10.6f} {z:>10.6f}  {r:>8.3f} {pi:>8.3f} {ya:>8.3f}"
         )
+    lines.append(TABLE_UNITS)
     jac = report.get("jacobian")
     if jac:
         cols = jac["columns"]

@@ -1,17 +1,23 @@
-"""`robosim joints`: the settable joints of a robot with type, axis, limits, unit."""
+"""`robosim joints`: the settable joints of a robot with type, axis, limits, unit,
+and warnings about limits that refuse values (reversed or zero-width)."""
 
 from __future__ import annotations
 
+from ..errors import Diagnostic, Pos
 from ..numbers import clean
-from .layer import Kinematics
+from .layer import Kinematics, tidy
+from .sources import RobotSource
 
 
 def joints_rows(kin: Kinematics, degrees: bool) -> list[dict]:
+    """One row per settable joint, in .npy batch column order. `limits` are in
+    `unit` (None for unbounded joints), `axis` a unit vector in the joint's frame;
+    `limits_problem` is "reversed", "zero width" or None."""
     rows = []
     for j in kin.settable:
         limits = None
         if j.lower is not None and j.upper is not None:
-            limits = [j.to_user(j.lower, degrees), j.to_user(j.upper, degrees)]
+            limits = [tidy(j.to_user(j.lower, degrees)), tidy(j.to_user(j.upper, degrees))]
         rows.append(
             {
                 "name": j.name,
@@ -19,6 +25,7 @@ def joints_rows(kin: Kinematics, degrees: bool) -> list[dict]:
                 "axis": list(j.axis) if j.axis else None,
                 "limits": limits,
                 "unit": j.unit(degrees),
+                "limits_problem": j.limits_problem,
             }
         )
     return rows
@@ -27,10 +34,56 @@ def joints_rows(kin: Kinematics, degrees: bool) -> list[dict]:
 def render_joints(rows: list[dict]) -> str:
     if not rows:
         return "(no movable joints)"
-    w = max(4, *(len(r["name"]) for r in rows))
-    out = [f"{'joint':<{w}}  {'type':<10}  {'axis':<20}  {'limits':<22}  unit"]
+    cells = []
     for r in rows:
-        axis = " ".join(f"{clean(a):g}" for a in r["axis"]) if r["axis"] else "-"
-        lim = "unbounded" if r["limits"] is None else f"{r['limits'][0]:g} .. {r['limits'][1]:g}"
-        out.append(f"{r['name']:<{w}}  {r['type']:<10}  {axis:<20}  {lim:<22}  {r['unit']}")
+        axis = " ".join(f"{clean(a):.6g}" for a in r["axis"]) if r["axis"] else "-"
+        if r["limits"] is None:
+            lim = "unbounded"
+        else:
+            lim = f"{r['limits'][0]:g} .. {r['limits'][1]:g}"
+            if r.get("limits_problem"):
+                lim += f" ({r['limits_problem']})"
+        cells.append((r["name"], r["type"], axis, lim, r["unit"]))
+    w = max(5, *(len(c[0]) for c in cells))
+    aw = max(20, *(len(c[2]) for c in cells))
+    lw = max(22, *(len(c[3]) for c in cells))
+    out = [f"{'joint':<{w}}  {'type':<10}  {'axis':<{aw}}  {'limits':<{lw}}  unit"]
+    for name, kind, axis, lim, unit in cells:
+        out.append(f"{name:<{w}}  {kind:<10}  {axis:<{aw}}  {lim:<{lw}}  {unit}")
     return "\n".join(out)
+
+
+def limit_warnings(kin: Kinematics, src: RobotSource, degrees: bool) -> list[Diagnostic]:
+    """A warning for each joint whose limits refuse values (reversed: every value;
+    zero width: all but one), at its <limit> element's line in a URDF file."""
+    out = []
+    for j in kin.settable:
+        if j.limits_problem is None or j.lower is None or j.upper is None:
+            continue
+        unit = j.unit(degrees)
+        lo, hi = tidy(j.to_user(j.lower, degrees)), tidy(j.to_user(j.upper, degrees))
+        message = (
+            f"joint '{j.name}' has limits {lo:g} .. {hi:g} {unit}: {j.limits_text(degrees)}; "
+            "values for it are refused unless --no-limits"
+        )
+        out.append(Diagnostic("warning", message, _limit_pos(src, j.name)))
+    return out
+
+
+def _limit_pos(src: RobotSource, joint: str) -> Pos | None:
+    import xml.etree.ElementTree as ET
+
+    from .urdf_xml import element_positions, top_element
+
+    if src.urdf_file is None:
+        return None
+    try:
+        root, positions = element_positions(src.urdf_text)
+    except ET.ParseError:
+        return None
+    el = top_element(root, "joint", joint)
+    if el is None:
+        return None
+    limit = el.find("limit")
+    line, col = positions[limit if limit is not None else el]
+    return Pos(str(src.urdf_file), line, col)

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ..errors import JointValueError, UnknownNameError
+from ..errors import Diagnostic, JointValueError, UnknownNameError
 from .sources import RobotSource, build_model
 from .urdf_tree import Mimic, urdf_mimics
 
@@ -27,7 +27,9 @@ class JointInfo:
     name: str
     kind: str  # revolute, continuous, prismatic, or other (floating, planar...)
     axis: tuple[float, float, float] | None
-    lower: float | None  # SI: radians or length units; None when unbounded
+    # SI: radians or length units, as the URDF gives them (reversed or zero-width
+    # ones too: see `limits_problem`); None when unbounded (continuous joints).
+    lower: float | None
     upper: float | None
     idx_q: int
     nq: int
@@ -37,6 +39,27 @@ class JointInfo:
     @property
     def angular(self) -> bool:
         return self.kind in ("revolute", "continuous")
+
+    @property
+    def limits_problem(self) -> str | None:
+        """'reversed' (lower > upper: no value is within them), 'zero width' (lower ==
+        upper: only that value), or None."""
+        if self.lower is None or self.upper is None:
+            return None
+        if self.lower > self.upper:
+            return "reversed"
+        return "zero width" if self.lower == self.upper else None
+
+    def limits_text(self, degrees: bool = True) -> str:
+        """Why the limits refuse values, for messages ('' for ordinary limits)."""
+        problem = self.limits_problem
+        if problem == "reversed":
+            return "its limits are reversed (lower > upper), so no value is within them"
+        if problem == "zero width":
+            value = tidy(self.to_user(self.lower or 0.0, degrees))
+            how = " (URDF's default when <limit> gives no lower and upper)" if not value else ""
+            return f"its limits have zero width{how}, so only {value:g} is within them"
+        return ""
 
     def unit(self, degrees: bool = True) -> str:
         if self.angular:
@@ -61,15 +84,22 @@ def _kind(shortname: str) -> str:
     return "other"
 
 
-def _axis(joint) -> tuple[float, float, float] | None:
-    model = joint.extract()
-    if hasattr(model, "axis"):
-        a = model.axis
-    elif hasattr(model, "getMotionAxis"):
-        a = model.getMotionAxis()
-    else:
+def _axis(kind: str, motion: np.ndarray) -> tuple[float, float, float] | None:
+    """A 1-dof joint's unit axis in its own frame, from its motion subspace S
+    (6 x 1, linear then angular): every joint model has one, also those whose
+    Python binding shows no axis (RevoluteUnboundedUnaligned, RX...)."""
+    if kind == "other":
         return None
-    return (float(a[0]), float(a[1]), float(a[2]))
+    s = np.asarray(motion, float).reshape(6, -1)[:, 0]
+    a = s[:3] if kind == "prismatic" else s[3:]
+    return (float(a[0]) + 0.0, float(a[1]) + 0.0, float(a[2]) + 0.0)
+
+
+def tidy(x: float) -> float:
+    """A value converted between units, without the last bit of noise:
+    degrees(radians(30)) is 29.999999999999996, and 30.0 here. Fifteen
+    significant digits keep every value a person types."""
+    return float(f"{x:.15g}") + 0.0
 
 
 class Kinematics:
@@ -85,20 +115,24 @@ class Kinematics:
         self.model = model
         self.data = model.createData()
         self.name = name
+        self.warnings: list[Diagnostic] = []  # what loading the robot went on past
         self.joints: list[JointInfo] = []
+        pin.forwardKinematics(model, self.data, pin.neutral(model))  # each joint's S
         for jid in range(1, model.njoints):
             j = model.joints[jid]
             kind = _kind(j.shortname())
             lower = upper = None
             if kind in ("revolute", "prismatic"):
                 lo, hi = model.lowerPositionLimit[j.idx_q], model.upperPositionLimit[j.idx_q]
-                if np.isfinite(lo) and np.isfinite(hi) and lo < hi and hi - lo < 1e10:
+                # Reversed and zero-width limits are kept as given: `joints` shows
+                # them and values are checked against them (see limits_problem).
+                if np.isfinite(lo) and np.isfinite(hi) and abs(hi - lo) < 1e10:
                     lower, upper = float(lo), float(hi)
             self.joints.append(
                 JointInfo(
                     model.names[jid],
                     kind,
-                    _axis(j) if kind != "other" else None,
+                    _axis(kind, self.data.joints[jid].S),
                     lower,
                     upper,
                     j.idx_q,
@@ -125,7 +159,7 @@ class Kinematics:
     def mimic_text(self, name: str) -> str:
         other, factor, offset = self.mimics[name]
         info = self._by_name[name]
-        shift = info.to_user(offset)
+        shift = tidy(info.to_user(offset))
         return f"{name} = {factor:g} * {other}" + (f" + {shift:g} {info.unit()}" if shift else "")
 
     def joint(self, name: str) -> JointInfo:
@@ -176,9 +210,11 @@ class Kinematics:
             unit = info.unit(degrees)
             lo, hi = info.to_user(info.lower, degrees), info.to_user(info.upper, degrees)
             value = info.to_user(si, degrees)
+            why = info.limits_text(degrees)
             raise JointValueError(
                 f"{where}{info.name} = {value:.10g} {unit} is outside its limits "
-                f"[{lo:.10g}, {hi:.10g}] {unit}",
+                f"[{lo:.10g}, {hi:.10g}] {unit}"
+                + (f": {why}; --no-limits ignores them" if why else ""),
                 info.name,
                 value,
                 (lo, hi),
@@ -213,12 +249,20 @@ class Kinematics:
                 else:
                     qs[:, dst.idx_q] = value
 
-    def user_values(self, q: np.ndarray, degrees: bool = True) -> dict[str, float]:
-        """Every 1-dof joint's value in q (mimics too), in user units."""
+    def user_values(
+        self, q: np.ndarray, degrees: bool = True, given: Mapping[str, float] | None = None
+    ) -> dict[str, float]:
+        """Every 1-dof joint's value in q (mimics too), in user units: the value
+        given for a joint in `given` as it was given, the others converted from
+        q without conversion noise (see `tidy`)."""
         out = {}
+        given = given or {}
         for j in (j for j in self.joints if j.kind != "other"):
+            if j.name in given:
+                out[j.name] = float(given[j.name])
+                continue
             si = math.atan2(q[j.idx_q + 1], q[j.idx_q]) if j.kind == "continuous" else q[j.idx_q]
-            out[j.name] = j.to_user(float(si), degrees)
+            out[j.name] = tidy(j.to_user(float(si), degrees))
         return out
 
     # -- kinematics --------------------------------------------------------------------
@@ -284,5 +328,9 @@ def set_q(q: np.ndarray, info: JointInfo, si: float) -> None:
 
 
 def kinematics_of(src: RobotSource) -> Kinematics:
-    """The Kinematics of a source, with its URDF's mimic joints."""
-    return Kinematics(build_model(src), src.name, urdf_mimics(src.urdf_text))
+    """The Kinematics of a source, with its URDF's mimic joints; what urdfdom
+    reported on a URDF that still loads is in its `warnings`."""
+    warnings: list[Diagnostic] = []
+    kin = Kinematics(build_model(src, warnings), src.name, urdf_mimics(src.urdf_text))
+    kin.warnings = warnings
+    return kin

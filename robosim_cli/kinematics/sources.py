@@ -9,13 +9,24 @@ from __future__ import annotations
 import importlib.metadata
 import os
 import tempfile
+from collections.abc import Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..errors import SourceError, UnknownNameError, UrdfLoadError
+from ..errors import (
+    CompileError,
+    Diagnostic,
+    Pos,
+    SourceError,
+    UnknownNameError,
+    UrdfLoadError,
+    error,
+    remember_source,
+    warning,
+)
 
 if TYPE_CHECKING:
     import pinocchio as pin
@@ -29,8 +40,18 @@ class RobotSource:
     kind: str  # "program", "urdf" or "bundled"
     urdf_text: str
     base_dir: Path  # relative mesh paths resolve from here
-    package_dirs: tuple[Path, ...] = ()
+    package_dirs: tuple[Path, ...] = ()  # package://NAME/... is DIR/NAME/... (or DIR is NAME)
     compiled: Compiled | None = None  # for programs
+    path: Path | None = None  # the file read (program, URDF file, bundled URDF)
+    # Folders the user named (--package-dir, ROS_PACKAGE_PATH), searched first and
+    # also for packages below them by their package.xml name.
+    user_package_dirs: tuple[Path, ...] = ()
+    warnings: tuple[Diagnostic, ...] = ()  # reading the source went on past these
+
+    @property
+    def urdf_file(self) -> Path | None:
+        """The URDF file the text is (None for a program, compiled in memory)."""
+        return self.path if self.kind != "program" else None
 
 
 def robots_folder() -> Path:
@@ -65,11 +86,33 @@ def package_dirs() -> tuple[Path, ...]:
     return (robots_folder().parent.parent,)
 
 
-def resolve_source(spec: str, root: str | None = None) -> RobotSource:
-    """SOURCE as the commands take it: FILE.lsp, FILE.urdf or a bundled robot name."""
+LOCAL_SUFFIXES = (".lsp", ".urdf")
+
+
+def local_file(spec: str, folder: Path | None = None) -> Path | None:
+    """The local NAME.lsp (or else NAME.urdf) a bare name means, when there is one:
+    a local file wins over a bundled robot of the same name."""
     path = Path(spec)
+    if path.suffix.lower() in LOCAL_SUFFIXES or path.is_file() or not spec.strip():
+        return None
+    for suffix in LOCAL_SUFFIXES:
+        candidate = (folder or Path()) / f"{spec}{suffix}"
+        if candidate.is_file():
+            return candidate if folder is not None else Path(f"{spec}{suffix}")
+    return None
+
+
+def resolve_source(
+    spec: str, root: str | None = None, package_dirs: Sequence[Path] = ()
+) -> RobotSource:
+    """SOURCE as the commands take it: FILE.lsp, FILE.urdf, a bare NAME of a local
+    NAME.lsp or NAME.urdf, or a bundled robot name. `package_dirs` are the user's
+    folders for package:// names (searched first, and for packages below them)."""
+    local = local_file(spec)
+    path = local if local is not None else Path(spec)
     suffix = path.suffix.lower()
-    if suffix in (".lsp", ".urdf") or path.is_file():
+    user_dirs = tuple(Path(d) for d in package_dirs)
+    if local is not None or suffix in LOCAL_SUFFIXES or path.is_file():
         if path.is_dir():
             raise SourceError(f"{spec} is a directory, not a program or URDF file")
         if not path.exists():
@@ -77,20 +120,21 @@ def resolve_source(spec: str, root: str | None = None) -> RobotSource:
         if not path.is_file():
             raise SourceError(f"{spec} is not a regular file")
         if suffix == ".lsp":
-            return _program(path, root)
+            return _program(path, root, user_dirs)
         if suffix == ".urdf":
-            return _urdf_file(path)
+            return _urdf_file(path, user_dirs)
         raise SourceError(f"{spec}: a source is a .lsp program, a .urdf file or a robot name")
     robots = bundled_robots()
     if spec not in robots:
         raise UnknownNameError("robot", spec, robots, hint=" (robosim robots lists them)")
-    return bundled_source(spec)
+    return bundled_source(spec, user_dirs)
 
 
-def bundled_source(name: str) -> RobotSource:
+def bundled_source(name: str, user_package_dirs: tuple[Path, ...] = ()) -> RobotSource:
     """A robot of example-robot-data by its name in `bundled_robots()`."""
     p = bundled_robots()[name]
-    return RobotSource(name, "bundled", p.read_text(encoding="utf-8"), p.parent, package_dirs())
+    text = p.read_text(encoding="utf-8")
+    return RobotSource(name, "bundled", text, p.parent, package_dirs(), None, p, user_package_dirs)
 
 
 def program_source(compiled: Compiled, name: str, base_dir: Path) -> RobotSource:
@@ -98,38 +142,144 @@ def program_source(compiled: Compiled, name: str, base_dir: Path) -> RobotSource
     return RobotSource(name, "program", compiled.urdf.text, base_dir.resolve(), (), compiled)
 
 
-def _program(path: Path, root: str | None) -> RobotSource:
+def _program(path: Path, root: str | None, user_dirs: tuple[Path, ...]) -> RobotSource:
+    from dataclasses import replace
+
     from ..model.compile import compile_file
 
     compiled = compile_file(path, out_dir=path.parent, root=root)
-    return program_source(compiled, path.stem, path.parent)
+    src = program_source(compiled, path.stem, path.parent)
+    return replace(src, path=path, user_package_dirs=user_dirs)
 
 
-def _urdf_file(path: Path) -> RobotSource:
+def _urdf_file(path: Path, user_dirs: tuple[Path, ...] = ()) -> RobotSource:
     import xml.etree.ElementTree as ET
 
-    from ..errors import CompileError, Pos, error, remember_source
+    from .urdf_xml import namespace_problem
 
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise SourceError(f"cannot read {path}: {exc}") from exc
+    remember_source(str(path), text)
+    warnings: tuple[Diagnostic, ...] = ()
     try:  # urdfdom says only "XML_ERROR_PARSING_TEXT"; the XML parser says where
-        ET.fromstring(text)
+        problem = namespace_problem(text)
     except ET.ParseError as exc:
-        remember_source(str(path), text)
         line, col = exc.position
         reason = str(exc).split(":")[0]
         raise CompileError(
             [error(f"not well-formed XML: {reason}", Pos(str(path), line, col + 1))]
         ) from exc
-    return RobotSource(path.stem, "urdf", text, path.parent.resolve(), package_dirs_for(path))
+    if problem is not None:
+        line, col = problem.position
+        reason = str(problem).split(":")[0]
+        warnings = (
+            warning(
+                f"XML namespaces: {reason}; read on without namespace checks, as "
+                "Pinocchio and ROS tools (urdfdom) do",
+                Pos(str(path), line, col + 1),
+            ),
+        )
+    return RobotSource(
+        path.stem,
+        "urdf",
+        text,
+        path.parent.resolve(),
+        package_dirs_for(path),
+        None,
+        path,
+        user_dirs,
+        warnings,
+    )
 
 
 def package_dirs_for(path: Path) -> tuple[Path, ...]:
     """Folders where package:// names of a URDF file may resolve: package://NAME/...
-    names a folder NAME somewhere above the file."""
+    names a folder NAME somewhere above the file (or a folder above it is NAME)."""
     return tuple(list(path.resolve().parents)[:7])
+
+
+# -- package:// names ------------------------------------------------------------------
+
+PACKAGE_DEPTH = 5  # how deep below a user's folder packages are looked for
+
+
+def _package_name(manifest: Path) -> str | None:
+    """The <name> of a ROS package.xml, or None."""
+    import xml.etree.ElementTree as ET
+
+    try:
+        name = ET.parse(manifest).getroot().findtext("name")
+    except (OSError, ET.ParseError):
+        return None
+    return name.strip() if name else None
+
+
+@lru_cache(maxsize=64)
+def packages_under(folder: Path) -> dict[str, Path]:
+    """ROS packages in and below `folder` (PACKAGE_DEPTH levels): package.xml
+    <name> -> package folder. Like rospack: a package's own subfolders are not
+    searched, nor hidden folders or those marked CATKIN_IGNORE/COLCON_IGNORE;
+    the first found (in sorted order) wins."""
+    found: dict[str, Path] = {}
+    stack = [(folder, 0)]
+    while stack:
+        d, depth = stack.pop()
+        manifest = d / "package.xml"
+        if manifest.is_file():
+            name = _package_name(manifest)
+            if name:
+                found.setdefault(name, d)
+            continue
+        if (
+            depth >= PACKAGE_DEPTH
+            or (d / "CATKIN_IGNORE").exists()
+            or (d / "COLCON_IGNORE").exists()
+        ):
+            continue
+        try:
+            subs = sorted(
+                e.name for e in os.scandir(d) if e.is_dir() and not e.name.startswith(".")
+            )
+        except OSError:
+            continue
+        stack.extend((d / s, depth + 1) for s in reversed(subs))
+    return found
+
+
+def package_file(uri: str, src: RobotSource) -> Path | None:
+    """The file a package://NAME/REST name means: in each of the user's folders
+    DIR/NAME/REST, or REST in a package NAME found below DIR by its package.xml;
+    then in the source's own folders DIR/NAME/REST, or DIR/REST where DIR is the
+    package NAME itself."""
+    rest = uri.split("://", 1)[1].lstrip("/") if "://" in uri else uri
+    name, _, inner = rest.partition("/")
+    for d in src.user_package_dirs:
+        if (d / rest).is_file():
+            return d / rest
+        folder = packages_under(d.resolve()).get(name)
+        if folder is not None and (folder / inner).is_file():
+            return folder / inner
+    for d in src.package_dirs:
+        if (d / rest).is_file():
+            return d / rest
+        if (d / inner).is_file() and _package_name(d / "package.xml") == name:
+            return d / inner
+    return None
+
+
+def package_search_text(src: RobotSource) -> str:
+    """Where package:// names were looked for, for a message."""
+    parts = []
+    if src.user_package_dirs:
+        dirs = ", ".join(str(d) for d in src.user_package_dirs)
+        parts.append(f"{dirs} (and packages below them, by package.xml name)")
+    if src.package_dirs:
+        shown = ", ".join(str(d) for d in src.package_dirs)
+        what = "the folders above the URDF" if src.kind == "urdf" else "example-robot-data"
+        parts.append(f"{shown} ({what})")
+    return "; ".join(parts) or "no folder (give --package-dir DIR or set ROS_PACKAGE_PATH)"
 
 
 @contextmanager
@@ -148,8 +298,25 @@ def captured_stderr():
             captured.append(tmp.read().decode("utf-8", "replace"))
 
 
-def build_model(source: RobotSource) -> pin.Model:
-    """Pinocchio model of the source's URDF; a bad URDF raises UrdfLoadError with the reason."""
+# -- Pinocchio's model and urdfdom's reasons ---------------------------------------------
+
+
+class UrdfRefusedError(UrdfLoadError):
+    """Pinocchio refuses a URDF: urdfdom's reasons, one sentence each, located at
+    the joint or link they name where the URDF is a file."""
+
+    def __init__(self, source: str, reason: str, diagnostics: Sequence[Diagnostic]) -> None:
+        super().__init__(source, reason)
+        self._diagnostics = list(diagnostics)
+
+    def diagnostics(self) -> list[Diagnostic]:
+        return self._diagnostics or super().diagnostics()
+
+
+def build_model(source: RobotSource, warnings: list[Diagnostic] | None = None) -> pin.Model:
+    """Pinocchio model of the source's URDF; a bad URDF raises UrdfRefusedError
+    with urdfdom's reasons, located. What urdfdom reports on a URDF that still
+    loads is added to `warnings` (when given)."""
     import pinocchio as pin
 
     failure: Exception | None
@@ -160,13 +327,40 @@ def build_model(source: RobotSource) -> pin.Model:
             failure = exc
         else:
             failure = None
+    sentences = [(lv, t) for lv, t in urdfdom_sentences(err[0]) if lv != "info"]
     if failure is not None:
-        reason = _reason(err[0]) or str(failure)
-        raise UrdfLoadError(source.name, reason) from failure
+        from .urdf_diagnostics import UrdfText, refusal_diagnostics
+
+        located = UrdfText(source.urdf_text, source.urdf_file, source.name)
+        diags = refusal_diagnostics(located, sentences, str(failure))
+        reason = "; ".join(s for _, s in sentences) or str(failure)
+        raise UrdfRefusedError(source.name, reason, diags) from failure
+    if sentences and warnings is not None:
+        from .urdf_diagnostics import UrdfText, located_groups
+
+        located = UrdfText(source.urdf_text, source.urdf_file, source.name)
+        warnings.extend(located_groups(located, sentences, "warning"))
     return model
 
 
-def _reason(stderr: str) -> str:
-    lines = [ln.strip() for ln in stderr.splitlines() if ln.strip()]
-    keep = [ln.removeprefix("Error:").strip() for ln in lines if not ln.startswith("at line")]
-    return " ".join(keep)
+def urdfdom_sentences(stderr: str) -> list[tuple[str, str]]:
+    """urdfdom's messages one by one, as (level, sentence): console_bridge writes
+    "Error:   TEXT" then "at line N in FILE.cpp", which glued together read as
+    one run-on line."""
+    out: list[tuple[str, str]] = []
+    for raw in stderr.splitlines():
+        line = raw.strip()
+        if not line or (line.startswith("at line ") and ".cpp" in line):
+            continue
+        level, sep, text = line.partition(":")
+        if sep and level in ("Error", "Warning", "Info", "Debug"):
+            # Info and Debug do not print by default; were they shown, they are not problems.
+            if level in ("Error", "Warning"):
+                out.append((level.lower(), " ".join(text.split())))
+            else:
+                out.append(("info", ""))
+        elif out:  # a message that runs over several lines
+            out[-1] = (out[-1][0], f"{out[-1][1]} {' '.join(line.split())}")
+        else:
+            out.append(("error", " ".join(line.split())))
+    return out

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
+from .urdf_xml import urdf_root
 
 Mimic = tuple[str, float, float]  # (driving joint, multiplier, offset in SI units)
 
@@ -10,7 +10,7 @@ Mimic = tuple[str, float, float]  # (driving joint, multiplier, offset in SI uni
 def joint_edges(urdf_text: str) -> list[tuple[str, str]]:
     """(parent link, child link) of every URDF joint, in file order."""
     edges = []
-    for j in ET.fromstring(urdf_text).iter("joint"):
+    for j in urdf_root(urdf_text).iter("joint"):
         p, c = j.find("parent"), j.find("child")
         if p is not None and c is not None:
             edges.append((p.get("link", ""), c.get("link", "")))
@@ -22,7 +22,7 @@ def urdf_mimics(urdf_text: str) -> dict[str, Mimic]:
     if "<mimic" not in urdf_text:
         return {}
     out = {}
-    for joint in ET.fromstring(urdf_text).iter("joint"):
+    for joint in urdf_root(urdf_text).iter("joint"):
         m = joint.find("mimic")
         if m is not None and m.get("joint"):
             out[joint.get("name", "")] = (
@@ -36,7 +36,7 @@ def urdf_mimics(urdf_text: str) -> dict[str, Mimic]:
 def leaf_links(urdf_text: str) -> list[str]:
     """Links that are no joint's parent, in file order."""
     parents = {p for p, _ in joint_edges(urdf_text)}
-    links = ET.fromstring(urdf_text).iter("link")
+    links = urdf_root(urdf_text).iter("link")
     return [name for link in links if (name := link.get("name", "")) not in parents]
 
 

@@ -1,0 +1,222 @@
+"""urdfdom's and Pinocchio's reasons as located diagnostics.
+
+urdfdom reports a problem as a chain of sentences, the inner one first:
+"joint [j]: limit has no effort", "Could not parse limit element for joint [j]",
+"joint xml is not initialized correctly". Each chain becomes one diagnostic,
+its first sentence the message and the others notes, at the line of the
+element the chain names (the <limit> of joint j, when the sentences name a
+limit). Pinocchio's own refusals name no element ("Some components of
+min_effort are greater than max_effort"): the joints at fault are found in the
+URDF and named, each at its line.
+"""
+
+from __future__ import annotations
+
+import re
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import Diagnostic, Note, Pos, remember_source
+from .urdf_xml import element_positions
+
+
+@dataclass(frozen=True)
+class UrdfText:
+    """A URDF to locate messages in: its text, its file (None for one compiled in
+    memory, whose lines are nobody's) and a name for messages without a line."""
+
+    text: str
+    file: Path | None
+    name: str
+
+    @property
+    def label(self) -> str:
+        return str(self.file) if self.file is not None else self.name
+
+
+NAMED = re.compile(r"\b(joint|link)s?\s*(?:\[([^\]]*)\]|'([^']*)')", re.IGNORECASE)
+BRACKETED = re.compile(r"\[([^\]]+)\]|'([^']+)'")
+WORD = re.compile(r"[a-z_]+")
+
+# Sub-elements a sentence may be about, most specific first, by parent tag.
+CHILDREN = {
+    "joint": (
+        "limit",
+        "axis",
+        "mimic",
+        "calibration",
+        "dynamics",
+        "safety_controller",
+        "origin",
+        "parent",
+        "child",
+    ),
+    "link": ("inertial", "visual", "collision"),
+    "inertial": ("mass", "inertia", "origin"),
+    "visual": ("geometry", "material", "origin"),
+    "collision": ("geometry", "origin"),
+    "geometry": ("mesh", "box", "cylinder", "sphere"),
+    "material": ("color", "texture"),
+}
+ALIASES = {"joint_dynamics": "dynamics", "safety": "safety_controller", "scale": "mesh"}
+
+# Pinocchio's checks of limits that urdfdom lets through: "min_X > max_X" means a
+# negative X, which URDF writes as this attribute of this child of a joint.
+NEGATIVE = {
+    "effort": ("limit", "effort"),
+    "velocity": ("limit", "velocity"),
+    "dry_friction": ("dynamics", "friction"),
+}
+MIN_MAX = re.compile(r"Some components of min_(\w+) are greater than max_\1")
+
+
+class _Where:
+    """Elements of the source's URDF by name, and their positions in its file."""
+
+    def __init__(self, source: UrdfText) -> None:
+        self.file = source.file
+        self.root: ET.Element | None = None
+        self.positions: dict[ET.Element, tuple[int, int]] = {}
+        try:
+            self.root, positions = element_positions(source.text)
+        except ET.ParseError:
+            return
+        if self.file is not None:
+            self.positions = positions
+            remember_source(str(self.file), source.text)
+
+    def pos(self, element: ET.Element | None) -> Pos | None:
+        if element is None or self.file is None or element not in self.positions:
+            return None
+        line, col = self.positions[element]
+        return Pos(str(self.file), line, col)
+
+    def named(self, tag: str, name: str, last: bool = False) -> ET.Element | None:
+        if self.root is None:
+            return None
+        found = [el for el in self.root.findall(tag) if el.get("name") == name]
+        return (found[-1] if last else found[0]) if found else None
+
+    def top_of(self, sentence: str) -> ET.Element | None:
+        """The robot's <joint> or <link> a sentence names (a duplicate's second one)."""
+        last = "not unique" in sentence
+        for m in NAMED.finditer(sentence):
+            kind, name = m.group(1).lower(), m.group(2) if m.group(2) is not None else m.group(3)
+            other = "link" if kind == "joint" else "joint"
+            el = self.named(kind, name, last) or self.named(other, name, last)
+            if el is not None:
+                return el
+        for m in BRACKETED.finditer(sentence):
+            name = m.group(1) if m.group(1) is not None else m.group(2)
+            el = self.named("joint", name, last) or self.named("link", name, last)
+            if el is not None:
+                return el
+        if self.root is not None and re.search(r"\bname given for the robot\b", sentence):
+            return self.root
+        return None
+
+
+def _refine(element: ET.Element, text: str) -> ET.Element:
+    """The most specific sub-element the text mentions: a joint's <limit> for
+    "limit has no effort", a link's <inertial><mass> for "mass [x] is not a float"."""
+    words = {ALIASES.get(w, w) for w in WORD.findall(text.lower())}
+    while True:
+        for tag in CHILDREN.get(element.tag, ()):
+            if tag in words and (child := element.find(tag)) is not None:
+                element = child
+                break
+        else:
+            return element
+
+
+def _groups(where: _Where, sentences: Sequence[tuple[str, str]]):
+    """Sentences chained by the element they name: an unnamed sentence joins the
+    next named one (urdfdom writes the inner reason first), trailing ones the last."""
+    groups: list[tuple[ET.Element | None, list[tuple[str, str]]]] = []
+    pending: list[tuple[str, str]] = []
+    for level, text in sentences:
+        top = where.top_of(text)
+        if top is None:
+            pending.append((level, text))
+        elif groups and groups[-1][0] is top and not pending:
+            groups[-1][1].append((level, text))
+        else:
+            groups.append((top, [*pending, (level, text)]))
+            pending = []
+    if pending:
+        if groups:
+            groups[-1][1].extend(pending)
+        else:
+            groups.append((None, pending))
+    return groups
+
+
+def located_groups(
+    source: UrdfText,
+    sentences: Sequence[tuple[str, str]],
+    severity: str | None = None,
+    lead: str = "urdfdom: ",
+) -> list[Diagnostic]:
+    """One diagnostic per chain of sentences, at the element it names (when the
+    URDF is a file). `severity` overrides the sentences' own level."""
+    where = _Where(source)
+    out = []
+    for top, chain in _groups(where, sentences):
+        level = severity or ("error" if any(lv == "error" for lv, _ in chain) else "warning")
+        text = " ".join(t for _, t in chain)
+        pos = where.pos(_refine(top, text) if top is not None else None)
+        first, *rest = chain
+        notes = []
+        for _, t in rest:
+            own = where.top_of(t)
+            note_pos = where.pos(_refine(own, t)) if own is not None else None
+            notes.append(Note(note_pos if note_pos != pos else None, t))
+        message = first[1] if pos is not None else f"{source.label}: {first[1]}"
+        out.append(Diagnostic(level, f"{lead}{message}", pos, tuple(notes)))
+    return out
+
+
+def refusal_diagnostics(
+    source: UrdfText, sentences: Sequence[tuple[str, str]], failure: str
+) -> list[Diagnostic]:
+    """Why Pinocchio refuses the URDF: urdfdom's chains, or the joints at fault for
+    a refusal that names none; the first error says Pinocchio cannot load it."""
+    lead = "Pinocchio cannot load this URDF: "
+    if sentences:
+        diags = located_groups(source, sentences, lead="")
+    else:
+        diags = _negative_limits(source, failure)
+    if not diags:
+        return [Diagnostic("error", f"{source.label}: {lead}{failure}")]
+    k = next((i for i, d in enumerate(diags) if d.severity == "error"), None)
+    if k is None:  # only warnings from urdfdom: Pinocchio's own message is the error
+        return [*diags, Diagnostic("error", f"{source.label}: {lead}{failure}")]
+    d = diags[k]
+    diags[k] = Diagnostic(d.severity, f"{lead}{d.message}", d.pos, d.notes)
+    return diags
+
+
+def _negative_limits(source: UrdfText, failure: str) -> list[Diagnostic]:
+    m = MIN_MAX.search(failure)
+    if m is None or m.group(1) not in NEGATIVE:
+        return []
+    child_tag, attr = NEGATIVE[m.group(1)]
+    where = _Where(source)
+    if where.root is None:
+        return []
+    out = []
+    for joint in where.root.findall("joint"):
+        child = joint.find(child_tag)
+        text = child.get(attr) if child is not None else None
+        try:
+            value = float(text) if text is not None else 0.0
+        except ValueError:
+            continue
+        if value < 0:
+            pos = where.pos(child)
+            name = joint.get("name", "")
+            message = f"joint '{name}': negative {attr} {text} (Pinocchio: {failure})"
+            out.append(Diagnostic("error", message if pos else f"{source.label}: {message}", pos))
+    return out
