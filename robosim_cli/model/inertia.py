@@ -11,16 +11,28 @@ from ..primitives import MeshLoader, Primitive
 from ..primitives.mass import MassProperties, combine, solid_properties
 
 UNION_SECTIONS = 128  # facets of round primitives when overlapping parts are merged
+TEST_SECTIONS = 48  # facets when testing whether two solids really intersect
 
 
 def overlapping(primitives: Sequence[Primitive]) -> bool:
-    """Whether two solid primitives' bounding boxes share volume."""
-    boxes = [b for b in (p.bounds() for p in primitives) if b is not None]
-    for i, a in enumerate(boxes):
-        for b in boxes[i + 1 :]:
+    """Whether two solid primitives share volume: their bounding boxes first (cheap),
+    then, only for those, the solids themselves (a box and a sphere whose boxes
+    overlap may still not touch: they keep their exact formulas)."""
+    solids = [(p, b) for p in primitives if (b := p.bounds()) is not None]
+    for i, (p, a) in enumerate(solids):
+        for q, b in solids[i + 1 :]:
             if np.all(np.minimum(a[1], b[1]) - np.maximum(a[0], b[0]) > 1e-12):
-                return True
+                if _intersect(p, q):
+                    return True
     return False
+
+
+def _intersect(p: Primitive, q: Primitive) -> bool:
+    s, t = p.manifold(TEST_SECTIONS), q.manifold(TEST_SECTIONS)
+    if s is None or t is None:
+        return True  # no solid to test with: take the bounding boxes' word
+    shared = (s ^ t).volume()
+    return bool(shared > 1e-9 * min(s.volume(), t.volume()))
 
 
 def body_properties(

@@ -56,10 +56,29 @@ class JointSpec:
 
 def rotation(obj: str, reader: SlotReader) -> Point:
     """(rotatex, rotatey, rotatez) in radians: URDF's rpy."""
-    rx, ry, rz = (
-        math.radians(reader.number(obj, s, 0.0)) for s in ("rotatex", "rotatey", "rotatez")
-    )
-    return (rx, ry, rz)
+    degrees = []
+    for slot in ("rotatex", "rotatey", "rotatez"):
+        value = reader.number(obj, slot, 0.0)
+        looks_like_radians(obj, slot, (value,), reader)
+        degrees.append(value)
+    return (math.radians(degrees[0]), math.radians(degrees[1]), math.radians(degrees[2]))
+
+
+def looks_like_radians(obj: str, slot: str, angles: tuple[float, ...], reader: SlotReader) -> None:
+    """Warn when every angle of a degree slot written in the program is a fraction
+    within ±2π: most likely radians (robosim reads degrees)."""
+    sd = reader.slot_def(obj, slot)
+    if sd is None or sd.owner != obj or not any(angles):
+        return
+    if all(a != int(a) and abs(a) <= 2 * math.pi for a in angles):
+        as_degrees = " ".join(f"{math.degrees(a):.4g}" for a in angles)
+        reader.report(
+            warning(
+                f"'{slot}' of '{obj}' looks like radians; robosim reads degrees "
+                f"(as radians it would be {as_degrees} degrees)",
+                sd.value.pos,
+            )
+        )
 
 
 def base_joint(root: str, reader: SlotReader, names: set[str]) -> JointSpec | None:
@@ -84,7 +103,7 @@ def joint(obj: str, parent: str, reader: SlotReader) -> JointSpec:
     xyz = (mp[0] - lp_parent[0], mp[1] - lp_parent[1], mp[2] - lp_parent[2])
     jtype = _type(obj, reader)
     axis = (0.0, 0.0, 1.0)
-    a = reader.numbers(obj, "axis", (3,)) if jtype != "fixed" else None
+    a = reader.numbers(obj, "axis", (3,), math.inf) if jtype != "fixed" else None  # a direction
     if a is not None:
         biggest = max(abs(x) for x in a)  # scaled first: (1e200 0 0) has a norm too
         norm = math.sqrt(sum((x / biggest) ** 2 for x in a)) * biggest if biggest else 0.0
@@ -146,6 +165,8 @@ def _limits(obj: str, jtype: str, reader: SlotReader) -> tuple[float, float]:
             return (0.0, 0.0)
         lim = DEFAULT_LIMITS_DEG
     lo, hi = lim
+    if jtype == "revolute":
+        looks_like_radians(obj, "limits", lim, reader)
     if lo > hi:
         reader.bad(obj, "limits", f"'limits' of '{obj}' are reversed: {lo:g} > {hi:g}")
     elif lo == hi:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
-from ..errors import Diagnostic, Diagnostics
+from ..errors import Diagnostic, Diagnostics, warning
 from ..language.evaluator import Evaluator
 from ..language.objects import ResolvedObject
 from .joints import JointSpec, base_joint, joint, mimic
@@ -29,6 +29,29 @@ class RobotSpec:
 
     def joint(self, name: str) -> JointSpec:
         return next(j for j in self.joints if j.name == name)
+
+    def link(self, name: str) -> LinkSpec:
+        return next(link for link in self.links if link.name == name)
+
+
+def _warn_unlinked(
+    objects: dict[str, ResolvedObject], linked: set[str], reader: SlotReader
+) -> None:
+    """An object with geometry that is neither in the tree nor a kind for others is
+    left out of the URDF: say so, rather than drop it silently."""
+    kinds = {k for ro in objects.values() for k in ro.kinds}
+    for name, ro in objects.items():
+        if name in linked or name in kinds or ro.definition.from_prelude:
+            continue
+        if "draw" in ro.slots:
+            reader.report(
+                warning(
+                    f"'{name}' is not part of the robot: no children or parents slot links it "
+                    "into the tree, and no object is a kind of it; list it in an object's "
+                    f"(children ...) or give it (parents (...))",
+                    ro.definition.pos,
+                )
+            )
 
 
 def build_robot(
@@ -55,6 +78,7 @@ def build_robot(
         else:
             joints.append(joint(obj, tree.parent_of[obj], reader))
         links.append(this)
+    _warn_unlinked(objects, set(tree.order), reader)
     # Mimics name other joints of the tree, so they are read once all joints are known.
     movable = {j.name: j.type for j in joints if j.movable}
     for k, j in enumerate(joints):
