@@ -494,3 +494,77 @@ def test_check_fails_where_compile_fails(write, slot):
     assert_exit(compiled, 1)
     assert_exit(checked, 1)
     assert compiled.stderr == checked.stderr
+
+
+# -- the fuzz test: every built-in with every kind of argument --------------------------
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from robosim_cli.language.functions import FUNCTIONS  # noqa: E402
+
+ATOMS = st.sampled_from(
+    [
+        "0",
+        "1",
+        "-2",
+        "0.5",
+        "1e308",
+        "-1e308",
+        "1e-320",
+        "9" * 309,
+        "9" * 20,
+        "pi",
+        '""',
+        '"a"',
+        '"wide"',
+        "x",
+        "nil",
+        "t",
+        "'x",
+        "'(1 2 3)",
+        "'((1) (2 (3)))",
+        "(0 0 0)",
+        "(1 1 1)",
+        "'" + "(" * 60 + ")" * 60,
+        "(the 'w)",
+        "(the 'nope)",
+    ]
+)
+NAMES = sorted(FUNCTIONS) + ["quote", "if", "cond", "and", "or", "progn", "the"]
+COMMANDS = ['"box"', '"cylinder"', '"sphere"', '"cone"', '"line"', '"nope"']
+
+
+def _call(children):
+    return st.one_of(
+        st.tuples(st.sampled_from(NAMES), st.lists(children, max_size=4)).map(
+            lambda t: f"({t[0]} {' '.join(t[1])})"
+        ),
+        st.tuples(st.sampled_from(COMMANDS), st.lists(children, max_size=4)).map(
+            lambda t: f"(command {t[0]} {' '.join(t[1])})"
+        ),
+        st.lists(children, max_size=3).map(lambda xs: f"(mapcar '+ {' '.join(xs)})"),
+        st.lists(children, max_size=3).map(lambda xs: "(" + " ".join(xs) + ")"),
+    )
+
+
+EXPRESSIONS = st.recursive(ATOMS, _call, max_leaves=12)
+SLOTS = st.sampled_from(["v", "draw", "model_point", "rotatez", "limits", "mass", "color", "w"])
+
+
+@settings(
+    max_examples=300,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
+@given(st.lists(st.tuples(SLOTS, EXPRESSIONS), min_size=1, max_size=4, unique_by=lambda t: t[0]))
+def test_no_builtin_call_crashes_or_goes_unlocated(write, slots):
+    body = " ".join(f"({name} {expr})" for name, expr in slots)
+    path = write(f"(r (children (c)) (w 2))\n(c (parents (r)) {body})\n")
+    result = run_cli("check", path)
+    assert_exit(result, 0 if result.exit_code == 0 else 1)
+    if result.exit_code:
+        first = next(ln for ln in result.stderr.splitlines() if ": error: " in ln)
+        assert re.match(rf"{re.escape(str(path))}:\d+:\d+: error: ", first), result.stderr
