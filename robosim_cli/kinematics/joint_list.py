@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from ..errors import Diagnostic, Pos
 from ..numbers import clean
-from .layer import Kinematics, tidy
+from .layer import Kinematics
 from .sources import RobotSource
 
 
@@ -17,7 +17,7 @@ def joints_rows(kin: Kinematics, degrees: bool) -> list[dict]:
     for j in kin.settable:
         limits = None
         if j.lower is not None and j.upper is not None:
-            limits = [tidy(j.to_user(j.lower, degrees)), tidy(j.to_user(j.upper, degrees))]
+            limits = [j.user_value(j.lower, degrees), j.user_value(j.upper, degrees)]
         rows.append(
             {
                 "name": j.name,
@@ -61,7 +61,7 @@ def limit_warnings(kin: Kinematics, src: RobotSource, degrees: bool) -> list[Dia
         if j.limits_problem is None or j.lower is None or j.upper is None:
             continue
         unit = j.unit(degrees)
-        lo, hi = tidy(j.to_user(j.lower, degrees)), tidy(j.to_user(j.upper, degrees))
+        lo, hi = j.user_value(j.lower, degrees), j.user_value(j.upper, degrees)
         message = (
             f"joint '{j.name}' has limits {lo:g} .. {hi:g} {unit}: {j.limits_text(degrees)}; "
             "values for it are refused unless --no-limits"

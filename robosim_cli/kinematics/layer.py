@@ -56,7 +56,7 @@ class JointInfo:
         if problem == "reversed":
             return "its limits are reversed (lower > upper), so no value is within them"
         if problem == "zero width":
-            value = tidy(self.to_user(self.lower or 0.0, degrees))
+            value = self.user_value(self.lower or 0.0, degrees)
             how = " (URDF's default when <limit> gives no lower and upper)" if not value else ""
             return f"its limits have zero width{how}, so only {value:g} is within them"
         return ""
@@ -71,6 +71,20 @@ class JointInfo:
 
     def from_user(self, value: float, degrees: bool = True) -> float:
         return math.radians(value) if self.angular and degrees else value
+
+    def user_value(self, si: float, degrees: bool = True) -> float:
+        """`si` in user units without conversion noise: the shortest decimal whose
+        conversion back is exactly `si`. degrees(radians(30)) is
+        29.999999999999996, but 30 converts to the same radians, so 30.0 here; a
+        value with no short form keeps every digit (it reads back the same)."""
+        x = self.to_user(si, degrees)
+        if not (self.angular and degrees) or not math.isfinite(x):
+            return x + 0.0
+        for digits in range(1, 18):
+            short = float(f"{x:.{digits}g}")
+            if math.radians(short) == si:
+                return short + 0.0
+        return x + 0.0
 
 
 def _kind(shortname: str) -> str:
@@ -93,13 +107,6 @@ def _axis(kind: str, motion: np.ndarray) -> tuple[float, float, float] | None:
     s = np.asarray(motion, float).reshape(6, -1)[:, 0]
     a = s[:3] if kind == "prismatic" else s[3:]
     return (float(a[0]) + 0.0, float(a[1]) + 0.0, float(a[2]) + 0.0)
-
-
-def tidy(x: float) -> float:
-    """A value converted between units, without the last bit of noise:
-    degrees(radians(30)) is 29.999999999999996, and 30.0 here. Fifteen
-    significant digits keep every value a person types."""
-    return float(f"{x:.15g}") + 0.0
 
 
 class Kinematics:
@@ -159,7 +166,7 @@ class Kinematics:
     def mimic_text(self, name: str) -> str:
         other, factor, offset = self.mimics[name]
         info = self._by_name[name]
-        shift = tidy(info.to_user(offset))
+        shift = info.user_value(offset)
         return f"{name} = {factor:g} * {other}" + (f" + {shift:g} {info.unit()}" if shift else "")
 
     def joint(self, name: str) -> JointInfo:
@@ -254,7 +261,7 @@ class Kinematics:
     ) -> dict[str, float]:
         """Every 1-dof joint's value in q (mimics too), in user units: the value
         given for a joint in `given` as it was given, the others converted from
-        q without conversion noise (see `tidy`)."""
+        q without conversion noise (see `JointInfo.user_value`)."""
         out = {}
         given = given or {}
         for j in (j for j in self.joints if j.kind != "other"):
@@ -262,7 +269,7 @@ class Kinematics:
                 out[j.name] = float(given[j.name])
                 continue
             si = math.atan2(q[j.idx_q + 1], q[j.idx_q]) if j.kind == "continuous" else q[j.idx_q]
-            out[j.name] = tidy(j.to_user(float(si), degrees))
+            out[j.name] = j.user_value(float(si), degrees)
         return out
 
     # -- kinematics --------------------------------------------------------------------
