@@ -99,7 +99,11 @@ def test_reversed_and_zero_width_limits_are_shown_and_warned(tmp_path):
     assert f"{path}:{rev_line}:5: warning: joint 'rev' has limits 28.6479 .. -28.6479 deg" in (
         result.stderr
     )
-    assert f"{path}:{flat_line}:5: warning: joint 'flat' has limits 0 .. 0 deg" in result.stderr
+    assert (
+        f"{path}:{flat_line}:5: warning: joint 'flat' has limits 0 .. 0 deg (URDF's default: "
+        "its <limit> gives no lower and upper)"
+    ) in result.stderr
+    assert "'rev' has limits 28.6479 .. -28.6479 deg: its limits are reversed" in result.stderr
     table = run("joints", path, "--rad").stdout
     assert "0.5 .. -0.5 (reversed)" in table and "0 .. 0 (zero width)" in table
     assert "unbounded" not in table

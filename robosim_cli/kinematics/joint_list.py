@@ -3,6 +3,8 @@ and warnings about limits that refuse values (reversed or zero-width)."""
 
 from __future__ import annotations
 
+import xml.etree.ElementTree as ET
+
 from ..errors import Diagnostic, Pos
 from ..numbers import clean
 from .layer import Kinematics
@@ -62,28 +64,33 @@ def limit_warnings(kin: Kinematics, src: RobotSource, degrees: bool) -> list[Dia
             continue
         unit = j.unit(degrees)
         lo, hi = j.user_value(j.lower, degrees), j.user_value(j.upper, degrees)
-        message = (
-            f"joint '{j.name}' has limits {lo:g} .. {hi:g} {unit}: {j.limits_text(degrees)}; "
-            "values for it are refused unless --no-limits"
+        limit, pos = _limit_element(src, j.name)
+        default = (
+            " (URDF's default: its <limit> gives no lower and upper)"
+            if limit is not None and limit.get("lower") is None and limit.get("upper") is None
+            else ""
         )
-        out.append(Diagnostic("warning", message, _limit_pos(src, j.name)))
+        message = (
+            f"joint '{j.name}' has limits {lo:g} .. {hi:g} {unit}{default}: "
+            f"{j.limits_text(degrees)}; values for it are refused unless --no-limits"
+        )
+        out.append(Diagnostic("warning", message, pos))
     return out
 
 
-def _limit_pos(src: RobotSource, joint: str) -> Pos | None:
-    import xml.etree.ElementTree as ET
-
+def _limit_element(src: RobotSource, joint: str) -> tuple[ET.Element | None, Pos | None]:
+    """The joint's <limit> element and, for a URDF file, where it is."""
     from .urdf_xml import element_positions, top_element
 
-    if src.urdf_file is None:
-        return None
     try:
         root, positions = element_positions(src.urdf_text)
     except ET.ParseError:
-        return None
+        return None, None
     el = top_element(root, "joint", joint)
     if el is None:
-        return None
+        return None, None
     limit = el.find("limit")
+    if src.urdf_file is None:
+        return limit, None
     line, col = positions[limit if limit is not None else el]
-    return Pos(str(src.urdf_file), line, col)
+    return limit, Pos(str(src.urdf_file), line, col)

@@ -57,8 +57,7 @@ class JointInfo:
             return "its limits are reversed (lower > upper), so no value is within them"
         if problem == "zero width":
             value = self.user_value(self.lower or 0.0, degrees)
-            how = " (URDF's default when <limit> gives no lower and upper)" if not value else ""
-            return f"its limits have zero width{how}, so only {value:g} is within them"
+            return f"its limits have zero width, so only {value:g} is within them"
         return ""
 
     def unit(self, degrees: bool = True) -> str:
