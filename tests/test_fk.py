@@ -330,9 +330,9 @@ def test_robots_lists_every_installed_urdf_with_its_dof():
 
 def test_batch_npy_equals_single_poses(tmp_path):
     rng = np.random.default_rng(5)
-    values = rng.uniform(-170, 170, size=(6, 4))
+    values = rng.uniform(-170, 170, size=(6, 4))  # degrees, for the single poses' -j
     batch = tmp_path / "q.npy"
-    np.save(batch, values)
+    np.save(batch, np.radians(values))  # arrays are SI: radians
     out = tmp_path / "poses.npy"
     result = run(
         "fk",
