@@ -568,3 +568,23 @@ def test_no_builtin_call_crashes_or_goes_unlocated(write, slots):
     if result.exit_code:
         first = next(ln for ln in result.stderr.splitlines() if ": error: " in ln)
         assert re.match(rf"{re.escape(str(path))}:\d+:\d+: error: ", first), result.stderr
+
+
+# -- the design card's usage: compile, check without FILE -------------------------------
+
+
+def test_compile_and_check_take_the_program_of_the_current_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "arm.lsp").write_text(TREE.format(slot=""))
+    result = run_cli("compile")
+    assert_exit(result, 0)
+    assert "using arm.lsp" in result.stderr and (tmp_path / "arm.urdf").is_file()
+    assert_exit(run_cli("check"), 0)
+    (tmp_path / "other.lsp").write_text(TREE.format(slot=""))
+    several = run_cli("check")
+    assert_exit(several, 2)
+    assert "arm.lsp, other.lsp" in several.output
+    (tmp_path / "robot.lsp").write_text(TREE.format(slot=""))
+    result = run_cli("compile")
+    assert_exit(result, 0)
+    assert "using robot.lsp" in result.stderr and (tmp_path / "robot.urdf").is_file()

@@ -8,14 +8,17 @@ import click
 
 from .boundary import print_diagnostics
 from .compile import output_plan, summary
-from .options import program_argument
+from .options import optional_program_argument
 
 
 @click.command()
-@program_argument
+@optional_program_argument
 @click.option("--root", default=None, metavar="NAME", help="Object to use as the root link.")
 def check(file: Path, root: str | None) -> None:
     """Report every diagnostic of FILE; write nothing. Exit 0 when clean.
+
+    Without FILE: the one .lsp program in the current folder, or robot.lsp among
+    several. check runs every check compile runs, short of writing.
 
     \b
     Example:

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 import click
 
 from .boundary import print_diagnostics
-from .options import program_argument
+from .options import optional_program_argument
 
 if TYPE_CHECKING:
     from ..model.compile import Compiled
@@ -43,7 +43,7 @@ Examples:
   robosim compile robot.lsp -o - | check_urdf /dev/stdin
 """
 )
-@program_argument
+@optional_program_argument
 @click.option(
     "-o",
     "--output",
@@ -54,7 +54,8 @@ Examples:
 )
 @click.option("--root", default=None, metavar="NAME", help="Object to use as the root link.")
 def compile(file: Path, output: str | None, root: str | None) -> None:
-    """Compile a frame program FILE to URDF.
+    """Compile a frame program FILE to URDF (without FILE: the one .lsp program in
+    the current folder, or robot.lsp among several).
 
     Writes atomically: after any error nothing is written and an existing
     output file is left untouched; no output may be one of the files the

@@ -32,6 +32,17 @@ def program_argument(f):
     return click.argument("file", type=click.Path(path_type=Path))(f)
 
 
+def optional_program_argument(f):
+    """FILE, or without it the program of the current folder (see default_program)."""
+
+    def chosen(ctx: click.Context, param: click.Parameter, value: Path | None) -> Path:
+        return Path(default_program(Path.cwd())) if value is None else value
+
+    return click.argument("file", type=click.Path(path_type=Path), required=False, callback=chosen)(
+        f
+    )
+
+
 SOURCE_HELP = """SOURCE is a .lsp program (compiled in memory), a .urdf file, or a robot
 name from `robosim robots`; a bare NAME means a local NAME.lsp or NAME.urdf
 first. Without SOURCE: the one .lsp program in the current folder, or
