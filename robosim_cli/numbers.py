@@ -16,7 +16,9 @@ import re
 LENGTH_LIMIT = 1e9
 MIN_SIZE = 1e-9  # the smallest extent, radius or height of a primitive; the smallest scale
 
-NUMBER_RE = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?")  # no two parts share digits
+NUMBER_RE = re.compile(
+    r"[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?"
+)  # no two parts share digits
 
 
 def parse_number(text: str) -> float | None:

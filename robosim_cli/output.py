@@ -64,7 +64,7 @@ class OutputPlan:
             if p is not None and (real := _resolved(p)) is not None and real.exists():
                 self.inputs.add(real)
 
-    def check(self, path: Path) -> Path:
+    def check(self, path: Path, anywhere: bool = False) -> Path:
         """The path a file will be written to, or an InputError saying why not."""
         try:
             target = _target(Path(path))
@@ -76,14 +76,16 @@ class OutputPlan:
             raise InputError(f"-o {path} is an input of this command; choose another output")
         if is_dir:
             raise InputError(f"cannot write {path}: it is a folder")
-        if self.root is not None and not real.is_relative_to(self.root):
+        if self.root is not None and not anywhere and not real.is_relative_to(self.root):
             raise InputError(
                 f"refusing to write {path}: it is outside the output folder {self.root}"
             )
         return target
 
-    def add(self, path: Path, data: bytes) -> None:
-        self.files[self.check(path)] = data
+    def add(self, path: Path, data: bytes, anywhere: bool = False) -> None:
+        """Plan `data` for `path`; `anywhere`: a file the user named (-o), not one
+        robosim names, so the output folder does not bound it."""
+        self.files[self.check(path, anywhere)] = data
 
     def commit(self) -> None:
         """Stage every file, then move them all in place; roll back on any failure."""

@@ -422,15 +422,15 @@ def test_quaternions_match_pinocchio():
 
 
 def test_progress_shows_only_on_a_terminal_after_a_second(monkeypatch, capsys):
-    import robosim_cli.progress as fkmod
+    import robosim_cli.progress as progress_module
 
     class Tty(io.StringIO):
         def isatty(self):
             return True
 
     fake = Tty()
-    monkeypatch.setattr(fkmod.sys, "stderr", fake)
-    p = fkmod.Progress(100, "fk")
+    monkeypatch.setattr(progress_module.sys, "stderr", fake)
+    p = progress_module.Progress(100, "fk")
     p(50)
     assert fake.getvalue() == ""  # under a second: silent
     p.start -= 2

@@ -1,4 +1,4 @@
-"""Frames, inheritance, late binding and the evaluator's built-ins."""
+"""Objects, inheritance, late binding and the evaluator's built-ins."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import math
 import pytest
 
 from robosim_cli.errors import CompileError
-from robosim_cli.language.program import load as load_frames
+from robosim_cli.language.program import load as load_program
 from robosim_cli.language.values import NIL, Symbol, T
 
 
@@ -16,7 +16,7 @@ def value(write):
     """value(program, obj, slot) -> evaluated slot value."""
 
     def _value(text: str, obj: str, slot: str):
-        loaded = load_frames(write(text))
+        loaded = load_program(write(text))
         return loaded.evaluator.value(obj, slot)
 
     return _value
@@ -28,7 +28,7 @@ def eval_error(write):
     from robosim_cli.language.evaluator import EvalFailure
 
     def _err(text: str, obj: str, slot: str):
-        loaded = load_frames(write(text))
+        loaded = load_program(write(text))
         with pytest.raises(EvalFailure) as info:
             loaded.evaluator.value(obj, slot)
         d = info.value.diagnostic
@@ -77,7 +77,7 @@ def test_structural_slots_are_not_inherited(write):
     (arm1 (a-kind-of (box0)) (parents (top)) (children (arm2)) (width 1) (length 1) (height 1))
     (arm2 (a-kind-of (arm1)) (parents (arm1)))
     """
-    loaded = load_frames(write(program))
+    loaded = load_program(write(program))
     assert "children" not in loaded.objects["arm2"].slots
     assert "parents" in loaded.objects["arm2"].slots  # its own
     assert loaded.objects["arm2"].slots["width"].owner == "arm1"
@@ -103,7 +103,7 @@ def test_inheritance_cycle_is_shown(errors_of):
 def test_duplicate_objects_and_slots_name_both_places(write):
     path = write("(a (w 1))\n(a (w 2))\n(b (w 1)\n   (w 2))")
     with pytest.raises(CompileError) as info:
-        load_frames(path)
+        load_program(path)
     diags = info.value.diagnostics()
     dup_obj = next(d for d in diags if "object 'a' is defined twice" in d.message)
     assert dup_obj.pos.line == 2 and dup_obj.notes[0].pos.line == 1
@@ -121,7 +121,7 @@ def test_include_relative_to_the_including_file(write, value):
     write("(part (w 7))", "lib/parts.lsp")
     write('(include "parts.lsp") (holder (a-kind-of (part)))', "lib/more.lsp")
     path = write('(include "lib/more.lsp")\n(o (a-kind-of (holder)))')
-    loaded = load_frames(path)
+    loaded = load_program(path)
     assert loaded.evaluator.value("o", "w") == 7
     assert [p.name for p in loaded.program.files] == ["robot.lsp", "more.lsp", "parts.lsp"]
 

@@ -588,3 +588,80 @@ def test_compile_and_check_take_the_program_of_the_current_folder(tmp_path, monk
     result = run_cli("compile")
     assert_exit(result, 0)
     assert "using robot.lsp" in result.stderr and (tmp_path / "robot.urdf").is_file()
+
+
+# -- the issue 8 review's findings -----------------------------------------------------
+
+
+@pytest.mark.parametrize("kind", ["cylinder", "cone"])
+def test_round_commands_check_their_arguments_in_order(write, kind):
+    path = write(TREE.format(slot=f'(draw (command "{kind}" 5 -1 2))'))
+    result = run_cli("check", path)
+    assert_exit(result, 1)
+    assert f'"{kind}" expects a point (x y z), got 5' in located(result, path, 2)
+
+
+@pytest.mark.parametrize(
+    "geometry, message",
+    [
+        ("<box/>", "attribute 'size' is missing"),
+        ('<box size="a b c"/>', "not numbers"),
+        ('<box size="1 2"/>', "3 number(s) expected"),
+        ('<box size="1 1 nan"/>', "must be finite"),
+        ('<cylinder radius="1"/>', "attribute 'length' is missing"),
+        ("<sphere/>", "attribute 'radius' is missing"),
+        ('<sphere radius="-1"/>', "must be positive"),
+    ],
+)
+def test_bad_urdf_geometry_is_located(tmp_path, geometry, message):
+    urdf = tmp_path / "g.urdf"
+    urdf.write_text(
+        '<robot name="x">\n  <link name="a">\n    <visual>\n      <geometry>\n'
+        f"        {geometry}\n      </geometry>\n    </visual>\n  </link>\n</robot>\n"
+    )
+    result = run_cli("export", urdf, "-o", tmp_path / "g.glb")
+    assert_exit(result, 1)
+    assert message in located(result, urdf, 5)
+    assert not (tmp_path / "g.glb").exists()
+
+
+def test_non_ascii_digits_are_not_numbers(write, tmp_path):
+    path = write(TREE.format(slot="(v \u0663)"))
+    result = run_cli("show", path, "c", "v", "--format", "json")
+    assert_exit(result, 0)
+    import json
+
+    assert json.loads(result.stdout)["slots"]["v"]["value"] == {"name": "\u0663"}  # not 3
+    result = run_cli("fk", path, "-j", "c=\u0663")
+    assert_exit(result, 1)
+    assert "not a finite number" in result.stderr
+    result = run_cli("export", path, "--sweep", "c=0:90:\u00b2", "-o", tmp_path / "s.glb")
+    assert_exit(result, 2)
+
+
+def test_a_series_takes_one_placeholder(tmp_path):
+    from pathlib import Path
+
+    program = Path(__file__).resolve().parent.parent / "robots" / "paper_robot.lsp"
+    out = tmp_path / "pose_%03d_%03d.stl"
+    result = run_cli("export", program, "--sweep", "arm4=0:180:4", "-o", out)
+    assert_exit(result, 2)
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_urdf_into_a_device_writes_its_meshes_beside_the_program(write, tmp_path):
+    path = write(TREE.format(slot='(draw (command "cone" (0 0 0) 1 2))'))
+    result = run_cli("compile", path, "-o", "/dev/null")
+    assert_exit(result, 0)
+    assert list((tmp_path / "robot_meshes").glob("*.stl"))
+
+
+def test_fk_json_quaternions_have_no_negative_zero(tmp_path):
+    import json
+    from pathlib import Path
+
+    program = Path(__file__).resolve().parent.parent / "robots" / "mobile_lift.lsp"
+    result = run_cli("fk", program, "--format", "json")
+    assert_exit(result, 0)
+    quats = [c for link in json.loads(result.stdout)["links"].values() for c in link["quat"]]
+    assert quats and all(math.copysign(1.0, c) > 0 for c in quats if c == 0)

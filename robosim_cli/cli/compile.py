@@ -69,12 +69,15 @@ def compile(file: Path, output: str | None, root: str | None) -> None:
     to_stdout = output == "-"
     out = None if to_stdout else Path(output) if output else file.with_suffix(".urdf")
     refuse_inputs([out], [file])
-    out_dir = file.parent if out is None else out.parent
-    compiled = compile_file(file, out_dir=out_dir, root=root, absolute=to_stdout)
+    # A URDF on stdout or into a device or pipe (-o /dev/stdout) has no folder of its
+    # own: its generated meshes go beside the program, named by absolute paths.
+    no_folder = out is None or (out.exists() and not out.is_file() and not out.is_dir())
+    out_dir = file.parent if no_folder or out is None else out.parent
+    compiled = compile_file(file, out_dir=out_dir, root=root, absolute=no_folder)
     print_diagnostics(compiled.warnings)
     plan = output_plan(compiled, out_dir)
     if out is not None:
-        plan.add(out, compiled.urdf.text.encode("utf-8"))
+        plan.add(out, compiled.urdf.text.encode("utf-8"), anywhere=True)
     plan.commit()
     if to_stdout:
         sys.stdout.write(compiled.urdf.text)

@@ -87,6 +87,8 @@ def export(
         output = default_output(source, ".glb")
     fmt = output_format(output)
     series = SERIES_RE.search(output.name) is not None
+    if len(SERIES_RE.findall(str(output))) > 1:
+        raise click.UsageError(f"-o {output}: a numbered series takes one %d placeholder")
     if part and from_:
         raise click.UsageError("give --part or --from, not both")
     if series and not sweeps:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -247,7 +248,11 @@ def parse_sweep(spec: str) -> Sweep:
         raise ValueError(f"expected NAME=FROM:TO[:STEPS], got {spec!r}")
     start, stop = parse_number(parts[0]), parse_number(parts[1])
     steps_text = parts[2].strip() if len(parts) == 3 else None
-    if start is None or stop is None or (steps_text is not None and not steps_text.isdigit()):
+    if (
+        start is None
+        or stop is None
+        or (steps_text is not None and not re.fullmatch(r"[0-9]+", steps_text))
+    ):
         raise ValueError(f"{spec!r}: FROM and TO must be finite numbers and STEPS an integer")
     steps = int(steps_text) if steps_text is not None else None
     if steps is not None and not 2 <= steps <= MAX_STEPS:

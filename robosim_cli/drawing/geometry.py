@@ -6,6 +6,7 @@ trimesh loads only when one is made or read.
 
 from __future__ import annotations
 
+import math
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -13,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import CompileError, Pos, error, remember_source
 from ..kinematics.sources import RobotSource, package_file, package_search_text
 from ..kinematics.transforms import rpy_matrix, transform_points
 from ..model.mesh_files import MESH_GREY, MeshCache
@@ -98,12 +100,17 @@ def _visuals(
     meshes: MeshCache,
     rgba: RGBA,
     transform: np.ndarray | None = None,
+    shift: np.ndarray | None = None,
 ) -> list[Visual]:
     """The primitive's shapes as visuals: `rgba` unless the shape names its own
-    colour; placed by the 4 x 4 `transform` when given."""
+    colour; placed by the 4 x 4 `transform`, or moved by `shift`, when given."""
     out = []
     for s in primitive.shapes(sections, meshes):
-        v = s.vertices if transform is None else transform_points(transform, s.vertices)
+        v = s.vertices
+        if transform is not None:
+            v = transform_points(transform, v)
+        if shift is not None:
+            v = v + shift  # a plain sum keeps every coordinate exact (and -0.0)
         out.append(Visual(v, s.faces, s.segments, s.rgba or rgba))
     return out
 
@@ -114,11 +121,11 @@ def program_geometry(robot: RobotSpec, sections: int = DEFAULT_SECTIONS) -> list
     meshes = MeshCache()
     out = []
     for i, link in enumerate(robot.links):
-        place = np.eye(4)
-        place[:3, 3] = -np.asarray(link.local_point, float)
+        shift = -np.asarray(link.local_point, float)
         geom = LinkGeometry(link.name)
         for prim in link.primitives:
-            visuals = _visuals(prim, sections, meshes, PALETTE[i % len(PALETTE)], place)
+            colour = PALETTE[i % len(PALETTE)]
+            visuals = _visuals(prim, sections, meshes, colour, shift=shift)
             if link.rgba is not None:
                 visuals = [Visual(v.vertices, v.faces, v.segments, link.rgba) for v in visuals]
             geom.visuals.extend(visuals)
@@ -129,22 +136,63 @@ def program_geometry(robot: RobotSpec, sections: int = DEFAULT_SECTIONS) -> list
 # -- URDF visuals -------------------------------------------------------------------
 
 
-def _origin(el: ET.Element | None) -> np.ndarray:
-    m = np.eye(4)
-    if el is None:
+class _Numbers:
+    """Numbers of a URDF's attributes, each checked: a bad one is an error at its
+    element's line."""
+
+    def __init__(self, src: RobotSource, positions: dict[ET.Element, tuple[int, int]]) -> None:
+        self.file = str(src.urdf_file or src.name)
+        self.positions = positions
+        if src.urdf_file is not None:
+            remember_source(self.file, src.urdf_text)
+
+    def get(
+        self,
+        el: ET.Element,
+        attr: str,
+        counts: tuple[int, ...],
+        default: str | None = None,
+        positive: bool = False,
+    ) -> list[float]:
+        text = el.get(attr, default)
+        problem = None
+        values: list[float] = []
+        if text is None:
+            problem = "is missing"
+        else:
+            try:
+                values = [float(v) for v in text.split()]
+            except ValueError:
+                problem = f"is {text!r}, not numbers"
+            else:
+                if len(values) not in counts:
+                    want = " or ".join(str(c) for c in counts)
+                    problem = f"is {text!r}: {want} number(s) expected"
+                elif not all(math.isfinite(v) for v in values):
+                    problem = f"is {text!r}: numbers must be finite"
+                elif positive and not all(v > 0 for v in values):
+                    problem = f"is {text!r}: it must be positive"
+        if problem is not None:
+            line, col = self.positions.get(el, (0, 0))
+            message = f"<{el.tag}> attribute '{attr}' {problem}"
+            raise CompileError([error(message, Pos(self.file, line, col))])
+        return values
+
+    def origin(self, el: ET.Element | None) -> np.ndarray:
+        m = np.eye(4)
+        if el is None:
+            return m
+        xyz = self.get(el, "xyz", (3,), "0 0 0")
+        r, p, y = self.get(el, "rpy", (3,), "0 0 0")
+        m[:3, :3] = rpy_matrix(r, p, y)
+        m[:3, 3] = xyz
         return m
-    xyz = [float(v) for v in (el.get("xyz") or "0 0 0").split()]
-    r, p, y = (float(v) for v in (el.get("rpy") or "0 0 0").split())
-    m[:3, :3] = rpy_matrix(r, p, y)
-    m[:3, 3] = xyz
-    return m
 
-
-def _rgba(text: str | None) -> RGBA | None:
-    if not text:
-        return None
-    vals = [float(v) for v in text.split()] + [1.0] * 4
-    return (vals[0], vals[1], vals[2], vals[3])
+    def rgba(self, el: ET.Element | None) -> RGBA | None:
+        if el is None or not el.get("rgba"):
+            return None
+        vals = self.get(el, "rgba", (3, 4)) + [1.0]
+        return (vals[0], vals[1], vals[2], vals[3])
 
 
 def resolve_mesh_path(filename: str, src: RobotSource) -> Path | None:
@@ -175,14 +223,15 @@ def urdf_geometry(
     sections: int = DEFAULT_SECTIONS,
     warn: Callable[[str], None] | None = None,
 ) -> list[LinkGeometry]:
-    from ..kinematics.urdf_xml import urdf_root
+    from ..kinematics.urdf_xml import element_positions
 
-    root = urdf_root(src.urdf_text)
+    root, positions = element_positions(src.urdf_text)
+    numbers = _Numbers(src, positions)
     materials = {}
     for named in root.findall("material"):
         colour = named.find("color")
         if colour is not None:
-            materials[named.get("name")] = _rgba(colour.get("rgba"))
+            materials[named.get("name")] = numbers.rgba(colour)
     meshes = MeshCache()
     out = []
     for link in root.iter("link"):
@@ -192,13 +241,14 @@ def urdf_geometry(
             mat = visual.find("material")
             if mat is not None:
                 own = mat.find("color")
-                rgba = _rgba(own.get("rgba")) if own is not None else materials.get(mat.get("name"))
+                rgba = numbers.rgba(own) if own is not None else materials.get(mat.get("name"))
             shape = visual.find("geometry")
             element = shape[0] if shape is not None and len(shape) else None
-            prim = _urdf_primitive(element, src, geom)
+            prim = _urdf_primitive(element, src, geom, numbers)
             if prim is None:
                 continue
-            visuals = _visuals(prim, sections, meshes, MESH_GREY, _origin(visual.find("origin")))
+            place = numbers.origin(visual.find("origin"))
+            visuals = _visuals(prim, sections, meshes, MESH_GREY, place)
             if rgba is not None:  # the URDF's material wins over the mesh file's
                 visuals = [Visual(v.vertices, v.faces, v.segments, rgba) for v in visuals]
             geom.visuals.extend(visuals)
@@ -222,27 +272,30 @@ def missing_text(missing: Sequence[MissingMesh], shown: int = 3) -> str:
 
 
 def _urdf_primitive(
-    element: ET.Element | None, src: RobotSource, geom: LinkGeometry
+    element: ET.Element | None, src: RobotSource, geom: LinkGeometry, numbers: _Numbers
 ) -> Primitive | None:
-    """A URDF <geometry> element as the primitive that draws it, centred as URDF's are."""
+    """A URDF <geometry> element as the primitive that draws it, centred as URDF's are
+    (the reverse of each primitive's `urdf_geometry`)."""
     if element is None:
         return None
     tag = element.tag
     if tag == "box":
-        sx, sy, sz = (float(v) for v in element.get("size", "0 0 0").split())
+        sx, sy, sz = numbers.get(element, "size", (3,), positive=True)
         return Box((-sx / 2, -sy / 2, -sz / 2), (sx / 2, sy / 2, sz / 2))
     if tag == "cylinder":
-        r, h = float(element.get("radius", 0)), float(element.get("length", 0))
+        (r,) = numbers.get(element, "radius", (1,), positive=True)
+        (h,) = numbers.get(element, "length", (1,), positive=True)
         return Cylinder((0.0, 0.0, -h / 2), r, h)
     if tag == "sphere":
-        return Sphere((0.0, 0.0, 0.0), float(element.get("radius", 0)))
+        (r,) = numbers.get(element, "radius", (1,), positive=True)
+        return Sphere((0.0, 0.0, 0.0), r)
     if tag == "mesh":
         filename = element.get("filename", "")
         path = resolve_mesh_path(filename, src)
         if path is None:
             geom.missing.append(MissingMesh(filename, where_looked(filename, src)))
             return None
-        scale = [float(v) for v in (element.get("scale") or "1").split()]
+        scale = numbers.get(element, "scale", (1, 3), "1 1 1", positive=True)
         sx, sy, sz = scale * 3 if len(scale) == 1 else scale
         return Mesh(path, (sx, sy, sz))
     return None

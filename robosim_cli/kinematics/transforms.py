@@ -56,7 +56,7 @@ def quaternions(rot: np.ndarray) -> np.ndarray:
         sel = best == k
         q[sel] = np.stack([x, y, z, w], axis=-1)[sel]
     q *= np.where(q[..., 3:4] < 0, -1.0, 1.0)
-    return q
+    return q + 0.0  # -0.0 becomes 0.0: w >= 0 without a sign bit
 
 
 def transform_points(matrix: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -91,6 +91,6 @@ def pose_fields(m: np.ndarray) -> dict:
     return {
         "xyz": [float(c) for c in m[:3, 3]],
         "rpy": [math.degrees(a) for a in matrix_rpy(rot)],
-        "quat": [float(c) for c in quaternions(rot)],
+        "quat": [float(c) + 0.0 for c in quaternions(rot)],  # + 0.0: no "-0.0"
         "matrix": [[float(c) for c in row] for row in m],
     }

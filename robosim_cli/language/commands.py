@@ -71,8 +71,9 @@ def _axial(cls: type[Cylinder] | type[Cone]) -> Callable[[tuple], Primitive]:
 
     def make(args: tuple) -> Primitive:
         _arity(cmd, args, 3, "a base centre, a radius and a height")
+        base = _point(cmd, args[0])  # checked in the order they are written
         radius, height = _positive(cmd, "radius", args[1]), _length(cmd, "height", args[2])
-        return cls(_point(cmd, args[0]), radius, height)
+        return cls(base, radius, height)
 
     return make
 

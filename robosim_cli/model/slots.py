@@ -18,7 +18,7 @@ class SlotReader:
     def __init__(self, ev: Evaluator, diags: Diagnostics) -> None:
         self.ev = ev
         self.diags = diags
-        self._reported: set[int] = set()
+        self._reported: set[tuple[str, str, Pos | None]] = set()
 
     # -- what the program says ------------------------------------------------------
 
@@ -43,7 +43,7 @@ class SlotReader:
     # -- reporting -----------------------------------------------------------------------
 
     def report(self, diag: Diagnostic) -> None:
-        key = hash((diag.message, diag.pos))
+        key = (diag.severity, diag.message, diag.pos)
         if key not in self._reported:
             self._reported.add(key)
             self.diags.add(diag)
