@@ -167,13 +167,13 @@ def _urdf_file(path: Path, user_dirs: tuple[Path, ...] = ()) -> RobotSource:
         problem = namespace_problem(text)
     except ET.ParseError as exc:
         line, col = exc.position
-        reason = str(exc).split(":")[0]
+        reason = _expat_reason(exc)
         raise CompileError(
             [error(f"not well-formed XML: {reason}", Pos(str(path), line, col + 1))]
         ) from exc
     if problem is not None:
         line, col = problem.position
-        reason = str(problem).split(":")[0]
+        reason = _expat_reason(problem)
         warnings = (
             warning(
                 f"XML namespaces: {reason}; read on without namespace checks, as "
@@ -192,6 +192,13 @@ def _urdf_file(path: Path, user_dirs: tuple[Path, ...] = ()) -> RobotSource:
         user_dirs,
         warnings,
     )
+
+
+def _expat_reason(exc: Exception) -> str:
+    """The XML parser's reason from its error code (not from its message text)."""
+    from xml.parsers.expat import ErrorString
+
+    return ErrorString(exc.code) if getattr(exc, "code", None) else "not well-formed"
 
 
 def package_dirs_for(path: Path) -> tuple[Path, ...]:
