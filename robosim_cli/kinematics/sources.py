@@ -198,7 +198,8 @@ def _expat_reason(exc: Exception) -> str:
     """The XML parser's reason from its error code (not from its message text)."""
     from xml.parsers.expat import ErrorString
 
-    return ErrorString(exc.code) if getattr(exc, "code", None) else "not well-formed"
+    code = getattr(exc, "code", None)
+    return ErrorString(code) if isinstance(code, int) and code else "not well-formed"
 
 
 def package_dirs_for(path: Path) -> tuple[Path, ...]:
