@@ -67,10 +67,10 @@ def mesh_inputs(src: RobotSource) -> list[Path]:
     output must not overwrite one)."""
     if src.compiled is not None:
         return [
-            Path(p.path)
+            f
             for link in src.compiled.robot.links
-            for p in link.primitives
-            if isinstance(p, Mesh)
+            for p in (*link.primitives, *link.collisions)
+            for f in p.input_files()
         ]
     from ..kinematics.urdf_xml import urdf_root
 
@@ -84,14 +84,15 @@ def mesh_inputs(src: RobotSource) -> list[Path]:
 
 
 def link_geometry(
-    src: RobotSource, sections: int, warn: Callable[[str], None]
+    src: RobotSource, sections: int, warn: Callable[[str], None], collision: bool = False
 ) -> list[LinkGeometry]:
     """The geometry of every link of a source: a program's primitives, or its URDF's
     visuals (missing mesh files are left out, with one warning that says where
-    robosim looked, and recorded in each link's `missing`)."""
+    robosim looked, and recorded in each link's `missing`). `collision`: the
+    collision geometry instead."""
     if src.compiled is not None:
-        return program_geometry(src.compiled.robot, sections)
-    return urdf_geometry(src, sections, warn)
+        return program_geometry(src.compiled.robot, sections, collision)
+    return urdf_geometry(src, sections, warn, collision)
 
 
 def _visuals(
@@ -115,7 +116,9 @@ def _visuals(
     return out
 
 
-def program_geometry(robot: RobotSpec, sections: int = DEFAULT_SECTIONS) -> list[LinkGeometry]:
+def program_geometry(
+    robot: RobotSpec, sections: int = DEFAULT_SECTIONS, collision: bool = False
+) -> list[LinkGeometry]:
     """Each link's primitives in its frame J (drawn in D = J · Trans(-local_point)).
     The link's colour wins over a mesh file's own."""
     meshes = MeshCache()
@@ -123,7 +126,7 @@ def program_geometry(robot: RobotSpec, sections: int = DEFAULT_SECTIONS) -> list
     for i, link in enumerate(robot.links):
         shift = -np.asarray(link.local_point, float)
         geom = LinkGeometry(link.name)
-        for prim in link.primitives:
+        for prim in link.collisions if collision else link.primitives:
             colour = PALETTE[i % len(PALETTE)]
             visuals = _visuals(prim, sections, meshes, colour, shift=shift)
             if link.rgba is not None:
@@ -153,6 +156,7 @@ class _Numbers:
         counts: tuple[int, ...],
         default: str | None = None,
         positive: bool = False,
+        nonzero: bool = False,
     ) -> list[float]:
         text = el.get(attr, default)
         problem = None
@@ -172,6 +176,8 @@ class _Numbers:
                     problem = f"is {text!r}: numbers must be finite"
                 elif positive and not all(v > 0 for v in values):
                     problem = f"is {text!r}: it must be positive"
+                elif nonzero and not all(v != 0 for v in values):
+                    problem = f"is {text!r}: it must not be zero"
         if problem is not None:
             line, col = self.positions.get(el, (0, 0))
             message = f"<{el.tag}> attribute '{attr}' {problem}"
@@ -222,6 +228,7 @@ def urdf_geometry(
     src: RobotSource,
     sections: int = DEFAULT_SECTIONS,
     warn: Callable[[str], None] | None = None,
+    collision: bool = False,
 ) -> list[LinkGeometry]:
     from ..kinematics.urdf_xml import element_positions
 
@@ -236,7 +243,7 @@ def urdf_geometry(
     out = []
     for link in root.iter("link"):
         geom = LinkGeometry(link.get("name", ""))
-        for visual in link.findall("visual"):
+        for visual in link.findall("collision" if collision else "visual"):
             rgba = None
             mat = visual.find("material")
             if mat is not None:
@@ -295,7 +302,8 @@ def _urdf_primitive(
         if path is None:
             geom.missing.append(MissingMesh(filename, where_looked(filename, src)))
             return None
-        scale = numbers.get(element, "scale", (1, 3), "1 1 1", positive=True)
+        # (a negative scale mirrors, as URDF allows)
+        scale = numbers.get(element, "scale", (1, 3), "1 1 1", nonzero=True)
         sx, sy, sz = scale * 3 if len(scale) == 1 else scale
         return Mesh(path, (sx, sy, sz))
     return None
