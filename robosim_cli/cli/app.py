@@ -21,6 +21,7 @@ from .joints import joints
 from .render import render
 from .robots import robots
 from .show import show
+from .view import view
 
 EXAMPLES = """
 \b
@@ -47,7 +48,7 @@ def cli() -> None:
     """robosim: robots as parametric, inheritable frame programs, compiled to URDF."""
 
 
-for _command in (compile, check, show, demo, fk, joints, robots, dyn, export, render):
+for _command in (compile, check, show, demo, fk, joints, robots, dyn, export, render, view):
     cli.add_command(_command)
 
 

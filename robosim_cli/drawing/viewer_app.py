@@ -1,0 +1,267 @@
+"""`robosim view`'s page: a `ViewerScene` as viser nodes and widgets.
+
+One frame node per link (named by index: link names may hold '/'), placed at
+the link's world pose J; its visuals are mesh and line nodes below it, in the
+link frame, so a slider move only sets the link frames' transforms. Imports
+viser, so only the view command loads this module.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+
+import numpy as np
+import viser
+
+from ..errors import RobosimError, format_diagnostic
+from ..kinematics.transforms import quaternions
+from .viewer import ViewerScene
+
+HIGHLIGHT = (255, 220, 40)
+MODES = {"whole robot": "all", "this part alone": "part", "with its descendants": "from"}
+
+
+def _rgb(rgba) -> tuple[int, int, int]:
+    r, g, b = (int(round(255 * float(c))) for c in rgba[:3])
+    return (r, g, b)
+
+
+class ViewerApp:
+    """The page of one robot, rebuilt on every successful reload."""
+
+    def __init__(
+        self,
+        server: viser.ViserServer,
+        load: Callable[[], ViewerScene],
+        values: dict[str, float],
+        echo: Callable[[str], None],
+    ) -> None:
+        self.server, self.load, self.echo = server, load, echo
+        self.lock = threading.RLock()
+        self.scene: ViewerScene | None = None
+        self.values: dict[str, float] = dict(values)
+        self.selected: str | None = None
+        self.mode = "all"
+        self.frames: dict[str, viser.FrameHandle] = {}  # link -> its frame node
+        self.axes: list[viser.FrameHandle] = []
+        self.labels: list[viser.LabelHandle] = []
+        self.mesh_nodes: dict[str, list] = {}
+        self.widgets: list = []
+        self.sliders: dict[str, viser.GuiSliderHandle] = {}
+        self.error = server.gui.add_markdown("", order=0)
+        self.status = ""
+        self.reload()
+
+    # -- loading -----------------------------------------------------------------------
+
+    def reload(self) -> bool:
+        """Load the robot again; on an error keep the last good one and show the
+        diagnostic (in the page and on the terminal). True when it loaded."""
+        try:
+            scene = self.load()
+        except RobosimError as exc:
+            text = "\n".join(format_diagnostic(d) for d in exc.diagnostics())
+            self.error.content = (
+                "**error** (the last good robot is shown)\n\n```\n" + text + "\n```"
+            )
+            self.echo(text)
+            self.status = text
+            return False
+        with self.lock:
+            names = {s.joint for s in scene.sliders()}
+            self.values = {n: v for n, v in self.values.items() if n in names}
+            self.scene = scene
+            if self.selected not in scene.link_names():
+                self.selected = None
+            self.error.content = ""
+            self.status = ""
+            self._build()
+        return True
+
+    # -- building the page ---------------------------------------------------------------
+
+    def _build(self) -> None:
+        assert self.scene is not None
+        for w in self.widgets:
+            w.remove()
+        self.widgets.clear()
+        self.server.scene.reset()
+        gui = self.server.gui
+        self._build_nodes(collision=False)
+
+        joints = gui.add_folder("Joints", order=1)
+        self.widgets.append(joints)
+        self.sliders = {}
+        with joints:
+            for s in self.scene.sliders():
+                value = self.values.get(s.joint, s.home)
+                slider = gui.add_slider(f"{s.joint} ({s.unit})", s.lower, s.upper, s.step, value)
+                slider.on_update(self._moved(s.joint, slider))
+                self.sliders[s.joint] = slider
+            home = gui.add_button("Home pose")
+            home.on_click(lambda _: self._home())
+            rand = gui.add_button("Random pose")
+            rand.on_click(lambda _: self._random())
+            self.joint_text = gui.add_text("Pose", "", disabled=True)
+
+        view = gui.add_folder("View", order=2)
+        self.widgets.append(view)
+        with view:
+            frames = gui.add_checkbox("Link frames", False)
+            frames.on_update(lambda _: self._show(self.axes, frames.value))
+            names = gui.add_checkbox("Link names", False)
+            names.on_update(lambda _: self._show(self.labels, names.value))
+            collision = gui.add_checkbox("Collision geometry", False)
+            collision.on_update(lambda _: self._rebuild_nodes(collision.value))
+            self.toggles = (frames, names, collision)
+
+        links = gui.add_folder("Link", order=3)
+        self.widgets.append(links)
+        with links:
+            options = ["(none)", *self.scene.link_names()]
+            pick = gui.add_dropdown("Link", options, initial_value=self.selected or "(none)")
+            pick.on_update(lambda _: self.select(None if pick.value == "(none)" else pick.value))
+            self.pick = pick
+            mode = gui.add_dropdown("Draw", list(MODES))
+            mode.on_update(lambda _: self._mode(MODES[mode.value]))
+            self.panel = gui.add_markdown("")
+            save = gui.add_button("Save pose (GLB)")
+            save.on_click(lambda event: self._save(event.client))
+        self._update()
+
+    def _build_nodes(self, collision: bool) -> None:
+        assert self.scene is not None
+        self.frames, self.axes, self.labels, self.mesh_nodes = {}, [], [], {}
+        scene = self.server.scene
+        for i, geom in enumerate(self.scene.geometry(collision)):
+            frame = scene.add_frame(f"/robot/{i}", show_axes=False)
+            self.frames[geom.name] = frame
+            axes = scene.add_frame(f"/robot/{i}/axes", show_axes=True, axes_length=0.1)
+            axes.visible = False
+            self.axes.append(axes)
+            label = scene.add_label(f"/robot/{i}/name", geom.name)
+            label.visible = False
+            self.labels.append(label)
+            self.mesh_nodes[geom.name] = self._meshes(i, geom, geom.name == self.selected)
+
+    def _meshes(self, i: int, geom, highlight: bool) -> list:
+        nodes: list[viser.MeshHandle | viser.LineSegmentsHandle] = []
+        for k, v in enumerate(geom.visuals):
+            colour = HIGHLIGHT if highlight else _rgb(v.rgba)
+            if v.faces is not None:
+                mesh = self.server.scene.add_mesh_simple(
+                    f"/robot/{i}/v{k}", v.vertices.astype(np.float32), v.faces, color=colour
+                )
+                mesh.on_click(self._clicked(geom.name))
+                nodes.append(mesh)
+            else:
+                points = v.vertices[v.segments].astype(np.float32)
+                nodes.append(
+                    self.server.scene.add_line_segments(f"/robot/{i}/v{k}", points, colour)
+                )
+        return nodes
+
+    def _moved(self, joint: str, slider: viser.GuiSliderHandle) -> Callable[[object], None]:
+        return lambda _event: self._set(joint, slider.value)
+
+    def _clicked(self, name: str) -> Callable[[object], None]:
+        return lambda _event: self.select(name)
+
+    def _rebuild_nodes(self, collision: bool) -> None:
+        with self.lock:
+            for i in range(len(self.frames)):
+                self.server.scene.remove_by_name(f"/robot/{i}")
+            self._build_nodes(collision)
+            frames, names, _ = self.toggles
+            self._show(self.axes, frames.value)
+            self._show(self.labels, names.value)
+            self._update()
+
+    # -- interaction ---------------------------------------------------------------------
+
+    def _set(self, joint: str, value: float) -> None:
+        with self.lock:
+            self.values[joint] = float(value)
+            self._update()
+
+    def set_values(self, values: dict[str, float]) -> None:
+        """Move sliders (as a user would) and the robot with them."""
+        with self.lock:
+            for name, value in values.items():
+                self.values[name] = float(value)
+                if name in self.sliders:
+                    self.sliders[name].value = float(value)  # type: ignore[misc]
+            self._update()
+
+    def _home(self) -> None:
+        assert self.scene is not None
+        self.set_values({s.joint: s.home for s in self.scene.sliders()})
+
+    def _random(self) -> None:
+        assert self.scene is not None
+        self.set_values(self.scene.random_values(np.random.default_rng()))
+
+    def _mode(self, mode: str) -> None:
+        with self.lock:
+            self.mode = mode
+            self._update()
+
+    def select(self, link: str | None) -> None:
+        with self.lock:
+            previous, self.selected = self.selected, link
+            for name in {previous, link}:
+                if name is not None:
+                    self._recolour(name)
+            if self.pick.value != (link or "(none)"):
+                self.pick.value = link or "(none)"  # type: ignore[misc]
+            self._update()
+
+    def _recolour(self, name: str) -> None:
+        assert self.scene is not None
+        geometry = self.scene.geometry(self.toggles[2].value)
+        for i, geom in enumerate(geometry):
+            if geom.name == name:
+                for node in self.mesh_nodes.get(name, []):
+                    node.remove()
+                self.mesh_nodes[name] = self._meshes(i, geom, name == self.selected)
+
+    def _save(self, client) -> None:
+        assert self.scene is not None
+        data = self.scene.glb(self.values, self._selection())
+        target = client if client is not None else self.server
+        target.send_file_download(f"{self.scene.src.name}_pose.glb", data)
+
+    @staticmethod
+    def _show(nodes: list, on: bool) -> None:
+        for n in nodes:
+            n.visible = on
+
+    # -- the state shown -----------------------------------------------------------------
+
+    def _selection(self):
+        assert self.scene is not None
+        return self.scene.selection(self.mode, self.selected)
+
+    def link_poses(self) -> dict[str, np.ndarray]:
+        """The world pose of every drawn link now (what the page shows)."""
+        assert self.scene is not None
+        return self.scene.poses(self.values, self._selection())
+
+    def _update(self) -> None:
+        if self.scene is None:
+            return
+        poses = self.link_poses()
+        with self.server.atomic():
+            for name, frame in self.frames.items():
+                pose = poses.get(name)
+                frame.visible = pose is not None
+                if pose is not None:
+                    x, y, z, w = quaternions(pose[:3, :3])
+                    frame.wxyz = (w, x, y, z)
+                    frame.position = tuple(pose[:3, 3])
+        self.joint_text.value = self.scene.joint_text(self.values)  # type: ignore[misc]
+        if self.selected is not None:
+            self.panel.content = self.scene.link_panel(self.selected, self.values)
+        else:
+            self.panel.content = "Click a link, or pick it above, to see its slots."

@@ -1,0 +1,242 @@
+"""`robosim view` in-process: the viewer's scene equals fk and export; the server's
+link nodes carry fk's transforms; reloads keep values, show errors, recover; the
+command's errors. (tests/test_view_browser.py drives a real browser.)"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import socket
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import assert_exit, run_cli
+
+from robosim_cli.drawing.viewer import ViewerScene
+from robosim_cli.kinematics.layer import kinematics_of
+from robosim_cli.kinematics.sources import resolve_source
+
+ROBOTS = Path(__file__).resolve().parent.parent / "robots"
+
+
+def scene_of(spec: str) -> ViewerScene:
+    src = resolve_source(spec)
+    return ViewerScene(src, kinematics_of(src))
+
+
+def fk_poses(spec: str, values: dict[str, float]) -> dict[str, np.ndarray]:
+    args = ["fk", spec, "--format", "json"]
+    if values:
+        args += ["-j", ",".join(f"{k}={v!r}" for k, v in values.items())]
+    result = run_cli(*args)
+    assert_exit(result, 0)
+    links = json.loads(result.stdout)["links"]
+    return {name: np.array(p["matrix"]) for name, p in links.items()}
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.mark.parametrize(
+    "spec, values",
+    [
+        (str(ROBOTS / "paper_robot.lsp"), {"arm1": 45.0, "arm4": 60.0}),
+        ("ur5_robot", {"shoulder_pan_joint": 30.0, "elbow_joint": -60.0}),
+        (str(ROBOTS / "six_axis.lsp"), None),  # a mimic gripper; random values below
+    ],
+)
+def test_scene_poses_equal_fk(spec, values):
+    scene = scene_of(spec)
+    if values is None:
+        values = scene.random_values(np.random.default_rng(3))
+    poses = scene.poses(values)
+    expected = fk_poses(spec, values)
+    assert set(poses) == set(expected)
+    for name, m in poses.items():
+        np.testing.assert_allclose(m, expected[name], atol=1e-9)
+
+
+def test_sliders_are_settable_joints_in_fk_units_within_limits():
+    scene = scene_of("panda")
+    sliders = {s.joint: s for s in scene.sliders()}
+    kin = scene.kin
+    assert set(sliders) == {j.name for j in kin.settable}
+    assert not set(sliders) & set(kin.mimics)  # mimic joints follow their drivers
+    j1 = kin.joint("panda_joint1")
+    assert sliders["panda_joint1"].unit == "deg"
+    assert sliders["panda_joint1"].lower == pytest.approx(np.degrees(j1.lower))
+    assert sliders["panda_joint1"].upper == pytest.approx(np.degrees(j1.upper))
+    finger = [s for s in sliders.values() if s.unit == "m"]
+    assert finger and all(s.lower < s.upper for s in finger)
+
+
+def test_the_pose_string_reads_back_in_fk():
+    scene = scene_of(str(ROBOTS / "paper_robot.lsp"))
+    values = scene.random_values(np.random.default_rng(7))
+    text = scene.joint_text(values)
+    assert text.startswith("-j ")
+    result = run_cli("fk", ROBOTS / "paper_robot.lsp", text.split()[0], text.split()[1])
+    assert_exit(result, 0)
+
+
+def test_part_and_from_select_as_export_does():
+    scene = scene_of(str(ROBOTS / "paper_robot.lsp"))
+    assert set(scene.poses({}, scene.selection("from", "arm3"))) == {"arm3", "arm4"}
+    alone = scene.poses({"arm1": 30.0}, scene.selection("part", "arm3"))
+    assert list(alone) == ["arm3"]
+    np.testing.assert_array_equal(alone["arm3"], np.eye(4))
+
+
+def test_the_link_panel_shows_its_slots_and_pose():
+    spec = ROBOTS / "paper_robot.lsp"
+    panel = scene_of(str(spec)).link_panel("arm4", {"arm1": 45.0})
+    shown = run_cli("show", spec, "arm4")
+    assert_exit(shown, 0)
+    for line in shown.stdout.splitlines()[1:]:
+        assert line.split()[0] in panel  # every slot of `robosim show`
+    x, y, z = fk_poses(str(spec), {"arm1": 45.0})["arm4"][:3, 3]
+    assert f"{x:.6f} {y:.6f} {z:.6f}" in panel
+
+
+def test_a_urdf_links_panel_gives_its_joint_facts():
+    panel = scene_of("ur5_robot").link_panel("upper_arm_link", {})
+    assert "shoulder_lift_joint" in panel and "revolute" in panel and "mass:" in panel
+
+
+def test_save_pose_is_the_glb_export_writes(tmp_path):
+    spec = ROBOTS / "paper_robot.lsp"
+    scene = scene_of(str(spec))
+    out = tmp_path / "pose.glb"
+    assert_exit(run_cli("export", spec, "-j", "arm1=45", "-o", out), 0)
+    assert scene.glb({"arm1": 45.0}) == out.read_bytes()
+
+
+def test_collision_geometry_is_the_collision_elements():
+    scene = scene_of("ur5_robot")
+    visual = {g.name: len(g.visuals) for g in scene.geometry()}
+    collision = {g.name: len(g.visuals) for g in scene.geometry(collision=True)}
+    assert visual.keys() == collision.keys() and sum(collision.values()) > 0
+
+
+# -- the server ------------------------------------------------------------------------
+
+
+@pytest.fixture
+def server():
+    import viser
+
+    s = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    yield s
+    s.stop()
+
+
+def frame_pose(frame) -> np.ndarray:
+    """A frame node's transform, through Pinocchio's quaternion (independent of
+    robosim's own conversion)."""
+    import pinocchio as pin
+
+    w, x, y, z = (float(c) for c in frame.wxyz)
+    assert np.linalg.norm([w, x, y, z]) == pytest.approx(1.0)
+    m = np.eye(4)
+    m[:3, :3] = pin.Quaternion(w, x, y, z).toRotationMatrix()
+    m[:3, 3] = frame.position
+    return m
+
+
+def test_the_servers_link_nodes_carry_fks_transforms(server):
+    from robosim_cli.drawing.viewer_app import ViewerApp
+
+    spec = str(ROBOTS / "paper_robot.lsp")
+    app = ViewerApp(server, lambda: scene_of(spec), {"arm2": 30.0}, lambda text: None)
+    app.set_values({"arm1": 45.0, "arm4": -20.0})
+    expected = fk_poses(spec, {"arm1": 45.0, "arm2": 30.0, "arm4": -20.0})
+    for name, frame in app.frames.items():
+        np.testing.assert_allclose(frame_pose(frame), expected[name], atol=1e-6)
+    assert app.joint_text.value == "-j arm2=30,arm1=45,arm4=-20"
+
+
+def test_reload_keeps_values_shows_errors_and_recovers(server, tmp_path):
+    from robosim_cli.drawing.viewer_app import ViewerApp
+
+    program = tmp_path / "paper_robot.lsp"
+    shutil.copy(ROBOTS / "paper_robot.lsp", program)
+    shown: list[str] = []
+    app = ViewerApp(server, lambda: scene_of(str(program)), {}, shown.append)
+    app.set_values({"arm1": 45.0})
+    good = app.scene
+    program.write_text(program.read_text().replace("(width 1)", "(width 3)"))
+    assert app.reload() and app.values == {"arm1": 45.0}
+    assert app.scene is not good
+    box = [p for p in app.scene.src.compiled.robot.link("arm3").primitives][0]
+    assert abs(box.corner2[0] - box.corner1[0]) == 3
+    text = program.read_text()
+    program.write_text(text.replace("(arm1", "(arm1 (", 1))
+    before = app.scene
+    assert not app.reload()
+    assert app.scene is before  # the last good robot stays
+    assert f"{program}:" in app.error.content and "error" in shown[-1]
+    program.write_text(text)
+    assert app.reload() and app.error.content == ""
+
+
+# -- the command --------------------------------------------------------------------
+
+
+def test_a_port_in_use_names_the_option():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen()
+        port = s.getsockname()[1]
+        result = run_cli("view", ROBOTS / "paper_robot.lsp", "--port", port)
+    assert_exit(result, 1)
+    assert "--port" in result.stderr and str(port) in result.stderr
+
+
+def test_an_unknown_source_is_bad_input():
+    result = run_cli("view", "no_such_robot_xyz", "--port", free_port())
+    assert_exit(result, 1)
+    assert "unknown robot" in result.stderr
+
+
+def test_the_server_stops_cleanly_on_ctrl_c(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import urllib.request
+
+    port = free_port()
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "robosim_cli.cli",
+            "view",
+            str(ROBOTS / "paper_robot.lsp"),
+            "--port",
+            str(port),
+        ],
+        stderr=subprocess.PIPE,
+        stdout=subprocess.DEVNULL,
+        text=True,
+    )
+    try:
+        deadline = time.monotonic() + 30
+        while True:
+            try:
+                urllib.request.urlopen(f"http://127.0.0.1:{port}", timeout=1).read()
+                break
+            except OSError:
+                assert time.monotonic() < deadline, "the server never answered"
+                assert proc.poll() is None, proc.stderr.read()
+                time.sleep(0.2)
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=15) == 0
+        assert "stopped" in proc.stderr.read()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
