@@ -51,6 +51,7 @@ class ViewerApp:
         self.sliders: dict[str, viser.GuiSliderHandle] = {}
         self.error = server.gui.add_markdown("", order=0)
         self.status = ""
+        self._quiet = False
         self.reload()
 
     # -- loading -----------------------------------------------------------------------
@@ -133,6 +134,7 @@ class ViewerApp:
     def _build_nodes(self, collision: bool) -> None:
         assert self.scene is not None
         self.frames, self.axes, self.labels, self.mesh_nodes = {}, [], [], {}
+        self._sent: dict[str, np.ndarray] = {}  # the pose each frame node has now
         scene = self.server.scene
         for i, geom in enumerate(self.scene.geometry(collision)):
             frame = scene.add_frame(f"/robot/{i}", show_axes=False)
@@ -181,6 +183,8 @@ class ViewerApp:
     # -- interaction ---------------------------------------------------------------------
 
     def _set(self, joint: str, value: float) -> None:
+        if self._quiet:  # set_values moves the sliders itself: one update, not one each
+            return
         with self.lock:
             self.values[joint] = float(value)
             self._update()
@@ -188,10 +192,14 @@ class ViewerApp:
     def set_values(self, values: dict[str, float]) -> None:
         """Move sliders (as a user would) and the robot with them."""
         with self.lock:
-            for name, value in values.items():
-                self.values[name] = float(value)
-                if name in self.sliders:
-                    self.sliders[name].value = float(value)  # type: ignore[misc]
+            self._quiet = True
+            try:
+                for name, value in values.items():
+                    self.values[name] = float(value)
+                    if name in self.sliders:
+                        self.sliders[name].value = float(value)  # type: ignore[misc]
+            finally:
+                self._quiet = False
             self._update()
 
     def _home(self) -> None:
@@ -252,14 +260,26 @@ class ViewerApp:
         if self.scene is None:
             return
         poses = self.link_poses()
+        # Only the frames that moved (a slider moves its joint's subtree) are sent.
+        unsent = np.full((4, 4), np.nan)  # equal to no pose
+        shown = [
+            n
+            for n in self.frames
+            if n in poses and not np.array_equal(poses[n], self._sent.get(n, unsent))
+        ]
+        self._sent = {n: poses[n] for n in self.frames if n in poses}
+        if shown:
+            matrices = np.stack([poses[n] for n in shown])
+            quats = quaternions(matrices[:, :3, :3])  # all at once: x y z w
         with self.server.atomic():
             for name, frame in self.frames.items():
-                pose = poses.get(name)
-                frame.visible = pose is not None
-                if pose is not None:
-                    x, y, z, w = quaternions(pose[:3, :3])
-                    frame.wxyz = (w, x, y, z)
-                    frame.position = tuple(pose[:3, 3])
+                if frame.visible != (name in poses):
+                    frame.visible = name in poses
+            for k, name in enumerate(shown):
+                x, y, z, w = quats[k]
+                frame = self.frames[name]
+                frame.wxyz = (w, x, y, z)
+                frame.position = matrices[k, :3, 3]
         self.joint_text.value = self.scene.joint_text(self.values)  # type: ignore[misc]
         if self.selected is not None:
             self.panel.content = self.scene.link_panel(self.selected, self.values)

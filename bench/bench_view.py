@@ -1,0 +1,178 @@
+"""The live viewer's speed: start-up, live reload, slider moves.
+
+    python bench/bench_view.py [--runs 3]
+
+Figures:
+  1. From command start to the robot served (the "robosim view: ... at URL" line,
+     printed once the page is built), whole process, best of --runs:
+     paper_robot.lsp (target < 2 s) and talos_full_v2 (target < 4 s).
+     Anchor in the same run: `robosim fk` of the same source (load + Pinocchio).
+  2. From a save of the program to the updated scene on the server (paper_robot,
+     the file watcher of `robosim view` itself, in-process): target < 0.3 s.
+  3. A slider move to updated link transforms on the server (talos_full_v2,
+     in-process, mean of 200 moves): target < 20 ms.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from common import print_summary, robosim_command, row, time_runs  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+PAPER = ROOT / "robots" / "paper_robot.lsp"
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def time_to_served(source: str) -> float:
+    port = free_port()
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(
+        [*robosim_command(), "view", source, "--port", str(port)],
+        stderr=subprocess.PIPE,
+        stdout=subprocess.DEVNULL,
+        text=True,
+    )
+    try:
+        assert proc.stderr is not None
+        for line in proc.stderr:
+            if line.startswith("robosim view:") and " at http" in line:
+                return time.perf_counter() - t0
+        raise RuntimeError(f"robosim view {source} ended without serving")
+    finally:
+        proc.terminate()
+        proc.wait(timeout=20)
+
+
+def reload_latency(runs: int) -> list[float]:
+    import viser
+
+    from robosim_cli.cli.view import _watch
+    from robosim_cli.drawing.viewer import ViewerScene
+    from robosim_cli.drawing.viewer_app import ViewerApp
+    from robosim_cli.kinematics.layer import kinematics_of
+    from robosim_cli.kinematics.sources import resolve_source
+
+    folder = Path(tempfile.mkdtemp(prefix="bench_view_"))
+    program = folder / "paper_robot.lsp"
+    shutil.copy(PAPER, program)
+    text = program.read_text()
+
+    def load() -> ViewerScene:
+        src = resolve_source(str(program))
+        return ViewerScene(src, kinematics_of(src))
+
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    app = ViewerApp(server, load, {}, lambda t: None)
+    stop = threading.Event()
+    threading.Thread(target=_watch, args=(app, lambda: [program], stop), daemon=True).start()
+    time.sleep(1.0)  # the watcher is up
+    out = []
+    try:
+        for k in range(runs):
+            before = app.scene
+            program.write_text(text.replace("(width 1)", f"(width {2 + k})"))
+            t0 = time.perf_counter()
+            while app.scene is before:
+                if time.perf_counter() - t0 > 10:
+                    raise RuntimeError("no reload within 10 s")
+                time.sleep(0.002)
+            out.append(time.perf_counter() - t0)
+            time.sleep(0.3)
+    finally:
+        stop.set()
+        server.stop()
+        shutil.rmtree(folder, ignore_errors=True)
+    return out
+
+
+def slider_latency(moves: int) -> float:
+    import numpy as np
+    import viser
+
+    from robosim_cli.drawing.viewer import ViewerScene
+    from robosim_cli.drawing.viewer_app import ViewerApp
+    from robosim_cli.kinematics.layer import kinematics_of
+    from robosim_cli.kinematics.sources import resolve_source
+
+    src = resolve_source("talos_full_v2")
+    scene = ViewerScene(src, kinematics_of(src))
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    try:
+        app = ViewerApp(server, lambda: scene, {}, lambda t: None)
+        rng = np.random.default_rng(0)
+        sliders = scene.sliders()
+        times = []
+        for _ in range(moves):
+            s = sliders[int(rng.integers(len(sliders)))]
+            value = float(rng.uniform(s.lower, s.upper))
+            t0 = time.perf_counter()
+            app.set_values({s.joint: value})
+            times.append(time.perf_counter() - t0)
+        return statistics.mean(times)
+    finally:
+        server.stop()
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap.add_argument("--runs", type=int, default=3)
+    args = ap.parse_args()
+    robosim = robosim_command()
+    rows = []
+    for source, target in ((str(PAPER), 2.0), ("talos_full_v2", 4.0)):
+        served = min(time_to_served(source) for _ in range(args.runs))
+        fk = time_runs([*robosim, "fk", source, "--format", "json"], args.runs)
+        name = Path(source).name
+        print(f"view {name}: served after {served:.3f} s (fk of it: {fk.best:.3f} s)")
+        rows.append(
+            row(
+                f"view {name}: start to served",
+                f"{served:.2f} s",
+                f"< {target:g} s",
+                served < target,
+            )
+        )
+        rows.append(row(f"fk {name} (anchor)", f"{fk.best:.2f} s"))
+    reloads = reload_latency(max(5, args.runs))
+    best, median = min(reloads), statistics.median(reloads)
+    print(f"save -> updated scene: best {best * 1000:.0f} ms, median {median * 1000:.0f} ms")
+    rows.append(
+        row(
+            "paper_robot: save to updated scene (median)",
+            f"{median * 1000:.0f} ms",
+            "< 300 ms",
+            median < 0.3,
+        )
+    )
+    move = slider_latency(200)
+    print(f"talos slider move -> transforms: {move * 1000:.2f} ms")
+    rows.append(
+        row(
+            "talos_full_v2: slider move to transforms",
+            f"{move * 1000:.1f} ms",
+            "< 20 ms",
+            move < 0.02,
+        )
+    )
+    return print_summary(f"best of {args.runs} for start-up", rows)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
