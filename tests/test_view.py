@@ -240,3 +240,38 @@ def test_the_server_stops_cleanly_on_ctrl_c(tmp_path):
     finally:
         if proc.poll() is None:
             proc.kill()
+
+
+def test_the_watcher_reloads_on_an_include_and_ends_in_the_last_state(server, tmp_path):
+    import threading
+
+    from robosim_cli.cli.view import _inputs, _watch
+    from robosim_cli.drawing.viewer_app import ViewerApp
+
+    lib = tmp_path / "lib.lsp"
+    lib.write_text("(arm (parents (base)) (a-kind-of (box0)) (width 1) (length 1) (height 1))\n")
+    main = tmp_path / "main.lsp"
+    main.write_text('(include "lib.lsp")\n(base (children (arm)) (a-kind-of (marker)))\n')
+    app = ViewerApp(server, lambda: scene_of(str(main)), {}, lambda text: None)
+    stop = threading.Event()
+    watched = _inputs(app.scene.src)
+    assert lib.resolve() in watched
+    thread = threading.Thread(target=_watch, args=(app, lambda: watched, stop), daemon=True)
+    thread.start()
+    try:
+        time.sleep(0.5)
+        for width in (2, 3, 4, 5, 6):  # quick edits: the page ends in the last one
+            lib.write_text(lib.read_text().replace(f"(width {width - 1})", f"(width {width})"))
+            time.sleep(0.01)
+        deadline = time.monotonic() + 10
+
+        def width_now() -> float:
+            (box,) = app.scene.src.compiled.robot.link("arm").primitives
+            return abs(box.corner2[0] - box.corner1[0])
+
+        while width_now() != 6 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert width_now() == 6
+    finally:
+        stop.set()
+        thread.join(timeout=5)
