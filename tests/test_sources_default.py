@@ -10,22 +10,9 @@ import shutil
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 from conftest import ROBOTS, paper_robot_by_hand
-
-from robosim_cli.cli import cli
-
-
-def run(*args, **kwargs):
-    return CliRunner().invoke(cli, [str(a) for a in args], **kwargs)
-
-
-def exited(result, code: int) -> None:
-    if code == 0:
-        assert result.exception is None and result.exit_code == 0, result.output
-    else:
-        assert isinstance(result.exception, SystemExit), repr(result.exception)
-        assert result.exit_code == code, result.output
+from conftest import assert_exit as exited
+from conftest import run_cli as run
 
 
 @pytest.fixture

@@ -12,23 +12,9 @@ import re
 
 import numpy as np
 import pinocchio as pin
-from click.testing import CliRunner
+from conftest import assert_exit as exited
 from conftest import rot_axis
-
-from robosim_cli.cli import cli
-
-
-def run(*args, **kwargs):
-    return CliRunner().invoke(cli, [str(a) for a in args], **kwargs)
-
-
-def exited(result, code: int) -> None:
-    if code == 0:
-        assert result.exception is None and result.exit_code == 0, result.output
-    else:
-        assert isinstance(result.exception, SystemExit), repr(result.exception)
-        assert result.exit_code == code, result.output
-
+from conftest import run_cli as run
 
 AXES = """<robot name="axes">
   <link name="l0"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="l4"/>

@@ -11,22 +11,8 @@ import os
 import numpy as np
 import pytest
 import trimesh
-from click.testing import CliRunner
-
-from robosim_cli.cli import cli
-
-
-def run(*args, **kwargs):
-    return CliRunner().invoke(cli, [str(a) for a in args], **kwargs)
-
-
-def exited(result, code: int) -> None:
-    if code == 0:
-        assert result.exception is None and result.exit_code == 0, result.output
-    else:
-        assert isinstance(result.exception, SystemExit), repr(result.exception)
-        assert result.exit_code == code, result.output
-
+from conftest import assert_exit as exited
+from conftest import run_cli as run
 
 URDF = """<robot name="m">
   <link name="base">

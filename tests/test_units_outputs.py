@@ -11,24 +11,11 @@ import shutil
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 from conftest import ROBOTS, paper_robot_by_hand
-
-from robosim_cli.cli import cli
+from conftest import assert_exit as exited
+from conftest import run_cli as run
 
 PAPER = ROBOTS / "paper_robot.lsp"
-
-
-def run(*args, **kwargs):
-    return CliRunner().invoke(cli, [str(a) for a in args], **kwargs)
-
-
-def exited(result, code: int) -> None:
-    if code == 0:
-        assert result.exception is None and result.exit_code == 0, result.output
-    else:
-        assert isinstance(result.exception, SystemExit), repr(result.exception)
-        assert result.exit_code == code, result.output
 
 
 @pytest.fixture
