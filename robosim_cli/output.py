@@ -158,6 +158,8 @@ def _roll_back(staged, done, made_dirs) -> None:
                 os.unlink(path)
         except OSError:
             pass
+        if backup is not None:
+            _unlink(backup)  # the old file could not be put back: it is still in place
     for tmp, _ in staged:
         _unlink(tmp)
     for folder in reversed(made_dirs):

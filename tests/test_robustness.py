@@ -665,3 +665,123 @@ def test_fk_json_quaternions_have_no_negative_zero(tmp_path):
     assert_exit(result, 0)
     quats = [c for link in json.loads(result.stdout)["links"].values() for c in link["quat"]]
     assert quats and all(math.copysign(1.0, c) > 0 for c in quats if c == 0)
+
+
+# -- the issue 9 review's findings -----------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "command, suffix", [("fk", ".txt"), ("export", ".glb"), ("render", ".png")]
+)
+def test_no_command_overwrites_an_include(write, command, suffix):
+    lib = write('(L (draw (command "box" (0 0 0) (1 1 1))))\n', f"lib{suffix}")
+    before = lib.read_bytes()
+    main = write(
+        f'(include "{lib.name}")\n(r (a-kind-of (L)) (children (c)))\n(c (parents (r)))\n',
+        "main.lsp",
+    )
+    result = run_cli(command, main, "-o", lib)
+    assert_exit(result, 1)
+    assert "is an input of this command" in result.stderr
+    assert lib.read_bytes() == before
+
+
+@pytest.mark.parametrize(
+    "name, data",
+    [
+        ("bad.dae", bytes(range(256))),
+        ("bad.obj", b"v 0 0 0\nv 1 0 0\nv 0 1\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n"),
+    ],
+)
+def test_damaged_mesh_files_are_bad_input_not_bugs(write, tmp_path, name, data):
+    (tmp_path / name).write_bytes(data)
+    path = write(TREE.format(slot=f'(draw (mesh "{name}"))'))
+    result = run_cli("compile", path)
+    assert_exit(result, 1)
+    assert "cannot read mesh" in located(result, path, 2)
+
+
+def test_a_glb_whose_faces_point_past_its_vertices_is_refused(write, tmp_path):
+    import trimesh
+
+    mesh = trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], [[0, 1, 2], [0, 1, 3]])
+    data = bytearray(mesh.export(file_type="glb"))
+    # the index buffer's last index (a uint32 near the end of the binary chunk) -> 99
+    index_at = bytes(data).rfind(struct.pack("<I", 3))
+    data[index_at : index_at + 4] = struct.pack("<I", 99)
+    (tmp_path / "bad.glb").write_bytes(bytes(data))
+    path = write(TREE.format(slot='(draw (mesh "bad.glb"))'))
+    result = run_cli("compile", path)
+    assert_exit(result, 1)
+    assert "cannot read mesh" in located(result, path, 2)
+
+
+def test_sections_have_an_upper_bound(tmp_path):
+    from pathlib import Path
+
+    program = Path(__file__).resolve().parent.parent / "robots" / "paper_robot.lsp"
+    result = run_cli("export", program, "--sections", "100000000", "-o", tmp_path / "s.glb")
+    assert_exit(result, 2)
+
+
+def test_a_link_draws_a_bounded_number_of_primitives(write):
+    lines = ['(o (children (p)) (d0 (command "box" (0 0 0) (1 1 1)))']
+    lines += [f"  (d{k} (list (the 'd{k - 1}) (the 'd{k - 1})))" for k in range(1, 15)]
+    lines.append("  (draw (the 'd14)))")
+    path = write("\n".join(lines) + "\n(p (parents (o)))\n")
+    result = run_cli("check", path)
+    assert_exit(result, 1)
+    assert "16,384 primitives" in located(result, path)
+
+
+def test_many_overlapping_solids_keep_exact_formulas(compile_text):
+    spheres = " ".join(f'(command "sphere" ({0.1 * i} 0 0) 1)' for i in range(100))
+    compiled = compile_text(TREE.format(slot=f"(draw (progn {spheres}))"))
+    mass = compiled.robot.link("c").inertial.mass
+    assert mass == pytest.approx(100 * 1000 * 4 / 3 * math.pi, rel=1e-12)
+
+
+def test_a_source_name_the_file_system_refuses_is_bad_input(tmp_path):
+    result = run_cli("fk", tmp_path / ("z" * 300 + ".lsp"))
+    assert_exit(result, 1)
+
+
+def test_a_control_character_in_the_file_name_stays_out_of_the_xml(tmp_path):
+    from pathlib import Path
+
+    program = Path(__file__).resolve().parent.parent / "robots" / "paper_robot.lsp"
+    odd = tmp_path / "ctl\x01.lsp"
+    odd.write_text(program.read_text())
+    result = run_cli("compile", odd, "-o", tmp_path / "out.urdf")
+    assert_exit(result, 0)
+    ET.fromstring((tmp_path / "out.urdf").read_text())
+
+
+def test_fps_must_be_finite(tmp_path):
+    from pathlib import Path
+
+    program = Path(__file__).resolve().parent.parent / "robots" / "paper_robot.lsp"
+    args = ["export", program, "--sweep", "arm1=0:90:3", "--fps", "nan", "-o", tmp_path / "s.glb"]
+    assert_exit(run_cli(*args), 2)
+    assert not (tmp_path / "s.glb").exists()
+
+
+def test_mimic_factors_are_bounded(errors_of):
+    text = MIMIC.format(driver="revolute", follower="revolute").replace(
+        "(a 2 0.25)", "(a 1e308 1e308)"
+    )
+    (_, _, message), *_ = errors_of(text)
+    assert "out of range" in message
+
+
+def test_a_huge_mass_is_one_error(errors_of):
+    errors = errors_of(TREE.format(slot="(mass 1e308)"))
+    assert len(errors) == 1 and "beyond" in errors[0][2]
+
+
+def test_obj_export_keeps_tiny_boxes(write, tmp_path):
+    path = write(TREE.format(slot='(draw (command "box" (0 0 0) (1e-9 1e-9 1e-9)))'))
+    out = tmp_path / "tiny.obj"
+    assert_exit(run_cli("export", path, "-o", out), 0)
+    xs = {float(line.split()[1]) for line in out.read_text().splitlines() if line.startswith("v ")}
+    assert 1e-9 in xs

@@ -51,6 +51,10 @@ class RobosimGroup(click.Group):
             # The reader of our output went away (robosim ... | head): nothing to say.
             sys.stderr.close()
             ctx.exit(1)
+        except OSError as exc:  # the system refused (a full disk, a name too long): not a bug
+            where = f" {exc.filename}" if exc.filename else ""
+            click.echo(f"error: cannot read or write{where}: {exc.strerror or exc}", err=True)
+            ctx.exit(1)
         except Exception as exc:  # the last net: whatever escaped is a bug, said plainly
             if os.environ.get("ROBOSIM_DEBUG") == "1":
                 traceback.print_exc()

@@ -50,6 +50,7 @@ Examples:
 @click.option(
     "--fps",
     type=click.FloatRange(min=0.1, max=1000),
+    callback=lambda ctx, param, v: _finite_fps(v),
     default=15.0,
     show_default=True,
     help="Keyframes per second of a sweep's animation.",
@@ -76,7 +77,7 @@ def export(
     PLY hold one merged mesh (lines left out). Cylinders, cones and spheres
     are tessellated with --sections facets. Coordinates are in metres.
     """
-    from ..drawing.geometry import link_geometry, mesh_inputs
+    from ..drawing.geometry import link_geometry, source_inputs
     from ..drawing.keyframes import keyframe_values, sweep_steps
     from ..drawing.mesh_export import SERIES_RE, output_format, scene_bytes, series_paths
     from ..drawing.selection import check_not_empty, link_poses, select
@@ -107,7 +108,7 @@ def export(
     ends = [(s.joint, v) for s in parsed for v in (s.start, s.stop)]
     warn_if_radians(kin, ends, degrees, "--sweep")
     base_q = kin.configuration(values, degrees, limits=not no_limits)
-    meshes = mesh_inputs(src)
+    meshes = source_inputs(src)  # the program, its includes, its meshes
     if not series:
         refuse_inputs([output], meshes)
     links = link_geometry(src, sections, warn)
@@ -149,3 +150,9 @@ def export(
         f"({steps / fps:.2f} s)",
         err=True,
     )
+
+
+def _finite_fps(value: float) -> float:
+    if value != value:  # NaN passes every range check
+        raise click.BadParameter("must be a finite number", param_hint="'--fps'")
+    return value

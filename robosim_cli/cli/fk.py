@@ -116,6 +116,9 @@ def fk(
         raise click.UsageError("--jacobian needs --format table or json")
     refuse_inputs([None if to_stdout else output], [source, batch])
     src, kin = load(source, root, package_dirs)
+    from ..drawing.geometry import source_inputs
+
+    refuse_inputs([None if to_stdout else output], source_inputs(src))
     degrees = not rad
     values = joint_values(kin, joint_specs)
     warn_if_radians(kin, values, degrees)

@@ -310,7 +310,7 @@ def drawing_options(f):
     f = click.option("--part", metavar="OBJECT", help="Draw OBJECT alone, in its own frame.")(f)
     f = click.option(
         "--sections",
-        type=click.IntRange(min=3),
+        type=click.IntRange(min=3, max=1024),
         default=48,
         show_default=True,
         help="Facets around cylinders, cones and spheres (48 looks round; boxes "

@@ -68,7 +68,7 @@ def render(
     --rad, metres for prismatic joints).
     """
     from ..drawing.figure import figure_rows
-    from ..drawing.geometry import mesh_inputs
+    from ..drawing.geometry import source_inputs
     from ..drawing.render import render_figure
     from ..errors import InputError
     from ..output import refuse_inputs
@@ -85,7 +85,7 @@ def render(
     base = joint_values(kin, joint_specs)
     poses = [(None, joint_values(kin, (spec,))) for spec in pose_specs] or [(None, {})]
     warn_if_radians(kin, [*base.items(), *(kv for _, p in poses for kv in p.items())], degrees)
-    refuse_inputs([output], mesh_inputs(src))
+    refuse_inputs([output], source_inputs(src))
     rows = figure_rows(src, kin, base, poses, degrees, not no_limits, sections, part, from_, warn)
     render_figure(rows, output, labels=labels, title=src.name)
     click.echo(f"wrote {output}: {len(rows)} pose(s) x 4 viewports", err=True)

@@ -113,13 +113,9 @@ def _server(host: str, port: int):
 
 def _inputs(src) -> list[Path]:
     """The files whose change reloads the page."""
-    from ..drawing.geometry import mesh_inputs
+    from ..drawing.geometry import source_inputs
 
-    files = list(src.compiled.inputs) if src.compiled is not None else []
-    if src.urdf_file is not None:
-        files.append(src.urdf_file)
-    files += mesh_inputs(src)
-    return sorted({Path(f).resolve() for f in files})
+    return sorted({Path(f).resolve() for f in source_inputs(src)})
 
 
 def _watch(app, watched, stop: threading.Event) -> None:

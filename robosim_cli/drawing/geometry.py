@@ -62,6 +62,15 @@ class LinkGeometry:
     missing: list[MissingMesh] = field(default_factory=list)  # left out
 
 
+def source_inputs(src: RobotSource) -> list[Path]:
+    """Every file the source reads: a program with its includes and meshes, or a
+    URDF file with its meshes (no output may overwrite one)."""
+    files = list(src.compiled.inputs) if src.compiled is not None else []
+    if src.urdf_file is not None:
+        files.append(src.urdf_file)
+    return files + mesh_inputs(src)
+
+
 def mesh_inputs(src: RobotSource) -> list[Path]:
     """Every mesh file drawing the source reads, found without reading them (an
     output must not overwrite one)."""

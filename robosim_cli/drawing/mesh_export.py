@@ -68,7 +68,12 @@ def merged_mesh_bytes(fmt: str, parts: list[WorldPart], notify: Callable[[str], 
     faces = np.vstack([f + o for (_, f), o in zip(tris, offsets)])
     colours = np.vstack([np.tile(np.array(p.rgba) * 255, (len(f), 1)) for p, f in tris])
     mesh = trimesh.Trimesh(vertices, faces, face_colors=colours.astype(np.uint8), process=False)
-    data = mesh.export(file_type=fmt[1:])
+    # OBJ is text: 17 significant digits read back to the same double (trimesh's default
+    # of 8 decimals would round a 1e-9 box to nothing)
+    if fmt == ".obj":
+        data = mesh.export(file_type="obj", digits=17)  # type: ignore[call-arg]
+    else:
+        data = mesh.export(file_type=fmt[1:])
     if isinstance(data, str):
         return data.encode("utf-8")
     if not isinstance(data, bytes):

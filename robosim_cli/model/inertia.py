@@ -11,6 +11,7 @@ from ..primitives import MeshLoader, Primitive
 from ..primitives.mass import MassProperties, combine, solid_properties
 
 UNION_SECTIONS = 128  # facets of round primitives when overlapping parts are merged
+MAX_UNION = 64  # solids of one link merged by a boolean union at most
 TEST_SECTIONS = 48  # facets when testing whether two solids really intersect
 
 
@@ -19,6 +20,8 @@ def overlapping(primitives: Sequence[Primitive]) -> bool:
     then, only for those, the solids themselves (a box and a sphere whose boxes
     overlap may still not touch: they keep their exact formulas)."""
     solids = [(p, b) for p in primitives if (b := p.bounds()) is not None]
+    if len(solids) > MAX_UNION:
+        return False  # too many for a boolean union: each solid by its exact formula
     for i, (p, a) in enumerate(solids):
         for q, b in solids[i + 1 :]:
             if np.all(np.minimum(a[1], b[1]) - np.maximum(a[0], b[0]) > 1e-12):

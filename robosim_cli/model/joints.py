@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from ..errors import Pos, did_you_mean, error, warning
 from ..language.printer import to_lisp
 from ..language.values import NIL, Symbol, is_number
+from ..numbers import LENGTH_LIMIT
 from ..primitives import Point
 from .slots import SlotReader
 
@@ -210,6 +211,10 @@ def mimic(obj: str, reader: SlotReader, movable: dict[str, str]) -> Mimic | None
         return None
     factor = float(nums[0]) if nums else 1.0
     offset = float(nums[1]) if len(nums) > 1 else 0.0
+    if abs(factor) > 1e6 or abs(offset) > LENGTH_LIMIT:
+        message = f"'mimic' of '{obj}': factor {factor:g} or offset {offset:g} is out of range"
+        reader.report(error(message, where))
+        return None
     if movable.get(obj) in ("revolute", "continuous"):
         # URDF's offset is in the follower's unit: degrees in a program for a turning one
         offset = math.radians(offset)

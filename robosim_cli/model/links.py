@@ -17,6 +17,8 @@ from ..primitives.mass import MassProperties
 from .physics import link_collisions, link_inertial
 from .slots import SlotReader
 
+MAX_PRIMITIVES = 2_000  # per link: each is meshed, weighed and written
+
 # The slots robosim reads; a close misspelling of one is a warning.
 KNOWN_SLOTS = (
     "model_point",
@@ -89,6 +91,14 @@ def link(obj: str, reader: SlotReader, meshes: MeshLoader) -> LinkSpec:
                 "draw",
                 f"'draw' of '{obj}' must give (command ...) or (mesh ...) calls, "
                 f"got {to_lisp(v)}{hint}",
+            )
+            drawn_ok = False
+        elif len(prims) > MAX_PRIMITIVES:
+            reader.bad(
+                obj,
+                "draw",
+                f"'draw' of '{obj}' makes {len(prims):,} primitives; a link draws at most "
+                f"{MAX_PRIMITIVES:,} (a mesh file holds many more triangles)",
             )
             drawn_ok = False
         else:

@@ -69,7 +69,17 @@ _PARSE_ERRORS = (
     NotImplementedError,
     EOFError,
     UnicodeDecodeError,
+    AssertionError,  # trimesh's glTF reader asserts on short buffers
 )
+
+
+def _foreign_errors() -> tuple[type[BaseException], ...]:
+    """The parse errors of the libraries trimesh reads with (pycollada's for .dae)."""
+    try:
+        from collada.common import DaeError
+    except ImportError:
+        return ()
+    return (DaeError,)
 
 
 def _load_mesh_file(path: Path) -> list[Shape]:
@@ -81,7 +91,7 @@ def _load_mesh_file(path: Path) -> list[Shape]:
         _check_stl(path)
     try:
         loaded = trimesh.load(path)  # merges duplicate vertices: STL files repeat them per face
-    except (*_PARSE_ERRORS, struct.error) as exc:
+    except (*_PARSE_ERRORS, struct.error, *_foreign_errors()) as exc:  # type: ignore[misc]
         raise InputError(f"cannot read mesh {path}: not a valid {path.suffix} file") from exc
     if isinstance(loaded, trimesh.Scene):
         meshes = [g for g in loaded.dump(concatenate=False) if isinstance(g, trimesh.Trimesh)]
@@ -89,11 +99,22 @@ def _load_mesh_file(path: Path) -> list[Shape]:
         meshes = [loaded]
     else:
         meshes = []
-    parts = [
-        Shape(np.asarray(m.vertices, float), np.asarray(m.faces, np.int64), None, _mesh_colour(m))
-        for m in meshes
-        if len(m.faces)
-    ]
+    try:
+        parts = [
+            Shape(
+                np.asarray(m.vertices, float), np.asarray(m.faces, np.int64), None, _mesh_colour(m)
+            )
+            for m in meshes
+            if len(m.faces)
+        ]
+    except _PARSE_ERRORS as exc:  # a lazily read buffer that does not hold what it says
+        raise InputError(f"cannot read mesh {path}: not a valid {path.suffix} file") from exc
+    for p in parts:
+        if p.vertices.ndim != 2 or p.vertices.shape[1] != 3:
+            raise InputError(f"cannot read mesh {path}: its vertices are not points in 3-D")
+        faces = p.faces if p.faces is not None else np.zeros((0, 3), np.int64)
+        if len(faces) and (faces.min() < 0 or faces.max() >= len(p.vertices)):
+            raise InputError(f"cannot read mesh {path}: a face refers to a vertex it lacks")
     if not parts:
         raise InputError(f"cannot read mesh {path}: it holds no triangles")
     if not all(np.all(np.isfinite(p.vertices)) for p in parts):

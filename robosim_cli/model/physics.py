@@ -8,6 +8,7 @@ visuals unless `(collision ...)` draws others or `(collision nil)`.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -54,7 +55,9 @@ def link_inertial(
         body = None
         drawn_ok = False
     has_mass, has_inertia = reader.has(obj, "mass"), reader.has(obj, "inertia")
-    mass = reader.number(obj, "mass", 0.0, MAX_MASS) if has_mass else None
+    mass = reader.number(obj, "mass", math.nan, MAX_MASS) if has_mass else None
+    if mass is not None and math.isnan(mass):  # reported by the reader already
+        mass = None
     if mass is not None and mass <= 0:
         reader.bad(obj, "mass", f"'mass' of '{obj}' must be positive, got {mass:g}")
         mass = None
