@@ -90,6 +90,7 @@ class Evaluator:
         # id(SlotDef) -> (value, drawn), for slot-free values
         self._shared: dict[int, tuple[Value, list[Drawing]]] = {}
         self._frames: list[_Frame] = []
+        self._sizes: dict[int, tuple[tuple, int]] = {}  # big lists measured, kept alive
         self._depth = 0
 
     # -- public -----------------------------------------------------------------
@@ -266,7 +267,7 @@ class Evaluator:
 
     def _checked(self, value: Value, what: str, node: Lst, obj: str) -> None:
         try:
-            check_value(value)
+            check_value(value, self._sizes)
         except LispError as exc:
             raise EvalFailure(error(f"{what} gave {exc}", node.pos)) from exc
 

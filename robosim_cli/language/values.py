@@ -52,39 +52,65 @@ NUMBER_LIMIT = sys.float_info.max  # beyond a double every later step would over
 MAX_VALUE_SIZE = 1_000_000  # atoms, list cells and string characters of one value
 
 
-def check_value(v: Value) -> None:
+def check_value(v: Value, known: dict[int, tuple[tuple, int]] | None = None) -> None:
     """A value every later step can use: its numbers finite and within a double's
     range, its size (shared parts counted each time they are used) bounded.
     Iterative, and linear in the distinct parts: a value that shares one list
-    2^40 times is measured without being flattened."""
+    2^40 times is measured without being flattened. `known` carries the sizes of
+    lists measured before (each kept alive with its size, so its id stays its
+    own): a big list passed from call to call is measured once."""
     size: dict[int, int] = {}
+    if known:
+        stack0: list[Value] = [v]
+        while stack0:  # the known parts of v, found without walking them
+            x = stack0.pop()
+            if isinstance(x, tuple) and id(x) not in size:
+                hit = known.get(id(x))
+                if hit is not None and hit[0] is x:
+                    size[id(x)] = hit[1]
+                elif len(size) < 64:
+                    stack0.extend(c for c in x if isinstance(c, tuple))
     stack: list[tuple[Value, bool]] = [(v, False)]
     while stack:
         x, done = stack.pop()
-        if isinstance(x, tuple):
-            key = id(x)
-            if key in size and not done:
-                continue
-            if not done:
-                size[key] = -1  # being measured
-                stack.append((x, True))
-                stack.extend((c, False) for c in x if isinstance(c, tuple) and id(c) not in size)
-                for c in x:
-                    if not isinstance(c, tuple):
-                        _check_atom(c)
-                continue
-            total = 1
-            for c in x:
-                total += size[id(c)] if isinstance(c, tuple) else _atom_size(c)
-                if total > MAX_VALUE_SIZE:
-                    raise LispError(
-                        f"value too large (more than {MAX_VALUE_SIZE:,} elements and characters)"
-                    )
-            size[key] = total
-        else:
+        if not isinstance(x, tuple):
             _check_atom(x)
             if isinstance(x, str) and len(x) > MAX_VALUE_SIZE:
                 raise LispError(f"value too large (a string of {len(x):,} characters)")
+            continue
+        key = id(x)
+        if not done:
+            if key in size:
+                continue
+            size[key] = -1  # being measured
+            stack.append((x, True))
+            stack.extend((c, False) for c in x if c.__class__ is tuple and id(c) not in size)
+            continue
+        total = 1
+        for c in x:  # the hot loop: a flat list of a million atoms is common
+            kind = c.__class__
+            if kind is tuple:
+                total += size[id(c)]
+            elif kind is float:
+                total += 1
+                if not -NUMBER_LIMIT <= c <= NUMBER_LIMIT:  # NaN fails too
+                    _check_atom(c)
+            elif kind is int:
+                total += 1
+                if c > NUMBER_LIMIT or c < -NUMBER_LIMIT:
+                    _check_atom(c)
+            elif kind is str:
+                total += len(c) + 1
+            else:
+                total += 1
+                _check_atom(c)
+        if total > MAX_VALUE_SIZE:
+            raise LispError(
+                f"value too large (more than {MAX_VALUE_SIZE:,} elements and characters)"
+            )
+        size[key] = total
+        if known is not None and total > 1000:
+            known[key] = (x, total)
 
 
 def _atom_size(x: Value) -> int:
