@@ -1,0 +1,452 @@
+"""`robosim view` in a real browser: the command runs as a subprocess and headless
+Debian Chromium, driven by Playwright, uses the page the way a person would. It
+moves sliders with the keyboard, types into fields, picks from dropdowns and
+edits the program on disk, and it checks the canvas's pixels and the page's
+text. DEVELOPERS.md says how to run these tests and why Chromium gets the flags
+below.
+
+Playwright always runs the system Chromium (`executable_path`). No browser is
+ever downloaded. A missing Chromium fails these tests (it is never a skip):
+CI installs it in `.ci/run`. Every wait has a bound, and every server is stopped
+in a fixture finalizer, so a broken viewer fails the tests without hanging them.
+
+`ROBOSIM_DOCS_SCREENSHOT=1 python -m pytest tests/test_view_browser.py -k picking`
+rewrites docs/viewer.png from the test browser.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import assert_exit, run_cli
+from PIL import Image
+
+ROOT = Path(__file__).resolve().parent.parent
+PAPER_ROBOT = Path("robots/paper_robot.lsp")  # relative to ROOT, every command's folder
+DOCS_PNG = ROOT / "docs" / "viewer.png"
+
+CHROMIUM = os.environ.get("ROBOSIM_CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
+# Headless Chromium with WebGL on a machine with no GPU and no network (DEVELOPERS.md):
+CHROMIUM_FLAGS = [
+    "--no-sandbox",  # CI runs as root, and Chromium's sandbox refuses to start as root
+    "--disable-gpu",  # no GPU process: WebGL runs on SwiftShader, the CPU rasterizer
+    "--enable-unsafe-swiftshader",  # allow WebGL on SwiftShader (newer Chromium refuses it otherwise)
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",  # no update, safe-browsing or variations requests
+    "--disable-component-update",
+    "--disable-sync",
+]
+VIEWPORT = {"width": 1280, "height": 800}
+# The page's own URL options (viser's client): a camera that frames the paper's robot,
+# and a fixed pixel ratio (viser lowers it while frames are slow, as they are on a
+# CPU rasterizer, and the same scene would then be drawn with different edges).
+PAGE_OPTIONS = (
+    "?initialCameraPosition=6.5,-4.5,6&initialCameraLookAt=1.2,1.6,3.4&initialCameraUp=0,0,1"
+    "&fixedDpr=1&hideViserLogo"
+)
+# Hides every element but the 3-D canvas while a picture is taken: the control
+# panel and notifications then can't make two pictures differ.
+CANVAS_ONLY = "body *:not(:has(canvas)):not(canvas) { visibility: hidden !important; }"
+TIMEOUT_MS = 30_000  # any one browser action or wait (a first WebGL frame can be slow)
+SERVE_TIMEOUT = 30.0  # from `robosim view` to its page answering
+
+SLIDER_JOINTS = ["arm1", "arm2", "arm3", "arm4"]
+
+
+# -- the server ------------------------------------------------------------------------
+
+
+def free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class Viewer:
+    """One `robosim view` subprocess and its log (stdout and stderr)."""
+
+    def __init__(self, source: Path, log: Path) -> None:
+        self.port = free_port()
+        self.url = f"http://127.0.0.1:{self.port}/"
+        self.log_path = log
+        self._log = open(log, "w", encoding="utf-8")  # noqa: SIM115 (closed in stop)
+        command = [sys.executable, "-m", "robosim_cli.cli", "view", str(source)]
+        self.proc = subprocess.Popen(
+            [*command, "--port", str(self.port)],
+            cwd=ROOT,
+            stdin=subprocess.DEVNULL,
+            stdout=self._log,
+            stderr=subprocess.STDOUT,
+            env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        )
+
+    def log(self) -> str:
+        return self.log_path.read_text(encoding="utf-8", errors="replace")
+
+    def wait_until_served(self) -> None:
+        deadline = time.monotonic() + SERVE_TIMEOUT
+        while time.monotonic() < deadline:
+            if self.proc.poll() is not None:
+                pytest.fail(f"robosim view exited with {self.proc.returncode}:\n{self.log()}")
+            try:
+                with urllib.request.urlopen(self.url, timeout=1) as answer:
+                    if answer.status == 200:
+                        return
+            except OSError:
+                time.sleep(0.1)
+        pytest.fail(f"robosim view did not serve {self.url} in {SERVE_TIMEOUT} s:\n{self.log()}")
+
+    def stop(self) -> None:
+        """Ctrl+C, as a user stops it; killed if it does not stop in 5 s."""
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+            try:
+                self.proc.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(timeout=5)
+        self._log.close()
+
+
+@pytest.fixture
+def serve(tmp_path):
+    """serve(source) -> a started Viewer of source (open_viewer waits until it
+    serves); every one is stopped at teardown."""
+    viewers: list[Viewer] = []
+
+    def _serve(source: Path) -> Viewer:
+        viewer = Viewer(source, tmp_path / f"view-{len(viewers)}.log")
+        viewers.append(viewer)
+        return viewer
+
+    yield _serve
+    for viewer in viewers:
+        viewer.stop()
+
+
+# -- the browser -----------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def browser():
+    """Debian's Chromium, headless. A fresh browser context (profile) for each test."""
+    if not Path(CHROMIUM).is_file():
+        pytest.fail(
+            f"no Chromium at {CHROMIUM}: the browser tests need Debian's chromium "
+            "(apt-get install -y chromium) or ROBOSIM_CHROMIUM=/path/to/chromium"
+        )
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as playwright:
+        # launch() starts Chromium with a fresh temporary --user-data-dir of its own
+        b = playwright.chromium.launch(
+            executable_path=CHROMIUM, args=CHROMIUM_FLAGS, headless=True, timeout=30_000
+        )
+        yield b
+        b.close()
+
+
+@pytest.fixture
+def page(browser):
+    context = browser.new_context(viewport=VIEWPORT, device_scale_factor=1)
+    context.set_default_timeout(TIMEOUT_MS)
+    tab = context.new_page()
+    yield tab
+    context.close()
+
+
+def open_viewer(page, viewer: Viewer) -> np.ndarray:
+    """Load the viewer's page and wait until the robot is drawn and still; its picture."""
+    viewer.wait_until_served()
+    page.goto(viewer.url + PAGE_OPTIONS)
+    row(page, "arm1 (deg)").wait_for()
+    return settled(page, drawn)
+
+
+def row(page, label: str):
+    """The row of the control panel labelled `label` (a slider, a field, a dropdown)."""
+    return page.locator(
+        f'xpath=//label[normalize-space(.)="{label}"]'
+        '/ancestor::div[contains(@class, "mantine-Flex-root")][1]'
+    )
+
+
+def pose_field(page):
+    return row(page, "Pose").locator("input")
+
+
+def pose_values(text: str) -> dict[str, str]:
+    """'-j a=1,b=2' -> {'a': '1', 'b': '2'} (and anything else -> {})."""
+    if not text.startswith("-j "):
+        return {}
+    return dict(item.split("=", 1) for item in text[3:].split(","))
+
+
+# -- pictures --------------------------------------------------------------------------
+
+
+def picture(page) -> np.ndarray:
+    """The canvas as the page draws it now (height x width x 3), panels hidden."""
+    png = page.screenshot(style=CANVAS_ONLY, animations="disabled", timeout=TIMEOUT_MS)
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(np.int16)
+
+
+def changed(a: np.ndarray, b: np.ndarray) -> float:
+    """The fraction of pixels that differ clearly (not by shading noise of a rebuild)."""
+    return float((np.abs(a - b).max(axis=2) > 48).mean())
+
+
+def robot_pixels(pic: np.ndarray) -> np.ndarray:
+    """The pixels that are not the background (the colour of the top-left corner),
+    the orientation gizmo in the bottom-left corner left out."""
+    body = pic.copy()
+    body[-150:, :150] = body[0, 0]
+    flat = body.reshape(-1, 3)
+    return flat[np.abs(flat - body[0, 0]).max(axis=1) > 48]
+
+
+def colours(pixels: np.ndarray) -> int:
+    """How many distinct colours."""
+    return len(np.unique(pixels.astype(np.int64) @ np.array([1 << 16, 1 << 8, 1])))
+
+
+def drawn(pic: np.ndarray) -> bool:
+    """Not an empty scene (one background colour, the gizmo aside): at least 2 % of
+    the canvas is drawn, in many shades."""
+    pixels = robot_pixels(pic)
+    return len(pixels) > 0.02 * pic.shape[0] * pic.shape[1] and colours(pixels) > 200
+
+
+def settled(page, condition=lambda pic: True, timeout: float = 30.0) -> np.ndarray:
+    """The picture once it meets `condition` and has not changed for 0.4 s."""
+    deadline = time.monotonic() + timeout
+    last, since = picture(page), time.monotonic()
+    while time.monotonic() < deadline:
+        time.sleep(0.1)
+        now = picture(page)
+        if changed(now, last) > 0 or not condition(now):
+            last, since = now, time.monotonic()
+        elif time.monotonic() - since >= 0.4:
+            return now
+    raise AssertionError(f"the picture did not settle as expected in {timeout} s")
+
+
+def picture_change(
+    page, before: np.ndarray, since: float, within: float, least: float = 0.002
+) -> float:
+    """Seconds from `since` until more than `least` of the picture differs from
+    `before` (fails after `within`)."""
+    while True:
+        pic = picture(page)
+        elapsed = time.monotonic() - since
+        if changed(pic, before) > least:
+            return elapsed
+        if elapsed > within:
+            raise AssertionError(f"the picture did not change within {within} s")
+        time.sleep(0.02)
+
+
+def stays_like(page, reference: np.ndarray, seconds: float = 0.6) -> None:
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        assert changed(picture(page), reference) < 0.001
+        time.sleep(0.1)
+
+
+def robosim(*args: str, code: int = 0):
+    """`robosim ARGS` in-process, from ROOT as the viewer runs (conftest's run_cli)."""
+    here = Path.cwd()
+    os.chdir(ROOT)
+    try:
+        result = run_cli(*args)
+    finally:
+        os.chdir(here)
+    assert_exit(result, code)
+    return result
+
+
+# -- the tests -------------------------------------------------------------------------
+
+
+def test_page_loads_and_draws_the_robot(serve, page):
+    viewer = serve(PAPER_ROBOT)
+    pic = open_viewer(page, viewer)
+    assert drawn(pic)
+    assert f"at http://127.0.0.1:{viewer.port}" in viewer.log()
+    # One slider per movable joint, in degrees, within the default limits.
+    for joint in SLIDER_JOINTS:
+        thumb = row(page, f"{joint} (deg)").get_by_role("slider")
+        assert thumb.get_attribute("aria-valuemin") == "-180"
+        assert thumb.get_attribute("aria-valuemax") == "180"
+        assert thumb.get_attribute("aria-valuenow") == "0"
+    # The robot is drawn in its links' colours: many pixels of each of several hues.
+    pixels = robot_pixels(pic)
+    hues = np.unique((pixels // 64).astype(np.int64) @ np.array([16, 4, 1]), return_counts=True)
+    assert (hues[1] > 500).sum() >= 4, hues
+    # "Link names" writes the names into the picture; turning it off takes them away.
+    names = row(page, "Link names").locator("input")
+    names.check()
+    settled(page, lambda now: changed(now, pic) > 0.0002, timeout=5.0)
+    names.uncheck()
+    settled(page, lambda now: changed(now, pic) < 0.0001, timeout=5.0)
+
+
+def test_a_slider_moves_the_robot_and_the_pose_text(serve, page):
+    viewer = serve(PAPER_ROBOT)
+    home = open_viewer(page, viewer)
+    assert pose_field(page).input_value() == ""  # nothing moved yet
+    # The slider's own keys (End: its maximum, Home: its minimum). Not the arrow
+    # keys: viser's camera takes them too, even from a focused slider.
+    arm2 = row(page, "arm2 (deg)").get_by_role("slider")
+    since = time.monotonic()
+    arm2.press("End")
+    expect_value(pose_field(page), "-j arm2=180")
+    picture_change(page, home, since, within=2.0)
+    turned = settled(page, lambda now: changed(now, home) > 0.01)
+    arm2.press("Home")
+    expect_value(pose_field(page), "-j arm2=-180")
+    assert row(page, "arm2 (deg)").get_by_role("textbox").input_value() == "-180"
+    stays_like(page, turned)  # -180 degrees is the same pose as 180
+    # A click on a slider's track, three quarters along: the pose text says the
+    # value the slider shows.
+    arm3 = row(page, "arm3 (deg)").get_by_role("slider")
+    track = row(page, "arm3 (deg)").locator(".mantine-Slider-track").bounding_box()
+    assert track is not None
+    page.mouse.click(track["x"] + 0.75 * track["width"], track["y"] + track["height"] / 2)
+    expect_value(pose_field(page), lambda text: "arm3" in pose_values(text))
+    value = arm3.get_attribute("aria-valuenow")
+    assert value is not None and 80 < float(value) < 100, value
+    expect_value(pose_field(page), f"-j arm2=-180,arm3={value}")
+    clicked = settled(page, lambda now: changed(now, turned) > 0.01)
+    # The number field beside a slider is a control too.
+    field = row(page, "arm1 (deg)").get_by_role("textbox")
+    field.fill("60")
+    field.press("Enter")
+    expect_value(pose_field(page), lambda text: pose_values(text).get("arm1") == "60")
+    settled(page, lambda now: changed(now, clicked) > 0.01)
+    # "Home pose" puts every slider at 0 and the robot back where it was.
+    page.get_by_role("button", name="Home pose").click()
+    expect_value(
+        pose_field(page), lambda text: pose_values(text) == dict.fromkeys(SLIDER_JOINTS, "0")
+    )
+    assert arm2.get_attribute("aria-valuenow") == "0"
+    settled(page, lambda now: changed(now, home) < 0.001)
+
+
+def test_live_reload_redraws_shows_a_located_error_and_clears_it(serve, page, tmp_path):
+    program = tmp_path / "paper_robot.lsp"
+    shutil.copy(ROOT / PAPER_ROBOT, program)
+    text = program.read_text(encoding="utf-8")
+    assert text.count("  (width 1)\n") == 1  # arm3's, which arm4 inherits
+    viewer = serve(program)
+    original = open_viewer(page, viewer)
+
+    # A box size: the drawn robot changes within 2 s of the save.
+    since = time.monotonic()
+    program.write_text(text.replace("  (width 1)\n", "  (width 3)\n"), encoding="utf-8")
+    elapsed = picture_change(page, original, since, within=2.0)
+    assert elapsed < 2.0
+    wide = settled(page, lambda now: changed(now, original) > 0.005)
+
+    # A syntax error: the diagnostic as the terminal gives it, and the last robot stays.
+    broken = text.replace("  (width 1)\n", "  (width 3))\n")
+    program.write_text(broken, encoding="utf-8")
+    check = robosim("check", str(program), code=1)
+    diagnostic = check.stderr.strip("\n").splitlines()
+    location = diagnostic[0].split(": error:")[0]
+    assert location == f"{program}:40:15", diagnostic  # FILE:LINE:COL
+    message = page.locator("pre").filter(has_text=location)
+    message.wait_for(timeout=2_000)
+    shown = message.inner_text().strip("\n").splitlines()
+    assert shown == diagnostic  # location and message, the source line, the caret
+    error = page.locator("p").filter(has=page.locator("strong").get_by_text("error", exact=True))
+    assert error.count() == 1  # the markdown starts with **error**
+    assert changed(picture(page), wide) < 0.001
+    stays_like(page, wide)
+
+    # Fixed: the message goes, and the robot follows the program again.
+    since = time.monotonic()
+    program.write_text(text.replace("  (width 1)\n", "  (width 2)\n"), encoding="utf-8")
+    message.wait_for(state="detached", timeout=2_000)
+    assert error.count() == 0
+    picture_change(page, wide, since, within=2.0)
+    settled(page, lambda now: changed(now, wide) > 0.002 and changed(now, original) > 0.002)
+
+    # Several saves in quick succession end in the state of the last one.
+    for width in ("5", "4", "1"):
+        program.write_text(text.replace("  (width 1)\n", f"  (width {width})\n"), encoding="utf-8")
+        time.sleep(0.01)
+    settled(page, lambda now: changed(now, original) < 0.001, timeout=5.0)
+    stays_like(page, original)
+
+
+def test_picking_a_link_shows_its_slots_as_show_prints_them(serve, page, tmp_path):
+    viewer = serve(PAPER_ROBOT)
+    # What show and fk say (computed while the server starts).
+    show = robosim("show", str(PAPER_ROBOT), "arm3")  # the viewer's SOURCE, as it was given
+    expected = show.stdout.strip("\n").splitlines()
+    assert any(line.split()[:2] == ["width", "1"] for line in expected)  # a slot line
+    pose = {"arm1": "30", "arm2": "-35", "arm3": "50"}
+    home_xyz, posed_xyz = (
+        " ".join(f"{c:.6f}" for c in json.loads(fk.stdout)["links"]["arm3"]["xyz"])
+        for fk in (
+            robosim("fk", str(PAPER_ROBOT), "--format", "json"),
+            robosim("fk", str(PAPER_ROBOT), "-j", "arm1=30,arm2=-35,arm3=50", "--format", "json"),
+        )
+    )
+
+    before = open_viewer(page, viewer)
+    hint = page.get_by_text("Click a link, or pick it above")
+    hint.wait_for()
+    row(page, "Link").get_by_role("combobox").click()
+    page.get_by_role("option", name="arm3", exact=True).click()
+    table = page.locator("pre").filter(has_text="arm3  (")
+    table.wait_for()
+    assert table.inner_text().strip("\n").splitlines() == expected  # every slot, its origin
+    page.get_by_text(f"world xyz (length units): {home_xyz}").wait_for()  # as fk gives it
+    assert hint.count() == 0
+    # The picked link is highlighted in the picture.
+    picture_change(page, before, time.monotonic(), within=2.0)
+
+    # This page, posed and with the link names on, is docs/viewer.png (written there
+    # only with ROBOSIM_DOCS_SCREENSHOT=1).
+    for joint, value in pose.items():
+        field = row(page, f"{joint} (deg)").get_by_role("textbox")
+        field.fill(value)
+        field.press("Enter")
+    expect_value(pose_field(page), lambda text: pose_values(text) == pose)
+    page.get_by_text(f"world xyz (length units): {posed_xyz}").wait_for()  # the panel follows
+    row(page, "Link names").locator("input").check()
+    for close in page.locator(".mantine-Notification-closeButton").all():
+        close.click()  # "Software WebGL rendering detected": true here, not for a user
+    page.locator(".mantine-Notification-root").wait_for(state="detached")
+    settled(page, lambda now: drawn(now) and changed(now, before) > 0.01)
+    shot = DOCS_PNG if os.environ.get("ROBOSIM_DOCS_SCREENSHOT") == "1" else tmp_path / "v.png"
+    page.screenshot(path=str(shot), animations="disabled")
+    with Image.open(shot) as image:
+        assert image.size == (VIEWPORT["width"], VIEWPORT["height"])
+
+
+def expect_value(field, wanted, timeout: float = 5.0) -> None:
+    """Wait until an input's value is `wanted` (a string, or a test of the string)."""
+    test = wanted if callable(wanted) else (lambda text: text == wanted)
+    deadline = time.monotonic() + timeout
+    value = field.input_value()
+    while not test(value):
+        if time.monotonic() > deadline:
+            raise AssertionError(f"the field shows {value!r}, not {wanted!r}")
+        time.sleep(0.05)
+        value = field.input_value()
