@@ -157,7 +157,7 @@ def test_the_servers_link_nodes_carry_fks_transforms(server):
     expected = fk_poses(spec, {"arm1": 45.0, "arm2": 30.0, "arm4": -20.0})
     for name, frame in app.frames.items():
         np.testing.assert_allclose(frame_pose(frame), expected[name], atol=1e-6)
-    assert app.joint_text.value == "-j arm2=30,arm1=45,arm4=-20"
+    assert app.joint_text.value == "-j arm1=45,arm2=30,arm4=-20"  # in joint order
 
 
 def test_reload_keeps_values_shows_errors_and_recovers(server, tmp_path):

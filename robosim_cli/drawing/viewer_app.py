@@ -280,7 +280,9 @@ class ViewerApp:
                 frame = self.frames[name]
                 frame.wxyz = (w, x, y, z)
                 frame.position = matrices[k, :3, 3]
-        self.joint_text.value = self.scene.joint_text(self.values)  # type: ignore[misc]
+        order = [s.joint for s in self.scene.sliders()]  # the -j string in joint order
+        ordered = {n: self.values[n] for n in order if n in self.values}
+        self.joint_text.value = self.scene.joint_text(ordered)  # type: ignore[misc]
         if self.selected is not None:
             self.panel.content = self.scene.link_panel(self.selected, self.values)
         else:
