@@ -2,7 +2,7 @@
 """Fuzzer of `robosim compile` and `robosim check`: generated and mutated programs.
 
     python bench/fuzz.py [--n 100000] [--seed 0] [--timeout 5] [--workers K] [--keep DIR]
-                         [--robosim DIR] [--shrink-time 900] [--no-geometry]
+                         [--robosim DIR] [--shrink-time 900] [--memory-mb 4096] [--no-geometry]
 
 Inputs. Input i of seed S is made from `random.Random(f"{S}:{i}")` alone, so a seed gives the
 same inputs whatever the number of workers. About half come from a grammar-based generator over
@@ -18,7 +18,9 @@ and .glb, ...) are written beside the program, and one folder up for "../" names
 Runs. Each input runs in-process through click's CliRunner in a pool of worker processes (one
 per core): `compile FILE -o OUT`, the written URDF through Pinocchio, then `check FILE`. Each of
 the three has the time limit; a worker past it has its Python stack dumped (faulthandler on
-SIGUSR1, which names where it hung), is killed and replaced.
+SIGUSR1, which names where it hung), is killed and replaced. Workers run with ROBOSIM_DEBUG=1
+(so robosim's own "internal error" net prints the traceback) and an address-space limit
+(--memory-mb), so a runaway allocation is a MemoryError, not the machine's memory.
 
 Classes, per run:
   traceback    result.exception is set and is not SystemExit (CliRunner catches exceptions
@@ -30,8 +32,10 @@ Classes, per run:
   pinocchio    compile exited 0 but Pinocchio refused the URDF (`buildModelFromXML`, then the
                visual and collision geometry unless --no-geometry); distinct by message
   ok           everything else (a located error is ok)
-Counted too, not failures: check and compile disagreeing on one input, and runs that print
-Python warnings on stderr.
+Counted too, not failures: exit-0 URDFs that are wrong whether or not Pinocchio takes them
+(not well-formed XML, inf/nan, a zero axis, a primitive of zero size, a mass or inertia that is
+not positive, two links or joints of one name); errors placed in the prelude with nothing in the
+program; check and compile disagreeing on one input; runs that print Python warnings.
 
 Reproducers. At the end the smallest input of each distinct failure is shrunk (top-level forms,
 list nodes and tokens deleted, lists replaced by a part of themselves, long atoms halved, bytes
@@ -197,21 +201,8 @@ def _stl(triangles) -> bytes:
 
 def _cube(s: float = 0.1):
     v = [((i & 1) * s, (i >> 1 & 1) * s, (i >> 2 & 1) * s) for i in range(8)]
-    faces = [
-        (0, 2, 3),
-        (0, 3, 1),
-        (4, 5, 7),
-        (4, 7, 6),
-        (0, 1, 5),
-        (0, 5, 4),
-        (2, 6, 7),
-        (2, 7, 3),
-        (0, 4, 6),
-        (0, 6, 2),
-        (1, 3, 7),
-        (1, 7, 5),
-    ]
-    return [tuple(v[i] for i in f) for f in faces]
+    faces = "023 031 457 476 015 054 267 273 046 062 137 175".split()  # outward, two a side
+    return [tuple(v[int(i)] for i in f) for f in faces]
 
 
 def _assets() -> tuple[dict[str, bytes], dict[str, bytes]]:
