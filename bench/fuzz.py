@@ -2,7 +2,8 @@
 """Fuzzer of `robosim compile` and `robosim check`: generated and mutated programs.
 
     python bench/fuzz.py [--n 100000] [--seed 0] [--timeout 5] [--workers K] [--keep DIR]
-                         [--robosim DIR] [--shrink-time 900] [--memory-mb 4096] [--no-geometry]
+                         [--robosim DIR] [--clock cpu|wall] [--shrink-time 900]
+                         [--shrink-tests 3000] [--memory-mb 4096] [--no-geometry]
 
 Inputs. Input i of seed S is made from `random.Random(f"{S}:{i}")` alone, so a seed gives the
 same inputs whatever the number of workers. About half come from a grammar-based generator over
@@ -16,11 +17,15 @@ mesh and include files the programs name (a valid STL, a one-triangle STL, garba
 and .glb, ...) are written beside the program, and one folder up for "../" names.
 
 Runs. Each input runs in-process through click's CliRunner in a pool of worker processes (one
-per core): `compile FILE -o OUT`, the written URDF through Pinocchio, then `check FILE`. Each of
-the three has the time limit; a worker past it has its Python stack dumped (faulthandler on
-SIGUSR1, which names where it hung), is killed and replaced. Workers run with ROBOSIM_DEBUG=1
-(so robosim's own "internal error" net prints the traceback) and an address-space limit
-(--memory-mb), so a runaway allocation is a MemoryError, not the machine's memory.
+per core): `compile FILE -o OUT`, the written URDF through Pinocchio, then `check FILE`. Each
+command has the time limit (--timeout), counted in the worker's CPU time by default (--clock
+cpu: other work on a shared machine does not make a run slow; 4x the limit of wall time stops it
+too); a worker past it has its Python stack dumped (faulthandler on SIGUSR1, which names where
+it hung), is killed and replaced. The Pinocchio load has 12 limits (its time is not robosim's)
+and loads geometry only for URDFs of up to 300 links (it is quadratic beyond). Workers run
+with ROBOSIM_DEBUG=1 (so robosim's own "internal error" net prints the traceback) and an
+address-space limit (--memory-mb), so a runaway allocation is a MemoryError, not the machine's
+memory.
 
 Classes, per run:
   traceback    result.exception is set and is not SystemExit (CliRunner catches exceptions
@@ -35,7 +40,8 @@ Classes, per run:
 Counted too, not failures: exit-0 URDFs that are wrong whether or not Pinocchio takes them
 (not well-formed XML, inf/nan, a zero axis, a primitive of zero size, a mass or inertia that is
 not positive, two links or joints of one name); errors placed in the prelude with nothing in the
-program; check and compile disagreeing on one input; runs that print Python warnings.
+program; check and compile disagreeing on one input; runs that print Python warnings; Pinocchio
+loads over their own limit.
 
 Reproducers. At the end the smallest input of each distinct failure is shrunk (top-level forms,
 list nodes and tokens deleted, lists replaced by a part of themselves, long atoms halved, bytes
@@ -78,7 +84,7 @@ from common import print_summary, row  # noqa: E402
 PROGRAM = "fuzz.lsp"  # the program's name in its folder
 PRELUDE = REPO / "robosim_cli" / "language" / "prelude.lsp"  # the worker's, once it imports
 FAILURES = ("traceback", "hang", "noloc", "pinocchio")
-INFO = ("suspect", "prelude", "disagree", "pywarn")
+INFO = ("suspect", "prelude", "disagree", "pywarn", "pinslow")
 CLASS_TITLES = {
     "traceback": "tracebacks",
     "hang": "hangs/slow",
@@ -88,7 +94,11 @@ CLASS_TITLES = {
     "prelude": "errors placed in the prelude, nothing in the program",
     "disagree": "check and compile disagree",
     "pywarn": "runs with Python warnings on stderr",
+    "pinslow": "Pinocchio loads over their limit (Pinocchio's time)",
 }
+PINOCCHIO_LIMIT = 12  # the Pinocchio load's limit, in time limits: its time is not robosim's
+GEOMETRY_LINKS = 300  # Pinocchio's geometry loading is slow beyond some hundred links
+BACKSTOP = 4  # with --clock cpu, a run is also stopped after this many limits of wall time
 
 # ============================================================================ vocabulary
 
@@ -1131,6 +1141,11 @@ def normalise(message: str, case_dir: str = "") -> str:
     return m[:100]
 
 
+def shape(message: str) -> str:
+    """A message up to its first detail: 'no robot found', "'X' expects numbers", ..."""
+    return re.split(r": | \(|; |, got | got ", message)[0]
+
+
 def error_headline(stderr: str) -> str:
     for line in stderr.splitlines():
         if line.startswith("  ") or not line.strip() or HEADLINE_SKIP.match(line):
@@ -1192,13 +1207,13 @@ def internal_error_key(stderr: str, exit_code: int, case_dir: str) -> str:
 class Runner:
     """robosim's CLI in this process, one input at a time (lives in a worker)."""
 
-    def __init__(self, wdir: Path, timeout: float, geometry: bool) -> None:
+    def __init__(self, wdir: Path, timeout: float, geometry: bool, clock: str) -> None:
         from click.testing import CliRunner
 
         from robosim_cli.cli import cli
 
         self.cli, self.runner = cli, CliRunner()
-        self.wdir, self.timeout, self.geometry = wdir, timeout, geometry
+        self.wdir, self.timeout, self.geometry, self.clock = wdir, timeout, geometry, clock
         try:
             import robosim_cli.errors as errors
 
@@ -1227,11 +1242,12 @@ class Runner:
 
         if isinstance(self.source_cache, dict):
             self.source_cache.clear()  # the same file name holds a new program every time
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         with warnings.catch_warnings():
             warnings.simplefilter("always")
             res = self.runner.invoke(self.cli, args)
         elapsed = time.perf_counter() - t0
+        spent = time.process_time() - c0 if self.clock == "cpu" else elapsed
         try:
             stderr = res.stderr
         except ValueError:
@@ -1265,24 +1281,21 @@ class Runner:
                 "key": f"exit status {res.exit_code}",
                 "detail": stderr[:6000],
             }
-        if elapsed > self.timeout:
+        if spent > self.timeout:
             return {
                 **rec,
                 "cls": "hang",
-                "key": f"{args[0]}: slow ({elapsed:.0f} s)",
-                "detail": stderr[:2000],
+                "key": f"{args[0]}: slow (done, but over {self.timeout:g} s)",
+                "detail": f"{spent:.1f} s ({self.clock})\n{stderr[:2000]}",
             }
         if res.exit_code == 1:
             head = error_headline(stderr)
             if not LOCATED.match(head):
                 # the message up to its first detail: "error: no robot found", ...
-                key = re.split(r": | \(|; ", normalise(head, case_dir).removeprefix("error: "))[0]
+                key = shape(normalise(head, case_dir).removeprefix("error: "))
                 return {**rec, "cls": "noloc", "key": "error: " + key, "detail": stderr[:3000]}
             if head.startswith(str(PRELUDE)) and f"{args[1]}:" not in stderr:
-                rec["prelude"] = (
-                    "error: "
-                    + re.split(r": | \(|; ", normalise(head.split(": error: ", 1)[-1], case_dir))[0]
-                )
+                rec["prelude"] = "error: " + shape(normalise(head.split(": error: ", 1)[-1]))
         return {**rec, "cls": "ok", "key": "", "detail": ""}
 
     def pinocchio(self, out: Path) -> dict:
@@ -1304,7 +1317,7 @@ class Runner:
                 rec["suspect"] = "URDF with " + " and ".join(what for what, _ in odd)
                 rec["suspect_detail"] = "\n".join(where for _, where in odd)[:2000]
             model = self.pin.buildModelFromXML(text)
-            if self.geometry:
+            if self.geometry and text.count("<link ") <= GEOMETRY_LINKS:
                 for kind in (self.pin.GeometryType.VISUAL, self.pin.GeometryType.COLLISION):
                     try:
                         self.pin.buildGeomFromUrdf(
@@ -1343,7 +1356,7 @@ def worker_main(conn, wid: int, cfg: dict) -> None:
         limit = cfg["memory_mb"] * 2**20
         resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
     sys.setrecursionlimit(1000)
-    runner = Runner(wdir, cfg["timeout"], cfg["geometry"])
+    runner = Runner(wdir, cfg["timeout"], cfg["geometry"], cfg["clock"])
     conn.send(("ready", sys.modules["robosim_cli"].__file__))
     while True:
         msg = conn.recv()
@@ -1371,6 +1384,16 @@ def worker_main(conn, wid: int, cfg: dict) -> None:
 # ============================================================================ the pool
 
 
+def cpu_seconds(pid: int) -> float | None:
+    """A process's CPU time (user + system) from /proc; None where there is no /proc."""
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            fields = fh.read().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError):
+        return None
+
+
 @dataclass
 class Worker:
     wid: int
@@ -1379,7 +1402,10 @@ class Worker:
     ready: bool = False
     job: tuple | None = None  # (tag, case, stages)
     stage: str = ""
-    deadline: float = 0.0
+    deadline: float = 0.0  # wall clock
+    limit: float = 0.0  # of the stage running
+    t0: float = 0.0  # when it started (wall)
+    cpu0: float | None = None  # the worker's CPU seconds then (None: wall clock only)
     results: list = field(default_factory=list)
 
 
@@ -1409,8 +1435,12 @@ class Pool:
         w.conn.close()
         self.workers[self.workers.index(w)] = self._spawn(w.wid)
 
-    def _hung(self, w: Worker) -> dict:
+    def stage_limit(self, stage: str) -> float:
+        return self.cfg["timeout"] * (PINOCCHIO_LIMIT if stage == "pinocchio" else 1)
+
+    def _hung(self, w: Worker, cpu: float | None) -> dict:
         """The record of a stage past its limit: where it was (a stack dump), then killed."""
+        wall = time.monotonic() - w.t0
         stack_file = Path(self.cfg["root"]) / f"w{w.wid}.stack"
         where = ""
         try:
@@ -1431,14 +1461,15 @@ class Pool:
             stack_file.write_text("")
         except OSError:
             pass
+        clock = f"{cpu:.1f} s of CPU, {wall:.1f} s wall" if cpu is not None else f"{wall:.1f} s"
         return {
             "stage": w.stage,
-            "cls": "hang",
-            "key": f"{w.stage}: over {self.cfg['timeout']:g} s{where}",
-            "detail": detail,
+            "cls": "pinslow" if w.stage == "pinocchio" else "hang",
+            "key": f"{w.stage}: over {w.limit:g} s{where}",
+            "detail": f"stopped after {clock}\n{detail}",
             "exit": None,
             "stderr": "",
-            "elapsed": self.cfg["timeout"],
+            "elapsed": wall,
             "pywarn": False,
         }
 
@@ -1461,6 +1492,8 @@ class Pool:
                 return
             now = time.monotonic()
             timeout = max(0.0, min(w.deadline for w in busy) - now) if busy else 1.0
+            if any(w.cpu0 is not None for w in busy):
+                timeout = min(timeout, 0.2)  # look at the CPU clocks this often
             ready = wait_for([w.conn for w in busy], timeout=min(timeout, 1.0))
             for w in list(self.workers):
                 if w.conn not in ready:
@@ -1476,21 +1509,27 @@ class Pool:
                         self.announced = True
                         print(f"robosim_cli imported from {Path(msg[1]).parent}", file=sys.stderr)
                 elif msg[0] == "start":
-                    w.stage = msg[1]
-                    w.deadline = time.monotonic() + self.cfg["timeout"]
+                    w.stage, w.limit, w.t0 = msg[1], self.stage_limit(msg[1]), time.monotonic()
+                    w.cpu0 = cpu_seconds(w.proc.pid) if self.cfg["clock"] == "cpu" else None
+                    w.deadline = w.t0 + w.limit * (BACKSTOP if w.cpu0 is not None else 1)
                 elif msg[0] == "result":
                     w.results.append(msg[1])
-                    w.deadline = time.monotonic() + 60
+                    w.deadline, w.cpu0 = time.monotonic() + 60, None
                 elif msg[0] == "done":
                     job, results = w.job, w.results
-                    w.job, w.results, w.stage = None, [], ""
+                    w.job, w.results, w.stage, w.cpu0 = None, [], "", None
                     on_done(job, results)
             now = time.monotonic()
             for w in list(self.workers):
-                if now > w.deadline and (w.job is not None or not w.ready):
+                cpu = None
+                if w.cpu0 is not None and w.job is not None:
+                    used = cpu_seconds(w.proc.pid)
+                    cpu = None if used is None else used - w.cpu0
+                over_cpu = cpu is not None and cpu > w.limit
+                if (now > w.deadline or over_cpu) and (w.job is not None or not w.ready):
                     if w.job is None:
                         raise SystemExit(f"worker {w.wid} did not start; see {self.cfg['root']}")
-                    job, results = w.job, w.results + [self._hung(w)]
+                    job, results = w.job, w.results + [self._hung(w, cpu)]
                     self._replace(w)
                     on_done(job, results)
             if tick:
@@ -1942,6 +1981,13 @@ def main(argv: list[str] | None = None) -> int:
         help="address-space limit of a worker, MB (default 4096; 0: none)",
     )
     ap.add_argument(
+        "--clock",
+        choices=("cpu", "wall"),
+        default="cpu",
+        help="what the time limit counts: the worker's CPU time (default: a busy machine does "
+        f"not make runs slow; {BACKSTOP}x the limit of wall time stops a run too) or wall time",
+    )
+    ap.add_argument(
         "--no-geometry",
         action="store_true",
         help="Pinocchio loads the model only, not its visual and collision geometry",
@@ -1956,6 +2002,7 @@ def main(argv: list[str] | None = None) -> int:
         "timeout": args.timeout,
         "memory_mb": args.memory_mb,
         "geometry": not args.no_geometry,
+        "clock": args.clock,
     }
     print(
         f"robosim fuzz: {args.n} inputs, seed {args.seed}, {args.workers} workers, "
