@@ -59,12 +59,13 @@ class RobosimError(Exception):
 
     exit_code = 1
 
-    def __init__(self, message: str) -> None:
+    def __init__(self, message: str, pos: Pos | None = None) -> None:
         super().__init__(message)
         self.message = message
+        self.pos = pos  # where: a file (Pos.of_file) or a line of it, when one is known
 
     def diagnostics(self) -> list[Diagnostic]:
-        return [Diagnostic("error", self.message)]
+        return [Diagnostic("error", self.message, self.pos)]
 
 
 class CompileError(RobosimError):
@@ -154,12 +155,20 @@ def remember_source(file: str, text: str) -> None:
     _source_cache[file] = text.splitlines()
 
 
+MAX_QUOTED_FILE = 64 * 2**20  # a file this large is not read again to quote a line
+
+
 def _source_line(pos: Pos) -> str | None:
+    if pos.line <= 0:  # the file as a whole: nothing to quote (and never read /dev/zero)
+        return None
     lines = _source_cache.get(pos.file)
     if lines is None:
+        path = Path(pos.file)
         try:
-            lines = Path(pos.file).read_text(encoding="utf-8").splitlines()
-        except (OSError, UnicodeDecodeError):
+            if not path.is_file() or path.stat().st_size > MAX_QUOTED_FILE:
+                return None
+            lines = path.read_text(encoding="utf-8").splitlines()
+        except (OSError, UnicodeDecodeError, ValueError):
             return None
         _source_cache[pos.file] = lines
     if 1 <= pos.line <= len(lines):

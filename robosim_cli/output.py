@@ -15,7 +15,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import BinaryIO
 
-from .errors import InputError
+from .errors import InputError, Pos
 
 
 def _umask() -> int:
@@ -71,11 +71,11 @@ class OutputPlan:
             real = target.resolve()
             is_dir = target.is_dir()
         except (OSError, ValueError) as exc:
-            raise InputError(f"cannot write {path}: not a usable file name") from exc
+            raise _cannot_write(path, "not a usable file name") from exc
         if real in self.inputs:
             raise InputError(f"-o {path} is an input of this command; choose another output")
         if is_dir:
-            raise InputError(f"cannot write {path}: it is a folder")
+            raise _cannot_write(path, "it is a folder")
         if self.root is not None and not anywhere and not real.is_relative_to(self.root):
             raise InputError(
                 f"refusing to write {path}: it is outside the output folder {self.root}"
@@ -119,7 +119,7 @@ class OutputPlan:
                 os.replace(tmp, path)
         except OSError as exc:
             _roll_back(staged, done, made_dirs)
-            raise InputError(f"cannot write {current}: {exc.strerror or exc}") from exc
+            raise _cannot_write(current, exc) from exc
         for _, backup in done:
             if backup is not None:
                 _unlink(backup)
@@ -128,7 +128,14 @@ class OutputPlan:
                 with open(path, "wb") as fh:
                     fh.write(data)
             except OSError as exc:
-                raise InputError(f"cannot write {path}: {exc.strerror or exc}") from exc
+                raise _cannot_write(path, exc) from exc
+
+
+def _cannot_write(path: Path | str, why: OSError | str) -> InputError:
+    """`FILE: error: cannot write it: why`, the file first as every diagnostic."""
+    if isinstance(why, OSError):
+        why = why.strerror or str(why)
+    return InputError(f"cannot write this file: {why}", Pos.of_file(str(path)))
 
 
 def _make_parents(folder: Path) -> list[Path]:
@@ -177,9 +184,14 @@ def refuse_inputs(outputs, inputs) -> None:
             raise InputError(f"-o {out} is an input of this command; choose another output")
 
 
-def write_atomic(files: dict[Path, bytes], inputs: Iterable[Path | str | None] = ()) -> None:
-    """Write every file through one OutputPlan."""
-    plan = OutputPlan(inputs=inputs)
+def write_atomic(
+    files: dict[Path, bytes],
+    inputs: Iterable[Path | str | None] = (),
+    root: Path | None = None,
+) -> None:
+    """Write every file through one OutputPlan; with `root`, every file (a symlink's
+    target too) must lie inside that folder."""
+    plan = OutputPlan(root=root, inputs=inputs)
     for path, data in files.items():
         plan.add(path, data)
     plan.commit()
@@ -194,20 +206,20 @@ def atomic_file(path: Path) -> Iterator[BinaryIO]:
             with open(path, "wb") as fh:
                 yield fh
         except OSError as exc:
-            raise InputError(f"cannot write {path}: {exc.strerror or exc}") from exc
+            raise _cannot_write(path, exc) from exc
         return
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name[:80]}.", suffix=".tmp", dir=path.parent)
     except OSError as exc:
-        raise InputError(f"cannot write {path}: {exc.strerror or exc}") from exc
+        raise _cannot_write(path, exc) from exc
     try:
         with os.fdopen(fd, "wb") as fh:
             yield fh
         os.chmod(tmp, FILE_MODE)
         os.replace(tmp, path)
     except OSError as exc:
-        raise InputError(f"cannot write {path}: {exc.strerror or exc}") from exc
+        raise _cannot_write(path, exc) from exc
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)

@@ -79,9 +79,11 @@ def test_check_clean_exits_zero(write):
 def test_missing_file_is_bad_input_for_every_command(tmp_path):
     for command in ("compile", "check", "fk", "joints", "dyn"):
         result = run(command, tmp_path / "nope.lsp")
-        assert result.exit_code == 1 and "no such file" in result.output, command
+        assert_exit(result, 1)
+        assert result.stderr.startswith(f"{tmp_path / 'nope.lsp'}: error: no such file"), command
     result = run("check", tmp_path)
-    assert result.exit_code == 1 and "is a directory" in result.output
+    assert_exit(result, 1)
+    assert result.stderr.startswith(f"{tmp_path}: error: this is a directory")
 
 
 def test_unknown_option_is_a_usage_error(write):
@@ -293,7 +295,7 @@ def test_special_files_are_written_not_replaced(write, tmp_path):
 def test_programs_must_be_regular_files(write):
     result = run("check", "/dev/zero")
     assert_exit(result, 1)
-    assert "/dev/zero is not a regular file" in result.stderr
+    assert "/dev/zero: error: this is not a regular file" in result.stderr
     src = write('(include "/dev/zero")')
     result = run("check", src)
     assert result.exit_code == 1 and "is not a regular file" in result.stderr

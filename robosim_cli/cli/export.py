@@ -131,7 +131,7 @@ def export(
         for k, path in enumerate(paths):
             files[path] = scene_bytes(fmt, links, link_poses(kin, qs[k], sel), note)
             progress(k + 1)
-        write_atomic(files)
+        write_atomic(files, root=output.parent)  # a numbered file never lands elsewhere
         click.echo(f"wrote {steps} files: {min(files)} .. {max(files)}", err=True)
         return
     import numpy as np

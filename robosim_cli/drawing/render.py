@@ -22,6 +22,7 @@ every other command stay fast.
 
 from __future__ import annotations
 
+import io
 import warnings
 from pathlib import Path
 
@@ -59,13 +60,24 @@ def render_figure(
     title: str | None = None,
     face_budget: int = 40000,
 ) -> None:
-    """Draw each pose as a row of top, front, side and isometric viewports into a PNG
-    of 1600 x 400*len(rows) pixels, written atomically to `out`.
+    """`figure_png`, written atomically to `out`."""
+    data = figure_png(rows, labels, title, face_budget)
+    with atomic_file(Path(out)) as fh:
+        fh.write(data)
+
+
+def figure_png(
+    rows: list[FigureRow],
+    labels: bool = False,
+    title: str | None = None,
+    face_budget: int = 40000,
+) -> bytes:
+    """Draw each pose as a row of top, front, side and isometric viewports: the bytes
+    of a PNG of 1600 x 400*len(rows) pixels.
 
     `face_budget` bounds the triangles drawn per row (each pose is one scene).
     Raises InputError when no row has any geometry.
     """
-    out = Path(out)
     all_pts = [pts for _, parts, _ in rows for pts in geometry_points(parts)]
     all_pts = [p for p in all_pts if len(p)]
     if not all_pts:
@@ -198,8 +210,9 @@ def render_figure(
 
     image = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba())
     image = image.convert("RGB").reduce(SUPERSAMPLE)
-    with atomic_file(out) as fh:
-        image.save(fh, format="png")
+    buffer = io.BytesIO()
+    image.save(buffer, format="png")
+    return buffer.getvalue()
 
 
 def _triad(ax, R: np.ndarray, halo) -> None:

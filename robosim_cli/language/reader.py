@@ -213,17 +213,17 @@ def read_file(path: Path) -> list[Node]:
         raise InputError(f"{str(path)!r} cannot be a file name (it holds a NUL byte)")
     try:
         if path.is_dir():
-            raise InputError(f"{path} is a directory, not a program")
+            raise InputError("this is a directory, not a program", Pos.of_file(str(path)))
         if path.exists() and not path.is_file():  # a device or a pipe could block forever
-            raise InputError(f"{path} is not a regular file")
+            raise InputError("this is not a regular file", Pos.of_file(str(path)))
     except OSError as exc:  # a name the file system refuses (too long, ...)
-        raise InputError(f"cannot read {path}: {exc.strerror}") from exc
+        raise InputError(f"cannot read this file: {exc.strerror}", Pos.of_file(str(path))) from exc
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError as exc:
-        raise InputError(f"no such file: {path}") from exc
+        raise InputError("no such file", Pos.of_file(str(path))) from exc
     except IsADirectoryError as exc:
-        raise InputError(f"{path} is a directory, not a program") from exc
+        raise InputError("this is a directory, not a program", Pos.of_file(str(path))) from exc
     except UnicodeDecodeError as exc:
         raise CompileError([_not_utf8(path, exc)]) from exc
     except OSError as exc:
