@@ -60,7 +60,11 @@ def read_batch(path: Path, kin: Kinematics) -> tuple[list[JointInfo], np.ndarray
 def _read_csv(path: Path, kin: Kinematics):
     try:
         text = path.read_text(encoding="utf-8-sig")  # a spreadsheet's byte-order mark
-    except (OSError, UnicodeDecodeError) as exc:
+    except UnicodeDecodeError as exc:  # at the first bad byte, as for programs
+        from ..language.reader import _not_utf8
+
+        raise CompileError([_not_utf8(path, exc)]) from exc
+    except OSError as exc:
         raise InputError(f"cannot read {path}: {exc}") from exc
     remember_source(str(path), text)
     rows = list(csv.reader(io.StringIO(text)))
