@@ -4,8 +4,12 @@ name, mimic followers within their own limits, and the reader's odd inputs."""
 
 from __future__ import annotations
 
+import json
+import math
 import os
+import re
 
+import pytest
 from conftest import assert_exit, run_cli
 
 # -- one output plan ----------------------------------------------------------------
@@ -50,3 +54,35 @@ def test_an_export_series_stays_in_its_folder(tmp_path):
     assert "outside the output folder" in result.stderr
     assert outside.read_bytes() == b"keep"
     assert sorted(p.name for p in out.iterdir()) == ["pose_001.stl"]
+
+
+# -- mimic followers keep their own limits --------------------------------------------
+
+MIMIC_URDF = """<robot name="m">
+  <link name="base"/><link name="a"/><link name="b"/>
+  <joint name="d" type="revolute"><parent link="base"/><child link="a"/>
+    <axis xyz="0 0 1"/><limit lower="-1.5" upper="1.5" effort="1" velocity="1"/></joint>
+  <joint name="f" type="prismatic"><parent link="a"/><child link="b"/><axis xyz="1 0 0"/>
+    <limit lower="0" upper="0.1" effort="1" velocity="1"/>
+    <mimic joint="d" multiplier="0.1" offset="0"/></joint>
+</robot>
+"""
+
+
+def test_a_mimic_follower_outside_its_own_limits_is_refused(tmp_path):
+    urdf = tmp_path / "m.urdf"
+    urdf.write_text(MIMIC_URDF)
+    ok = run_cli("fk", urdf, "-j", "d=30", "--format", "json")
+    assert_exit(ok, 0)
+    # f = 0.1 * d (radians): 30 degrees drives f to 0.1 * pi / 6 m, within [0, 0.1]
+    data = json.loads(ok.stdout)
+    assert not re.search(r"-0\.0(?![0-9])", ok.stdout)  # no negative zero, rpy included
+    assert data["joints"]["f"] == pytest.approx(0.1 * math.pi / 6, abs=1e-15)
+    assert data["links"]["b"]["xyz"][0] == pytest.approx(0.1 * math.pi / 6 * math.cos(math.pi / 6))
+    bad = run_cli("fk", urdf, "-j", "d=-30")
+    assert_exit(bad, 1)
+    assert (
+        "f follows d (f = 0.1 * d), so f = -0.05235987756 m is outside its limits [0, 0.1] m"
+        in (bad.stderr)
+    )
+    assert_exit(run_cli("fk", urdf, "-j", "d=-30", "--no-limits"), 0)

@@ -238,7 +238,19 @@ class Kinematics:
                 self.check_value(info, si, degrees)
             set_q(q, info, si)
         self.apply_mimics(q[None, :])
+        if limits:
+            self.check_mimics(q, degrees)
         return q
+
+    def check_mimics(self, q: np.ndarray, degrees: bool = True) -> None:
+        """A mimic joint driven outside its own limits is refused like a value given
+        for it (URDF limits hold for followers too)."""
+        for name in self.mimics:
+            info = self._by_name[name]
+            if info.kind == "continuous":
+                continue
+            where = f"{name} follows {self.mimics[name][0]} ({self.mimic_text(name)}), so "
+            self.check_value(info, float(q[info.idx_q]), degrees, where)
 
     def apply_mimics(self, qs: np.ndarray) -> None:
         """Set every mimic joint of the N x nq configurations from its driver, in place."""

@@ -89,8 +89,9 @@ def pose_fields(m: np.ndarray) -> dict:
     """xyz, rpy (degrees), quaternion (x y z w, w >= 0) and the matrix of a 4x4 pose."""
     rot = m[:3, :3]
     return {
-        "xyz": [float(c) for c in m[:3, 3]],
-        "rpy": [math.degrees(a) for a in matrix_rpy(rot)],
-        "quat": [float(c) + 0.0 for c in quaternions(rot)],  # + 0.0: no "-0.0"
-        "matrix": [[float(c) for c in row] for row in m],
+        # + 0.0 everywhere: no "-0.0" in what a user reads
+        "xyz": [float(c) + 0.0 for c in m[:3, 3]],
+        "rpy": [math.degrees(a) + 0.0 for a in matrix_rpy(rot)],
+        "quat": [float(c) + 0.0 for c in quaternions(rot)],
+        "matrix": [[float(c) + 0.0 for c in row] for row in m],
     }
