@@ -15,7 +15,13 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CompileError, Pos, error, remember_source
-from ..kinematics.sources import RobotSource, package_file, package_search_text
+from ..kinematics.sources import (
+    RobotSource,
+    file_uri_path,
+    file_uri_problem,
+    package_file,
+    package_search_text,
+)
 from ..kinematics.transforms import rpy_matrix, transform_points
 from ..model.mesh_files import MESH_GREY, MeshCache
 from ..model.robot import RobotSpec
@@ -217,7 +223,10 @@ def resolve_mesh_path(filename: str, src: RobotSource) -> Path | None:
     if filename.startswith("package://"):
         return package_file(filename, src)
     if filename.startswith("file://"):
-        p = Path(filename[len("file://") :])
+        absolute = file_uri_path(filename)  # None for a malformed one (an error when drawn)
+        if absolute is None:
+            return None
+        p = absolute
     else:
         p = Path(filename)
         if not p.is_absolute():
@@ -227,7 +236,7 @@ def resolve_mesh_path(filename: str, src: RobotSource) -> Path | None:
 
 def where_looked(filename: str, src: RobotSource) -> str:
     if filename.startswith("package://"):
-        return f"package:// names looked for in {package_search_text(src)}"
+        return f"package:// names looked for in {package_search_text(src, filename)}"
     if filename.startswith("file://") or Path(filename).is_absolute():
         return "an absolute path"
     return f"relative names looked for in {src.base_dir}"
@@ -307,6 +316,9 @@ def _urdf_primitive(
         return Sphere((0.0, 0.0, 0.0), r)
     if tag == "mesh":
         filename = element.get("filename", "")
+        if (problem := file_uri_problem(filename)) is not None:
+            line, col = numbers.positions.get(element, (0, 0))
+            raise CompileError([error(problem, Pos(numbers.file, line, col))])
         path = resolve_mesh_path(filename, src)
         if path is None:
             geom.missing.append(MissingMesh(filename, where_looked(filename, src)))

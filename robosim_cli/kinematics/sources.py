@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import importlib.metadata
 import os
+import re
 import tempfile
 from collections.abc import Sequence
 from contextlib import contextmanager
@@ -19,6 +20,7 @@ from typing import TYPE_CHECKING
 from ..errors import (
     CompileError,
     Diagnostic,
+    Note,
     Pos,
     SourceError,
     UnknownNameError,
@@ -114,11 +116,11 @@ def resolve_source(
     user_dirs = tuple(Path(d) for d in package_dirs)
     if local is not None or suffix in LOCAL_SUFFIXES or path.is_file():
         if path.is_dir():
-            raise SourceError(f"{spec} is a directory, not a program or URDF file")
+            raise SourceError("this is a directory, not a program or URDF file", Pos.of_file(spec))
         if not path.exists():
-            raise SourceError(f"no such file: {spec}")
+            raise SourceError("no such file", Pos.of_file(spec))
         if not path.is_file():
-            raise SourceError(f"{spec} is not a regular file")
+            raise SourceError("this is not a regular file", Pos.of_file(spec))
         if suffix == ".lsp":
             return _program(path, root, user_dirs)
         if suffix == ".urdf":
@@ -159,7 +161,9 @@ def _urdf_file(path: Path, user_dirs: tuple[Path, ...] = ()) -> RobotSource:
 
     try:
         text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
+    except UnicodeDecodeError as exc:
+        raise CompileError([_not_utf8_urdf(path, exc)]) from exc
+    except OSError as exc:
         raise SourceError(f"cannot read {path}: {exc}") from exc
     remember_source(str(path), text)
     warnings: tuple[Diagnostic, ...] = ()
@@ -194,6 +198,32 @@ def _urdf_file(path: Path, user_dirs: tuple[Path, ...] = ()) -> RobotSource:
     )
 
 
+DECLARED_ENCODING = re.compile(rb"""^\s*<\?xml[^>]*\bencoding\s*=\s*["']([A-Za-z0-9._:-]+)["']""")
+
+
+def _not_utf8_urdf(path: Path, exc: UnicodeDecodeError) -> Diagnostic:
+    """The first byte that is not UTF-8, at its line and column (as for programs),
+    and the encoding the file declares, when it declares another: urdfdom reads
+    UTF-8 only."""
+    from ..language.reader import _not_utf8
+
+    found = _not_utf8(path, exc)
+    data = exc.object if isinstance(exc.object, bytes) else b""
+    declared = DECLARED_ENCODING.match(data[:200])
+    if declared is None or declared.group(1).decode().lower().replace("_", "-") in UTF8_NAMES:
+        return found
+    name = declared.group(1).decode()
+    note = Note(
+        None,
+        f"the file declares encoding {name!r}, but URDF readers (urdfdom, robosim) read "
+        f"UTF-8 only: convert it, e.g. iconv -f {name} -t UTF-8, and declare UTF-8",
+    )
+    return Diagnostic(found.severity, found.message, found.pos, (*found.notes, note))
+
+
+UTF8_NAMES = ("utf-8", "utf8")
+
+
 def _expat_reason(exc: Exception) -> str:
     """The XML parser's reason from its error code (not from its message text)."""
     from xml.parsers.expat import ErrorString
@@ -211,6 +241,8 @@ def package_dirs_for(path: Path) -> tuple[Path, ...]:
 # -- package:// names ------------------------------------------------------------------
 
 PACKAGE_DEPTH = 5  # how deep below a user's folder packages are looked for
+MAX_CRAWLED = 2000  # folders read below one user's folder at most (--package-dir / ...)
+IGNORE_MARKERS = ("CATKIN_IGNORE", "COLCON_IGNORE", "AMENT_IGNORE")
 
 
 def _package_name(manifest: Path) -> str | None:
@@ -224,49 +256,86 @@ def _package_name(manifest: Path) -> str | None:
     return name.strip() if name else None
 
 
+@dataclass(frozen=True)
+class Crawl:
+    """The ROS packages found below a folder: package.xml <name> -> folder; how
+    many folders were read, and whether MAX_CRAWLED stopped the crawl."""
+
+    found: dict[str, Path]
+    read: int
+    stopped: bool
+
+
 @lru_cache(maxsize=64)
-def packages_under(folder: Path) -> dict[str, Path]:
-    """ROS packages in and below `folder` (PACKAGE_DEPTH levels): package.xml
-    <name> -> package folder. Like rospack: a package's own subfolders are not
-    searched, nor hidden folders or those marked CATKIN_IGNORE/COLCON_IGNORE;
-    the first found (in sorted order) wins."""
+def packages_under(folder: Path) -> Crawl:
+    """ROS packages in and below `folder`, as rospack crawls: breadth first (the
+    shallowest package of a name wins, then the first in sorted order), up to
+    PACKAGE_DEPTH levels and MAX_CRAWLED folders; a package's own subfolders are
+    not searched, nor hidden folders or those marked CATKIN_IGNORE, COLCON_IGNORE
+    or AMENT_IGNORE. Each folder is read once (one directory listing)."""
+    from collections import deque
+
     found: dict[str, Path] = {}
-    stack = [(folder, 0)]
-    while stack:
-        d, depth = stack.pop()
-        manifest = d / "package.xml"
-        if manifest.is_file():
-            name = _package_name(manifest)
+    queue = deque([(folder, 0)])
+    read = 0
+    while queue:
+        if read >= MAX_CRAWLED:
+            return Crawl(found, read, True)
+        d, depth = queue.popleft()
+        read += 1
+        try:
+            with os.scandir(d) as it:
+                entries = list(it)
+        except OSError:
+            continue
+        names = {e.name for e in entries}
+        if "package.xml" in names:
+            name = _package_name(d / "package.xml")
             if name:
                 found.setdefault(name, d)
             continue
-        if (
-            depth >= PACKAGE_DEPTH
-            or (d / "CATKIN_IGNORE").exists()
-            or (d / "COLCON_IGNORE").exists()
-        ):
+        if depth >= PACKAGE_DEPTH or any(m in names for m in IGNORE_MARKERS):
             continue
-        try:
-            subs = sorted(
-                e.name for e in os.scandir(d) if e.is_dir() and not e.name.startswith(".")
-            )
-        except OSError:
-            continue
-        stack.extend((d / s, depth + 1) for s in reversed(subs))
-    return found
+        subs = sorted(e.name for e in entries if not e.name.startswith(".") and _is_dir(e))
+        queue.extend((d / sub, depth + 1) for sub in subs)
+    return Crawl(found, read, False)
+
+
+def _is_dir(entry: os.DirEntry[str]) -> bool:
+    try:
+        return entry.is_dir()
+    except OSError:
+        return False
+
+
+def _named_one_level_down(folder: Path, name: str, rest: str) -> Path | None:
+    """DIR/*/NAME/REST: a package folder called NAME one level below DIR (a
+    ROS_PACKAGE_PATH of a workspace's src/ with repositories in it)."""
+    try:
+        with os.scandir(folder) as it:
+            subs = sorted(e.name for e in it if not e.name.startswith(".") and _is_dir(e))
+    except OSError:
+        return None
+    for sub in subs:
+        candidate = folder / sub / name / rest
+        if candidate.is_file():
+            return candidate
+    return None
 
 
 def package_file(uri: str, src: RobotSource) -> Path | None:
     """The file a package://NAME/REST name means: in each of the user's folders
-    DIR/NAME/REST, or REST in a package NAME found below DIR by its package.xml;
-    then in the source's own folders DIR/NAME/REST, or DIR/REST where DIR is the
-    package NAME itself."""
+    DIR/NAME/REST, DIR/*/NAME/REST, or REST in a package NAME found below DIR by
+    its package.xml (see `packages_under`); then in the source's own folders
+    DIR/NAME/REST, or DIR/REST where DIR is the package NAME itself."""
     rest = uri.split("://", 1)[1].lstrip("/") if "://" in uri else uri
     name, _, inner = rest.partition("/")
     for d in src.user_package_dirs:
         if (d / rest).is_file():
             return d / rest
-        folder = packages_under(d.resolve()).get(name)
+        if (below := _named_one_level_down(d, name, inner)) is not None:
+            return below
+        folder = packages_under(d.resolve()).found.get(name)
         if folder is not None and (folder / inner).is_file():
             return folder / inner
     for d in src.package_dirs:
@@ -277,17 +346,55 @@ def package_file(uri: str, src: RobotSource) -> Path | None:
     return None
 
 
-def package_search_text(src: RobotSource) -> str:
-    """Where package:// names were looked for, for a message."""
+def package_search_text(src: RobotSource, uri: str = "package://NAME") -> str:
+    """Where a package://NAME/... name was looked for, for a message."""
+    rest = uri.split("://", 1)[1].lstrip("/") if "://" in uri else uri
+    name = rest.partition("/")[0] or "NAME"
     parts = []
-    if src.user_package_dirs:
-        dirs = ", ".join(str(d) for d in src.user_package_dirs)
-        parts.append(f"{dirs} (and packages below them, by package.xml name)")
+    for d in src.user_package_dirs:
+        crawl = packages_under(d.resolve())
+        how = (
+            f"the crawl stopped after {crawl.read} folders: give --package-dir the "
+            "folder that holds the package"
+            if crawl.stopped
+            else f"{crawl.read} folders read"
+        )
+        parts.append(
+            f"{d / name}/..., {d / '*' / name}/... and the ROS packages below {d} by "
+            f"package.xml name ({PACKAGE_DEPTH} levels deep at most; {how})"
+        )
     if src.package_dirs:
         shown = ", ".join(str(d) for d in src.package_dirs)
         what = "the folders above the URDF" if src.kind == "urdf" else "example-robot-data"
         parts.append(f"{shown} ({what})")
     return "; ".join(parts) or "no folder (give --package-dir DIR or set ROS_PACKAGE_PATH)"
+
+
+FILE_URI = "file://"
+
+
+def file_uri_problem(uri: str) -> str | None:
+    """Why a file:// mesh name is malformed, with the fix, or None. A file:// URI
+    names an absolute path (file:///PATH, or file://localhost/PATH), as ROS tools
+    read it; file://meshes/a.stl is not a path relative to anything."""
+    if not uri.startswith(FILE_URI):
+        return None
+    rest = uri[len(FILE_URI) :]
+    if rest.startswith("/") or rest.startswith("localhost/"):
+        return None
+    return (
+        f"mesh '{uri}' is a malformed file:// URI: file:// names an absolute path "
+        "(file:///ABSOLUTE/PATH, as ROS tools read it), not one relative to the URDF; "
+        f'for a name relative to the URDF\'s folder, write filename="{rest}"'
+    )
+
+
+def file_uri_path(uri: str) -> Path | None:
+    """The absolute path of a well-formed file:// mesh name (None for others)."""
+    if file_uri_problem(uri) is not None or not uri.startswith(FILE_URI):
+        return None
+    rest = uri[len(FILE_URI) :]
+    return Path(rest.removeprefix("localhost"))
 
 
 @contextmanager
@@ -327,6 +434,16 @@ def build_model(source: RobotSource, warnings: list[Diagnostic] | None = None) -
     loads is added to `warnings` (when given)."""
     import pinocchio as pin
 
+    from .urdf_diagnostics import UrdfText
+
+    located = UrdfText(source.urdf_text, source.urdf_file, source.name)
+    own = source.kind != "program"  # a program's joints were checked by the compiler
+    if own:
+        from .urdf_diagnostics import axis_errors
+
+        if diags := axis_errors(located):
+            reason = "; ".join(d.message.removeprefix(f"{located.label}: ") for d in diags)
+            raise UrdfRefusedError(source.name, reason, diags)
     failure: Exception | None
     with captured_stderr() as err:
         try:
@@ -337,17 +454,18 @@ def build_model(source: RobotSource, warnings: list[Diagnostic] | None = None) -
             failure = None
     sentences = [(lv, t) for lv, t in urdfdom_sentences(err[0]) if lv != "info"]
     if failure is not None:
-        from .urdf_diagnostics import UrdfText, refusal_diagnostics
+        from .urdf_diagnostics import refusal_diagnostics
 
-        located = UrdfText(source.urdf_text, source.urdf_file, source.name)
         diags = refusal_diagnostics(located, sentences, str(failure))
         reason = "; ".join(s for _, s in sentences) or str(failure)
         raise UrdfRefusedError(source.name, reason, diags) from failure
-    if sentences and warnings is not None:
-        from .urdf_diagnostics import UrdfText, located_groups
+    if warnings is not None:
+        from .urdf_diagnostics import located_groups, reversed_limit_warnings
 
-        located = UrdfText(source.urdf_text, source.urdf_file, source.name)
-        warnings.extend(located_groups(located, sentences, "warning"))
+        if sentences:
+            warnings.extend(located_groups(located, sentences, "warning"))
+        if own:
+            warnings.extend(reversed_limit_warnings(located))
     return model
 
 

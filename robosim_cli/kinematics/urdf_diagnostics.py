@@ -12,7 +12,9 @@ URDF and named, each at its line.
 
 from __future__ import annotations
 
+import math
 import re
+import sys
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -77,6 +79,7 @@ class _Where:
 
     def __init__(self, source: UrdfText) -> None:
         self.file = source.file
+        self.label = source.label
         self.root: ET.Element | None = None
         self.positions: dict[ET.Element, tuple[int, int]] = {}
         try:
@@ -220,3 +223,99 @@ def _negative_limits(source: UrdfText, failure: str) -> list[Diagnostic]:
             message = f"joint '{name}': negative {attr} {text} (Pinocchio: {failure})"
             out.append(Diagnostic("error", message if pos else f"{source.label}: {message}", pos))
     return out
+
+
+# -- robosim's own checks of a URDF's joints ------------------------------------------------
+
+MOVING = ("revolute", "continuous", "prismatic")  # the joints whose <axis> is read
+
+
+def _joint_children(source: UrdfText, tag: str):
+    """(joint element, its `tag` child) of every joint that has one, in file order,
+    from the fast parse; None when the XML cannot be read (urdfdom says why)."""
+    from .urdf_xml import urdf_root
+
+    try:
+        root = urdf_root(source.text)
+    except ET.ParseError:
+        return
+    for k, joint in enumerate(root.findall("joint")):
+        child = joint.find(tag)
+        if child is not None:
+            yield k, joint, child
+
+
+def _at(where: _Where, k: int, tag: str, message: str, severity: str) -> Diagnostic:
+    """A diagnostic at the `tag` child of the k-th <joint> (the same element in the
+    located parse), or at the file when there is no line."""
+    joint = where.root.findall("joint")[k] if where.root is not None else None
+    pos = where.pos(joint.find(tag) if joint is not None else None)
+    return Diagnostic(severity, message if pos else f"{where.label}: {message}", pos)
+
+
+def axis_errors(source: UrdfText) -> list[Diagnostic]:
+    """An error for each revolute, continuous or prismatic joint whose <axis> gives
+    no direction: zero, not finite (nan, inf, 1e999) or too short to normalise
+    (its length squared underflows). Pinocchio would take a zero axis silently and
+    move nothing. Axes that are not three numbers are left to urdfdom's message."""
+    found = []
+    for k, joint, axis in _joint_children(source, "axis"):
+        text = axis.get("xyz")
+        if joint.get("type") not in MOVING or text is None:
+            continue
+        try:
+            xyz = [float(v) for v in text.split()]
+        except ValueError:
+            continue
+        if len(xyz) != 3:
+            continue
+        name = joint.get("name", "")
+        if not all(math.isfinite(v) for v in xyz):
+            why = f'an axis that is not a finite number (xyz="{text}")'
+        elif not any(xyz):
+            why = (
+                f'a zero axis (xyz="{text}"): give the direction it turns about or '
+                'slides along, e.g. xyz="0 0 1"'
+            )
+        elif math.fsum(v * v for v in xyz) < sys.float_info.min:
+            why = f'an axis too short to give a direction (xyz="{text}"): scale it up'
+        else:
+            continue
+        found.append((k, f"joint '{name}' has {why}"))
+    if not found:
+        return []
+    where = _Where(source)
+    return [_at(where, k, "axis", message, "error") for k, message in found]
+
+
+def reversed_limit_warnings(source: UrdfText) -> list[Diagnostic]:
+    """A warning at the <limit> of each revolute or prismatic joint (mimics aside,
+    they take no value) whose limits are reversed: no value is within them, and
+    the home value every command uses where none is given (0, Pinocchio's
+    neutral) is outside them too. Said once, when the robot loads."""
+    found = []
+    for k, joint, limit in _joint_children(source, "limit"):
+        kind = joint.get("type")
+        if kind not in ("revolute", "prismatic") or joint.find("mimic") is not None:
+            continue
+        try:
+            lower, upper = float(limit.get("lower", "0")), float(limit.get("upper", "0"))
+        except ValueError:
+            continue
+        if not lower > upper:
+            continue
+        # In `robosim joints`' words and units (degrees, metres): see JointInfo.
+        unit, user = ("deg", math.degrees) if kind == "revolute" else ("m", float)
+        found.append(
+            (
+                k,
+                f"joint '{joint.get('name', '')}' has limits {user(lower):g} .. "
+                f"{user(upper):g} {unit}: its limits are reversed (lower > upper), so no "
+                "value is within them; values for it are refused unless --no-limits, and "
+                f"where none is given it stays at home, 0 {unit}, outside them",
+            )
+        )
+    if not found:
+        return []
+    where = _Where(source)
+    return [_at(where, k, "limit", message, "warning") for k, message in found]
