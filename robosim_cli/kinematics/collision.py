@@ -1,0 +1,296 @@
+"""Collision checks for `robosim path`: the robot's collision geometry in
+Pinocchio's GeometryModel, tested by coal (which the pin wheel ships).
+
+Geometry: every `<collision>` of the URDF (a program's compiled URDF too): a
+box, cylinder or sphere becomes coal's primitive, a mesh a BVH of its
+triangles loaded by coal's own loader (what `pin.buildGeomFromUrdf` does). The
+objects are built here rather than by `buildGeomFromUrdf` so that mesh files
+are found where every other command finds them (the `find_mesh` the caller
+hands in: --package-dir, ROS_PACKAGE_PATH, package.xml names, the URDF's
+folders), a mesh not found is left out with one warning instead of failing the
+whole load, and a program's generated cone meshes, which exist only in memory,
+are used too. Each object hangs on its link's frame, as Pinocchio places them.
+
+Which pairs are tested (self-collision), as MoveIt's setup assistant disables
+pairs in an SRDF:
+
+- never two objects on the same moving body (links joined by fixed joints move
+  as one: their relative pose never changes), nor on bodies one joint apart
+  (parent and child links, which touch at their joint by design);
+- never a pair that already touches at home (Pinocchio's neutral
+  configuration): URDF collision meshes often overlap at rest where two links
+  nest, and such a pair would be reported at every sample. The pairs left out
+  this way are listed (`home_pairs`) and the command says how many.
+
+Obstacles (`--world scene.lsp|scene.urdf`): the world's collision geometry at
+its home pose, placed in the robot's world frame (the world's root at the
+origin), fixed; every robot object is tested against every obstacle.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+import xml.etree.ElementTree as ET
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import InputError
+from .layer import Kinematics
+from .sources import RobotSource
+from .transforms import rpy_matrix
+from .urdf_xml import urdf_root
+
+MeshFinder = Callable[[str], "Path | None"]  # a URDF mesh filename -> the file, or None
+
+
+@dataclass(frozen=True)
+class Contact:
+    """Two objects in collision: robot links, or a robot link and an obstacle."""
+
+    kind: str  # "self" or "world"
+    first: str  # a robot link
+    second: str  # a robot link (self) or an obstacle's link (world)
+
+
+@dataclass(frozen=True)
+class _Object:
+    link: str  # the link the geometry belongs to
+    frame: int  # its frame in the model it was built for
+    placement: pin.SE3  # in that frame
+    geometry: object  # a coal CollisionGeometry
+    mesh: str  # the file, or "" for a primitive
+
+
+class CollisionScene:
+    """The robot's collision objects, the obstacles', and the pairs tested.
+
+    `contacts(q)` gives at most one Contact per kind (the first pair in collision
+    of each: self, world), the same q as Pinocchio's."""
+
+    def __init__(
+        self,
+        kin: Kinematics,
+        objects: list[_Object],
+        obstacles: list[tuple[str, pin.SE3, object]],
+    ) -> None:
+        model = kin.model
+        self.kin = kin
+        self.geometry = pin.GeometryModel()
+        self.links: list[str] = []
+        for k, o in enumerate(objects):
+            frame = model.frames[o.frame]
+            joint = frame.parentJoint
+            placement = frame.placement * o.placement
+            self.geometry.addGeometryObject(
+                pin.GeometryObject(f"{o.link}_{k}", joint, o.frame, placement, o.geometry)
+            )
+            self.links.append(o.link)
+        self.robot_count = len(objects)
+        self.obstacle_links: list[str] = []
+        for k, (link, placement, geometry) in enumerate(obstacles):
+            self.geometry.addGeometryObject(
+                pin.GeometryObject(f"world:{link}_{k}", 0, 0, placement, geometry)
+            )
+            self.obstacle_links.append(link)
+        self.self_pairs = self._self_pairs(model)
+        self.home_pairs: list[tuple[str, str]] = []
+        self._drop_home_contacts(model)
+        self.world_pairs = [
+            (a, self.robot_count + b)
+            for a in range(self.robot_count)
+            for b in range(len(self.obstacle_links))
+        ]
+        self._pairs = [*self.self_pairs, *self.world_pairs]
+        for a, b in self._pairs:
+            self.geometry.addCollisionPair(pin.CollisionPair(a, b))
+        self.data = pin.GeometryData(self.geometry)
+        self._model_data = model.createData()
+
+    def _self_pairs(self, model: pin.Model) -> list[tuple[int, int]]:
+        objs = self.geometry.geometryObjects
+        pairs = []
+        for a in range(self.robot_count):
+            ja = objs[a].parentJoint
+            for b in range(a + 1, self.robot_count):
+                jb = objs[b].parentJoint
+                if ja == jb or model.parents[ja] == jb or model.parents[jb] == ja:
+                    continue
+                pairs.append((a, b))
+        return pairs
+
+    def _drop_home_contacts(self, model: pin.Model) -> None:
+        if not self.self_pairs:
+            return
+        probe = pin.GeometryModel()
+        for o in self.geometry.geometryObjects:
+            probe.addGeometryObject(o)
+        for a, b in self.self_pairs:
+            probe.addCollisionPair(pin.CollisionPair(a, b))
+        data = pin.GeometryData(probe)
+        q = pin.neutral(model)
+        self.kin.apply_mimics(q[None, :])
+        pin.computeCollisions(model, model.createData(), probe, data, q, False)
+        kept = []
+        for k, (a, b) in enumerate(self.self_pairs):
+            if data.collisionResults[k].isCollision():
+                pair = (self.links[a], self.links[b])
+                if pair not in self.home_pairs:
+                    self.home_pairs.append(pair)
+            else:
+                kept.append((a, b))
+        self.self_pairs = kept
+
+    @property
+    def pair_count(self) -> int:
+        return len(self._pairs)
+
+    def contacts(self, q: np.ndarray) -> list[Contact]:
+        """The first self-collision and the first collision with an obstacle at q."""
+        if not self._pairs:
+            return []
+        pin.computeCollisions(self.kin.model, self._model_data, self.geometry, self.data, q, False)
+        out: list[Contact] = []
+        results = self.data.collisionResults
+        n_self = len(self.self_pairs)
+        for k, (a, b) in enumerate(self._pairs):
+            if not results[k].isCollision():
+                continue
+            if k < n_self:
+                if any(c.kind == "self" for c in out):
+                    continue
+                out.append(Contact("self", self.links[a], self.links[b]))
+            else:
+                out.append(
+                    Contact("world", self.links[a], self.obstacle_links[b - self.robot_count])
+                )
+                break  # the world pairs come last: nothing more to find
+        return out
+
+
+# -- building the objects --------------------------------------------------------------
+
+
+def collision_scene(
+    kin: Kinematics,
+    src: RobotSource,
+    find_mesh: MeshFinder,
+    notify: Callable[[str], None],
+    world: tuple[Kinematics, RobotSource, MeshFinder] | None = None,
+) -> CollisionScene:
+    """The robot's collision objects (and the world's, when given) with the pairs
+    to test. Meshes not found are left out, with one warning through `notify`."""
+    missing: list[str] = []
+    objects = collision_objects(kin, src, find_mesh, missing)
+    obstacles: list[tuple[str, pin.SE3, object]] = []
+    if world is not None:
+        wkin, wsrc, wfind = world
+        q = wkin.configuration({}, limits=False)
+        data = wkin.model.createData()
+        pin.framesForwardKinematics(wkin.model, data, q)
+        for o in collision_objects(wkin, wsrc, wfind, missing):
+            obstacles.append((o.link, data.oMf[o.frame] * o.placement, o.geometry))
+        if not obstacles:
+            notify(f"--world {wsrc.name} has no collision geometry: nothing to collide with")
+    if missing:
+        shown = ", ".join(dict.fromkeys(missing[:3]))
+        more = f", ... ({len(missing) - 3} more)" if len(missing) > 3 else ""
+        notify(
+            f"{len(missing)} collision mesh(es) not found ({shown}{more}); left out of the "
+            "collision checks (--package-dir DIR says where packages are)"
+        )
+    return CollisionScene(kin, objects, obstacles)
+
+
+def collision_objects(
+    kin: Kinematics, src: RobotSource, find_mesh: MeshFinder, missing: list[str]
+) -> list[_Object]:
+    """Every `<collision>` of the source's links with a geometry coal can test."""
+    import coal
+
+    loader = coal.CachedMeshLoader()
+    generated = dict(src.compiled.urdf.files) if src.compiled is not None else {}
+    out: list[_Object] = []
+    with tempfile.TemporaryDirectory(prefix="robosim-collision-") as tmp:
+        for link in urdf_root(src.urdf_text).iter("link"):
+            name = link.get("name", "")
+            if not kin.model.existFrame(name, pin.FrameType.BODY):
+                continue
+            frame = kin.model.getFrameId(name, pin.FrameType.BODY)
+            for col in link.findall("collision"):
+                shape = col.find("geometry")
+                element = shape[0] if shape is not None and len(shape) else None
+                if element is None:
+                    continue
+                geometry, mesh = _geometry(element, src, find_mesh, generated, Path(tmp), loader)
+                if geometry is None:
+                    if mesh:
+                        missing.append(mesh)
+                    continue
+                out.append(_Object(name, frame, _origin(col.find("origin")), geometry, mesh))
+    return out
+
+
+def _numbers(element: ET.Element, attr: str, default: str) -> list[float]:
+    """An attribute's numbers; Pinocchio has already accepted the URDF, so they parse
+    (a value it ignores and robosim cannot read counts as missing)."""
+    try:
+        values = [float(v) for v in (element.get(attr) or default).split()]
+    except ValueError:
+        values = [float(v) for v in default.split()]
+    return values if all(math.isfinite(v) for v in values) else [float(v) for v in default.split()]
+
+
+def _origin(el: ET.Element | None) -> pin.SE3:
+    if el is None:
+        return pin.SE3.Identity()
+    xyz = _numbers(el, "xyz", "0 0 0")
+    rpy = _numbers(el, "rpy", "0 0 0")
+    if len(xyz) != 3 or len(rpy) != 3:
+        return pin.SE3.Identity()
+    return pin.SE3(rpy_matrix(*rpy), np.array(xyz))
+
+
+def _geometry(
+    element: ET.Element,
+    src: RobotSource,
+    find_mesh: MeshFinder,
+    generated: dict[Path, bytes],
+    tmp: Path,
+    loader,
+) -> tuple[object | None, str]:
+    """The coal geometry of a URDF <box>, <cylinder>, <sphere> or <mesh>, and the
+    mesh's filename ("" for a primitive); None when it cannot be had."""
+    import coal
+
+    tag = element.tag
+    if tag == "box":
+        size = _numbers(element, "size", "0 0 0")
+        return (coal.Box(*size) if len(size) == 3 and min(size) > 0 else None), ""
+    if tag == "cylinder":
+        (r,), (h,) = _numbers(element, "radius", "0")[:1], _numbers(element, "length", "0")[:1]
+        return (coal.Cylinder(r, h) if r > 0 and h > 0 else None), ""
+    if tag == "sphere":
+        (r,) = _numbers(element, "radius", "0")[:1]
+        return (coal.Sphere(r) if r > 0 else None), ""
+    if tag != "mesh":
+        return None, ""
+    filename = element.get("filename", "")
+    scale = _numbers(element, "scale", "1 1 1")
+    scale = scale * 3 if len(scale) == 1 else scale
+    if len(scale) != 3:
+        scale = [1.0, 1.0, 1.0]
+    path = find_mesh(filename)
+    if path is None and Path(filename) in generated:  # a program's cone, only in memory
+        path = tmp / f"generated_{len(list(tmp.iterdir()))}.stl"
+        path.write_bytes(generated[Path(filename)])
+    if path is None:
+        return None, filename
+    try:
+        return loader.load(str(path), np.array(scale, float)), str(path)
+    except ValueError as exc:  # coal's loader (assimp) cannot read the file
+        raise InputError(f"{path}: cannot read this collision mesh (assimp refuses it)") from exc
