@@ -1,0 +1,477 @@
+"""`robosim path`: a checked, timed motion through waypoints (CSV/npy, GLB, PNG)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import click
+
+from ..numbers import parse_number
+from .boundary import note, print_diagnostics, warn
+from .options import (
+    is_stdout,
+    joint_option,
+    joint_values,
+    load,
+    parse_joint_values,
+    ros_package_path,
+    source_options,
+    warn_if_radians,
+)
+
+ORDER_KEY = "robosim.path.waypoints"
+WAYPOINT_PARAMS = ("vias", "via_joints")
+OUTPUT_SUFFIXES = (".csv", ".npy", ".glb", ".gltf")
+
+
+class WaypointCommand(click.Command):
+    """A command that keeps the command-line order of --via and --via-joints
+    (click hands each option's values over apart)."""
+
+    def make_parser(self, ctx: click.Context):
+        parser = super().make_parser(ctx)
+        parse = parser.parse_args
+
+        def parse_args(args):
+            opts, rest, order = parse(args)
+            ctx.meta[ORDER_KEY] = [p.name for p in order if p.name in WAYPOINT_PARAMS]
+            return opts, rest, order
+
+        parser.parse_args = parse_args  # type: ignore[method-assign]
+        return parser
+
+
+def _positive():
+    def check(ctx: click.Context, param: click.Parameter, value: float | None) -> float | None:
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise click.BadParameter(f"must be a positive finite number, got {value:g}")
+        return value
+
+    return check
+
+
+def _speed(ctx: click.Context, param: click.Parameter, value: float) -> float:
+    if not (math.isfinite(value) and 0 < value <= 1):
+        raise click.BadParameter(
+            f"must be in (0, 1] (a fraction of each velocity limit), got {value:g}"
+        )
+    return value
+
+
+@click.command(
+    cls=WaypointCommand,
+    epilog="""
+\b
+Examples:
+  robosim path ur5_robot --frame tool0 -j shoulder_lift_joint=-60,elbow_joint=60,wrist_2_joint=45 \\
+      --via "0.5 0.3 0.3" --via "0.5 -0.2 0.3" -o path.csv
+  robosim path ur5_robot --frame tool0 --via "0.4 0.2 0.4 180 0 90" --check
+  robosim path robots/scara.lsp --frame quill --via-joints "arm1=90" --via "1 1 0.5" -o path.glb
+  robosim path panda --frame panda_hand --via "0.4 0.3 0.5" --world table.lsp --check
+  robosim path ur5_robot --frame tool0 --via "0.4 0 0.5" --speed 0.5 --render path.png
+  robosim path ur5_robot --frame tool0 --via "0.4 0 0.5" -o path.npy      SI: s, rad, m
+""",
+)
+@source_options
+@joint_option
+@click.option(
+    "--frame",
+    required=True,
+    metavar="NAME",
+    help="The frame that follows the waypoints (a link, joint or Pinocchio frame).",
+)
+@click.option(
+    "--via",
+    "vias",
+    multiple=True,
+    metavar='"x y z [r p y]"',
+    help="A Cartesian waypoint (repeatable, in order with --via-joints): a straight line "
+    "to x y z (length units), the orientation turning by slerp to roll pitch yaw "
+    "(degrees, URDF's fixed axes), or free when they are left out.",
+)
+@click.option(
+    "--via-joints",
+    "via_joints",
+    multiple=True,
+    metavar='"a=..,b=.."',
+    help="A joint-space waypoint (repeatable): the joints given move linearly to these "
+    "values (degrees like -j, metres for prismatic joints), the others keep theirs.",
+)
+@click.option(
+    "--step",
+    type=float,
+    callback=_positive(),
+    help="Length units between samples [default: the robot's size / 100]; a rotation "
+    "counts as its angle times the size.",
+)
+@click.option(
+    "--speed",
+    type=float,
+    default=1.0,
+    show_default=True,
+    callback=_speed,
+    help="Fraction of each joint's velocity limit the slowest joint of each step runs at.",
+)
+@click.option(
+    "--tolerance",
+    type=float,
+    callback=_positive(),
+    help="Length units the frame may deviate from a straight line [default: the "
+    "robot's size / 1000].",
+)
+@click.option(
+    "--max-jump",
+    type=float,
+    callback=_positive(),
+    help="Degrees a joint may move between two samples before it counts as a jump "
+    "(an IK branch flip) [default: 10]; prismatic joints: 10 steps.",
+)
+@click.option(
+    "--check",
+    is_flag=True,
+    help="Fail (exit 1, nothing written) at the first violation: joint or velocity "
+    "limit, jump, deviation, self-collision, collision with --world. Without it they "
+    "are warnings.",
+)
+@click.option(
+    "--world",
+    metavar="SCENE",
+    help="Obstacles: a .lsp program or .urdf file (or robot name) whose collision "
+    "geometry, at its home pose, stands in the robot's world.",
+)
+@click.option(
+    "-o",
+    "--output",
+    "outputs",
+    multiple=True,
+    type=click.Path(dir_okay=False, allow_dash=True, path_type=Path),
+    help="Write the path (repeatable): .csv (t, joints in degrees/metres, the frame's "
+    "x y z qx qy qz qw; - for standard output), .npy (the same columns in SI: s, rad, m) "
+    "or .glb/.gltf (the animated robot with the frame's trace).",
+)
+@click.option(
+    "--render",
+    "figure",
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="A .png: four viewports of the robot at the start and at the end, with the trace.",
+)
+@click.pass_context
+def path(
+    ctx: click.Context,
+    source,
+    root,
+    rad,
+    package_dirs,
+    joint_specs,
+    frame,
+    vias,
+    via_joints,
+    step,
+    speed,
+    tolerance,
+    max_jump,
+    check,
+    world,
+    outputs,
+    figure,
+):
+    """Move FRAME of SOURCE through waypoints, from the -j values (default: home),
+    and check the motion.
+
+    --via waypoints are straight lines (IK at every sample, seeded from the
+    sample before), --via-joints waypoints are linear in the joint values;
+    they are visited in the order given. Each step between samples takes as long
+    as its slowest joint needs at its velocity limit (URDF <limit velocity>, a
+    program's (velocity V)) times --speed.
+
+    Checked at every sample: joint limits, velocity limits, jumps between
+    samples, the frame's deviation from each straight line (also halfway
+    between samples), self-collisions between links that are not parent and
+    child (pairs that already touch at home are left out) and collisions with
+    --world obstacles (Pinocchio and coal on the collision geometry).
+    """
+    from ..kinematics import paths
+    from ..output import refuse_inputs, write_atomic
+    from ..progress import Progress
+
+    order = ctx.meta.get(ORDER_KEY, [])
+    texts = _ordered(order, vias, via_joints)
+    if not texts:
+        raise click.UsageError('no waypoints: give --via "x y z [r p y]" or --via-joints a=..')
+    parsed = [_parse_waypoint(kind, k, text) for kind, k, text in texts]
+    files_out = [p for p in outputs if not is_stdout(p)]
+    for out in files_out:
+        if out.suffix.lower() not in OUTPUT_SUFFIXES:
+            raise click.BadParameter(
+                f"{out}: the path is written as {', '.join(OUTPUT_SUFFIXES)} (or - for CSV)",
+                param_hint="'-o'",
+            )
+    if sum(is_stdout(p) for p in outputs) > 1:
+        raise click.BadParameter("standard output (-) can be given once", param_hint="'-o'")
+    if figure is not None and figure.suffix.lower() != ".png":
+        raise click.BadParameter(f"{figure}: the figure is a .png", param_hint="'--render'")
+    written = [*files_out, *([figure] if figure is not None else [])]
+    refuse_inputs(written, [source, world])
+
+    src, kin = load(source, root, package_dirs)
+    from ..drawing.geometry import resolve_mesh_path, source_inputs
+
+    inputs = source_inputs(src)
+    refuse_inputs(written, inputs)
+    frame_id = kin.frame_id(frame)
+    degrees = not rad
+    start = joint_values(kin, joint_specs)
+    warn_if_radians(kin, start, degrees)
+    q_start = kin.configuration(start, degrees, limits=False)
+    waypoints = _waypoints(kin, parsed, degrees)
+    settings = paths.default_settings(
+        kin,
+        step,
+        speed,
+        tolerance,
+        None if max_jump is None else (math.radians(max_jump) if degrees else max_jump),
+    )
+    motion = paths.plan_path(
+        kin,
+        frame_id,
+        q_start,
+        waypoints,
+        settings,
+        degrees,
+        Progress(len(waypoints), "path: waypoints"),
+    )
+
+    from ..kinematics.collision import collision_scene
+
+    world_scene = None
+    if world is not None:
+        world_scene = _load_world(world, package_dirs)
+        inputs += source_inputs(world_scene[1])
+        refuse_inputs(written, inputs)
+    scene = collision_scene(
+        kin,
+        src,
+        lambda f: resolve_mesh_path(f, src),
+        warn,
+        None
+        if world_scene is None
+        else (world_scene[0], world_scene[1], lambda f: resolve_mesh_path(f, world_scene[1])),
+    )
+    report = paths.check_path(
+        kin,
+        motion,
+        frame_id,
+        settings,
+        degrees,
+        scene.contacts,
+        world,
+        Progress(len(motion.q), "path: collisions"),
+    )
+    if check and not report.ok:
+        raise paths.PathCheckError(motion, report)
+    for first, count in report.in_time_order():
+        more = f" ({count} in all)" if count > 1 else ""
+        warn(f"path: {first.text(motion)}{more}")
+
+    files: dict[Path, bytes] = {}
+    stdout_csv = any(is_stdout(p) for p in outputs)
+    csv_text = None
+    for out in files_out:
+        suffix = out.suffix.lower()
+        if suffix == ".csv":
+            csv_text = csv_text or paths.path_csv_text(kin, motion, degrees)
+            files[out] = csv_text.encode()
+        elif suffix == ".npy":
+            files[out] = paths.path_npy_bytes(kin, motion)
+        else:
+            files[out] = _glb(src, kin, motion, suffix)
+    if figure is not None:
+        files[figure] = _figure(src, kin, motion)
+    if files:
+        write_atomic(files, inputs)
+    if stdout_csv:
+        click.echo(csv_text or paths.path_csv_text(kin, motion, degrees), nl=False)
+    else:
+        click.echo(_summary(kin, motion, settings, report, scene, degrees))
+    for out in files:
+        click.echo(f"wrote {out}: {_what(out, kin, motion, degrees)}", err=True)
+    if scene.home_pairs:
+        note(
+            f"{len(scene.home_pairs)} link pair(s) already touch at home and are not checked "
+            f"for self-collision: {_pairs_text(scene.home_pairs)}"
+        )
+
+
+def _ordered(order: list[str], vias, via_joints) -> list[tuple[str, int, str]]:
+    """(option, occurrence, text) of every waypoint, in command-line order."""
+    queues = {"vias": list(vias), "via_joints": list(via_joints)}
+    seen = {"vias": 0, "via_joints": 0}
+    out = []
+    for name in order:
+        if seen[name] < len(queues[name]):
+            out.append((name, seen[name] + 1, queues[name][seen[name]]))
+            seen[name] += 1
+    for name in WAYPOINT_PARAMS:  # values click gave that the order did not name
+        for k in range(seen[name], len(queues[name])):
+            out.append((name, k + 1, queues[name][k]))
+    return out
+
+
+def _option(kind: str) -> str:
+    return "--via" if kind == "vias" else "--via-joints"
+
+
+def _parse_waypoint(kind: str, k: int, text: str):
+    """('cartesian', numbers) or ('joints', {name: number}); a usage error naming the
+    option and the text otherwise."""
+    option = _option(kind)
+    hint = f"'{option}'"
+    if kind == "vias":
+        parts = text.replace(",", " ").split()
+        numbers = [parse_number(p) for p in parts]
+        if len(parts) not in (3, 6) or any(n is None for n in numbers):
+            raise click.BadParameter(
+                f'#{k} {text!r}: expected "x y z" or "x y z roll pitch yaw" (numbers: '
+                "length units, then degrees)",
+                param_hint=hint,
+            )
+        return kind, k, text, [float(n) for n in numbers if n is not None]
+    try:
+        raw = parse_joint_values([text])
+    except ValueError as exc:
+        raise click.BadParameter(f"#{k} {text!r}: {exc}", param_hint=hint) from exc
+    if not raw:
+        raise click.BadParameter(f"#{k} {text!r}: expected NAME=VALUE pairs", param_hint=hint)
+    values = {}
+    for name, value_text in raw.items():
+        value = parse_number(value_text)
+        if value is None:
+            raise click.BadParameter(
+                f"#{k} {text!r}: {name}={value_text}: {value_text!r} is not a finite number",
+                param_hint=hint,
+            )
+        values[name] = value
+    return kind, k, text, values
+
+
+def _waypoints(kin, parsed, degrees: bool):
+    from ..errors import JointValueError, UnknownNameError
+    from ..kinematics.paths import Waypoint
+    from ..kinematics.transforms import rpy_matrix
+
+    out = []
+    for n, (kind, k, text, values) in enumerate(parsed, start=1):
+        label = f'waypoint {n} ({_option(kind)} #{k} "{text}")'
+        if kind == "vias":
+            import numpy as np
+
+            rotation = None
+            if len(values) == 6:
+                angles = [math.radians(a) if degrees else a for a in values[3:]]
+                rotation = rpy_matrix(*angles)
+            out.append(Waypoint(label, position=np.array(values[:3]), rotation=rotation))
+            continue
+        si = {}
+        for name, value in values.items():
+            try:
+                info = kin.joint(name)
+            except UnknownNameError as exc:
+                raise UnknownNameError("joint", name, exc.valid, hint=f" (in {label})") from None
+            except JointValueError as exc:
+                raise JointValueError(
+                    f"{label}: {exc.message}", exc.joint, exc.value, exc.limits
+                ) from None
+            si[name] = info.from_user(value, degrees)
+        warn_if_radians(kin, values, degrees, f"--via-joints #{k}")
+        out.append(Waypoint(label, joints=si))
+    return out
+
+
+def _load_world(world: str, package_dirs):
+    from ..kinematics.layer import kinematics_of
+    from ..kinematics.sources import resolve_source
+
+    wsrc = resolve_source(world, None, [*package_dirs, *ros_package_path()])
+    if wsrc.compiled is not None:
+        print_diagnostics(wsrc.compiled.warnings)
+    print_diagnostics(wsrc.warnings)
+    wkin = kinematics_of(wsrc)
+    print_diagnostics(wkin.warnings)
+    return wkin, wsrc
+
+
+def _glb(src, kin, motion, suffix: str) -> bytes:
+    from ..drawing.geometry import DEFAULT_SECTIONS, link_geometry
+    from ..drawing.path_scene import path_gltf
+    from ..drawing.selection import link_poses, select
+
+    links = link_geometry(src, DEFAULT_SECTIONS, warn)
+    sel = select(src, kin, None, None)
+    poses = [link_poses(kin, q, sel) for q in motion.q]
+    trace = motion.poses[:, :3, 3]
+    name = f"path of {motion.frame}"
+    return path_gltf(links, poses, motion.t, trace, name, binary=suffix == ".glb")
+
+
+def _figure(src, kin, motion) -> bytes:
+    from ..drawing.geometry import DEFAULT_SECTIONS, link_geometry
+    from ..drawing.path_scene import path_figure
+    from ..drawing.selection import check_not_empty, link_poses, select
+
+    links = link_geometry(src, DEFAULT_SECTIONS, warn)
+    sel = select(src, kin, None, None)
+    check_not_empty(links, sel)
+    end = float(motion.t[-1])
+    rows = [
+        ("start (t=0 s)", link_poses(kin, motion.q[0], sel)),
+        (f"end (t={end:.4g} s)", link_poses(kin, motion.q[-1], sel)),
+    ]
+    return path_figure(links, rows, motion.poses[:, :3, 3], f"{src.name}: path of {motion.frame}")
+
+
+def _what(out: Path, kin, motion, degrees: bool) -> str:
+    n = len(motion.q)
+    suffix = out.suffix.lower()
+    joints = len(kin.settable)
+    if suffix == ".csv":
+        unit = "degrees" if degrees else "radians"
+        return (
+            f"{n} samples: t (s), {joints} joints ({unit}, metres), frame x y z (m) and quaternion"
+        )
+    if suffix == ".npy":
+        return (
+            f"{n} x {1 + joints + 7} array: t (s), {joints} joints in `robosim joints` order "
+            "(rad, m), frame x y z (m), qx qy qz qw"
+        )
+    if suffix == ".png":
+        return "start and end, 4 viewports each, with the frame's trace"
+    return f"{n} keyframes over {float(motion.t[-1]):.4g} s, the frame's trace as a line strip"
+
+
+def _pairs_text(pairs, shown: int = 4) -> str:
+    text = ", ".join(f"{a}/{b}" for a, b in pairs[:shown])
+    return text + (f", ... ({len(pairs) - shown} more)" if len(pairs) > shown else "")
+
+
+def _summary(kin, motion, settings, report, scene, degrees: bool) -> str:
+    rows = [("start", 0, 0.0)]
+    for seg in motion.segments:
+        rows.append((seg.waypoint.label, seg.stop, float(motion.t[seg.stop])))
+    w = max(len(r[0]) for r in rows)
+    lines = [f"{'waypoint':<{w}}  {'sample':>6}  {'t (s)':>9}"]
+    for label, sample, t in rows:
+        lines.append(f"{label:<{w}}  {sample:>6}  {t:>9.4f}")
+    checked = (
+        f"{scene.pair_count} collision pair(s)" if scene.pair_count else "no collision geometry"
+    )
+    verdict = (
+        "every check passed"
+        if report.ok
+        else f"{len(report.findings)} kind(s) of violation (warnings above)"
+    )
+    lines.append(
+        f"(frame {motion.frame}: {len(motion.q)} samples, {float(motion.t[-1]):.4g} s at "
+        f"speed {settings.speed:g}, step {settings.step:.4g} m; {checked}; {verdict})"
+    )
+    return "\n".join(lines)
