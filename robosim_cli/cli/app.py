@@ -18,6 +18,7 @@ from .dyn import dyn
 from .export import export
 from .fk import fk
 from .joints import joints
+from .path import path
 from .render import render
 from .robots import robots
 from .show import show
@@ -48,7 +49,7 @@ def cli() -> None:
     """robosim: robots as parametric, inheritable frame programs, compiled to URDF."""
 
 
-for _command in (compile, check, show, demo, fk, joints, robots, dyn, export, render, view):
+for _command in (compile, check, show, demo, fk, joints, robots, dyn, export, render, view, path):
     cli.add_command(_command)
 
 
