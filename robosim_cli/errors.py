@@ -177,9 +177,10 @@ def _source_line(pos: Pos) -> str | None:
 
 
 def _located(severity: str, message: str, pos: Pos | None) -> list[str]:
+    message = visible(message)
     if pos is None:
         return [f"{severity}: {message}"]
-    out = [f"{pos}: {severity}: {message}"]
+    out = [f"{visible(str(pos))}: {severity}: {message}"]
     line = _source_line(pos)
     if line is not None:
         start = 0
@@ -188,22 +189,36 @@ def _located(severity: str, message: str, pos: Pos | None) -> list[str]:
             line = ("..." if start else "") + line[start : start + MAX_QUOTED] + "..."
             start -= 3 if start else 0
         before = line[: pos.col - 1 - start]
-        out += [f"  {line}", f"  {_caret_pad(before)}^"]
+        out += [f"  {visible(line)}", f"  {_caret_pad(visible(before))}^"]
     return out
 
 
 MAX_QUOTED = 120
 
 
+def visible(text: str) -> str:
+    """Control characters (an ESC that would recolour the terminal, a carriage return
+    that would overwrite the line) written as \\xNN escapes; tabs stay tabs."""
+    if text.isprintable():
+        return text
+    return "".join(
+        c if c == "\t" or c.isprintable() or ord(c) > 0x9F else f"\\x{ord(c):02x}" for c in text
+    )
+
+
 def _caret_pad(text: str) -> str:
-    """Blank space as wide as `text` on a terminal: tabs stay tabs, wide
-    (CJK) characters take two columns."""
+    """Blank space as wide as `text` on a terminal: tabs stay tabs, wide (CJK)
+    characters take two columns, combining marks none."""
     import unicodedata
 
-    return "".join(
-        "\t" if c == "\t" else "  " if unicodedata.east_asian_width(c) in "WF" else " "
-        for c in text
-    )
+    def width(c: str) -> str:
+        if c == "\t":
+            return "\t"
+        if unicodedata.combining(c):
+            return ""
+        return "  " if unicodedata.east_asian_width(c) in "WF" else " "
+
+    return "".join(width(c) for c in text)
 
 
 def format_diagnostic(d: Diagnostic) -> str:

@@ -86,3 +86,47 @@ def test_a_mimic_follower_outside_its_own_limits_is_refused(tmp_path):
         in (bad.stderr)
     )
     assert_exit(run_cli("fk", urdf, "-j", "d=-30", "--no-limits"), 0)
+
+
+# -- what the reader and the messages make of odd text ---------------------------------
+
+
+def test_a_byte_order_mark_is_not_a_character(tmp_path):
+    path = tmp_path / "bom.lsp"
+    path.write_bytes(b'\xef\xbb\xbf(r (draw (command "box" (0 0 0) (1 1 1))))\n(s x)\n')
+    result = run_cli("check", path)
+    assert_exit(result, 1)  # (s x) is a slot without a list: columns count from the (, not the BOM
+    assert result.stderr.startswith(f"{path}:2:4: error: "), result.stderr
+    path.write_bytes(b'\xef\xbb\xbf(r (draw (command "box" (0 0 0) (1 1 1))))\n')
+    assert_exit(run_cli("check", path), 0)
+
+
+def test_control_characters_are_shown_escaped_and_the_caret_stays_under_its_column(write):
+    path = write('(r (a "\x1b[31m\x07")) )\n')
+    result = run_cli("check", path)
+    assert_exit(result, 1)
+    first, quoted, caret = result.stderr.splitlines()[:3]
+    assert "\x1b" not in result.stderr and "\x07" not in result.stderr
+    assert first.startswith(f"{path}:1:") and quoted == '  (r (a "\\x1b[31m\\x07")) )'
+    assert caret.index("^") == quoted.rindex(")")
+
+
+@pytest.mark.parametrize(
+    "color, rgba",
+    [
+        ("(1 1 1)", (1.0, 1.0, 1.0, 1.0)),  # 0..1 wins when both readings fit
+        ("(255 128 0)", (1.0, 128 / 255, 0.0, 1.0)),
+        ("(0.2 0.4 0.6 0.5)", (0.2, 0.4, 0.6, 0.5)),
+    ],
+)
+def test_colours_are_0_to_1_or_whole_0_to_255(compile_text, color, rgba):
+    robot = compile_text(f'(r (color {color}) (draw (command "box" (0 0 0) (1 1 1))))\n').robot
+    assert robot.links[0].rgba == rgba
+
+
+@pytest.mark.parametrize("color", ["(1 1 1.5)", "(0.5 128 0)", "(256 0 0)", "(1 1 1 2)"])
+def test_an_ambiguous_colour_is_a_located_error(write, color):
+    path = write(f'(r\n  (color {color}) (draw (command "box" (0 0 0) (1 1 1))))\n')
+    result = run_cli("check", path)
+    assert_exit(result, 1)
+    assert result.stderr.startswith(f"{path}:2:10: error: 'color' of 'r' is "), result.stderr

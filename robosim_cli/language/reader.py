@@ -219,7 +219,8 @@ def read_file(path: Path) -> list[Node]:
     except OSError as exc:  # a name the file system refuses (too long, ...)
         raise InputError(f"cannot read this file: {exc.strerror}", Pos.of_file(str(path))) from exc
     try:
-        text = path.read_text(encoding="utf-8")
+        # utf-8-sig: a byte-order mark that some Windows editors write is not a character
+        text = path.read_text(encoding="utf-8-sig")
     except FileNotFoundError as exc:
         raise InputError("no such file", Pos.of_file(str(path))) from exc
     except IsADirectoryError as exc:

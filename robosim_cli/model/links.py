@@ -121,11 +121,25 @@ def link(obj: str, reader: SlotReader, meshes: MeshLoader) -> LinkSpec:
 
 def _rgba(obj: str, c: tuple[float, ...], reader: SlotReader) -> RGBA | None:
     rgb, alpha = c[:3], c[3] if len(c) == 4 else 1.0
-    if any(x > 1 for x in rgb):  # 0..255, as colour pickers give them; alpha stays 0..1
+    shown = " ".join(f"{x:g}" for x in c)
+    if any(x > 1 for x in rgb):
+        # 0..255, as colour pickers give them, only when all three are whole numbers:
+        # (1 1 1.5) is a slip in 0..1, not a near-black in 0..255. Alpha stays 0..1.
+        if not all(float(x).is_integer() and 0 <= x <= 255 for x in rgb):
+            reader.bad(
+                obj,
+                "color",
+                f"'color' of '{obj}' is ({shown}): r g b are either all in 0..1 or all "
+                "whole numbers in 0..255",
+            )
+            return None
         rgb = tuple(x / 255.0 for x in rgb)
     if any(not 0 <= x <= 1 for x in (*rgb, alpha)):
         reader.bad(
-            obj, "color", f"'color' of '{obj}' needs r g b in 0..1 (or 0..255) and alpha in 0..1"
+            obj,
+            "color",
+            f"'color' of '{obj}' is ({shown}): it needs r g b in 0..1 (or whole numbers "
+            "0..255) and alpha in 0..1",
         )
         return None
     return (rgb[0], rgb[1], rgb[2], alpha)
