@@ -158,3 +158,87 @@ def test_an_output_that_is_a_mesh_input_is_refused(tmp_path, monkeypatch):
     exited(result, 1)
     assert "is an input of this command" in result.stderr
     assert (tmp_path / "part.stl").read_bytes() == before
+
+
+# -- file:// names ---------------------------------------------------------------------------
+
+
+def test_an_absolute_file_uri_is_read(tmp_path, monkeypatch):
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    size = (0.1, 0.3, 0.2)
+    box_stl(tmp_path / "abs" / "part.stl", size)
+    path = tmp_path / "robot" / "m.urdf"
+    path.parent.mkdir()
+    uri = f"file://{tmp_path / 'abs' / 'part.stl'}"
+    path.write_text(URDF.replace("package://mypkg/meshes/part.stl", uri))
+    out = tmp_path / "m.glb"
+    exited(run("export", path, "-o", out), 0)
+    np.testing.assert_allclose(bounds_of(out), expected_bounds(size), atol=1e-9)
+
+
+@pytest.mark.parametrize("command", ["export", "render"])
+def test_a_relative_file_uri_is_a_located_error_with_the_fix(tmp_path, monkeypatch, command):
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    box_stl(tmp_path / "robot" / "meshes" / "part.stl", (0.1, 0.1, 0.1))
+    monkeypatch.chdir(tmp_path / "robot")  # where a file:// name read from the cwd would be
+    text = URDF.replace("package://mypkg/meshes/part.stl", "file://meshes/part.stl")
+    path = tmp_path / "robot" / "m.urdf"
+    path.write_text(text)
+    out = tmp_path / ("m.png" if command == "render" else "m.glb")
+    result = run(command, path, "-o", out)
+    exited(result, 1)
+    lines = text.splitlines()
+    line = next(i for i, ln in enumerate(lines, 1) if "file://meshes" in ln)
+    col = lines[line - 1].index("<mesh") + 1
+    err = result.stderr
+    assert f"{path}:{line}:{col}: error: mesh 'file://meshes/part.stl'" in err
+    assert "file:// names an absolute path" in err
+    assert 'filename="meshes/part.stl"' in err  # the fix: a plain relative name
+    assert not out.exists()
+
+
+# -- the crawl for packages below a --package-dir --------------------------------------------
+
+
+def test_the_crawl_is_breadth_first_and_skips_hidden_and_package_folders(urdf, tmp_path):
+    size = (0.2, 0.3, 0.4)
+    ws = tmp_path / "ws"
+    package(ws / ".hidden" / "x", "mypkg", (1.0, 1.0, 1.0))  # hidden: never read
+    package(ws / "other", "otherpkg", (1.0, 1.0, 1.0))
+    package(ws / "other" / "inner", "mypkg", (1.0, 1.0, 1.0))  # inside a package: not read
+    package(ws / "z" / "found", "mypkg", size)
+    out = tmp_path / "m.glb"
+    exited(run("export", urdf, "--package-dir", ws, "-o", out), 0)
+    np.testing.assert_allclose(bounds_of(out), expected_bounds(size), atol=1e-9)
+
+
+def test_the_crawl_is_bounded_and_says_where_it_looked(urdf, tmp_path, monkeypatch):
+    from robosim_cli.kinematics import sources
+
+    monkeypatch.setattr(sources, "MAX_CRAWLED", 12)
+    sources.packages_under.cache_clear()
+    big = tmp_path / "big"
+    for i in range(30):
+        (big / f"d{i:02d}" / "sub").mkdir(parents=True)
+    package(big / "zz", "mypkg", (0.1, 0.1, 0.1))  # past the 12 folders read
+    result = run("export", urdf, "--package-dir", big, "-o", tmp_path / "m.glb")
+    exited(result, 1)
+    err = result.stderr
+    assert f"{big}/mypkg/..." in err and f"{big}/*/mypkg/..." in err
+    assert "stopped after 12 folders" in err and "--package-dir" in err
+    # A package folder one level down is found without the crawl, by its name.
+    box_stl(big / "d05" / "mypkg" / "meshes" / "part.stl", (0.3, 0.1, 0.1))
+    out = tmp_path / "m.glb"
+    exited(run("export", urdf, "--package-dir", big, "-o", out), 0)
+    np.testing.assert_allclose(bounds_of(out), expected_bounds((0.3, 0.1, 0.1)), atol=1e-9)
+    sources.packages_under.cache_clear()
+
+
+def test_the_crawl_goes_no_deeper_than_its_levels(urdf, tmp_path):
+    from robosim_cli.kinematics.sources import PACKAGE_DEPTH
+
+    deep = tmp_path / "deep"
+    package(deep.joinpath(*[f"l{i}" for i in range(PACKAGE_DEPTH + 1)]), "mypkg", (1.0, 1, 1))
+    result = run("export", urdf, "--package-dir", deep, "-o", tmp_path / "m.glb")
+    exited(result, 1)
+    assert f"{PACKAGE_DEPTH} levels" in result.stderr

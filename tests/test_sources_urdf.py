@@ -200,3 +200,270 @@ def test_bundled_robot_refusal_keeps_its_reason_for_the_catalog():
         exited(result, 1)
         assert "No name given for the robot" in result.stderr
         assert re.search(r"ur3\.urdf:\d+:\d+: error: Pinocchio cannot load", result.stderr)
+
+
+# -- floating and planar joints --------------------------------------------------------
+
+INERTIA = '<inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/>'
+MULTI_DOF = f"""<robot name="fp">
+  <link name="world"/>
+  <link name="base">
+    <inertial><mass value="2"/>{INERTIA}</inertial>
+  </link>
+  <link name="cart">
+    <inertial><origin xyz="0.1 0 0"/><mass value="1"/>{INERTIA}</inertial>
+  </link>
+  <link name="arm">
+    <inertial><origin xyz="0 0 0.5"/><mass value="1.5"/>{INERTIA}</inertial>
+  </link>
+  <joint name="free" type="floating"><parent link="world"/><child link="base"/></joint>
+  <joint name="slide" type="planar"><parent link="base"/><child link="cart"/>
+    <axis xyz="0 0 1"/></joint>
+  <joint name="j" type="revolute"><parent link="cart"/><child link="arm"/>
+    <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>
+"""
+
+
+def test_floating_and_planar_joints_are_listed_with_their_coordinates(tmp_path):
+    path = tmp_path / "fp.urdf"
+    path.write_text(MULTI_DOF)
+    model = pin.buildModelFromUrdf(str(path))
+    free, slide = (model.joints[model.getJointId(n)] for n in ("free", "slide"))
+    assert (free.nq, free.nv, slide.nq, slide.nv) == (7, 6, 4, 3)  # the premise
+    result = run("joints", path)
+    exited(result, 0)
+    out = result.stdout
+    assert "other" not in out and "none" not in out
+    (free_line,) = [ln for ln in out.splitlines() if ln.startswith("free")]
+    (slide_line,) = [ln for ln in out.splitlines() if ln.startswith("slide")]
+    assert "floating" in free_line and "nq 7" in free_line and "nv 6" in free_line
+    assert "planar" in slide_line and "nq 4" in slide_line and "nv 3" in slide_line
+    for line in (free_line, slide_line):
+        assert "takes no -j value" in line
+    # The table itself stays the .npy batch columns: only j.
+    assert [ln.split()[0] for ln in out.splitlines()[1:2]] == ["j"]
+    rows = json.loads(run("joints", path, "--format", "json").stdout)
+    assert [r["name"] for r in rows] == ["j"]
+    result = run("fk", path, "-j", "free=1")
+    exited(result, 1)
+    assert "free" in result.stderr and "1-dof" in result.stderr
+
+
+def test_dyn_labels_forces_in_n_and_torques_in_n_m(tmp_path):
+    path = tmp_path / "fp.urdf"
+    path.write_text(MULTI_DOF)
+    result = run("dyn", path, "--format", "json")
+    exited(result, 0)
+    report = json.loads(result.stdout)
+    # Pinocchio's velocity of a free flyer is (linear x y z, angular x y z) and of a
+    # planar joint (linear x y, angular z): forces first, then torques.
+    forces = {"free[0]", "free[1]", "free[2]", "slide[0]", "slide[1]"}
+    expected = {n: "N" if n in forces else "N·m" for n in report["joints"]}
+    assert report["units"]["gravity_torque"] == expected
+    assert expected["j"] == "N·m" and len(expected) == 6 + 3 + 1
+    # Holding the floating base up takes the whole weight, a force along z.
+    total = 2 + 1 + 1.5
+    assert report["gravity_torque"]["free[2]"] == pytest.approx(total * 9.81)
+    model = pin.buildModelFromUrdf(str(path))
+    tau = pin.computeGeneralizedGravity(model, model.createData(), pin.neutral(model))
+    np.testing.assert_allclose(list(report["gravity_torque"].values()), tau, atol=1e-12)
+    table = run("dyn", path).stdout
+    for name, unit in expected.items():
+        (line,) = [ln for ln in table.splitlines() if ln.startswith(f"  {name} ")]
+        assert line.split()[-1] == unit, line  # the gravity table's line, not M's row
+    assert "kg between translational" in table
+
+
+# -- axes -------------------------------------------------------------------------------
+
+ONE_JOINT = f"""<robot name="ax">
+  <link name="a"/>
+  <link name="b"><inertial><origin xyz="0.5 0 0"/><mass value="1"/>{INERTIA}</inertial></link>
+  <joint name="J" type="{{kind}}"><parent link="a"/><child link="b"/>
+    <axis xyz="{{axis}}"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>
+"""
+
+
+@pytest.mark.parametrize("kind", ["revolute", "continuous", "prismatic"])
+@pytest.mark.parametrize("command", ["joints", "fk", "dyn", "export"])
+def test_a_zero_axis_is_a_located_error(tmp_path, kind, command):
+    text = ONE_JOINT.format(kind=kind, axis="0 0 0")
+    path = tmp_path / "ax.urdf"
+    path.write_text(text)
+    pin.buildModelFromUrdf(str(path))  # the premise: Pinocchio takes it silently
+    result = run(command, path, "-o", tmp_path / "out.glb") if command == "export" else None
+    result = result or run(command, path)
+    exited(result, 1)
+    line = line_of(text, "<axis")
+    col = text.splitlines()[line - 1].index("<axis") + 1
+    assert f"{path}:{line}:{col}: error: joint 'J' has a zero axis" in result.stderr
+    assert '<axis xyz="0 0 0"/>' in result.stderr  # the line quoted
+    assert not (tmp_path / "out.glb").exists()
+
+
+@pytest.mark.parametrize(
+    "axis, why",
+    [
+        ("nan 0 1", "not a finite number"),
+        ("0 inf 0", "not a finite number"),
+        ("0 0 -1e999", "not a finite number"),
+        ("1e-200 0 0", "too short"),
+    ],
+)
+def test_axes_that_give_no_direction_are_located_errors(tmp_path, axis, why):
+    text = ONE_JOINT.format(kind="revolute", axis=axis)
+    path = tmp_path / "ax.urdf"
+    path.write_text(text)
+    result = run("fk", path)
+    exited(result, 1)
+    line = line_of(text, "<axis")
+    assert f"{path}:{line}:5: error: joint 'J' has an axis" in result.stderr
+    assert why in result.stderr and f'xyz="{axis}"' in result.stderr
+
+
+def test_the_axis_of_a_fixed_joint_is_not_read(tmp_path):
+    text = ONE_JOINT.format(kind="fixed", axis="0 0 0")
+    path = tmp_path / "ax.urdf"
+    path.write_text(text)
+    exited(run("fk", path), 0)
+
+
+def test_a_bundled_robot_refused_for_its_axis_is_left_out_of_the_catalog(monkeypatch, tmp_path):
+    from robosim_cli.kinematics import catalog, sources
+
+    path = tmp_path / "ax.urdf"
+    path.write_text(ONE_JOINT.format(kind="revolute", axis="0 0 0"))
+    monkeypatch.setattr(sources, "bundled_robots", lambda: {"ax": path})
+    monkeypatch.setattr(catalog, "bundled_robots", lambda: {"ax": path})
+    (entry,) = catalog.catalog()
+    assert entry.problem.startswith("joint 'J' has a zero axis")
+
+
+# -- files that are not UTF-8 --------------------------------------------------------------
+
+
+def test_a_urdf_that_is_not_utf8_is_refused_at_the_first_bad_byte(tmp_path):
+    text = ONE_JOINT.format(kind="revolute", axis="0 0 1")
+    data = text.encode().replace(b'<link name="a"/>', b'<link name="\xe9a"/>')
+    path = tmp_path / "latin.urdf"
+    path.write_bytes(data)
+    line = line_of(text, '<link name="a"/>')
+    col = text.splitlines()[line - 1].index('"a"') + 2
+    for command in ("joints", "fk", "dyn"):
+        result = run(command, path)
+        exited(result, 1)
+        assert f"{path}:{line}:{col}: error: not UTF-8 text: byte 0xe9" in result.stderr
+
+
+def test_a_declared_encoding_is_named(tmp_path):
+    head = '<?xml version="1.0" encoding="ISO-8859-1"?>\n'
+    path = tmp_path / "latin.urdf"
+    path.write_bytes(head.encode() + b'<robot name="r\xe9">\n  <link name="a"/>\n</robot>\n')
+    result = run("joints", path)
+    exited(result, 1)
+    assert f"{path}:2:15: error: not UTF-8 text: byte 0xe9" in result.stderr
+    assert "ISO-8859-1" in result.stderr and "UTF-8" in result.stderr
+
+
+def test_a_batch_csv_that_is_not_utf8_is_refused_at_the_first_bad_byte(tmp_path):
+    path = tmp_path / "r.urdf"
+    path.write_text(ONE_JOINT.format(kind="revolute", axis="0 0 1"))
+    batch = tmp_path / "q.csv"
+    batch.write_bytes(b"\xef\xbb\xbfJ\n10\n2\xb00\n")  # a spreadsheet's BOM, then a degree sign
+    result = run("fk", path, "--batch", batch, "-o", tmp_path / "p.npy")
+    exited(result, 1)
+    assert f"{batch}:3:2: error: not UTF-8 text: byte 0xb0" in result.stderr
+    assert not (tmp_path / "p.npy").exists()
+
+
+# -- mass ------------------------------------------------------------------------------------
+
+MASSLESS = """<robot name="ghost">
+  <link name="a"/>
+  <link name="b"/>
+  <joint name="J" type="revolute"><parent link="a"/><child link="b"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>
+"""
+
+
+def test_a_robot_without_mass_has_no_centre_of_mass(tmp_path):
+    path = tmp_path / "ghost.urdf"
+    path.write_text(MASSLESS)
+    result = run("dyn", path, "--format", "json")
+    exited(result, 0)
+    report = json.loads(result.stdout)
+    assert report["mass"] == 0 and report["com"] is None
+    assert report["moves_no_mass"] == ["J"]
+    table = run("dyn", path)
+    exited(table, 0)
+    (com,) = [ln for ln in table.stdout.splitlines() if ln.startswith("centre of mass")]
+    assert "no mass" in com and "0.000000" not in com
+
+
+def test_a_joint_that_moves_no_mass_is_named(tmp_path):
+    text = MASSLESS.replace(
+        '<link name="a"/>', f'<link name="a"><inertial><mass value="3"/>{INERTIA}</inertial></link>'
+    )
+    path = tmp_path / "half.urdf"
+    path.write_text(text)
+    report = json.loads(run("dyn", path, "--format", "json").stdout)
+    assert report["mass"] == 3 and report["com"] == [0.0, 0.0, 0.0]  # a's own centre
+    assert report["moves_no_mass"] == ["J"]
+    table = run("dyn", path).stdout
+    assert "no mass moves with J" in table
+    report = json.loads(run("dyn", "ur5_robot", "--format", "json").stdout)
+    assert report["moves_no_mass"] == []
+
+
+# -- reversed limits at the home pose -----------------------------------------------------
+
+REVERSED = MASSLESS.replace('lower="-1" upper="1"', 'lower="0.5" upper="-0.5"').replace(
+    '<link name="b"/>',
+    '<link name="b"><visual><geometry><box size="0.1 0.2 0.3"/></geometry></visual></link>',
+)
+
+
+@pytest.mark.parametrize("command", ["fk", "dyn", "export", "render", "joints"])
+def test_reversed_limits_are_said_once_where_home_is_used(tmp_path, command):
+    path = tmp_path / "rev.urdf"
+    path.write_text(REVERSED)
+    args = ["-o", tmp_path / f"out.{'png' if command == 'render' else 'glb'}"]
+    result = run(command, path, *(args if command in ("export", "render") else []))
+    exited(result, 0)
+    line = line_of(REVERSED, "<limit")
+    col = REVERSED.splitlines()[line - 1].index("<limit") + 1
+    head = f"{path}:{line}:{col}: warning: joint 'J' has limits 28.6479 .. -28.6479 deg"
+    assert result.stderr.count(head) == 1, result.stderr
+    assert result.stderr.count("warning:") == 1, result.stderr
+    (warned,) = [ln for ln in result.stderr.splitlines() if ln.startswith(head)]
+    assert "reversed" in warned and "home" in warned and "0 deg" in warned
+    result = run("dyn", path, "-j", "J=0")
+    exited(result, 1)
+    assert "J = 0 deg is outside its limits [28.64788976, -28.64788976]" in result.stderr
+
+
+def test_a_planar_joint_off_the_z_axis_is_warned_at_its_axis(tmp_path):
+    text = MULTI_DOF.replace('<axis xyz="0 0 1"/></joint>', '<axis xyz="1 0 0"/></joint>')
+    path = tmp_path / "fp.urdf"
+    path.write_text(text)
+    # The premise: Pinocchio moves the joint in its frame's x-y plane all the same.
+    model = pin.buildModelFromUrdf(str(path))
+    data = model.createData()
+    q = pin.neutral(model)
+    slide = model.joints[model.getJointId("slide")]
+    q[slide.idx_q : slide.idx_q + 2] = (0.3, 0.4)
+    pin.forwardKinematics(model, data, q)
+    moved = data.oMi[model.getJointId("slide")].translation
+    np.testing.assert_allclose(moved, [0.3, 0.4, 0.0], atol=1e-15)
+    result = run("joints", path)
+    exited(result, 0)
+    line = line_of(text, '<axis xyz="1 0 0"/>')
+    col = text.splitlines()[line - 1].index("<axis") + 1
+    assert f"{path}:{line}:{col}: warning: planar joint 'slide' has axis '1 0 0'" in result.stderr
+    assert "x-y plane" in result.stderr
+    path.write_text(MULTI_DOF)  # axis 0 0 1: the plane Pinocchio uses
+    assert "warning" not in run("joints", path).stderr

@@ -27,12 +27,15 @@ def dyn(source, root, rad, package_dirs, joint_specs, fmt, no_limits):
     """Mass, gravity torques and mass matrix of SOURCE at a pose.
 
     Gravity torque: what each movable joint must apply to hold the pose
-    (Pinocchio's generalized gravity, -9.81 m/s^2 along world z), N·m for
-    revolute joints, N for prismatic ones. Programs get their inertials from
-    their geometry; URDF robots use their own. JSON: {"units", "values",
-    "mass", "com", "joints", "gravity_torque": {NAME: value}, "mass_matrix"};
-    "values" echoes the pose (every 1-dof joint, in its unit), "units" names
-    the unit of each entry.
+    (Pinocchio's generalized gravity, -9.81 m/s^2 along world z), per velocity
+    coordinate: N·m for one that turns (revolute and continuous joints, the
+    rotations of a floating joint, NAME[3..5], or of a planar one, NAME[2]), N
+    for one that slides (prismatic joints, the translations of the others). Programs get their
+    inertials from their geometry; URDF robots use their own; a robot without
+    mass has no centre of mass. JSON: {"units", "values", "mass", "com" (null
+    without mass), "joints", "gravity_torque": {NAME: value}, "mass_matrix",
+    "moves_no_mass": [joints with no mass below them]}; "values" echoes the
+    pose (every 1-dof joint, in its unit), "units" names the unit of each entry.
     """
     from ..kinematics import dyn as dynmod
 

@@ -31,10 +31,19 @@ def joints(source, root, rad, package_dirs, fmt):
     is the joint's unit axis in its own frame; limits are in the unit shown
     (degrees for revolute joints, radians with --rad; metres for prismatic
     ones). Reversed or zero-width limits are shown as they are, with a
-    warning: values outside them are refused unless --no-limits. JSON: a list
-    of {"name", "type", "axis", "limits", "unit", "limits_problem"}.
+    warning: values outside them are refused unless --no-limits. Joints of
+    several coordinates (floating, planar) take no value: they are listed after
+    the table with their coordinates (nq positions, nv velocities). JSON: a list
+    of {"name", "type", "axis", "limits", "unit", "limits_problem"}, the batch
+    columns only.
     """
-    from ..kinematics.joint_list import joints_rows, limit_warnings, render_joints
+    from ..kinematics.joint_list import (
+        joints_rows,
+        limit_warnings,
+        multi_dof_rows,
+        render_joints,
+        render_multi_dof,
+    )
 
     src, kin = load(source, root, package_dirs)
     degrees = not rad
@@ -46,3 +55,5 @@ def joints(source, root, rad, package_dirs, fmt):
     click.echo(render_joints(rows))
     for name in kin.mimics:
         click.echo(f"mimic: {kin.mimic_text(name)} (follows, takes no value)")
+    for line in render_multi_dof(multi_dof_rows(kin)):
+        click.echo(line)

@@ -35,35 +35,51 @@ def dynamics_report(
         "values": kin.user_values(q, degrees, given),
         "gravity": [float(g) for g in GRAVITY],
         "mass": mass,
-        "com": [float(c) for c in com],
+        "com": None if com is None else [float(c) for c in com],
         "joints": names,
         "gravity_torque": {n: float(t) for n, t in zip(names, tau)},
         "mass_matrix": [[float(v) for v in row] for row in mass_matrix],
+        "moves_no_mass": moves_no_mass(kin),
     }
 
 
-def total_mass_and_com(kin: Kinematics, q: np.ndarray) -> tuple[float, np.ndarray]:
+def total_mass_and_com(kin: Kinematics, q: np.ndarray) -> tuple[float, np.ndarray | None]:
     """Every link's mass, the fixed base's too (Pinocchio keeps it on the universe
-    joint, which computeTotalMass and centerOfMass leave out)."""
+    joint, which computeTotalMass and centerOfMass leave out), and their centre;
+    None for a robot without mass, which has no centre."""
     model, data = kin.model, kin.data
     pin.forwardKinematics(model, data, q)
     masses = np.array([model.inertias[i].mass for i in range(model.njoints)])
     centres = np.array([data.oMi[i].act(model.inertias[i].lever) for i in range(model.njoints)])
     mass = float(masses.sum())
-    return mass, (masses @ centres) / mass if mass > 0 else np.zeros(3)
+    return mass, (masses @ centres) / mass if mass > 0 else None
+
+
+def moves_no_mass(kin: Kinematics) -> list[str]:
+    """The joints that move no mass: nothing below them has any (URDF links without
+    <inertial>), so their gravity torque and their row of M(q) are 0."""
+    model = kin.model
+    return [
+        j.name
+        for j in kin.joints
+        if sum(model.inertias[k].mass for k in model.subtrees[model.getJointId(j.name)]) == 0
+    ]
 
 
 def units(kin: Kinematics) -> dict[str, str]:
-    """The unit of each generalized force: N for prismatic joints, N·m otherwise."""
-    unit = [""] * kin.model.nv
-    for j in kin.joints:
-        unit[j.idx_v : j.idx_v + j.nv] = ["N" if j.kind == "prismatic" else "N·m"] * j.nv
+    """The unit of each generalized force: a torque (N·m) for a coordinate that
+    turns (revolute and continuous joints, the rotations of floating and planar
+    ones), a force (N) for one that slides (prismatic joints, their translations)."""
+    from .joint_list import velocity_kinds
+
+    unit = ["N·m" if k == "rotation" else "N" for k in velocity_kinds(kin)]
     return dict(zip(kin.velocity_names(), unit))
 
 
 MASS_MATRIX_UNITS = (
-    "kg·m² between revolute joints, kg·m between a revolute and a prismatic one, "
-    "kg between prismatic joints"
+    "kg·m² between rotational coordinates (revolute, continuous), kg between "
+    "translational ones (prismatic; a floating or planar joint's x y z), kg·m between "
+    "one of each"
 )
 
 
@@ -72,7 +88,7 @@ def report_units(kin: Kinematics, degrees: bool) -> dict:
     return {
         "values": {j.name: j.unit(degrees) for j in kin.joints if j.kind != "other"},
         "mass": "kg",
-        "com": "m (world)",
+        "com": "m (world); null for a robot without mass",
         "gravity": "m/s² (world)",
         "gravity_torque": units(kin),
         "mass_matrix": MASS_MATRIX_UNITS,
@@ -80,12 +96,20 @@ def report_units(kin: Kinematics, degrees: bool) -> dict:
 
 
 def render_table(report: dict, kin: Kinematics) -> str:
-    x, y, z = (fixed_decimals(c, 6) for c in report["com"])
-    lines = [
-        f"mass            {report['mass']:.6g} kg",
-        f"centre of mass  {x} {y} {z} m (world)",
+    if report["com"] is None:
+        com = "none: the robot has no mass (no link has an <inertial> mass)"
+    else:
+        com = " ".join(fixed_decimals(c, 6) for c in report["com"]) + " m (world)"
+    lines = [f"mass            {report['mass']:.6g} kg", f"centre of mass  {com}"]
+    if report["moves_no_mass"] and report["com"] is not None:
+        lines.append(
+            f"no mass moves with {', '.join(report['moves_no_mass'])}: no link below "
+            "has any, so the gravity torque and row of M(q) are 0"
+        )
+    lines += [
         "",
-        "gravity torque (what each joint applies to hold the pose; gravity -9.81 m/s^2 along z)",
+        "gravity torque (what each joint applies to hold the pose, N·m to turn, N to "
+        "slide; gravity -9.81 m/s^2 along z)",
     ]
     unit = units(kin)
     names = report["joints"]

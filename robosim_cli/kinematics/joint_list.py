@@ -5,6 +5,9 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 
+import numpy as np
+import pinocchio as pin
+
 from ..errors import Diagnostic, Pos
 from ..numbers import clean
 from .layer import Kinematics
@@ -53,6 +56,82 @@ def render_joints(rows: list[dict]) -> str:
     for name, kind, axis, lim, unit in cells:
         out.append(f"{name:<{w}}  {kind:<10}  {axis:<{aw}}  {lim:<{lw}}  {unit}")
     return "\n".join(out)
+
+
+# Pinocchio's joint models that URDF (and programs) can give, by URDF's name.
+MULTI_DOF_KINDS = {
+    "JointModelFreeFlyer": "floating",
+    "JointModelPlanar": "planar",
+    "JointModelSpherical": "spherical",
+    "JointModelSphericalZYX": "spherical",
+    "JointModelTranslation": "translation",
+}
+# What the position coordinates (q) of these joints are, as Pinocchio orders them.
+POSITION_COORDINATES = {
+    "floating": "x y z in m, a unit quaternion qx qy qz qw",
+    "planar": "x y in m in the joint frame's x-y plane, an angle about z as cos sin",
+}
+
+
+def velocity_kinds(kin: Kinematics) -> list[str]:
+    """'translation' or 'rotation' for each velocity coordinate (nv), from the
+    joint's motion subspace: a coordinate that turns the child is a rotation (its
+    generalized force is a torque, N·m), one that only moves it a translation (a
+    force, N). A floating joint has 3 of each (x y z, then about x y z), a planar
+    joint 2 translations and 1 rotation."""
+    model = kin.model
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    kinds = ["translation"] * model.nv
+    for jid in range(1, model.njoints):
+        j = model.joints[jid]
+        motion = np.asarray(data.joints[jid].S, float).reshape(6, -1)
+        for k in range(j.nv):
+            if np.any(motion[3:, k] != 0):
+                kinds[j.idx_v + k] = "rotation"
+    return kinds
+
+
+def multi_dof_rows(kin: Kinematics) -> list[dict]:
+    """The joints of several coordinates (floating, planar...), which take no
+    --joint value and stay at home: their kind, nq, nv, and what the
+    coordinates are."""
+    kinds = velocity_kinds(kin)
+    rows = []
+    for j in kin.joints:
+        if j.kind != "other":
+            continue
+        shortname = kin.model.joints[kin.model.getJointId(j.name)].shortname()
+        kind = MULTI_DOF_KINDS.get(shortname, shortname.removeprefix("JointModel").lower())
+        own = kinds[j.idx_v : j.idx_v + j.nv]
+        moves = [
+            f"{n} {what}{'s' if n != 1 else ''}"
+            for what in ("translation", "rotation")
+            if (n := own.count(what))
+        ]
+        rows.append(
+            {
+                "name": j.name,
+                "type": kind,
+                "nq": j.nq,
+                "nv": j.nv,
+                "position": POSITION_COORDINATES.get(kind),
+                "velocity": ", ".join(moves),
+            }
+        )
+    return rows
+
+
+def render_multi_dof(rows: list[dict]) -> list[str]:
+    """A line for each joint of several coordinates, after the table."""
+    out = []
+    for r in rows:
+        q = f"nq {r['nq']}" + (f" ({r['position']})" if r["position"] else "")
+        out.append(
+            f"{r['name']}: {r['type']} joint, {q}, nv {r['nv']} ({r['velocity']}); "
+            "takes no -j value, stays at home"
+        )
+    return out
 
 
 def limit_warnings(kin: Kinematics, src: RobotSource, degrees: bool) -> list[Diagnostic]:

@@ -460,12 +460,12 @@ def build_model(source: RobotSource, warnings: list[Diagnostic] | None = None) -
         reason = "; ".join(s for _, s in sentences) or str(failure)
         raise UrdfRefusedError(source.name, reason, diags) from failure
     if warnings is not None:
-        from .urdf_diagnostics import located_groups, reversed_limit_warnings
+        from .urdf_diagnostics import load_warnings, located_groups
 
         if sentences:
             warnings.extend(located_groups(located, sentences, "warning"))
         if own:
-            warnings.extend(reversed_limit_warnings(located))
+            warnings.extend(load_warnings(located))
     return model
 
 

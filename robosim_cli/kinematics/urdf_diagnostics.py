@@ -319,3 +319,37 @@ def reversed_limit_warnings(source: UrdfText) -> list[Diagnostic]:
         return []
     where = _Where(source)
     return [_at(where, k, "limit", message, "warning") for k, message in found]
+
+
+def planar_axis_warnings(source: UrdfText) -> list[Diagnostic]:
+    """A warning at the <axis> of each planar joint whose axis (the plane's normal
+    in URDF) is not +z: Pinocchio's planar joint always moves in the x-y plane of
+    the joint frame, so such a joint moves in another plane than the URDF says."""
+    found = []
+    for k, joint, axis in _joint_children(source, "axis"):
+        if joint.get("type") != "planar":
+            continue
+        try:
+            xyz = [float(v) for v in axis.get("xyz", "1 0 0").split()]
+        except ValueError:
+            continue
+        if len(xyz) == 3 and xyz[0] == xyz[1] == 0 and xyz[2] > 0:
+            continue
+        found.append(
+            (
+                k,
+                f"planar joint '{joint.get('name', '')}' has axis {axis.get('xyz')!r}: "
+                "Pinocchio (and so robosim) moves a planar joint in the x-y plane of its "
+                'frame whatever its axis; for another plane, give it xyz="0 0 1" and turn '
+                "the joint's <origin> so that its z is the plane's normal",
+            )
+        )
+    if not found:
+        return []
+    where = _Where(source)
+    return [_at(where, k, "axis", message, "warning") for k, message in found]
+
+
+def load_warnings(source: UrdfText) -> list[Diagnostic]:
+    """robosim's own warnings about a URDF that loads, said once by every command."""
+    return reversed_limit_warnings(source) + planar_axis_warnings(source)
