@@ -8,6 +8,7 @@ import json
 import math
 import os
 import re
+import struct
 
 import pytest
 from conftest import assert_exit, run_cli
@@ -130,3 +131,26 @@ def test_an_ambiguous_colour_is_a_located_error(write, color):
     result = run_cli("check", path)
     assert_exit(result, 1)
     assert result.stderr.startswith(f"{path}:2:10: error: 'color' of 'r' is "), result.stderr
+
+
+def _binary_stl(triangles) -> bytes:
+    data = b"\0" * 80 + struct.pack("<I", len(triangles))
+    for tri in triangles:
+        data += struct.pack("<3f", 0, 0, 0) + b"".join(struct.pack("<3f", *v) for v in tri)
+        data += b"\0\0"
+    return data
+
+
+def test_a_mesh_with_a_nan_vertex_is_refused_not_trimmed(write, tmp_path):
+    tetra = [((0, 0, 0), (1, 0, 0), (0, 1, 0)), ((0, 0, 0), (1, 0, 0), (0, 0, 1))]
+    tetra += [((0, 0, 0), (0, 1, 0), (0, 0, 1)), ((1, 0, 0), (0, 1, 0), (0, 0, 1))]
+    (tmp_path / "ok.stl").write_bytes(_binary_stl(tetra))
+    nan = [*tetra[:3], ((1, 0, 0), (0, 1, 0), (math.nan, 0, 1))]
+    (tmp_path / "nan.stl").write_bytes(_binary_stl(nan))
+    path = write('(r (draw (mesh "nan.stl")))\n')
+    result = run_cli("check", path)
+    assert_exit(result, 1)
+    assert result.stderr.startswith(f"{path}:1:10: error: cannot read mesh ")
+    assert "1 of its 12 vertices are not finite" in result.stderr
+    good = write('(r (draw (mesh "ok.stl")))\n', "good.lsp")
+    assert_exit(run_cli("check", good), 0)

@@ -90,7 +90,9 @@ def _load_mesh_file(path: Path) -> list[Shape]:
     if path.suffix.lower() == ".stl":
         _check_stl(path)
     try:
-        loaded = trimesh.load(path)  # merges duplicate vertices: STL files repeat them per face
+        # process=False: trimesh would drop NaN and infinite vertices silently; they are
+        # refused below, then duplicate vertices merged (STL files repeat them per face).
+        loaded = trimesh.load(path, process=False)
     except (*_PARSE_ERRORS, struct.error, *_foreign_errors()) as exc:  # type: ignore[misc]
         raise InputError(f"cannot read mesh {path}: not a valid {path.suffix} file") from exc
     if isinstance(loaded, trimesh.Scene):
@@ -117,9 +119,25 @@ def _load_mesh_file(path: Path) -> list[Shape]:
             raise InputError(f"cannot read mesh {path}: a face refers to a vertex it lacks")
     if not parts:
         raise InputError(f"cannot read mesh {path}: it holds no triangles")
-    if not all(np.all(np.isfinite(p.vertices)) for p in parts):
-        raise InputError(f"cannot read mesh {path}: it has vertices that are not finite")
-    return parts
+    for k, p in enumerate(parts):
+        bad = ~np.isfinite(p.vertices).all(axis=1)
+        if bad.any():
+            raise InputError(
+                f"cannot read mesh {path}: {int(bad.sum())} of its {len(p.vertices)} vertices "
+                f"are not finite (the first: vertex {int(np.argmax(bad))}"
+                + (f" of part {k + 1})" if len(parts) > 1 else ")")
+            )
+    return [_merged(p) for p in parts]
+
+
+def _merged(part: Shape) -> Shape:
+    """Duplicate vertices merged (what trimesh's processing does on load)."""
+    import trimesh
+
+    mesh = trimesh.Trimesh(part.vertices, part.faces, process=True)
+    return Shape(
+        np.asarray(mesh.vertices, float), np.asarray(mesh.faces, np.int64), None, part.rgba
+    )
 
 
 def _mesh_colour(mesh) -> RGBA:
