@@ -97,7 +97,7 @@ def report_units(kin: Kinematics, degrees: bool) -> dict:
 
 def render_table(report: dict, kin: Kinematics) -> str:
     if report["com"] is None:
-        com = "none: the robot has no mass (no link has an <inertial> mass)"
+        com = "none: the robot has no mass (no link has any)"
     else:
         com = " ".join(fixed_decimals(c, 6) for c in report["com"]) + " m (world)"
     lines = [f"mass            {report['mass']:.6g} kg", f"centre of mass  {com}"]

@@ -311,16 +311,21 @@ def _is_dir(entry: os.DirEntry[str]) -> bool:
 def _named_one_level_down(folder: Path, name: str, rest: str) -> Path | None:
     """DIR/*/NAME/REST: a package folder called NAME one level below DIR (a
     ROS_PACKAGE_PATH of a workspace's src/ with repositories in it)."""
-    try:
-        with os.scandir(folder) as it:
-            subs = sorted(e.name for e in it if not e.name.startswith(".") and _is_dir(e))
-    except OSError:
-        return None
-    for sub in subs:
+    for sub in _subfolders(folder):
         candidate = folder / sub / name / rest
         if candidate.is_file():
             return candidate
     return None
+
+
+@lru_cache(maxsize=64)
+def _subfolders(folder: Path) -> tuple[str, ...]:
+    """The folder's subfolders that are not hidden, sorted (read once per run)."""
+    try:
+        with os.scandir(folder) as it:
+            return tuple(sorted(e.name for e in it if not e.name.startswith(".") and _is_dir(e)))
+    except OSError:
+        return ()
 
 
 def package_file(uri: str, src: RobotSource) -> Path | None:
