@@ -462,9 +462,7 @@ def _summary(kin, motion, settings, report, scene, degrees: bool) -> str:
     lines = [f"{'waypoint':<{w}}  {'sample':>6}  {'t (s)':>9}"]
     for label, sample, t in rows:
         lines.append(f"{label:<{w}}  {sample:>6}  {t:>9.4f}")
-    checked = (
-        f"{scene.pair_count} collision pair(s)" if scene.pair_count else "no collision geometry"
-    )
+    checked = f"{scene.geometry.ngeoms} collision object(s), {scene.pair_count} pair(s) checked"
     verdict = (
         "every check passed"
         if report.ok

@@ -213,7 +213,13 @@ def collision_objects(
     import coal
 
     loader = coal.CachedMeshLoader()
-    generated = dict(src.compiled.urdf.files) if src.compiled is not None else {}
+    # A program's generated meshes (cones) by the file they would be: the URDF names
+    # them relative to the program's folder.
+    generated = (
+        {Path(k).resolve(): v for k, v in src.compiled.urdf.files.items()}
+        if src.compiled is not None
+        else {}
+    )
     out: list[_Object] = []
     with tempfile.TemporaryDirectory(prefix="robosim-collision-") as tmp:
         for link in urdf_root(src.urdf_text).iter("link"):
@@ -285,9 +291,10 @@ def _geometry(
     if len(scale) != 3:
         scale = [1.0, 1.0, 1.0]
     path = find_mesh(filename)
-    if path is None and Path(filename) in generated:  # a program's cone, only in memory
+    made = generated.get((src.base_dir / filename).resolve()) if generated else None
+    if path is None and made is not None:  # a program's cone, only in memory
         path = tmp / f"generated_{len(list(tmp.iterdir()))}.stl"
-        path.write_bytes(generated[Path(filename)])
+        path.write_bytes(made)
     if path is None:
         return None, filename
     try:

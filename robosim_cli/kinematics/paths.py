@@ -535,14 +535,12 @@ def check_deviation(
     if not bad:
         return None
     time, k, d = bad[0]
-    seg = motion.segment_of(k)
-    label = seg.waypoint.label if seg is not None else "the start"
     where = "halfway to this sample" if time != motion.t[k] else "at this sample"
     first = Violation(
         time,
         k,
         "deviation",
-        f"frame '{motion.frame}' is {d:.4g} m from the straight line to {label} {where} "
+        f"frame '{motion.frame}' is {d:.4g} m from the straight line {where} "
         f"(--tolerance {settings.tolerance:.4g} m)",
     )
     return first, len(bad)
