@@ -154,3 +154,46 @@ def test_a_mesh_with_a_nan_vertex_is_refused_not_trimmed(write, tmp_path):
     assert "1 of its 12 vertices are not finite" in result.stderr
     good = write('(r (draw (mesh "ok.stl")))\n', "good.lsp")
     assert_exit(run_cli("check", good), 0)
+
+
+def test_render_pose_warnings_name_pose(tmp_path):
+    result = run_cli(
+        "render", "robots/paper_robot.lsp", "--pose", "arm1=0.5", "-o", tmp_path / "p.png"
+    )
+    assert_exit(result, 0)
+    assert "warning: --pose arm1=0.5: robosim reads angles in degrees" in result.stderr
+    assert "--joint" not in result.stderr
+
+
+def test_a_chosen_root_leaves_the_rest_out_without_warnings():
+    result = run_cli("check", "robots/paper_robot.lsp", "--root", "arm2")
+    assert_exit(result, 0)
+    assert "warning" not in result.stderr
+    assert result.stderr.strip().endswith("ok, 4 links, 3 joints (1 fixed, 2 revolute)")
+
+
+def test_show_takes_the_program_of_the_current_folder(tmp_path, monkeypatch):
+    (tmp_path / "robot.lsp").write_text(open("robots/paper_robot.lsp").read())
+    whole = run_cli("show", "robots/paper_robot.lsp", "arm4", "draw")
+    monkeypatch.chdir(tmp_path)
+    result = run_cli("show", "arm4", "draw")
+    assert_exit(result, 0)
+    assert "note: using robot.lsp (the one program in the current folder)" in result.stderr
+    # the same report, but for the file's name
+    assert result.stdout == whole.stdout.replace("robots/paper_robot.lsp", "robot.lsp")
+    missing = run_cli("show", "robot.lsp")
+    assert_exit(missing, 2)
+    assert "Missing argument 'OBJECT'" in missing.stderr
+
+
+def test_a_batch_header_names_its_bad_joint_at_its_column(tmp_path):
+    csv = tmp_path / "q.csv"
+    csv.write_text("arm1, nosuch\n1,2\n")
+    result = run_cli("fk", "robots/paper_robot.lsp", "--batch", csv, "-o", tmp_path / "o.csv")
+    assert_exit(result, 1)
+    assert result.stderr.startswith(f"{csv}:1:7: error: unknown joint 'nosuch'")
+    csv.write_text("")
+    result = run_cli("fk", "robots/paper_robot.lsp", "--batch", csv, "-o", tmp_path / "o.csv")
+    assert_exit(result, 1)
+    assert result.stderr.startswith(f"{csv}: error: empty batch file")
+    assert not (tmp_path / "o.csv").exists()

@@ -27,12 +27,6 @@ if TYPE_CHECKING:
     from ..kinematics.sources import RobotSource
 
 
-def program_argument(f):
-    # Existence is checked by the reader, so a missing file is bad input (exit 1)
-    # like every other command's SOURCE, not a usage error.
-    return click.argument("file", type=click.Path(path_type=Path))(f)
-
-
 def optional_program_argument(f):
     """FILE, or without it the program of the current folder (see default_program)."""
 

@@ -84,7 +84,8 @@ def render(
     degrees = not rad
     base = joint_values(kin, joint_specs)
     poses = [(None, joint_values(kin, (spec,))) for spec in pose_specs] or [(None, {})]
-    warn_if_radians(kin, [*base.items(), *(kv for _, p in poses for kv in p.items())], degrees)
+    warn_if_radians(kin, base, degrees)
+    warn_if_radians(kin, [kv for _, p in poses for kv in p.items()], degrees, "--pose")
     refuse_inputs([output], source_inputs(src))
     rows = figure_rows(src, kin, base, poses, degrees, not no_limits, sections, part, from_, warn)
     render_figure(rows, output, labels=labels, title=src.name)

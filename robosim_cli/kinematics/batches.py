@@ -65,20 +65,31 @@ def _read_csv(path: Path, kin: Kinematics):
 
         raise CompileError([_not_utf8(path, exc)]) from exc
     except OSError as exc:
-        raise InputError(f"cannot read {path}: {exc}") from exc
+        raise InputError(
+            f"cannot read this file: {exc.strerror or exc}", Pos.of_file(str(path))
+        ) from exc
     remember_source(str(path), text)
     rows = list(csv.reader(io.StringIO(text)))
     lines = [i + 1 for i, r in enumerate(rows) if any(c.strip() for c in r)]
     rows = [r for r in rows if any(c.strip() for c in r)]
     if not rows:
-        raise InputError(f"{path}: empty batch file (expected a header row of joint names)")
+        raise InputError(
+            "empty batch file (expected a header row of joint names)", Pos.of_file(str(path))
+        )
     header = [c.strip() for c in rows[0]]
     twice = sorted({n for n in header if header.count(n) > 1})
     if twice:
         raise CompileError(
             [error(f"joint '{twice[0]}' is named twice in the header", Pos(str(path), lines[0], 1))]
         )
-    columns = [kin.joint(name) for name in header]
+    columns = []
+    for k, name in enumerate(header):
+        try:
+            columns.append(kin.joint(name))
+        except InputError as exc:  # an unknown, fixed or mimic joint: at its header cell
+            raw = rows[0][k]
+            col = sum(len(x) + 1 for x in rows[0][:k]) + 1 + len(raw) - len(raw.lstrip())
+            raise CompileError([error(exc.message, Pos(str(path), lines[0], col))]) from exc
     values = np.empty((len(rows) - 1, len(columns)))
     for r, (row, line) in enumerate(zip(rows[1:], lines[1:])):
         if len(row) != len(columns):

@@ -78,7 +78,8 @@ def build_robot(
         else:
             joints.append(joint(obj, tree.parent_of[obj], reader))
         links.append(this)
-    _warn_unlinked(objects, set(tree.order), reader)
+    if root is None:  # with --root, the objects outside the chosen subtree are left out on purpose
+        _warn_unlinked(objects, set(tree.order), reader)
     # Mimics name other joints of the tree, so they are read once all joints are known.
     movable = {j.name: j.type for j in joints if j.movable}
     for k, j in enumerate(joints):
