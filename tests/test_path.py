@@ -335,6 +335,19 @@ def test_parent_and_child_links_are_not_checked(tmp_path):
     assert "every check passed" in result.stdout
 
 
+def test_pairs_touching_at_home_are_left_out_and_said(tmp_path):
+    """base's ball grown to radius 2 holds link2's ball at home (1.9 away): the pair
+    is not checked, and a note names it."""
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(ARM_URDF.replace('<sphere radius="0.1"/>', '<sphere radius="2"/>', 1))
+    result = run("path", urdf, "--frame", "link2", "--via-joints", "j2=180", "--check")
+    assert_exit(result, 0)
+    assert (
+        "note: 1 link pair(s) already touch at home and are not checked for "
+        "self-collision: base/link2"
+    ) in result.stderr
+
+
 # An obstacle box 0.2 wide whose near face is the plane x = 0.1, for y from 1.8 to
 # 2.0: link2's ball (centre 1.9 from the origin when j2 = 0) first touches that
 # face when its centre is at x = 0.2, at j1 = acos(0.2 / 1.9).

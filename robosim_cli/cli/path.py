@@ -225,6 +225,13 @@ def path(
     warn_if_radians(kin, start, degrees)
     q_start = kin.configuration(start, degrees, limits=False)
     waypoints = _waypoints(kin, parsed, degrees)
+    free = [wp.label for wp in waypoints if wp.cartesian and wp.rotation is None]
+    if free:
+        shown = ", ".join(free[:3]) + (f" and {len(free) - 3} more" if len(free) > 3 else "")
+        note(
+            f"{shown}: no roll pitch yaw given, so the frame's orientation is free on the "
+            "way there (position-only IK)"
+        )
     settings = paths.default_settings(
         kin,
         step,

@@ -18,9 +18,11 @@ pairs in an SRDF:
   as one: their relative pose never changes), nor on bodies one joint apart
   (parent and child links, which touch at their joint by design);
 - never a pair that already touches at home (Pinocchio's neutral
-  configuration): URDF collision meshes often overlap at rest where two links
-  nest, and such a pair would be reported at every sample. The pairs left out
-  this way are listed (`home_pairs`) and the command says how many.
+  configuration, brought within the joint limits where it lies outside them):
+  URDF collision meshes often overlap at rest where two links nest (panda's
+  fingers, its link5 and link7), and such a pair would be reported at every
+  sample. The pairs left out this way are listed (`home_pairs`) and the command
+  says which.
 
 Obstacles (`--world scene.lsp|scene.urdf`): the world's collision geometry at
 its home pose, placed in the robot's world frame (the world's root at the
@@ -132,8 +134,7 @@ class CollisionScene:
         for a, b in self.self_pairs:
             probe.addCollisionPair(pin.CollisionPair(a, b))
         data = pin.GeometryData(probe)
-        q = pin.neutral(model)
-        self.kin.apply_mimics(q[None, :])
+        q = home(self.kin)
         pin.computeCollisions(model, model.createData(), probe, data, q, False)
         kept = []
         for k, (a, b) in enumerate(self.self_pairs):
@@ -170,6 +171,17 @@ class CollisionScene:
                 )
                 break  # the world pairs come last: nothing more to find
         return out
+
+
+def home(kin: Kinematics) -> np.ndarray:
+    """Pinocchio's neutral configuration, each joint whose limits exclude it brought
+    to the nearest limit (kinova's home lies outside them), mimics applied."""
+    q = pin.neutral(kin.model)
+    for j in kin.joints:
+        if j.lower is not None and j.upper is not None and j.lower <= j.upper:
+            q[j.idx_q] = min(max(q[j.idx_q], j.lower), j.upper)
+    kin.apply_mimics(q[None, :])
+    return q
 
 
 # -- building the objects --------------------------------------------------------------
