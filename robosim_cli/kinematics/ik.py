@@ -1,7 +1,7 @@
 """Inverse kinematics: joint values that put one frame at a target pose.
 
-`IkSolver(kin, frame_id).solve(target, q_seed)` runs a Levenberg-Marquardt
-(damped least-squares) loop on Pinocchio's frame Jacobian:
+`IkSolver(kin, frame_id).solve(target, q_seed)` runs a damped least-squares
+(Levenberg-Marquardt) loop on Pinocchio's frame Jacobian:
 
 - Unknowns: the settable joints (revolute, continuous, prismatic, not mimics)
   that move the frame: those on its chain, and the drivers of mimic joints on
@@ -9,24 +9,28 @@
   (Pinocchio's q holds its cos and sin). A mimic joint on the chain adds its
   Jacobian column, times its multiplier, to its driver's (the chain rule), and
   q's mimics are set with `Kinematics.apply_mimics`.
-- Error: the 6-vector log6(oMf^-1 * target) in the frame (LOCAL), whose
-  Jacobian is -Jlog6(err^-1) . J_local; position only: p_target - p(q) with the rows
-  0..2 of the LOCAL_WORLD_ALIGNED Jacobian.
-- Step: dx = J^T (J J^T + lambda I)^-1 e, lambda = mu * |e|^2 + LAMBDA_MIN; a
-  step is kept when it lowers |e| (mu shrinks), refused otherwise (mu grows).
-  After each step every unknown is clamped into its limits (a mimic's limits
-  bound its driver too).
-- Restarts: when the error stalls (mu runs away, or the last STALL_WINDOW kept
-  steps lowered |e| by less than STALL_GAIN), the loop starts again from a
-  random configuration within the limits, as TRAC-IK's KDL-RR does. The best
-  configuration seen over all starts is returned.
+- Error: the 6-vector log6(oMf^-1 * target) in the frame, with the frame's
+  LOCAL Jacobian; position only: p_target - p(q) with the rows 0..2 of the
+  LOCAL_WORLD_ALIGNED Jacobian.
+- Step: dx = J^T (J J^T + lambda I)^-1 e (or its n x n form), with Sugihara's
+  damping lambda = DAMPING_WEIGHT * |e|^2 + DAMPING_FLOOR (large far from the
+  target, vanishing near it, so the last steps are Gauss-Newton's), at most
+  STEP_MAX long. After each step the unknowns are put back into their limits
+  (a mimic's limits bound its driver too): a revolute joint whose range spans
+  a whole turn turns the other way round; a joint at a limit that the step
+  pushes outwards is held there and the step is solved again without it
+  (clamping alone would crawl along the limit); anything else is clamped.
+- Restarts: when the error stalls (the last STALL_WINDOW steps lowered |e| by
+  less than STALL_GAIN, or one start took START_ITERATIONS steps), the loop
+  starts again from a random configuration within the limits, as TRAC-IK's
+  KDL-RR does. The best configuration seen over all starts is returned.
 
 Deterministic: the restarts draw from np.random.default_rng seeded from the
 solver's `seed`, the target and the seed configuration (their bytes), so one
 call gives the same result whenever and however often it is made, alone or in
-a batch. `max_iterations` (over all starts) and `max_restarts` bound the work;
-`time_limit` (seconds, wall clock) is for benchmarks only, since it makes the
-result depend on the machine's speed.
+a batch. `max_iterations` (steps over all starts) and `max_restarts` bound the
+work; `time_limit` (seconds by `clock`, wall time unless told) is for
+benchmarks only, since it makes the result depend on the machine's speed.
 
 Units: SI inside (radians, the robot's length unit); tolerances in length
 units and radians.
@@ -34,8 +38,10 @@ units and radians.
 
 from __future__ import annotations
 
+import hashlib
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,14 +49,35 @@ import pinocchio as pin
 
 from .layer import JointInfo, Kinematics
 
-LAMBDA_MIN = 1e-9  # the smallest damping: keeps J J^T + lambda I invertible
-MU_START = 1e-3  # lambda = mu * |e|^2 + LAMBDA_MIN at the first step
-MU_MIN = 1e-8
-STEP_MAX = 1.0  # radians or length units: the longest step of one joint
-MAX_REJECTS = 5  # refused steps in a row: the loop is stuck, restart
-STALL_WINDOW = 3  # kept steps over which the error must fall...
+DAMPING_WEIGHT = 0.1  # lambda = DAMPING_WEIGHT * |e|^2 + DAMPING_FLOOR
+DAMPING_FLOOR = 1e-9
+STEP_MAX = 1.0  # the longest step (norm over the unknowns, radians and length units)
+STALL_WINDOW = 3  # steps over which the error must fall...
 STALL_GAIN = 0.1  # ...by at least this fraction, or the loop restarts
+START_ITERATIONS = 50  # steps of one start at most
 UNBOUNDED_SPAN = math.pi  # restarts of a joint without limits: seed +- this
+TURN = 2 * math.pi
+RESTART_CANDIDATES = 1
+
+_joint_jacobians = pin.computeJointJacobians
+_frame_placement = pin.updateFramePlacement
+_frame_jacobian = pin.getFrameJacobian
+_log6 = pin.log6
+_LOCAL, _WORLD_ALIGNED = pin.ReferenceFrame.LOCAL, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+def _lapack_solve():
+    """numpy's LAPACK solve without np.linalg.solve's checks, which cost five times
+    the 6 x 6 solve itself (a damped system is never singular); np.linalg.solve
+    where the private gufunc is missing."""
+    try:
+        from numpy.linalg import _umath_linalg  # type: ignore[attr-defined]
+    except ImportError:
+        return np.linalg.solve
+    return getattr(_umath_linalg, "solve1", np.linalg.solve)
+
+
+_solve = _lapack_solve()
 
 
 @dataclass(frozen=True)
@@ -85,6 +112,7 @@ class IkSolver:
         max_restarts: int = 100,
         time_limit: float | None = None,
         seed: int = 0,
+        clock: Callable[[], float] = time.perf_counter,
     ) -> None:
         if not 0 <= frame_id < kin.model.nframes:
             raise ValueError(f"frame id {frame_id} is not a frame of {kin.name}")
@@ -100,7 +128,12 @@ class IkSolver:
         self.max_iterations = max_iterations
         self.max_restarts = max_restarts
         self.time_limit = time_limit
+        self.clock = clock  # what time_limit is measured by (time.thread_time: CPU time)
         self.seed = seed
+        self._tol2, self._atol2 = tolerance**2, angle_tolerance**2
+        # |log6|^2 below this before the exact test: the linear part of log6 is
+        # the position error turned and scaled by at most (1 + angle^2)
+        self._close2 = 2 * (tolerance**2 + angle_tolerance**2)
         self.unknowns = _unknowns(kin, frame_id)
         u = self.unknowns
         self.names = [x.info.name for x in u]
@@ -119,13 +152,24 @@ class IkSolver:
         # following mimics of mimics down to the settable driver.
         self._mimic_cols: list[tuple[int, int, float]] = []
         for name in kin.mimics:
-            info = by_name[name]
             if self.model.getJointId(name) not in support:
                 continue
             driver, factor = _driver(kin, name)
             if driver in column:
-                self._mimic_cols.append((column[driver], info.idx_v, factor))
-        self._has_mimics = bool(kin.mimics)
+                self._mimic_cols.append((column[driver], by_name[name].idx_v, factor))
+        # The common case, an arm: the unknowns are one run of q and of v, in order,
+        # with no continuous joint and no mimic on the chain; then x is a slice of q.
+        idx_q = [x.info.idx_q for x in u]
+        self._q_run = self._v_run = None
+        if u and not cont and idx_q == list(range(idx_q[0], idx_q[0] + len(u))):
+            self._q_run = slice(idx_q[0], idx_q[0] + len(u))
+        v = self._v.tolist()
+        if u and not self._mimic_cols and v == list(range(v[0], v[0] + len(u))):
+            self._v_run = slice(v[0], v[0] + len(u))
+        self._fast_put = self._q_run is not None and not self._mimic_cols
+        span = self.upper - self.lower
+        wide = np.array([x.info.kind == "revolute" for x in u]) & (span >= TURN)
+        self._wide = wide.astype(float) if wide.any() else None
 
     # -- configurations ------------------------------------------------------------
 
@@ -136,12 +180,23 @@ class IkSolver:
         x[self._cont_x] = np.arctan2(q[self._cont_q + 1], q[self._cont_q])
         return x
 
+    def configuration(self, q_seed: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """q_seed with the unknowns set to x, every mimic joint following its driver."""
+        q = self._put(q_seed, x)
+        if self.kin.mimics and not self._mimic_cols:
+            self.kin.apply_mimics(q[None, :])
+        return q
+
     def _put(self, base: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """base with the unknowns set to x; mimics are set only when they move the frame."""
         q = base.copy()
+        if self._fast_put:
+            q[self._q_run] = x
+            return q
         q[self._lin_q] = x[self._lin_x]
         c = x[self._cont_x]
         q[self._cont_q], q[self._cont_q + 1] = np.cos(c), np.sin(c)
-        if self._has_mimics:
+        if self._mimic_cols:
             self.kin.apply_mimics(q[None, :])
         return q
 
@@ -153,43 +208,71 @@ class IkSolver:
         hi = np.where(np.isfinite(self.upper), self.upper, x_seed + UNBOUNDED_SPAN)
         return rng.uniform(lo, hi)
 
+    def _restart(
+        self, rng: np.random.Generator, x_seed: np.ndarray, q_seed: np.ndarray, target: pin.SE3
+    ) -> np.ndarray:
+        """The best of RESTART_CANDIDATES random configurations (the smallest error)."""
+        if RESTART_CANDIDATES <= 1:
+            return self._random(rng, x_seed)
+        best, best_e2 = x_seed, math.inf
+        model, data, fid = self.model, self.data, self.frame_id
+        for _ in range(RESTART_CANDIDATES):
+            x = self._random(rng, x_seed)
+            pin.forwardKinematics(model, data, self._put(q_seed, x))
+            pose = _frame_placement(model, data, fid)
+            if self.position_only:
+                e = target.translation - pose.translation
+            else:
+                e = _log6(pose.actInv(target)).vector
+            e2 = float(e @ e)
+            if e2 < best_e2:
+                best, best_e2 = x, e2
+        return best
+
     def _rng(self, target: pin.SE3, q_seed: np.ndarray) -> np.random.Generator:
-        words = np.concatenate(
-            [
-                np.ascontiguousarray(target.homogeneous, float).view(np.uint32).ravel(),
-                np.ascontiguousarray(q_seed, float).view(np.uint32).ravel(),
-            ]
-        )
-        return np.random.default_rng(np.random.SeedSequence([self.seed, *words.tolist()]))
+        """The restarts' generator: seeded from `seed`, the target and the seed
+        configuration (a BLAKE2b digest of their bytes)."""
+        digest = hashlib.blake2b(digest_size=16)
+        digest.update(self.seed.to_bytes(8, "little", signed=True))
+        digest.update(np.ascontiguousarray(target.homogeneous, float).tobytes())
+        digest.update(np.ascontiguousarray(q_seed, float).tobytes())
+        return np.random.default_rng(int.from_bytes(digest.digest(), "little"))
 
     # -- the loop ------------------------------------------------------------------
 
     def _evaluate(
         self, q: np.ndarray, target: pin.SE3
     ) -> tuple[np.ndarray, np.ndarray, float, bool]:
-        """Error vector e, minus its Jacobian in the unknowns (-de/dx: a step dx
-        moves the frame by about red @ dx, so red @ dx = e closes the gap), |e|, and
+        """At q: the error e, the Jacobian J of the frame in the unknowns (a step dx
+        moves the frame by about J dx, so J dx = e closes the gap), |e|^2, and
         whether q is within the tolerances."""
         model, data, fid = self.model, self.data, self.frame_id
+        _joint_jacobians(model, data, q)  # and the joints' placements
+        pose = _frame_placement(model, data, fid)
         if self.position_only:
-            pin.computeJointJacobians(model, data, q)  # and the joints' placements
-            pose = pin.updateFramePlacement(model, data, fid)
-            jac = pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:3]
+            jac = _frame_jacobian(model, data, fid, _WORLD_ALIGNED)[:3]
             e = target.translation - pose.translation
-            done = bool(e @ e <= self.tolerance**2)
+            e2 = float(e @ e)
+            done = e2 <= self._tol2
         else:
-            pin.computeJointJacobians(model, data, q)
-            pose = pin.updateFramePlacement(model, data, fid)
-            jac = pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL)
+            # log6's derivative is -Jlog6(err^-1) J; Jlog6 is the identity at the
+            # target, and leaving it out changed no figure of the benchmark's while
+            # saving a sixth of each step.
             err = pose.actInv(target)
-            e = pin.log6(err).vector
-            jac = pin.Jlog6(err.inverse()) @ jac
-            p, w = err.translation, e[3:]  # log6's angular part is log3's
-            done = bool(p @ p <= self.tolerance**2 and w @ w <= self.angle_tolerance**2)
+            e = _log6(err).vector
+            jac = _frame_jacobian(model, data, fid, _LOCAL)
+            e2 = float(e @ e)
+            done = e2 <= self._close2 and self._within(err, e)
+        if self._v_run is not None:
+            return e, jac[:, self._v_run], e2, done
         red = jac[:, self._v]
         for k, v, factor in self._mimic_cols:
             red[:, k] += factor * jac[:, v]
-        return e, red, float(math.sqrt(e @ e)), done
+        return e, red, e2, done
+
+    def _within(self, err: pin.SE3, e: np.ndarray) -> bool:
+        p, w = err.translation, e[3:]  # log6's angular part is log3's
+        return float(p @ p) <= self._tol2 and float(w @ w) <= self._atol2
 
     def residuals(self, q: np.ndarray, target: pin.SE3) -> tuple[float, float]:
         """(position error, angle error) of q; the angle error is 0.0 when position only."""
@@ -199,17 +282,6 @@ class IkSolver:
         angle = 0.0 if self.position_only else float(np.linalg.norm(pin.log3(err.rotation)))
         return position, angle
 
-    @staticmethod
-    def _step(jac: np.ndarray, e: np.ndarray, lam: float, eye: np.ndarray) -> np.ndarray:
-        """The damped least-squares step: argmin |jac dx - e|^2 + lam |dx|^2, no
-        coordinate longer than STEP_MAX."""
-        if jac.shape[1] <= jac.shape[0]:
-            dx = np.linalg.solve(jac.T @ jac + lam * eye, jac.T @ e)
-        else:
-            dx = jac.T @ np.linalg.solve(jac @ jac.T + lam * eye, e)
-        longest = np.abs(dx).max()
-        return dx * (STEP_MAX / longest) if longest > STEP_MAX else dx
-
     def solve(self, target: pin.SE3, q_seed: np.ndarray) -> IkResult:
         """Joint values putting the frame at `target` (a pin.SE3 in the world), starting
         from `q_seed` (nq,). The best configuration found if none is within tolerance."""
@@ -218,69 +290,93 @@ class IkSolver:
             raise ValueError(f"q_seed has shape {q_seed.shape}, expected ({self.model.nq},)")
         if not np.all(np.isfinite(target.homogeneous)) or not np.all(np.isfinite(q_seed)):
             raise ValueError("the target and the seed must be finite")
-        deadline = None if self.time_limit is None else time.perf_counter() + self.time_limit
+        clock, limit = self.clock, self.time_limit
+        deadline = None if limit is None else clock() + limit
         x_seed = self._clamp(self.values(q_seed))
         x = x_seed
-        q = self._put(q_seed, x)
-        e, jac, norm, done = self._evaluate(q, target)
-        best_x, best_norm = x, norm
-        iterations = restarts = 0
+        e, jac, e2, done = self._evaluate(self._put(q_seed, x), target)
+        best_x, best_e2 = x, e2
+        iterations = restarts = started = 0
         rng: np.random.Generator | None = None
-        mu, rejected = MU_START, 0
-        history = [norm]
-        n = len(x)
-        eye = np.eye(min(n, len(e)))
+        history = [e2]
+        n, m = len(x), len(e)
+        eye = np.eye(min(n, m))
+        tall = n <= m  # solve the n x n system; else the m x m one
+        put, evaluate, solve = self._put, self._evaluate, _solve
+        lower, upper = self.lower, self.upper
+        window, keep = STALL_WINDOW, (1 - STALL_GAIN) ** 2
+        step_max2 = STEP_MAX**2
         while not done and iterations < self.max_iterations:
-            if deadline is not None and time.perf_counter() > deadline:
+            if deadline is not None and clock() > deadline:
                 break
             iterations += 1
-            lam = mu * norm * norm + LAMBDA_MIN
-            x_new = x + self._step(jac, e, lam, eye)
-            # A joint at a limit that the step pushes outwards is held there, and the
-            # step is solved again without it (clamping alone crawls along the limit).
-            held = ((x_new > self.upper) & (x >= self.upper)) | (
-                (x_new < self.lower) & (x <= self.lower)
-            )
-            if held.any():
-                free = jac.copy()
-                free[:, held] = 0.0
-                x_new = x + self._step(free, e, lam, eye)
-            x_new = self._clamp(x_new)
-            q_new = self._put(q_seed, x_new)
-            e_new, jac_new, norm_new, done_new = self._evaluate(q_new, target)
-            stalled = False
-            if norm_new < norm:
-                x, q, e, jac, norm, done = x_new, q_new, e_new, jac_new, norm_new, done_new
-                mu = max(mu * 0.1, MU_MIN)
-                history.append(norm)
-                if norm < best_norm:
-                    best_x, best_norm = x, norm
-                if len(history) > STALL_WINDOW:
-                    stalled = norm > (1 - STALL_GAIN) * history[-1 - STALL_WINDOW]
-                rejected = 0
+            lam = DAMPING_WEIGHT * e2 + DAMPING_FLOOR
+            if tall:
+                jt = jac.T
+                dx = solve(jt @ jac + lam * eye, jt @ e)
             else:
-                mu *= 10.0
-                rejected += 1
-                stalled = rejected >= MAX_REJECTS
-            if stalled and not done:
+                dx = jac.T @ solve(jac @ jac.T + lam * eye, e)
+            length2 = float(dx @ dx)
+            if length2 > step_max2:
+                dx *= STEP_MAX / math.sqrt(length2) if math.isfinite(length2) else 0.0
+            x_new = x + dx
+            clamped = x_new.clip(lower, upper)
+            if not (clamped == x_new).all():
+                x_new = self._into_limits(x, x_new, clamped, jac, e, lam, eye)
+            e, jac, e2, done = evaluate(put(q_seed, x_new), target)
+            x = x_new
+            history.append(e2)
+            if e2 < best_e2 or done:
+                best_x, best_e2 = x, e2
+            if done:
+                break
+            since = iterations - started
+            if (since >= window and e2 > keep * history[-1 - window]) or since >= START_ITERATIONS:
                 if restarts >= self.max_restarts:
                     break
                 restarts += 1
                 rng = rng or self._rng(target, q_seed)
-                x = self._random(rng, x_seed)
-                q = self._put(q_seed, x)
-                e, jac, norm, done = self._evaluate(q, target)
-                if norm < best_norm:
-                    best_x, best_norm = x, norm
-                mu, rejected, history = MU_START, 0, [norm]
-        if done:
-            best_x = x
-        q_best = self._put(q_seed, best_x)
+                x = self._restart(rng, x_seed, q_seed, target)
+                e, jac, e2, done = evaluate(put(q_seed, x), target)
+                if e2 < best_e2 or done:
+                    best_x, best_e2 = x, e2
+                history, started = [e2], iterations
+        q_best = self.configuration(q_seed, best_x)
         position, angle = self.residuals(q_best, target)
         success = position <= self.tolerance and (
             self.position_only or angle <= self.angle_tolerance
         )
         return IkResult(q_best, success, position, angle, iterations, restarts)
+
+    def _into_limits(
+        self,
+        x: np.ndarray,
+        x_new: np.ndarray,
+        clamped: np.ndarray,
+        jac: np.ndarray,
+        e: np.ndarray,
+        lam: float,
+        eye: np.ndarray,
+    ) -> np.ndarray:
+        """The step x -> x_new, which `clamped` cuts, put back within the limits (see
+        the module)."""
+        lower, upper = self.lower, self.upper
+        if self._wide is not None:
+            x_new = x_new + TURN * self._wide * np.sign(clamped - x_new)
+            clamped = x_new.clip(lower, upper)
+        # Held: a joint the step pushes out of a limit it is at.
+        free = (clamped != x) | (clamped == x_new)
+        if free.all():
+            return clamped
+        jac = jac * free
+        if jac.shape[1] <= jac.shape[0]:
+            dx = _solve(jac.T @ jac + lam * eye, jac.T @ e)
+        else:
+            dx = jac.T @ _solve(jac @ jac.T + lam * eye, e)
+        length2 = float(dx @ dx)
+        if length2 > STEP_MAX**2:
+            dx *= STEP_MAX / math.sqrt(length2) if math.isfinite(length2) else 0.0
+        return (x + dx).clip(lower, upper)
 
 
 def _driver(kin: Kinematics, name: str) -> tuple[str, float]:
