@@ -160,6 +160,26 @@ def test_the_servers_link_nodes_carry_fks_transforms(server):
     assert app.joint_text.value == "-j arm1=45,arm2=30,arm4=-20"  # in joint order
 
 
+def test_the_camera_frames_the_robot_and_axes_scale_with_it(server, tmp_path):
+    import trimesh
+
+    from robosim_cli.drawing.viewer_app import AXES_FRACTION, ViewerApp
+
+    for spec, values in (("ur5_robot", {"elbow_joint": -60.0}), (str(ROBOTS / "scara.lsp"), {})):
+        out = tmp_path / "pose.stl"
+        args = ["export", spec, "-o", out] + (["-j", "elbow_joint=-60"] if values else [])
+        assert_exit(run_cli(*args), 0)
+        lo, hi = trimesh.load(out).bounds  # what export draws at that pose
+        app = ViewerApp(server, lambda spec=spec: scene_of(spec), values, lambda text: None)
+        size = float(np.linalg.norm(hi - lo))
+        assert app.size == pytest.approx(size, rel=1e-5)
+        look_at = np.asarray(server.initial_camera.look_at)
+        np.testing.assert_allclose(look_at, (lo + hi) / 2, atol=1e-5 * size)
+        distance = np.linalg.norm(np.asarray(server.initial_camera.position) - look_at)
+        assert distance == pytest.approx(1.4 * size)  # the robot fills most of a 75 deg view
+        assert app.axes[0].axes_length == pytest.approx(AXES_FRACTION * size)
+
+
 def test_reload_keeps_values_shows_errors_and_recovers(server, tmp_path):
     from robosim_cli.drawing.viewer_app import ViewerApp
 
@@ -221,7 +241,7 @@ def test_the_server_stops_cleanly_on_ctrl_c(tmp_path):
             str(port),
         ],
         stderr=subprocess.PIPE,
-        stdout=subprocess.DEVNULL,
+        stdout=subprocess.PIPE,
         text=True,
     )
     try:
@@ -236,7 +256,12 @@ def test_the_server_stops_cleanly_on_ctrl_c(tmp_path):
                 time.sleep(0.2)
         proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=15) == 0
-        assert "stopped" in proc.stderr.read()
+        err, out = proc.stderr.read(), proc.stdout.read()
+        assert err.splitlines() == [
+            f"robosim view: paper_robot at http://127.0.0.1:{port} (Ctrl+C to stop)",
+            "robosim view: stopped",
+        ]
+        assert out == ""  # no viser banner, no "(viser) Server stopped"
     finally:
         if proc.poll() is None:
             proc.kill()

@@ -105,8 +105,10 @@ def _check_port(host: str, port: int) -> None:
 
 
 def _server(host: str, port: int):
+    import rich  # viser's dependency: its banner and "Server stopped" ignore verbose=False
     import viser
 
+    rich.get_console().quiet = True  # robosim says where the page is, once
     try:
         return viser.ViserServer(host=host, port=port, verbose=False)
     except OSError as exc:

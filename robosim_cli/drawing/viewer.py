@@ -67,6 +67,37 @@ class ViewerScene:
     def link_names(self) -> list[str]:
         return self.kin.link_names()
 
+    def bounds(self, values: dict[str, float]) -> tuple[np.ndarray, np.ndarray]:
+        """World-space corners (lo, hi) of the visual geometry at the slider values;
+        the link origins when nothing has vertices."""
+        poses = self.poses(values)
+        points = []
+        for geom in self.visual:
+            pose = poses.get(geom.name)
+            if pose is None:
+                continue
+            points.append(pose[:3, 3][None, :])
+            for v in geom.visuals:
+                if len(v.vertices):
+                    points.append(v.vertices @ pose[:3, :3].T + pose[:3, 3])
+        if not points:
+            return np.zeros(3), np.zeros(3)
+        pts = np.concatenate(points)
+        pts = pts[np.isfinite(pts).all(axis=1)]
+        if not len(pts):
+            return np.zeros(3), np.zeros(3)
+        return pts.min(axis=0), pts.max(axis=0)
+
+    def framing(self, values: dict[str, float]) -> tuple[np.ndarray, np.ndarray, float]:
+        """(camera position, look-at point, robot size): the whole robot in view,
+        from the front-right and above as the paper's isometric viewport, and its
+        size (the bounding box's diagonal; 1 length unit for a robot without one)."""
+        lo, hi = self.bounds(values)
+        size = float(np.linalg.norm(hi - lo)) or 1.0
+        centre = (lo + hi) / 2
+        direction = np.array([1.0, -1.0, 0.8]) / np.linalg.norm([1.0, -1.0, 0.8])
+        return centre + 1.4 * size * direction, centre, size
+
     def selection(self, mode: str = "all", link: str | None = None) -> Selection:
         """ "all", "part" (the link alone, in its own frame: --part) or "from" (the link
         and its descendants: --from)."""

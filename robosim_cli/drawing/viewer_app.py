@@ -19,6 +19,7 @@ from ..kinematics.transforms import quaternions
 from .viewer import ViewerScene
 
 HIGHLIGHT = (255, 220, 40)
+AXES_FRACTION = 0.05  # link-frame axes, as a fraction of the robot's size
 MODES = {"whole robot": "all", "this part alone": "part", "with its descendants": "from"}
 
 
@@ -47,6 +48,7 @@ class ViewerApp:
         self.axes: list[viser.FrameHandle] = []
         self.labels: list[viser.LabelHandle] = []
         self.mesh_nodes: dict[str, list] = {}
+        self.size = 1.0  # the robot's size (bounding diagonal), for the axes and the camera
         self.widgets: list = []
         self.sliders: dict[str, viser.GuiSliderHandle] = {}
         self.error = server.gui.add_markdown("", order=0)
@@ -89,6 +91,10 @@ class ViewerApp:
         self.widgets.clear()
         self.server.scene.reset()
         gui = self.server.gui
+        position, look_at, self.size = self.scene.framing(self.values)
+        # the camera a new page starts from, and where "Reset view" goes back to
+        self.server.initial_camera.position = tuple(position)
+        self.server.initial_camera.look_at = tuple(look_at)
         self._build_nodes(collision=False)
 
         joints = gui.add_folder("Joints", order=1)
@@ -139,7 +145,15 @@ class ViewerApp:
         for i, geom in enumerate(self.scene.geometry(collision)):
             frame = scene.add_frame(f"/robot/{i}", show_axes=False)
             self.frames[geom.name] = frame
-            axes = scene.add_frame(f"/robot/{i}/axes", show_axes=True, axes_length=0.1)
+            # axes a twentieth of the robot's size: visible on a 0.1 m gripper and a 10 m crane
+            length = AXES_FRACTION * self.size
+            axes = scene.add_frame(
+                f"/robot/{i}/axes",
+                show_axes=True,
+                axes_length=length,
+                axes_radius=length / 20,
+                origin_radius=length / 10,
+            )
             axes.visible = False
             self.axes.append(axes)
             label = scene.add_label(f"/robot/{i}/name", geom.name)
