@@ -66,9 +66,12 @@ def _speed(ctx: click.Context, param: click.Parameter, value: float) -> float:
 Examples:
   robosim path ur5_robot --frame tool0 -j shoulder_lift_joint=-60,elbow_joint=60,wrist_2_joint=45 \\
       --via "0.5 0.3 0.3" --via "0.5 -0.2 0.3" -o path.csv
-  robosim path ur5_robot --frame tool0 --via "0.4 0.2 0.4 180 0 90" --check
-  robosim path robots/scara.lsp --frame quill --via-joints "arm1=90" --via "1 1 0.5" -o path.glb
-  robosim path panda --frame panda_hand --via "0.4 0.3 0.5" --world table.lsp --check
+  robosim path ur5_robot --frame tool0 -j shoulder_lift_joint=-60,elbow_joint=60,wrist_2_joint=45 \\
+      --via "0.4 0.2 0.4 180 0 90" --check
+  robosim path robots/scara.lsp --frame quill -j arm2=60 --via-joints "arm1=90" \\
+      --via "0.2 0.3 0.45" -o path.glb
+  robosim path panda --frame panda_hand -j panda_joint4=-90,panda_joint6=90 \\
+      --via "0.5 0.1 0.02" --world table.lsp --check       obstacles of a program
   robosim path ur5_robot --frame tool0 --via "0.4 0 0.5" --speed 0.5 --render path.png
   robosim path ur5_robot --frame tool0 --via "0.4 0 0.5" -o path.npy      SI: s, rad, m
 """,
