@@ -223,6 +223,11 @@ def path(
     inputs = source_inputs(src)
     refuse_inputs(written, inputs)
     frame_id = kin.frame_id(frame)
+    world_scene = None
+    if world is not None:  # read before the work: its errors come first
+        world_scene = _load_world(world, package_dirs)
+        inputs += source_inputs(world_scene[1])
+        refuse_inputs(written, inputs)
     degrees = not rad
     start = joint_values(kin, joint_specs)
     warn_if_radians(kin, start, degrees)
@@ -254,11 +259,6 @@ def path(
 
     from ..kinematics.collision import collision_scene
 
-    world_scene = None
-    if world is not None:
-        world_scene = _load_world(world, package_dirs)
-        inputs += source_inputs(world_scene[1])
-        refuse_inputs(written, inputs)
     scene = collision_scene(
         kin,
         src,
