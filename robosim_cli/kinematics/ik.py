@@ -38,16 +38,23 @@ units and radians.
 
 from __future__ import annotations
 
+import csv
 import hashlib
+import io
+import json
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
+from ..errors import CompileError, InputError, Pos, error, remember_source
+from ..numbers import fixed_decimals, num, parse_number
 from .layer import JointInfo, Kinematics
+from .transforms import quaternions, rpy_matrix
 
 DAMPING_WEIGHT = 0.1  # lambda = DAMPING_WEIGHT * |e|^2 + DAMPING_FLOOR
 DAMPING_FLOOR = 1e-9
@@ -436,3 +443,355 @@ def _mimic_bounds(kin: Kinematics, name: str) -> tuple[float, float]:
         return -math.inf, math.inf
     a, b = (info.lower - offset) / factor, (info.upper - offset) / factor
     return min(a, b), max(a, b)
+
+
+# -- targets and reports for `robosim ik` ------------------------------------------------
+
+
+def quaternion_matrix(quat: Sequence[float]) -> np.ndarray:
+    """The rotation of a quaternion x y z w, normalised; ValueError when it is zero."""
+    x, y, z, w = (float(c) for c in quat)
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
+    if not norm > 1e-12 or not math.isfinite(norm):
+        raise ValueError("a quaternion of length zero is no rotation")
+    x, y, z, w = x / norm, y / norm, z / norm, w / norm
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def target_pose(xyz: Sequence[float], rotation: np.ndarray | None) -> pin.SE3:
+    """A target as Pinocchio's SE3 (the identity rotation when only a position)."""
+    rot = np.eye(3) if rotation is None else np.asarray(rotation, float)
+    return pin.SE3(rot, np.asarray(xyz, float).copy())
+
+
+@dataclass(frozen=True)
+class Targets:
+    """A batch of targets: N positions, N rotations (None: positions only), each
+    row's line in a CSV file (None for .npy), and what the orientation was given as."""
+
+    xyz: np.ndarray  # N x 3, length units
+    rotations: np.ndarray | None  # N x 3 x 3
+    lines: list[int] | None
+    orientation: str | None  # "quat", "rpy" or None
+
+    def pose(self, i: int) -> pin.SE3:
+        return target_pose(self.xyz[i], None if self.rotations is None else self.rotations[i])
+
+    def where(self, path: Path, i: int) -> str:
+        return f"{path}:{self.lines[i]}" if self.lines else f"{path} row {i + 1}"
+
+
+POSITION = ("x", "y", "z")
+QUATERNION = ("qx", "qy", "qz", "qw")
+RPY = ("roll", "pitch", "yaw")
+TARGET_HEADER = "x,y,z[,qx,qy,qz,qw | roll,pitch,yaw (or r,p,y)]"
+
+
+def read_targets(path: Path) -> Targets:
+    """Targets from a .csv (a header x,y,z[,qx,qy,qz,qw | roll,pitch,yaw], angles in
+    degrees, positions in length units) or a .npy (N x 3 or N x 7: x y z qx qy qz qw,
+    SI), with located errors."""
+    suffix = path.suffix.lower()
+    if suffix == ".npy":
+        return _read_npy_targets(path)
+    if suffix == ".csv":
+        return _read_csv_targets(path)
+    raise InputError(f"--batch {path}: expected a .csv or .npy file of targets")
+
+
+def _read_npy_targets(path: Path) -> Targets:
+    try:
+        values = np.load(path, allow_pickle=False)
+    except (OSError, ValueError) as exc:
+        raise InputError(f"{path}: not a .npy array of numbers") from exc
+    if values.ndim == 1 and values.shape[0] in (3, 7):
+        values = values[None, :]
+    if values.ndim != 2 or values.shape[1] not in (3, 7):
+        raise InputError(
+            f"{path}: expected an N x 3 (x y z) or N x 7 (x y z qx qy qz qw) array of "
+            f"targets, got shape {values.shape}"
+        )
+    if not (np.issubdtype(values.dtype, np.integer) or np.issubdtype(values.dtype, np.floating)):
+        raise InputError(f"{path}: expected real numbers, got dtype {values.dtype}")
+    values = values.astype(float)
+    bad = np.argwhere(~np.isfinite(values))
+    if bad.size:
+        r, c = bad[0]
+        names = (*POSITION, *QUATERNION)
+        raise InputError(
+            f"{path}: row {r + 1}, column {c + 1} ({names[c]}) is {values[r, c]}, "
+            "not a finite number"
+        )
+    rotations = None
+    if values.shape[1] == 7:
+        rotations = np.empty((len(values), 3, 3))
+        for i, quat in enumerate(values[:, 3:]):
+            try:
+                rotations[i] = quaternion_matrix(quat)
+            except ValueError as exc:
+                raise InputError(f"{path}: row {i + 1}: {exc}") from exc
+    return Targets(values[:, :3].copy(), rotations, None, "quat" if rotations is not None else None)
+
+
+def _header_names(header: list[str]) -> list[str]:
+    """The header's names with r, p and a second y read as roll, pitch, yaw."""
+    out = []
+    for name in header:
+        low = name.lower()
+        if low == "r":
+            low = "roll"
+        elif low == "p":
+            low = "pitch"
+        elif low == "y" and "y" in out:
+            low = "yaw"
+        out.append(low)
+    return out
+
+
+def _read_csv_targets(path: Path) -> Targets:
+    try:
+        text = path.read_text(encoding="utf-8-sig")  # a spreadsheet's byte-order mark
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read {path}: {exc}") from exc
+    remember_source(str(path), text)
+    rows = list(csv.reader(io.StringIO(text)))
+    lines = [i + 1 for i, r in enumerate(rows) if any(c.strip() for c in r)]
+    rows = [r for r in rows if any(c.strip() for c in r)]
+    if not rows:
+        raise InputError(f"{path}: empty batch file (expected a header row {TARGET_HEADER})")
+    raw = [c.strip() for c in rows[0]]
+    names = _header_names(raw)
+
+    def header_error(message: str, col: int = 0) -> CompileError:
+        at = sum(len(c) + 1 for c in rows[0][:col]) + 1
+        return CompileError([error(message, Pos(str(path), lines[0], at))])
+
+    known = (*POSITION, *QUATERNION, *RPY)
+    for c, name in enumerate(names):
+        if name not in known:
+            raise header_error(f"unknown column '{raw[c]}'; the header is {TARGET_HEADER}", c)
+        if names.count(name) > 1:
+            raise header_error(f"column '{raw[c]}' is named twice", c)
+    missing = [n for n in POSITION if n not in names]
+    if missing:
+        raise header_error(f"no column {', '.join(missing)}; the header is {TARGET_HEADER}")
+    has_quat = [n for n in QUATERNION if n in names]
+    has_rpy = [n for n in RPY if n in names]
+    if has_quat and has_rpy:
+        raise header_error("give the orientation as qx,qy,qz,qw or as roll,pitch,yaw, not both")
+    for group, given in ((QUATERNION, has_quat), (RPY, has_rpy)):
+        if given and len(given) != len(group):
+            lacking = ", ".join(n for n in group if n not in given)
+            raise header_error(f"the orientation lacks column {lacking}")
+    columns = [names.index(n) for n in (*POSITION, *(has_quat or has_rpy))]
+    values = np.empty((len(rows) - 1, len(columns)))
+    for r, (row, line) in enumerate(zip(rows[1:], lines[1:])):
+        if len(row) != len(names):
+            raise CompileError(
+                [
+                    error(
+                        f"row has {len(row)} values, the header names {len(names)} columns",
+                        Pos(str(path), line, 1),
+                    )
+                ]
+            )
+        for k, c in enumerate(columns):
+            value = parse_number(row[c])
+            if value is None:
+                col = sum(len(x) + 1 for x in row[:c]) + 1
+                message = f"{row[c].strip()!r} is not a finite number"
+                raise CompileError([error(message, Pos(str(path), line, col))])
+            values[r, k] = value
+    rotations = None
+    if has_quat:
+        rotations = np.empty((len(values), 3, 3))
+        for i, quat in enumerate(values[:, 3:]):
+            try:
+                rotations[i] = quaternion_matrix(quat)
+            except ValueError as exc:
+                col = sum(len(x) + 1 for x in rows[i + 1][: names.index("qx")]) + 1
+                raise CompileError([error(str(exc), Pos(str(path), lines[i + 1], col))]) from exc
+    elif has_rpy:
+        rotations = np.array([rpy_matrix(*np.radians(v[3:])) for v in values])
+    kind = "quat" if has_quat else "rpy" if has_rpy else None
+    return Targets(values[:, :3].copy(), rotations, lines[1:], kind)
+
+
+def angle_si(info: JointInfo, si: float) -> float:
+    """A continuous joint's angle in (-pi, pi]; others as they are."""
+    if info.kind == "continuous" and si <= -math.pi:
+        return si + TURN
+    return si
+
+
+def joint_si(kin: Kinematics, q: np.ndarray) -> dict[str, float]:
+    """Every 1-dof joint's SI value in q; continuous joints in (-pi, pi]."""
+    out = {}
+    for j in kin.joints:
+        if j.kind == "other":
+            continue
+        si = math.atan2(q[j.idx_q + 1], q[j.idx_q]) if j.kind == "continuous" else q[j.idx_q]
+        out[j.name] = angle_si(j, float(si)) + 0.0
+    return out
+
+
+def canonical_seed(kin: Kinematics, q: np.ndarray) -> np.ndarray:
+    """q as `Kinematics.configuration` builds it from the joint values it shows: the
+    seed a solution gives the next target of a batch is then bit for bit the one
+    its printed -j values give a single solve."""
+    settable = {j.name for j in kin.settable}
+    values = {n: v for n, v in joint_si(kin, q).items() if n in settable}
+    base = q.copy()
+    out = kin.configuration(values, degrees=False, limits=False)
+    for j in kin.joints:  # multi-dof joints (a floating base) as they were
+        if j.kind == "other":
+            out[j.idx_q : j.idx_q + j.nq] = base[j.idx_q : j.idx_q + j.nq]
+    return out
+
+
+def ik_units(kin: Kinematics, degrees: bool, position_only: bool) -> dict:
+    angle = "deg" if degrees else "rad"
+    out: dict = {
+        "joints": {j.name: j.unit(degrees) for j in kin.joints if j.kind != "other"},
+        "position_error": "m",
+        "target": {"xyz": "m"},
+    }
+    if not position_only:
+        out["angle_error"] = angle
+        out["target"]["quat"] = "x y z w, unit quaternion with w >= 0"
+    return out
+
+
+def solution_report(
+    kin: Kinematics,
+    solver: IkSolver,
+    frame: str,
+    target: pin.SE3,
+    result: IkResult,
+    degrees: bool,
+) -> dict:
+    """What `robosim ik` prints of one solve, in user units."""
+    si = joint_si(kin, result.q)
+    by_name = {j.name: j for j in kin.joints}
+    joints = {n: by_name[n].user_value(v, degrees) for n, v in si.items()}
+    report: dict = {
+        "units": ik_units(kin, degrees, solver.position_only),
+        "frame": frame,
+        "target": {"xyz": [float(c) for c in target.translation]},
+        "position_only": solver.position_only,
+        "success": result.success,
+        "position_error": result.position_error,
+    }
+    if not solver.position_only:
+        report["target"]["quat"] = [float(c) + 0.0 for c in quaternions(target.rotation)]
+        report["angle_error"] = math.degrees(result.angle_error) if degrees else result.angle_error
+    report |= {
+        "iterations": result.iterations,
+        "restarts": result.restarts,
+        "joints": joints,
+        "solved": list(solver.names),
+        "mimics": {n: kin.mimics[n][0] for n in kin.mimics},
+    }
+    return report
+
+
+def joint_spec(report: dict, kin: Kinematics) -> str:
+    """The settable joints' values as a -j string (numbers that read back exactly)."""
+    settable = [j.name for j in kin.settable]
+    return ",".join(f"{n}={num(report['joints'][n])}" for n in settable)
+
+
+def residual_text(report: dict) -> str:
+    units = report["units"]
+    text = f"position error {report['position_error']:.3g} m"
+    if "angle_error" in report:
+        text += f", angle error {report['angle_error']:.3g} {units['angle_error']}"
+    return text
+
+
+def render_table(report: dict, kin: Kinematics) -> str:
+    joints, units = report["joints"], report["units"]["joints"]
+    solved = set(report["solved"])
+    w = max([5, *(len(n) for n in joints)])
+    lines = [f"{'joint':<{w}}  {'value':>12}  unit"]
+    for name, value in joints.items():
+        if name in report["mimics"]:
+            why = f"  (follows {report['mimics'][name]})"
+        else:
+            why = "" if name in solved else "  (seed: does not move the frame)"
+        lines.append(f"{name:<{w}}  {fixed_decimals(value, 6):>12}  {units[name]:<4}{why}".rstrip())
+    how = "position only" if report["position_only"] else "position and orientation"
+    lines.append(
+        f"{report['frame']}: {how} within tolerance; {residual_text(report)}; "
+        f"{report['iterations']} iterations, {report['restarts']} restarts"
+    )
+    lines.append(f"-j {joint_spec(report, kin)}")
+    return "\n".join(lines)
+
+
+def render_json(report: dict) -> str:
+    return json.dumps(report, indent=2)
+
+
+def batch_columns(kin: Kinematics, position_only: bool) -> list[str]:
+    """The columns of a batch's rows: index, success, residuals, the settable joints."""
+    residuals = ["position_error"] + ([] if position_only else ["angle_error"])
+    return ["index", "success", *residuals, *(j.name for j in kin.settable)]
+
+
+def batch_csv(
+    kin: Kinematics, results: Sequence[IkResult], degrees: bool, position_only: bool
+) -> str:
+    """One CSV row per target: index, success (1 or 0), position error (length units),
+    angle error (deg, or rad), the settable joints' values (deg or rad, length units)."""
+    out = io.StringIO()
+    out.write(",".join(batch_columns(kin, position_only)) + "\n")
+    settable = kin.settable
+    for i, r in enumerate(results):
+        si = joint_si(kin, r.q)
+        cells = [str(i), "1" if r.success else "0", repr(r.position_error)]
+        if not position_only:
+            cells.append(repr(math.degrees(r.angle_error) if degrees else r.angle_error))
+        cells += [repr(j.user_value(si[j.name], degrees)) for j in settable]
+        out.write(",".join(cells) + "\n")
+    return out.getvalue()
+
+
+def batch_array(kin: Kinematics, results: Sequence[IkResult]) -> np.ndarray:
+    """N x (3 + settable joints): success (1.0 or 0.0), position error (length
+    units), angle error (rad; 0 when position only), joint values (rad, length
+    units) in `robosim joints` order: the last columns are a .npy batch for fk."""
+    settable = kin.settable
+    out = np.empty((len(results), 3 + len(settable)))
+    for i, r in enumerate(results):
+        si = joint_si(kin, r.q)
+        out[i, :3] = (1.0 if r.success else 0.0, r.position_error, r.angle_error)
+        out[i, 3:] = [si[j.name] for j in settable]
+    return out
+
+
+def solve_batch(
+    solver: IkSolver,
+    kin: Kinematics,
+    targets: Targets,
+    q_seed: np.ndarray,
+    progress: Callable[[int], None] | None = None,
+) -> list[IkResult]:
+    """Every target, each seeded from the last solution found (the first, and any
+    before a solution, from q_seed): a dense sequence gives a smooth joint sequence."""
+    results = []
+    seed = q_seed
+    for i in range(len(targets.xyz)):
+        result = solver.solve(targets.pose(i), seed)
+        results.append(result)
+        if result.success:
+            seed = canonical_seed(kin, result.q)
+        if progress is not None:
+            progress(i + 1)
+    return results

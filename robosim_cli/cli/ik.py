@@ -1,0 +1,339 @@
+"""`robosim ik`: joint values that put a frame at a target (one, or a batch)."""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import click
+
+from ..numbers import parse_number
+from .boundary import note, warn
+from .options import is_stdout, joint_option, joint_values, load, source_options, warn_if_radians
+
+FORMAT_BY_SUFFIX = {".json": "json", ".csv": "csv", ".txt": "table"}
+DEFAULT_ANGLE_TOLERANCE = 1e-5  # rad
+MAX_FAILURES_LISTED = 5
+
+
+def parse_numbers(text: str, count: int, option: str, what: str) -> list[float]:
+    """`count` finite numbers separated by spaces or commas; a usage error naming
+    the option otherwise."""
+    parts = [p for p in re.split(r"[\s,]+", text.strip()) if p]
+    if len(parts) != count:
+        raise click.BadParameter(
+            f"expected {count} numbers ({what}), got {len(parts)}: {text!r}", param_hint=option
+        )
+    values = []
+    for part in parts:
+        value = parse_number(part)
+        if value is None:
+            raise click.BadParameter(
+                f"{part!r} is not a finite number (in {text!r}; {what})", param_hint=option
+            )
+        values.append(value)
+    return values
+
+
+@click.command(
+    epilog="""
+\b
+Examples:
+  robosim ik ur5_robot --frame tool0 --target "0.4 0.2 0.3"          position only
+  robosim ik ur5_robot --frame tool0 --target "0.4 0.2 0.3" --rpy "180 0 90"
+  robosim ik panda --frame panda_hand --target "0.5 0 0.4" --quat "1 0 0 0"
+  robosim ik robots/six_axis.lsp --frame tool --target "1 0.5 1" -j j1=20   seeded
+  robosim ik panda --frame panda_hand --target "0.5 0 0.4" --format json
+  robosim ik ur5_robot --frame tool0 --batch targets.csv -o q.csv     a CSV of targets
+  robosim ik ur5_robot --frame tool0 --batch poses.npy -o q.npy       N x 7 in, SI out
+"""
+)
+@source_options
+@joint_option
+@click.option(
+    "--frame",
+    required=True,
+    metavar="NAME",
+    help="The frame to place (any link, joint or Pinocchio frame name).",
+)
+@click.option(
+    "--target",
+    metavar='"X Y Z"',
+    help="Where the frame's origin goes, in the world (length units: metres for URDFs).",
+)
+@click.option(
+    "--rpy",
+    metavar='"R P Y"',
+    help="The frame's orientation: roll, pitch, yaw in degrees (fixed x, y, z as URDF's rpy).",
+)
+@click.option(
+    "--quat",
+    metavar='"X Y Z W"',
+    help="The frame's orientation as a quaternion x y z w (normalised).",
+)
+@click.option(
+    "--position-only",
+    is_flag=True,
+    help="Place the origin only, any orientation (implied without --rpy and --quat).",
+)
+@click.option(
+    "--batch",
+    type=click.Path(exists=True, dir_okay=False, path_type=Path),
+    help="Many targets: a .csv with a header x,y,z[,qx,qy,qz,qw | roll,pitch,yaw] "
+    "(degrees), or a .npy N x 3 or N x 7 (x y z qx qy qz qw; SI). Each target is seeded "
+    "from the last solution. Needs -o.",
+)
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["table", "json", "csv"]),
+    default=None,
+    help="Output format [default: from -o's extension (.json, .csv, .txt), else table].",
+)
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(dir_okay=False, allow_dash=True, path_type=Path),
+    help="Write to this file, - for standard output; the format follows the extension. "
+    "With --batch: .csv (deg or rad, metres) or .npy (rad, metres), - writes CSV.",
+)
+@click.option(
+    "--tolerance",
+    type=click.FloatRange(min=0, min_open=True),
+    default=1e-6,
+    show_default=True,
+    help="Largest position error of a solution, in length units.",
+)
+@click.option(
+    "--angle-tolerance",
+    type=click.FloatRange(min=0, min_open=True),
+    default=None,
+    help="Largest angle error of a solution, in degrees (radians with --rad) [default: 1e-5 rad].",
+)
+@click.option(
+    "--max-iterations",
+    type=click.IntRange(min=1),
+    default=2000,
+    show_default=True,
+    help="Steps per target, over all restarts.",
+)
+@click.option(
+    "--seed",
+    type=int,
+    default=0,
+    show_default=True,
+    help="Seed of the random restarts (a run is the same for the same seed).",
+)
+@click.option(
+    "--strict", is_flag=True, help="With --batch: exit 1 when any target has no solution."
+)
+def ik(
+    source,
+    root,
+    rad,
+    package_dirs,
+    joint_specs,
+    frame,
+    target,
+    rpy,
+    quat,
+    position_only,
+    batch,
+    fmt,
+    output,
+    tolerance,
+    angle_tolerance,
+    max_iterations,
+    seed,
+    strict,
+):
+    """Joint values that put FRAME of SOURCE at a target position (and orientation).
+
+    The solution lies within the joint limits; mimic joints follow their driver;
+    joints that do not move the frame keep their seed value (-j, else home).
+    Joint values are printed like fk's: degrees for revolute and continuous
+    joints (radians with --rad; continuous ones in (-180, 180]), length units
+    for prismatic ones. The residuals: position error in length units, angle
+    error in degrees (radians with --rad). The same command gives the same
+    answer: the solver's restarts are seeded (--seed).
+
+    Exit status: 0 when solved; 1 when there is no solution (the message gives
+    the best residuals and the joint values that reached them), or with --batch
+    when no target (with --strict: not every target) is solved; 2 for a usage
+    error. A batch's output is written in full either way, a failed row with
+    success 0 and its best residuals.
+    """
+    from ..output import refuse_inputs
+
+    degrees = not rad
+    to_stdout = is_stdout(output)
+    suffix = output.suffix.lower() if output is not None and not to_stdout else ""
+    if rpy is not None and quat is not None:
+        raise click.UsageError("give the orientation once: --rpy or --quat, not both")
+    if batch is None:
+        if target is None:
+            raise click.UsageError('give --target "X Y Z" (or --batch FILE of targets)')
+        if position_only and (rpy is not None or quat is not None):
+            raise click.UsageError(
+                "--position-only ignores the orientation: drop it or --rpy/--quat"
+            )
+        if suffix == ".npy":
+            raise click.UsageError(f"-o {output}: a .npy output needs --batch")
+        if strict:
+            raise click.UsageError("--strict is for --batch")
+        fmt = _format(fmt, output, suffix)
+    else:
+        for name, value in (("--target", target), ("--rpy", rpy), ("--quat", quat)):
+            if value is not None:
+                raise click.UsageError(f"--batch reads the targets from its file: drop {name}")
+        if output is None:
+            raise click.UsageError("--batch needs -o OUT.csv or -o OUT.npy (- for CSV)")
+        if not to_stdout and suffix not in (".npy", ".csv"):
+            raise click.UsageError(f"-o {output}: batch output must be .csv or .npy (or -)")
+        if fmt is not None:
+            raise click.UsageError("--batch writes CSV or .npy by -o's extension: drop --format")
+    xyz = parse_numbers(target, 3, "'--target'", "x y z") if target is not None else None
+    rotation = _orientation(rpy, quat)
+    if angle_tolerance is None:
+        atol = DEFAULT_ANGLE_TOLERANCE
+    else:
+        atol = math.radians(angle_tolerance) if degrees else angle_tolerance
+    refuse_inputs([None if to_stdout else output], [source, batch])
+    src, kin = load(source, root, package_dirs)
+    from ..drawing.geometry import source_inputs
+
+    refuse_inputs([None if to_stdout else output], source_inputs(src))
+    from ..errors import InputError
+    from ..kinematics import ik as solve
+
+    fid = kin.frame_id(frame)
+    values = joint_values(kin, joint_specs)
+    warn_if_radians(kin, values, degrees)
+    q_seed = kin.configuration(values, degrees)
+    targets = solve.read_targets(batch) if batch is not None else None
+    only = position_only or (rotation is None if targets is None else targets.rotations is None)
+    solver = solve.IkSolver(
+        kin,
+        fid,
+        position_only=only,
+        tolerance=tolerance,
+        angle_tolerance=atol,
+        max_iterations=max_iterations,
+        seed=seed,
+    )
+    if not solver.unknowns:
+        raise InputError(f"no joint moves frame '{frame}': there is nothing to solve for")
+    if only and not position_only:
+        note("no orientation given: solving for the position only (--position-only)")
+    if targets is not None and position_only and targets.rotations is not None:
+        note(f"--position-only: the orientation columns of {batch} are ignored")
+    if targets is not None:
+        _batch(kin, solver, frame, targets, batch, output, q_seed, degrees, strict)
+        return
+    assert xyz is not None
+    pose = solve.target_pose(xyz, rotation)
+    result = solver.solve(pose, q_seed)
+    report = solve.solution_report(kin, solver, frame, pose, result, degrees)
+    if not result.success:
+        goal = f"{tolerance:g} m" + ("" if only else f" and {_angle(atol, degrees)}")
+        raise InputError(
+            f"no solution: {frame} did not come within {goal} of the target in "
+            f"{result.iterations} iterations and {result.restarts} restarts; the best: "
+            f"{solve.residual_text(report)}, at -j {solve.joint_spec(report, kin)}"
+        )
+    if fmt == "json":
+        text = solve.render_json(report)
+    elif fmt == "csv":
+        text = solve.batch_csv(kin, [result], degrees, only)
+    else:
+        text = solve.render_table(report, kin)
+    if output is not None and not to_stdout:
+        from ..output import write_atomic
+
+        write_atomic({output: (text.rstrip("\n") + "\n").encode()})
+        click.echo(f"wrote {output}: the solution as {fmt}", err=True)
+    else:
+        click.echo(text.rstrip("\n"))
+
+
+def _angle(rad: float, degrees: bool) -> str:
+    return f"{math.degrees(rad):g} deg" if degrees else f"{rad:g} rad"
+
+
+def _orientation(rpy: str | None, quat: str | None):
+    """The rotation matrix --rpy (degrees) or --quat gives, or None."""
+    from ..kinematics.transforms import rpy_matrix
+
+    if rpy is not None:
+        r, p, y = parse_numbers(rpy, 3, "'--rpy'", "roll pitch yaw in degrees")
+        return rpy_matrix(math.radians(r), math.radians(p), math.radians(y))
+    if quat is None:
+        return None
+    from ..kinematics.ik import quaternion_matrix
+
+    values = parse_numbers(quat, 4, "'--quat'", "x y z w")
+    norm = math.sqrt(sum(v * v for v in values))
+    try:
+        rot = quaternion_matrix(values)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc), param_hint="'--quat'") from exc
+    if abs(norm - 1) > 1e-3:
+        warn(f"--quat {quat}: not a unit quaternion (length {norm:.6g}); normalised")
+    return rot
+
+
+def _format(fmt: str | None, output: Path | None, suffix: str) -> str:
+    by_suffix = FORMAT_BY_SUFFIX.get(suffix)
+    if fmt is not None and by_suffix is not None and fmt != by_suffix:
+        raise click.UsageError(
+            f"--format {fmt} and -o {output} disagree ({suffix} is {by_suffix}); "
+            "drop --format or change the extension"
+        )
+    return fmt or by_suffix or "table"
+
+
+def _batch(kin, solver, frame, targets, batch, output, q_seed, degrees, strict):
+    import numpy as np
+
+    from ..errors import InputError
+    from ..kinematics import ik as solve
+    from ..output import atomic_file
+    from ..progress import Progress
+
+    results = solve.solve_batch(solver, kin, targets, q_seed, Progress(len(targets.xyz), "ik"))
+    only = solver.position_only
+    npy = not is_stdout(output) and output.suffix.lower() == ".npy"
+    if npy:
+        with atomic_file(output) as fh:
+            np.save(fh, solve.batch_array(kin, results))
+        where = str(output)
+        units = "success, position error (m), angle error (rad), joint values in rad and m"
+    else:
+        text = solve.batch_csv(kin, results, degrees, only)
+        angle = "deg" if degrees else "rad"
+        units = (
+            f"position_error in m{'' if only else f', angle_error in {angle}'}, "
+            f"joint values in {angle} and m"
+        )
+        if is_stdout(output):
+            click.echo(text, nl=False)
+            where = "standard output"
+        else:
+            with atomic_file(output) as fh:
+                fh.write(text.encode())
+            where = str(output)
+    failed = [i for i, r in enumerate(results) if not r.success]
+    n = len(results)
+    how = "positions only" if only else "poses"
+    click.echo(
+        f"wrote {where}: {n - len(failed)} of {n} targets solved ({how}, frame {frame}); {units}",
+        err=True,
+    )
+    if failed:
+        shown = ", ".join(targets.where(batch, i) for i in failed[:MAX_FAILURES_LISTED])
+        more = f" and {len(failed) - MAX_FAILURES_LISTED} more" if len(failed) > 5 else ""
+        message = f"{len(failed)} of {n} targets have no solution: {shown}{more}"
+        if strict or len(failed) == n:
+            raise InputError(message + " (their rows hold the best residuals)")
+        warn(message + " (success 0 in their rows; --strict makes this exit 1)")
