@@ -17,6 +17,7 @@ from .demo import demo
 from .dyn import dyn
 from .export import export
 from .fk import fk
+from .ik import ik
 from .joints import joints
 from .path import path
 from .render import render
@@ -49,7 +50,21 @@ def cli() -> None:
     """robosim: robots as parametric, inheritable frame programs, compiled to URDF."""
 
 
-for _command in (compile, check, show, demo, fk, joints, robots, dyn, export, render, view, path):
+for _command in (
+    compile,
+    check,
+    show,
+    demo,
+    fk,
+    ik,
+    joints,
+    robots,
+    dyn,
+    export,
+    render,
+    view,
+    path,
+):
     cli.add_command(_command)
 
 
