@@ -268,6 +268,11 @@ def path(
         if world_scene is None
         else (world_scene[0], world_scene[1], lambda f: resolve_mesh_path(f, world_scene[1])),
     )
+    if scene.home_pairs:
+        note(
+            f"{len(scene.home_pairs)} link pair(s) already touch at home and are not checked "
+            f"for self-collision: {_pairs_text(scene.home_pairs)}"
+        )
     report = paths.check_path(
         kin,
         motion,
@@ -285,6 +290,7 @@ def path(
         warn(f"path: {first.text(motion)}{more}")
 
     files: dict[Path, bytes] = {}
+    drawn: list = []  # the link geometry, read once for the GLB and the figure
     stdout_csv = any(is_stdout(p) for p in outputs)
     csv_text = None
     for out in files_out:
@@ -295,9 +301,9 @@ def path(
         elif suffix == ".npy":
             files[out] = paths.path_npy_bytes(kin, motion)
         else:
-            files[out] = _glb(src, kin, motion, suffix)
+            files[out] = _glb(src, kin, motion, suffix, _links(src, drawn))
     if figure is not None:
-        files[figure] = _figure(src, kin, motion)
+        files[figure] = _figure(src, kin, motion, _links(src, drawn))
     if files:
         write_atomic(files, inputs)
     if stdout_csv:
@@ -306,11 +312,6 @@ def path(
         click.echo(_summary(kin, motion, settings, report, scene, degrees))
     for out in files:
         click.echo(f"wrote {out}: {_what(out, kin, motion, degrees)}", err=True)
-    if scene.home_pairs:
-        note(
-            f"{len(scene.home_pairs)} link pair(s) already touch at home and are not checked "
-            f"for self-collision: {_pairs_text(scene.home_pairs)}"
-        )
 
 
 def _ordered(order: list[str], vias, via_joints) -> list[tuple[str, int, str]]:
@@ -411,12 +412,19 @@ def _load_world(world: str, package_dirs):
     return wkin, wsrc
 
 
-def _glb(src, kin, motion, suffix: str) -> bytes:
+def _links(src, drawn: list) -> list:
+    """The link geometry (visuals) of the source, read at the first call."""
     from ..drawing.geometry import DEFAULT_SECTIONS, link_geometry
+
+    if not drawn:
+        drawn.append(link_geometry(src, DEFAULT_SECTIONS, warn))
+    return drawn[0]
+
+
+def _glb(src, kin, motion, suffix: str, links) -> bytes:
     from ..drawing.path_scene import path_gltf
     from ..drawing.selection import link_poses, select
 
-    links = link_geometry(src, DEFAULT_SECTIONS, warn)
     sel = select(src, kin, None, None)
     poses = [link_poses(kin, q, sel) for q in motion.q]
     trace = motion.poses[:, :3, 3]
@@ -424,12 +432,10 @@ def _glb(src, kin, motion, suffix: str) -> bytes:
     return path_gltf(links, poses, motion.t, trace, name, binary=suffix == ".glb")
 
 
-def _figure(src, kin, motion) -> bytes:
-    from ..drawing.geometry import DEFAULT_SECTIONS, link_geometry
+def _figure(src, kin, motion, links) -> bytes:
     from ..drawing.path_scene import path_figure
     from ..drawing.selection import check_not_empty, link_poses, select
 
-    links = link_geometry(src, DEFAULT_SECTIONS, warn)
     sel = select(src, kin, None, None)
     check_not_empty(links, sel)
     end = float(motion.t[-1])
