@@ -632,3 +632,18 @@ def test_no_solution_at_a_waypoint_names_it_with_its_residual(tmp_path):
         "waypoint 1 (--via #1 \"3 0 0.5\"): no IK solution for frame 'tool0' at the waypoint itself; best residual"
         in result.stderr
     )
+
+
+def test_rad_is_for_joint_values_roll_pitch_yaw_stay_degrees(tmp_path):
+    """As ik's --rpy: --via's roll pitch yaw are degrees with or without --rad."""
+    start = tool_pose(start_q())
+    rpy = np.degrees(pin.rpy.matrixToRpy(start.rotation @ pin.exp3(np.array([0, 0, 0.2]))))
+    via = " ".join(repr(float(c)) for c in (*(start.translation + [0, 0.05, 0]), *rpy))
+    start_rad = ",".join(
+        f"{k}={math.radians(float(v))!r}" for k, v in (p.split("=") for p in UR5_START.split(","))
+    )
+    deg, rad = tmp_path / "deg.npy", tmp_path / "rad.npy"
+    assert_exit(run("path", UR5, "--frame", "tool0", "-j", UR5_START, "--via", via, "-o", deg), 0)
+    result = run("path", UR5, "--frame", "tool0", "--rad", "-j", start_rad, "--via", via, "-o", rad)
+    assert_exit(result, 0)
+    np.testing.assert_allclose(np.load(rad), np.load(deg), atol=1e-12)

@@ -91,7 +91,7 @@ Examples:
     metavar='"x y z [r p y]"',
     help="A Cartesian waypoint (repeatable, in order with --via-joints): a straight line "
     "to x y z (length units), the orientation turning by slerp to roll pitch yaw "
-    "(degrees, URDF's fixed axes), or free when they are left out.",
+    "(degrees, URDF's fixed axes, also with --rad), or free when they are left out.",
 )
 @click.option(
     "--via-joints",
@@ -127,8 +127,8 @@ Examples:
     "--max-jump",
     type=float,
     callback=_positive(),
-    help="Degrees a joint may move between two samples before it counts as a jump "
-    "(an IK branch flip) [default: 10]; prismatic joints: 10 steps.",
+    help="Degrees (radians with --rad) a joint may move between two samples before it "
+    "counts as a jump (an IK branch flip) [default: 10 deg]; prismatic joints: 10 steps.",
 )
 @click.option(
     "--check",
@@ -379,8 +379,8 @@ def _waypoints(kin, parsed, degrees: bool):
 
             rotation = None
             if len(values) == 6:
-                angles = [math.radians(a) if degrees else a for a in values[3:]]
-                rotation = rpy_matrix(*angles)
+                # degrees always, as ik's --rpy: --rad is for joint values
+                rotation = rpy_matrix(*(math.radians(a) for a in values[3:]))
             out.append(Waypoint(label, position=np.array(values[:3]), rotation=rotation))
             continue
         si = {}
