@@ -197,3 +197,25 @@ def test_a_batch_header_names_its_bad_joint_at_its_column(tmp_path):
     assert_exit(result, 1)
     assert result.stderr.startswith(f"{csv}: error: empty batch file")
     assert not (tmp_path / "o.csv").exists()
+
+
+# -- errors the fuzzer placed in the prelude -------------------------------------------
+
+
+def test_an_inheritance_cycle_through_the_prelude_is_told_at_the_users_object(write):
+    path = write("(basedraw (a-kind-of sphere0))\n")
+    result = run_cli("check", path)
+    assert_exit(result, 1)
+    assert result.stderr.startswith(
+        f"{path}:1:22: error: inheritance cycle: sphere0 -> basedraw -> sphere0"
+    ), result.stderr
+
+
+def test_a_flat_box_from_a_template_is_blamed_on_the_users_slot(write):
+    path = write("(arm (width 1) (a-kind-of box0) (length 2) (height 0))\n")
+    result = run_cli("check", path)
+    assert_exit(result, 1)
+    assert result.stderr.startswith(
+        f"{path}:1:52: error: 'height' of 'arm' is 0, but \"box\" corners (0 0 0) and (1 2 0)"
+    ), result.stderr
+    assert "note: in 'draw' of 'arm', inherited from 'box0'" in result.stderr

@@ -56,11 +56,14 @@ def _arity(cmd: str, args: tuple, n: int, usage: str) -> None:
 def _box(args: tuple) -> Primitive:
     _arity("box", args, 2, "two opposite corners")
     a, b = _point("box", args[0]), _point("box", args[1])
-    flat = [axis for axis, p, q in zip("xyz", a, b) if abs(q - p) < MIN_SIZE]
+    flat = [k for k, (p, q) in enumerate(zip(a, b)) if abs(q - p) < MIN_SIZE]
     if flat:
+        # The value to blame: the second corner's flat coordinate (a template such
+        # as box0 draws from '(0 0 0) to its length, width and height).
         raise LispError(
             f'"box" corners {to_lisp(args[0])} and {to_lisp(args[1])} give no extent along '
-            f"{' and '.join(flat)}: a box needs two opposite corners"
+            f"{' and '.join('xyz'[k] for k in flat)}: a box needs two opposite corners",
+            args[1][flat[0]],
         )
     return Box(a, b)
 

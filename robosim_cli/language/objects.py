@@ -292,9 +292,7 @@ def _topological(
                 stack.append((name, i + 1))
                 p = ps[i]
                 if state.get(p) == 1:
-                    cycle = path[path.index(p) :] + [p]
-                    sym = next(s for s in objects[name].names("a-kind-of") if s.name == p)
-                    diags.add(error("inheritance cycle: " + " -> ".join(cycle), sym.pos))
+                    diags.add(_cycle(path[path.index(p) :], objects))
                 elif p not in state:
                     stack.append((p, 0))
                 continue
@@ -302,6 +300,19 @@ def _topological(
             path.pop()
             order.append(name)
     return order
+
+
+def _cycle(members: list[str], objects: dict[str, ObjectDef]) -> Diagnostic:
+    """An inheritance cycle (members in the order found, the last one's a-kind-of
+    closing it), told at the a-kind-of entry of the last of the user's own objects
+    in it: a program that redefines a prelude frame can close a cycle through the
+    prelude, and the error belongs in the program."""
+    users = [k for k, n in enumerate(members) if not objects[n].from_prelude]
+    at = users[-1] if users else len(members) - 1
+    order = members[at + 1 :] + members[: at + 1]  # ends with the one told
+    name, nxt = order[-1], order[0]
+    sym = next(s for s in objects[name].names("a-kind-of") if s.name == nxt)
+    return error("inheritance cycle: " + " -> ".join([*order, order[0]]), sym.pos)
 
 
 def check_names(sd: SlotDef, diags: Diagnostics) -> bool:
