@@ -647,3 +647,48 @@ def test_rad_is_for_joint_values_roll_pitch_yaw_stay_degrees(tmp_path):
     result = run("path", UR5, "--frame", "tool0", "--rad", "-j", start_rad, "--via", via, "-o", rad)
     assert_exit(result, 0)
     np.testing.assert_allclose(np.load(rad), np.load(deg), atol=1e-12)
+
+
+@pytest.mark.parametrize("robot", ["ur5_robot", "panda"])
+def test_the_collision_model_is_pinocchios_own(robot):
+    """The objects robosim builds from the <collision> elements are those of
+    pin.buildGeomFromUrdf (same frames, same placements), and they collide at the
+    same seeded random configurations."""
+    from robosim_cli.drawing.geometry import resolve_mesh_path
+    from robosim_cli.kinematics.collision import collision_scene
+    from robosim_cli.kinematics.layer import kinematics_of
+    from robosim_cli.kinematics.sources import resolve_source
+
+    src = resolve_source(robot)
+    kin = kinematics_of(src)
+    scene = collision_scene(kin, src, lambda f: resolve_mesh_path(f, src), print)
+    urdf = bundled_robots()[robot]
+    model = pin.buildModelFromUrdf(str(urdf))
+    share = next(p for p in urdf.parents if p.name == "share")
+    geom = pin.buildGeomFromUrdf(
+        model, str(urdf), pin.GeometryType.COLLISION, package_dirs=[str(share)]
+    )
+
+    def key(o):
+        return (o.parentJoint, o.parentFrame, tuple(np.round(o.placement.homogeneous.ravel(), 9)))
+
+    assert sorted(map(key, geom.geometryObjects)) == sorted(
+        map(key, scene.geometry.geometryObjects)
+    )
+    for pair in scene.geometry.collisionPairs:  # the same pairs, on Pinocchio's objects
+        a, b = (scene.geometry.geometryObjects[i] for i in (pair.first, pair.second))
+        ids = [
+            next(k for k, o in enumerate(geom.geometryObjects) if key(o) == key(x)) for x in (a, b)
+        ]
+        geom.addCollisionPair(pin.CollisionPair(*ids))
+    gdata, data = pin.GeometryData(geom), model.createData()
+    rng = np.random.default_rng(7)
+    lo, hi = model.lowerPositionLimit, model.upperPositionLimit
+    hits = 0
+    for _ in range(100):
+        q = rng.uniform(lo, hi)
+        pin.computeCollisions(model, data, geom, gdata, q, False)
+        expected = any(r.isCollision() for r in gdata.collisionResults)
+        assert bool(scene.contacts(q)) == expected
+        hits += expected
+    assert 0 < hits < 100  # both kinds of configuration were tried
