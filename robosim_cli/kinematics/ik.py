@@ -175,7 +175,7 @@ class IkSolver:
             self._v_run = slice(v[0], v[0] + len(u))
         self._fast_put = self._q_run is not None and not self._mimic_cols
         span = self.upper - self.lower
-        wide = np.array([x.info.kind == "revolute" for x in u]) & (span >= TURN)
+        wide = np.array([x.info.kind == "revolute" for x in u], dtype=bool) & (span >= TURN)
         self._wide = wide.astype(float) if wide.any() else None
 
     # -- configurations ------------------------------------------------------------

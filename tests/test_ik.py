@@ -1,0 +1,592 @@
+"""robosim ik: solutions checked against Pinocchio run directly on the URDF (the
+returned joint values put the frame at the target), limits, mimic joints,
+continuous joints, batches equal to single solves, determinism, located errors.
+
+The robots: a frame program of robots/, a small URDF written here (prismatic,
+continuous, a mimic whose driver is on the chain and one whose driver is off
+it), and robots of example-robot-data, whose chains are read from their URDF
+files here to know which kinds of joint they move.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import re
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from conftest import ROBOTS, assert_exit
+from conftest import run_cli as run
+
+from robosim_cli.kinematics.ik import IkSolver, angle_si, quaternion_matrix
+from robosim_cli.kinematics.layer import kinematics_of
+from robosim_cli.kinematics.sources import bundled_robots, resolve_source
+
+POSITION_TOL = 1e-6  # m, robosim ik's default
+ANGLE_TOL = 1e-5  # rad
+
+SMALL_URDF = """<?xml version="1.0"?>
+<robot name="ikbot">
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="l4"/>
+  <link name="tip"/><link name="tcp"/><link name="side"/><link name="flag"/>
+  <joint name="slide" type="prismatic">
+    <parent link="base"/><child link="l1"/><origin xyz="0 0 0.1"/><axis xyz="0 0 1"/>
+    <limit lower="0" upper="0.3" effort="1" velocity="1"/>
+  </joint>
+  <joint name="spin" type="continuous">
+    <parent link="l1"/><child link="l2"/><origin xyz="0 0 0.2"/><axis xyz="0 0 1"/>
+  </joint>
+  <joint name="shoulder" type="revolute">
+    <parent link="l2"/><child link="l3"/><origin xyz="0 0 0.1"/><axis xyz="0 1 0"/>
+    <limit lower="-1.5" upper="1.5" effort="1" velocity="1"/>
+  </joint>
+  <joint name="elbow" type="revolute">
+    <parent link="l3"/><child link="l4"/><origin xyz="0.4 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="1" velocity="1"/>
+  </joint>
+  <joint name="wrist" type="revolute">
+    <parent link="l4"/><child link="tip"/><origin xyz="0.3 0 0"/><axis xyz="1 0 0"/>
+    <limit lower="-1.2" upper="1.2" effort="1" velocity="1"/>
+    <mimic joint="elbow" multiplier="0.5" offset="0.1"/>
+  </joint>
+  <joint name="roll" type="revolute">
+    <parent link="tip"/><child link="tcp"/><origin xyz="0.1 0.05 0"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+    <mimic joint="side_joint" multiplier="-1"/>
+  </joint>
+  <joint name="side_joint" type="revolute">
+    <parent link="base"/><child link="side"/><origin xyz="0 0.3 0"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>
+  <joint name="flag_joint" type="revolute">
+    <parent link="base"/><child link="flag"/><origin xyz="0 -0.3 0"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>
+</robot>
+"""
+
+
+# -- Pinocchio run directly, and the URDF read here ---------------------------------
+
+
+def direct_model(urdf: Path | str) -> pin.Model:
+    """Pinocchio's model of a URDF file or text, mimic joints as ordinary joints."""
+    if isinstance(urdf, Path):
+        return pin.buildModelFromUrdf(str(urdf))
+    return pin.buildModelFromXML(urdf)
+
+
+def q_of(model: pin.Model, joints_rad: dict[str, float]) -> np.ndarray:
+    q = pin.neutral(model)
+    for name, value in joints_rad.items():
+        j = model.joints[model.getJointId(name)]
+        if j.nq == 2:
+            q[j.idx_q], q[j.idx_q + 1] = math.cos(value), math.sin(value)
+        else:
+            q[j.idx_q] = value
+    return q
+
+
+def frame_pose(model: pin.Model, q: np.ndarray, frame: str) -> pin.SE3:
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, q)
+    if model.existFrame(frame, pin.FrameType.BODY):  # a link, when a joint has its name
+        return data.oMf[model.getFrameId(frame, pin.FrameType.BODY)]
+    return data.oMf[model.getFrameId(frame)]
+
+
+def residuals(pose: pin.SE3, target: pin.SE3) -> tuple[float, float]:
+    err = pose.actInv(target)
+    return float(np.linalg.norm(err.translation)), float(np.linalg.norm(pin.log3(err.rotation)))
+
+
+def urdf_limits(text: str) -> dict[str, tuple[str, float | None, float | None]]:
+    """joint -> (type, lower, upper) from the URDF's XML (None: unbounded)."""
+    out = {}
+    for j in ET.fromstring(text).findall("joint"):
+        kind = j.get("type")
+        lim = j.find("limit")
+        lo = hi = None
+        if kind in ("revolute", "prismatic") and lim is not None:
+            lo, hi = float(lim.get("lower", 0)), float(lim.get("upper", 0))
+        out[j.get("name")] = (kind, lo, hi)
+    return out
+
+
+def urdf_mimics(text: str) -> dict[str, tuple[str, float, float]]:
+    out = {}
+    for j in ET.fromstring(text).findall("joint"):
+        m = j.find("mimic")
+        if m is not None:
+            out[j.get("name")] = (
+                m.get("joint"),
+                float(m.get("multiplier", 1)),
+                float(m.get("offset", 0)),
+            )
+    return out
+
+
+def chain_kinds(text: str, link: str) -> set[str]:
+    """The types of the joints from the root of a URDF to `link`."""
+    parent_joint = {j.find("child").get("link"): j for j in ET.fromstring(text).findall("joint")}
+    kinds = set()
+    while link in parent_joint:
+        j = parent_joint[link]
+        kinds.add(j.get("type"))
+        link = j.find("parent").get("link")
+    return kinds
+
+
+def random_joints(model: pin.Model, rng, limits) -> dict[str, float]:
+    """A random configuration within the URDF's limits, by joint value (radians)."""
+    out = {}
+    for jid in range(1, model.njoints):
+        name = model.names[jid]
+        kind, lo, hi = limits[name]
+        if kind == "continuous":
+            out[name] = rng.uniform(-math.pi, math.pi)
+        elif lo is not None and hi is not None:
+            out[name] = rng.uniform(lo, hi)
+    return out
+
+
+def with_mimics(values: dict[str, float], mimics) -> dict[str, float]:
+    out = dict(values)
+    for name, (driver, factor, offset) in mimics.items():
+        out[name] = factor * out[driver] + offset
+    return out
+
+
+# -- robosim ik --------------------------------------------------------------------------
+
+
+def ik_json(*args) -> dict:
+    result = run("ik", *args, "--format", "json", "--rad")
+    assert_exit(result, 0)
+    return json.loads(result.stdout)
+
+
+def pose_args(target: pin.SE3) -> list[str]:
+    x, y, z = (repr(float(c)) for c in target.translation)
+    qx, qy, qz, qw = (repr(float(c)) for c in pin.Quaternion(target.rotation).coeffs())
+    return ["--target", f"{x} {y} {z}", "--quat", f"{qx} {qy} {qz} {qw}"]
+
+
+def check_solution(text: str, model, report, frame, target, position_only=False) -> None:
+    """The reported joints put the frame at the target (Pinocchio, directly), within
+    the URDF's limits, mimics following their drivers."""
+    joints = report["joints"]
+    limits = urdf_limits(text)
+    for name, value in joints.items():
+        kind, lo, hi = limits[name]
+        if lo is not None:
+            assert lo - 1e-9 <= value <= hi + 1e-9, (name, value, lo, hi)
+        if kind == "continuous":
+            assert -math.pi < value <= math.pi, (name, value)
+    for name, (driver, factor, offset) in urdf_mimics(text).items():
+        assert joints[name] == pytest.approx(factor * joints[driver] + offset, abs=1e-12)
+    pos, ang = residuals(frame_pose(model, q_of(model, joints), frame), target)
+    assert pos <= POSITION_TOL
+    if not position_only:
+        assert ang <= ANGLE_TOL
+    assert report["success"] is True
+    assert report["position_error"] == pytest.approx(pos, abs=1e-12)
+
+
+def reachable_targets(text, model, frame, n, seed):
+    rng = np.random.default_rng(seed)
+    limits = urdf_limits(text)
+    mimics = urdf_mimics(text)
+    out = []
+    for _ in range(n):
+        values = with_mimics(random_joints(model, rng, limits), mimics)
+        out.append(frame_pose(model, q_of(model, values), frame).copy())
+    return out
+
+
+@pytest.fixture
+def small_urdf(tmp_path) -> Path:
+    path = tmp_path / "ikbot.urdf"
+    path.write_text(SMALL_URDF)
+    return path
+
+
+def test_program_solutions_fk_back_to_their_targets():
+    program = ROBOTS / "six_axis.lsp"
+    compiled = run("compile", program, "-o", "-")
+    assert_exit(compiled, 0)
+    text = compiled.stdout
+    model = direct_model(text)
+    for target in reachable_targets(text, model, "tcp", 4, seed=1):
+        report = ik_json(program, "--frame", "tcp", *pose_args(target))
+        check_solution(text, model, report, "tcp", target)
+
+
+def test_urdf_with_prismatic_continuous_and_mimic_joints(small_urdf):
+    text = SMALL_URDF
+    assert chain_kinds(text, "tcp") >= {"prismatic", "continuous", "revolute"}
+    model = direct_model(small_urdf)
+    for target in reachable_targets(text, model, "tcp", 4, seed=2):
+        report = ik_json(small_urdf, "--frame", "tcp", *pose_args(target), "-j", "flag_joint=0.5")
+        check_solution(text, model, report, "tcp", target)
+        # side_joint drives `roll` on the chain: it is solved for; flag_joint stays.
+        assert "side_joint" in report["solved"] and "flag_joint" not in report["solved"]
+        assert report["joints"]["flag_joint"] == 0.5
+        assert set(report["mimics"]) == {"wrist", "roll"}
+
+
+@pytest.mark.parametrize(
+    ("robot", "frame", "kinds"),
+    [
+        ("ur5_robot", "tool0", {"revolute"}),
+        ("kinova", "j2s6s200_end_effector", {"continuous"}),
+        ("pr2", "r_gripper_palm_link", {"prismatic", "continuous"}),
+    ],
+)
+def test_bundled_robots_solutions_fk_back(robot, frame, kinds):
+    path = bundled_robots()[robot]
+    text = path.read_text()
+    assert chain_kinds(text, frame) >= kinds  # the joint kinds the chain moves, from the file
+    model = direct_model(path)
+    for target in reachable_targets(text, model, frame, 3, seed=3):
+        report = ik_json(robot, "--frame", frame, *pose_args(target))
+        check_solution(text, model, report, frame, target)
+
+
+def test_position_only_is_implied_and_said():
+    path = bundled_robots()["ur5_robot"]
+    model = direct_model(path)
+    target = pin.SE3(np.eye(3), np.array([0.3, 0.25, 0.4]))
+    result = run("ik", "ur5_robot", "--frame", "tool0", "--target", "0.3 0.25 0.4", "--rad")
+    assert_exit(result, 0)
+    assert "solving for the position only" in result.stderr
+    spec = re.search(r"^-j (\S+)$", result.stdout, re.M).group(1)
+    joints = {k: float(v) for k, v in (p.split("=") for p in spec.split(","))}
+    pos, _ = residuals(frame_pose(model, q_of(model, joints), "tool0"), target)
+    assert pos <= POSITION_TOL
+    assert "position only" in result.stdout
+    report = ik_json("ur5_robot", "--frame", "tool0", "--target", "0.3 0.25 0.4")
+    assert report["position_only"] is True and "angle_error" not in report
+
+
+def test_degrees_by_default_and_the_table_says_units():
+    rad = ik_json("ur5_robot", "--frame", "tool0", "--target", "0.3 0.25 0.4", "--rpy", "180 0 0")
+    result = run(
+        "ik", "ur5_robot", "--frame", "tool0", "--target", "0.3 0.25 0.4", "--rpy", "180 0 0"
+    )
+    assert_exit(result, 0)
+    rows = [line.split() for line in result.stdout.splitlines()[1:7]]
+    for name, value, unit in rows:
+        assert unit == "deg"
+        assert float(value) == pytest.approx(math.degrees(rad["joints"][name]), abs=1e-6)
+    assert "angle error" in result.stdout and " deg;" in result.stdout
+    deg = json.loads(
+        run(
+            "ik", "ur5_robot", "--frame", "tool0", "--target", "0.3 0.25 0.4",
+            "--rpy", "180 0 0", "--format", "json",
+        ).stdout
+    )  # fmt: skip
+    assert deg["units"]["angle_error"] == "deg" and rad["units"]["angle_error"] == "rad"
+    assert deg["units"]["joints"]["elbow_joint"] == "deg"
+    # --rpy is URDF's fixed-axis roll, pitch, yaw in degrees: roll 180 turns z down.
+    model = direct_model(bundled_robots()["ur5_robot"])
+    pose = frame_pose(model, q_of(model, rad["joints"]), "tool0")
+    np.testing.assert_allclose(pose.rotation[:, 2], [0, 0, -1], atol=1e-5)
+
+
+def test_unreachable_target_exits_1_with_its_best_residual():
+    path = bundled_robots()["ur5_robot"]
+    model = direct_model(path)
+    result = run("ik", "ur5_robot", "--frame", "tool0", "--target", "4 0 0.1", "--rad")
+    assert_exit(result, 1)
+    message = result.stderr
+    assert "no solution" in message
+    error = float(re.search(r"position error (\S+) m", message).group(1))
+    spec = re.search(r"at -j (\S+)", message).group(1)
+    joints = {k: float(v) for k, v in (p.split("=") for p in spec.split(","))}
+    p = frame_pose(model, q_of(model, joints), "tool0").translation
+    # The joints given reach that residual, and no arm of the UR5's size gets closer:
+    # its reach is under the sum of its link offsets in the URDF.
+    assert np.linalg.norm(p - [4, 0, 0.1]) == pytest.approx(error, rel=1e-2)
+    reach = sum(np.linalg.norm(model.jointPlacements[j].translation) for j in range(1, 7))
+    assert error >= 4 - reach - 0.2
+    assert result.stdout == ""
+
+
+def test_limits_are_respected_on_a_robot_with_tight_limits():
+    """Panda: joints 4 and 6 have half ranges; every solution stays within them."""
+    path = bundled_robots()["panda"]
+    text = path.read_text()
+    model = direct_model(path)
+    for target in reachable_targets(text, model, "panda_hand", 4, seed=4):
+        report = ik_json("panda", "--frame", "panda_hand", *pose_args(target))
+        check_solution(text, model, report, "panda_hand", target)
+        # The fingers do not move the hand: they stay at the seed (home, 0).
+        assert report["joints"]["panda_finger_joint1"] == 0.0
+
+
+def test_a_seed_outside_the_limits_is_refused():
+    result = run(
+        "ik", "panda", "--frame", "panda_hand", "--target", "0.4 0 0.4", "-j", "panda_joint4=10"
+    )
+    assert_exit(result, 1)
+    assert "outside its limits" in result.stderr
+
+
+def test_continuous_joints_are_reported_in_the_half_open_interval():
+    assert angle_si(kinematics_of(resolve_source("kinova", None, [])).joints[0], -math.pi) == (
+        math.pi
+    )
+    path = bundled_robots()["kinova"]
+    text = path.read_text()
+    model = direct_model(path)
+    limits = urdf_limits(text)
+    continuous = [n for n, (kind, _, _) in limits.items() if kind == "continuous"]
+    assert continuous
+    for target in reachable_targets(text, model, "j2s6s200_end_effector", 4, seed=5):
+        deg = json.loads(
+            run(
+                "ik", "kinova", "--frame", "j2s6s200_end_effector", *pose_args(target),
+                "--format", "json",
+            ).stdout
+        )  # fmt: skip
+        for name in continuous:
+            assert -180 < deg["joints"][name] <= 180
+
+
+def test_mimic_relation_kept_by_the_solver_api(small_urdf):
+    """IkSolver directly: the chain rule moves the mimics' drivers; q holds the relation."""
+    kin = kinematics_of(resolve_source(str(small_urdf), None, []))
+    model = direct_model(small_urdf)
+    solver = IkSolver(kin, kin.frame_id("tcp"))
+    assert set(solver.names) == {"slide", "spin", "shoulder", "elbow", "side_joint"}
+    for target in reachable_targets(SMALL_URDF, model, "tcp", 3, seed=6):
+        result = solver.solve(target, pin.neutral(kin.model))
+        assert result.success
+        elbow = result.q[model.joints[model.getJointId("elbow")].idx_q]
+        wrist = result.q[model.joints[model.getJointId("wrist")].idx_q]
+        side = result.q[model.joints[model.getJointId("side_joint")].idx_q]
+        roll = result.q[model.joints[model.getJointId("roll")].idx_q]
+        assert wrist == pytest.approx(0.5 * elbow + 0.1, abs=1e-12)
+        assert roll == pytest.approx(-side, abs=1e-12)
+        pos, ang = residuals(frame_pose(model, result.q, "tcp"), target)
+        assert pos <= POSITION_TOL and ang <= ANGLE_TOL
+        assert result.position_error == pytest.approx(pos, abs=1e-12)
+
+
+def test_solver_is_deterministic_and_restarts_are_seeded():
+    kin = kinematics_of(resolve_source("panda", None, []))
+    model = direct_model(bundled_robots()["panda"])
+    text = bundled_robots()["panda"].read_text()
+    solver = IkSolver(kin, kin.frame_id("panda_hand"))
+    mid = pin.neutral(kin.model)
+    for jid in range(1, model.njoints):
+        i = model.joints[jid].idx_q
+        mid[i] = (model.lowerPositionLimit[i] + model.upperPositionLimit[i]) / 2
+    restarted = 0
+    for target in reachable_targets(text, model, "panda_hand", 12, seed=7):
+        a = solver.solve(target, mid)
+        b = IkSolver(kin, kin.frame_id("panda_hand")).solve(target, mid)
+        assert a.success and np.array_equal(a.q, b.q)
+        assert (a.iterations, a.restarts) == (b.iterations, b.restarts)
+        restarted += a.restarts > 0
+        other = IkSolver(kin, kin.frame_id("panda_hand"), seed=1).solve(target, mid)
+        assert other.success
+    assert restarted  # some of these targets needed restarts, drawn the same each time
+
+
+def test_two_runs_print_the_same():
+    args = ["ik", "panda", "--frame", "panda_hand", "--target", "0.3 -0.4 0.2", "--rpy", "90 20 10"]
+    first, second = run(*args), run(*args)
+    assert_exit(first, 0)
+    assert first.stdout == second.stdout and first.stdout
+
+
+def write_targets(path: Path, targets: list[pin.SE3]) -> None:
+    rows = ["x,y,z,qx,qy,qz,qw"]
+    for t in targets:
+        rows.append(
+            ",".join(repr(float(c)) for c in (*t.translation, *pin.Quaternion(t.rotation).coeffs()))
+        )
+    path.write_text("\n".join(rows) + "\n")
+
+
+def test_batch_rows_equal_single_solves(tmp_path):
+    path = bundled_robots()["ur5_robot"]
+    text = path.read_text()
+    model = direct_model(path)
+    targets = reachable_targets(text, model, "tool0", 4, seed=8)
+    batch = tmp_path / "targets.csv"
+    write_targets(batch, targets)
+    out = tmp_path / "q.csv"
+    result = run("ik", "ur5_robot", "--frame", "tool0", "--batch", batch, "-o", out, "--rad")
+    assert_exit(result, 0)
+    assert "4 of 4 targets solved" in result.stderr
+    rows = list(csv.DictReader(io.StringIO(out.read_text())))
+    names = [n for n in rows[0] if n.endswith("_joint")]
+    seed: list[str] = []
+    for row, target in zip(rows, targets):
+        single = ik_json("ur5_robot", "--frame", "tool0", *pose_args(target), *seed)
+        assert row["success"] == "1"
+        for name in names:
+            assert float(row[name]) == single["joints"][name]
+        assert float(row["position_error"]) == single["position_error"]
+        check_solution(text, model, single, "tool0", target)
+        seed = ["-j", ",".join(f"{n}={row[n]}" for n in names)]  # the next row's seed
+    # The .npy batch (N x 7 in, SI out) gives the same joint values.
+    arr = np.array([[*t.translation, *pin.Quaternion(t.rotation).coeffs()] for t in targets])
+    np.save(tmp_path / "t.npy", arr)
+    result = run(
+        "ik",
+        "ur5_robot",
+        "--frame",
+        "tool0",
+        "--batch",
+        tmp_path / "t.npy",
+        "-o",
+        tmp_path / "q.npy",
+    )
+    assert_exit(result, 0)
+    got = np.load(tmp_path / "q.npy")
+    assert got.shape == (4, 3 + 6)
+    np.testing.assert_array_equal(got[:, 0], 1.0)
+    np.testing.assert_array_equal(got[:, 3:], [[float(r[n]) for n in names] for r in rows])
+
+
+def test_a_dense_line_of_targets_gives_a_smooth_joint_sequence(tmp_path):
+    batch = tmp_path / "line.csv"
+    ys = np.linspace(-0.2, 0.2, 41)
+    batch.write_text(
+        "x,y,z,roll,pitch,yaw\n" + "".join(f"0.4,{float(y)!r},0.3,180,0,0\n" for y in ys)
+    )
+    out = tmp_path / "q.npy"
+    result = run("ik", "ur5_robot", "--frame", "tool0", "--batch", batch, "-o", out)
+    assert_exit(result, 0)
+    q = np.load(out)
+    assert (q[:, 0] == 1).all()
+    step = np.abs(np.diff(q[:, 3:], axis=0)).max()
+    assert step < math.radians(5)  # 1 cm steps: no branch flip between rows
+    model = direct_model(bundled_robots()["ur5_robot"])
+    for y, row in zip(ys, q):
+        pose = frame_pose(model, row[3:], "tool0")
+        np.testing.assert_allclose(pose.translation, [0.4, y, 0.3], atol=1e-6)
+
+
+def test_batch_failures_are_counted_said_and_strict_exits_1(tmp_path):
+    batch = tmp_path / "t.csv"
+    batch.write_text("x,y,z\n0.3,0.2,0.3\n5,0,0\n0.3,-0.2,0.3\n")
+    out = tmp_path / "q.csv"
+    result = run("ik", "ur5_robot", "--frame", "tool0", "--batch", batch, "-o", out)
+    assert_exit(result, 0)
+    assert "2 of 3 targets solved" in result.stderr
+    assert f"1 of 3 targets have no solution: {batch}:3" in result.stderr
+    rows = list(csv.DictReader(io.StringIO(out.read_text())))
+    assert [r["success"] for r in rows] == ["1", "0", "1"]
+    assert float(rows[1]["position_error"]) > 3
+    assert "angle_error" not in rows[0]  # positions only: no angle column
+    strict = run("ik", "ur5_robot", "--frame", "tool0", "--batch", batch, "-o", out, "--strict")
+    assert_exit(strict, 1)
+    batch.write_text("x,y,z\n5,0,0\n")
+    assert_exit(run("ik", "ur5_robot", "--frame", "tool0", "--batch", batch, "-o", out), 1)
+
+
+@pytest.mark.parametrize(
+    ("args", "code", "message"),
+    [
+        (["--frame", "tool9", "--target", "0.3 0 0.3"], 1, "unknown frame 'tool9'"),
+        (["--frame", "tool0", "--target", "0.3 0"], 2, "'--target': expected 3 numbers"),
+        (["--frame", "tool0", "--target", "0.3 0 nan"], 2, "'--target': 'nan' is not a finite"),
+        (["--frame", "tool0", "--target", "0.3 0 inf"], 2, "'--target': 'inf' is not a finite"),
+        (["--frame", "tool0", "--target", "0 0 0.3", "--rpy", "1 2"], 2, "'--rpy': expected 3"),
+        (["--frame", "tool0", "--target", "0 0 0.3", "--quat", "0 0 0 0"], 2, "'--quat'"),
+        (["--frame", "tool0", "--target", "0 0 0.3", "--quat", "a b c d"], 2, "'--quat'"),
+        (
+            ["--frame", "tool0", "--target", "0 0 0.3", "--rpy", "0 0 0", "--quat", "0 0 0 1"],
+            2,
+            "--rpy or --quat, not both",
+        ),
+        (["--frame", "tool0"], 2, "give --target"),
+        (["--frame", "world", "--target", "0 0 0.3"], 1, "no joint moves frame 'world'"),
+    ],
+)
+def test_errors(args, code, message):
+    result = run("ik", "ur5_robot", *args)
+    assert_exit(result, code)
+    assert message in result.output
+    if "unknown frame" in message:
+        assert "valid frames" in result.output and "tool0" in result.output
+
+
+@pytest.mark.parametrize(
+    ("text", "where", "message"),
+    [
+        ("x,y,z\n0.3,0.1,0.2\n0.3,oops,0.2\n", ":3:5:", "'oops' is not a finite number"),
+        ("x,y,z\n0.3,0.1\n", ":2:1:", "row has 2 values"),
+        ("x,y,w\n0.3,0.1,0.2\n", ":1:5:", "unknown column 'w'"),
+        ("x,y,z,qx,qy,qz\n0.3,0.1,0.2,0,0,0\n", ":1:1:", "lacks column qw"),
+        ("x,y,z,qx,qy,qz,qw\n0.3,0.1,0.2,0,0,0,0\n", ":2:13:", "length zero"),
+        ("x,y,z,roll,pitch,yaw,qx,qy,qz,qw\n", ":1:1:", "not both"),
+    ],
+)
+def test_bad_batch_rows_are_located(tmp_path, text, where, message):
+    batch = tmp_path / "t.csv"
+    batch.write_text(text)
+    result = run("ik", "ur5_robot", "--frame", "tool0", "--batch", batch, "-o", tmp_path / "q.csv")
+    assert_exit(result, 1)
+    assert f"{batch}{where} error: " in result.stderr and message in result.stderr
+    assert not (tmp_path / "q.csv").exists()
+
+
+def test_bad_npy_batches_and_batch_usage(tmp_path):
+    np.save(tmp_path / "a.npy", np.zeros((3, 4)))
+    out = tmp_path / "q.npy"
+    result = run("ik", "ur5_robot", "--frame", "tool0", "--batch", tmp_path / "a.npy", "-o", out)
+    assert_exit(result, 1)
+    assert "expected an N x 3 (x y z) or N x 7" in result.stderr
+    bad = np.zeros((2, 3))
+    bad[1, 2] = np.nan
+    np.save(tmp_path / "b.npy", bad)
+    result = run("ik", "ur5_robot", "--frame", "tool0", "--batch", tmp_path / "b.npy", "-o", out)
+    assert_exit(result, 1)
+    assert "row 2, column 3 (z) is nan" in result.stderr
+    assert_exit(run("ik", "ur5_robot", "--frame", "tool0", "--batch", tmp_path / "b.npy"), 2)
+    result = run(
+        "ik", "ur5_robot", "--frame", "tool0", "--batch", tmp_path / "b.npy",
+        "--target", "0 0 0", "-o", out,
+    )  # fmt: skip
+    assert_exit(result, 2)
+    assert not out.exists()
+
+
+def test_r_p_y_header_reads_as_roll_pitch_yaw(tmp_path):
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    a.write_text("x,y,z,r,p,y\n0.4,0.1,0.3,180,0,30\n")
+    b.write_text("x,y,z,roll,pitch,yaw\n0.4,0.1,0.3,180,0,30\n")
+    outs = []
+    for batch in (a, b):
+        out = batch.with_suffix(".out.csv")
+        assert_exit(run("ik", "ur5_robot", "--frame", "tool0", "--batch", batch, "-o", out), 0)
+        outs.append(out.read_text())
+    assert outs[0] == outs[1]
+    rows = list(csv.DictReader(io.StringIO(outs[0])))
+    assert rows[0]["success"] == "1" and "angle_error" in rows[0]
+
+
+def test_quaternion_matrix_matches_pinocchio():
+    rng = np.random.default_rng(9)
+    for _ in range(20):
+        q = rng.normal(size=4)
+        expected = pin.Quaternion(q / np.linalg.norm(q)).toRotationMatrix()  # x y z w order
+        np.testing.assert_allclose(quaternion_matrix(q), expected, atol=1e-12)
+
+
+def test_help_has_examples():
+    result = run("ik", "--help")
+    assert_exit(result, 0)
+    assert "Examples:" in result.output and "--batch" in result.output
