@@ -12,7 +12,7 @@ import math
 from collections.abc import Callable
 
 from .printer import kind_of, to_lisp
-from .values import NIL, LispError, Symbol, T, Value, check_value, is_number
+from .values import NIL, LispError, Radians, Symbol, T, Value, check_value, is_number
 
 
 def _num(fn: str, v: Value) -> int | float:
@@ -321,6 +321,7 @@ FUNCTIONS: dict[str, tuple[Callable, int, int | None]] = {
     ">=": (_chain(">=", lambda a, b: a >= b), 1, None),
     "not": (lambda x: lisp_bool(not _truthy(x)), 1, 1),
     "strcat": (_strcat, 0, None),
+    "rad": (lambda x: Radians(finite("rad", _num("rad", x))), 1, 1),
 }
 
 CONSTANTS: dict[str, Value] = {"pi": math.pi, "t": T, "nil": NIL}

@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from .values import NIL, Drawing, Symbol, Value
+from .values import NIL, Drawing, Radians, Symbol, Value
 
 
 def kind_of(v: Value) -> str:
@@ -69,6 +69,8 @@ def _atom(v: Value) -> str:
     if isinstance(v, str):
         escaped = v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
         return '"' + escaped.replace("\t", "\\t") + '"'
+    if isinstance(v, Radians):
+        return f"(rad {v.rad!r})"
     if isinstance(v, float):
         return repr(v)
     if isinstance(v, Drawing):

@@ -34,6 +34,25 @@ class Drawing:
     primitives: tuple[Primitive, ...]
 
 
+class Radians(float):
+    """An angle written `(rad X)` where a slot takes degrees: its value is X in
+    degrees (what arithmetic and messages see), and it keeps X, so that robosim
+    turns it back into exactly X radians (math.radians(math.degrees(x)) is not
+    always x)."""
+
+    rad: float
+
+    def __new__(cls, rad: float) -> Radians:
+        angle = super().__new__(cls, math.degrees(rad))
+        angle.rad = float(rad)
+        return angle
+
+
+def radians_of(v: float) -> float:
+    """An angle in degrees as radians: exactly X for a `(rad X)`."""
+    return v.rad if isinstance(v, Radians) else math.radians(v)
+
+
 Value = Union[int, float, str, Symbol, tuple, Drawing]
 
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 from ..errors import Pos, did_you_mean, error, warning
 from ..language.printer import to_lisp
-from ..language.values import NIL, Symbol, is_number
+from ..language.values import NIL, Radians, Symbol, is_number, radians_of
 from ..numbers import LENGTH_LIMIT
 from ..primitives import Point
 from .slots import SlotReader
@@ -49,6 +49,9 @@ class JointSpec:
     effort: float = 0.0
     pos: Pos | None = None
     mimic: Mimic | None = None
+    damping: float | None = None  # <dynamics>: N·m·s/rad or N·s/m
+    friction: float | None = None  # <dynamics>: N·m or N
+    limit: bool = True  # False: a continuous joint without <limit> (velocity and effort nil)
 
     @property
     def movable(self) -> bool:
@@ -62,7 +65,7 @@ def rotation(obj: str, reader: SlotReader) -> Point:
         value = reader.number(obj, slot, 0.0)
         looks_like_radians(obj, slot, (value,), reader)
         degrees.append(value)
-    return (math.radians(degrees[0]), math.radians(degrees[1]), math.radians(degrees[2]))
+    return (radians_of(degrees[0]), radians_of(degrees[1]), radians_of(degrees[2]))
 
 
 def looks_like_radians(obj: str, slot: str, angles: tuple[float, ...], reader: SlotReader) -> None:
@@ -70,6 +73,8 @@ def looks_like_radians(obj: str, slot: str, angles: tuple[float, ...], reader: S
     within ±2π: most likely radians (robosim reads degrees)."""
     sd = reader.slot_def(obj, slot)
     if sd is None or sd.owner != obj or not any(angles):
+        return
+    if any(isinstance(a, Radians) for a in angles):  # written (rad X): radians on purpose
         return
     if all(a != int(a) and abs(a) <= 2 * math.pi for a in angles):
         as_degrees = " ".join(f"{math.degrees(a):.4g}" for a in angles)
@@ -116,11 +121,15 @@ def joint(obj: str, parent: str, reader: SlotReader) -> JointSpec:
     velocity = reader.number(obj, "velocity", DEFAULT_VELOCITY)
     effort = reader.number(obj, "effort", DEFAULT_EFFORT)
     for slot, value in (("velocity", velocity), ("effort", effort)):
-        if value <= 0:
-            reader.bad(obj, slot, f"'{slot}' of '{obj}' must be positive, got {value:g}")
+        if value < 0:  # URDF allows 0
+            reader.bad(obj, slot, f"'{slot}' of '{obj}' must not be negative, got {value:g}")
+    # A continuous joint with (velocity nil) and (effort nil) has no <limit> at all.
+    unlimited = jtype == "continuous" and all(
+        reader.raw(obj, slot) == NIL for slot in ("velocity", "effort")
+    )
     sd = reader.slot_def(obj, "joint")
     return JointSpec(
-        name=obj,
+        name=joint_name(obj, reader),
         type=jtype,
         parent=parent,
         child=obj,
@@ -132,7 +141,33 @@ def joint(obj: str, parent: str, reader: SlotReader) -> JointSpec:
         velocity=velocity,
         effort=effort,
         pos=sd.pos if sd else reader.where(obj),
+        damping=_dynamics(obj, "damping", reader),
+        friction=_dynamics(obj, "friction", reader),
+        limit=not unlimited,
     )
+
+
+def joint_name(obj: str, reader: SlotReader) -> str:
+    """`(joint_name NAME)` (a name or a string) when the joint is not called as its
+    child link, else the object's name."""
+    v = reader.raw(obj, "joint_name")
+    if v is None or v == NIL:
+        return obj
+    if isinstance(v, (Symbol, str)) and str(v) and str(v).isprintable():
+        return str(v)
+    reader.bad(obj, "joint_name", f"'joint_name' of '{obj}' must be a name, got {to_lisp(v)}")
+    return obj
+
+
+def _dynamics(obj: str, slot: str, reader: SlotReader) -> float | None:
+    """`(damping D)` or `(friction F)`, written to <dynamics>; None when absent."""
+    if not reader.has(obj, slot) or reader.raw(obj, slot) == NIL:
+        return None
+    value = reader.number(obj, slot, 0.0)
+    if value < 0:
+        reader.bad(obj, slot, f"'{slot}' of '{obj}' must not be negative, got {value:g}")
+        return 0.0
+    return value
 
 
 def _type(obj: str, reader: SlotReader) -> str:
@@ -179,14 +214,15 @@ def _limits(obj: str, jtype: str, reader: SlotReader) -> tuple[float, float]:
         )
         reader.report(warning(message, reader.value_pos(obj, "limits")))
     if jtype == "revolute":
-        return (math.radians(lo), math.radians(hi))
+        return (radians_of(lo), radians_of(hi))
     return (lo, hi)
 
 
-def mimic(obj: str, reader: SlotReader, movable: dict[str, str]) -> Mimic | None:
+def mimic(obj: str, reader: SlotReader, movable: dict[str, tuple[str, str, str]]) -> Mimic | None:
     """(mimic OTHER) or (mimic (OTHER factor offset)) -> (joint, multiplier, offset) or None.
 
-    `movable` maps the tree's movable joints to their types."""
+    `movable` maps the tree's movable joints, by joint name and by object name, to
+    (joint name, type, object); OTHER is either name."""
     v = reader.raw(obj, "mimic")
     if v is None or v == NIL:
         return None
@@ -200,22 +236,24 @@ def mimic(obj: str, reader: SlotReader, movable: dict[str, str]) -> Mimic | None
         return None
     other = str(name)
     where = reader.value_pos(obj, "mimic")
-    if other not in movable or other == obj:
-        hint = did_you_mean(other, [m for m in movable if m != obj])
+    found = movable.get(other)
+    if found is None or found[2] == obj:
+        hint = did_you_mean(other, [m for m, f in movable.items() if f[2] != obj])
         message = f"'{obj}' mimics '{other}', which is not another movable joint{hint}"
         reader.report(error(message, where))
         return None
-    if reader.has(other, "mimic"):
+    if reader.has(found[2], "mimic"):
         message = f"'{obj}' mimics '{other}', which is itself a mimic; mimic the driving joint"
         reader.report(error(message, where))
         return None
     factor = float(nums[0]) if nums else 1.0
-    offset = float(nums[1]) if len(nums) > 1 else 0.0
+    offset = nums[1] if len(nums) > 1 else 0.0
     if abs(factor) > 1e6 or abs(offset) > LENGTH_LIMIT:
         message = f"'mimic' of '{obj}': factor {factor:g} or offset {offset:g} is out of range"
         reader.report(error(message, where))
         return None
-    if movable.get(obj) in ("revolute", "continuous"):
+    own = next((f for f in movable.values() if f[2] == obj), None)
+    if own is not None and own[1] in ("revolute", "continuous"):
         # URDF's offset is in the follower's unit: degrees in a program for a turning one
-        offset = math.radians(offset)
-    return other, factor, offset
+        return found[0], factor, radians_of(offset)
+    return found[0], factor, float(offset)

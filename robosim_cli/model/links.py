@@ -39,6 +39,9 @@ KNOWN_SLOTS = (
     "com",
     "collision",
     "mimic",
+    "joint_name",
+    "damping",
+    "friction",
     *STRUCTURAL_SLOTS,
 )
 

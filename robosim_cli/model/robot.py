@@ -81,9 +81,12 @@ def build_robot(
     if root is None:  # with --root, the objects outside the chosen subtree are left out on purpose
         _warn_unlinked(objects, set(tree.order), reader)
     # Mimics name other joints of the tree, so they are read once all joints are known.
-    movable = {j.name: j.type for j in joints if j.movable}
+    movable = {}
+    for j in joints:
+        if j.movable:  # by object name, and by joint name where it differs
+            movable[j.child] = movable[j.name] = (j.name, j.type, j.child)
     for k, j in enumerate(joints):
-        if j.name in objects and reader.has(j.name, "mimic"):
-            joints[k] = replace(j, mimic=mimic(j.name, reader, movable))
+        if j.child != tree.root and reader.has(j.child, "mimic"):
+            joints[k] = replace(j, mimic=mimic(j.child, reader, movable))
     diags.raise_if_errors()
     return RobotSpec(name, tree.root, tuple(links), tuple(joints), tuple(diags.warnings()))

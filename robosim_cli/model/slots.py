@@ -7,7 +7,7 @@ from ..errors import Diagnostic, Diagnostics, Note, Pos, error
 from ..language.evaluator import EvalFailure, Evaluator
 from ..language.objects import ResolvedObject, SlotDef
 from ..language.printer import to_lisp
-from ..language.values import NIL, Value, as_point, is_number
+from ..language.values import NIL, Radians, Value, as_point, is_number
 from ..numbers import LENGTH_LIMIT
 from ..primitives import Point, Primitive
 
@@ -90,7 +90,7 @@ class SlotReader:
         if abs(v) > limit:
             self.bad(obj, slot, f"'{slot}' of '{obj}' is {to_lisp(v)}, beyond ±{limit:g}")
             return default
-        return float(v)
+        return v if isinstance(v, Radians) else float(v)  # (rad X) keeps its radians
 
     def point(self, obj: str, slot: str) -> Point:
         v = self.raw(obj, slot)
@@ -116,7 +116,7 @@ class SlotReader:
             if any(abs(c) > limit for c in v):
                 self.bad(obj, slot, f"'{slot}' of '{obj}' has a number beyond ±{limit:g}")
                 return None
-            return tuple(float(c) for c in v)
+            return tuple(c if isinstance(c, Radians) else float(c) for c in v)
         counts = " or ".join(str(k) for k in n)
         self.bad(
             obj, slot, f"'{slot}' of '{obj}' must be a list of {counts} numbers, got {to_lisp(v)}"

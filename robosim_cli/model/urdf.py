@@ -152,6 +152,11 @@ def _joint(j: JointSpec) -> list[str]:
         limit = f'effort="{num(j.effort)}" velocity="{num(j.velocity)}"'
         if j.type in ("revolute", "prismatic"):
             limit = f'lower="{num(j.lower)}" upper="{num(j.upper)}" ' + limit
-        out.append(f"    <limit {limit}/>")
+        if j.limit:
+            out.append(f"    <limit {limit}/>")
+    if j.damping is not None or j.friction is not None:
+        pairs = (("damping", j.damping), ("friction", j.friction))
+        kept = [f'{k}="{num(v)}"' for k, v in pairs if v is not None]
+        out.append(f"    <dynamics {' '.join(kept)}/>")
     out.append("  </joint>")
     return out
