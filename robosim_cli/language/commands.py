@@ -11,9 +11,10 @@ from collections.abc import Callable
 from pathlib import Path
 
 from ..numbers import LENGTH_LIMIT, MIN_SIZE
-from ..primitives import Box, Cone, Cylinder, Mesh, Point, Polyline, Primitive, Sphere
+from ..primitives import Box, Cone, Cylinder, Mesh, Placed, Point, Polyline, Primitive, Sphere
+from ..primitives.placed import rotation_matrix
 from .printer import kind_of, to_lisp
-from .values import Drawing, LispError, Value, as_point, is_number
+from .values import Drawing, LispError, Value, as_point, is_number, radians_of
 
 
 def _point(cmd: str, v: Value) -> Point:
@@ -149,3 +150,37 @@ def make_mesh(args: tuple, folder: Path) -> Drawing:
         if not all(MIN_SIZE <= c <= LENGTH_LIMIT for c in scale):
             raise LispError(f"mesh scale {to_lisp(s)} is outside {MIN_SIZE:g} .. {LENGTH_LIMIT:g}")
     return Drawing((Mesh(path, scale),))
+
+
+PLACE_USAGE = (
+    "place takes a point, a rotation (roll pitch yaw) in degrees and what to draw: "
+    '(place (x y z) (0 0 90) (command "box" ...))'
+)
+
+
+def make_place(xyz: Value, rpy: Value, primitives: list[Primitive]) -> Drawing:
+    """`(place XYZ RPY DRAWING ...)`: the primitives drawn in the frame Trans(XYZ) ·
+    Rz(yaw) · Ry(pitch) · Rx(roll) of D (URDF's fixed-axis rpy, in degrees; `(rad X)`
+    for exact radians). Lines are moved point by point."""
+    point = _point("place", xyz)
+    if not (isinstance(rpy, tuple) and len(rpy) == 3 and all(is_number(a) for a in rpy)):
+        raise LispError(f"{PLACE_USAGE}; the rotation is {to_lisp(rpy)}", rpy)
+    if any(abs(a) > LENGTH_LIMIT for a in rpy):
+        raise LispError(f"place: the rotation {to_lisp(rpy)} is beyond ±{LENGTH_LIMIT:g}", rpy)
+    angles = (radians_of(rpy[0]), radians_of(rpy[1]), radians_of(rpy[2]))
+    out: list[Primitive] = []
+    for p in primitives:
+        if isinstance(p, Polyline):
+            r = rotation_matrix(angles)
+            moved = tuple(
+                (
+                    float(point[0] + r[0] @ q),
+                    float(point[1] + r[1] @ q),
+                    float(point[2] + r[2] @ q),
+                )
+                for q in (tuple(x) for x in p.points)
+            )
+            out.append(Polyline(moved, p.closed, pos=p.pos))
+        else:
+            out.append(Placed(p, point, angles, pos=p.pos))
+    return Drawing(tuple(out))

@@ -42,6 +42,7 @@ KNOWN_SLOTS = (
     "joint_name",
     "damping",
     "friction",
+    "inertial",
     *STRUCTURAL_SLOTS,
 )
 
@@ -88,7 +89,7 @@ def link(obj: str, reader: SlotReader, meshes: MeshLoader) -> LinkSpec:
             if isinstance(node, Lst) and node.items and isinstance(node.items[0], Sym):
                 head = node.items[0].name
                 if head not in FUNCTION_NAMES:
-                    hint = did_you_mean(head, ["command", "mesh", "progn"])
+                    hint = did_you_mean(head, ["command", "mesh", "progn", "place"])
             reader.bad(
                 obj,
                 "draw",

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..errors import CompileError, error, warning
 from ..language.printer import to_lisp
-from ..language.values import NIL
+from ..language.values import NIL, is_number
 from ..primitives import MeshLoader, Point, Primitive
 from ..primitives.mass import MassProperties, inertia_problem, placeholder
 from .inertia import body_properties
@@ -33,10 +33,13 @@ def link_inertial(
     reader: SlotReader,
     meshes: MeshLoader,
     drawn_ok: bool = True,
-) -> MassProperties:
-    """The link's mass properties with the centre of mass in its frame J.
+) -> MassProperties | None:
+    """The link's mass properties with the centre of mass in its frame J; None for
+    `(inertial nil)` (no <inertial>).
 
     `drawn_ok` is False when the draw slot already failed: no second message then."""
+    if reader.has(obj, "inertial"):
+        return given_inertial(obj, reader)
     density = reader.number(obj, "density", DEFAULT_DENSITY, MAX_DENSITY)
     if density <= 0:
         reader.bad(obj, "density", f"'density' of '{obj}' must be positive, got {density:g}")
@@ -85,6 +88,33 @@ def link_inertial(
         body = MassProperties(body.mass, np.asarray(com, float), body.inertia)
     # A given inertia was checked at its slot; computed ones are physical by construction.
     return MassProperties(body.mass, body.com - np.asarray(local_point, float), body.inertia)
+
+
+def given_inertial(obj: str, reader: SlotReader) -> MassProperties | None:
+    """`(inertial (M (x y z) (ixx ixy ixz iyy iyz izz)))`: URDF's inertial as written
+    (the centre of mass in the link frame J, the tensor about it in J's axes), not
+    computed from the geometry; a mass of 0 and tensors URDF readers take are kept
+    as they are. `(inertial nil)`: the link has no <inertial>."""
+    v = reader.raw(obj, "inertial")
+    if v is None or v == NIL:
+        return None
+    usage = f"'inertial' of '{obj}' is (MASS (x y z) (ixx ixy ixz iyy iyz izz)) or nil"
+    if not (isinstance(v, tuple) and len(v) == 3 and is_number(v[0])):
+        reader.bad(obj, "inertial", f"{usage}, got {to_lisp(v)}")
+        return placeholder()
+    mass, com, tensor = v
+    if not (isinstance(com, tuple) and len(com) == 3 and all(is_number(c) for c in com)):
+        reader.bad(obj, "inertial", f"{usage}: the centre of mass {to_lisp(com)} is no point")
+        return placeholder()
+    if not (isinstance(tensor, tuple) and len(tensor) == 6 and all(is_number(c) for c in tensor)):
+        reader.bad(obj, "inertial", f"{usage}: the inertia {to_lisp(tensor)} is not 6 numbers")
+        return placeholder()
+    if not 0 <= mass <= MAX_MASS or any(abs(c) > MAX_MASS for c in (*com, *tensor)):
+        reader.bad(obj, "inertial", f"'inertial' of '{obj}': a mass in 0 .. {MAX_MASS:g} kg")
+        return placeholder()
+    ixx, ixy, ixz, iyy, iyz, izz = (float(c) for c in tensor)
+    inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    return MassProperties(float(mass), np.array([float(c) for c in com]), inertia)
 
 
 def _finite(body: MassProperties) -> bool:

@@ -106,15 +106,15 @@ def _shape(
     tag: str, prim: Primitive, link: LinkSpec, files: _LinkFiles, material: str | None
 ) -> list[str]:
     """A <visual> or <collision>: the primitive drawn in D, placed in J."""
-    geometry = prim.urdf_geometry(files)
-    if geometry is None:
+    origin = prim.urdf_origin(files)
+    if origin is None:
         return []
-    center, element = geometry
+    center, rpy, element = origin
     lp = link.local_point
     xyz = (center[0] - lp[0], center[1] - lp[1], center[2] - lp[2])
     return [
         f"    <{tag}>",
-        f'      <origin xyz="{vec(xyz)}" rpy="0 0 0"/>',
+        f'      <origin xyz="{vec(xyz)}" rpy="{vec(rpy)}"/>',
         f"      <geometry>{element}</geometry>",
         *([material] if material else []),
         f"    </{tag}>",

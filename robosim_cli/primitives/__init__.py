@@ -12,6 +12,7 @@ from .cone import Cone
 from .cylinder import Cylinder
 from .line import Polyline
 from .mesh import Mesh
+from .placed import Placed
 from .sphere import Sphere
 
 __all__ = [
@@ -21,6 +22,7 @@ __all__ = [
     "Cylinder",
     "Mesh",
     "MeshLoader",
+    "Placed",
     "Point",
     "Polyline",
     "Primitive",

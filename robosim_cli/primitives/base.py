@@ -104,6 +104,11 @@ class Primitive:
         """(centre in D, the <geometry> element's content), or None: no URDF form."""
         return None
 
+    def urdf_origin(self, files: UrdfFiles) -> tuple[Point, Point, str] | None:
+        """(xyz in D, rpy in radians, the <geometry> element's content), or None."""
+        geometry = self.urdf_geometry(files)
+        return None if geometry is None else (geometry[0], (0.0, 0.0, 0.0), geometry[1])
+
     def input_files(self) -> tuple[Path, ...]:
         """The files the primitive reads (a compile must never overwrite them)."""
         return ()
