@@ -52,8 +52,14 @@ class ObjectDef:
         v = sd.value
         if isinstance(v, Sym):
             return [] if v.name == "nil" else [v]
+        if isinstance(v, Str):  # a name written as a string: "1", "base link"
+            return [Sym(v.value, v.pos)]
         if isinstance(v, Lst):
-            return [i for i in v.items if isinstance(i, Sym)]
+            return [
+                i if isinstance(i, Sym) else Sym(i.value, i.pos)
+                for i in v.items
+                if isinstance(i, (Sym, Str))
+            ]
         return []
 
 
@@ -168,10 +174,12 @@ def _collect(
     forms: list[Node], objects: dict[str, ObjectDef], diags: Diagnostics, from_prelude: bool
 ) -> None:
     for form in forms:
-        if not (isinstance(form, Lst) and form.items and isinstance(form.items[0], Sym)):
+        if not (isinstance(form, Lst) and form.items and isinstance(form.items[0], (Sym, Str))):
             diags.add(error("expected an object definition (NAME (SLOT VALUE) ...)", form.pos))
             continue
-        head = form.items[0]
+        written = form.items[0]
+        # A name the reader would misread ("1", "a b") is written as a string.
+        head = written if isinstance(written, Sym) else Sym(written.value, written.pos)
         if any(ord(c) < 32 or ord(c) == 127 for c in head.name):
             shown = head.name.encode("unicode_escape").decode("ascii")
             diags.add(error(f"object name '{shown}' holds a control character", head.pos))
@@ -318,11 +326,11 @@ def _cycle(members: list[str], objects: dict[str, ObjectDef]) -> Diagnostic:
 def check_names(sd: SlotDef, diags: Diagnostics) -> bool:
     """A structural slot holds names: (a b c), a single name, or ()."""
     v = sd.value
-    if isinstance(v, Sym):
+    if isinstance(v, (Sym, Str)):
         return True
     bad: Node = v
     if isinstance(v, Lst):
-        first = next((i for i in v.items if not isinstance(i, Sym)), None)
+        first = next((i for i in v.items if not isinstance(i, (Sym, Str))), None)
         if first is None:
             return True
         bad = first
