@@ -25,12 +25,13 @@
   starts again from a random configuration within the limits, as TRAC-IK's
   KDL-RR does. The best configuration seen over all starts is returned.
 
-Deterministic: the restarts draw from np.random.default_rng seeded from the
-solver's `seed`, the target and the seed configuration (their bytes), so one
-call gives the same result whenever and however often it is made, alone or in
-a batch. `max_iterations` (steps over all starts) and `max_restarts` bound the
-work; `time_limit` (seconds by `clock`, wall time unless told) is for
-benchmarks only, since it makes the result depend on the machine's speed.
+Deterministic: the restarts draw from numpy's PCG64 generator (default_rng's)
+whose state is a BLAKE2b digest of the solver's `seed`, the target and the seed
+configuration (their bytes), so one call gives the same result whenever and
+however often it is made, alone or in a batch. `max_iterations` (steps over all
+starts) and `max_restarts` bound the work; `time_limit` (seconds by `clock`, wall
+time unless told) is for benchmarks only, since it makes the result depend on
+the machine's speed.
 
 Units: SI inside (radians, the robot's length unit); tolerances in length
 units and radians.
@@ -64,7 +65,6 @@ STALL_GAIN = 0.1  # ...by at least this fraction, or the loop restarts
 START_ITERATIONS = 50  # steps of one start at most
 UNBOUNDED_SPAN = math.pi  # restarts of a joint without limits: seed +- this
 TURN = 2 * math.pi
-RESTART_CANDIDATES = 1
 
 _joint_jacobians = pin.computeJointJacobians
 _frame_placement = pin.updateFramePlacement
@@ -141,6 +141,8 @@ class IkSolver:
         # |log6|^2 below this before the exact test: the linear part of log6 is
         # the position error turned and scaled by at most (1 + angle^2)
         self._close2 = 2 * (tolerance**2 + angle_tolerance**2)
+        self._bits = np.random.PCG64(0)
+        self._generator = np.random.Generator(self._bits)
         self.unknowns = _unknowns(kin, frame_id)
         u = self.unknowns
         self.names = [x.info.name for x in u]
@@ -182,6 +184,8 @@ class IkSolver:
 
     def values(self, q: np.ndarray) -> np.ndarray:
         """The unknowns' SI values in q (a continuous joint's angle in (-pi, pi])."""
+        if self._q_run is not None:
+            return q[self._q_run].copy()
         x = np.empty(len(self.unknowns))
         x[self._lin_x] = q[self._lin_q]
         x[self._cont_x] = np.arctan2(q[self._cont_q + 1], q[self._cont_q])
@@ -207,43 +211,32 @@ class IkSolver:
             self.kin.apply_mimics(q[None, :])
         return q
 
-    def _clamp(self, x: np.ndarray) -> np.ndarray:
-        return np.minimum(np.maximum(x, self.lower), self.upper)
-
-    def _random(self, rng: np.random.Generator, x_seed: np.ndarray) -> np.ndarray:
+    def _restart_box(self, x_seed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Where restarts draw from: (lower end, span) per unknown; a joint without
+        limits within UNBOUNDED_SPAN of its seed value."""
         lo = np.where(np.isfinite(self.lower), self.lower, x_seed - UNBOUNDED_SPAN)
         hi = np.where(np.isfinite(self.upper), self.upper, x_seed + UNBOUNDED_SPAN)
-        return rng.uniform(lo, hi)
-
-    def _restart(
-        self, rng: np.random.Generator, x_seed: np.ndarray, q_seed: np.ndarray, target: pin.SE3
-    ) -> np.ndarray:
-        """The best of RESTART_CANDIDATES random configurations (the smallest error)."""
-        if RESTART_CANDIDATES <= 1:
-            return self._random(rng, x_seed)
-        best, best_e2 = x_seed, math.inf
-        model, data, fid = self.model, self.data, self.frame_id
-        for _ in range(RESTART_CANDIDATES):
-            x = self._random(rng, x_seed)
-            pin.forwardKinematics(model, data, self._put(q_seed, x))
-            pose = _frame_placement(model, data, fid)
-            if self.position_only:
-                e = target.translation - pose.translation
-            else:
-                e = _log6(pose.actInv(target)).vector
-            e2 = float(e @ e)
-            if e2 < best_e2:
-                best, best_e2 = x, e2
-        return best
+        return lo, hi - lo
 
     def _rng(self, target: pin.SE3, q_seed: np.ndarray) -> np.random.Generator:
-        """The restarts' generator: seeded from `seed`, the target and the seed
-        configuration (a BLAKE2b digest of their bytes)."""
-        digest = hashlib.blake2b(digest_size=16)
+        """The restarts' generator: numpy's PCG64 (default_rng's) whose state is a
+        BLAKE2b digest of `seed`, the target and the seed configuration. (Setting
+        the state costs a tenth of seeding through a SeedSequence.)"""
+        digest = hashlib.blake2b(digest_size=32)
         digest.update(self.seed.to_bytes(8, "little", signed=True))
         digest.update(np.ascontiguousarray(target.homogeneous, float).tobytes())
         digest.update(np.ascontiguousarray(q_seed, float).tobytes())
-        return np.random.default_rng(int.from_bytes(digest.digest(), "little"))
+        word = digest.digest()
+        self._bits.state = {
+            "bit_generator": "PCG64",
+            "state": {
+                "state": int.from_bytes(word[:16], "little"),
+                "inc": int.from_bytes(word[16:], "little") | 1,
+            },
+            "has_uint32": 0,
+            "uinteger": 0,
+        }
+        return self._generator
 
     # -- the loop ------------------------------------------------------------------
 
@@ -259,7 +252,7 @@ class IkSolver:
         if self.position_only:
             jac = _frame_jacobian(model, data, fid, _WORLD_ALIGNED)[:3]
             e = target.translation - pose.translation
-            e2 = float(e @ e)
+            e2 = e.dot(e)
             done = e2 <= self._tol2
         else:
             # log6's derivative is -Jlog6(err^-1) J; Jlog6 is the identity at the
@@ -268,7 +261,7 @@ class IkSolver:
             err = pose.actInv(target)
             e = _log6(err).vector
             jac = _frame_jacobian(model, data, fid, _LOCAL)
-            e2 = float(e @ e)
+            e2 = e.dot(e)
             done = e2 <= self._close2 and self._within(err, e)
         if self._v_run is not None:
             return e, jac[:, self._v_run], e2, done
@@ -279,15 +272,18 @@ class IkSolver:
 
     def _within(self, err: pin.SE3, e: np.ndarray) -> bool:
         p, w = err.translation, e[3:]  # log6's angular part is log3's
-        return float(p @ p) <= self._tol2 and float(w @ w) <= self._atol2
+        return bool(p.dot(p) <= self._tol2 and w.dot(w) <= self._atol2)
 
     def residuals(self, q: np.ndarray, target: pin.SE3) -> tuple[float, float]:
         """(position error, angle error) of q; the angle error is 0.0 when position only."""
-        pin.framesForwardKinematics(self.model, self.data, q)
-        err = self.data.oMf[self.frame_id].actInv(target)
-        position = float(np.linalg.norm(err.translation))
-        angle = 0.0 if self.position_only else float(np.linalg.norm(pin.log3(err.rotation)))
-        return position, angle
+        pin.forwardKinematics(self.model, self.data, q)
+        err = _frame_placement(self.model, self.data, self.frame_id).actInv(target)
+        p = err.translation
+        position = math.sqrt(p.dot(p))
+        if self.position_only:
+            return position, 0.0
+        w = pin.log3(err.rotation)
+        return position, math.sqrt(w.dot(w))
 
     def solve(self, target: pin.SE3, q_seed: np.ndarray) -> IkResult:
         """Joint values putting the frame at `target` (a pin.SE3 in the world), starting
@@ -295,41 +291,49 @@ class IkSolver:
         q_seed = np.asarray(q_seed, float)
         if q_seed.shape != (self.model.nq,):
             raise ValueError(f"q_seed has shape {q_seed.shape}, expected ({self.model.nq},)")
-        if not np.all(np.isfinite(target.homogeneous)) or not np.all(np.isfinite(q_seed)):
+        # (A sum is finite when every term is, and costs a third of isfinite().all().)
+        if not math.isfinite(q_seed.sum() + target.translation.sum() + target.rotation.sum()):
             raise ValueError("the target and the seed must be finite")
         clock, limit = self.clock, self.time_limit
         deadline = None if limit is None else clock() + limit
-        x_seed = self._clamp(self.values(q_seed))
+        x_seed = self.values(q_seed).clip(self.lower, self.upper)
         x = x_seed
         e, jac, e2, done = self._evaluate(self._put(q_seed, x), target)
         best_x, best_e2 = x, e2
         iterations = restarts = started = 0
         rng: np.random.Generator | None = None
+        box_lo = box_span = x_seed
         history = [e2]
         n, m = len(x), len(e)
-        eye = np.eye(min(n, m))
         tall = n <= m  # solve the n x n system; else the m x m one
+        diagonal = slice(None, None, min(n, m) + 1)
         put, evaluate, solve = self._put, self._evaluate, _solve
         lower, upper = self.lower, self.upper
         window, keep = STALL_WINDOW, (1 - STALL_GAIN) ** 2
         step_max2 = STEP_MAX**2
+        # (ndarray.dot and tobytes: numpy's @ and == .all() cost twice and ten times as
+        # much on these small arrays, and the loop is mostly such calls.)
         while not done and iterations < self.max_iterations:
             if deadline is not None and clock() > deadline:
                 break
             iterations += 1
             lam = DAMPING_WEIGHT * e2 + DAMPING_FLOOR
+            jt = jac.T
             if tall:
-                jt = jac.T
-                dx = solve(jt @ jac + lam * eye, jt @ e)
+                a = jt.dot(jac)
+                a.ravel()[diagonal] += lam
+                dx = solve(a, jt.dot(e))
             else:
-                dx = jac.T @ solve(jac @ jac.T + lam * eye, e)
-            length2 = float(dx @ dx)
+                a = jac.dot(jt)
+                a.ravel()[diagonal] += lam
+                dx = jt.dot(solve(a, e))
+            length2 = dx.dot(dx)
             if length2 > step_max2:
                 dx *= STEP_MAX / math.sqrt(length2) if math.isfinite(length2) else 0.0
             x_new = x + dx
             clamped = x_new.clip(lower, upper)
-            if not (clamped == x_new).all():
-                x_new = self._into_limits(x, x_new, clamped, jac, e, lam, eye)
+            if clamped.tobytes() != x_new.tobytes():
+                x_new = self._into_limits(x, x_new, clamped, jac, e, lam)
             e, jac, e2, done = evaluate(put(q_seed, x_new), target)
             x = x_new
             history.append(e2)
@@ -342,8 +346,9 @@ class IkSolver:
                 if restarts >= self.max_restarts:
                     break
                 restarts += 1
-                rng = rng or self._rng(target, q_seed)
-                x = self._restart(rng, x_seed, q_seed, target)
+                if rng is None:
+                    rng, (box_lo, box_span) = self._rng(target, q_seed), self._restart_box(x_seed)
+                x = rng.random(n) * box_span + box_lo
                 e, jac, e2, done = evaluate(put(q_seed, x), target)
                 if e2 < best_e2 or done:
                     best_x, best_e2 = x, e2
@@ -363,7 +368,6 @@ class IkSolver:
         jac: np.ndarray,
         e: np.ndarray,
         lam: float,
-        eye: np.ndarray,
     ) -> np.ndarray:
         """The step x -> x_new, which `clamped` cuts, put back within the limits (see
         the module)."""
@@ -371,16 +375,23 @@ class IkSolver:
         if self._wide is not None:
             x_new = x_new + TURN * self._wide * np.sign(clamped - x_new)
             clamped = x_new.clip(lower, upper)
+            if clamped.tobytes() == x_new.tobytes():
+                return clamped
         # Held: a joint the step pushes out of a limit it is at.
         free = (clamped != x) | (clamped == x_new)
         if free.all():
             return clamped
         jac = jac * free
+        jt = jac.T
         if jac.shape[1] <= jac.shape[0]:
-            dx = _solve(jac.T @ jac + lam * eye, jac.T @ e)
+            a = jt.dot(jac)
+            a.ravel()[:: a.shape[0] + 1] += lam
+            dx = _solve(a, jt.dot(e))
         else:
-            dx = jac.T @ _solve(jac @ jac.T + lam * eye, e)
-        length2 = float(dx @ dx)
+            a = jac.dot(jt)
+            a.ravel()[:: a.shape[0] + 1] += lam
+            dx = jt.dot(_solve(a, e))
+        length2 = dx.dot(dx)
         if length2 > STEP_MAX**2:
             dx *= STEP_MAX / math.sqrt(length2) if math.isfinite(length2) else 0.0
         return (x + dx).clip(lower, upper)
