@@ -18,6 +18,7 @@ from .dyn import dyn
 from .export import export
 from .fk import fk
 from .ik import ik
+from .import_ import import_
 from .joints import joints
 from .path import path
 from .render import render
@@ -64,6 +65,7 @@ for _command in (
     render,
     view,
     path,
+    import_,
 ):
     cli.add_command(_command)
 
