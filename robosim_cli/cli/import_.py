@@ -1,0 +1,91 @@
+"""`robosim import`: a URDF (a file or an example-robot-data name) to a frame program."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import click
+
+from .boundary import print_diagnostics
+
+
+@click.command(
+    "import",
+    epilog="""
+\b
+Examples:
+  robosim import solo12                  -> ./solo12.lsp (legs factored into frames)
+  robosim import robot.urdf -o robot.lsp
+  robosim import ur5_robot --flat -o -   every object in full, on stdout
+  robosim import ur5_robot && robosim compile ur5_robot.lsp   the round trip
+""",
+)
+@click.argument("source", metavar="FILE.urdf|NAME")
+@click.option(
+    "-o",
+    "--output",
+    "output",
+    default=None,
+    metavar="OUT.lsp",
+    help="The program to write, or - for stdout. Default: NAME.lsp beside the URDF "
+    "(in the current folder for a robot of example-robot-data).",
+)
+@click.option("--flat", is_flag=True, help="Write every object in full: no frames.")
+@click.option(
+    "--package-dir",
+    "package_dirs",
+    multiple=True,
+    type=click.Path(exists=True, file_okay=False, path_type=Path),
+    metavar="DIR",
+    help="Where package://NAME/... meshes are (also ROS_PACKAGE_PATH).",
+)
+def import_(source: str, output: str | None, flat: bool, package_dirs: tuple[Path, ...]) -> None:
+    """Write a frame program that `robosim compile` turns back into an equivalent
+    URDF: the same link and joint names, types, axes, limits, mimics, dynamics,
+    origins (exact to the double), visuals and collisions, colours and inertials.
+
+    Parts that repeat (the legs of a quadruped, the fingers of a hand) become
+    frames the objects name in a-kind-of, holding the slots they share; --flat
+    writes every object in full. Mesh paths are relative to the program.
+    Angles are in degrees where that is exact, else (rad X). What the language
+    cannot express (planar and floating joints, closed loops, several roots) is
+    an error at its line; elements it leaves out (transmissions, gazebo) are a
+    warning. Writes atomically and never over its input.
+    """
+    from ..errors import SourceError
+    from ..kinematics.sources import resolve_source
+    from ..kinematics.urdf_import import import_urdf
+    from ..output import atomic_file, refuse_inputs
+    from .options import ros_package_path
+
+    if source.lower().endswith(".lsp"):
+        raise click.BadParameter("import reads a URDF file or a robot name, not a program")
+    src = resolve_source(source, None, [*package_dirs, *ros_package_path()])
+    if src.kind == "program":
+        raise SourceError(f"{source} is a program already; import reads URDF files")
+    print_diagnostics(src.warnings)
+    to_stdout = output == "-"
+    if to_stdout:
+        out = None
+    elif output:
+        out = Path(output)
+    elif src.kind == "urdf" and src.path is not None:
+        out = src.path.with_suffix(".lsp")
+    else:
+        out = Path(f"{src.name.replace('/', '_')}.lsp")
+    refuse_inputs([out], [src.path])
+    out_dir = Path.cwd() if out is None else out.parent
+    result = import_urdf(src, out_dir, flat=flat)
+    print_diagnostics(result.warnings)
+    what = (
+        f"{result.links} links, {result.joints} joints; "
+        f"{result.frames} frame(s), {result.inheriting} object(s) inherit"
+    )
+    if out is None:
+        sys.stdout.write(result.text)
+        click.echo(f"{source}: {what}", err=True)
+        return
+    with atomic_file(out) as fh:
+        fh.write(result.text.encode("utf-8"))
+    click.echo(f"wrote {out}: {what}", err=True)

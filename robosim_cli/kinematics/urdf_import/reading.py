@@ -1,0 +1,317 @@
+"""A URDF's links and joints as the importer needs them, every element located."""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ...errors import CompileError, Diagnostic, Diagnostics, Note, Pos, error, warning
+from ..sources import RobotSource, file_uri_path, package_file, package_search_text
+from ..urdf_xml import element_positions
+
+Vec = tuple[float, float, float]
+ZERO: Vec = (0.0, 0.0, 0.0)
+SUPPORTED_JOINTS = ("revolute", "continuous", "prismatic", "fixed")
+
+
+@dataclass(frozen=True)
+class Geometry:
+    kind: str  # box, cylinder, sphere, mesh
+    size: tuple[float, ...] = ()  # box: (x y z); cylinder: (radius, length); sphere: (radius,)
+    path: Path | None = None  # mesh file
+    scale: Vec = (1.0, 1.0, 1.0)
+
+
+@dataclass(frozen=True)
+class Shape:
+    xyz: Vec
+    rpy: Vec
+    geometry: Geometry
+    rgba: tuple[float, ...] | None = None
+
+
+@dataclass(frozen=True)
+class Inertial:
+    mass: float
+    com: Vec
+    inertia: tuple[float, ...]  # ixx ixy ixz iyy iyz izz in the link frame
+
+
+@dataclass
+class Link:
+    name: str
+    pos: Pos
+    visuals: list[Shape] = field(default_factory=list)
+    collisions: list[Shape] = field(default_factory=list)
+    inertial: Inertial | None = None
+
+
+@dataclass
+class Joint:
+    name: str
+    type: str
+    parent: str
+    child: str
+    pos: Pos
+    xyz: Vec = ZERO
+    rpy: Vec = ZERO
+    axis: Vec = (1.0, 0.0, 0.0)
+    limit: dict[str, float] | None = None  # lower upper velocity effort, as written
+    mimic: tuple[str, float, float] | None = None
+    damping: float | None = None
+    friction: float | None = None
+
+
+@dataclass
+class UrdfRobot:
+    name: str
+    root: str
+    links: dict[str, Link]
+    joints: dict[str, Joint]  # by child link
+    children: dict[str, list[str]]  # link -> child links, in the file's joint order
+    warnings: list[Diagnostic]
+
+
+class _Reader:
+    def __init__(self, src: RobotSource) -> None:
+        self.src = src
+        self.file = str(src.path) if src.path is not None else src.name
+        self.diags = Diagnostics()
+        self.root, self.positions = element_positions(src.urdf_text)
+        self.materials: dict[str, tuple[float, ...]] = {}
+
+    def pos(self, el: ET.Element) -> Pos:
+        line, col = self.positions.get(el, (0, 0))
+        return Pos(self.file, line, col) if line else Pos.of_file(self.file)
+
+    def bad(self, message: str, el: ET.Element) -> None:
+        self.diags.add(error(message, self.pos(el)))
+
+    def numbers(self, el: ET.Element, attr: str, n: int, default: tuple[float, ...]):
+        text = el.get(attr)
+        if text is None:
+            return default
+        try:
+            values = tuple(float(x) for x in text.split())
+        except ValueError:
+            values = ()
+        if len(values) != n or not all(math.isfinite(v) for v in values):
+            self.bad(f"<{el.tag}> {attr}={text!r} is not {n} finite number(s)", el)
+            return default
+        return values
+
+    def number(self, el: ET.Element, attr: str, default: float | None) -> float | None:
+        got = self.numbers(el, attr, 1, () if default is None else (default,))
+        return got[0] if got else None
+
+    def origin(self, parent: ET.Element) -> tuple[Vec, Vec]:
+        o = parent.find("origin")
+        if o is None:
+            return ZERO, ZERO
+        xyz = self.numbers(o, "xyz", 3, ZERO)
+        rpy = self.numbers(o, "rpy", 3, ZERO)
+        return (xyz[0], xyz[1], xyz[2]), (rpy[0], rpy[1], rpy[2])
+
+    # -- links -----------------------------------------------------------------------
+
+    def colour(self, m: ET.Element | None) -> tuple[float, ...] | None:
+        if m is None:
+            return None
+        c = m.find("color")
+        if c is not None:
+            rgba = self.numbers(c, "rgba", 4, ())
+            return rgba or None
+        return self.materials.get(m.get("name", ""))
+
+    def geometry(self, g: ET.Element | None, owner: ET.Element) -> Geometry | None:
+        if g is None or len(g) == 0:
+            self.bad(f"<{owner.tag}> has no <geometry>", owner)
+            return None
+        shape = g[0]
+        if shape.tag == "box":
+            return Geometry("box", self.numbers(shape, "size", 3, (0.0, 0.0, 0.0)))
+        if shape.tag == "cylinder":
+            r, length = self.number(shape, "radius", 0.0), self.number(shape, "length", 0.0)
+            return Geometry("cylinder", (r or 0.0, length or 0.0))
+        if shape.tag == "sphere":
+            return Geometry("sphere", (self.number(shape, "radius", 0.0) or 0.0,))
+        if shape.tag == "mesh":
+            name = shape.get("filename", "")
+            path = self.mesh_path(name, shape)
+            s = self.numbers(shape, "scale", 3, (1.0, 1.0, 1.0))
+            return Geometry("mesh", (), path, (s[0], s[1], s[2]))
+        self.bad(f"geometry <{shape.tag}> cannot be imported (box, cylinder, sphere, mesh)", shape)
+        return None
+
+    def mesh_path(self, name: str, el: ET.Element) -> Path | None:
+        if name.startswith("package://"):
+            found = package_file(name, self.src)
+            if found is None:
+                where = package_search_text(self.src, name)
+                self.bad(f"mesh {name!r} not found; looked in {where}", el)
+            return found
+        if name.startswith("file://"):
+            path = file_uri_path(name)
+        else:
+            path = self.src.base_dir / name
+        if path is None or not path.is_file():
+            self.bad(f"mesh file {name!r} not found", el)
+            return None
+        return path
+
+    def shape(self, el: ET.Element, with_colour: bool) -> Shape | None:
+        xyz, rpy = self.origin(el)
+        geometry = self.geometry(el.find("geometry"), el)
+        if geometry is None:
+            return None
+        rgba = self.colour(el.find("material")) if with_colour else None
+        return Shape(xyz, rpy, geometry, rgba)
+
+    def inertial(self, el: ET.Element) -> Inertial:
+        from ..transforms import rpy_matrix
+
+        xyz, rpy = self.origin(el)
+        m = el.find("mass")
+        mass = self.number(m, "value", 0.0) if m is not None else 0.0
+        i = el.find("inertia")
+        names = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+        values = [self.number(i, k, 0.0) or 0.0 for k in names] if i is not None else [0.0] * 6
+        if any(rpy):  # the tensor turned into the link frame: R I R^T
+            import numpy as np
+
+            ixx, ixy, ixz, iyy, iyz, izz = values
+            tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+            r = rpy_matrix(*rpy)
+            t = r @ tensor @ r.T
+            values = [float(t[0, 0]), float(t[0, 1]), float(t[0, 2])]
+            values += [float(t[1, 1]), float(t[1, 2]), float(t[2, 2])]
+        return Inertial(mass or 0.0, xyz, tuple(values))
+
+    def link(self, el: ET.Element) -> Link:
+        link = Link(el.get("name", ""), self.pos(el))
+        for v in el.findall("visual"):
+            if (s := self.shape(v, True)) is not None:
+                link.visuals.append(s)
+        for c in el.findall("collision"):
+            if (s := self.shape(c, False)) is not None:
+                link.collisions.append(s)
+        i = el.find("inertial")
+        if i is not None:
+            link.inertial = self.inertial(i)
+        return link
+
+    # -- joints ----------------------------------------------------------------------
+
+    def joint(self, el: ET.Element) -> Joint | None:
+        name, jtype = el.get("name", ""), el.get("type", "")
+        if jtype not in SUPPORTED_JOINTS:
+            what = f"a {jtype} joint" if jtype else "a joint without a type"
+            self.bad(
+                f"joint {name!r} is {what}, which the language cannot express "
+                f"(it has {', '.join(SUPPORTED_JOINTS)} joints)",
+                el,
+            )
+            return None
+        parent, child = el.find("parent"), el.find("child")
+        if parent is None or child is None or not parent.get("link") or not child.get("link"):
+            self.bad(f"joint {name!r} needs <parent link=...> and <child link=...>", el)
+            return None
+        xyz, rpy = self.origin(el)
+        j = Joint(
+            name, jtype, parent.get("link", ""), child.get("link", ""), self.pos(el), xyz, rpy
+        )
+        a = el.find("axis")
+        if a is not None:
+            axis = self.numbers(a, "xyz", 3, (1.0, 0.0, 0.0))
+            j.axis = (axis[0], axis[1], axis[2])
+        lim = el.find("limit")
+        if lim is not None and jtype != "fixed":
+            j.limit = {}
+            for k in ("lower", "upper", "velocity", "effort"):
+                value = self.number(lim, k, None)
+                if value is not None:
+                    j.limit[k] = value
+        mim = el.find("mimic")
+        if mim is not None:
+            j.mimic = (
+                mim.get("joint", ""),
+                self.number(mim, "multiplier", 1.0) or 0.0,
+                self.number(mim, "offset", 0.0) or 0.0,
+            )
+        dyn = el.find("dynamics")
+        if dyn is not None:
+            j.damping = self.number(dyn, "damping", None)
+            j.friction = self.number(dyn, "friction", None)
+        return j
+
+
+def read_urdf(src: RobotSource) -> UrdfRobot:
+    """The robot of a URDF source; errors located at their elements (all together)."""
+    r = _Reader(src)
+    top = r.root
+    if top.tag != "robot":
+        raise CompileError([error(f"the root element is <{top.tag}>, not <robot>", r.pos(top))])
+    for m in top.findall("material"):
+        if (c := r.colour(m)) is not None:
+            r.materials[m.get("name", "")] = c
+    links: dict[str, Link] = {}
+    for el in top.findall("link"):
+        link = r.link(el)
+        if link.name in links:
+            r.diags.add(
+                error(
+                    f"link {link.name!r} is defined twice",
+                    link.pos,
+                    Note(links[link.name].pos, "first here"),
+                )
+            )
+        links[link.name] = link
+    joints: dict[str, Joint] = {}
+    children: dict[str, list[str]] = {}
+    for el in top.findall("joint"):
+        j = r.joint(el)
+        if j is None:
+            continue
+        for end in (j.parent, j.child):
+            if end not in links:
+                r.bad(f"joint {j.name!r} names link {end!r}, which the URDF does not define", el)
+        if j.child in joints:
+            first = joints[j.child]
+            r.diags.add(
+                error(
+                    f"link {j.child!r} is the child of two joints, {first.name!r} and {j.name!r} "
+                    "(a closed loop): the language describes trees",
+                    j.pos,
+                    Note(first.pos, f"joint {first.name!r}"),
+                )
+            )
+            continue
+        joints[j.child] = j
+        children.setdefault(j.parent, []).append(j.child)
+    r.diags.raise_if_errors()
+    roots = [n for n in links if n not in joints]
+    if len(roots) != 1:
+        notes = [Note(links[n].pos, f"link {n!r} has no parent joint") for n in roots[:20]]
+        listing = ", ".join(roots[:20]) + (" ..." if len(roots) > 20 else "")
+        what = f"several root links: {listing}" if roots else "no root link (a cycle of joints)"
+        raise CompileError(
+            [error(f"the URDF has {what}; a robot is one tree", Pos.of_file(r.file), *notes)]
+        )
+    skipped: dict[str, list[ET.Element]] = {}
+    for el in top:
+        if el.tag not in ("link", "joint", "material"):
+            skipped.setdefault(el.tag, []).append(el)
+    for el in top.iter():
+        if el.tag in ("calibration", "safety_controller"):
+            skipped.setdefault(el.tag, []).append(el)
+    for tag, els in skipped.items():
+        r.diags.add(
+            warning(
+                f"{len(els)} <{tag}> element(s) left out: the language has no form for them",
+                r.pos(els[0]),
+            )
+        )
+    name = top.get("name", "") or src.name
+    return UrdfRobot(name, roots[0], links, joints, children, r.diags.warnings())
