@@ -193,3 +193,168 @@ def test_program_compile_import_compile_is_equivalent(program, tmp_path):
     again = tmp_path / "again" / f"{program.stem}.lsp"
     _import(CliRunner(), str(first), again)
     assert roundtrip_problems(first, _compile(again)) == []
+
+
+# -- the language additions, by hand ----------------------------------------------------
+
+
+def _urdf_of(tmp_path: Path, text: str):
+    program = tmp_path / "hand.lsp"
+    program.write_text(text)
+    compiled = compile_file(program, out_dir=tmp_path)
+    import xml.etree.ElementTree as ET
+
+    return compiled, ET.fromstring(compiled.urdf.text)
+
+
+def test_rad_is_exact_where_degrees_cannot_be(tmp_path):
+    r = -1.70167993878  # no double of degrees turns back into it through math.radians
+    assert all(
+        math.radians(d) != r
+        for d in (
+            math.degrees(r),
+            math.nextafter(math.degrees(r), 0),
+            math.nextafter(math.degrees(r), -1e9),
+        )
+    )
+    _, root = _urdf_of(
+        tmp_path,
+        f"(base (children (arm)) (inertial nil))\n"
+        f"(arm (rotatex (rad {r})) (rotatez 90) (limits ((rad {r}) 45)) (inertial nil))\n",
+    )
+    joint = root.find("joint")
+    assert [float(x) for x in joint.find("origin").get("rpy").split()] == [r, 0, math.pi / 2]
+    assert float(joint.find("limit").get("lower")) == r
+    assert float(joint.find("limit").get("upper")) == math.radians(45)
+
+
+def test_joint_name_damping_friction_and_no_limit(tmp_path):
+    _, root = _urdf_of(
+        tmp_path,
+        "(base (children (wheel roller)) (inertial nil))\n"
+        '(wheel (joint_name "wheel joint/1") (joint continuous) (velocity nil) (effort nil)\n'
+        "  (damping 0.5) (friction 0.25) (inertial nil))\n"
+        '(roller (joint continuous) (mimic ("wheel joint/1" 2 90)) (inertial nil))\n',
+    )
+    joints = {j.get("name"): j for j in root.findall("joint")}
+    wheel = joints["wheel joint/1"]
+    assert wheel.find("child").get("link") == "wheel"
+    assert wheel.find("limit") is None
+    assert wheel.find("dynamics").attrib == {"damping": "0.5", "friction": "0.25"}
+    mimic = joints["roller"].find("mimic")
+    assert mimic.get("joint") == "wheel joint/1"
+    assert float(mimic.get("offset")) == math.pi / 2
+    assert joints["roller"].find("limit") is not None  # velocity and effort by default
+
+
+def test_place_moves_and_turns_a_primitive(tmp_path):
+    compiled, root = _urdf_of(
+        tmp_path,
+        "(base (draw (place (0.1 0.2 0.3) (90 0 0)\n"
+        '  (command "cylinder" (0 0 -0.5) 0.1 1))) (density 1000))\n',
+    )
+    visual = root.find("link").find("visual")
+    assert visual.find("origin").attrib == {"xyz": "0.1 0.2 0.3", "rpy": "1.5707963267948966 0 0"}
+    assert visual.find("geometry")[0].attrib == {"radius": "0.1", "length": "1"}
+    # the cylinder lies along y now: its inertia about z is the long one
+    m = 1000 * math.pi * 0.01
+    inertial = compiled.robot.links[0].inertial
+    assert inertial.mass == pytest.approx(m)
+    assert np.allclose(inertial.com, (0.1, 0.2, 0.3))
+    long_axis = m * (3 * 0.01 + 1) / 12
+    assert np.allclose(np.diag(inertial.inertia), (long_axis, m * 0.01 / 2, long_axis))
+
+
+def test_inertial_as_written_and_inertial_nil(tmp_path):
+    _, root = _urdf_of(
+        tmp_path,
+        '(world (children ("1 tool")) (inertial nil))\n'
+        '("1 tool" (joint fixed) (draw (command "box" (0 0 0) (1 1 1)))\n'
+        "  (inertial (0 (1 2 3) (0 0 0 0 0 0))))\n",
+    )
+    links = {link.get("name"): link for link in root.findall("link")}
+    assert links["world"].find("inertial") is None
+    inertial = links["1 tool"].find("inertial")
+    assert inertial.find("mass").get("value") == "0"
+    assert inertial.find("origin").get("xyz") == "1 2 3"
+
+
+# -- errors ------------------------------------------------------------------------
+
+
+def _urdf(tmp_path: Path, body: str) -> Path:
+    path = tmp_path / "bad.urdf"
+    path.write_text(f'<?xml version="1.0"?>\n<robot name="r">\n{body}</robot>\n')
+    return path
+
+
+@pytest.mark.parametrize(
+    ("body", "line", "message"),
+    [
+        (
+            '<link name="a"/>\n<link name="b"/>\n'
+            '<joint name="free" type="floating"><parent link="a"/><child link="b"/></joint>\n',
+            5,
+            "joint 'free' is a floating joint",
+        ),
+        (
+            '<link name="a"/>\n<link name="b"/>\n'
+            '<joint name="p" type="planar"><parent link="a"/><child link="b"/></joint>\n',
+            5,
+            "joint 'p' is a planar joint",
+        ),
+        ('<link name="a"/>\n<link name="b"/>\n', None, "several root links: a, b"),
+        (
+            '<link name="a">\n<visual><geometry><mesh filename="gone.stl"/></geometry></visual>\n</link>\n',
+            4,
+            "mesh file 'gone.stl' not found",
+        ),
+    ],
+)
+def test_what_cannot_be_imported_is_a_located_error(tmp_path, body, line, message):
+    path = _urdf(tmp_path, body)
+    result = CliRunner().invoke(cli, ["import", str(path), "-o", str(tmp_path / "out.lsp")])
+    assert result.exit_code == 1
+    assert isinstance(result.exception, SystemExit)
+    assert message in result.output
+    if line is not None:
+        assert f"{path}:{line}:" in result.output
+    assert not (tmp_path / "out.lsp").exists()
+
+
+def test_malformed_urdf_is_located(tmp_path):
+    path = tmp_path / "bad.urdf"
+    path.write_text('<robot name="r">\n<link name="a">\n</robot>\n')
+    result = CliRunner().invoke(cli, ["import", str(path), "-o", "-"])
+    assert result.exit_code == 1
+    assert isinstance(result.exception, SystemExit)
+    assert f"{path}:3:" in result.output and "not well-formed XML" in result.output
+
+
+def test_odd_names_survive_and_the_input_is_never_overwritten(tmp_path):
+    path = _urdf(
+        tmp_path,
+        '<link name="1"/>\n<link name="a b/c.d"/>\n<link name="nil"/>\n'
+        '<joint name="2" type="fixed"><parent link="1"/><child link="a b/c.d"/></joint>\n'
+        '<joint name="j;3" type="fixed"><parent link="a b/c.d"/><child link="nil"/></joint>\n',
+    )
+    out = tmp_path / "odd.lsp"
+    _import(CliRunner(), str(path), out)
+    urdf = _compile(out)
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(urdf).getroot()
+    assert sorted(link.get("name") for link in root.findall("link")) == ["1", "a b/c.d", "nil"]
+    assert sorted(j.get("name") for j in root.findall("joint")) == ["2", "j;3"]
+    result = CliRunner().invoke(cli, ["import", str(path), "-o", str(path)])
+    assert result.exit_code == 1
+    assert isinstance(result.exception, SystemExit)
+
+
+def test_repeated_legs_are_factored_into_frames(tmp_path):
+    runner = CliRunner()
+    _import(runner, "solo12", tmp_path / "f.lsp")
+    _import(runner, "solo12", tmp_path / "flat.lsp", "--flat")
+    factored, flat = (tmp_path / "f.lsp").read_text(), (tmp_path / "flat.lsp").read_text()
+    assert "a-kind-of" in factored and "a-kind-of" not in flat
+    assert len(factored) < len(flat)
