@@ -1,0 +1,253 @@
+"""`robosim workspace`: where a frame can get to, from uniform joint samples,
+as a voxel map; on this machine's cores or a Dask cluster."""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from pathlib import Path
+
+import click
+
+from ..numbers import num, parse_number
+from .boundary import note
+from .options import joint_option, joint_values, load, source_options, warn_if_radians
+
+OUTPUT_SUFFIXES = (".npy", ".csv", ".ply")
+
+
+@click.command(
+    epilog="""
+\b
+Examples:
+  robosim workspace ur5_robot --frame tool0                 10^6 samples, every core
+  robosim workspace ur5_robot --frame tool0 --samples 1e7 --voxel 0.02 -o ws.ply
+  robosim workspace robots/scara.lsp --frame tcp --render ws.png
+  robosim workspace panda --frame panda_hand --joints panda_joint1,panda_joint2,panda_joint4
+  robosim workspace ur5_robot --frame tool0 --workers 1 --format json   in this process
+  robosim workspace ur5_robot --frame tool0 --samples 1e9 --scheduler tcp://10.0.0.5:8786
+"""
+)
+@source_options
+@joint_option
+@click.option("--frame", required=True, metavar="NAME", help="The frame whose reach is mapped.")
+@click.option(
+    "--samples",
+    "samples_text",
+    default="1e6",
+    show_default=True,
+    metavar="N",
+    help="Joint samples, uniform within the limits (a full turn for continuous joints).",
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="The samples' seed.")
+@click.option(
+    "--voxel",
+    "voxel_text",
+    default=None,
+    metavar="SIZE",
+    help="Voxel edge in metres (length units) [default: a round size, ~60 across the reach].",
+)
+@click.option(
+    "--joints",
+    "joints_text",
+    default=None,
+    metavar="a,b,...",
+    help="Sample only these joints; the others stay at their -j values "
+    "[default: every joint that moves the frame].",
+)
+@click.option(
+    "--dexterous",
+    "dexterous_text",
+    default="50%",
+    show_default=True,
+    metavar="W|P%",
+    help="Dexterous voxels: best manipulability >= W, or >= P% of the highest sampled.",
+)
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="The occupied voxels: .npy (M x 6: x y z m, count, manipulability mean, max), "
+    ".csv (the same with a header) or .ply (a point cloud coloured by manipulability).",
+)
+@click.option(
+    "--render",
+    type=click.Path(dir_okay=False, path_type=Path),
+    metavar="OUT.png",
+    help="Four viewports: density in the top, front and side planes, and the voxels "
+    "coloured by manipulability in the isometric view, the robot in outline.",
+)
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["table", "json"]),
+    default="table",
+    show_default=True,
+    help="The report on standard output.",
+)
+@click.option(
+    "--workers",
+    type=click.IntRange(min=1),
+    default=None,
+    help="Worker processes of a local Dask cluster; 1 runs in this process "
+    "[default: one per core].",
+)
+@click.option(
+    "--scheduler",
+    metavar="tcp://HOST:PORT",
+    default=None,
+    help="Run on the existing Dask cluster of this scheduler (robosim installed on its workers).",
+)
+def workspace(
+    source,
+    root,
+    rad,
+    package_dirs,
+    joint_specs,
+    frame,
+    samples_text,
+    seed,
+    voxel_text,
+    joints_text,
+    dexterous_text,
+    output,
+    render,
+    fmt,
+    workers,
+    scheduler,
+):
+    """The workspace of a frame: where it gets to over uniform joint samples.
+
+    Reports the reachable volume (occupied voxels x voxel volume) with the
+    estimates at N/4, N/2 and N samples (if they still grow, N was not
+    enough), the samples' bounding box, the largest distance from the root,
+    and the dexterous volume: voxels where the best manipulability sampled
+    reaches a threshold. Manipulability is Yoshikawa's sqrt(det(J J^T)) of
+    the frame's position Jacobian (the product of its singular values for a
+    frame that moves in a plane). The same --seed and N give the same map
+    whatever the workers.
+    """
+    from ..errors import InputError
+    from ..kinematics import workspace as ws
+    from ..output import refuse_inputs, write_atomic
+
+    if workers is not None and scheduler is not None:
+        raise click.UsageError("give --workers or --scheduler, not both")
+    samples = _samples(samples_text)
+    voxel = None
+    if voxel_text is not None and voxel_text.strip().lower() != "auto":
+        voxel = parse_number(voxel_text)
+        if voxel is None:
+            raise click.BadParameter(
+                f"{voxel_text!r} is not a finite number (metres)", param_hint="'--voxel'"
+            )
+    try:
+        dexterous = ws.parse_dexterous(dexterous_text)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc), param_hint="'--dexterous'") from exc
+    if output is not None and output.suffix.lower() not in OUTPUT_SUFFIXES:
+        raise click.UsageError(f"-o {output}: the voxel map is written as .npy, .csv or .ply")
+    if render is not None and render.suffix.lower() != ".png":
+        raise click.UsageError(f"--render {render}: the picture is a .png file")
+    if output is not None and render is not None and output.resolve() == render.resolve():
+        raise click.UsageError("-o and --render name the same file")
+    outputs = [output, render]
+    refuse_inputs(outputs, [source])
+    src, kin = load(source, root, package_dirs)
+    from ..drawing.geometry import source_inputs
+
+    refuse_inputs(outputs, source_inputs(src))
+    degrees = not rad
+    held = joint_values(kin, joint_specs)
+    warn_if_radians(kin, held, degrees)
+    base_q = kin.configuration(held, degrees)
+    names = None
+    if joints_text is not None:
+        names = [n.strip() for n in joints_text.split(",") if n.strip()]
+        if not names:
+            raise click.BadParameter("name at least one joint", param_hint="'--joints'")
+        if len(set(names)) != len(names):
+            twice = next(n for n in names if names.count(n) > 1)
+            raise click.BadParameter(f"joint '{twice}' is given twice", param_hint="'--joints'")
+    if samples < 1:
+        raise InputError(f"--samples {samples_text}: give at least one sample")
+    spec, _, _ = ws.make_spec(kin, src.urdf_text, frame, names, base_q, voxel, samples, seed)
+    both = sorted(set(held) & set(spec.joints))
+    if both:
+        raise click.UsageError(
+            f"joint '{both[0]}' is sampled and also given with -j; -j holds the joints "
+            "that are not sampled (see --joints)"
+        )
+    if voxel is None:
+        note(f"--voxel {num(spec.voxel)} m (about 60 voxels across the reach)")
+
+    progress = ws.RateProgress(samples, "workspace")
+    t0 = time.perf_counter()
+    vmap, engine = _run(spec, workers, scheduler, progress)
+    elapsed = time.perf_counter() - t0
+    rep = ws.report(spec, vmap, kin, src.name, dexterous, degrees, held)
+    files = {}
+    table = None
+    if output is not None or render is not None:
+        table = ws.voxel_table(vmap, spec.voxel)
+    if output is not None:
+        assert table is not None
+        files[output] = ws.OUTPUT_WRITERS[output.suffix.lower()](table)
+    if render is not None:
+        assert table is not None
+        files[render] = _figure(src, kin, held, degrees, table, spec, rep)
+    if files:
+        write_atomic(files)
+    text = ws.render_json(rep) if fmt == "json" else ws.render_table(rep)
+    click.echo(text)
+    rate = samples / elapsed if elapsed > 0 else math.inf
+    click.echo(
+        f"{samples} samples in {elapsed:.2f} s ({rate:,.0f} samples/s) on {engine}", err=True
+    )
+    for path in files:
+        what = "picture" if path == render else f"{len(vmap)} voxels"
+        click.echo(f"wrote {path}: {what}", err=True)
+
+
+def _samples(text: str) -> int:
+    """N as an integer: 1000000, 1e6 or 1_000_000; a usage error when not a whole number."""
+    value = parse_number(text.replace("_", ""))
+    if value is None or value != int(value) or abs(value) > 1e15:
+        raise click.BadParameter(
+            f"{text!r} is not a whole number of samples", param_hint="'--samples'"
+        )
+    return int(value)
+
+
+def _run(spec, workers, scheduler, progress):
+    """The map, and what computed it."""
+    from ..kinematics import workspace as ws
+
+    if scheduler is not None:
+        from ..kinematics import workspace_engine as engine
+
+        with engine.remote_client(scheduler) as client:
+            n = engine.worker_count(client)
+            vmap = engine.run_cluster(spec, client, progress)
+        return vmap, f"the Dask cluster at {scheduler} ({n} worker threads)"
+    cores = os.cpu_count() or 1
+    wanted = workers if workers is not None else cores
+    count = max(1, min(wanted, spec.n_chunks))
+    if count == 1:
+        return ws.run_local(spec, progress), "1 worker (this process)"
+    from ..kinematics import workspace_engine as engine
+
+    with engine.local_client(count) as client:
+        vmap = engine.run_cluster(spec, client, progress)
+    return vmap, f"a local Dask cluster of {count} worker processes"
+
+
+def _figure(src, kin, held, degrees, table, spec, rep) -> bytes:
+    from ..drawing.figure import figure_rows
+    from ..drawing.workspace_figure import workspace_png
+    from .boundary import warn
+
+    rows = figure_rows(src, kin, held, [(None, {})], degrees, True, 24, None, None, warn)
+    title = f"{src.name}: workspace of {spec.frame} ({spec.samples} samples)"
+    return workspace_png(table, spec.voxel, rows[0], title)

@@ -1,0 +1,775 @@
+"""The workspace of a frame (`robosim workspace`): uniform joint samples, the
+frame's position for each, and a voxel map of where it gets to.
+
+The work is cut into chunks of CHUNK consecutive sample indices. Chunk c draws
+its samples from np.random.default_rng([seed, c]) and reduces them at once to a
+`VoxelMap` (occupancy count, the sum and the maximum of the manipulability, and
+the first sample index that reached each voxel), so memory is bounded by the
+map, never by N: raw positions never leave a chunk. Maps combine in a tree whose
+shape depends on the number of chunks only (`TreeReducer`), so the same seed and
+N give the same map, bit for bit, whatever runs the chunks: this process
+(`run_local`) or a Dask cluster (workspace_engine.py).
+
+Each chunk task carries a `WorkspaceSpec` (the URDF text, compressed, and the
+sampling) and builds its kinematic chain once per process (`chain_of`, cached).
+The chain is evaluated for a whole chunk at once in numpy, from Pinocchio's
+model: joint placements, axes, the frame's placement; constant joints (those not
+sampled) are Pinocchio's own placements at the held configuration.
+
+Manipulability is Yoshikawa's, of the frame's position Jacobian J (3 x k, world
+axes, one column per sampled joint, mimics folded into their drivers):
+sqrt(det(J J^T)) when the frame moves in 3-D, and in general the product of J's
+r non-zero singular values, r being the dimension the frame moves in (2 for a
+planar arm, whose J J^T is singular everywhere).
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+import math
+import sys
+import time
+import zlib
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError, JointValueError
+from ..numbers import num
+from ..progress import Progress
+from .layer import JointInfo, Kinematics
+
+CHUNK = 1 << 16  # samples per task: fixed, so the samples never depend on the engine
+INDEX_BITS = 21  # bits per axis of a voxel key
+INDEX_OFFSET = 1 << (INDEX_BITS - 1)
+MAX_INDEX = INDEX_OFFSET - 1  # voxels per axis on each side of the origin
+RANK_SAMPLES = 64  # configurations that decide the dimension the frame moves in
+DEFAULT_VOXELS_ACROSS = 60  # --voxel auto: about this many voxels across the reach
+
+
+# -- what a task carries -------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class WorkspaceSpec:
+    """Everything a chunk task needs, small and picklable. SI units: radians, metres."""
+
+    urdf_z: bytes  # the URDF text, zlib-compressed
+    mimics: tuple[tuple[str, str, float, float], ...]  # (joint, driver, multiplier, offset)
+    frame: str
+    joints: tuple[str, ...]  # the sampled joints
+    lower: tuple[float, ...]  # their sampling ranges, SI
+    upper: tuple[float, ...]
+    base_q: tuple[float, ...]  # Pinocchio q of the held configuration (-j values)
+    voxel: float
+    samples: int
+    seed: int
+    rank: int = 3  # the dimension the frame moves in (see manipulability)
+    chunk: int = CHUNK
+
+    @property
+    def n_chunks(self) -> int:
+        return -(-self.samples // self.chunk)
+
+    def chunk_range(self, c: int) -> tuple[int, int]:
+        start = c * self.chunk
+        return start, min(self.samples, start + self.chunk)
+
+    @functools.cached_property
+    def model_key(self) -> str:
+        """What the cached chain depends on (not N, the seed or the voxel)."""
+        h = hashlib.sha256(self.urdf_z)
+        h.update(repr((self.mimics, self.frame, self.joints, self.base_q)).encode())
+        return h.hexdigest()
+
+
+def sample_values(spec: WorkspaceSpec, c: int) -> np.ndarray:
+    """Chunk c's samples: (m, k) joint values, SI, uniform in [lower, upper)."""
+    start, stop = spec.chunk_range(c)
+    rng = np.random.default_rng([spec.seed, c])
+    u = rng.random((stop - start, len(spec.joints)))
+    lo, hi = np.asarray(spec.lower), np.asarray(spec.upper)
+    return lo + u * (hi - lo)
+
+
+# -- the chain, evaluated for many samples at once -----------------------------------------
+
+
+def _skew(a: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+
+
+@dataclass
+class _Step:
+    R0: np.ndarray  # 3 x 3: the joint's placement (constant joints before it folded in)
+    t0: np.ndarray  # 3
+    kind: str  # "revolute" or "prismatic"
+    axis: np.ndarray  # unit, in the joint's frame
+    column: int  # the sampled joint that drives it
+    factor: float  # q = factor * value + offset (1, 0 for a sampled joint)
+    offset: float
+    K: np.ndarray = field(init=False)
+    K2: np.ndarray = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.K = _skew(self.axis)
+        self.K2 = self.K @ self.K
+
+
+class Chain:
+    """The joints between the root and a frame, as numpy steps."""
+
+    def __init__(self, kin: Kinematics, spec: WorkspaceSpec) -> None:
+        import pinocchio as pin
+
+        model = kin.model
+        fid = kin.frame_id(spec.frame)
+        frame = model.frames[fid]
+        data = model.createData()
+        q = np.asarray(spec.base_q, float)
+        pin.forwardKinematics(model, data, q)
+        columns = {name: k for k, name in enumerate(spec.joints)}
+        self.k = len(spec.joints)
+        self.steps: list[_Step] = []
+        R, t = np.eye(3), np.zeros(3)  # constant transform not yet folded into a step
+        by_id = {j.idx_q: j for j in kin.joints}
+        for jid in list(model.supports[frame.parentJoint])[1:]:
+            j = model.joints[jid]
+            info = by_id[j.idx_q]
+            drive = _driver(kin, info.name, columns)
+            if drive is None or info.kind not in ("revolute", "continuous", "prismatic"):
+                M = data.liMi[jid]
+                t = t + R @ M.translation
+                R = R @ M.rotation
+                continue
+            M = model.jointPlacements[jid]
+            kind = "prismatic" if info.kind == "prismatic" else "revolute"
+            assert info.axis is not None
+            self.steps.append(
+                _Step(R @ M.rotation, t + R @ M.translation, kind, np.array(info.axis), *drive)
+            )
+            R, t = np.eye(3), np.zeros(3)
+        P = frame.placement
+        self.R_end, self.t_end = R @ P.rotation, t + R @ P.translation
+        self.moving = {spec.joints[s.column] for s in self.steps}
+
+    def evaluate(self, values: np.ndarray, rank: int = 3) -> tuple[np.ndarray, np.ndarray]:
+        """Positions (m, 3) and manipulability (m,) for (m, k) sampled values."""
+        end, J = self.jacobian(values)
+        return end, manipulability(J, rank)
+
+    def jacobian(self, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Positions (m, 3) and position Jacobians (3, k, m: component-major), world axes.
+
+        Inside, arrays are component-major, R (3, 3, m) and p (3, m): each product
+        by a constant matrix is nine vector expressions (no BLAS, no threads)."""
+        m = values.shape[0]
+        R = np.zeros((3, 3, m))
+        for i in range(3):
+            R[i, i] = 1.0
+        p = np.zeros((3, m))
+        moves = []
+        for s in self.steps:
+            p = p + _rmul(R, s.t0)
+            R = _rmul(R, s.R0)
+            w = _rmul(R, s.axis)
+            x = s.factor * values[:, s.column] + s.offset
+            if s.kind == "revolute":
+                R = R + np.sin(x) * _rmul(R, s.K) + (1.0 - np.cos(x)) * _rmul(R, s.K2)
+            else:
+                p = p + w * x
+            moves.append((s, w, p))
+        end = p + _rmul(R, self.t_end)
+        J = np.zeros((3, self.k, m))
+        for s, w, o in moves:
+            col = _cross(w, end - o) if s.kind == "revolute" else w
+            J[:, s.column] += col if s.factor == 1.0 else s.factor * col
+        return np.ascontiguousarray(end.T), J
+
+
+def _rmul(R: np.ndarray, C: np.ndarray) -> np.ndarray:
+    """R @ C for R (3, 3, m) and a constant C, (3, 3) -> (3, 3, m) or (3,) -> (3, m);
+    terms whose coefficient is 0 are skipped, 1 taken as they are."""
+    C2 = C.reshape(3, -1)
+    out = np.empty((3, C2.shape[1], R.shape[2]))
+    for j in range(C2.shape[1]):
+        terms = [(k, float(C2[k, j])) for k in range(3) if C2[k, j] != 0.0]
+        for i in range(3):
+            if not terms:
+                out[i, j] = 0.0
+                continue
+            k, c = terms[0]
+            acc = R[i, k] if c == 1.0 else c * R[i, k]
+            for k, c in terms[1:]:
+                acc = acc + c * R[i, k]
+            out[i, j] = acc
+    return out if C.ndim == 2 else out[:, 0]
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b for (3, m) stacks."""
+    return np.stack(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
+
+
+def manipulability(J: np.ndarray, rank: int) -> np.ndarray:
+    """The product of the `rank` largest singular values of each 3 x k J (given as
+    (3, k, m)): sqrt of the sum of J J^T's principal minors of size `rank` (its
+    determinant for rank 3)."""
+    x, y, z = J[0], J[1], J[2]  # the rows of each J, (k, m)
+    a, b, c = (x * x).sum(axis=0), (y * y).sum(axis=0), (z * z).sum(axis=0)  # J J^T
+    d, e, f = (x * y).sum(axis=0), (x * z).sum(axis=0), (y * z).sum(axis=0)
+    if rank >= 3:
+        s = a * (b * c - f * f) - d * (d * c - f * e) + e * (d * f - b * e)
+    elif rank == 2:
+        s = (a * b - d * d) + (a * c - e * e) + (b * c - f * f)
+    else:
+        s = a + b + c
+    return np.sqrt(np.maximum(s, 0.0))
+
+
+def _driver(kin: Kinematics, name: str, columns: Mapping[str, int]):
+    """(column, factor, offset) of the sampled joint that drives `name`, through
+    any chain of mimics; None when no sampled joint does."""
+    factor, offset = 1.0, 0.0
+    seen = set()
+    while name not in columns:
+        if name not in kin.mimics or name in seen:
+            return None
+        seen.add(name)
+        other, f, o = kin.mimics[name]
+        # q = factor * q_name + offset and q_name = f * q_other + o
+        factor, offset = factor * f, factor * o + offset
+        name = other
+    return columns[name], factor, offset
+
+
+_CHAINS: dict[str, Chain] = {}  # per process: model key -> chain
+MAX_CACHED = 4
+
+
+def chain_of(spec: WorkspaceSpec) -> Chain:
+    """The spec's chain, built once per process (per worker)."""
+    chain = _CHAINS.get(spec.model_key)
+    if chain is None:
+        if len(_CHAINS) >= MAX_CACHED:
+            _CHAINS.pop(next(iter(_CHAINS)))
+        chain = _CHAINS[spec.model_key] = Chain(kinematics_of_text(spec), spec)
+    return chain
+
+
+def kinematics_of_text(spec: WorkspaceSpec) -> Kinematics:
+    """Kinematics from the URDF text a task carries (checked before, by the client)."""
+    import pinocchio as pin
+
+    from .sources import captured_stderr
+
+    with captured_stderr():  # urdfdom's warnings were said once, by the client
+        model = pin.buildModelFromXML(zlib.decompress(spec.urdf_z).decode("utf-8"))
+    mimics = {n: (d, f, o) for n, d, f, o in spec.mimics}
+    return Kinematics(model, "workspace", mimics)
+
+
+# -- voxel maps ------------------------------------------------------------------
+
+
+@dataclass
+class VoxelMap:
+    """Occupied voxels, sorted by key (x, then y, then z index), with per-voxel
+    count, sum and maximum of manipulability and the first sample index that
+    reached it; and what the samples give exactly (count, bounding box, reach)."""
+
+    keys: np.ndarray  # int64
+    count: np.ndarray  # int64
+    wsum: np.ndarray  # float64
+    wmax: np.ndarray
+    first: np.ndarray  # int64: the smallest sample index in the voxel
+    samples: int
+    lo: np.ndarray  # 3: the samples' bounding box
+    hi: np.ndarray
+    reach: float  # the largest distance of a sample from the root (world origin)
+
+    @staticmethod
+    def empty() -> VoxelMap:
+        z = np.zeros(0, np.int64)
+        return VoxelMap(
+            z, z, np.zeros(0), np.zeros(0), z, 0, np.full(3, np.inf), np.full(3, -np.inf), 0.0
+        )
+
+    def __len__(self) -> int:
+        return len(self.keys)
+
+    def indices(self) -> np.ndarray:
+        """(M, 3) integer voxel indices: centres at index * voxel."""
+        mask = (1 << INDEX_BITS) - 1
+        k = self.keys
+        return np.stack(
+            [(k >> (2 * INDEX_BITS)) & mask, (k >> INDEX_BITS) & mask, k & mask], axis=1
+        ) - np.int64(INDEX_OFFSET)
+
+
+def voxel_keys(points: np.ndarray, voxel: float) -> np.ndarray:
+    """One int64 key per point: the voxel (centred at integer multiples of `voxel`)
+    it falls in, the x index in the high bits."""
+    idx = np.floor(points / voxel + 0.5).astype(np.int64)
+    if idx.size and np.abs(idx).max() > MAX_INDEX:
+        raise InputError(
+            f"--voxel {num(voxel)}: the frame gets {num(float(np.abs(points).max()))} m from "
+            f"the origin, more than {MAX_INDEX} voxels; choose a larger voxel"
+        )
+    u = idx + np.int64(INDEX_OFFSET)
+    return (u[:, 0] << (2 * INDEX_BITS)) | (u[:, 1] << INDEX_BITS) | u[:, 2]
+
+
+Parts = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+
+def _reduce(keys, count, wsum, wmax, first) -> Parts:
+    """Entries with the same key merged: counts and sums added (in a fixed
+    order), maxima and first indices kept."""
+    order = np.argsort(keys, kind="stable")
+    sk = keys[order]
+    if not len(sk):
+        return sk, count, wsum, wmax, first
+    starts = np.concatenate([[0], np.flatnonzero(sk[1:] != sk[:-1]) + 1])
+    return (
+        sk[starts],
+        np.add.reduceat(count[order], starts),
+        np.add.reduceat(wsum[order], starts),
+        np.maximum.reduceat(wmax[order], starts),
+        np.minimum.reduceat(first[order], starts),
+    )
+
+
+def accumulate(points: np.ndarray, w: np.ndarray, voxel: float, start: int) -> VoxelMap:
+    """The map of one chunk of samples (sample indices start, start + 1, ...)."""
+    m = len(points)
+    keys = voxel_keys(points, voxel)
+    parts = _reduce(keys, np.ones(m, np.int64), w, w, np.arange(start, start + m, dtype=np.int64))
+    if m:
+        lo, hi = points.min(axis=0), points.max(axis=0)
+        reach = float(np.sqrt((points * points).sum(axis=1)).max())
+    else:
+        lo, hi, reach = np.full(3, np.inf), np.full(3, -np.inf), 0.0
+    return VoxelMap(*parts, samples=m, lo=lo, hi=hi, reach=reach)
+
+
+def combine(a: VoxelMap, b: VoxelMap) -> VoxelMap:
+    """Both maps in one. Commutative bit for bit; not associative in the last bit
+    of the sums, which is why the reduction tree is fixed (TreeReducer)."""
+    if a.keys.size and b.keys.size and a.keys[0] > b.keys[0]:
+        a, b = b, a  # the order of the concatenation (and so of each sum) is the keys'
+    parts = _reduce(
+        np.concatenate([a.keys, b.keys]),
+        np.concatenate([a.count, b.count]),
+        np.concatenate([a.wsum, b.wsum]),
+        np.concatenate([a.wmax, b.wmax]),
+        np.concatenate([a.first, b.first]),
+    )
+    return VoxelMap(
+        *parts,
+        samples=a.samples + b.samples,
+        lo=np.minimum(a.lo, b.lo),
+        hi=np.maximum(a.hi, b.hi),
+        reach=max(a.reach, b.reach),
+    )
+
+
+def chunk_map(spec: WorkspaceSpec, c: int) -> VoxelMap:
+    """The task: chunk c's samples, positions and manipulability, reduced to a map."""
+    values = sample_values(spec, c)
+    points, w = chain_of(spec).evaluate(values, spec.rank)
+    return accumulate(points, w, spec.voxel, spec.chunk_range(c)[0])
+
+
+class TreeReducer:
+    """Combines leaves pushed in chunk order along one fixed binary tree: pairs of
+    equal height merge as soon as both exist (a binary counter), and at the end
+    the partial results collapse from the right. The tree depends on the number
+    of leaves only; `merge` may be a plain function or a Dask submission."""
+
+    def __init__(self, merge: Callable) -> None:
+        self.merge = merge
+        self.stack: list[tuple[int, object]] = []
+
+    def push(self, leaf) -> None:
+        height, item = 0, leaf
+        while self.stack and self.stack[-1][0] == height:
+            _, left = self.stack.pop()
+            item = self.merge(left, item)
+            height += 1
+        self.stack.append((height, item))
+
+    def result(self):
+        if not self.stack:
+            raise ValueError("no leaves")
+        _, item = self.stack.pop()
+        while self.stack:
+            _, left = self.stack.pop()
+            item = self.merge(left, item)
+        return item
+
+
+def run_local(spec: WorkspaceSpec, progress: Callable[[int], None] | None = None) -> VoxelMap:
+    """Every chunk in this process, one after another (`--workers 1`)."""
+    tree = TreeReducer(combine)
+    for c in range(spec.n_chunks):
+        tree.push(chunk_map(spec, c))
+        if progress is not None:
+            progress(spec.chunk_range(c)[1])
+    return tree.result()
+
+
+class RateProgress(Progress):
+    """The progress line, with samples per second."""
+
+    def __call__(self, done: int) -> None:
+        elapsed = time.perf_counter() - self.start
+        if not self.enabled or (elapsed < 1.0 and not self.shown):
+            return
+        self.shown = True
+        pct = 100 * done / max(1, self.total)
+        rate = done / elapsed if elapsed > 0 else 0.0
+        sys.stderr.write(
+            f"\r{self.label}: {done}/{self.total} samples ({pct:3.0f}%) "
+            f"{rate:,.0f} samples/s {elapsed:5.1f} s"
+        )
+        if done >= self.total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+# -- building the spec from the user's request -------------------------------------------
+
+
+def sampled_joints(kin: Kinematics, frame: str, names: Sequence[str] | None) -> list[JointInfo]:
+    """The joints to sample: those given (checked), or every settable joint that
+    moves the frame (mimics count through their drivers)."""
+    fid = kin.frame_id(frame)
+    support = set(kin.model.supports[kin.model.frames[fid].parentJoint])
+    on_chain = {kin.model.names[j] for j in support}
+    moving = set()
+    for j in kin.settable:
+        if j.name in on_chain:
+            moving.add(j.name)
+    for follower, (driver, _, _) in kin.mimics.items():
+        if follower in on_chain:
+            while driver in kin.mimics:
+                driver = kin.mimics[driver][0]
+            moving.add(driver)
+    if names is None:
+        chosen = [j for j in kin.settable if j.name in moving]
+        if not chosen:
+            raise InputError(f"no joint moves frame '{frame}': its workspace is one point")
+        return chosen
+    out = []
+    for name in names:
+        info = kin.joint(name)
+        if name not in moving:
+            raise JointValueError(
+                f"--joints {name}: joint '{name}' does not move frame '{frame}' (it is not "
+                f"between the root and '{frame}'); leave it out",
+                name,
+            )
+        out.append(info)
+    return out
+
+
+def sampling_range(info: JointInfo) -> tuple[float, float]:
+    """Where a joint is sampled, SI: its limits, a full turn when it has none."""
+    if info.kind == "continuous" or (info.angular and info.lower is None):
+        return -math.pi, math.pi
+    if info.lower is None or info.upper is None:
+        raise JointValueError(
+            f"joint '{info.name}' is prismatic without limits: there is no range to sample "
+            "it in; give it limits or leave it out of --joints",
+            info.name,
+        )
+    if info.lower > info.upper:
+        raise JointValueError(
+            f"joint '{info.name}': {info.limits_text()}; nothing to sample", info.name
+        )
+    return info.lower, info.upper
+
+
+def reach_bound(chain: Chain, spec: WorkspaceSpec) -> float:
+    """An upper bound of the frame's distance from the origin: every offset of the
+    chain at full length, and prismatic strokes at their far ends."""
+    total = float(np.linalg.norm(chain.t_end))
+    for s in chain.steps:
+        total += float(np.linalg.norm(s.t0))
+        if s.kind == "prismatic":
+            lo, hi = spec.lower[s.column], spec.upper[s.column]
+            total += abs(s.factor) * max(abs(lo), abs(hi)) + abs(s.offset)
+    return total
+
+
+def nice_voxel(bound: float) -> float:
+    """A round voxel size (1, 2 or 5 times a power of ten) near bound * 2 / 60."""
+    raw = max(2 * bound / DEFAULT_VOXELS_ACROSS, 1e-9)
+    mag = 10 ** math.floor(math.log10(raw))
+    for m in (1, 2, 5, 10):
+        if m * mag >= raw * 0.75:
+            return float(f"{m * mag:.3g}")
+    return float(f"{10 * mag:.3g}")
+
+
+def motion_rank(chain: Chain, spec: WorkspaceSpec) -> int:
+    """The dimension the frame moves in: the largest rank of J over a few
+    configurations (a planar arm's is 2)."""
+    probe = WorkspaceSpec(**{**_fields(spec), "samples": RANK_SAMPLES, "seed": 0})
+    _, J = chain.jacobian(sample_values(probe, 0))
+    scale = max(float(np.abs(J).max()), 1e-300)
+    return int(max(np.linalg.matrix_rank(j, tol=1e-9 * scale) for j in J.transpose(2, 0, 1)))
+
+
+def _fields(spec: WorkspaceSpec) -> dict:
+    return {f: getattr(spec, f) for f in spec.__dataclass_fields__}
+
+
+def make_spec(
+    kin: Kinematics,
+    urdf_text: str,
+    frame: str,
+    joints: Sequence[str] | None,
+    base_q: np.ndarray,
+    voxel: float | None,
+    samples: int,
+    seed: int,
+) -> tuple[WorkspaceSpec, list[JointInfo], float]:
+    """The spec of a run, its sampled joints and the bound of the reach (m).
+    `voxel` None: a round size for about 60 voxels across the reach."""
+    kin.frame_id(frame)
+    if samples < 1:
+        raise InputError(f"--samples {samples}: give at least one sample")
+    if voxel is not None and not (math.isfinite(voxel) and voxel > 0):
+        raise InputError(f"--voxel {num(voxel)}: the voxel size must be a positive length (m)")
+    infos = sampled_joints(kin, frame, joints)
+    ranges = [sampling_range(j) for j in infos]
+    spec = WorkspaceSpec(
+        urdf_z=zlib.compress(urdf_text.encode("utf-8"), 6),
+        mimics=tuple((n, d, float(f), float(o)) for n, (d, f, o) in kin.mimics.items()),
+        frame=frame,
+        joints=tuple(j.name for j in infos),
+        lower=tuple(float(lo) for lo, _ in ranges),
+        upper=tuple(float(hi) for _, hi in ranges),
+        base_q=tuple(float(x) for x in base_q),
+        voxel=1.0 if voxel is None else float(voxel),
+        samples=int(samples),
+        seed=int(seed),
+    )
+    chain = Chain(kin, spec)
+    bound = reach_bound(chain, spec)
+    if voxel is None:
+        spec = WorkspaceSpec(**{**_fields(spec), "voxel": nice_voxel(bound)})
+    if bound / spec.voxel > MAX_INDEX:
+        raise InputError(
+            f"--voxel {num(spec.voxel)}: the frame may get {bound:.6g} m from the origin, "
+            f"more than {MAX_INDEX} voxels of {num(spec.voxel)} m; choose a larger voxel"
+        )
+    spec = WorkspaceSpec(**{**_fields(spec), "rank": max(1, motion_rank(chain, spec))})
+    return spec, infos, bound
+
+
+# -- the report --------------------------------------------------------------------
+
+
+def volumes_at(vmap: VoxelMap, voxel: float, n: int) -> float:
+    """The reachable volume the first n samples give."""
+    return float(np.count_nonzero(vmap.first < n)) * voxel**3
+
+
+def parse_dexterous(text: str) -> tuple[float, bool]:
+    """'50%' (of the largest manipulability sampled) or an absolute value."""
+    from ..numbers import parse_number
+
+    t = text.strip()
+    relative = t.endswith("%")
+    value = parse_number(t[:-1] if relative else t)
+    if value is None or value < 0 or (relative and value > 100):
+        raise ValueError(f"expected a percentage (50%) or a manipulability >= 0, got {text!r}")
+    return (value / 100 if relative else value), relative
+
+
+def report(
+    spec: WorkspaceSpec,
+    vmap: VoxelMap,
+    kin: Kinematics,
+    source: str,
+    dexterous: tuple[float, bool] = (0.5, True),
+    degrees: bool = True,
+    held: Mapping[str, float] | None = None,
+) -> dict:
+    """The figures of a run, JSON-ready (SI lengths; joint ranges in user units)."""
+    v3 = spec.voxel**3
+    n = spec.samples
+    marks = sorted({max(1, n // 4), max(1, n // 2), n})
+    convergence = [{"samples": k, "volume": volumes_at(vmap, spec.voxel, k)} for k in marks]
+    wmax = float(vmap.wmax.max()) if len(vmap) else 0.0
+    value, relative = dexterous
+    threshold = value * wmax if relative else value
+    dex = int(np.count_nonzero(vmap.wmax >= threshold)) if len(vmap) else 0
+    ranges = {}
+    for name, lo, hi in zip(spec.joints, spec.lower, spec.upper):
+        info = kin.joint(name)
+        ranges[name] = [info.user_value(lo, degrees), info.user_value(hi, degrees)]
+    units = {kin.joint(n).name: kin.joint(n).unit(degrees) for n in spec.joints}
+    return {
+        "units": {
+            "lengths": "m",
+            "volume": "m^3",
+            "joints": units,
+            "manipulability": manipulability_unit(kin, spec),
+        },
+        "source": source,
+        "frame": spec.frame,
+        "samples": n,
+        "seed": spec.seed,
+        "voxel": spec.voxel,
+        "joints": ranges,
+        "held": dict(held or {}),
+        "voxels": len(vmap),
+        "volume": len(vmap) * v3,
+        "convergence": convergence,
+        "bbox": {"min": vmap.lo.tolist(), "max": vmap.hi.tolist()},
+        "max_reach": vmap.reach,
+        "manipulability": {
+            "rank": spec.rank,
+            "max": wmax,
+            "mean": float(vmap.wsum.sum() / max(1, vmap.samples)),
+        },
+        "dexterous": {
+            "threshold": threshold,
+            "of_max": value if relative else None,
+            "voxels": dex,
+            "volume": dex * v3,
+        },
+    }
+
+
+def manipulability_unit(kin: Kinematics, spec: WorkspaceSpec) -> str:
+    kinds = {kin.joint(n).kind == "prismatic" for n in spec.joints}
+    per = "m/rad" if kinds == {False} else "m/m" if kinds == {True} else "m/rad or m/m"
+    return f"product of the {spec.rank} singular values of the position Jacobian ({per})"
+
+
+def render_json(rep: dict) -> str:
+    return json.dumps(rep, indent=2)
+
+
+def _g(x: float) -> str:
+    return f"{x:.6g}"
+
+
+def render_table(rep: dict) -> str:
+    n = rep["samples"]
+    lines = [
+        f"workspace of {rep['frame']} ({rep['source']}): {n} samples of "
+        f"{len(rep['joints'])} joints, seed {rep['seed']}, voxel {num(rep['voxel'])} m",
+    ]
+    for name, (lo, hi) in rep["joints"].items():
+        lines.append(f"  {name:<22} {_g(lo)} .. {_g(hi)} {rep['units']['joints'][name]}")
+    for name, value in rep["held"].items():
+        lines.append(f"  {name:<22} held at {_g(value)}")
+    lines.append(
+        f"reachable volume    {_g(rep['volume'])} m^3 ({rep['voxels']} voxels of "
+        f"{_g(rep['voxel'] ** 3)} m^3)"
+    )
+    conv = rep["convergence"]
+    for c in conv:
+        lines.append(f"  with {c['samples']:>12} samples  {_g(c['volume'])} m^3")
+    if len(conv) >= 2 and conv[-2]["volume"] > 0:
+        change = 100 * (conv[-1]["volume"] / conv[-2]["volume"] - 1)
+        lines.append(f"  change over the last doubling  {change:+.2f} %")
+    lo, hi = rep["bbox"]["min"], rep["bbox"]["max"]
+    lines.append(
+        "bounding box        "
+        + "  ".join(f"{a} {_g(lo[i])} .. {_g(hi[i])}" for i, a in enumerate("xyz"))
+        + " m"
+    )
+    lines.append(f"max reach           {_g(rep['max_reach'])} m from the root (world origin)")
+    man = rep["manipulability"]
+    lines.append(f"manipulability      max {_g(man['max'])}, mean {_g(man['mean'])}")
+    dex = rep["dexterous"]
+    of = f", {_g(100 * dex['of_max'])} % of the max" if dex["of_max"] is not None else ""
+    lines.append(
+        f"dexterous volume    {_g(dex['volume'])} m^3 ({dex['voxels']} voxels whose best "
+        f"manipulability >= {_g(dex['threshold'])}{of})"
+    )
+    lines.append(f"(manipulability: {rep['units']['manipulability']})")
+    return "\n".join(lines)
+
+
+# -- outputs -----------------------------------------------------------------------
+
+COLUMNS = ("x", "y", "z", "count", "manipulability_mean", "manipulability_max")
+
+
+def voxel_table(vmap: VoxelMap, voxel: float) -> np.ndarray:
+    """(M, 6): voxel centre x y z (m), count, mean and max manipulability."""
+    centres = vmap.indices() * voxel
+    mean = vmap.wsum / np.maximum(vmap.count, 1)
+    return np.column_stack([centres, vmap.count.astype(float), mean, vmap.wmax])
+
+
+def npy_bytes(table: np.ndarray) -> bytes:
+    import io
+
+    buf = io.BytesIO()
+    np.save(buf, table, allow_pickle=False)
+    return buf.getvalue()
+
+
+def csv_bytes(table: np.ndarray) -> bytes:
+    rows = [",".join(("x_m", "y_m", "z_m", "count", "manipulability_mean", "manipulability_max"))]
+    for x, y, z, c, mean, mx in table.tolist():
+        rows.append(f"{num(x)},{num(y)},{num(z)},{int(c)},{num(mean)},{num(mx)}")
+    return ("\n".join(rows) + "\n").encode()
+
+
+def colours(w: np.ndarray) -> np.ndarray:
+    """(M, 3) uint8 colours of manipulability, 0 dark blue to the max yellow
+    (a viridis-like ramp, in numpy)."""
+    stops = np.array(
+        [[68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37]], float
+    )
+    top = float(w.max()) if len(w) else 0.0
+    t = w / top if top > 0 else np.zeros_like(w)
+    pos = np.clip(t, 0, 1) * (len(stops) - 1)
+    i = np.minimum(pos.astype(int), len(stops) - 2)
+    f = (pos - i)[:, None]
+    return np.rint(stops[i] * (1 - f) + stops[i + 1] * f).astype(np.uint8)
+
+
+def ply_bytes(table: np.ndarray) -> bytes:
+    """An ASCII PLY point cloud: voxel centres coloured by their best manipulability,
+    with the count and both manipulabilities as extra properties."""
+    rgb = colours(table[:, 5])
+    head = [
+        "ply",
+        "format ascii 1.0",
+        "comment robosim workspace: voxel centres (m), coloured by max manipulability",
+        f"element vertex {len(table)}",
+        "property double x",
+        "property double y",
+        "property double z",
+        "property uchar red",
+        "property uchar green",
+        "property uchar blue",
+        "property int count",
+        "property double manipulability_mean",
+        "property double manipulability_max",
+        "end_header",
+    ]
+    rows = [
+        f"{num(x)} {num(y)} {num(z)} {r} {g} {b} {int(c)} {num(mean)} {num(mx)}"
+        for (x, y, z, c, mean, mx), (r, g, b) in zip(table.tolist(), rgb.tolist())
+    ]
+    return ("\n".join(head + rows) + "\n").encode()
+
+
+OUTPUT_WRITERS = {".npy": npy_bytes, ".csv": csv_bytes, ".ply": ply_bytes}

@@ -1,0 +1,150 @@
+"""Running a workspace on Dask: a local cluster of worker processes, or an
+existing cluster by its scheduler's address.
+
+Chunk tasks are submitted in order, at most `window` unfinished at a time (so the
+scheduler holds a bounded backlog and partial maps are combined as they come),
+and combined along workspace.TreeReducer's tree, each merge a task of its own:
+the map is the one `run_local` gives, bit for bit. A worker that dies loses
+what it held; Dask runs those tasks again from their inputs, which the graph
+keeps until the result is in.
+
+dask is imported here only, inside the functions: no other command loads it.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import uuid
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import Any
+
+from ..errors import InputError
+from .workspace import TreeReducer, VoxelMap, WorkspaceSpec, chunk_map, combine
+
+CONNECT_TIMEOUT_S = 5.0  # an unreachable --scheduler fails after this long
+WINDOW_PER_WORKER = 4  # unfinished chunk tasks per worker
+
+
+def quiet() -> None:
+    """Dask's logging off on stderr (the scheduler's, nannies' and workers'): only
+    errors. The environment variable reaches worker processes before they log."""
+    os.environ["DASK_LOGGING__DISTRIBUTED"] = "error"
+    import dask
+
+    dask.config.set({"logging.distributed": "error"})
+    for name in ("distributed", "distributed.nanny", "distributed.scheduler", "distributed.worker"):
+        logging.getLogger(name).setLevel(logging.ERROR)
+
+
+@contextmanager
+def local_client(workers: int) -> Iterator[Any]:
+    """A Client of a new local cluster: `workers` processes of one thread each,
+    listening on 127.0.0.1 only, no dashboards."""
+    quiet()
+    from distributed import Client, LocalCluster
+
+    with (
+        LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+            worker_dashboard_address=None,
+            silence_logs=logging.ERROR,
+        ) as cluster,
+        Client(cluster, set_as_default=False) as client,
+    ):
+        yield client
+
+
+@contextmanager
+def remote_client(address: str, timeout: float = CONNECT_TIMEOUT_S) -> Iterator[Any]:
+    """A Client of the cluster whose scheduler is at `address`; InputError when none
+    answers within `timeout` seconds."""
+    quiet()
+    from distributed import Client
+
+    try:
+        client = Client(address, timeout=timeout, set_as_default=False)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise InputError(
+            f"--scheduler {address}: no Dask scheduler answered within {timeout:g} s "
+            f"({type(exc).__name__}: {exc})"
+        ) from exc
+    try:
+        yield client
+    finally:
+        client.close()
+
+
+def worker_count(client: Any) -> int:
+    return max(1, sum(client.nthreads().values()))
+
+
+def run_cluster(
+    spec: WorkspaceSpec,
+    client: Any,
+    progress: Callable[[int], None] | None = None,
+    window: int | None = None,
+) -> VoxelMap:
+    """The spec's map, computed on the cluster of `client`."""
+    from distributed import wait
+
+    token = uuid.uuid4().hex[:12]
+    window = window or WINDOW_PER_WORKER * worker_count(client)
+    merges = [0]
+
+    def merge(a, b):
+        merges[0] += 1
+        return client.submit(combine, a, b, key=f"workspace-combine-{token}-{merges[0]}")
+
+    tree = TreeReducer(merge)
+    sizes: dict[str, int] = {}
+    pending: set = set()
+    done = [0]
+
+    def collect(finished) -> None:
+        for f in finished:
+            if f.status == "error":
+                _result(f)
+            done[0] += sizes.pop(f.key)
+        if progress is not None and finished:
+            progress(done[0])
+
+    for c in range(spec.n_chunks):
+        key = f"workspace-chunk-{token}-{c}"
+        start, stop = spec.chunk_range(c)
+        sizes[key] = stop - start
+        f = client.submit(chunk_map, spec, c, key=key)
+        pending.add(f)
+        tree.push(f)
+        while len(pending) >= window:
+            finished, pending = wait(pending, return_when="FIRST_COMPLETED")
+            collect(finished)
+    final = tree.result()
+    while pending:
+        finished, pending = wait(pending, return_when="FIRST_COMPLETED")
+        collect(finished)
+    return _result(final)
+
+
+def _result(future):
+    """The future's result; robosim's errors as they are, a worker's failures said."""
+    from distributed import KilledWorker
+
+    try:
+        return future.result()
+    except ImportError as exc:
+        raise _no_robosim(exc) from exc
+    except KilledWorker as exc:
+        raise InputError(f"Dask gave up on a task: the workers running it died ({exc})") from exc
+
+
+def _no_robosim(exc: ImportError) -> InputError:
+    return InputError(
+        f"the cluster's workers cannot run robosim's tasks ({exc}); install robosim "
+        "(and its dependencies) where the workers run"
+    )
