@@ -25,6 +25,7 @@ from .render import render
 from .robots import robots
 from .show import show
 from .view import view
+from .workspace import workspace
 
 EXAMPLES = """
 \b
@@ -66,6 +67,7 @@ for _command in (
     view,
     path,
     import_,
+    workspace,
 ):
     cli.add_command(_command)
 
