@@ -65,6 +65,7 @@ STALL_GAIN = 0.1  # ...by at least this fraction, or the loop restarts
 START_ITERATIONS = 50  # steps of one start at most
 UNBOUNDED_SPAN = math.pi  # restarts of a joint without limits: seed +- this
 TURN = 2 * math.pi
+ROTATION_WEIGHT = 0.25  # per unit of the chain's length (see IkSolver)
 
 _joint_jacobians = pin.computeJointJacobians
 _frame_placement = pin.updateFramePlacement
@@ -137,13 +138,23 @@ class IkSolver:
         self.time_limit = time_limit
         self.clock = clock  # what time_limit is measured by (time.thread_time: CPU time)
         self.seed = seed
-        self._tol2, self._atol2 = tolerance**2, angle_tolerance**2
-        # |log6|^2 below this before the exact test: the linear part of log6 is
-        # the position error turned and scaled by at most (1 + angle^2)
-        self._close2 = 2 * (tolerance**2 + angle_tolerance**2)
         self._bits = np.random.PCG64(0)
         self._generator = np.random.Generator(self._bits)
         self.unknowns = _unknowns(kin, frame_id)
+        # The angular error's weight against the linear one, in length units per
+        # radian: ROTATION_WEIGHT times the chain's length (the offsets between
+        # its joints and to the frame), so the solver is the same in any unit.
+        chain = list(self.model.supports[self.model.frames[frame_id].parentJoint])[2:]
+        length = sum(
+            float(np.linalg.norm(self.model.jointPlacements[j].translation)) for j in chain
+        )
+        length += float(np.linalg.norm(self.model.frames[frame_id].placement.translation))
+        self.rotation_weight = ROTATION_WEIGHT * length if length > 0 else 1.0
+        self._tol2 = tolerance**2
+        self._atol2 = (angle_tolerance * self.rotation_weight) ** 2  # on the weighted error
+        # |e|^2 below this before the exact test: log6's linear part is the position
+        # error turned and scaled by at most (1 + angle^2)
+        self._close2 = 2 * (self._tol2 + self._atol2)
         u = self.unknowns
         self.names = [x.info.name for x in u]
         self.lower = np.array([x.lower for x in u])
@@ -154,6 +165,7 @@ class IkSolver:
         self._lin_x, self._lin_q = np.array(lin, int), np.array([u[k].info.idx_q for k in lin], int)
         self._cont_x = np.array(cont, int)
         self._cont_q = np.array([u[k].info.idx_q for k in cont], int)
+        self._cont_q1 = self._cont_q + 1
         column = {x.info.name: k for k, x in enumerate(u)}
         support = set(self.model.supports[self.model.frames[frame_id].parentJoint])
         by_name = {j.name: j for j in kin.joints}
@@ -188,7 +200,7 @@ class IkSolver:
             return q[self._q_run].copy()
         x = np.empty(len(self.unknowns))
         x[self._lin_x] = q[self._lin_q]
-        x[self._cont_x] = np.arctan2(q[self._cont_q + 1], q[self._cont_q])
+        x[self._cont_x] = np.arctan2(q[self._cont_q1], q[self._cont_q])
         return x
 
     def configuration(self, q_seed: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -206,7 +218,7 @@ class IkSolver:
             return q
         q[self._lin_q] = x[self._lin_x]
         c = x[self._cont_x]
-        q[self._cont_q], q[self._cont_q + 1] = np.cos(c), np.sin(c)
+        q[self._cont_q], q[self._cont_q1] = np.cos(c), np.sin(c)
         if self._mimic_cols:
             self.kin.apply_mimics(q[None, :])
         return q
@@ -257,10 +269,13 @@ class IkSolver:
         else:
             # log6's derivative is -Jlog6(err^-1) J; Jlog6 is the identity at the
             # target, and leaving it out changed no figure of the benchmark's while
-            # saving a sixth of each step.
+            # saving a sixth of each step. The angular rows are weighted.
             err = pose.actInv(target)
             e = _log6(err).vector
             jac = _frame_jacobian(model, data, fid, _LOCAL)
+            w = self.rotation_weight
+            e[3:] *= w
+            jac[3:] *= w
             e2 = e.dot(e)
             done = e2 <= self._close2 and self._within(err, e)
         if self._v_run is not None:
@@ -271,7 +286,7 @@ class IkSolver:
         return e, red, e2, done
 
     def _within(self, err: pin.SE3, e: np.ndarray) -> bool:
-        p, w = err.translation, e[3:]  # log6's angular part is log3's
+        p, w = err.translation, e[3:]  # log6's angular part is log3's (weighted here)
         return bool(p.dot(p) <= self._tol2 and w.dot(w) <= self._atol2)
 
     def residuals(self, q: np.ndarray, target: pin.SE3) -> tuple[float, float]:
