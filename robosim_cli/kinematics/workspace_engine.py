@@ -41,7 +41,7 @@ def quiet() -> None:
 @contextmanager
 def local_client(workers: int) -> Iterator[Any]:
     """A Client of a new local cluster: `workers` processes of one thread each,
-    listening on 127.0.0.1 only, no dashboards."""
+    every server on 127.0.0.1 only (random ports), no dashboards."""
     quiet()
     from distributed import Client, LocalCluster
 
@@ -54,6 +54,8 @@ def local_client(workers: int) -> Iterator[Any]:
             dashboard_address=None,
             worker_dashboard_address=None,
             silence_logs=logging.ERROR,
+            # The scheduler's HTTP server (health, metrics) binds 0.0.0.0:8787 unless told.
+            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
         ) as cluster,
         Client(cluster, set_as_default=False) as client,
     ):
@@ -91,7 +93,7 @@ def run_cluster(
     window: int | None = None,
 ) -> VoxelMap:
     """The spec's map, computed on the cluster of `client`."""
-    from distributed import wait
+    from distributed import as_completed
 
     token = uuid.uuid4().hex[:12]
     window = window or WINDOW_PER_WORKER * worker_count(client)
@@ -103,31 +105,31 @@ def run_cluster(
 
     tree = TreeReducer(merge)
     sizes: dict[str, int] = {}
-    pending: set = set()
-    done = [0]
+    running = as_completed(loop=client.loop, raise_errors=False)
+    in_flight, done = 0, 0
 
-    def collect(finished) -> None:
-        for f in finished:
-            if f.status == "error":
-                _result(f)
-            done[0] += sizes.pop(f.key)
-        if progress is not None and finished:
-            progress(done[0])
+    def collect(f) -> None:
+        nonlocal in_flight, done
+        if f.status == "error":
+            _result(f)
+        in_flight -= 1
+        done += sizes.pop(f.key)
+        if progress is not None:
+            progress(done)
 
     for c in range(spec.n_chunks):
         key = f"workspace-chunk-{token}-{c}"
         start, stop = spec.chunk_range(c)
         sizes[key] = stop - start
         f = client.submit(chunk_map, spec, c, key=key)
-        pending.add(f)
+        running.add(f)
+        in_flight += 1
         tree.push(f)
-        while len(pending) >= window:
-            finished, pending = wait(pending, return_when="FIRST_COMPLETED")
-            collect(finished)
+        while in_flight >= window:
+            collect(next(running))
     final = tree.result()
-    while pending:
-        finished, pending = wait(pending, return_when="FIRST_COMPLETED")
-        collect(finished)
+    for f in running:
+        collect(f)
     return _result(final)
 
 
