@@ -141,13 +141,16 @@ def make_mesh(args: tuple, folder: Path) -> Drawing:
     scale: Point = (1.0, 1.0, 1.0)
     if len(args) == 2:
         s = args[1]
-        if is_number(s) and s > 0:
+        if is_number(s) and s != 0:
             scale = (float(s), float(s), float(s))
-        elif isinstance(s, tuple) and len(s) == 3 and all(is_number(c) and c > 0 for c in s):
-            scale = (float(s[0]), float(s[1]), float(s[2]))
+        elif isinstance(s, tuple) and len(s) == 3 and all(is_number(c) and c != 0 for c in s):
+            scale = (float(s[0]), float(s[1]), float(s[2]))  # a negative one mirrors, as in URDF
         else:
-            raise LispError(f"mesh scale must be a positive number or (sx sy sz), got {to_lisp(s)}")
-        if not all(MIN_SIZE <= c <= LENGTH_LIMIT for c in scale):
+            raise LispError(
+                f"mesh scale must be a positive number or (sx sy sz) (non-zero; a negative "
+                f"one mirrors), got {to_lisp(s)}"
+            )
+        if not all(MIN_SIZE <= abs(c) <= LENGTH_LIMIT for c in scale):
             raise LispError(f"mesh scale {to_lisp(s)} is outside {MIN_SIZE:g} .. {LENGTH_LIMIT:g}")
     return Drawing((Mesh(path, scale),))
 

@@ -72,7 +72,9 @@ def import_urdf(src: RobotSource, out_dir: Path, flat: bool = False) -> ImportRe
         for s in (*link.visuals, *link.collisions)
         if s.geometry.path is not None
     ]
-    meshes = MeshNames(out_dir, paths, set(robot.links) | {"world"}, share=not flat)
+    meshes = MeshNames(
+        out_dir, paths, set(robot.links) | {"world"}, share=not flat and len(robot.links) > 1
+    )
     for name in order:
         link = robot.links[name]
         slots, notes = link_slots(link, meshes)
