@@ -11,6 +11,7 @@ own forward kinematics and Jacobians on the URDF text.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import json
 import math
@@ -300,7 +301,7 @@ def test_same_map_in_process_on_two_workers_and_on_a_cluster(tmp_path, cluster):
     lc, _ = cluster
     path = tmp_path / "planar.urdf"
     path.write_text(planar_urdf())
-    common = [path, "--frame", "tip", "--samples", 5 * ws.CHUNK + 123, "--voxel", 0.02, "--seed", 3]
+    common = [path, "--frame", "tip", "--samples", 3 * ws.CHUNK + 123, "--voxel", 0.02, "--seed", 3]
     outputs = {}
     reports = {}
     for name, engine in [
@@ -325,7 +326,8 @@ def test_a_killed_worker_changes_nothing(cluster):
 
     _, client = cluster
     urdf = bundled_robots()["ur5_robot"].read_text()
-    spec = spec_of(urdf, "tool0", 8 * ws.CHUNK, 0.05, seed=11)
+    # Small chunks, many tasks: a chunk's size is part of the spec, fixed for a run.
+    spec = dataclasses.replace(spec_of(urdf, "tool0", 12 * 2**15, 0.05, seed=11), chunk=2**15)
     expected = ws.run_local(spec)
     pids = client.run(os.getpid)
     killed = []

@@ -182,10 +182,7 @@ def workspace(
     if voxel is None:
         note(f"--voxel {num(spec.voxel)} m (about 60 voxels across the reach)")
 
-    progress = ws.RateProgress(samples, "workspace")
-    t0 = time.perf_counter()
-    vmap, engine = _run(spec, workers, scheduler, progress)
-    elapsed = time.perf_counter() - t0
+    vmap, engine, elapsed, started = _run(spec, workers, scheduler)
     rep = ws.report(spec, vmap, kin, src.name, dexterous, degrees, held)
     files = {}
     table = None
@@ -202,8 +199,10 @@ def workspace(
     text = ws.render_json(rep) if fmt == "json" else ws.render_table(rep)
     click.echo(text)
     rate = samples / elapsed if elapsed > 0 else math.inf
+    start = f" (started in {started:.2f} s)" if started is not None else ""
     click.echo(
-        f"{samples} samples in {elapsed:.2f} s ({rate:,.0f} samples/s) on {engine}", err=True
+        f"{samples} samples in {elapsed:.2f} s ({rate:,.0f} samples/s) on {engine}{start}",
+        err=True,
     )
     for path in files:
         what = "picture" if path == render else f"{len(vmap)} voxels"
@@ -220,27 +219,33 @@ def _samples(text: str) -> int:
     return int(value)
 
 
-def _run(spec, workers, scheduler, progress):
-    """The map, and what computed it."""
+def _run(spec, workers, scheduler):
+    """The map, what computed it, the seconds of the run and those of connecting
+    to or starting a cluster (None in this process)."""
+    from contextlib import AbstractContextManager
+
     from ..kinematics import workspace as ws
 
-    if scheduler is not None:
-        from ..kinematics import workspace_engine as engine
-
-        with engine.remote_client(scheduler) as client:
-            n = engine.worker_count(client)
-            vmap = engine.run_cluster(spec, client, progress)
-        return vmap, f"the Dask cluster at {scheduler} ({n} worker threads)"
     cores = os.cpu_count() or 1
-    wanted = workers if workers is not None else cores
-    count = max(1, min(wanted, spec.n_chunks))
-    if count == 1:
-        return ws.run_local(spec, progress), "1 worker (this process)"
+    count = max(1, min(workers if workers is not None else cores, spec.n_chunks))
+    if scheduler is None and count == 1:
+        t0 = time.perf_counter()
+        vmap = ws.run_local(spec, ws.RateProgress(spec.samples, "workspace"))
+        return vmap, "1 worker (this process)", time.perf_counter() - t0, None
     from ..kinematics import workspace_engine as engine
 
-    with engine.local_client(count) as client:
-        vmap = engine.run_cluster(spec, client, progress)
-    return vmap, f"a local Dask cluster of {count} worker processes"
+    t0 = time.perf_counter()
+    cluster: AbstractContextManager = (
+        engine.remote_client(scheduler) if scheduler is not None else engine.local_client(count)
+    )
+    with cluster as client:
+        t1 = time.perf_counter()
+        vmap = engine.run_cluster(spec, client, ws.RateProgress(spec.samples, "workspace"))
+        t2 = time.perf_counter()
+        n = engine.worker_count(client)
+    if scheduler is not None:
+        return vmap, f"the Dask cluster at {scheduler} ({n} worker threads)", t2 - t1, t1 - t0
+    return vmap, f"a local Dask cluster of {count} worker processes", t2 - t1, t1 - t0
 
 
 def _figure(src, kin, held, degrees, table, spec, rep) -> bytes:

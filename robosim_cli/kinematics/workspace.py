@@ -42,7 +42,8 @@ from ..numbers import num
 from ..progress import Progress
 from .layer import JointInfo, Kinematics
 
-CHUNK = 1 << 16  # samples per task: fixed, so the samples never depend on the engine
+CHUNK = 1 << 18  # samples per task: fixed, so the samples never depend on the engine
+BLOCK = 1 << 16  # samples evaluated at once inside a chunk (bounds the temporaries)
 INDEX_BITS = 21  # bits per axis of a voxel key
 INDEX_OFFSET = 1 << (INDEX_BITS - 1)
 MAX_INDEX = INDEX_OFFSET - 1  # voxels per axis on each side of the origin
@@ -382,7 +383,10 @@ def combine(a: VoxelMap, b: VoxelMap) -> VoxelMap:
 def chunk_map(spec: WorkspaceSpec, c: int) -> VoxelMap:
     """The task: chunk c's samples, positions and manipulability, reduced to a map."""
     values = sample_values(spec, c)
-    points, w = chain_of(spec).evaluate(values, spec.rank)
+    chain = chain_of(spec)
+    points, w = np.empty((len(values), 3)), np.empty(len(values))
+    for b in range(0, len(values), BLOCK):
+        points[b : b + BLOCK], w[b : b + BLOCK] = chain.evaluate(values[b : b + BLOCK], spec.rank)
     return accumulate(points, w, spec.voxel, spec.chunk_range(c)[0])
 
 

@@ -25,6 +25,8 @@ from .workspace import TreeReducer, VoxelMap, WorkspaceSpec, chunk_map, combine
 
 CONNECT_TIMEOUT_S = 5.0  # an unreachable --scheduler fails after this long
 WINDOW_PER_WORKER = 4  # unfinished chunk tasks per worker
+MALLOC_TRIM = 1 << 28  # glibc's settings in local workers (see local_client)
+MALLOC_MMAP = 1 << 25
 
 
 def quiet() -> None:
@@ -43,7 +45,19 @@ def local_client(workers: int) -> Iterator[Any]:
     """A Client of a new local cluster: `workers` processes of one thread each,
     every server on 127.0.0.1 only (random ports), no dashboards."""
     quiet()
+    import dask
     from distributed import Client, LocalCluster
+
+    # Dask's nannies set MALLOC_TRIM_THRESHOLD_=64 KiB in their workers, which also
+    # stops glibc from raising its mmap threshold: every chunk's arrays of a few MB
+    # were then mapped and unmapped afresh, and a worker ran 2-3x slower than this
+    # process. Keep such arrays on the heap (32 MiB is glibc's largest threshold).
+    dask.config.set(
+        {
+            "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": MALLOC_TRIM,
+            "distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_": MALLOC_MMAP,
+        }
+    )
 
     with (
         LocalCluster(
