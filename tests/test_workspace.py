@@ -104,9 +104,11 @@ MIXED_URDF = """<?xml version="1.0"?>
 """
 
 
-def report_of(*args) -> dict:
+def report_of(*args, stderr: list | None = None) -> dict:
     result = run("workspace", *args, "--format", "json")
     assert_exit(result, 0)
+    if stderr is not None:
+        stderr.append(result.stderr)
     return json.loads(result.stdout)
 
 
@@ -233,19 +235,9 @@ def test_cartesian_robot_volume_is_the_box_exactly(tmp_path):
 
 def test_scara_reach_is_its_analytic_reach(tmp_path):
     out = tmp_path / "scara.npy"
-    rep = report_of(
-        ROBOTS / "scara.lsp",
-        "--frame",
-        "tcp",
-        "--samples",
-        "1e6",
-        "--voxel",
-        0.01,
-        "--workers",
-        1,
-        "-o",
-        out,
-    )
+    err: list[str] = []
+    args = [ROBOTS / "scara.lsp", "--frame", "tcp", "--samples", "1e6", "--voxel", 0.01]
+    rep = report_of(*args, "--workers", 1, "-o", out, stderr=err)
     # From the program: arms of 0.35 and 0.30 m, elbow within +-145 deg, the tcp at
     # z = 0.21 with the quill up and 0.15 m of stroke; the base turns +-130 deg.
     l1, l2, elbow = 0.35, 0.30, math.radians(145)
@@ -261,6 +253,9 @@ def test_scara_reach_is_its_analytic_reach(tmp_path):
     assert rho.min() >= rho_min - 0.01 * math.sqrt(2)
     assert rho.max() <= l1 + l2 + 0.01 * math.sqrt(2)
     assert rep["joints"]["arm1"] == [-130, 130] and rep["units"]["joints"]["quill"] == "m"
+    # The tool's roll turns the tcp about its own origin: not sampled, a note says so.
+    assert list(rep["joints"]) == ["arm1", "arm2", "quill"]
+    assert "note: not sampled: tool (turning it does not move the origin of tcp)" in err[0]
 
 
 def test_convergence_volumes_are_those_of_shorter_runs():

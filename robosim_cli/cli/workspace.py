@@ -142,6 +142,10 @@ def workspace(
             raise click.BadParameter(
                 f"{voxel_text!r} is not a finite number (metres)", param_hint="'--voxel'"
             )
+    if samples < 1:
+        raise InputError(f"--samples {samples_text}: give at least one sample")
+    if voxel is not None and not voxel > 0:
+        raise InputError(f"--voxel {voxel_text}: the voxel size must be a positive length (m)")
     try:
         dexterous = ws.parse_dexterous(dexterous_text)
     except ValueError as exc:
@@ -170,14 +174,18 @@ def workspace(
         if len(set(names)) != len(names):
             twice = next(n for n in names if names.count(n) > 1)
             raise click.BadParameter(f"joint '{twice}' is given twice", param_hint="'--joints'")
-    if samples < 1:
-        raise InputError(f"--samples {samples_text}: give at least one sample")
-    spec, _, _ = ws.make_spec(kin, src.urdf_text, frame, names, base_q, voxel, samples, seed)
+    spec, still, _ = ws.make_spec(kin, src.urdf_text, frame, names, base_q, voxel, samples, seed)
     both = sorted(set(held) & set(spec.joints))
     if both:
         raise click.UsageError(
             f"joint '{both[0]}' is sampled and also given with -j; -j holds the joints "
             "that are not sampled (see --joints)"
+        )
+    if still:
+        names_text = ", ".join(still)
+        note(
+            f"not sampled: {names_text} (turning {'it' if len(still) == 1 else 'them'} "
+            f"does not move the origin of {frame}); --joints samples any joint"
         )
     if voxel is None:
         note(f"--voxel {num(spec.voxel)} m (about 60 voxels across the reach)")

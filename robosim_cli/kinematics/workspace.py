@@ -531,6 +531,16 @@ def motion_rank(chain: Chain, spec: WorkspaceSpec) -> int:
     return int(max(np.linalg.matrix_rank(j, tol=1e-9 * scale) for j in J.transpose(2, 0, 1)))
 
 
+def moving_columns(chain: Chain, spec: WorkspaceSpec) -> list[bool]:
+    """For each sampled joint: does it move the frame's origin (a column of J that
+    is not zero at some of a few configurations)?"""
+    probe = WorkspaceSpec(**{**_fields(spec), "samples": RANK_SAMPLES, "seed": 0})
+    _, J = chain.jacobian(sample_values(probe, 0))
+    size = np.abs(J).max(axis=(0, 2))  # per column
+    scale = max(float(size.max()), 1e-300)
+    return [bool(s > 1e-12 * scale) for s in size]
+
+
 def _fields(spec: WorkspaceSpec) -> dict:
     return {f: getattr(spec, f) for f in spec.__dataclass_fields__}
 
@@ -544,17 +554,45 @@ def make_spec(
     voxel: float | None,
     samples: int,
     seed: int,
-) -> tuple[WorkspaceSpec, list[JointInfo], float]:
-    """The spec of a run, its sampled joints and the bound of the reach (m).
-    `voxel` None: a round size for about 60 voxels across the reach."""
+) -> tuple[WorkspaceSpec, list[str], float]:
+    """The spec of a run, the joints left out of the default set because they do
+    not move the frame's origin (they turn it about itself: they stay at their -j
+    values), and the bound of the reach (m). `voxel` None: a round size for about
+    60 voxels across the reach."""
     kin.frame_id(frame)
     if samples < 1:
         raise InputError(f"--samples {samples}: give at least one sample")
     if voxel is not None and not (math.isfinite(voxel) and voxel > 0):
         raise InputError(f"--voxel {num(voxel)}: the voxel size must be a positive length (m)")
     infos = sampled_joints(kin, frame, joints)
+    spec = _spec(kin, urdf_text, frame, infos, base_q, voxel, samples, seed)
+    still: list[str] = []
+    if joints is None:  # leave out what turns the frame about its own origin only
+        moving = moving_columns(Chain(kin, spec), spec)
+        still = [j.name for j, m in zip(infos, moving) if not m]
+        if len(still) == len(infos):
+            raise InputError(
+                f"no joint moves the origin of frame '{frame}': its workspace is one point"
+            )
+        if still:
+            infos = [j for j, m in zip(infos, moving) if m]
+            spec = _spec(kin, urdf_text, frame, infos, base_q, voxel, samples, seed)
+    chain = Chain(kin, spec)
+    bound = reach_bound(chain, spec)
+    if voxel is None:
+        spec = WorkspaceSpec(**{**_fields(spec), "voxel": nice_voxel(bound)})
+    if bound / spec.voxel > MAX_INDEX:
+        raise InputError(
+            f"--voxel {num(spec.voxel)}: the frame may get {bound:.6g} m from the origin, "
+            f"more than {MAX_INDEX} voxels of {num(spec.voxel)} m; choose a larger voxel"
+        )
+    spec = WorkspaceSpec(**{**_fields(spec), "rank": max(1, motion_rank(chain, spec))})
+    return spec, still, bound
+
+
+def _spec(kin, urdf_text, frame, infos, base_q, voxel, samples, seed) -> WorkspaceSpec:
     ranges = [sampling_range(j) for j in infos]
-    spec = WorkspaceSpec(
+    return WorkspaceSpec(
         urdf_z=zlib.compress(urdf_text.encode("utf-8"), 6),
         mimics=tuple((n, d, float(f), float(o)) for n, (d, f, o) in kin.mimics.items()),
         frame=frame,
@@ -566,17 +604,6 @@ def make_spec(
         samples=int(samples),
         seed=int(seed),
     )
-    chain = Chain(kin, spec)
-    bound = reach_bound(chain, spec)
-    if voxel is None:
-        spec = WorkspaceSpec(**{**_fields(spec), "voxel": nice_voxel(bound)})
-    if bound / spec.voxel > MAX_INDEX:
-        raise InputError(
-            f"--voxel {num(spec.voxel)}: the frame may get {bound:.6g} m from the origin, "
-            f"more than {MAX_INDEX} voxels of {num(spec.voxel)} m; choose a larger voxel"
-        )
-    spec = WorkspaceSpec(**{**_fields(spec), "rank": max(1, motion_rank(chain, spec))})
-    return spec, infos, bound
 
 
 # -- the report --------------------------------------------------------------------
