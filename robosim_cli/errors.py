@@ -140,6 +140,8 @@ def did_you_mean(name: str, candidates: Iterable[str]) -> str:
 def by_closeness(name: str, candidates: Iterable[str]) -> list[str]:
     """Candidates with the closest matches to `name` first, the rest in order."""
     candidates = list(candidates)
+    if not candidates:  # difflib refuses n=0
+        return []
     close = difflib.get_close_matches(name, candidates, n=len(candidates), cutoff=0.0)
     # 'ur5' should offer 'ur5_robot' before 'ur3': names it starts first.
     return [c for c in close if c.startswith(name)] + [c for c in close if not c.startswith(name)]
@@ -238,7 +240,10 @@ class UnknownNameError(InputError):
         more = (
             f", ... ({len(self.valid) - len(shown)} more)" if len(self.valid) > len(shown) else ""
         )
-        listing = f"; valid {kind}s, closest first: {', '.join(shown)}{more}" if shown else ""
+        if shown:
+            listing = f"; valid {kind}s, closest first: {', '.join(shown)}{more}"
+        else:
+            listing = f"; the robot has no {kind}s that take a value" if kind == "joint" else ""
         super().__init__(f"unknown {kind} '{name}'{did_you_mean(name, self.valid)}{listing}{hint}")
 
 
@@ -251,8 +256,9 @@ class JointValueError(InputError):
         joint: str,
         value: float | str | None = None,
         limits: tuple[float, float] | None = None,
+        pos: Pos | None = None,
     ) -> None:
-        super().__init__(message)
+        super().__init__(message, pos)
         self.joint, self.value, self.limits = joint, value, limits
 
 

@@ -388,7 +388,7 @@ def test_batch_errors(tmp_path):
     limits.write_text("arm1\n10\n20\n190\n200\n")
     result = run("fk", ROBOTS / "paper_robot.lsp", "--batch", limits, "-o", tmp_path / "o.npy")
     assert result.exit_code == 1
-    assert "row 3 (line 4): arm1 = 190 deg is outside its limits" in result.stderr
+    assert f"{limits}:4:1: error: row 3: arm1 = 190 deg is outside its limits" in result.stderr
     assert not (tmp_path / "o.npy").exists()
     result = run(
         "fk", ROBOTS / "paper_robot.lsp", "--batch", limits, "-o", tmp_path / "o.npy", "--no-limits"

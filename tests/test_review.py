@@ -219,3 +219,50 @@ def test_a_flat_box_from_a_template_is_blamed_on_the_users_slot(write):
         f"{path}:1:52: error: 'height' of 'arm' is 0, but \"box\" corners (0 0 0) and (1 2 0)"
     ), result.stderr
     assert "note: in 'draw' of 'arm', inherited from 'box0'" in result.stderr
+
+
+MIMIC_PROGRAM = """(r (children (d1)) (draw (command "box" (0 0 0) (1 1 1))))
+(d1 (parents (r)) (joint revolute) (limits (-90 90)) (children (f1))
+    (draw (command "box" (0 0 0) (1 1 1))))
+(f1 (parents (d1)) (joint revolute) (limits (-30 30)) (mimic (d1 2 0))
+    (draw (command "box" (0 0 0) (1 1 1))))
+"""
+
+
+def test_batches_keep_mimic_followers_within_their_limits(write, tmp_path):
+    import numpy as np
+
+    path = write(MIMIC_PROGRAM)
+    csv = tmp_path / "b.csv"
+    csv.write_text("d1\n10\n20\n")  # f1 = 2 * d1: 40 deg is beyond its 30
+    result = run_cli("fk", path, "--batch", csv, "-o", tmp_path / "o.csv")
+    assert_exit(result, 1)
+    assert result.stderr.startswith(
+        f"{csv}:3:1: error: row 2: f1 follows d1 (f1 = 2 * d1), so f1 = 40 deg is outside"
+    )
+    npy = tmp_path / "b.npy"
+    np.save(npy, np.array([[0.1], [0.5]]))  # radians: 2 * 0.5 rad > 30 deg
+    result = run_cli("fk", path, "--batch", npy, "-o", tmp_path / "o.npy")
+    assert_exit(result, 1)
+    assert result.stderr.startswith(f"{npy}: error: row 2: f1 follows d1")
+    assert not (tmp_path / "o.csv").exists() and not (tmp_path / "o.npy").exists()
+    allowed = run_cli("fk", path, "--batch", npy, "--no-limits", "-o", tmp_path / "o.npy")
+    assert_exit(allowed, 0)
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["fk", "-j", "x=1"],
+        ["dyn", "-j", "x=1"],
+        ["export", "-j", "robot=1", "-o", "o.glb"],
+        ["export", "--sweep", "robot=0:1:3", "-o", "o.glb"],
+        ["render", "--pose", "robot=1", "-o", "o.png"],
+    ],
+)
+def test_a_robot_without_movable_joints_names_none(write, tmp_path, monkeypatch, args):
+    path = write("(robot (a-kind-of (box0)) (width 1) (length 1) (height 1))\n")
+    monkeypatch.chdir(tmp_path)
+    result = run_cli(args[0], path, *args[1:])
+    assert_exit(result, 1)
+    assert "the robot has no joints that take a value" in result.stderr

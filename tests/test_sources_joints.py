@@ -111,7 +111,9 @@ def test_values_are_checked_against_the_limits_as_shown(tmp_path):
     batch.write_text("flat\n0\n10\n")
     result = run("fk", path, "--batch", batch, "-o", tmp_path / "p.npy")
     exited(result, 1)
-    assert "row 2 (line 3): flat = 10 deg is outside its limits [0, 0] deg" in result.stderr
+    assert f"{batch}:3:1: error: row 2: flat = 10 deg is outside its limits [0, 0] deg" in (
+        result.stderr
+    )
     assert not (tmp_path / "p.npy").exists()
 
 

@@ -151,6 +151,7 @@ def _fk_batch(kin, src, batch, output, frames, base_q, degrees, deg, limits):
     from ..kinematics.batches import (
         batch_csv_text,
         check_batch_limits,
+        check_batch_mimics,
         read_batch,
         units_read,
         write_batch,
@@ -166,6 +167,8 @@ def _fk_batch(kin, src, batch, output, frames, base_q, degrees, deg, limits):
     names = list(frames) or leaf_links(src.urdf_text)
     ids = [kin.frame_id(n) for n in names]
     qs = kin.batch_configurations(columns, values, batch_degrees, base_q)
+    if limits:
+        check_batch_mimics(kin, qs, batch_degrees, lines, batch)
     poses = kin.batch_poses(qs, ids, Progress(len(qs), "fk"))
     read = units_read(batch, columns, batch_degrees)
     if is_stdout(output):

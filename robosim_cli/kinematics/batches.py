@@ -130,14 +130,22 @@ def check_batch_limits(
     if first_bad is None:
         return
     info = columns[bad_col]
-    where = f"row {first_bad + 1}" + (f" (line {lines[first_bad]})" if lines else "") + ": "
     try:
         value = float(values[first_bad, bad_col])
-        kin.check_value(info, info.from_user(value, degrees), degrees, where)
+        kin.check_value(info, info.from_user(value, degrees), degrees, f"row {first_bad + 1}: ")
     except JointValueError as exc:
         raise JointValueError(
-            f"{path}: {exc.message} (--no-limits to allow)", exc.joint, exc.value, exc.limits
+            f"{exc.message} (--no-limits to allow)",
+            exc.joint,
+            exc.value,
+            exc.limits,
+            _row_pos(path, lines, first_bad),
         ) from None
+
+
+def _row_pos(path: Path, lines: list[int] | None, row: int) -> Pos:
+    """A batch row's place: its line of a CSV file, the file for a .npy array."""
+    return Pos(str(path), lines[row], 1) if lines else Pos.of_file(str(path))
 
 
 def units_read(path: Path, columns: list[JointInfo], degrees: bool) -> str:
@@ -177,3 +185,31 @@ def batch_csv_text(poses: np.ndarray, frames: list[str]) -> str:
             f"{i},{name},{p[0]!r},{p[1]!r},{p[2]!r},{qq[0]!r},{qq[1]!r},{qq[2]!r},{qq[3]!r}\n"
         )
     return body.getvalue()
+
+
+def check_batch_mimics(
+    kin: Kinematics, qs: np.ndarray, degrees: bool, lines: list[int] | None, path: Path
+) -> None:
+    """The first row that drives a mimic joint outside its own limits, as fk -j
+    refuses it (Kinematics.check_mimics), with its row and line."""
+    first_bad = None
+    for name in kin.mimics:
+        info = kin.joint_info(name)
+        if info.kind == "continuous" or info.lower is None or info.upper is None:
+            continue
+        v = qs[:, info.idx_q]
+        bad = np.flatnonzero((v < info.lower - 1e-9) | (v > info.upper + 1e-9))
+        if bad.size and (first_bad is None or bad[0] < first_bad):
+            first_bad = int(bad[0])
+    if first_bad is None:
+        return
+    try:
+        kin.check_mimics(qs[first_bad], degrees)
+    except JointValueError as exc:
+        raise JointValueError(
+            f"row {first_bad + 1}: {exc.message} (--no-limits to allow)",
+            exc.joint,
+            exc.value,
+            exc.limits,
+            _row_pos(path, lines, first_bad),
+        ) from None

@@ -186,6 +186,14 @@ class Kinematics:
             )
         return info
 
+    def joint_info(self, name: str) -> JointInfo:
+        """Any joint's facts by name (mimic and multi-dof joints too; `joint` is for
+        joints that take a value)."""
+        info = self._by_name.get(name)
+        if info is None:
+            raise UnknownNameError("joint", name, list(self._by_name))
+        return info
+
     def velocity_names(self) -> list[str]:
         """A name per velocity coordinate (nv): the joint's, or NAME[k] for a multi-dof one."""
         cols = [""] * self.model.nv
