@@ -152,9 +152,16 @@ def by_closeness(name: str, candidates: Iterable[str]) -> list[str]:
 _source_cache: dict[str, list[str]] = {}
 
 
+def _lines(text: str) -> list[str]:
+    """Lines as the reader counts them: text read in Python's universal-newline mode
+    ends lines at \n only (str.splitlines would also break at form feeds, vertical
+    tabs, U+0085, U+2028..., which the reader does not count)."""
+    return text.split("\n")
+
+
 def remember_source(file: str, text: str) -> None:
     """Keep a file's text so diagnostics can quote its lines."""
-    _source_cache[file] = text.splitlines()
+    _source_cache[file] = _lines(text)
 
 
 MAX_QUOTED_FILE = 64 * 2**20  # a file this large is not read again to quote a line
@@ -169,7 +176,7 @@ def _source_line(pos: Pos) -> str | None:
         try:
             if not path.is_file() or path.stat().st_size > MAX_QUOTED_FILE:
                 return None
-            lines = path.read_text(encoding="utf-8").splitlines()
+            lines = _lines(path.read_text(encoding="utf-8-sig"))
         except (OSError, UnicodeDecodeError, ValueError):
             return None
         _source_cache[pos.file] = lines
@@ -199,13 +206,21 @@ MAX_QUOTED = 120
 
 
 def visible(text: str) -> str:
-    """Control characters (an ESC that would recolour the terminal, a carriage return
-    that would overwrite the line) written as \\xNN escapes; tabs stay tabs."""
+    """Characters a terminal would not show as themselves written as escapes:
+    control characters (an ESC that would recolour the terminal, a carriage return
+    that would overwrite the line), format characters (a right-to-left override
+    that would reorder it, zero-width spaces, byte-order marks), line and paragraph
+    separators: \\xNN, or \\uNNNN above U+00FF. Tabs stay tabs."""
     if text.isprintable():
         return text
-    return "".join(
-        c if c == "\t" or c.isprintable() or ord(c) > 0x9F else f"\\x{ord(c):02x}" for c in text
-    )
+    return "".join(c if c == "\t" or c.isprintable() else _escape(c) for c in text)
+
+
+def _escape(c: str) -> str:
+    code = ord(c)
+    if code <= 0xFF:
+        return f"\\x{code:02x}"
+    return f"\\u{code:04x}" if code <= 0xFFFF else f"\\U{code:08x}"
 
 
 def _caret_pad(text: str) -> str:

@@ -266,3 +266,26 @@ def test_a_robot_without_movable_joints_names_none(write, tmp_path, monkeypatch,
     result = run_cli(args[0], path, *args[1:])
     assert_exit(result, 1)
     assert "the robot has no joints that take a value" in result.stderr
+
+
+def test_lines_are_quoted_as_the_reader_counts_them(write):
+    # a form feed and U+2028 end no line for the reader, so the quote is line 2 itself
+    path = write(
+        '; comment \x0c with form feed \u2028 and LS\n(r (draw (command "box" (0 0 0) (1 1 "h"))))\n'
+    )
+    result = run_cli("check", path)
+    assert_exit(result, 1)
+    first, quoted, caret = result.stderr.splitlines()[:3]
+    assert first.startswith(f"{path}:2:10: error: ")
+    assert quoted == '  (r (draw (command "box" (0 0 0) (1 1 "h"))))'
+    assert caret == "           ^"
+
+
+def test_format_characters_are_escaped_and_the_caret_counts_them(write):
+    path = write('(r (a "\u202e\u200b\x85\x0b")) )\n')
+    result = run_cli("check", path)
+    assert_exit(result, 1)
+    first, quoted, caret = result.stderr.splitlines()[:3]
+    assert quoted == '  (r (a "\\u202e\\u200b\\x85\\x0b")) )'
+    assert caret.index("^") == quoted.rindex(")")
+    assert "\u202e" not in result.stderr
