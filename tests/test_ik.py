@@ -390,7 +390,7 @@ def test_solver_is_deterministic_and_restarts_are_seeded():
         i = model.joints[jid].idx_q
         mid[i] = (model.lowerPositionLimit[i] + model.upperPositionLimit[i]) / 2
     restarted = 0
-    for target in reachable_targets(text, model, "panda_hand", 12, seed=7):
+    for target in reachable_targets(text, model, "panda_hand", 40, seed=7):
         a = solver.solve(target, mid)
         b = IkSolver(kin, kin.frame_id("panda_hand")).solve(target, mid)
         assert a.success and np.array_equal(a.q, b.q)

@@ -57,9 +57,9 @@ from ..numbers import fixed_decimals, num, parse_number
 from .layer import JointInfo, Kinematics
 from .transforms import quaternions, rpy_matrix
 
-DAMPING_WEIGHT = 0.1  # lambda = DAMPING_WEIGHT * |e|^2 + DAMPING_FLOOR
+DAMPING_WEIGHT = 0.05  # lambda = DAMPING_WEIGHT * |e|^2 + DAMPING_FLOOR
 DAMPING_FLOOR = 1e-9
-STEP_MAX = 1.0  # the longest step (norm over the unknowns, radians and length units)
+STEP_MAX = 1.5  # the longest step (norm over the unknowns, radians and length units)
 STALL_WINDOW = 3  # steps over which the error must fall...
 STALL_GAIN = 0.1  # ...by at least this fraction, or the loop restarts
 START_ITERATIONS = 50  # steps of one start at most
