@@ -324,6 +324,44 @@ def test_axes_that_give_no_direction_are_located_errors(tmp_path, axis, why):
     assert why in result.stderr and f'xyz="{axis}"' in result.stderr
 
 
+@pytest.mark.parametrize("kind", ["revolute", "continuous", "prismatic"])
+@pytest.mark.parametrize(
+    "axis", ["<axis/>", '<axis rpy="0 0 1"/>', '<axis xyz=""/>', '<axis xyz=" "/>']
+)
+def test_an_axis_without_xyz_is_a_located_error(tmp_path, kind, axis):
+    text = ONE_JOINT.format(kind=kind, axis="X").replace('<axis xyz="X"/>', axis)
+    path = tmp_path / "ax.urdf"
+    path.write_text(text)
+    if "xyz" not in axis:
+        # The premise: urdfdom leaves the axis 0 0 0, and Pinocchio's joint has no
+        # direction of motion (its motion subspace is zero).
+        model = pin.buildModelFromUrdf(str(path))
+        data = model.createData()
+        pin.forwardKinematics(model, data, pin.neutral(model))
+        assert not np.asarray(data.joints[1].S).any()
+    line = line_of(text, "<axis")
+    col = text.splitlines()[line - 1].index("<axis") + 1
+    for command in ("joints", "fk", "dyn", "export"):
+        out = tmp_path / "out.glb"
+        result = run(command, path, *(["-o", out] if command == "export" else []))
+        exited(result, 1)
+        head = f"{path}:{line}:{col}: error: joint 'J' has an <axis> without xyz"
+        assert result.stderr.count(head) == 1, result.stderr
+        assert 'e.g. <axis xyz="0 0 1"/>' in result.stderr
+        assert axis in result.stderr  # the line quoted
+        assert not out.exists()
+
+
+def test_a_joint_without_an_axis_element_turns_about_x(tmp_path):
+    text = ONE_JOINT.format(kind="revolute", axis="X").replace('<axis xyz="X"/>', "")
+    path = tmp_path / "ax.urdf"
+    path.write_text(text)
+    rows = json.loads(run("joints", path, "--format", "json").stdout)
+    assert [r["axis"] for r in rows] == [[1.0, 0.0, 0.0]]
+    model = pin.buildModelFromUrdf(str(path))
+    assert model.joints[1].shortname() == "JointModelRX"  # the premise: urdfdom's default
+
+
 def test_the_axis_of_a_fixed_joint_is_not_read(tmp_path):
     text = ONE_JOINT.format(kind="fixed", axis="0 0 0")
     path = tmp_path / "ax.urdf"

@@ -255,13 +255,31 @@ def _at(where: _Where, k: int, tag: str, message: str, severity: str) -> Diagnos
 
 def axis_errors(source: UrdfText) -> list[Diagnostic]:
     """An error for each revolute, continuous or prismatic joint whose <axis> gives
-    no direction: zero, not finite (nan, inf, 1e999) or too short to normalise
-    (its length squared underflows). Pinocchio would take a zero axis silently and
-    move nothing. Axes that are not three numbers are left to urdfdom's message."""
+    no direction: no xyz at all or an empty one (urdfdom then leaves the axis
+    0 0 0; only a joint without <axis> turns about 1 0 0), zero, not finite (nan,
+    inf, 1e999) or too short to normalise (its length squared underflows).
+    Pinocchio would take a zero axis silently and move nothing. Axes that are not
+    three numbers are left to urdfdom's message."""
     found = []
     for k, joint, axis in _joint_children(source, "axis"):
+        if joint.get("type") not in MOVING:
+            continue
         text = axis.get("xyz")
-        if joint.get("type") not in MOVING or text is None:
+        name = joint.get("name", "")
+        if text is None or not text.split():
+            why = (
+                "urdfdom reads it as a zero axis, and the joint would move nothing"
+                if text is None
+                else f'its xyz="{text}" gives no numbers'
+            )
+            found.append(
+                (
+                    k,
+                    f"joint '{name}' has an <axis> without xyz: {why}; give the direction "
+                    'it turns about or slides along, e.g. <axis xyz="0 0 1"/> (a joint '
+                    "without an <axis> element turns about x, 1 0 0)",
+                )
+            )
             continue
         try:
             xyz = [float(v) for v in text.split()]
@@ -269,7 +287,6 @@ def axis_errors(source: UrdfText) -> list[Diagnostic]:
             continue
         if len(xyz) != 3:
             continue
-        name = joint.get("name", "")
         if not all(math.isfinite(v) for v in xyz):
             why = f'an axis that is not a finite number (xyz="{text}")'
         elif not any(xyz):
