@@ -3,7 +3,7 @@ beside a plain Pinocchio loop doing the same work, in the same run.
 
 Run from anywhere:
 
-    python bench/bench_workspace.py [--n 2000000] [--big 10000000] [--runs 2] [--keep]
+    python bench/bench_workspace.py [--n 4000000] [--big 10000000] [--runs 2] [--keep]
 
 Figures:
   1. the anchor: a plain single-process Pinocchio loop over seeded random UR5
@@ -100,6 +100,37 @@ def command_rates(cmd: list[str], n: int, runs: int, tmp: Path) -> tuple[float, 
     return whole, alone, wall
 
 
+def _chunks(args: tuple[int, int, int]) -> float:
+    """Seconds for chunks [c0, c1) of a UR5 run of n samples, in this process."""
+    c0, c1, n = args
+    from robosim_cli.cli.options import load
+    from robosim_cli.kinematics import workspace as ws
+
+    src, kin = load(ROBOT, None)
+    spec, _, _ = ws.make_spec(kin, src.urdf_text, FRAME, None, kin.configuration({}), VOXEL, n, 0)
+    ws.chunk_map(spec, c1 % spec.n_chunks)  # warm: the chain is built
+    t0 = time.perf_counter()
+    for c in range(c0, c1):
+        ws.chunk_map(spec, c)
+    return time.perf_counter() - t0
+
+
+def machine_speedup(chunks: int) -> float:
+    """What two plain processes (multiprocessing, no Dask) give over one, each
+    running `chunks` chunks: the parallel speedup this machine allows right now."""
+    import multiprocessing
+
+    from robosim_cli.kinematics.workspace import CHUNK
+
+    n = 2 * chunks * CHUNK
+    ctx = multiprocessing.get_context("spawn")
+    with ctx.Pool(1) as pool:
+        (one,) = pool.map(_chunks, [(0, chunks, n)])
+    with ctx.Pool(2) as pool:
+        two = pool.map(_chunks, [(0, chunks, n), (chunks, 2 * chunks, n)])
+    return 2 * one / max(two)
+
+
 def task_overhead(tasks: int = 200) -> float:
     """Seconds of scheduling per task on a local cluster of two workers."""
     from robosim_cli.kinematics.workspace_engine import local_client
@@ -121,7 +152,7 @@ def task_overhead(tasks: int = 200) -> float:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--n", type=int, default=2_000_000, help="samples for parts 2 (default 2e6)")
+    ap.add_argument("--n", type=int, default=4_000_000, help="samples for part 2 (default 4e6)")
     ap.add_argument("--big", type=int, default=10_000_000, help="samples for part 3; 0 skips")
     ap.add_argument("--anchor-n", type=int, default=50_000, help="samples of the plain loop")
     ap.add_argument("--runs", type=int, default=2)
@@ -158,6 +189,15 @@ def main() -> int:
                 f"{two[1]:,.0f}/s run, {two[0]:,.0f}/s process",
                 f">= {TWO_WORKERS_MIN}x one worker ({two[1] / one[1]:.2f}x)",
                 two[1] >= TWO_WORKERS_MIN * one[1],
+            )
+        )
+        machine = machine_speedup(4)
+        print(f"two plain processes over one (no Dask): {machine:.2f}x")
+        rows.append(
+            row(
+                "2 plain processes / 1 (the machine, no Dask)",
+                f"{machine:.2f}x",
+                f"Dask's 2 workers: {two[1] / one[1]:.2f}x",
             )
         )
         if args.big:

@@ -247,6 +247,7 @@ def _run(spec, workers, scheduler):
         engine.remote_client(scheduler) if scheduler is not None else engine.local_client(count)
     )
     with cluster as client:
+        engine.warm(client)
         t1 = time.perf_counter()
         vmap = engine.run_cluster(spec, client, ws.RateProgress(spec.samples, "workspace"))
         t2 = time.perf_counter()

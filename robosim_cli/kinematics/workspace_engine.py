@@ -96,6 +96,18 @@ def remote_client(address: str, timeout: float = CONNECT_TIMEOUT_S) -> Iterator[
         client.close()
 
 
+def warm(client: Any) -> None:
+    """Every worker imports robosim's kinematics (and Pinocchio) now, as part of
+    starting up, rather than inside the first chunk."""
+    client.run(_import_kinematics)
+
+
+def _import_kinematics() -> None:
+    import pinocchio  # noqa: F401
+
+    from . import workspace  # noqa: F401
+
+
 def worker_count(client: Any) -> int:
     return max(1, sum(client.nthreads().values()))
 
