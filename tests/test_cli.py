@@ -21,7 +21,7 @@ def test_compile_writes_urdf_beside_the_input(write):
     out = src.with_suffix(".urdf")
     root = ET.parse(out).getroot()
     assert [e.get("name") for e in root.iter("link")] == ["base", "arm"]
-    assert "wrote" in result.stderr and "2 links, 1 joints (1 prismatic)" in result.stderr
+    assert "wrote" in result.stderr and "2 links, 1 joint (1 prismatic)" in result.stderr
 
 
 def test_compile_to_stdout(write):

@@ -289,3 +289,62 @@ def test_format_characters_are_escaped_and_the_caret_counts_them(write):
     assert quoted == '  (r (a "\\u202e\\u200b\\x85\\x0b")) )'
     assert caret.index("^") == quoted.rindex(")")
     assert "\u202e" not in result.stderr
+
+
+def test_fk_says_the_units_of_a_csv_and_refuses_an_unknown_extension(tmp_path):
+    result = run_cli("fk", "robots/paper_robot.lsp", "-j", "arm1=30", "--format", "csv")
+    assert_exit(result, 0)
+    assert result.stdout.startswith("link,x,y,z,roll,pitch,yaw,qx,qy,qz,qw\n")
+    assert "x y z in m; roll pitch yaw in degrees" in result.stderr
+    wrote = run_cli("fk", "robots/paper_robot.lsp", "-o", tmp_path / "p.csv")
+    assert "5 frames as csv (x y z in m; roll pitch yaw in degrees" in wrote.stderr
+    bad = run_cli("fk", "robots/paper_robot.lsp", "-o", tmp_path / "p.yaml")
+    assert_exit(bad, 2)
+    assert "fk writes .txt (table), .json or .csv" in bad.stderr
+    assert not (tmp_path / "p.yaml").exists()
+    assert_exit(
+        run_cli("fk", "robots/paper_robot.lsp", "--format", "json", "-o", tmp_path / "p.yaml"), 0
+    )
+
+
+def test_paths_are_paths_and_huge_numbers_say_their_length(write, tmp_path):
+    result = run_cli("fk", "/dev/zero")
+    assert_exit(result, 1)
+    assert result.stderr.startswith("/dev/zero: error: this is not a regular file")
+    result = run_cli("joints", "./nosuch")
+    assert_exit(result, 1)
+    assert result.stderr.startswith("./nosuch: error: no such file")
+    path = write("(r (v " + "9" * 400 + "))\n")
+    result = run_cli("check", path)
+    assert_exit(result, 1)
+    assert "number 999999999999...999999 (400 characters) is too large" in result.stderr
+
+
+def test_demo_out_dir_must_be_a_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "robosim-demo").write_text("mine")
+    result = run_cli("demo")
+    assert_exit(result, 1)
+    assert result.stderr.startswith("robosim-demo: error: this is a file")
+    assert (tmp_path / "robosim-demo").read_text() == "mine"
+    os.symlink(tmp_path / "nothing", tmp_path / "dangling")
+    result = run_cli("demo", "--out-dir", "dangling")
+    assert_exit(result, 1)
+    assert result.stderr.startswith("dangling: error: this is a symlink to nothing")
+
+
+def test_show_takes_a_folder_name_as_the_object(tmp_path, monkeypatch):
+    (tmp_path / "robot.lsp").write_text(open("robots/paper_robot.lsp").read())
+    (tmp_path / "arm2").mkdir()
+    monkeypatch.chdir(tmp_path)
+    result = run_cli("show", "arm2")
+    assert_exit(result, 0)
+    assert result.stdout.startswith("arm2  (robot.lsp:")
+
+
+def test_pose_values_are_named_pose(tmp_path):
+    result = run_cli(
+        "render", "robots/paper_robot.lsp", "--pose", "arm1=", "-o", tmp_path / "p.png"
+    )
+    assert_exit(result, 1)
+    assert "--pose arm1=: '' is not a finite number" in result.stderr

@@ -23,7 +23,8 @@ def summary(compiled: Compiled, wrote_meshes: bool = False) -> str:
     for j in robot.joints:
         counts[j.type] = counts.get(j.type, 0) + 1
     kinds = ", ".join(f"{n} {t}" for t, n in sorted(counts.items()))
-    text = f"{len(robot.links)} links, {len(robot.joints)} joints" + (
+    links, joints = len(robot.links), len(robot.joints)
+    text = f"{links} link{'s' * (links != 1)}, {joints} joint{'s' * (joints != 1)}" + (
         f" ({kinds})" if kinds else ""
     )
     if compiled.urdf.polylines:

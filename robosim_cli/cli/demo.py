@@ -26,7 +26,7 @@ def paper_robot_path() -> Path:
 @click.command()
 @click.option(
     "--out-dir",
-    type=click.Path(file_okay=False, path_type=Path),
+    type=click.Path(path_type=Path),
     default=Path("robosim-demo"),
     show_default=True,
     help="Folder for what the demo writes.",
@@ -38,11 +38,22 @@ def demo(out_dir: Path) -> None:
     Example:
       robosim demo --out-dir /tmp/demo
     """
+    from ..errors import InputError, Pos
     from ..kinematics.layer import kinematics_of
     from ..kinematics.sources import program_source
     from ..model.compile import compile_file
     from ..output import write_atomic
 
+    if out_dir.exists() and not out_dir.is_dir():  # a file, or a symlink to one
+        raise InputError(
+            "this is a file, and the demo writes into a folder: give --out-dir FOLDER",
+            Pos.of_file(str(out_dir)),
+        )
+    if out_dir.is_symlink() and not out_dir.exists():
+        raise InputError(
+            "this is a symlink to nothing: give --out-dir an existing folder or a new name",
+            Pos.of_file(str(out_dir)),
+        )
     source = paper_robot_path()
     out = out_dir / "paper_robot.urdf"
     figure = out_dir / "paper_robot.png"

@@ -110,11 +110,11 @@ def fk(
         raise click.UsageError("--batch writes poses only: --jacobian and --format do not apply")
     if batch is None and suffix == ".npy":
         raise click.UsageError(f"-o {output}: a .npy output needs --batch (one pose is text)")
+    refuse_inputs([None if to_stdout else output], [source, batch])
     if batch is None:
         fmt = _format(fmt, output, suffix)
     if jacobian and fmt == "csv":
         raise click.UsageError("--jacobian needs --format table or json")
-    refuse_inputs([None if to_stdout else output], [source, batch])
     src, kin = load(source, root, package_dirs)
     from ..drawing.geometry import source_inputs
 
@@ -131,9 +131,12 @@ def fk(
     text = render[fmt](pose)
     if output is not None and not to_stdout:
         write_atomic({output: (text.rstrip("\n") + "\n").encode()})
-        click.echo(f"wrote {output}: {len(pose['links'])} frames as {fmt}", err=True)
+        units = f" {report.TABLE_UNITS}" if fmt == "csv" else ""  # the others say their own
+        click.echo(f"wrote {output}: {len(pose['links'])} frames as {fmt}{units}", err=True)
     else:
         click.echo(text.rstrip("\n"))
+        if fmt == "csv":  # the table ends with its units line; a CSV has none of its own
+            click.echo(report.TABLE_UNITS, err=True)
 
 
 def _format(fmt: str | None, output: Path | None, suffix: str) -> str:
@@ -143,6 +146,11 @@ def _format(fmt: str | None, output: Path | None, suffix: str) -> str:
         raise click.UsageError(
             f"--format {fmt} and -o {output} disagree ({suffix} is {by_suffix}); "
             "drop --format or change the extension"
+        )
+    if fmt is None and by_suffix is None and output is not None and suffix:
+        raise click.UsageError(
+            f"-o {output}: fk writes .txt (table), .json or .csv; give one of these "
+            "extensions, or --format"
         )
     return fmt or by_suffix or "table"
 

@@ -158,13 +158,16 @@ def load(
     return src, kin
 
 
-def joint_values(kin: Kinematics, joint_specs: Sequence[str]) -> dict[str, float]:
-    """--joint values as numbers in user units, checked against the robot's joints."""
+def joint_values(
+    kin: Kinematics, joint_specs: Sequence[str], option: str = "--joint"
+) -> dict[str, float]:
+    """--joint (or `option`'s) values as numbers in user units, checked against the
+    robot's joints."""
     try:
         raw = parse_joint_values(joint_specs)
     except ValueError as exc:
-        raise click.BadParameter(str(exc), param_hint="'--joint'") from exc
-    return numeric_values(raw, kin)
+        raise click.BadParameter(str(exc), param_hint=f"'{option}'") from exc
+    return numeric_values(raw, kin, option)
 
 
 def warn_if_radians(
@@ -219,14 +222,16 @@ def parse_joint_values(specs: Sequence[str]) -> dict[str, str]:
     return out
 
 
-def numeric_values(raw: dict[str, str], kin: Kinematics) -> dict[str, float]:
+def numeric_values(
+    raw: dict[str, str], kin: Kinematics, option: str = "--joint"
+) -> dict[str, float]:
     out: dict[str, float] = {}
     for name, text in raw.items():
         kin.joint(name)  # unknown or fixed joints first: the clearer message
         value = parse_number(text)
         if value is None:
             raise JointValueError(
-                f"--joint {name}={text}: {text!r} is not a finite number", name, text
+                f"{option} {name}={text}: {text!r} is not a finite number", name, text
             )
         out[name] = value
     return out

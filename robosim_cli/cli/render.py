@@ -83,7 +83,7 @@ def render(
     src, kin = load(source, root, package_dirs)
     degrees = not rad
     base = joint_values(kin, joint_specs)
-    poses = [(None, joint_values(kin, (spec,))) for spec in pose_specs] or [(None, {})]
+    poses = [(None, joint_values(kin, (spec,), "--pose")) for spec in pose_specs] or [(None, {})]
     warn_if_radians(kin, base, degrees)
     warn_if_radians(kin, [kv for _, p in poses for kv in p.items()], degrees, "--pose")
     refuse_inputs([output], source_inputs(src))

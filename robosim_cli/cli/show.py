@@ -23,7 +23,8 @@ def show(file: Path, object_name: str | None, slots: tuple[str, ...], fmt: str) 
 
     Each slot's evaluated value, and where it comes from: the object's own
     definition or the ancestor it is inherited from, with file:line. Without
-    FILE (when the first argument is not a file and does not end in .lsp):
+    FILE (when the first argument is no file, a folder for example, and does
+    not end in .lsp):
     the program of the current folder, as for the other commands.
 
     \b
@@ -35,7 +36,7 @@ def show(file: Path, object_name: str | None, slots: tuple[str, ...], fmt: str) 
     from ..language.describe import describe_object, render_table
     from ..language.program import load
 
-    if file.suffix.lower() != ".lsp" and not file.exists():
+    if file.suffix.lower() != ".lsp" and not file.is_file():
         # `show OBJECT [SLOT]...`: every argument moves one place to the right
         slots = (object_name, *slots) if object_name is not None else slots
         object_name, file = str(file), Path(default_program(Path.cwd()))

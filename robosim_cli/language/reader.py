@@ -62,7 +62,8 @@ def number_node(text: str, pos: Pos) -> Num:
     except ValueError:
         value = float(text)
     if abs(value) > NUMBER_LIMIT:  # 1e400 reads as inf; 400-digit integers do not fit
-        message = f"number {text[:24]} is too large (the limit is about 1e308)"
+        shown = text if len(text) <= 24 else f"{text[:12]}...{text[-6:]} ({len(text)} characters)"
+        message = f"number {shown} is too large (the limit is about 1e308)"
         raise CompileError([error(message, pos)])
     return Num(value, pos)
 
