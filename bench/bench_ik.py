@@ -17,7 +17,10 @@ configuration, and every joint is within its limits.
 
 Three solvers, target by target in turn (so that drift in the machine's speed
 hits all alike), each under the same caps (the time cap and --max-iterations):
-  (a) robosim: `IkSolver(kin, frame)`, its defaults but the caps;
+  (a) robosim: `IkSolver(kin, frame)`, its defaults but the caps; beside it the
+      same solver bounded by --max-iterations only (no clock: the same figure on
+      any machine), with the 99.9th percentile of its iterations and the time
+      per iteration measured here, which say what the time cap takes;
   (b) CLIK as Pinocchio's documentation writes it (examples/inverse-kinematics.py,
       for a frame): fixed damping 1e-12, step dt 0.1, no limits, no restarts;
   (c) the same loop with dt 1 and damping 1e-6 (Gauss-Newton steps), for
@@ -188,14 +191,17 @@ def bench_robot(name, frame, args, clock):
         time_limit=cap,
         clock=clock,
     )
+    uncapped = IkSolver(  # the same, bounded by iterations only: independent of the machine
+        kin, kin.frame_id(frame), max_iterations=args.max_iterations, max_restarts=10**9
+    )
     ranges = joint_ranges(model)
     rng = np.random.default_rng(args.seed)
     lo = np.array([r[2] for r in ranges])
     hi = np.array([r[3] for r in ranges])
     mid = configuration(model, ranges, [(a + b) / 2 for a, b in zip(lo, hi)])
-    ours, doc, gauss = Tally(), Tally(), Tally()
+    ours, doc, gauss, free = Tally(), Tally(), Tally(), Tally()
     inaccurate = out_of_limits = 0
-    iterations, restarts = [], []
+    iterations, restarts, free_iterations = [], [], []
     for _ in range(args.n):
         q_true = configuration(model, ranges, rng.uniform(lo, hi))
         pin.framesForwardKinematics(model, data, q_true)
@@ -213,6 +219,11 @@ def bench_robot(name, frame, args, clock):
         ours.add(result.success and good and limits, seconds)
         iterations.append(result.iterations)
         restarts.append(result.restarts)
+        t0 = clock()
+        other = uncapped.solve(target, mid)
+        seconds = clock() - t0
+        free.add(other.success and accurate(model, data, fid, other.q, target), seconds)
+        free_iterations.append(other.iterations)
 
         for tally, dt, damping in ((doc, 0.1, 1e-12), (gauss, 1.0, 1e-6)):
             t0 = clock()
@@ -222,7 +233,19 @@ def bench_robot(name, frame, args, clock):
             )  # fmt: skip
             seconds = clock() - t0
             tally.add(converged and within_limits(ranges, q), seconds)
-    return ours, doc, gauss, inaccurate, out_of_limits, iterations, restarts
+    per_iteration = sum(ours.times) / max(1, sum(iterations))
+    return (
+        ours,
+        doc,
+        gauss,
+        free,
+        free_iterations,
+        per_iteration,
+        inaccurate,
+        out_of_limits,
+        iterations,
+        restarts,
+    )
 
 
 IMPORT_LINE = re.compile(r"^import time:\s+\d+\s+\|\s+\d+\s+\|\s*(\S+)\s*$")
@@ -268,12 +291,20 @@ def main() -> int:
         frame = ROBOTS[name]
         print(f"== {name}, frame {frame} ==")
         t0 = time.perf_counter()
-        ours, doc, gauss, inaccurate, outside, its, rs = bench_robot(name, frame, args, clock)
+        out = bench_robot(name, frame, args, clock)
+        ours, doc, gauss, free, free_its, per_it, inaccurate, outside, its, rs = out
         print(f"  (a) robosim IkSolver:            {ours.text()}")
         print(
             f"      iterations mean {np.mean(its):.1f} (p99 {np.percentile(its, 99):.0f}), "
             f"restarts mean {np.mean(rs):.2f}; reported successes that Pinocchio finds "
             f"inaccurate: {inaccurate}, outside the limits: {outside}"
+        )
+        need = np.percentile(free_its, 99.9)
+        print(
+            f"      {per_it * 1e6:.1f} us per iteration here; without the time cap (at most "
+            f"{args.max_iterations} iterations): {free.percent():.2f}% solved, 99.9th "
+            f"percentile {need:.0f} iterations (within {args.cap_ms:g} ms at "
+            f"{args.cap_ms * 1e3 / max(need, 1):.0f} us per iteration)"
         )
         print(f"  (b) CLIK, Pinocchio's docs:      {doc.text()}")
         print(f"  (c) CLIK, dt 1, damping 1e-6:    {gauss.text()}")
@@ -295,6 +326,11 @@ def main() -> int:
                 inaccurate + outside == 0,
             ),
             row(f"{name} robosim mean", f"{ours.mean_ms():.3f} ms"),
+            row(f"{name} robosim per iteration", f"{per_it * 1e6:.1f} us"),
+            row(
+                f"{name} robosim, no time cap",
+                f"{free.percent():.2f}%, p99.9 {need:.0f} iterations",
+            ),
             row(f"{name} CLIK (docs)", f"{doc.percent():.2f}%, {doc.mean_ms():.3f} ms"),
             row(f"{name} CLIK (dt 1)", f"{gauss.percent():.2f}%, {gauss.mean_ms():.3f} ms"),
             row(

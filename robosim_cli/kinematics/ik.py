@@ -10,8 +10,9 @@
   Jacobian column, times its multiplier, to its driver's (the chain rule), and
   q's mimics are set with `Kinematics.apply_mimics`.
 - Error: the 6-vector log6(oMf^-1 * target) in the frame, with the frame's
-  LOCAL Jacobian; position only: p_target - p(q) with the rows 0..2 of the
-  LOCAL_WORLD_ALIGNED Jacobian.
+  LOCAL Jacobian, the angular rows weighted by ROTATION_WEIGHT times the
+  chain's length per radian (the same solver in any length unit); position
+  only: p_target - p(q) with the rows 0..2 of the LOCAL_WORLD_ALIGNED Jacobian.
 - Step: dx = J^T (J J^T + lambda I)^-1 e (or its n x n form), with Sugihara's
   damping lambda = DAMPING_WEIGHT * |e|^2 + DAMPING_FLOOR (large far from the
   target, vanishing near it, so the last steps are Gauss-Newton's), at most
@@ -188,8 +189,13 @@ class IkSolver:
         if u and not self._mimic_cols and v == list(range(v[0], v[0] + len(u))):
             self._v_run = slice(v[0], v[0] + len(u))
         self._fast_put = self._q_run is not None and not self._mimic_cols
+        # Revolute joints whose range spans a turn, and that drive no mimic on the chain
+        # (a turn of theirs moves such a mimic by multiplier x a turn).
+        drivers = {k for k, _, _ in self._mimic_cols}
         span = self.upper - self.lower
-        wide = np.array([x.info.kind == "revolute" for x in u], dtype=bool) & (span >= TURN)
+        wide = np.array(
+            [x.info.kind == "revolute" and k not in drivers for k, x in enumerate(u)], dtype=bool
+        ) & (span >= TURN)
         self._wide = wide.astype(float) if wide.any() else None
 
     # -- configurations ------------------------------------------------------------
@@ -343,8 +349,8 @@ class IkSolver:
                 a.ravel()[diagonal] += lam
                 dx = jt.dot(solve(a, e))
             length2 = dx.dot(dx)
-            if length2 > step_max2:
-                dx *= STEP_MAX / math.sqrt(length2) if math.isfinite(length2) else 0.0
+            if not length2 <= step_max2:  # too long, or not a number: no step
+                dx = dx * (STEP_MAX / math.sqrt(length2)) if math.isfinite(length2) else 0 * x
             x_new = x + dx
             clamped = x_new.clip(lower, upper)
             if clamped.tobytes() != x_new.tobytes():
@@ -407,8 +413,8 @@ class IkSolver:
             a.ravel()[:: a.shape[0] + 1] += lam
             dx = jt.dot(_solve(a, e))
         length2 = dx.dot(dx)
-        if length2 > STEP_MAX**2:
-            dx *= STEP_MAX / math.sqrt(length2) if math.isfinite(length2) else 0.0
+        if not length2 <= STEP_MAX**2:
+            dx = dx * (STEP_MAX / math.sqrt(length2)) if math.isfinite(length2) else 0 * x
         return (x + dx).clip(lower, upper)
 
 
