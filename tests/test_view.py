@@ -204,6 +204,100 @@ def test_reload_keeps_values_shows_errors_and_recovers(server, tmp_path):
     assert app.reload() and app.error.content == ""
 
 
+# -- user text in the page's markdown -----------------------------------------------------
+
+IFRAME = """<iframe srcdoc="<script>parent.document.title='PWNED'</script>"></iframe>"""
+SCRIPT = "<script>document.title='PWNED'</script>"
+SAFE_TAGS = {"p", "strong", "em", "pre", "code", "ul", "li"}
+
+
+def rendered(markdown: str) -> tuple[set[str], str]:
+    """(the HTML tags, the text a reader sees) of markdown rendered as viser's page
+    renders it: CommonMark with raw HTML let through (markdown-it, independent of
+    robosim's escaping)."""
+    from html.parser import HTMLParser
+
+    from markdown_it import MarkdownIt
+
+    class Collect(HTMLParser):
+        def __init__(self) -> None:
+            super().__init__(convert_charrefs=True)
+            self.tags: set[str] = set()
+            self.text: list[str] = []
+
+        def handle_starttag(self, tag, attrs):
+            self.tags.add(tag)
+
+        def handle_data(self, data):
+            self.text.append(data)
+
+    parser = Collect()
+    parser.feed(MarkdownIt("commonmark", {"html": True}).render(markdown))
+    return parser.tags, "".join(parser.text)
+
+
+def hostile_urdf(path: Path) -> Path:
+    from xml.sax.saxutils import quoteattr
+
+    path.write_text(
+        f"""<robot name="r">
+  <link name="base"/>
+  <link name={quoteattr(IFRAME)}>
+    <inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>
+    <visual><geometry><box size="0.1 0.1 0.1"/></geometry></visual>
+  </link>
+  <joint name={quoteattr(SCRIPT)} type="revolute">
+    <parent link="base"/><child link={quoteattr(IFRAME)}/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>
+</robot>
+""",
+        encoding="utf-8",
+    )
+    return path
+
+
+def test_link_names_and_urdf_facts_are_text_in_the_panel(tmp_path):
+    scene = scene_of(str(hostile_urdf(tmp_path / "r.urdf")))
+    assert IFRAME in scene.link_names()
+    panel = scene.link_panel(IFRAME, {})
+    for tag in ("<iframe", "<script", "<img"):
+        assert tag not in panel
+    tags, text = rendered(panel)
+    assert tags <= SAFE_TAGS, tags
+    assert IFRAME in text and f"joint {SCRIPT}: revolute" in text  # read as written
+
+
+def test_a_diagnostics_source_lines_are_text_in_the_error_panel(server, tmp_path):
+    from robosim_cli.drawing.viewer_app import ViewerApp
+
+    urdf = hostile_urdf(tmp_path / "r.urdf")
+    program = tmp_path / "p.lsp"
+    # A line of backticks closed the old code fence; the HTML line after it ran.
+    image = "<img src=x onerror=\"document.title='PWNED'\">"
+    program.write_text(f"(base (a-kind-of (marker)))\n```\n{image}\n", encoding="utf-8")
+    sources = [str(urdf), str(program)]
+    app = ViewerApp(server, lambda: scene_of(sources.pop(0)), {}, lambda text: None)
+    app.select(IFRAME)
+    assert not app.reload()  # the program: errors at the backticks and the HTML
+    check = run_cli("check", program)
+    assert_exit(check, 1)
+    for content in (app.error.content, app.panel.content):
+        for tag in ("<iframe", "<script", "<img"):
+            assert tag not in content
+        assert rendered(content)[0] <= SAFE_TAGS
+    tags, text = rendered(app.error.content)
+    assert tags == {"p", "strong", "pre", "code"}
+    # the block shows the diagnostics line for line as check prints them (its
+    # last line, "6 errors", is the terminal's summary)
+    assert check.stderr.splitlines()[-1] == "6 errors"
+    assert text.splitlines() == [
+        "error (the last good robot is shown)",
+        *check.stderr.splitlines()[:-1],
+    ]
+    assert IFRAME in app.pick.options  # the dropdown's options are plain text
+
+
 # -- the command --------------------------------------------------------------------
 
 

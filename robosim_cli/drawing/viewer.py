@@ -12,7 +12,9 @@ and `--from`, and the GLB `robosim export` writes at a pose. The server
 
 from __future__ import annotations
 
+import html
 import math
+import string
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -26,6 +28,39 @@ from .geometry import DEFAULT_SECTIONS, LinkGeometry, link_geometry
 from .selection import Selection, link_poses, select
 
 UNBOUNDED_PRISMATIC = 1.0  # length units either side, for a prismatic joint without limits
+
+# Markdown that viser's page renders is trusted by it: raw HTML in it runs
+# unsanitised. Every text robosim puts into markdown that comes from the user's
+# files (names, slot values, URDF attributes, diagnostics with their source
+# lines) goes through one of these two.
+_MARKDOWN_PUNCTUATION = frozenset(string.punctuation) - set("&<>")
+
+
+def markdown_text(text: str) -> str:
+    """`text` as inline markdown that shows exactly it: & < > as HTML entities (no
+    tag can start), every other ASCII punctuation mark backslash-escaped (no
+    emphasis, link, code span or heading), line breaks and other control
+    characters as spaces (no new block)."""
+    out = []
+    for c in text:
+        if c in "&<>":
+            out.append(html.escape(c))
+        elif c in _MARKDOWN_PUNCTUATION:
+            out.append("\\" + c)
+        elif c < " " or c == "\x7f":
+            out.append(" ")
+        else:
+            out.append(c)
+    return "".join(out)
+
+
+def markdown_block(text: str) -> str:
+    """`text` as a preformatted block, line for line as it is: an HTML <pre> block
+    with the text HTML-escaped (nothing in it can close the block or start a
+    tag; a markdown code fence would show entities as written and can be closed
+    by a run of backticks in the text)."""
+    lines = text.replace("\r\n", "\n").replace("\r", "\n")
+    return "<pre><code>" + html.escape(lines, quote=False) + "</code></pre>\n"
 
 
 @dataclass(frozen=True)
@@ -161,13 +196,13 @@ class ViewerScene:
         p = pose_fields(pose)
         xyz = " ".join(f"{c:.6f}" for c in p["xyz"])
         rpy = " ".join(f"{c:.3f}" for c in p["rpy"])
-        lines = [f"**{link}**", "", f"world xyz ({self.length_unit}): {xyz}", ""]
+        lines = [f"**{markdown_text(link)}**", "", f"world xyz ({self.length_unit}): {xyz}", ""]
         lines += [f"world roll pitch yaw (deg): {rpy}", ""]
         if self.src.compiled is not None and link in self.src.compiled.loaded.objects:
             from ..language.describe import describe_object, render_table
 
             report = describe_object(self.src.compiled.loaded, link, ())
-            lines += ["```", render_table(report), "```"]
+            lines += [markdown_block(render_table(report))]
         else:
             lines += self._urdf_facts(link)
         return "\n".join(lines)
@@ -185,10 +220,12 @@ class ViewerScene:
             child = joint.find("child")
             if child is not None and child.get("link") == link:
                 kind = joint.get("type", "?")
-                out.append(f"joint **{joint.get('name')}**: {kind}")
+                name = markdown_text(joint.get("name", ""))
+                out.append(f"joint **{name}**: {markdown_text(kind)}")
                 axis = joint.find("axis")
                 if kind != "fixed":
-                    out.append(f"axis: {axis.get('xyz') if axis is not None else '1 0 0'}")
+                    xyz = axis.get("xyz", "1 0 0") if axis is not None else "1 0 0"
+                    out.append(f"axis: {markdown_text(xyz)}")
                 limit = joint.find("limit")
                 if limit is not None and kind in ("revolute", "prismatic"):
                     lo, hi = float(limit.get("lower", 0)), float(limit.get("upper", 0))
@@ -200,7 +237,7 @@ class ViewerScene:
             if el.get("name") == link:
                 mass = el.find("inertial/mass")
                 if mass is not None:
-                    out.append(f"mass: {mass.get('value')} kg")
+                    out.append(f"mass: {markdown_text(mass.get('value', '?'))} kg")
         return ["", *[f"- {line}" for line in out]] if out else ["", "(the root link)"]
 
     # -- save pose ---------------------------------------------------------------------

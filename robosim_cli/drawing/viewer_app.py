@@ -16,7 +16,7 @@ import viser
 
 from ..errors import RobosimError, format_diagnostic
 from ..kinematics.transforms import quaternions
-from .viewer import ViewerScene
+from .viewer import ViewerScene, markdown_block
 
 HIGHLIGHT = (255, 220, 40)
 AXES_FRACTION = 0.05  # link-frame axes, as a fraction of the robot's size
@@ -65,8 +65,9 @@ class ViewerApp:
             scene = self.load()
         except RobosimError as exc:
             text = "\n".join(format_diagnostic(d) for d in exc.diagnostics())
-            self.error.content = (
-                "**error** (the last good robot is shown)\n\n```\n" + text + "\n```"
+            # the diagnostic quotes the user's source lines: escaped, never markdown
+            self.error.content = "**error** (the last good robot is shown)\n\n" + markdown_block(
+                text
             )
             self.echo(text)
             self.status = text
