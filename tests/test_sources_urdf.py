@@ -505,3 +505,177 @@ def test_a_planar_joint_off_the_z_axis_is_warned_at_its_axis(tmp_path):
     assert "x-y plane" in result.stderr
     path.write_text(MULTI_DOF)  # axis 0 0 1: the plane Pinocchio uses
     assert "warning" not in run("joints", path).stderr
+
+
+# -- mimics ------------------------------------------------------------------------------
+
+MIMICS = """<robot name="m">
+  <link name="a"/><link name="b"/><link name="c"/><link name="d"/><link name="e"/>
+  <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>{m1}</joint>
+  <joint name="j2" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 0 1"/>
+    <origin xyz="1 0 0"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>{m2}</joint>
+  <joint name="j3" type="prismatic"><parent link="c"/><child link="d"/><axis xyz="1 0 0"/>
+    <origin xyz="1 0 0"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>{m3}</joint>
+  <joint name="other" type="{kind}"><parent link="d"/><child link="e"/>{m4}</joint>
+</robot>
+"""
+
+
+def mimics(m1="", m2="", m3="", m4="", kind="fixed") -> str:
+    return MIMICS.format(m1=m1, m2=m2, m3=m3, m4=m4, kind=kind)
+
+
+@pytest.mark.parametrize(
+    "text, at, message",
+    [
+        (mimics(m2='<mimic joint="j2"/>'), 0, "joint 'j2' mimics itself"),
+        (
+            mimics(m2='<mimic joint="j11"/>'),
+            0,
+            "joint 'j2' mimics unknown joint 'j11' (did you mean 'j1'?); valid joints, "
+            "closest first: j1, j3",
+        ),
+        (
+            mimics(m2='<mimic joint=""/>'),
+            0,
+            "joint 'j2' has a <mimic> with an empty joint name; valid joints",
+        ),
+        (mimics(m2='<mimic joint="other"/>'), 0, "joint 'j2' mimics 'other', a fixed joint"),
+        (
+            mimics(m2='<mimic joint="other"/>', kind="floating"),
+            0,
+            "joint 'j2' mimics 'other', a floating joint",
+        ),
+        (
+            mimics(m4='<mimic joint="j1"/>', kind="floating"),
+            0,
+            "joint 'other' is floating and cannot mimic 'j1'",
+        ),
+        (
+            mimics(m4='<mimic joint="j1"/>', kind="planar"),
+            0,
+            "joint 'other' is planar and cannot mimic 'j1'",
+        ),
+        (
+            mimics(m1='<mimic joint="j2"/>', m2='<mimic joint="j1"/>'),
+            0,
+            "joint 'j1' mimics 'j2' in a cycle of mimics (j1 -> j2 -> j1)",
+        ),
+        (
+            mimics(m1='<mimic joint="j3"/>', m2='<mimic joint="j1"/>', m3='<mimic joint="j2"/>'),
+            0,
+            "joint 'j1' mimics 'j3' in a cycle of mimics (j1 -> j3 -> j2 -> j1)",
+        ),
+    ],
+)
+def test_mimics_that_cannot_be_followed_are_located_errors(tmp_path, text, at, message):
+    path = tmp_path / "m.urdf"
+    path.write_text(text)
+    line = line_of(text, "<mimic", at)
+    col = text.splitlines()[line - 1].index("<mimic") + 1
+    for command in ("joints", "fk", "dyn"):
+        result = run(command, path)
+        exited(result, 1)
+        assert result.stderr.count(": error: ") == 1, result.stderr
+        assert f"{path}:{line}:{col}: error: {message}" in result.stderr
+
+
+def test_a_cycle_of_mimics_notes_each_of_its_mimics(tmp_path):
+    text = mimics(m1='<mimic joint="j3"/>', m2='<mimic joint="j1"/>', m3='<mimic joint="j2"/>')
+    path = tmp_path / "m.urdf"
+    path.write_text(text)
+    result = run("fk", path)
+    exited(result, 1)
+    for nth, (follower, driver) in enumerate([("j2", "j1"), ("j3", "j2")], 1):
+        line = line_of(text, "<mimic", nth)
+        col = text.splitlines()[line - 1].index("<mimic") + 1
+        assert f"{path}:{line}:{col}: note: joint '{follower}' mimics '{driver}'" in result.stderr
+    # A cycle that a chain runs into is said once, not once per joint that reaches it.
+    text = mimics(m1='<mimic joint="j2"/>', m2='<mimic joint="j1"/>', m3='<mimic joint="j2"/>')
+    path.write_text(text)
+    result = run("fk", path)
+    exited(result, 1)
+    assert result.stderr.count("cycle of mimics") == 1, result.stderr
+
+
+def test_a_mimic_on_a_fixed_joint_is_a_located_warning_and_ignored(tmp_path):
+    text = mimics(m4='<mimic joint="j1" multiplier="3"/>')
+    path = tmp_path / "m.urdf"
+    path.write_text(text)
+    result = run("fk", path, "--rad", "-j", "j1=0.25", "--frame", "e", "--format", "json")
+    exited(result, 0)
+    line = line_of(text, "<mimic")
+    col = text.splitlines()[line - 1].index("<mimic") + 1
+    head = (
+        f"{path}:{line}:{col}: warning: joint 'other' is fixed, and its <mimic> of 'j1' is ignored"
+    )
+    assert result.stderr.count(head) == 1, result.stderr
+    model = pin.buildModelFromUrdf(str(path))
+    data = model.createData()
+    q = pin.neutral(model)
+    q[model.joints[model.getJointId("j1")].idx_q] = 0.25
+    pin.framesForwardKinematics(model, data, q)
+    expected = data.oMf[model.getFrameId("e", pin.FrameType.BODY)].homogeneous
+    np.testing.assert_allclose(json.loads(result.stdout)["links"]["e"]["matrix"], expected)
+
+
+def test_a_chain_of_mimics_is_followed(tmp_path):
+    text = mimics(
+        m2='<mimic joint="j1" multiplier="2" offset="0.1"/>',
+        m3='<mimic joint="j2" multiplier="0.5" offset="-0.2"/>',
+    )
+    path = tmp_path / "m.urdf"
+    path.write_text(text)
+    result = run("fk", path, "--rad", "-j", "j1=0.3", "--frame", "e", "--format", "json")
+    exited(result, 0)
+    assert "warning" not in result.stderr
+    model = pin.buildModelFromUrdf(str(path))
+    data = model.createData()
+    q = pin.neutral(model)
+    j2 = 2 * 0.3 + 0.1
+    for name, value in (("j1", 0.3), ("j2", j2), ("j3", 0.5 * j2 - 0.2)):
+        q[model.joints[model.getJointId(name)].idx_q] = value
+    pin.framesForwardKinematics(model, data, q)
+    expected = data.oMf[model.getFrameId("e", pin.FrameType.BODY)].homogeneous
+    np.testing.assert_allclose(json.loads(result.stdout)["links"]["e"]["matrix"], expected)
+    rows = json.loads(run("joints", path, "--format", "json").stdout)
+    assert [r["name"] for r in rows] == ["j1"]
+
+
+def test_a_shipped_robot_goes_past_mimics_it_can_ignore(monkeypatch, tmp_path):
+    from robosim_cli.kinematics import sources
+
+    path = tmp_path / "m.urdf"
+    path.write_text(mimics(m2='<mimic joint="j11"/>', m4='<mimic joint="j1"/>'))
+    monkeypatch.setattr(sources, "bundled_robots", lambda: {"shipped_m": path})
+    result = run("joints", "shipped_m", "--format", "json")
+    exited(result, 0)
+    line = line_of(path.read_text(), "<mimic")
+    assert (
+        f"{path}:{line}:58: warning: joint 'j2' mimics unknown joint 'j11' (did you mean "
+        "'j1'?); the <mimic> is ignored, and 'j2' takes its own value"
+    ) in result.stderr
+    assert result.stderr.count("warning:") == 1, result.stderr  # the fixed joint's: quiet
+    assert [r["name"] for r in json.loads(result.stdout)] == ["j1", "j2", "j3"]
+    # A cycle cannot be gone past, shipped or not.
+    path.write_text(mimics(m1='<mimic joint="j2"/>', m2='<mimic joint="j1"/>'))
+    result = run("joints", "shipped_m")
+    exited(result, 1)
+    assert "cycle of mimics" in result.stderr
+
+
+def test_talos_reduced_keeps_mimics_on_fixed_joints_and_loads_quietly():
+    from robosim_cli.kinematics.sources import bundled_robots
+    from robosim_cli.kinematics.urdf_xml import urdf_root
+
+    root = urdf_root(bundled_robots()["talos_reduced"].read_text())
+    fixed = [
+        j for j in root.findall("joint") if j.get("type") == "fixed" and j.find("mimic") is not None
+    ]
+    assert fixed  # the premise: the reduced model fixed its grippers and kept their <mimic>
+    result = run("joints", "talos_reduced")
+    exited(result, 0)
+    assert "warning" not in result.stderr

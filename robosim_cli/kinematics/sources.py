@@ -114,7 +114,9 @@ def resolve_source(
     path = local if local is not None else Path(spec)
     suffix = path.suffix.lower()
     user_dirs = tuple(Path(d) for d in package_dirs)
-    if local is not None or suffix in LOCAL_SUFFIXES or path.is_file():
+    # a name with a folder in it (./x, /dev/zero) is a path, never a bundled robot
+    looks_like_path = "/" in spec or spec.startswith(".")
+    if local is not None or suffix in LOCAL_SUFFIXES or looks_like_path or path.is_file():
         if path.is_dir():
             raise SourceError("this is a directory, not a program or URDF file", Pos.of_file(spec))
         if not path.exists():
@@ -443,10 +445,13 @@ def build_model(source: RobotSource, warnings: list[Diagnostic] | None = None) -
 
     located = UrdfText(source.urdf_text, source.urdf_file, source.name)
     own = source.kind != "program"  # a program's joints were checked by the compiler
+    mimics: list[Diagnostic] = []
     if own:
-        from .urdf_diagnostics import axis_errors
+        from .urdf_diagnostics import axis_errors, mimic_diagnostics
 
-        if diags := axis_errors(located):
+        mimics = mimic_diagnostics(located, shipped=source.kind == "bundled")
+        diags = axis_errors(located) + [d for d in mimics if d.severity == "error"]
+        if diags:
             reason = "; ".join(d.message.removeprefix(f"{located.label}: ") for d in diags)
             raise UrdfRefusedError(source.name, reason, diags)
     failure: Exception | None
@@ -470,6 +475,7 @@ def build_model(source: RobotSource, warnings: list[Diagnostic] | None = None) -
         if sentences:
             warnings.extend(located_groups(located, sentences, "warning"))
         if own:
+            warnings.extend(mimics)
             warnings.extend(load_warnings(located))
     return model
 

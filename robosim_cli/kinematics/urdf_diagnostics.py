@@ -20,7 +20,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import Diagnostic, Note, Pos, remember_source
+from ..errors import Diagnostic, Note, Pos, UnknownNameError, did_you_mean, remember_source
 from .urdf_xml import element_positions
 
 
@@ -245,11 +245,17 @@ def _joint_children(source: UrdfText, tag: str):
             yield k, joint, child
 
 
-def _at(where: _Where, k: int, tag: str, message: str, severity: str) -> Diagnostic:
-    """A diagnostic at the `tag` child of the k-th <joint> (the same element in the
-    located parse), or at the file when there is no line."""
+def _pos_at(where: _Where, k: int, tag: str) -> Pos | None:
+    """Where the `tag` child of the k-th <joint> is (the same element in the
+    located parse), when the URDF is a file."""
     joint = where.root.findall("joint")[k] if where.root is not None else None
-    pos = where.pos(joint.find(tag) if joint is not None else None)
+    return where.pos(joint.find(tag) if joint is not None else None)
+
+
+def _at(where: _Where, k: int, tag: str, message: str, severity: str) -> Diagnostic:
+    """A diagnostic at the `tag` child of the k-th <joint>, or at the file when
+    there is no line."""
+    pos = _pos_at(where, k, tag)
     return Diagnostic(severity, message if pos else f"{where.label}: {message}", pos)
 
 
@@ -365,6 +371,123 @@ def planar_axis_warnings(source: UrdfText) -> list[Diagnostic]:
         return []
     where = _Where(source)
     return [_at(where, k, "axis", message, "warning") for k, message in found]
+
+
+NOT_MOVING = ("fixed", "floating", "planar")  # URDF's joints that take no one value
+ONE_VALUE = "a mimic follows a revolute, continuous or prismatic joint"
+
+
+def mimic_diagnostics(source: UrdfText, shipped: bool = False) -> list[Diagnostic]:
+    """What is wrong with the URDF's <mimic> elements, at each one, as programs'
+    mimics are checked. Errors: a mimic on a floating or planar joint; one naming
+    itself, no joint of the robot (with the valid names, closest first) or a
+    fixed, floating or planar joint; a cycle of mimics (j1 mimics j2, j2 mimics
+    j1: no joint drives them), once, at its first <mimic> in the file with notes
+    at the others. A warning: a mimic on a fixed joint, which cannot move anyway
+    (reduced URDFs keep them: talos_reduced's grippers); it is ignored.
+
+    `shipped`: a robot of example-robot-data, which its user cannot edit. The
+    problems robosim can go past are then no errors: a mimic whose driver is no
+    joint, or does not move, is ignored with a warning (the joint takes its own
+    value, as Pinocchio reads it: alex_psyonic_hands' fingers), one on a fixed
+    joint silently. Chains (j3 mimics j2, which mimics j1) are followed. A <mimic>
+    without joint attribute, or with numbers that are not numbers, is urdfdom's
+    to say."""
+    from .urdf_xml import urdf_root
+
+    if "<mimic" not in source.text:
+        return []
+    try:
+        joints = urdf_root(source.text).findall("joint")
+    except ET.ParseError:
+        return []
+    kinds: dict[str, str] = {}
+    for joint in joints:
+        kinds.setdefault(joint.get("name", ""), joint.get("type", ""))
+    found: list[tuple[int, str, str, tuple[tuple[int, str], ...]]] = []
+    follows: dict[str, tuple[int, str]] = {}  # follower -> (its joint's index, driver)
+    for k, joint in enumerate(joints):
+        mimic = joint.find("mimic")
+        other = mimic.get("joint") if mimic is not None else None
+        name, kind = joint.get("name", ""), joint.get("type", "")
+        if other is None or (kind not in MOVING and kind not in NOT_MOVING):
+            continue  # urdfdom's message (no joint attribute, an unknown type)
+        drivers = [n for n, t in kinds.items() if t in MOVING and n != name]
+        ignored = "error"  # the severity of a mimic robosim could ignore
+        if kind == "fixed":
+            if shipped:
+                continue
+            why = (
+                f"joint '{name}' is fixed, and its <mimic> of '{other}' is ignored: "
+                f"{ONE_VALUE}; remove the <mimic>, or give the joint its type"
+            )
+            ignored = "warning"
+        elif kind in NOT_MOVING:
+            why = f"joint '{name}' is {kind} and cannot mimic '{other}': {ONE_VALUE}"
+            found.append((k, "error", why, ()))
+            continue
+        elif other == name:
+            why = f"joint '{name}' mimics itself: {ONE_VALUE} other than itself"
+            found.append((k, "error", why, ()))
+            continue
+        elif not other:
+            listing = UnknownNameError("joint", "", drivers).message.removeprefix(
+                "unknown joint ''"
+            )
+            why = f"joint '{name}' has a <mimic> with an empty joint name{listing}"
+        elif other not in kinds:
+            unknown = UnknownNameError("joint", other, drivers).message
+            if shipped:  # the names are no help to someone who cannot edit the file
+                unknown = f"unknown joint '{other}'{did_you_mean(other, drivers)}"
+            why = f"joint '{name}' mimics {unknown}"
+        elif kinds[other] not in MOVING:
+            why = f"joint '{name}' mimics '{other}', a {kinds[other]} joint: {ONE_VALUE}"
+        else:
+            follows[name] = (k, other)
+            continue
+        if shipped and ignored == "error":
+            ignored = "warning"
+            why += f"; the <mimic> is ignored, and '{name}' takes its own value"
+        found.append((k, ignored, why, ()))
+    found += _mimic_cycles(follows)
+    if not found:
+        return []
+    where = _Where(source)
+    out = []
+    for k, severity, message, notes in sorted(found):
+        d = _at(where, k, "mimic", message, severity)
+        located = tuple(Note(_pos_at(where, j, "mimic"), text) for j, text in notes)
+        out.append(Diagnostic(d.severity, d.message, d.pos, located))
+    return out
+
+
+def _mimic_cycles(follows: dict[str, tuple[int, str]]):
+    """One error per cycle of mimics, at the <mimic> of its first joint in file
+    order, with a note at each of the others: (joint index, severity, message,
+    notes as (joint index, text))."""
+    done: set[str] = set()
+    out = []
+    for start in follows:
+        walk: list[str] = []
+        name = start
+        while name in follows and name not in done and name not in walk:
+            walk.append(name)
+            name = follows[name][1]
+        done.update(walk)
+        if name not in walk:
+            continue  # the chain ends at a driven joint (or at a cycle already said)
+        cycle = walk[walk.index(name) :]
+        i = min(range(len(cycle)), key=lambda n: follows[cycle[n]][0])
+        cycle = cycle[i:] + cycle[:i]
+        first = cycle[0]
+        message = (
+            f"joint '{first}' mimics '{follows[first][1]}' in a cycle of mimics "
+            f"({' -> '.join([*cycle, first])}): no joint in it is driven by a value; "
+            "remove one of their <mimic> elements"
+        )
+        notes = tuple((follows[n][0], f"joint '{n}' mimics '{follows[n][1]}'") for n in cycle[1:])
+        out.append((follows[first][0], "error", message, notes))
+    return out
 
 
 def load_warnings(source: UrdfText) -> list[Diagnostic]:
