@@ -78,7 +78,9 @@ class OutputPlan:
             raise _cannot_write(path, "it is a folder")
         if self.root is not None and not anywhere and not real.is_relative_to(self.root):
             raise InputError(
-                f"refusing to write {path}: it is outside the output folder {self.root}"
+                f"refusing to write this file: it is outside the output folder {self.root}"
+                + (f" (it is a symlink to {real})" if Path(path).is_symlink() else ""),
+                Pos.of_file(str(path)),
             )
         return target
 

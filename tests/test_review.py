@@ -348,3 +348,37 @@ def test_pose_values_are_named_pose(tmp_path):
     )
     assert_exit(result, 1)
     assert "--pose arm1=: '' is not a finite number" in result.stderr
+
+
+def test_file_level_errors_start_with_the_file(tmp_path):
+    import numpy as np
+
+    npy = tmp_path / "q.npy"
+    np.save(npy, np.zeros((2, 7)))
+    result = run_cli("fk", "robots/paper_robot.lsp", "--batch", npy, "-o", tmp_path / "o.npy")
+    assert_exit(result, 1)
+    assert result.stderr.startswith(f"{npy}: error: expected an N x 4 array")
+    out, outside = tmp_path / "d", tmp_path / "outside.stl"
+    out.mkdir()
+    os.symlink(outside, out / "pose_0.stl")
+    result = run_cli(
+        "export", "robots/paper_robot.lsp", "--sweep", "arm1=0:90:2", "-o", out / "pose_%d.stl"
+    )
+    assert_exit(result, 1)
+    assert result.stderr.startswith(
+        f"{out / 'pose_0.stl'}: error: refusing to write this file: it is outside the output folder"
+    )
+    assert "(it is a symlink to " in result.stderr
+
+
+def test_a_series_pads_to_a_bounded_width(tmp_path):
+    result = run_cli(
+        "export",
+        "robots/paper_robot.lsp",
+        "--sweep",
+        "arm1=0:10:2",
+        "-o",
+        tmp_path / "p_%0999999d.stl",
+    )
+    assert_exit(result, 2)
+    assert len(result.stderr) < 1000 and "pads numbers to more than 12 digits" in result.stderr

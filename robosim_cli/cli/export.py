@@ -79,7 +79,13 @@ def export(
     """
     from ..drawing.geometry import link_geometry, source_inputs
     from ..drawing.keyframes import keyframe_values, sweep_steps
-    from ..drawing.mesh_export import SERIES_RE, output_format, scene_bytes, series_paths
+    from ..drawing.mesh_export import (
+        MAX_SERIES_WIDTH,
+        SERIES_RE,
+        output_format,
+        scene_bytes,
+        series_paths,
+    )
     from ..drawing.selection import check_not_empty, link_poses, select
     from ..output import refuse_inputs, write_atomic
     from ..progress import Progress
@@ -90,6 +96,11 @@ def export(
     series = SERIES_RE.search(output.name) is not None
     if len(SERIES_RE.findall(str(output))) > 1:
         raise click.UsageError(f"-o {output}: a numbered series takes one %d placeholder")
+    width = SERIES_RE.search(output.name)
+    if width is not None and int(width.group()[1:-1] or 0) > MAX_SERIES_WIDTH:
+        raise click.UsageError(
+            f"-o {output}: {width.group()} pads numbers to more than {MAX_SERIES_WIDTH} digits"
+        )
     if part and from_:
         raise click.UsageError("give --part or --from, not both")
     if series and not sweeps:

@@ -16,6 +16,7 @@ from .scene import WorldPart, pose_scene
 
 FORMATS = (".glb", ".gltf", ".stl", ".obj", ".ply")
 SERIES_RE = re.compile(r"%0?\d*d")
+MAX_SERIES_WIDTH = 12  # %012d: more digits than any sweep has steps
 
 
 def output_format(out: Path) -> str:

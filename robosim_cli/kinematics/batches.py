@@ -29,27 +29,31 @@ def read_batch(path: Path, kin: Kinematics) -> tuple[list[JointInfo], np.ndarray
             values = np.load(path, allow_pickle=False)
         except (OSError, ValueError) as exc:
             # numpy's own message talks of pickles for any unreadable file: say it plainly.
-            raise InputError(f"{path}: not a .npy array of numbers") from exc
+            raise InputError("not a .npy array of numbers", Pos.of_file(str(path))) from exc
         columns = kin.settable
         if values.ndim == 1 and len(columns) == values.shape[0]:
             values = values[None, :]
         if values.ndim != 2 or values.shape[1] != len(columns):
             order = ", ".join(j.name for j in columns)
             raise InputError(
-                f"{path}: expected an N x {len(columns)} array (one column per movable joint, "
-                f"in this order: {order}), got shape {values.shape}"
+                f"expected an N x {len(columns)} array (one column per movable joint, "
+                f"in this order: {order}), got shape {values.shape}",
+                Pos.of_file(str(path)),
             )
         if not (
             np.issubdtype(values.dtype, np.integer) or np.issubdtype(values.dtype, np.floating)
         ):
-            raise InputError(f"{path}: expected real numbers, got dtype {values.dtype}")
+            raise InputError(
+                f"expected real numbers, got dtype {values.dtype}", Pos.of_file(str(path))
+            )
         values = values.astype(float)
         bad = np.argwhere(~np.isfinite(values))
         if bad.size:
             r, c = bad[0]
             raise InputError(
-                f"{path}: row {r + 1}, column {c + 1} ({columns[c].name}) is {values[r, c]}, "
-                "not a finite number"
+                f"row {r + 1}, column {c + 1} ({columns[c].name}) is {values[r, c]}, "
+                "not a finite number",
+                Pos.of_file(str(path)),
             )
         return columns, values, None
     if suffix == ".csv":
