@@ -14,7 +14,11 @@ Figures:
   2. `robosim workspace ur5_robot --frame tool0 --samples N --voxel 0.05` with
      --workers 1 and --workers 2: samples per second of the whole process
      (start-up, the cluster's start-up, the run) and of the run alone (the
-     figure the command prints on stderr), best of --runs;
+     figure the command prints on stderr), best of --runs, the two commands run
+     alternately; and the CPU seconds each whole process used (its workers
+     included), a figure the other jobs of a shared machine do not change;
+     beside them, the speedup two plain processes (multiprocessing, no Dask)
+     get over one on the same chunks: what the machine allows at the time;
   3. --big samples (10^7) with the default engine (one worker per core), whole
      process: target < 60 s;
   4. Dask's per-task overhead on a local cluster of 2 workers (200 empty tasks
@@ -36,6 +40,7 @@ import json
 import math
 import os
 import re
+import resource
 import sys
 import time
 from pathlib import Path
@@ -85,19 +90,26 @@ def anchor(n: int, runs: int) -> float:
     return best
 
 
-def command_rates(cmd: list[str], n: int, runs: int, tmp: Path) -> tuple[float, float, float]:
-    """(whole-process samples/s, run-alone samples/s, wall s), best of runs."""
-    whole = alone = 0.0
-    wall = math.inf
-    for _ in range(runs):
+class Rates:
+    """A command's best figures over its runs: whole-process and run-alone samples
+    per second, wall seconds, and CPU seconds (the process and its workers)."""
+
+    def __init__(self) -> None:
+        self.whole = self.alone = 0.0
+        self.wall = self.cpu = math.inf
+
+    def add(self, cmd: list[str], n: int, tmp: Path) -> None:
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         elapsed, proc = run(cmd, tmp)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
         m = RATE_RE.search(proc.stderr)
         if m is None:
             raise SystemExit(f"no rate line in the output of {' '.join(cmd)}:\n{proc.stderr}")
-        whole = max(whole, n / elapsed)
-        alone = max(alone, int(m.group(1)) / float(m.group(2)))
-        wall = min(wall, elapsed)
-    return whole, alone, wall
+        self.whole = max(self.whole, n / elapsed)
+        self.alone = max(self.alone, int(m.group(1)) / float(m.group(2)))
+        self.wall = min(self.wall, elapsed)
+        cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+        self.cpu = min(self.cpu, cpu)
 
 
 def _chunks(args: tuple[int, int, int]) -> float:
@@ -166,29 +178,30 @@ def main() -> int:
         base = [*robosim, "workspace", ROBOT, "--frame", FRAME, "--voxel", str(VOXEL)]
         a = anchor(args.anchor_n, args.runs)
         print(f"plain Pinocchio loop: {a:,.0f} samples/s ({1e6 / a:.2f} us per sample)")
-        one = command_rates(
-            [*base, "--samples", str(args.n), "--workers", "1"], args.n, args.runs, tmp
-        )
-        print(f"--workers 1: whole process {one[0]:,.0f} samples/s, run {one[1]:,.0f} samples/s")
-        two = command_rates(
-            [*base, "--samples", str(args.n), "--workers", "2"], args.n, args.runs, tmp
-        )
-        print(f"--workers 2: whole process {two[0]:,.0f} samples/s, run {two[1]:,.0f} samples/s")
+        one, two = Rates(), Rates()
+        for _ in range(args.runs):  # alternately, so that drift in load hits both alike
+            one.add([*base, "--samples", str(args.n), "--workers", "1"], args.n, tmp)
+            two.add([*base, "--samples", str(args.n), "--workers", "2"], args.n, tmp)
+        for name, r in (("--workers 1", one), ("--workers 2", two)):
+            print(
+                f"{name}: whole process {r.whole:,.0f} samples/s, run {r.alone:,.0f} samples/s, "
+                f"CPU {r.cpu:.2f} s"
+            )
         rows.append(row("plain Pinocchio loop (anchor)", f"{a:,.0f} samples/s"))
         rows.append(
             row(
                 f"--workers 1, {args.n:.0e} samples",
-                f"{one[1]:,.0f}/s run, {one[0]:,.0f}/s process",
-                f">= {PER_WORKER_MIN}x anchor ({one[1] / a:.2f}x)",
-                one[1] >= PER_WORKER_MIN * a,
+                f"{one.alone:,.0f}/s run, {one.whole:,.0f}/s process",
+                f">= {PER_WORKER_MIN}x anchor ({one.alone / a:.2f}x)",
+                one.alone >= PER_WORKER_MIN * a,
             )
         )
         rows.append(
             row(
                 f"--workers 2, {args.n:.0e} samples",
-                f"{two[1]:,.0f}/s run, {two[0]:,.0f}/s process",
-                f">= {TWO_WORKERS_MIN}x one worker ({two[1] / one[1]:.2f}x)",
-                two[1] >= TWO_WORKERS_MIN * one[1],
+                f"{two.alone:,.0f}/s run, {two.whole:,.0f}/s process",
+                f">= {TWO_WORKERS_MIN}x one worker ({two.alone / one.alone:.2f}x)",
+                two.alone >= TWO_WORKERS_MIN * one.alone,
             )
         )
         machine = machine_speedup(4)
@@ -197,23 +210,24 @@ def main() -> int:
             row(
                 "2 plain processes / 1 (the machine, no Dask)",
                 f"{machine:.2f}x",
-                f"Dask's 2 workers: {two[1] / one[1]:.2f}x",
+                f"Dask's 2 workers: {two.alone / one.alone:.2f}x",
             )
         )
         if args.big:
-            big = command_rates([*base, "--samples", str(args.big)], args.big, 1, tmp)
+            big = Rates()
+            big.add([*base, "--samples", str(args.big)], args.big, tmp)
             rows.append(
                 row(
                     f"{args.big:.0e} samples, default workers",
-                    f"{big[2]:.1f} s ({big[1]:,.0f}/s run)",
+                    f"{big.wall:.1f} s ({big.alone:,.0f}/s run)",
                     f"< {BIG_MAX_S:g} s",
-                    big[2] < BIG_MAX_S,
+                    big.wall < BIG_MAX_S,
                 )
             )
         overhead = task_overhead()
-        chunk_s = CHUNK / one[1]
+        chunk_s = CHUNK / one.alone
         share = overhead / (overhead + chunk_s)
-        min_chunk = overhead * one[1] * (1 - OVERHEAD_MAX) / OVERHEAD_MAX
+        min_chunk = overhead * one.alone * (1 - OVERHEAD_MAX) / OVERHEAD_MAX
         rows.append(row("Dask overhead per task", f"{overhead * 1e3:.2f} ms"))
         rows.append(
             row(
@@ -223,9 +237,16 @@ def main() -> int:
                 share < OVERHEAD_MAX,
             )
         )
-        hours = 1e10 / (100 * one[1]) * (1 + overhead / chunk_s) / 3600
+        hours = 1e10 / (100 * one.alone) * (1 + overhead / chunk_s) / 3600
         rows.append(row("10^10 samples on 100 such workers", f"{hours:.2f} h (projected)"))
-        print(json.dumps({"anchor": a, "one": one, "two": two, "overhead_s": overhead}))
+        per = 1e6 / args.n
+        rows.append(
+            row(
+                "CPU per 10^6 samples, whole process",
+                f"1 worker {one.cpu * per:.2f} s, 2 workers {two.cpu * per:.2f} s",
+            )
+        )
+        print(json.dumps({"anchor": a, "overhead_s": overhead, "cpu": [one.cpu, two.cpu]}))
     load = os.getloadavg()
     rows.append(row("load average (1, 5, 15 min) at the end", " ".join(f"{x:.2f}" for x in load)))
     return print_summary(f"ur5_robot, tool0, voxel 0.05 m, {os.cpu_count()} cores", rows)
