@@ -454,3 +454,16 @@ def test_other_commands_do_not_import_dask():
     code = "import sys, robosim_cli.cli.app; print('dask' in sys.modules, 'distributed' in sys.modules)"
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert proc.stdout.split() == ["False", "False"]
+
+
+def test_joints_restrict_the_samples_and_the_others_stay_at_their_values():
+    args = ["panda", "--frame", "panda_hand", "--samples", 20000, "--workers", 1]
+    sampled = ["--joints", "panda_joint1,panda_joint2,panda_joint4"]
+    rep = report_of(*args, *sampled, "-j", "panda_joint6=90")
+    assert list(rep["joints"]) == ["panda_joint1", "panda_joint2", "panda_joint4"]
+    assert rep["held"] == {"panda_joint6": 90.0}
+    assert rep["units"]["joints"]["panda_joint6"] == "deg"
+    home = report_of(*args, *sampled)
+    assert home["bbox"] != rep["bbox"]  # the held wrist changes where the hand gets to
+    # The same reach whatever the held joints that do not move the hand's origin.
+    assert report_of(*args, *sampled, "-j", "panda_joint7=45")["bbox"] == home["bbox"]

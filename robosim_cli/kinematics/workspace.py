@@ -648,7 +648,7 @@ def report(
     for name, lo, hi in zip(spec.joints, spec.lower, spec.upper):
         info = kin.joint(name)
         ranges[name] = [info.user_value(lo, degrees), info.user_value(hi, degrees)]
-    units = {kin.joint(n).name: kin.joint(n).unit(degrees) for n in spec.joints}
+    units = {n: kin.joint(n).unit(degrees) for n in [*spec.joints, *(held or {})]}
     return {
         "units": {
             "lengths": "m",
@@ -705,7 +705,7 @@ def render_table(rep: dict) -> str:
     for name, (lo, hi) in rep["joints"].items():
         lines.append(f"  {name:<22} {_g(lo)} .. {_g(hi)} {rep['units']['joints'][name]}")
     for name, value in rep["held"].items():
-        lines.append(f"  {name:<22} held at {_g(value)}")
+        lines.append(f"  {name:<22} held at {_g(value)} {rep['units']['joints'][name]}")
     lines.append(
         f"reachable volume    {_g(rep['volume'])} m^3 ({rep['voxels']} voxels of "
         f"{_g(rep['voxel'] ** 3)} m^3)"
