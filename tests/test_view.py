@@ -104,8 +104,14 @@ def test_the_link_panel_shows_its_slots_and_pose():
 
 
 def test_a_urdf_links_panel_gives_its_joint_facts():
-    panel = scene_of("ur5_robot").link_panel("upper_arm_link", {})
-    assert "shoulder_lift_joint" in panel and "revolute" in panel and "mass:" in panel
+    import xml.etree.ElementTree as ET
+
+    scene = scene_of("ur5_robot")
+    _, panel = rendered(scene.link_panel("upper_arm_link", {}))
+    root = ET.parse(scene.src.urdf_file).getroot()
+    (link,) = (el for el in root.iter("link") if el.get("name") == "upper_arm_link")
+    mass = link.find("inertial/mass").get("value")  # as the installed URDF writes it
+    assert "joint shoulder_lift_joint: revolute" in panel and f"mass: {mass} kg" in panel
 
 
 def test_save_pose_is_the_glb_export_writes(tmp_path):
@@ -202,6 +208,107 @@ def test_reload_keeps_values_shows_errors_and_recovers(server, tmp_path):
     assert f"{program}:" in app.error.content and "error" in shown[-1]
     program.write_text(text)
     assert app.reload() and app.error.content == ""
+
+
+# -- sliders and limits: the viewer shows only poses fk accepts ----------------------------
+
+BOX = "(a-kind-of (box0)) (width 0.1) (length 0.1) (height 0.1)"
+# f = -2 d + 10 deg within [-30, 30] holds for d in [(30 - 10) / -2, (-30 - 10) / -2] = [-10, 20],
+# narrower than d's own [-90, 90]; z's limits exclude 0.
+MIMIC_PROGRAM = (
+    f"(r {BOX} (children (d f z)))\n"
+    f"(d (parents (r)) {BOX} (limits (-90 90)))\n"
+    f"(f (parents (r)) {BOX} (mimic (d -2 10)) (limits (-30 30)))\n"
+    f"(z (parents (r)) {BOX} (limits (10 20)))\n"
+)
+
+
+def fk_accepts(spec, values: dict[str, float]) -> bool:
+    args = ["fk", spec, "-j", ",".join(f"{k}={v!r}" for k, v in values.items())]
+    result = run_cli(*args)
+    assert result.exit_code in (0, 1), result.output
+    return result.exit_code == 0
+
+
+def test_a_drivers_slider_keeps_its_mimic_followers_within_their_limits(tmp_path):
+    program = tmp_path / "m.lsp"
+    program.write_text(MIMIC_PROGRAM, encoding="utf-8")
+    scene = scene_of(str(program))
+    d = {s.joint: s for s in scene.sliders()}["d"]
+    assert (d.lower, d.upper, d.fixed) == (-10.0, 20.0, False)
+    assert "f" in d.why and "[-30, 30]" in d.why
+    assert fk_accepts(program, {"d": -10.0}) and fk_accepts(program, {"d": 20.0})
+    assert not fk_accepts(program, {"d": -10.5}) and not fk_accepts(program, {"d": 20.5})
+    for seed in range(40):  # random poses are poses fk accepts
+        values = scene.random_values(np.random.default_rng(seed))
+        assert -10.0 <= values["d"] <= 20.0
+        scene.kin.configuration(values, degrees=True)  # fk's own checks: no error
+    assert fk_accepts(program, scene.random_values(np.random.default_rng(1)))
+    # view -j refuses what fk refuses, before serving
+    result = run_cli("view", program, "-j", "d=30", "--port", free_port())
+    assert_exit(result, 1)
+    assert "f follows d" in result.stderr and "outside its limits" in result.stderr
+
+
+def fixed_urdf(path: Path) -> Path:
+    joints = "".join(
+        f"""  <link name="{name}_link"/>
+  <joint name="{name}" type="revolute"><parent link="base"/><child link="{name}_link"/>
+    <axis xyz="0 0 1"/><limit lower="{lo}" upper="{hi}" effort="1" velocity="1"/></joint>
+"""
+        for name, lo, hi in (("reversed", 0.5, 0.2), ("zero_width", 0.3, 0.3), ("free", -1, 1))
+    )
+    path.write_text(f'<robot name="r">\n  <link name="base"/>\n{joints}</robot>\n')
+    return path
+
+
+def test_reversed_and_zero_width_limits_give_a_fixed_slider_that_says_why(server, tmp_path):
+    from robosim_cli.drawing.viewer_app import ViewerApp
+
+    urdf = fixed_urdf(tmp_path / "r.urdf")
+    scene = scene_of(str(urdf))
+    sliders = {s.joint: s for s in scene.sliders()}
+    rev, zero, free = sliders["reversed"], sliders["zero_width"], sliders["free"]
+    assert rev.fixed and (rev.lower, rev.upper, rev.home) == (0.0, 0.0, 0.0)
+    assert "reversed" in rev.why
+    only = np.degrees(0.3)
+    assert zero.fixed and zero.home == pytest.approx(only, abs=1e-12) and "zero width" in zero.why
+    assert fk_accepts(urdf, {"zero_width": zero.home})  # the one value fk takes
+    assert not fk_accepts(urdf, {"reversed": rev.home})  # none: it stays at 0 as fk leaves it
+    assert not free.fixed and free.why == ""
+    app = ViewerApp(server, lambda: scene, {}, lambda text: None)
+    assert app.sliders["reversed"].disabled and app.sliders["zero_width"].disabled
+    assert not app.sliders["free"].disabled
+    assert app.sliders["reversed"].hint == rev.why
+    notes = [
+        w.content for w in server.gui._gui_handle_from_uuid.values() if hasattr(w, "content")
+    ]
+    assert any(rev.why in n and "zero width" in n for n in notes)  # said in the page
+    # a value typed into a fixed slider's number field (or sent by a client) is refused
+    before = app.link_poses()
+    app.sliders["zero_width"].value = 50.0  # as a client's update: through on_update
+    assert app.sliders["zero_width"].value == zero.home
+    for name, pose in app.link_poses().items():
+        np.testing.assert_array_equal(pose, before[name])
+    assert fk_accepts(urdf, {"zero_width": zero.home, "free": 10.0})
+    app.set_values({"free": 10.0})
+    assert app.joint_text.value == f"-j zero_width={zero.home!r},free=10"  # reads back in fk
+
+
+def test_limits_that_exclude_zero_start_at_the_pose_the_slider_shows(server, tmp_path):
+    from robosim_cli.drawing.viewer_app import ViewerApp
+
+    program = tmp_path / "m.lsp"
+    program.write_text(MIMIC_PROGRAM, encoding="utf-8")
+    scene = scene_of(str(program))
+    z = {s.joint: s for s in scene.sliders()}["z"]
+    assert z.home == 10.0
+    app = ViewerApp(server, lambda: scene, {}, lambda text: None)
+    assert app.sliders["z"].value == 10.0
+    assert app.joint_text.value == "-j z=10"  # the pose drawn, as fk takes it
+    expected = fk_poses(str(program), {"z": 10.0})
+    for name, frame in app.frames.items():
+        np.testing.assert_allclose(frame_pose(frame), expected[name], atol=1e-6)
 
 
 # -- user text in the page's markdown -----------------------------------------------------
