@@ -242,3 +242,152 @@ def test_the_crawl_goes_no_deeper_than_its_levels(urdf, tmp_path):
     result = run("export", urdf, "--package-dir", deep, "-o", tmp_path / "m.glb")
     exited(result, 1)
     assert f"{PACKAGE_DEPTH} levels" in result.stderr
+
+
+def test_a_file_uri_is_percent_decoded(tmp_path, monkeypatch):
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    size = (0.2, 0.1, 0.3)
+    box_stl(tmp_path / "my meshes" / "test.stl", size)
+    path = tmp_path / "robot" / "m.urdf"
+    path.parent.mkdir()
+    # %20 a space, %74 a 't': as ROS's resource retriever decodes file:// URLs
+    uri = f"file://{tmp_path}/my%20meshes/tes%74.stl"
+    path.write_text(URDF.replace("package://mypkg/meshes/part.stl", uri))
+    out = tmp_path / "m.glb"
+    result = run("export", path, "-o", out)
+    exited(result, 0)
+    assert "warning" not in result.stderr
+    np.testing.assert_allclose(bounds_of(out), expected_bounds(size), atol=1e-9)
+    # and the file is an input: -o may not overwrite it
+    result = run("export", path, "-o", tmp_path / "my meshes" / "test.stl")
+    exited(result, 1)
+    assert "is an input of this command" in result.stderr
+
+
+def test_a_file_uri_that_names_no_file_gets_no_empty_fix(tmp_path, monkeypatch):
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    path = tmp_path / "m.urdf"
+    text = URDF.replace("package://mypkg/meshes/part.stl", "file://")
+    path.write_text(text)
+    result = run("export", path, "-o", tmp_path / "m.glb")
+    exited(result, 1)
+    line = mesh_line(text)
+    assert f"{path}:{line}:" in result.stderr and "names no file" in result.stderr
+    assert 'filename=""' not in result.stderr
+
+
+def mesh_line(text: str, nth: int = 0) -> int:
+    lines = [i for i, ln in enumerate(text.splitlines(), 1) if "<mesh" in ln]
+    return lines[nth]
+
+
+def mesh_col(text: str, nth: int = 0) -> int:
+    return text.splitlines()[mesh_line(text, nth) - 1].index("<mesh") + 1
+
+
+def one_mesh(filename: str) -> str:
+    """A box on 'base' and one mesh on 'arm'."""
+    return URDF.replace(
+        '<visual><geometry><mesh filename="package://mypkg/meshes/part.stl"/>',
+        '<visual><geometry><box size="0.1 0.1 0.1"/>',
+        1,
+    ).replace("package://mypkg/meshes/part.stl", filename)
+
+
+@pytest.mark.parametrize(
+    "filename, summary, note",
+    [
+        (
+            "http://example.com/x.stl",
+            "1 mesh not read (1 file: http://example.com/x.stl); robosim reads file:// "
+            "and package:// names and plain paths; left out",
+            "robosim reads file:// and package:// names and plain paths; "
+            "'http://example.com/x.stl' is left out",
+        ),
+        (
+            "model://arm/meshes/x.dae",
+            "1 mesh not read (1 file: model://arm/meshes/x.dae)",
+            "robosim reads file:// and package:// names and plain paths; "
+            "'model://arm/meshes/x.dae' is left out",
+        ),
+        ("", "1 mesh without a file name; left out", "a <mesh> without a file name"),
+        (" ", "1 mesh without a file name; left out", "a <mesh> without a file name"),
+        (
+            "meshes/gone.stl",
+            "1 mesh not found (1 file: meshes/gone.stl); relative names looked for in {dir}",
+            "mesh 'meshes/gone.stl' not found",
+        ),
+        (
+            "package://mypkg/gone.stl",
+            "1 mesh not found (1 file: package://mypkg/gone.stl); package:// names looked for",
+            "mesh 'package://mypkg/gone.stl' not found",
+        ),
+        (
+            "file:///nonexistent/a%20b.stl",
+            "1 mesh not found (1 file: file:///nonexistent/a%20b.stl); "
+            "file:///nonexistent/a%20b.stl names the path /nonexistent/a b.stl",
+            "mesh 'file:///nonexistent/a%20b.stl' not found",
+        ),
+    ],
+)
+def test_meshes_left_out_are_located_at_their_mesh_element(
+    tmp_path, monkeypatch, filename, summary, note
+):
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    path = tmp_path / "m.urdf"
+    text = one_mesh(filename)
+    path.write_text(text)
+    for command, out in (("export", "m.glb"), ("render", "m.png")):
+        result = run(command, path, "-o", tmp_path / out)
+        exited(result, 0)
+        err = result.stderr
+        assert err.count("warning: ") == 1, err
+        assert f"warning: {summary.format(dir=tmp_path)}" in err
+        located = f"{path}:{mesh_line(text)}:{mesh_col(text)}: note: {note}"
+        assert err.count(located) == 1, err
+        assert f'<mesh filename="{filename}"/>' in err  # the line quoted
+        assert (tmp_path / out).exists()
+
+
+def test_every_mesh_left_out_is_located_up_to_a_bound(tmp_path, monkeypatch):
+    from robosim_cli.drawing.geometry import MAX_NOTES
+
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    count = MAX_NOTES + 3
+    links = "".join(
+        f'<link name="l{i}"><visual><geometry>\n<mesh filename="gone{i}.stl"/>'
+        "</geometry></visual></link>\n"
+        for i in range(count)
+    )
+    joints = "".join(
+        f'<joint name="j{i}" type="fixed"><parent link="l{i - 1}"/><child link="l{i}"/></joint>\n'
+        for i in range(1, count)
+    )
+    text = f'<robot name="many">\n{links}{joints}</robot>\n'
+    path = tmp_path / "many.urdf"
+    path.write_text(text)
+    result = run("export", path, "-o", tmp_path / "m.glb")
+    exited(result, 1)  # nothing to draw
+    err = result.stderr
+    assert f"{count} meshes not found ({count} files: gone0.stl, gone1.stl, gone2.stl, ..." in err
+    for i in range(MAX_NOTES):
+        assert f"{path}:{mesh_line(text, i)}:1: note: mesh 'gone{i}.stl' not found" in err
+    assert f"gone{MAX_NOTES}.stl' not found" not in err
+    assert "note: ... and 3 more <mesh> elements" in err
+    assert "error: nothing to draw" in err
+
+
+@pytest.mark.parametrize("command", ["export", "render"])
+def test_an_unreadable_mesh_is_an_error_at_its_mesh_element(tmp_path, command):
+    (tmp_path / "bad.stl").write_bytes(b"not a mesh at all")
+    path = tmp_path / "m.urdf"
+    text = one_mesh("bad.stl")
+    path.write_text(text)
+    out = tmp_path / ("m.png" if command == "render" else "m.glb")
+    result = run(command, path, "-o", out)
+    exited(result, 1)
+    head = (
+        f"{path}:{mesh_line(text)}:{mesh_col(text)}: error: cannot read mesh {tmp_path / 'bad.stl'}"
+    )
+    assert head in result.stderr
+    assert not out.exists()

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING
+from urllib.parse import unquote
 
 from ..errors import (
     CompileError,
@@ -389,19 +390,25 @@ def file_uri_problem(uri: str) -> str | None:
     rest = uri[len(FILE_URI) :]
     if rest.startswith("/") or rest.startswith("localhost/"):
         return None
-    return (
+    head = (
         f"mesh '{uri}' is a malformed file:// URI: file:// names an absolute path "
-        "(file:///ABSOLUTE/PATH, as ROS tools read it), not one relative to the URDF; "
-        f'for a name relative to the URDF\'s folder, write filename="{rest}"'
+        "(file:///ABSOLUTE/PATH, as ROS tools read it)"
+    )
+    if rest in ("", "localhost"):
+        return f"{head}, and this one names no file: write the mesh file's path after file://"
+    return (
+        f"{head}, not one relative to the URDF; for a name relative to the URDF's "
+        f'folder, write filename="{unquote(rest)}"'
     )
 
 
 def file_uri_path(uri: str) -> Path | None:
-    """The absolute path of a well-formed file:// mesh name (None for others)."""
+    """The absolute path of a well-formed file:// mesh name, percent-decoded as ROS's
+    resource retriever reads it (file:///a%20b.stl is "/a b.stl"); None for others."""
     if file_uri_problem(uri) is not None or not uri.startswith(FILE_URI):
         return None
     rest = uri[len(FILE_URI) :]
-    return Path(rest.removeprefix("localhost"))
+    return Path(unquote(rest.removeprefix("localhost")))
 
 
 @contextmanager
