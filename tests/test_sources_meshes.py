@@ -391,3 +391,65 @@ def test_an_unreadable_mesh_is_an_error_at_its_mesh_element(tmp_path, command):
     )
     assert head in result.stderr
     assert not out.exists()
+
+
+# -- mesh files that are symlinks, folders, FIFOs ---------------------------------------------
+
+
+def program(tmp_path, name: str):
+    path = tmp_path / f"p_{len(list(tmp_path.glob('p_*.lsp')))}.lsp"
+    path.write_text(f'(base (children (tip)))\n(tip (parents (base)) (draw (mesh "{name}")))\n')
+    return path
+
+
+def test_a_symlinked_mesh_takes_its_format_from_its_own_name(tmp_path, monkeypatch):
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    size = (0.3, 0.2, 0.1)
+    box_stl(tmp_path / "real.stl", size)
+    (tmp_path / "real.stl").rename(tmp_path / "blob")  # as git-annex, DVC, Bazel keep files
+    (tmp_path / "link.stl").symlink_to("blob")
+    (tmp_path / "real.stl").symlink_to(tmp_path / "blob")
+    # a program: the same picture as through any other name of the file
+    outs = []
+    for name in ("link.stl", "real.stl"):
+        out = tmp_path / f"{name}.glb"
+        exited(run("export", program(tmp_path, name), "-o", out), 0)
+        outs.append(bounds_of(out))
+    np.testing.assert_array_equal(outs[0], outs[1])
+    np.testing.assert_allclose(outs[0][1] - outs[0][0], size, atol=1e-9)
+    # a URDF
+    path = tmp_path / "m.urdf"
+    path.write_text(URDF.replace("package://mypkg/meshes/part.stl", "link.stl"))
+    out = tmp_path / "m.glb"
+    result = run("export", path, "-o", out)
+    exited(result, 0)
+    assert "warning" not in result.stderr
+    np.testing.assert_allclose(bounds_of(out), expected_bounds(size), atol=1e-9)
+    # the name as written decides: a file without suffix is still refused in a program
+    result = run("export", program(tmp_path, "blob"), "-o", tmp_path / "b.glb")
+    exited(result, 1)
+    assert "mesh file 'blob' is not one of .stl, .obj" in result.stderr
+
+
+@pytest.mark.parametrize("what", ["folder", "fifo"])
+def test_a_mesh_that_is_no_regular_file_is_said_to_be_what_it_is(tmp_path, monkeypatch, what):
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    target = tmp_path / f"{what}.stl"
+    if what == "folder":
+        target.mkdir()
+        said = "is a folder"
+    else:
+        os.mkfifo(target)
+        said = "is not a regular file"
+    result = run("export", program(tmp_path, target.name), "-o", tmp_path / "p.glb")
+    exited(result, 1)
+    assert f':2:29: error: mesh file "{target.name}" {said}: {target}' in result.stderr
+    assert "not found" not in result.stderr
+    path = tmp_path / "m.urdf"
+    text = one_mesh(target.name)
+    path.write_text(text)
+    result = run("export", path, "-o", tmp_path / "m.glb")
+    exited(result, 0)  # the box is drawn; the mesh is left out
+    note = f"{path}:{mesh_line(text)}:{mesh_col(text)}: note: mesh '{target.name}': {target} {said}"
+    assert note in result.stderr
+    assert f"1 mesh not read (1 file: {target.name}); {target} {said}; left out" in result.stderr

@@ -129,13 +129,18 @@ def make_mesh(args: tuple, folder: Path) -> Drawing:
     name = args[0]
     if "\0" in name or any(len(part) > 255 for part in Path(name).parts):
         raise LispError(f"mesh file name {to_lisp(name)} cannot be a file name")
-    path = (folder / name).resolve()
-    if path.suffix.lower() not in MESH_SUFFIXES:
+    # The format is the name's as written: a symlink link.stl -> a file without suffix
+    # (git-annex, DVC, Bazel) is an STL. Its folder is resolved, not the name itself.
+    if Path(name).suffix.lower() not in MESH_SUFFIXES:
         raise LispError(f"mesh file {name!r} is not one of {', '.join(MESH_SUFFIXES)}")
     try:
+        path = (folder / name).parent.resolve() / Path(name).name
         found = path.is_file()
+        what = "a folder" if path.is_dir() else "not a regular file" if path.exists() else None
     except OSError as exc:  # a name the file system refuses (too long, ...)
         raise LispError(f"mesh file {to_lisp(name)}: {exc.strerror}") from exc
+    if not found and what is not None:
+        raise LispError(f"mesh file {to_lisp(name)} is {what}: {path}")
     if not found:
         raise LispError(f"mesh file not found: {path}")
     scale: Point = (1.0, 1.0, 1.0)
