@@ -440,8 +440,10 @@ def mimic_diagnostics(source: UrdfText, shipped: bool = False) -> list[Diagnosti
             if shipped:  # the names are no help to someone who cannot edit the file
                 unknown = f"unknown joint '{other}'{did_you_mean(other, drivers)}"
             why = f"joint '{name}' mimics {unknown}"
-        elif kinds[other] not in MOVING:
+        elif kinds[other] in NOT_MOVING:
             why = f"joint '{name}' mimics '{other}', a {kinds[other]} joint: {ONE_VALUE}"
+        elif kinds[other] not in MOVING:
+            continue  # a driver of no known type: urdfdom's message
         else:
             follows[name] = (k, other)
             continue
