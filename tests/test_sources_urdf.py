@@ -679,3 +679,13 @@ def test_talos_reduced_keeps_mimics_on_fixed_joints_and_loads_quietly():
     result = run("joints", "talos_reduced")
     exited(result, 0)
     assert "warning" not in result.stderr
+
+
+def test_a_driver_of_no_known_type_is_left_to_urdfdom(tmp_path):
+    text = mimics(m2='<mimic joint="other"/>').replace('name="other" type="fixed"', 'name="other"')
+    path = tmp_path / "m.urdf"
+    path.write_text(text)
+    result = run("joints", path)
+    exited(result, 1)
+    assert "joint [other] has no type" in result.stderr
+    assert "mimics" not in result.stderr
