@@ -10,6 +10,7 @@ import os
 import re
 import struct
 
+import numpy as np
 import pytest
 from conftest import assert_exit, run_cli
 
@@ -382,3 +383,22 @@ def test_a_series_pads_to_a_bounded_width(tmp_path):
     )
     assert_exit(result, 2)
     assert len(result.stderr) < 1000 and "pads numbers to more than 12 digits" in result.stderr
+
+
+def test_ik_and_path_on_a_robot_without_joints_are_errors_not_crashes(write):
+    import pinocchio as pin
+
+    from robosim_cli.kinematics.ik import IkSolver
+    from robosim_cli.kinematics.layer import kinematics_of
+    from robosim_cli.kinematics.sources import resolve_source
+
+    path = write("(robot (a-kind-of (box0)) (width 1) (length 1) (height 1))\n")
+    result = run_cli("path", path, "--frame", "robot", "--via", "0 0 1")
+    assert_exit(result, 1)  # was a segmentation fault in Pinocchio's Jacobians (nv = 0)
+    assert "no IK solution for frame 'robot'" in result.stderr
+    kin = kinematics_of(resolve_source(str(path)))
+    solver = IkSolver(kin, kin.frame_id("robot"))
+    here = solver.solve(pin.SE3.Identity(), pin.neutral(kin.model))
+    assert here.success and here.position_error == 0.0 and here.iterations == 0
+    away = solver.solve(pin.SE3(np.eye(3), np.array([0.0, 0.0, 1.0])), pin.neutral(kin.model))
+    assert not away.success and away.position_error == pytest.approx(1.0)

@@ -315,6 +315,12 @@ class IkSolver:
         # (A sum is finite when every term is, and costs a third of isfinite().all().)
         if not math.isfinite(q_seed.sum() + target.translation.sum() + target.rotation.sum()):
             raise ValueError("the target and the seed must be finite")
+        if not self.unknowns:  # nothing moves the frame (Pinocchio's Jacobians need nv > 0)
+            position, angle = self.residuals(q_seed, target)
+            ok = position**2 <= self._tol2 and (
+                self.position_only or (angle * self.rotation_weight) ** 2 <= self._atol2
+            )
+            return IkResult(q_seed.copy(), ok, position, angle, 0, 0)
         clock, limit = self.clock, self.time_limit
         deadline = None if limit is None else clock() + limit
         x_seed = self.values(q_seed).clip(self.lower, self.upper)
