@@ -41,6 +41,11 @@ Examples:
   robosim export ur5_robot -o ur5.glb        posed meshes for any glTF viewer
   robosim render robots/paper_robot.lsp -o fig.png   the paper's four viewports
   robosim dyn robots/scara.lsp               mass, gravity torques, mass matrix
+  robosim ik ur5_robot --frame tool0 --target "0.4 0.2 0.3"   joint values for a point
+  robosim path ur5_robot --frame tool0 --via "0.4 0 0.5" --check   a checked motion
+  robosim workspace robots/scara.lsp --frame quill   reach, volume, dexterity
+  robosim view robots/paper_robot.lsp        live in a browser
+  robosim import solo12                      a URDF as a frame program
 """
 
 
