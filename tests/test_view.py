@@ -280,10 +280,8 @@ def test_reversed_and_zero_width_limits_give_a_fixed_slider_that_says_why(server
     assert app.sliders["reversed"].disabled and app.sliders["zero_width"].disabled
     assert not app.sliders["free"].disabled
     assert app.sliders["reversed"].hint == rev.why
-    notes = [
-        w.content for w in server.gui._gui_handle_from_uuid.values() if hasattr(w, "content")
-    ]
-    assert any(rev.why in n and "zero width" in n for n in notes)  # said in the page
+    _, notes = rendered(app.limit_notes.content)  # said in the page, as text
+    assert app.limit_notes.visible and rev.why in notes and zero.why in notes
     # a value typed into a fixed slider's number field (or sent by a client) is refused
     before = app.link_poses()
     app.sliders["zero_width"].value = 50.0  # as a client's update: through on_update
@@ -292,7 +290,9 @@ def test_reversed_and_zero_width_limits_give_a_fixed_slider_that_says_why(server
         np.testing.assert_array_equal(pose, before[name])
     assert fk_accepts(urdf, {"zero_width": zero.home, "free": 10.0})
     app.set_values({"free": 10.0})
-    assert app.joint_text.value == f"-j zero_width={zero.home!r},free=10"  # reads back in fk
+    shown = {"zero_width": repr(zero.home), "free": "10"}  # "reversed" left out: fk refuses it
+    order = [s.joint for s in scene.sliders() if s.joint in shown]
+    assert app.joint_text.value == "-j " + ",".join(f"{n}={shown[n]}" for n in order)
 
 
 def test_limits_that_exclude_zero_start_at_the_pose_the_slider_shows(server, tmp_path):

@@ -60,6 +60,8 @@ def view(source, root, rad, package_dirs, joint_specs, port, host, open_browser)
     _check_port(host, port)
     src, kin = load(source, root, package_dirs)
     values = joint_values(kin, joint_specs)
+    if values:  # what fk refuses (limits, mimic followers driven outside theirs) too
+        kin.configuration(values, degrees=not rad)
     if rad:
         values = {n: kin.joint(n).to_user(v, True) for n, v in values.items()}
     first = [ViewerScene(src, kin, warn=warn)]

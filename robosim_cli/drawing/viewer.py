@@ -15,12 +15,12 @@ from __future__ import annotations
 import html
 import math
 import string
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..kinematics.layer import JointInfo, Kinematics
+from ..kinematics.layer import LIMIT_TOLERANCE, JointInfo, Kinematics
 from ..kinematics.sources import RobotSource
 from ..kinematics.transforms import pose_fields
 from ..numbers import num
@@ -65,16 +65,48 @@ def markdown_block(text: str) -> str:
 
 @dataclass(frozen=True)
 class Slider:
+    """A joint's slider: the values fk accepts for it, in fk's units."""
+
     joint: str
     unit: str  # "deg" or the length unit "m"
-    lower: float  # in `unit`
+    lower: float  # in `unit`: the joint's limits, narrowed by its mimic followers' own
     upper: float
-    home: float  # the value at q = 0 (clamped into the limits)
+    home: float  # where it starts: 0 clamped into [lower, upper]
+    why: str = ""  # why the range is narrower than the joint's limits, or why it is fixed
+    wraps: bool = False  # no limits: a value past ±180 deg is the same turn within them
+
+    @property
+    def fixed(self) -> bool:
+        """No value but `home` (reversed or zero-width limits, or followers that no
+        value keeps within theirs): the slider is disabled."""
+        return self.lower == self.upper
 
     @property
     def step(self) -> float:
         span = self.upper - self.lower
         return 0.1 if self.unit == "deg" else max(span / 1000, 1e-6)
+
+    def clamp(self, value: float) -> float:
+        """The value the robot is drawn at for `value`: a turn past ±180 deg of a
+        joint without limits wrapped (the same pose), anything else clamped into
+        [lower, upper] (a slider cannot leave it; an old value after a reload may)."""
+        if self.wraps and not -180.0 <= value <= 180.0:
+            value = (value + 180.0) % 360.0 - 180.0
+        return min(max(value, self.lower), self.upper)
+
+
+SNAP = 1e-12  # SI: a bound shown as the short number this close to it (fk allows 1e-9)
+
+
+def _short(j: JointInfo, si: float) -> float:
+    """A slider bound in user units as the shortest decimal within SNAP of `si`:
+    (30 deg - 10 deg) / -2 is -10, not -9.999999999999998."""
+    x = j.to_user(si)
+    for digits in range(1, 16):
+        short = float(f"{x:.{digits}g}")
+        if abs(j.from_user(short) - si) <= SNAP:
+            return short + 0.0
+    return x + 0.0
 
 
 class ViewerScene:
@@ -88,6 +120,8 @@ class ViewerScene:
         self.src, self.kin, self.sections, self.warn = src, kin, sections, warn
         self.visual = link_geometry(src, sections, warn)
         self._collision: list[LinkGeometry] | None = None
+        self._sliders: list[Slider] | None = None
+        self._info = {j.name: j for j in kin.joints}  # mimic joints too
 
     # -- what is drawn -----------------------------------------------------------------
 
@@ -146,30 +180,89 @@ class ViewerScene:
 
     def sliders(self) -> list[Slider]:
         """A slider per settable joint (mimic joints follow their drivers), degrees for
-        revolute and continuous joints, length units for prismatic ones."""
-        out = []
-        for j in self.kin.settable:
-            lower, upper = self._range(j)
-            home = min(max(0.0, lower), upper)
-            out.append(Slider(j.name, j.unit(True), lower, upper, home))
+        revolute and continuous joints, length units for prismatic ones, over exactly
+        the values fk accepts: the joint's limits, narrowed so that every mimic
+        follower stays within its own (fk refuses a pose that drives one outside)."""
+        if self._sliders is None:
+            self._sliders = [self._slider(j) for j in self.kin.settable]
+        return self._sliders
+
+    def _slider(self, j: JointInfo) -> Slider:
+        unit = j.unit(True)
+        problem = j.limits_problem
+        if problem == "reversed":  # fk refuses every value; without one the joint is at 0
+            why = f"{j.name} is fixed at 0 {unit}: {j.limits_text()}"
+            return Slider(j.name, unit, 0.0, 0.0, 0.0, why)
+        if j.lower is not None and j.upper is not None:
+            lo, hi = j.lower, j.upper
+        elif j.angular:
+            lo, hi = -math.pi, math.pi
+        else:
+            lo, hi = -UNBOUNDED_PRISMATIC, UNBOUNDED_PRISMATIC
+        own = (lo, hi)
+        why = ""
+        if problem == "zero width":
+            why = f"{j.name} is fixed: {j.limits_text()}"
+        for follower, (factor, offset) in self._followers(j.name).items():
+            f = self._info[follower]
+            if f.kind == "continuous" or f.lower is None or f.upper is None:
+                continue  # fk does not check these (see Kinematics.check_mimics)
+            if factor == 0.0:
+                a, b = (-math.inf, math.inf) if f.lower <= offset <= f.upper else (1.0, -1.0)
+            else:
+                a, b = sorted(((f.lower - offset) / factor, (f.upper - offset) / factor))
+            if a > lo or b < hi:
+                lo, hi = max(lo, a), min(hi, b)
+                flo, fhi = f.user_value(f.lower), f.user_value(f.upper)
+                why = (
+                    f"{j.name} is limited so that {follower} ({self.kin.mimic_text(follower)}) "
+                    f"stays within its limits [{flo:g}, {fhi:g}] {f.unit()}"
+                )
+                if hi < lo - LIMIT_TOLERANCE:  # fk refuses every pose
+                    home = min(max(0.0, own[0]), own[1])
+                    value = j.user_value(home)
+                    why = (
+                        f"{j.name} is fixed at {value:g} {unit}: no value keeps {follower} "
+                        f"({self.kin.mimic_text(follower)}) within its limits "
+                        f"[{flo:g}, {fhi:g}] {f.unit()}"
+                    )
+                    return Slider(j.name, unit, value, value, value, why)
+                hi = max(hi, lo)
+        # the joint's own limits exactly, a bound a follower sets as its short number
+        lower = j.user_value(lo) if lo == own[0] else _short(j, lo)
+        upper = j.user_value(hi) if hi == own[1] else _short(j, hi)
+        home = min(max(0.0, lower), upper)
+        wraps = j.angular and (lower, upper) == (-180.0, 180.0) and j.lower is None
+        return Slider(j.name, unit, lower, upper, home, why, wraps)
+
+    def _followers(self, driver: str) -> dict[str, tuple[float, float]]:
+        """Every joint that follows `driver`, through chains of mimics too, as SI
+        (factor, offset): follower = factor * driver + offset. A chain through a
+        continuous joint is left out (its angle wraps)."""
+        mimics = self.kin.mimics
+        out: dict[str, tuple[float, float]] = {}
+        frontier = [(driver, 1.0, 0.0)]
+        while frontier:
+            name, m0, c0 = frontier.pop()
+            for follower, (other, factor, offset) in mimics.items():
+                if other != name or follower in out or follower == driver:
+                    continue
+                out[follower] = (factor * m0, factor * c0 + offset)
+                if self._info[follower].kind != "continuous":
+                    frontier.append((follower, *out[follower]))
         return out
 
-    @staticmethod
-    def _range(j: JointInfo) -> tuple[float, float]:
-        if j.lower is not None and j.upper is not None and j.lower < j.upper:
-            return j.to_user(j.lower), j.to_user(j.upper)
-        if j.angular:
-            return -180.0, 180.0
-        return -UNBOUNDED_PRISMATIC, UNBOUNDED_PRISMATIC
-
-    def configuration(self, values: dict[str, float]) -> np.ndarray:
-        """q at slider values (user units); values outside a joint's range are clamped
-        (a slider cannot leave it; an old value after a reload may)."""
-        ranges = {s.joint: (s.lower, s.upper) for s in self.sliders()}
-        clamped = {
-            n: min(max(v, ranges[n][0]), ranges[n][1]) for n, v in values.items() if n in ranges
+    def pose_values(self, values: Mapping[str, float]) -> dict[str, float]:
+        """Every slider's value the robot is drawn at, in joint order: the value
+        given (clamped into the slider's range, see `Slider.clamp`) or its home."""
+        return {
+            s.joint: s.clamp(values[s.joint]) if s.joint in values else s.home
+            for s in self.sliders()
         }
-        return self.kin.configuration(clamped, degrees=True, limits=False)
+
+    def configuration(self, values: Mapping[str, float]) -> np.ndarray:
+        """q at slider values (user units), the others at home (see `pose_values`)."""
+        return self.kin.configuration(self.pose_values(values), degrees=True, limits=False)
 
     def poses(
         self, values: dict[str, float], sel: Selection | None = None
@@ -178,14 +271,23 @@ class ViewerScene:
         return link_poses(self.kin, self.configuration(values), sel or self.selection())
 
     def random_values(self, rng: np.random.Generator) -> dict[str, float]:
+        """A pose fk accepts, drawn uniformly within every slider's range."""
         return {s.joint: float(rng.uniform(s.lower, s.upper)) for s in self.sliders()}
 
-    @staticmethod
-    def joint_text(values: dict[str, float]) -> str:
-        """The pose as fk and export take it: -j a=10,b=0.2 (shortest exact numbers)."""
-        if not values:
+    def joint_text(self, values: Mapping[str, float]) -> str:
+        """The drawn pose as fk and export take it: -j a=10,b=0.2 (shortest exact
+        numbers, joint order): the values given, clamped as drawn, and the homes
+        that are not 0 (fk's default); a fixed joint at 0 is left out (fk refuses
+        any value for one with reversed limits)."""
+        drawn = self.pose_values(values)
+        shown = {
+            s.joint: drawn[s.joint]
+            for s in self.sliders()
+            if (s.joint in values or s.home != 0) and not (s.fixed and s.home == 0)
+        }
+        if not shown:
             return ""
-        return "-j " + ",".join(f"{name}={num(v)}" for name, v in values.items())
+        return "-j " + ",".join(f"{name}={num(v)}" for name, v in shown.items())
 
     # -- a link's panel ----------------------------------------------------------------
 

@@ -16,7 +16,7 @@ import viser
 
 from ..errors import RobosimError, format_diagnostic
 from ..kinematics.transforms import quaternions
-from .viewer import ViewerScene, markdown_block
+from .viewer import ViewerScene, markdown_block, markdown_text
 
 HIGHLIGHT = (255, 220, 40)
 AXES_FRACTION = 0.05  # link-frame axes, as a fraction of the robot's size
@@ -103,10 +103,21 @@ class ViewerApp:
         self.sliders = {}
         with joints:
             for s in self.scene.sliders():
-                value = self.values.get(s.joint, s.home)
-                slider = gui.add_slider(f"{s.joint} ({s.unit})", s.lower, s.upper, s.step, value)
+                value = s.clamp(self.values.get(s.joint, s.home))
+                slider = gui.add_slider(
+                    f"{s.joint} ({s.unit})",
+                    s.lower,
+                    s.upper,
+                    s.step,
+                    value,
+                    disabled=s.fixed,  # no value but this one is within the limits
+                    hint=s.why or None,
+                )
                 slider.on_update(self._moved(s.joint, slider))
                 self.sliders[s.joint] = slider
+            # why a slider is fixed, or stops short of the joint's limits
+            notes = [f"- {markdown_text(s.why)}" for s in self.scene.sliders() if s.why]
+            self.limit_notes = gui.add_markdown("\n".join(notes), visible=bool(notes))
             home = gui.add_button("Home pose")
             home.on_click(lambda _: self._home())
             rand = gui.add_button("Random pose")
@@ -200,19 +211,25 @@ class ViewerApp:
     def _set(self, joint: str, value: float) -> None:
         if self._quiet:  # set_values moves the sliders itself: one update, not one each
             return
-        with self.lock:
-            self.values[joint] = float(value)
-            self._update()
+        self.set_values({joint: value})
 
     def set_values(self, values: dict[str, float]) -> None:
-        """Move sliders (as a user would) and the robot with them."""
+        """Move sliders (as a user would) and the robot with them. A value outside a
+        slider's range (typed into a fixed slider's number field, or sent by a
+        client) is clamped, and the slider shows the value drawn."""
         with self.lock:
+            assert self.scene is not None
+            ranges = {s.joint: s for s in self.scene.sliders()}
             self._quiet = True
             try:
                 for name, value in values.items():
-                    self.values[name] = float(value)
-                    if name in self.sliders:
-                        self.sliders[name].value = float(value)  # type: ignore[misc]
+                    if name not in ranges:
+                        continue
+                    drawn = ranges[name].clamp(float(value))
+                    self.values[name] = drawn
+                    slider = self.sliders.get(name)
+                    if slider is not None and slider.value != drawn:
+                        slider.value = drawn  # type: ignore[misc]
             finally:
                 self._quiet = False
             self._update()
@@ -295,9 +312,7 @@ class ViewerApp:
                 frame = self.frames[name]
                 frame.wxyz = (w, x, y, z)
                 frame.position = matrices[k, :3, 3]
-        order = [s.joint for s in self.scene.sliders()]  # the -j string in joint order
-        ordered = {n: self.values[n] for n in order if n in self.values}
-        self.joint_text.value = self.scene.joint_text(ordered)  # type: ignore[misc]
+        self.joint_text.value = self.scene.joint_text(self.values)  # type: ignore[misc]
         if self.selected is not None:
             self.panel.content = self.scene.link_panel(self.selected, self.values)
         else:
