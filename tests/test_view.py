@@ -468,36 +468,93 @@ def test_the_server_stops_cleanly_on_ctrl_c(tmp_path):
             proc.kill()
 
 
-def test_the_watcher_reloads_on_an_include_and_ends_in_the_last_state(server, tmp_path):
+@pytest.fixture
+def watching(server):
+    """watching(source) -> the page of source, reloaded by the command's own loader
+    and watcher (Reloader, _watch) in a thread stopped at teardown."""
     import threading
 
-    from robosim_cli.cli.view import _inputs, _watch
+    from robosim_cli.cli.view import Reloader, _watch
     from robosim_cli.drawing.viewer_app import ViewerApp
 
+    stop = threading.Event()
+    threads = []
+
+    def _start(source: Path):
+        loader = Reloader(scene_of(str(source)), str(source), None, ())
+        app = ViewerApp(server, loader, {}, lambda text: None)
+        thread = threading.Thread(target=_watch, args=(app, lambda: loader.watched, stop))
+        thread.start()
+        threads.append(thread)
+        time.sleep(0.5)  # the watch started (no event is lost: all are waited for below)
+        return app, loader
+
+    yield _start
+    stop.set()
+    for thread in threads:
+        thread.join(timeout=5)
+
+
+def until(condition, what: str, timeout: float = 15.0) -> None:
+    deadline = time.monotonic() + timeout
+    while not condition():
+        assert time.monotonic() < deadline, f"not within {timeout} s: {what}"
+        time.sleep(0.05)
+
+
+def test_the_watcher_reloads_on_an_include_and_ends_in_the_last_state(watching, tmp_path):
     lib = tmp_path / "lib.lsp"
     lib.write_text("(arm (parents (base)) (a-kind-of (box0)) (width 1) (length 1) (height 1))\n")
     main = tmp_path / "main.lsp"
     main.write_text('(include "lib.lsp")\n(base (children (arm)) (a-kind-of (marker)))\n')
-    app = ViewerApp(server, lambda: scene_of(str(main)), {}, lambda text: None)
-    stop = threading.Event()
-    watched = _inputs(app.scene.src)
-    assert lib.resolve() in watched
-    thread = threading.Thread(target=_watch, args=(app, lambda: watched, stop), daemon=True)
-    thread.start()
-    try:
-        time.sleep(0.5)
-        for width in (2, 3, 4, 5, 6):  # quick edits: the page ends in the last one
-            lib.write_text(lib.read_text().replace(f"(width {width - 1})", f"(width {width})"))
-            time.sleep(0.01)
-        deadline = time.monotonic() + 10
+    app, loader = watching(main)
+    assert lib.resolve() in loader.watched.files
+    for width in (2, 3, 4, 5, 6):  # quick edits: the page ends in the last one
+        lib.write_text(lib.read_text().replace(f"(width {width - 1})", f"(width {width})"))
+        time.sleep(0.01)
 
-        def width_now() -> float:
-            (box,) = app.scene.src.compiled.robot.link("arm").primitives
-            return abs(box.corner2[0] - box.corner1[0])
+    def width_now() -> float:
+        (box,) = app.scene.src.compiled.robot.link("arm").primitives
+        return abs(box.corner2[0] - box.corner1[0])
 
-        while width_now() != 6 and time.monotonic() < deadline:
-            time.sleep(0.05)
-        assert width_now() == 6
-    finally:
-        stop.set()
-        thread.join(timeout=5)
+    until(lambda: width_now() == 6, "the last width")
+
+
+def test_an_include_that_does_not_exist_yet_loads_once_it_is_written(watching, tmp_path):
+    main = tmp_path / "main.lsp"
+    main.write_text("(base (a-kind-of (marker)))\n")
+    app, loader = watching(main)
+    main.write_text('(include "lib3.lsp")\n(base (children (arm)) (a-kind-of (marker)))\n')
+    until(lambda: "lib3.lsp" in app.error.content, "the error naming lib3.lsp")
+    assert "arm" not in app.scene.link_names()  # the last good robot stays
+    lib3 = tmp_path / "lib3.lsp"
+    lib3.write_text("(arm (parents (base)) (a-kind-of (box0)) (width 1) (length 1) (height 1))\n")
+    until(lambda: "arm" in app.scene.link_names(), "the robot with lib3.lsp's arm")
+    assert app.error.content == ""
+    assert lib3.resolve() in loader.watched.files and not loader.watched.folders
+
+
+def test_a_urdf_mesh_deleted_then_restored_is_drawn_again(watching, tmp_path):
+    import trimesh
+
+    mesh = tmp_path / "meshes" / "part.stl"
+    mesh.parent.mkdir()
+    trimesh.creation.box((0.1, 0.2, 0.3)).export(mesh)
+    data = mesh.read_bytes()
+    urdf = tmp_path / "r.urdf"
+    urdf.write_text(
+        '<robot name="r"><link name="base"><visual><geometry>'
+        '<mesh filename="meshes/part.stl"/></geometry></visual></link></robot>\n'
+    )
+    app, loader = watching(urdf)
+
+    def drawn() -> int:
+        return sum(len(v.vertices) for g in app.scene.geometry() for v in g.visuals)
+
+    assert drawn() == 8 and mesh.resolve() in loader.watched.files
+    first = app.scene
+    mesh.unlink()
+    until(lambda: app.scene is not first and drawn() == 0, "the robot without its mesh")
+    assert mesh.resolve() in loader.watched.files  # where it would be found
+    mesh.write_bytes(data)
+    until(lambda: drawn() == 8, "the restored mesh drawn")

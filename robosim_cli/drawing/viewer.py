@@ -17,6 +17,7 @@ import math
 import string
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -132,6 +133,27 @@ class ViewerScene:
         if self._collision is None:
             self._collision = link_geometry(self.src, self.sections, self.warn, collision=True)
         return self._collision
+
+    def missing_files(self) -> list[Path]:
+        """Where each mesh left out as missing would be found (a URDF's relative,
+        absolute and file:// names; package:// names in every folder searched), so
+        that the page reloads when one appears."""
+        from ..kinematics.sources import file_uri_path
+
+        geometry = [*self.visual, *(self._collision or [])]
+        out: list[Path] = []
+        for filename in dict.fromkeys(m.filename for g in geometry for m in g.missing):
+            if filename.startswith("package://"):
+                rest = filename.split("://", 1)[1].lstrip("/")
+                inner = rest.partition("/")[2]
+                for d in (*self.src.user_package_dirs, *self.src.package_dirs):
+                    out += [d / rest, d / inner] if inner else [d / rest]
+            elif filename.startswith("file://"):
+                if (absolute := file_uri_path(filename)) is not None:
+                    out.append(absolute)
+            elif filename:
+                out.append(self.src.base_dir / filename)  # an absolute one stays as it is
+        return out
 
     def link_names(self) -> list[str]:
         return self.kin.link_names()
