@@ -418,6 +418,81 @@ def test_a_port_in_use_names_the_option():
     assert "--port" in result.stderr and str(port) in result.stderr
 
 
+def test_a_port_taken_after_the_check_is_refused_not_moved():
+    """viser moves on to the next free port when its own is taken; the banner
+    would then name the wrong one: the port the server bound is checked."""
+    from robosim_cli.cli.view import _server
+    from robosim_cli.errors import InputError
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen()
+        port = s.getsockname()[1]
+        with pytest.raises(InputError) as caught:
+            _server("127.0.0.1", port)  # as if the port was taken since _check_port
+    assert "--port" in caught.value.message and str(port) in caught.value.message
+
+
+@pytest.mark.parametrize(
+    "host, code",
+    [("", 2), (" ", 2), ("nosuchhost.invalid", 1), ("999.1.1.1", 1), ("127.0.0.1:80", 1)],
+)
+def test_a_bad_host_names_the_option_not_the_port(host, code):
+    result = run_cli("view", ROBOTS / "paper_robot.lsp", "--host", host, "--port", free_port())
+    assert_exit(result, code)
+    assert "--host" in result.stderr and "in use" not in result.stderr
+    if ":80" in host:
+        assert "the port goes in --port" in result.stderr
+
+
+def ipv6_port() -> int:
+    with socket.socket(socket.AF_INET6) as s:
+        s.bind(("::1", 0))
+        return s.getsockname()[1]
+
+
+def test_an_ipv6_host_is_served_and_its_port_checked(monkeypatch):
+    import urllib.request
+
+    import robosim_cli.cli.view as view_module
+
+    port = ipv6_port()
+    answers = []
+
+    def fetch_then_ctrl_c() -> None:  # in place of waiting for Ctrl+C
+        with urllib.request.urlopen(f"http://[::1]:{port}/", timeout=10) as page:
+            answers.append(page.status)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(view_module, "_wait_for_ctrl_c", fetch_then_ctrl_c)
+    result = run_cli("view", ROBOTS / "paper_robot.lsp", "--host", "::1", "--port", port)
+    assert_exit(result, 0)
+    assert f"paper_robot at http://[::1]:{port} (Ctrl+C to stop)" in result.stderr
+    assert answers == [200]
+    with socket.socket(socket.AF_INET6) as s:
+        s.bind(("::1", port))
+        s.listen()
+        taken = run_cli("view", ROBOTS / "paper_robot.lsp", "--host", "::1", "--port", port)
+    assert_exit(taken, 1)
+    assert "in use" in taken.stderr and "--port" in taken.stderr
+
+
+def test_every_interface_gives_a_local_url_and_a_note():
+    from robosim_cli.cli.view import _addresses, _url
+
+    # (addresses resolved only: nothing listens here)
+    assert _url("0.0.0.0", _addresses("0.0.0.0", 8080), 8080) == ("http://127.0.0.1:8080", True)
+    assert _url("::", _addresses("::", 8080), 8080) == ("http://[::1]:8080", True)
+    assert _url("127.0.0.1", _addresses("127.0.0.1", 8080), 8080) == (
+        "http://127.0.0.1:8080",
+        False,
+    )
+    assert _url("localhost", _addresses("localhost", 8080), 8080) == (
+        "http://localhost:8080",
+        False,
+    )
+
+
 def test_an_unknown_source_is_bad_input():
     result = run_cli("view", "no_such_robot_xyz", "--port", free_port())
     assert_exit(result, 1)
@@ -428,6 +503,7 @@ def test_the_server_stops_cleanly_on_ctrl_c(tmp_path):
     import signal
     import subprocess
     import sys
+    import threading
     import urllib.request
 
     port = free_port()
@@ -445,23 +521,19 @@ def test_the_server_stops_cleanly_on_ctrl_c(tmp_path):
         stdout=subprocess.PIPE,
         text=True,
     )
+    lines: list[str] = []  # stderr, read as it comes (the banner follows the page's build)
+    reader = threading.Thread(target=lambda: lines.extend(proc.stderr), daemon=True)
+    reader.start()
     try:
-        deadline = time.monotonic() + 30
-        while True:
-            try:
-                urllib.request.urlopen(f"http://127.0.0.1:{port}", timeout=1).read()
-                break
-            except OSError:
-                assert time.monotonic() < deadline, "the server never answered"
-                assert proc.poll() is None, proc.stderr.read()
-                time.sleep(0.2)
+        banner = f"robosim view: paper_robot at http://127.0.0.1:{port} (Ctrl+C to stop)\n"
+        until(lambda: banner in lines or proc.poll() is not None, "the banner", timeout=30)
+        assert lines == [banner], lines
+        urllib.request.urlopen(f"http://127.0.0.1:{port}", timeout=5).read()  # the page
         proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=15) == 0
-        err, out = proc.stderr.read(), proc.stdout.read()
-        assert err.splitlines() == [
-            f"robosim view: paper_robot at http://127.0.0.1:{port} (Ctrl+C to stop)",
-            "robosim view: stopped",
-        ]
+        reader.join(timeout=5)
+        out = proc.stdout.read()
+        assert lines == [banner, "robosim view: stopped\n"]
         assert out == ""  # no viser banner, no "(viser) Server stopped"
     finally:
         if proc.poll() is None:

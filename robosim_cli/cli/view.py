@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import errno
+import ipaddress
 import socket
 import threading
 import time
@@ -36,7 +38,8 @@ Examples:
     "--host",
     default="127.0.0.1",
     show_default=True,
-    help="Address to listen on (0.0.0.0: every interface; mind who can reach it).",
+    help="Address or host name to listen on (IPv4 or IPv6: ::1); 0.0.0.0 or :: listen on "
+    "every interface, where other machines reach the page (it has no login).",
 )
 @click.option("--open", "open_browser", is_flag=True, help="Open the page in the default browser.")
 def view(source, root, rad, package_dirs, joint_specs, port, host, open_browser):
@@ -59,7 +62,8 @@ def view(source, root, rad, package_dirs, joint_specs, port, host, open_browser)
     from ..drawing.viewer import ViewerScene
     from ..drawing.viewer_app import ViewerApp
 
-    _check_port(host, port)
+    addresses = _addresses(host, port)
+    _check_port(host, port, addresses)
     src, kin = load(source, root, package_dirs)
     values = joint_values(kin, joint_specs)
     if values:  # what fk refuses (limits, mimic followers driven outside theirs) too
@@ -71,16 +75,20 @@ def view(source, root, rad, package_dirs, joint_specs, port, host, open_browser)
     stop = threading.Event()
     try:  # Ctrl+C at any moment from here on stops cleanly
         app = ViewerApp(server, loader, values, lambda text: click.echo(text, err=True))
-        url = f"http://{'127.0.0.1' if host in ('0.0.0.0', '') else host}:{port}"
+        url, everywhere = _url(host, addresses, port)
         click.echo(f"robosim view: {src.name} at {url} (Ctrl+C to stop)", err=True)
+        if everywhere:
+            note(
+                f"--host {host} listens on every interface: the page (it has no login) is "
+                "reachable from other machines at this machine's addresses"
+            )
         if open_browser:
             webbrowser.open(url)
         thread = threading.Thread(
             target=_watch, args=(app, lambda: loader.watched, stop), daemon=True
         )
         thread.start()
-        while True:
-            time.sleep(0.2)
+        _wait_for_ctrl_c()
     except KeyboardInterrupt:
         click.echo("robosim view: stopped", err=True)
     finally:
@@ -88,16 +96,78 @@ def view(source, root, rad, package_dirs, joint_specs, port, host, open_browser)
         server.stop()
 
 
-def _check_port(host: str, port: int) -> None:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
-        # as the server will: a port left in TIME-WAIT by a last run is free
-        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-        try:
-            probe.bind((host, port))
-        except OSError as exc:
-            raise InputError(
-                f"port {port} on {host} is in use (or not allowed); choose another with --port"
-            ) from exc
+def _wait_for_ctrl_c() -> None:
+    while True:
+        time.sleep(0.2)
+
+
+def _addresses(host: str, port: int) -> list[tuple]:
+    """The socket addresses the server will bind for --host (as asyncio's server
+    does: every address the name resolves to, IPv4 and IPv6)."""
+    if not host.strip():
+        # asyncio's server would take "" as every interface, silently
+        raise click.BadParameter(
+            f"{host!r} is not an address: give one (127.0.0.1, ::1; 0.0.0.0 for every "
+            "interface, if you mean that)",
+            param_hint="'--host'",
+        )
+    try:
+        found = socket.getaddrinfo(host, port, 0, socket.SOCK_STREAM, 0, socket.AI_PASSIVE)
+    except (socket.gaierror, UnicodeError) as exc:
+        why = exc.strerror if isinstance(exc, socket.gaierror) else "not a host name"
+        hint = "; the port goes in --port" if ":" in host and host.count(":") == 1 else ""
+        raise InputError(
+            f"--host {host!r} is not an address or a name of a host ({why}){hint}"
+        ) from exc
+    return list(dict.fromkeys((family, address) for family, _, _, _, address in found))
+
+
+def _check_port(host: str, port: int, addresses: list[tuple]) -> None:
+    """Bind each address as the server will (IPv6 ones alone, as asyncio does), so
+    that a port in use is an error naming --port before anything is loaded."""
+    for family, address in addresses:
+        with socket.socket(family, socket.SOCK_STREAM) as probe:
+            # as the server will: a port left in TIME-WAIT by a last run is free
+            probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+            if family == socket.AF_INET6:
+                probe.setsockopt(socket.IPPROTO_IPV6, socket.IPV6_V6ONLY, 1)
+            try:
+                probe.bind(address)
+            except OSError as exc:
+                raise InputError(_bind_problem(host, port, address[0], exc)) from exc
+
+
+def _bind_problem(host: str, port: int, address: str, exc: OSError) -> str:
+    if exc.errno == errno.EADDRINUSE:
+        return f"port {port} on {address} is in use; choose another with --port"
+    if exc.errno == errno.EACCES:
+        return (
+            f"port {port} on {address} is not allowed (below 1024: root only); "
+            "choose another with --port"
+        )
+    if exc.errno == errno.EADDRNOTAVAIL:
+        return f"--host {host}: {address} is not an address of this machine"
+    return f"cannot listen on {address} port {port} ({exc.strerror}); check --host and --port"
+
+
+def _url(host: str, addresses: list[tuple], port: int) -> tuple[str, bool]:
+    """The page's URL as this machine opens it, and whether --host listens on
+    every interface (0.0.0.0, ::): then the URL is the loopback one."""
+    shown = host
+    everywhere = False
+    for family, address in addresses:
+        ip = ipaddress.ip_address(address[0].split("%")[0])
+        if ip.is_unspecified:
+            everywhere = True
+            shown = "127.0.0.1" if family == socket.AF_INET else "::1"
+            break
+    try:
+        literal = ipaddress.ip_address(shown.split("%")[0])
+    except ValueError:
+        literal = None  # a host name
+    if literal is not None and literal.version == 6:
+        shown = f"[{shown}]"
+    return f"http://{shown}:{port}", everywhere
 
 
 def _server(host: str, port: int):
@@ -106,9 +176,17 @@ def _server(host: str, port: int):
 
     rich.get_console().quiet = True  # robosim says where the page is, once
     try:
-        return viser.ViserServer(host=host, port=port, verbose=False)
+        server = viser.ViserServer(host=host, port=port, verbose=False)
     except OSError as exc:
         raise InputError(f"cannot serve on {host}:{port} ({exc.strerror}); try --port") from exc
+    bound = server.get_port()
+    if bound != port:  # taken since the check: viser moves on to the next free port
+        server.stop()
+        raise InputError(
+            f"port {port} on {host} was taken while robosim view started (the next free "
+            f"one is {bound}); choose another with --port"
+        )
+    return server
 
 
 # Files whose change may make a failed load succeed: programs, URDFs, meshes.
