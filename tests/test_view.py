@@ -477,6 +477,32 @@ def test_an_ipv6_host_is_served_and_its_port_checked(monkeypatch):
     assert "in use" in taken.stderr and "--port" in taken.stderr
 
 
+@pytest.mark.parametrize("opens", [True, False])
+def test_open_says_when_no_browser_could_be_opened(monkeypatch, opens):
+    import webbrowser
+
+    import robosim_cli.cli.view as view_module
+
+    asked = []
+
+    def browser(url: str) -> bool:
+        asked.append(url)
+        return opens  # False: webbrowser found no browser (a server, an SSH session)
+
+    def ctrl_c() -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(webbrowser, "open", browser)
+    monkeypatch.setattr(view_module, "_wait_for_ctrl_c", ctrl_c)
+    port = free_port()
+    result = run_cli("view", ROBOTS / "paper_robot.lsp", "--port", port, "--open")
+    assert_exit(result, 0)
+    url = f"http://127.0.0.1:{port}"
+    assert asked == [url]
+    told = f"no browser could be opened here; open {url} by hand"
+    assert (told in result.stderr) is not opens
+
+
 def test_every_interface_gives_a_local_url_and_a_note():
     from robosim_cli.cli.view import _addresses, _url
 

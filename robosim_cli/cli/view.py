@@ -83,7 +83,7 @@ def view(source, root, rad, package_dirs, joint_specs, port, host, open_browser)
                 "reachable from other machines at this machine's addresses"
             )
         if open_browser:
-            webbrowser.open(url)
+            _open(url)
         thread = threading.Thread(
             target=_watch, args=(app, lambda: loader.watched, stop), daemon=True
         )
@@ -94,6 +94,16 @@ def view(source, root, rad, package_dirs, joint_specs, port, host, open_browser)
     finally:
         stop.set()
         server.stop()
+
+
+def _open(url: str) -> None:
+    """The page in the default browser; a note when there is none to open."""
+    try:
+        opened = webbrowser.open(url)
+    except webbrowser.Error:
+        opened = False
+    if not opened:
+        note(f"--open: no browser could be opened here; open {url} by hand")
 
 
 def _wait_for_ctrl_c() -> None:
