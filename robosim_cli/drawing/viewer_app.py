@@ -112,6 +112,7 @@ class ViewerApp:
                     value,
                     disabled=s.fixed,  # no value but this one is within the limits
                     hint=s.why or None,
+                    marks=((s.home, "fixed"),) if s.fixed else None,  # one mark, not two
                 )
                 slider.on_update(self._moved(s.joint, slider))
                 self.sliders[s.joint] = slider
