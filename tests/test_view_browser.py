@@ -440,6 +440,51 @@ def test_picking_a_link_shows_its_slots_as_show_prints_them(serve, page, tmp_pat
         assert image.size == (VIEWPORT["width"], VIEWPORT["height"])
 
 
+# A link named as HTML that runs script, a slot value and program lines likewise.
+HOSTILE_LINK = "<iframe srcdoc='<script>parent.document.title=`PWNED`</script>'></iframe>"
+HOSTILE_IMAGE = "<img src=x onerror='document.title=`PWNED`'>"
+HOSTILE_PROGRAM = f"""(base (a-kind-of (marker)) (children ("{HOSTILE_LINK}")))
+("{HOSTILE_LINK}" (parents (base)) (a-kind-of (box0))
+  (width 1) (length 1) (height 1) (note "{HOSTILE_IMAGE}"))
+"""
+
+
+def no_injected_html(page) -> None:
+    assert page.locator("iframe").count() == 0
+    assert page.locator('img[src="x"]').count() == 0
+    assert page.locator("script", has_text="PWNED").count() == 0
+    assert "PWNED" not in page.title()
+
+
+def test_names_values_and_source_lines_are_shown_as_text_never_run(serve, page, tmp_path):
+    program = tmp_path / "hostile.lsp"
+    program.write_text(HOSTILE_PROGRAM, encoding="utf-8")
+    show = robosim("show", str(program), HOSTILE_LINK)
+    viewer = serve(program)
+    viewer.wait_until_served()
+    page.goto(viewer.url + PAGE_OPTIONS)
+    page.get_by_role("button", name="Home pose").wait_for()
+    # the slider's label and the dropdown's option: the name as text
+    row(page, f"{HOSTILE_LINK} (deg)").wait_for()
+    row(page, "Link").get_by_role("combobox").click()
+    page.get_by_role("option", name=HOSTILE_LINK, exact=True).click()
+    table = page.locator("pre").filter(has_text="note")
+    table.wait_for()
+    assert table.inner_text().strip("\n").splitlines() == show.stdout.strip("\n").splitlines()
+    no_injected_html(page)
+    page.locator("strong").get_by_text(HOSTILE_LINK, exact=True).wait_for()  # the panel's title
+
+    # A line of backticks, then an HTML line: the diagnostics quote both.
+    program.write_text(HOSTILE_PROGRAM + f"```\n{HOSTILE_IMAGE}\n", encoding="utf-8")
+    check = robosim("check", str(program), code=1)
+    diagnostics = check.stderr.strip("\n").splitlines()[:-1]  # less the "N errors" line
+    assert "  ```" in diagnostics and f"  {HOSTILE_IMAGE}" in diagnostics
+    message = page.locator("pre").filter(has_text="expected an object definition")
+    message.wait_for(timeout=5_000)
+    assert message.inner_text().strip("\n").splitlines() == diagnostics
+    no_injected_html(page)
+
+
 def expect_value(field, wanted, timeout: float = 5.0) -> None:
     """Wait until an input's value is `wanted` (a string, or a test of the string)."""
     test = wanted if callable(wanted) else (lambda text: text == wanted)
