@@ -84,6 +84,34 @@ def _geometry(model, geom, urdf: Path):
     return out
 
 
+def _mimic_pose_problems(original: Path, compiled: Path, rng) -> list[str]:
+    """Link poses with the mimics followed (Pinocchio's mimic=True): a mimic that
+    follows another driver than the original's moves its links elsewhere."""
+    m1 = pin.buildModelFromUrdf(str(original), mimic=True)
+    m2 = pin.buildModelFromUrdf(str(compiled), mimic=True)
+    d1, d2 = m1.createData(), m2.createData()
+    drivers = [n for n in list(m1.names)[1:] if m1.joints[m1.getJointId(n)].nq > 0]
+    links = {f.name for f in m1.frames if f.type == pin.FrameType.BODY}
+    for _ in range(10):
+        values = {}
+        for name in drivers:
+            j = m1.joints[m1.getJointId(name)]
+            lo, hi = m1.lowerPositionLimit[j.idx_q], m1.upperPositionLimit[j.idx_q]
+            if j.nq == 2 or not (np.isfinite(lo) and np.isfinite(hi)) or hi <= lo:
+                lo, hi = -math.pi, math.pi
+            values[name] = float(rng.uniform(lo, hi))
+        pin.framesForwardKinematics(m1, d1, _configuration(m1, values))
+        pin.framesForwardKinematics(m2, d2, _configuration(m2, values))
+        for link in links:
+            p1 = d1.oMf[m1.getFrameId(link, pin.FrameType.BODY)].homogeneous
+            p2 = d2.oMf[m2.getFrameId(link, pin.FrameType.BODY)].homogeneous
+            if not np.allclose(p1, p2, rtol=0, atol=1e-9):
+                return [
+                    f"link {link} with mimics followed: pose differs by {np.abs(p1 - p2).max():g}"
+                ]
+    return []
+
+
 def roundtrip_problems(original: Path, compiled: Path, seed: int = 0) -> list[str]:
     """What differs between two URDFs as Pinocchio loads them ([] when equivalent)."""
     (m1, g1), (m2, g2) = _models(original), _models(compiled)
@@ -140,6 +168,7 @@ def roundtrip_problems(original: Path, compiled: Path, seed: int = 0) -> list[st
             if not np.allclose(p1, p2, rtol=0, atol=1e-9):
                 problems.append(f"link {link}: pose differs by {np.abs(p1 - p2).max():g}")
                 break
+    problems += _mimic_pose_problems(original, compiled, rng)
     for kind in g1:
         a, b = _geometry(m1, g1[kind], original), _geometry(m2, g2[kind], compiled)
         if a.keys() != b.keys():
@@ -358,3 +387,43 @@ def test_repeated_legs_are_factored_into_frames(tmp_path):
     factored, flat = (tmp_path / "f.lsp").read_text(), (tmp_path / "flat.lsp").read_text()
     assert "a-kind-of" in factored and "a-kind-of" not in flat
     assert len(factored) < len(flat)
+
+
+# -- regressions of the review ---------------------------------------------------
+
+
+def _write(tmp_path: Path, name: str, text: str) -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+_SWAP = """<?xml version="1.0"?>
+<robot name="swap">
+  <link name="base"/>
+  <link name="A"/>
+  <link name="B"/>
+  <link name="C"/>
+  <joint name="B" type="revolute"><parent link="base"/><child link="A"/><axis xyz="0 0 1"/>
+    <origin xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="A" type="revolute"><parent link="A"/><child link="B"/><axis xyz="0 1 0"/>
+    <origin xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="jc" type="revolute"><parent link="B"/><child link="C"/><axis xyz="1 0 0"/>
+    <origin xyz="0 0 1"/><limit lower="-2" upper="2" effort="1" velocity="1"/>
+    <mimic joint="B" multiplier="2" offset="0"/></joint>
+</robot>
+"""
+
+
+def test_a_mimic_follows_its_driver_when_joint_and_link_names_cross(tmp_path):
+    # joint B moves link A and joint A moves link B: <mimic joint="B"> must stay B
+    original = _write(tmp_path, "swap.urdf", _SWAP)
+    program = tmp_path / "out" / "swap.lsp"
+    _import(CliRunner(), str(original), program)
+    compiled = _compile(program)
+    import xml.etree.ElementTree as ET
+
+    mimics = [j.find("mimic") for j in ET.parse(compiled).getroot().findall("joint")]
+    assert [m.get("joint") for m in mimics if m is not None] == ["B"]
+    assert _mimic_pose_problems(original, compiled, np.random.default_rng(1)) == []
+    assert roundtrip_problems(original, compiled) == []

@@ -81,10 +81,15 @@ def build_robot(
     if root is None:  # with --root, the objects outside the chosen subtree are left out on purpose
         _warn_unlinked(objects, set(tree.order), reader)
     # Mimics name other joints of the tree, so they are read once all joints are known.
+    # OTHER is an object name first (objects are unique), else a joint name: with
+    # joint B moving object A and joint A moving object B, (mimic A) follows joint B.
     movable = {}
     for j in joints:
-        if j.movable:  # by object name, and by joint name where it differs
-            movable[j.child] = movable[j.name] = (j.name, j.type, j.child)
+        if j.movable:
+            movable[j.name] = (j.name, j.type, j.child)
+    for j in joints:
+        if j.movable:
+            movable[j.child] = (j.name, j.type, j.child)
     for k, j in enumerate(joints):
         if j.child != tree.root and reader.has(j.child, "mimic"):
             joints[k] = replace(j, mimic=mimic(j.child, reader, movable))

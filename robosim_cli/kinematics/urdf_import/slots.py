@@ -172,6 +172,11 @@ def joint_slots(j: Joint, joints_by_name: dict[str, Joint]) -> dict[str, str]:
         slots["effort"] = num(lim.get("effort", 0.0))
     if j.mimic is not None:
         other, factor, offset = j.mimic
+        driver = joints_by_name.get(other)
+        # the driver's object name: the compiler resolves an object name before a
+        # joint name, and object names are unique (joint B may move object A)
+        if driver is not None:
+            other = driver.child
         if j.type in ("revolute", "continuous"):
             off = degrees_text(offset) if offset else "0"
         else:
