@@ -333,6 +333,20 @@ def _urdf(tmp_path: Path, body: str) -> Path:
             "joint 'p' is a planar joint",
         ),
         ('<link name="a"/>\n<link name="b"/>\n', None, "several root links: a, b"),
+        (  # an island hanging in a cycle c <-> d: at the first of its links
+            '<link name="a"/>\n<link name="b"/>\n<link name="c"/>\n<link name="d"/>\n'
+            '<joint name="j1" type="fixed"><parent link="a"/><child link="b"/></joint>\n'
+            '<joint name="j2" type="fixed"><parent link="c"/><child link="d"/></joint>\n'
+            '<joint name="j3" type="fixed"><parent link="d"/><child link="c"/></joint>\n',
+            5,
+            "links 'c', 'd' are not reached from the root link 'a': their joints form a cycle",
+        ),
+        (  # a joint whose parent is its child: at the joint
+            '<link name="a"/>\n<link name="b"/>\n'
+            '<joint name="j1" type="fixed"><parent link="a"/><child link="a"/></joint>\n',
+            5,
+            "joint 'j1' has link 'a' as both parent and child",
+        ),
         (
             '<link name="a">\n<visual><geometry><mesh filename="gone.stl"/></geometry></visual>\n</link>\n',
             4,

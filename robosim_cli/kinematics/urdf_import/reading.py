@@ -247,6 +247,69 @@ class _Reader:
         return j
 
 
+def _refuse_unreached(
+    r: _Reader,
+    root: str,
+    links: dict[str, Link],
+    joints: dict[str, Joint],
+    children: dict[str, list[str]],
+) -> None:
+    """Links the root does not reach (an island, a cycle c <-> d, a joint whose
+    parent is its child) are errors at their lines: the program would drop them.
+    Each such link has a parent joint (it is no root), so each group hangs in a cycle."""
+    reached = {root}
+    stack = [root]
+    while stack:
+        for kid in children.get(stack.pop(), []):
+            if kid not in reached:
+                reached.add(kid)
+                stack.append(kid)
+    left = [n for n in links if n not in reached]
+    said: set[str] = set()
+    for start in left:
+        if start in said:
+            continue
+        seen: list[str] = []
+        n = start
+        while n not in seen:  # up the parent joints until one repeats: the cycle
+            seen.append(n)
+            n = joints[n].parent
+        cycle = [joints[m] for m in seen[seen.index(n) :]]
+        # the group: the cycle's links and every unreached link hanging below them
+        group = {j.child for j in cycle}
+        stack = list(group)
+        while stack:
+            for kid in children.get(stack.pop(), []):
+                if kid not in group:
+                    group.add(kid)
+                    stack.append(kid)
+        said |= group
+        names = [m for m in links if m in group]
+        listing = ", ".join(repr(m) for m in names[:20]) + (" ..." if len(names) > 20 else "")
+        if len(cycle) == 1:
+            j = cycle[0]
+            message = (
+                f"joint {j.name!r} has link {j.child!r} as both parent and child, so the "
+                f"root link {root!r} does not reach it; links left out of the tree: {listing}"
+            )
+            r.diags.add(
+                error(message, j.pos, *[Note(links[m].pos, f"link {m!r}") for m in names[:20]])
+            )
+            continue
+        ring = " -> ".join(j.name for j in reversed(cycle))
+        message = (
+            f"links {listing} are not reached from the root link {root!r}: their joints "
+            f"form a cycle ({ring}); a robot is one tree"
+        )
+        notes = [Note(links[m].pos, f"link {m!r}") for m in names[1:20]]
+        notes += [
+            Note(j.pos, f"joint {j.name!r}: {j.parent!r} -> {j.child!r}")
+            for j in reversed(cycle[:20])
+        ]
+        r.diags.add(error(message, links[names[0]].pos, *notes))
+    r.diags.raise_if_errors()
+
+
 def read_urdf(src: RobotSource) -> UrdfRobot:
     """The robot of a URDF source; errors located at their elements (all together)."""
     r = _Reader(src)
@@ -299,6 +362,7 @@ def read_urdf(src: RobotSource) -> UrdfRobot:
         raise CompileError(
             [error(f"the URDF has {what}; a robot is one tree", Pos.of_file(r.file), *notes)]
         )
+    _refuse_unreached(r, roots[0], links, joints, children)
     skipped: dict[str, list[ET.Element]] = {}
     for el in top:
         if el.tag not in ("link", "joint", "material"):
