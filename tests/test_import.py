@@ -441,3 +441,21 @@ def test_a_mimic_follows_its_driver_when_joint_and_link_names_cross(tmp_path):
     assert [m.get("joint") for m in mimics if m is not None] == ["B"]
     assert _mimic_pose_problems(original, compiled, np.random.default_rng(1)) == []
     assert roundtrip_problems(original, compiled) == []
+
+
+def test_an_output_onto_a_mesh_the_urdf_reads_is_refused(tmp_path):
+    mesh = tmp_path / "meshes" / "arm.stl"
+    mesh.parent.mkdir()
+    mesh.write_bytes(b"solid arm\nendsolid arm\n")
+    (tmp_path / "link.stl").symlink_to(mesh)
+    path = _urdf(
+        tmp_path,
+        '<link name="a"><visual><geometry><mesh filename="meshes/arm.stl"/></geometry>'
+        "</visual></link>\n",
+    )
+    for out in (mesh, tmp_path / "meshes" / ".." / "meshes" / "arm.stl", tmp_path / "link.stl"):
+        result = CliRunner().invoke(cli, ["import", str(path), "-o", str(out)])
+        assert result.exit_code == 1, result.output
+        assert isinstance(result.exception, SystemExit)
+        assert "is an input of this command" in result.output
+        assert mesh.read_bytes() == b"solid arm\nendsolid arm\n"

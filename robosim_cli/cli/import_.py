@@ -77,6 +77,7 @@ def import_(source: str, output: str | None, flat: bool, package_dirs: tuple[Pat
     refuse_inputs([out], [src.path])
     out_dir = Path.cwd() if out is None else out.parent
     result = import_urdf(src, out_dir, flat=flat)
+    refuse_inputs([out], [src.path, *result.meshes])  # a mesh the URDF reads, too
     print_diagnostics(result.warnings)
     what = (
         f"{result.links} links, {result.joints} joints; "

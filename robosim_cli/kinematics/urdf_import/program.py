@@ -43,6 +43,7 @@ class ImportResult:
     joints: int
     frames: int  # frames made for repeated parts
     inheriting: int  # objects that name a frame in a-kind-of
+    meshes: list[Path]  # the mesh files the URDF names (inputs: never an output)
     seconds: float = 0.0
 
 
@@ -110,5 +111,6 @@ def import_urdf(src: RobotSource, out_dir: Path, flat: bool = False) -> ImportRe
         len(robot.joints),
         len(frames),
         len(kinds),
+        paths,
         time.perf_counter() - start,
     )
