@@ -459,3 +459,29 @@ def test_an_output_onto_a_mesh_the_urdf_reads_is_refused(tmp_path):
         assert isinstance(result.exception, SystemExit)
         assert "is an input of this command" in result.output
         assert mesh.read_bytes() == b"solid arm\nendsolid arm\n"
+
+
+def test_compile_refuses_to_write_over_the_urdf_a_program_was_imported_from(tmp_path):
+    original = _write(tmp_path, "robot.urdf", _SWAP)
+    before = original.read_bytes()
+    runner = CliRunner()
+    result = runner.invoke(cli, ["import", str(original)])  # -> robot.lsp beside it
+    assert result.exit_code == 0, result.output
+    assert result.exception is None
+    program = tmp_path / "robot.lsp"
+    assert program.read_text().splitlines()[0] == f'; robosim import of "{original.resolve()}"'
+    assert "compile refuses to" in result.output and "-o OTHER.urdf" in result.output
+    for args in ([str(program)], [str(program), "-o", str(tmp_path / "." / "robot.urdf")]):
+        result = runner.invoke(cli, ["compile", *args])
+        assert result.exit_code == 1, result.output
+        assert isinstance(result.exception, SystemExit)
+        assert f"{program}:1:1: error:" in result.output
+        assert "is the URDF this program was imported from" in result.output
+        assert original.read_bytes() == before
+    result = runner.invoke(cli, ["compile", str(program), "-o", str(tmp_path / "rt.urdf")])
+    assert result.exit_code == 0, result.output
+    assert roundtrip_problems(original, tmp_path / "rt.urdf") == []
+    # without its first line, the program is the user's to compile anywhere
+    program.write_text("\n".join(program.read_text().splitlines()[1:]) + "\n")
+    result = runner.invoke(cli, ["compile", str(program)])
+    assert result.exit_code == 0, result.output

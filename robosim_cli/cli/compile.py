@@ -64,12 +64,14 @@ def compile(file: Path, output: str | None, root: str | None) -> None:
     to NAME_meshes/ beside the URDF; with -o - (stdout) beside the program,
     named by absolute paths in the URDF. A one-line summary goes to stderr.
     """
+    from ..language.provenance import refuse_import_source
     from ..model.compile import compile_file
     from ..output import refuse_inputs
 
     to_stdout = output == "-"
     out = None if to_stdout else Path(output) if output else file.with_suffix(".urdf")
     refuse_inputs([out], [file])
+    refuse_import_source(file, out)  # `; robosim import of "robot.urdf"`: not over it
     # A URDF on stdout or into a device or pipe (-o /dev/stdout) has no folder of its
     # own: its generated meshes go beside the program, named by absolute paths.
     no_folder = out is None or (out.exists() and not out.is_file() and not out.is_dir())

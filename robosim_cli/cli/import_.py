@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from .boundary import print_diagnostics
+from .boundary import note, print_diagnostics
 
 
 @click.command(
@@ -90,3 +90,16 @@ def import_(source: str, output: str | None, flat: bool, package_dirs: tuple[Pat
     with atomic_file(out) as fh:
         fh.write(result.text.encode("utf-8"))
     click.echo(f"wrote {out}: {what}", err=True)
+    if src.path is not None and _same_file(out.with_suffix(".urdf"), src.path):
+        note(
+            f"robosim compile {out} would write {out.with_suffix('.urdf')}, the URDF it was "
+            f"imported from; compile refuses to (the program's first line names its source): "
+            f"compile it with -o OTHER.urdf"
+        )
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return a.resolve() == b.resolve()
+    except (OSError, ValueError):
+        return False

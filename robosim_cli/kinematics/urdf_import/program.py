@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ...errors import Diagnostic, warning
+from ...language.provenance import marker_line
 from ..sources import RobotSource
 from .factoring import Frame, factor
 from .reading import read_urdf
@@ -94,8 +95,15 @@ def import_urdf(src: RobotSource, out_dir: Path, flat: bool = False) -> ImportRe
             kinds.setdefault(m, []).append(f.name)
     for name, ks in kinds.items():
         objects[name]["a-kind-of"] = "(" + " ".join(name_text(k) for k in ks) + ")"
-    where = src.path if src.path is not None else src.name
-    parts = [f"; {robot.name}: imported by robosim import from {where}"]
+    if src.path is not None:  # compile refuses to write over the URDF this line names
+        header = [
+            marker_line(src.path),
+            f"; {robot.name}: `robosim compile` will not write over that URDF; compile",
+            "; this program with -o OTHER.urdf (or delete the line above to allow it).",
+        ]
+    else:
+        header = [f"; {robot.name}: imported by robosim import from {src.name}"]
+    parts = ["\n".join(header)]
     if meshes.object:
         parts.append(f"({meshes.object}\n  (dir {string_text(meshes.folder)}))  ; the mesh folder")
     if frames:
