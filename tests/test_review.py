@@ -402,3 +402,41 @@ def test_ik_and_path_on_a_robot_without_joints_are_errors_not_crashes(write):
     assert here.success and here.position_error == 0.0 and here.iterations == 0
     away = solver.solve(pin.SE3(np.eye(3), np.array([0.0, 0.0, 1.0])), pin.neutral(kin.model))
     assert not away.success and away.position_error == pytest.approx(1.0)
+
+
+# -- the fuzzer's last findings (10^5 inputs, seed 1) ------------------------------------
+
+
+def test_a_collision_mesh_no_reader_loads_is_a_located_error(write, tmp_path):
+    (tmp_path / "garbage.glb").write_bytes(b"glTF" + bytes(range(60)))
+    path = write('(m (collision (mesh "garbage.glb")))\n')
+    result = run_cli("compile", path, "-o", tmp_path / "out" / "m.urdf")
+    assert_exit(result, 1)  # Pinocchio's geometry loader refused the URDF it wrote
+    assert f"{path}:1:15: error: cannot read mesh " in result.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_mass_that_underflows_is_a_located_error(write):
+    path = write("(l (depth 1) (density 1e-320) (a-kind-of cone0) (radius .1))\n")
+    result = run_cli("check", path)
+    assert_exit(result, 1)  # was exit 0 with izz="0" (not positive definite)
+    assert result.stderr.startswith(f"{path}:1:23: error: the mass properties of 'l' underflow")
+
+
+@pytest.mark.parametrize(
+    "program, col, slot",
+    [
+        ("(. (center (0 1 1e20)) (a-kind-of rect))", 12, "'center' of '.' is (0 1 1e+20)"),
+        ("(m (a-kind-of rect) (center (())))", 29, "'center' of 'm' is (nil)"),
+        ("(m (center (1 1)) (a-kind-of rect))", 12, "'center' of 'm' is (1 1)"),
+        ("(a (height 1.7e308) (center (0 1e308)) (a-kind-of rect))", 12, "'height' of 'a'"),
+    ],
+)
+def test_errors_behind_a_templates_intermediate_slots_are_at_the_users_slot(
+    write, program, col, slot
+):
+    path = write(program + "\n")
+    result = run_cli("check", path)
+    assert_exit(result, 1)
+    assert result.stderr.startswith(f"{path}:1:{col}: error: {slot}"), result.stderr
+    assert "note: in " in result.stderr and "inherited from 'rect'" in result.stderr

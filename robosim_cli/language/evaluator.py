@@ -94,6 +94,9 @@ class Evaluator:
         self._frames: list[_Frame] = []
         self._sizes: dict[int, tuple[tuple, int]] = {}  # big lists measured, kept alive
         self._depth = 0
+        # What each evaluated prelude-owned slot read (the user's slots behind a
+        # template's intermediate values, for placing errors at the user's line).
+        self._reads: dict[tuple[str, str], list[tuple[str, str, Value]]] = {}
 
     # -- public -----------------------------------------------------------------
 
@@ -163,6 +166,8 @@ class Evaluator:
         self._memo[key] = v
         if frame.drawn:
             self._drawn[key] = frame.drawn
+        if frame.reads and self._from_prelude(sd):
+            self._reads[key] = frame.reads
         if not reads_slots(sd.value):
             self._shared[id(sd)] = (v, frame.drawn)
         return v
@@ -173,8 +178,13 @@ class Evaluator:
         the expression becomes a note."""
         diag = error(str(exc), node.pos)
         frame = self._frames[-1] if self._frames else None
-        if frame is not None and frame.sd.owner != obj and exc.value is not None:
-            blamed = _blame(frame.reads, exc.value, self.objects)
+        if frame is not None and frame.sd.owner != obj:
+            reads = self._behind(frame.reads)
+            blamed = _blame(reads, exc.value, self.objects) if exc.value is not None else None
+            if blamed is None and self._from_prelude(frame.sd):
+                # nothing read equals the bad value: the user's first slot behind the
+                # prelude's expression is the likely cause (a template's input)
+                blamed = _blame(reads, None, self.objects)
             if blamed is not None:
                 o, s, v = blamed
                 sd = self.objects[o].slots[s]
@@ -185,6 +195,22 @@ class Evaluator:
                 message = f"'{s}' of '{o}' is {to_lisp(v, MESSAGE_CHARS)}, but {exc}"
                 diag = error(message, sd.value.pos, note)
         return EvalFailure(diag)
+
+    def _from_prelude(self, sd: SlotDef) -> bool:
+        return self.objects[sd.owner].definition.from_prelude
+
+    def _behind(self, reads: list[tuple[str, str, Value]]) -> list[tuple[str, str, Value]]:
+        """`reads`, then what the prelude's slots among them read, and so on (bounded):
+        the user's slots a template's intermediate values come from."""
+        out, seen, k = list(reads), {(o, s) for o, s, _ in reads}, 0
+        while k < len(out) and len(out) < 1000:
+            o, s, _ = out[k]
+            k += 1
+            for r in self._reads.get((o, s), ()):
+                if (r[0], r[1]) not in seen:
+                    seen.add((r[0], r[1]))
+                    out.append(r)
+        return out
 
     def _in_context(self, diag: Diagnostic, obj: str, sd: SlotDef) -> Diagnostic:
         if sd.owner == obj:
@@ -416,20 +442,42 @@ def _drawings_in(v: Value) -> list[Drawing] | None:
 
 
 def _blame(
-    reads: list[tuple[str, str, Value]], bad: Value, objects: dict[str, ResolvedObject]
+    reads: list[tuple[str, str, Value]], bad: Value | None, objects: dict[str, ResolvedObject]
 ) -> tuple[str, str, Value] | None:
     """The slot read by a failing expression that supplied `bad`: one whose value is
     `bad`, else one whose value is part of it; a user's slot, not the prelude's."""
     user = [
         r for r in reads if not objects[objects[r[0]].slots[r[1]].owner].definition.from_prelude
     ]
+    if bad is None:  # no value to match: the first of the user's slots read
+        return user[0] if user else None
     for o, s, v in user:
         if type(v) is type(bad) and v == bad:
             return o, s, v
     for o, s, v in user:
         if _contains(bad, v):
             return o, s, v
+    for o, s, v in user:  # a number of the user's in the bad value: (0 1 1e20) -> 1e20
+        if _shares_number(bad, v):
+            return o, s, v
     return None
+
+
+def _numbers(value: Value, budget: int = 1000) -> set[float]:
+    out, stack = set(), [value]
+    while stack and budget > 0:
+        budget -= 1
+        x = stack.pop()
+        if isinstance(x, tuple):
+            stack.extend(x)
+        elif isinstance(x, (int, float)) and not isinstance(x, bool):
+            out.add(float(x))
+    return out
+
+
+def _shares_number(bad: Value, v: Value) -> bool:
+    """A number other than 0 and ±1 (which any template writes) in both."""
+    return bool((_numbers(bad) & _numbers(v)) - {0.0, 1.0, -1.0})
 
 
 def _contains(container: Value, part: Value, budget: int = 10_000) -> bool:

@@ -6,7 +6,7 @@ from __future__ import annotations
 import difflib
 from dataclasses import dataclass
 
-from ..errors import Pos, did_you_mean, warning
+from ..errors import CompileError, Pos, did_you_mean, warning
 from ..language.evaluator import FUNCTION_NAMES
 from ..language.objects import STRUCTURAL_SLOTS, ResolvedObject
 from ..language.printer import to_lisp
@@ -112,15 +112,34 @@ def link(obj: str, reader: SlotReader, meshes: MeshLoader) -> LinkSpec:
     if color is not None:
         rgba = _rgba(obj, color, reader)
     local_point = reader.point(obj, "local_point")
+    inertial = link_inertial(obj, primitives, local_point, reader, meshes, drawn_ok)
+    collisions = link_collisions(obj, primitives, reader)
+    _read_mesh_files(primitives + collisions, meshes, reader)
     return LinkSpec(
         name=obj,
         pos=reader.where(obj),
         local_point=local_point,
         primitives=primitives,
         rgba=rgba,
-        inertial=link_inertial(obj, primitives, local_point, reader, meshes, drawn_ok),
-        collisions=link_collisions(obj, primitives, reader),
+        inertial=inertial,
+        collisions=collisions,
     )
+
+
+def _read_mesh_files(
+    primitives: tuple[Primitive, ...], meshes: MeshLoader, reader: SlotReader
+) -> None:
+    """Every mesh file the link's visuals and collisions name is read (once: the
+    loader caches), so one that no reader can load is an error at its (mesh ...)
+    call, also when no mass is computed from it (a collision mesh, an explicit
+    (inertial ...)); Pinocchio's geometry loader would refuse the URDF later."""
+    for p in primitives:
+        if p.input_files():
+            try:
+                p.shapes(8, meshes)
+            except CompileError as exc:
+                for d in exc.diagnostics():
+                    reader.report(d)
 
 
 def _rgba(obj: str, c: tuple[float, ...], reader: SlotReader) -> RGBA | None:

@@ -76,12 +76,24 @@ def link_inertial(
             )
         body = placeholder(mass or 1e-3)
     elif mass is not None:
-        body = body.scaled(mass)
+        with np.errstate(all="ignore"):  # a subnormal computed mass: reported below
+            body = body.scaled(mass)
     inertia = _given_inertia(obj, reader)
     if inertia is not None:
         body = MassProperties(body.mass, body.com, inertia)
     if not _finite(body):  # e.g. a huge (mass M) scaling a large computed inertia
         reader.report(error(f"the mass properties of '{obj}' overflow", reader.where(obj)))
+        body = placeholder()
+    elif inertia is None and _underflows(body):
+        # a tiny density (1e-320) or mass: the tensor's entries round to 0 or subnormals
+        where = "density" if reader.has(obj, "density") and not has_mass else "mass"
+        reader.bad(
+            obj,
+            where if reader.has(obj, where) else "draw",
+            f"the mass properties of '{obj}' underflow (mass {body.mass:g} kg, inertia "
+            f"diagonal {' '.join(f'{x:g}' for x in np.diag(body.inertia))}): give a larger "
+            f"{where} or (inertia ...)",
+        )
         body = placeholder()
     com = reader.numbers(obj, "com", (3,))
     if com is not None:
@@ -115,6 +127,17 @@ def given_inertial(obj: str, reader: SlotReader) -> MassProperties | None:
     ixx, ixy, ixz, iyy, iyz, izz = (float(c) for c in tensor)
     inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
     return MassProperties(float(mass), np.array([float(c) for c in com]), inertia)
+
+
+TINY_INERTIA = 1e-290  # below this, products of inertia entries underflow in simulators
+
+
+def _underflows(body: MassProperties) -> bool:
+    """A computed mass or principal moment that is zero, subnormal or so small that
+    a URDF reader's checks (positive definiteness) fail."""
+    with np.errstate(all="ignore"):
+        diagonal = np.diag(body.inertia)
+        return bool(body.mass < TINY_INERTIA or np.any(diagonal < TINY_INERTIA))
 
 
 def _finite(body: MassProperties) -> bool:
