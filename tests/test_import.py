@@ -76,8 +76,9 @@ def _geometry(model, geom, urdf: Path):
             size = ()
         mesh = str((urdf.parent / g.meshPath).resolve()) if not size else ""
         place = model.frames[g.parentFrame].placement * g.placement
+        colour = tuple(g.meshColor.tolist())  # urdfdom's material resolution, per object
         out.setdefault(link, []).append(
-            (kind, size, mesh, tuple(g.meshScale), place.homogeneous.round(9).tolist())
+            (kind, size, mesh, tuple(g.meshScale), place.homogeneous.round(9).tolist(), colour)
         )
     for v in out.values():
         v.sort(key=repr)
@@ -179,6 +180,7 @@ def roundtrip_problems(original: Path, compiled: Path, seed: int = 0) -> list[st
                 continue
             for x, y in zip(a[link], b[link]):
                 same = x[:4] == y[:4] and np.allclose(x[4], y[4], rtol=0, atol=1e-9)
+                same = same and (kind != pin.GeometryType.VISUAL or x[5] == y[5])
                 if not same:
                     problems.append(f"{kind} {link}: {x} != {y}")
     return problems
@@ -485,3 +487,54 @@ def test_compile_refuses_to_write_over_the_urdf_a_program_was_imported_from(tmp_
     program.write_text("\n".join(program.read_text().splitlines()[1:]) + "\n")
     result = runner.invoke(cli, ["compile", str(program)])
     assert result.exit_code == 0, result.output
+
+
+_COLOURS = """<?xml version="1.0"?>
+<robot name="colours">
+  <material name="grey"><color rgba="0.2 0.2 0.2 1"/></material>
+  <material name="skin"><texture filename="skin.png"/></material>
+  <link name="a">
+    <visual><geometry><box size="1 1 1"/></geometry><material name="black"><color rgba="0 0 0 1"/></material></visual>
+  </link>
+  <link name="b">
+    <visual><geometry><box size="1 1 1"/></geometry><material name="black"/></visual>
+  </link>
+  <link name="c">
+    <visual><geometry><box size="1 1 1"/></geometry><material name="red"><color rgba="1 0 0 1"/></material></visual>
+    <visual><geometry><sphere radius="1"/></geometry></visual>
+  </link>
+  <link name="d">
+    <visual><geometry><box size="1 1 1"/></geometry><material name="grey"><color rgba="0.5 0.5 0.5 1"/></material></visual>
+  </link>
+  <link name="e">
+    <visual><geometry><box size="1 1 1"/></geometry><material name="skin"/></visual>
+  </link>
+  <joint name="j1" type="fixed"><parent link="a"/><child link="b"/></joint>
+  <joint name="j2" type="fixed"><parent link="a"/><child link="c"/></joint>
+  <joint name="j3" type="fixed"><parent link="a"/><child link="d"/></joint>
+  <joint name="j4" type="fixed"><parent link="a"/><child link="e"/></joint>
+</robot>
+"""
+
+
+def _visual_colours(urdf: Path) -> list[tuple[str, list[float]]]:
+    model = pin.buildModelFromUrdf(str(urdf))
+    geom = pin.buildGeomFromUrdf(model, str(urdf), pin.GeometryType.VISUAL)
+    return [(model.frames[g.parentFrame].name, g.meshColor.tolist()) for g in geom.geometryObjects]
+
+
+def test_colours_round_trip_as_urdfdom_resolves_materials(tmp_path):
+    # an inline material reused by name in a later link (b), a robot-level named
+    # material winning over an inline colour of the same name (d), a visual without a
+    # material beside a coloured one (c: warned), a texture (e: warned, left out)
+    original = _write(tmp_path, "colours.urdf", _COLOURS)
+    program = tmp_path / "out" / "colours.lsp"
+    result = _import(CliRunner(), str(original), program)
+    assert f"{original}:13:5: warning: a visual of link 'c' has no material" in result.output
+    assert f"{original}:4:" in result.output and "<texture> element(s) left out" in result.output
+    compiled = _compile(program)
+    expected = _visual_colours(original)
+    got = _visual_colours(compiled)
+    assert [c for c in got if c[0] != "c"] == [c for c in expected if c[0] != "c"]
+    assert dict(got)["b"] == [0, 0, 0, 1] and dict(got)["d"] == list(np.float32([0.2] * 3)) + [1]
+    assert [c for c in got if c[0] == "c"] == [("c", [1, 0, 0, 1])] * 2  # the link's colour

@@ -80,7 +80,7 @@ def import_urdf(src: RobotSource, out_dir: Path, flat: bool = False) -> ImportRe
     for name in order:
         link = robot.links[name]
         slots, notes = link_slots(link, meshes)
-        warnings += [warning(n, link.pos) for n in notes]
+        warnings += [warning(n, where or link.pos) for n, where in notes]
         if name in robot.joints:
             slots = {**joint_slots(robot.joints[name], by_name), **slots}
         kids = robot.children.get(name)

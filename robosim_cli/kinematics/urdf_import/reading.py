@@ -14,6 +14,7 @@ from ..urdf_xml import element_positions
 Vec = tuple[float, float, float]
 ZERO: Vec = (0.0, 0.0, 0.0)
 SUPPORTED_JOINTS = ("revolute", "continuous", "prismatic", "fixed")
+BLACK = (0.0, 0.0, 0.0, 1.0)  # urdfdom's colour of a material without <color>
 
 
 @dataclass(frozen=True)
@@ -30,6 +31,7 @@ class Shape:
     rpy: Vec
     geometry: Geometry
     rgba: tuple[float, ...] | None = None
+    pos: Pos | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
@@ -80,7 +82,9 @@ class _Reader:
         self.file = str(src.path) if src.path is not None else src.name
         self.diags = Diagnostics()
         self.root, self.positions = element_positions(src.urdf_text)
+        # a material without <color> (a texture only) is urdfdom's default, 0 0 0 1
         self.materials: dict[str, tuple[float, ...]] = {}
+        self.textures: list[ET.Element] = []  # <texture> elements: left out, said once
 
     def pos(self, el: ET.Element) -> Pos:
         line, col = self.positions.get(el, (0, 0))
@@ -117,13 +121,31 @@ class _Reader:
     # -- links -----------------------------------------------------------------------
 
     def colour(self, m: ET.Element | None) -> tuple[float, ...] | None:
+        """A material's colour as urdfdom resolves it: a named material the robot
+        defines (at the top, or inline in an earlier link) wins over an inline colour;
+        an inline one of a new name is defined by it for the links after."""
         if m is None:
             return None
+        name = m.get("name", "")
+        if name in self.materials:
+            return self.materials[name]
+        if (texture := m.find("texture")) is not None:
+            self.textures.append(texture)
         c = m.find("color")
         if c is not None:
             rgba = self.numbers(c, "rgba", 4, ())
-            return rgba or None
-        return self.materials.get(m.get("name", ""))
+            if name:
+                self.materials[name] = rgba or BLACK
+            return rgba or BLACK
+        if texture is not None:
+            self.materials[name] = BLACK
+            return BLACK
+        self.bad(
+            f"material {name!r} is not defined (no <material name={name!r}> at the top "
+            "of the robot, nor inline with a <color> in an earlier link); urdfdom refuses it",
+            m,
+        )
+        return None
 
     def geometry(self, g: ET.Element | None, owner: ET.Element) -> Geometry | None:
         if g is None or len(g) == 0:
@@ -167,7 +189,7 @@ class _Reader:
         if geometry is None:
             return None
         rgba = self.colour(el.find("material")) if with_colour else None
-        return Shape(xyz, rpy, geometry, rgba)
+        return Shape(xyz, rpy, geometry, rgba, self.pos(el))
 
     def inertial(self, el: ET.Element) -> Inertial:
         from ..transforms import rpy_matrix
@@ -317,8 +339,11 @@ def read_urdf(src: RobotSource) -> UrdfRobot:
     if top.tag != "robot":
         raise CompileError([error(f"the root element is <{top.tag}>, not <robot>", r.pos(top))])
     for m in top.findall("material"):
-        if (c := r.colour(m)) is not None:
-            r.materials[m.get("name", "")] = c
+        if (texture := m.find("texture")) is not None:
+            r.textures.append(texture)
+        c = m.find("color")
+        rgba = r.numbers(c, "rgba", 4, ()) if c is not None else ()
+        r.materials.setdefault(m.get("name", ""), rgba or BLACK)
     links: dict[str, Link] = {}
     for el in top.findall("link"):
         link = r.link(el)
@@ -370,6 +395,8 @@ def read_urdf(src: RobotSource) -> UrdfRobot:
     for el in top.iter():
         if el.tag in ("calibration", "safety_controller"):
             skipped.setdefault(el.tag, []).append(el)
+    if r.textures:
+        skipped["texture"] = r.textures
     for tag, els in skipped.items():
         r.diags.add(
             warning(

@@ -14,6 +14,7 @@ import os
 import re
 from pathlib import Path
 
+from ...errors import Pos
 from ...language.evaluator import FUNCTION_NAMES
 from ...numbers import num
 from .reading import Geometry, Joint, Link, Shape
@@ -116,19 +117,37 @@ def drawing_text(shapes: list[Shape], out_dir: MeshNames) -> str:
     return texts[0] if len(texts) == 1 else "(progn " + " ".join(texts) + ")"
 
 
-def link_slots(link: Link, out_dir: MeshNames) -> tuple[dict[str, str], list[str]]:
-    """The link's slots (name -> value text) and notes on what could not be kept."""
+def link_slots(
+    link: Link, out_dir: MeshNames
+) -> tuple[dict[str, str], list[tuple[str, Pos | None]]]:
+    """The link's slots (name -> value text) and notes on what could not be kept,
+    each with the place it is about."""
     slots: dict[str, str] = {}
-    notes: list[str] = []
+    notes: list[tuple[str, Pos | None]] = []
     if link.visuals:
         slots["draw"] = drawing_text(link.visuals, out_dir)
         colours = [v.rgba for v in link.visuals if v.rgba is not None]
         if colours:
             slots["color"] = vec_text(colours[0])
-            if any(c != colours[0] for c in colours):
+            other = next((v for v in link.visuals if v.rgba not in (None, colours[0])), None)
+            if other is not None:
                 notes.append(
-                    f"the visuals of link {link.name!r} have several colours; the language "
-                    "colours a link with one: the first is kept"
+                    (
+                        f"the visuals of link {link.name!r} have several colours; the "
+                        f"language colours a link with one: the first, {vec_text(colours[0])}, "
+                        "is kept",
+                        other.pos or link.pos,
+                    )
+                )
+            bare = next((v for v in link.visuals if v.rgba is None), None)
+            if bare is not None:
+                notes.append(
+                    (
+                        f"a visual of link {link.name!r} has no material (URDF readers draw "
+                        f"it in their default colour); the language colours a link with one: "
+                        f"it takes the link's colour, {vec_text(colours[0])}",
+                        bare.pos or link.pos,
+                    )
                 )
     visual_texts = [shape_text(v, out_dir) for v in link.visuals]
     collision_texts = [shape_text(c, out_dir) for c in link.collisions]
