@@ -343,6 +343,14 @@ def _urdf(tmp_path: Path, body: str) -> Path:
             5,
             "links 'c', 'd' are not reached from the root link 'a': their joints form a cycle",
         ),
+        (  # urdfdom refuses a joint name or a link name given twice
+            '<link name="a"/>\n<link name="b"/>\n<link name="c"/>\n'
+            '<joint name="j1" type="fixed"><parent link="a"/><child link="b"/></joint>\n'
+            '<joint name="j1" type="fixed"><parent link="b"/><child link="c"/></joint>\n',
+            7,
+            "joint 'j1' is defined twice",
+        ),
+        ('<link name="a"/>\n<link name="a"/>\n', 4, "link 'a' is defined twice"),
         (  # a joint whose parent is its child: at the joint
             '<link name="a"/>\n<link name="b"/>\n'
             '<joint name="j1" type="fixed"><parent link="a"/><child link="a"/></joint>\n',

@@ -358,10 +358,19 @@ def read_urdf(src: RobotSource) -> UrdfRobot:
         links[link.name] = link
     joints: dict[str, Joint] = {}
     children: dict[str, list[str]] = {}
+    named: dict[str, Pos] = {}
     for el in top.findall("joint"):
         j = r.joint(el)
         if j is None:
             continue
+        if j.name in named:  # urdfdom refuses a joint name given twice
+            r.diags.add(
+                error(
+                    f"joint {j.name!r} is defined twice", j.pos, Note(named[j.name], "first here")
+                )
+            )
+            continue
+        named[j.name] = j.pos
         for end in (j.parent, j.child):
             if end not in links:
                 r.bad(f"joint {j.name!r} names link {end!r}, which the URDF does not define", el)
