@@ -351,6 +351,18 @@ def _urdf(tmp_path: Path, body: str) -> Path:
             "joint 'j1' is defined twice",
         ),
         ('<link name="a"/>\n<link name="a"/>\n', 4, "link 'a' is defined twice"),
+        (  # urdfdom refuses a revolute or prismatic joint without <limit>
+            '<link name="a"/>\n<link name="b"/>\n'
+            '<joint name="r" type="revolute"><parent link="a"/><child link="b"/></joint>\n',
+            5,
+            "revolute joint 'r' has no <limit>: urdfdom refuses it",
+        ),
+        (
+            '<link name="a"/>\n<link name="b"/>\n'
+            '<joint name="p" type="prismatic"><parent link="a"/><child link="b"/></joint>\n',
+            5,
+            "prismatic joint 'p' has no <limit>: urdfdom refuses it",
+        ),
         (  # a joint whose parent is its child: at the joint
             '<link name="a"/>\n<link name="b"/>\n'
             '<joint name="j1" type="fixed"><parent link="a"/><child link="a"/></joint>\n',

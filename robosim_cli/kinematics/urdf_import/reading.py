@@ -249,6 +249,13 @@ class _Reader:
             axis = self.numbers(a, "xyz", 3, (1.0, 0.0, 0.0))
             j.axis = (axis[0], axis[1], axis[2])
         lim = el.find("limit")
+        if lim is None and jtype in ("revolute", "prismatic"):
+            self.bad(
+                f"{jtype} joint {name!r} has no <limit>: urdfdom refuses it (a {jtype} "
+                'joint needs lower, upper, effort and velocity, e.g. <limit lower="-1" '
+                'upper="1" effort="10" velocity="1"/>)',
+                el,
+            )
         if lim is not None and jtype != "fixed":
             j.limit = {}
             for k in ("lower", "upper", "velocity", "effort"):
