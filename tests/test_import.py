@@ -558,3 +558,34 @@ def test_colours_round_trip_as_urdfdom_resolves_materials(tmp_path):
     assert [c for c in got if c[0] != "c"] == [c for c in expected if c[0] != "c"]
     assert dict(got)["b"] == [0, 0, 0, 1] and dict(got)["d"] == list(np.float32([0.2] * 3)) + [1]
     assert [c for c in got if c[0] == "c"] == [("c", [1, 0, 0, 1])] * 2  # the link's colour
+
+
+_TRIANGLE_STL = b"""solid t
+facet normal 0 0 1
+outer loop
+vertex 0 0 0
+vertex 1 0 0
+vertex 0 1 0
+endloop
+endfacet
+endsolid t
+"""
+
+
+def test_a_symlinked_mesh_keeps_its_name_only_the_folder_is_resolved(tmp_path):
+    store = tmp_path / "annex" / "objects"
+    store.mkdir(parents=True)
+    (store / "SHA256E-s123--abc").write_bytes(_TRIANGLE_STL)  # no suffix, as git-annex
+    (tmp_path / "real_meshes").mkdir()
+    (tmp_path / "real_meshes" / "link.stl").symlink_to(store / "SHA256E-s123--abc")
+    (tmp_path / "meshes").symlink_to(tmp_path / "real_meshes")  # a symlinked folder
+    original = _urdf(
+        tmp_path,
+        '<link name="a"><visual><geometry><mesh filename="meshes/link.stl"/></geometry>'
+        "</visual></link>\n",
+    )
+    program = tmp_path / "out" / "a.lsp"
+    _import(CliRunner(), str(original), program)
+    text = program.read_text()
+    assert '"../real_meshes/link.stl"' in text and "SHA256E" not in text
+    assert roundtrip_problems(original, _compile(program)) == []

@@ -76,7 +76,10 @@ class MeshNames:
                 self.object = name
 
     def relative(self, path: Path) -> str:
-        return Path(os.path.relpath(path.resolve(), self.out_dir)).as_posix()
+        # the folder resolved, the name as written: a symlink link.stl -> a blob
+        # without suffix (git-annex, DVC, Bazel) stays link.stl, an STL by its name
+        where = path.parent.resolve() / path.name
+        return Path(os.path.relpath(where, self.out_dir)).as_posix()
 
     def text(self, path: Path) -> str:
         rel = self.relative(path)
