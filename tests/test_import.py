@@ -363,6 +363,13 @@ def _urdf(tmp_path: Path, body: str) -> Path:
             5,
             "prismatic joint 'p' has no <limit>: urdfdom refuses it",
         ),
+        (  # a name the file system refuses: at the <mesh>
+            '<link name="a">\n<visual><geometry><mesh filename="'
+            + "x" * 300
+            + '.stl"/></geometry></visual>\n</link>\n',
+            4,
+            "cannot be used: File name too long",
+        ),
         (  # a joint whose parent is its child: at the joint
             '<link name="a"/>\n<link name="b"/>\n'
             '<joint name="j1" type="fixed"><parent link="a"/><child link="a"/></joint>\n',

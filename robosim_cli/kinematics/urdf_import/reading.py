@@ -168,6 +168,15 @@ class _Reader:
         return None
 
     def mesh_path(self, name: str, el: ET.Element) -> Path | None:
+        try:
+            return self._mesh_path(name, el)
+        except (OSError, ValueError) as exc:  # a name too long, a NUL byte
+            shown = name if len(name) <= 80 else f"{name[:60]}... ({len(name)} characters)"
+            why = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+            self.bad(f"mesh file name {shown!r} cannot be used: {why}", el)
+            return None
+
+    def _mesh_path(self, name: str, el: ET.Element) -> Path | None:
         if name.startswith("package://"):
             found = package_file(name, self.src)
             if found is None:
