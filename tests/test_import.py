@@ -596,3 +596,12 @@ def test_a_symlinked_mesh_keeps_its_name_only_the_folder_is_resolved(tmp_path):
     text = program.read_text()
     assert '"../real_meshes/link.stl"' in text and "SHA256E" not in text
     assert roundtrip_problems(original, _compile(program)) == []
+
+
+def test_an_empty_output_name_is_a_usage_error(tmp_path):
+    path = _write(tmp_path, "robot.urdf", _SWAP)
+    result = CliRunner().invoke(cli, ["import", str(path), "-o", ""])
+    assert result.exit_code == 2, result.output
+    assert isinstance(result.exception, SystemExit)
+    assert "-o" in result.output and "is empty" in result.output
+    assert not (tmp_path / "robot.lsp").exists()

@@ -59,6 +59,8 @@ def import_(source: str, output: str | None, flat: bool, package_dirs: tuple[Pat
     from ..output import atomic_file, refuse_inputs
     from .options import ros_package_path
 
+    if output == "":
+        raise click.BadParameter("is empty: give a file name, or - for stdout", param_hint="-o")
     if source.lower().endswith(".lsp"):
         raise click.BadParameter("import reads a URDF file or a robot name, not a program")
     src = resolve_source(source, None, [*package_dirs, *ros_package_path()])
