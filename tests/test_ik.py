@@ -590,3 +590,40 @@ def test_help_has_examples():
     result = run("ik", "--help")
     assert_exit(result, 0)
     assert "Examples:" in result.output and "--batch" in result.output
+
+
+@pytest.mark.parametrize(
+    ("kind", "limit"),
+    [
+        ("revolute", '<limit lower="-1" upper="1" effort="1" velocity="1"/>'),
+        ("prismatic", '<limit lower="-0.2" upper="0.2" effort="1" velocity="1"/>'),
+        ("continuous", ""),
+    ],
+)
+def test_a_robot_with_one_velocity_coordinate(tmp_path, kind, limit):
+    # Pinocchio's frame Jacobian is 1-D when nv == 1 (it crashed the solver)
+    urdf = tmp_path / "one.urdf"
+    text = f"""<robot name="one"><link name="base"/><link name="l1"/><link name="tip"/>
+      <joint name="a" type="{kind}"><parent link="base"/><child link="l1"/>
+        <axis xyz="0 0 1"/>{limit}</joint>
+      <joint name="t" type="fixed"><parent link="l1"/><child link="tip"/>
+        <origin xyz="0.5 0 0"/></joint></robot>"""
+    urdf.write_text(text)
+    model = direct_model(urdf)
+    assert model.nv == 1
+    q = q_of(model, {"a": 0.1 if kind == "prismatic" else 0.5})
+    target = frame_pose(model, q, "tip")
+    report = ik_json(urdf, "--frame", "tip", *pose_args(target))
+    check_solution(text, model, report, "tip", target)
+
+
+def test_a_program_with_one_joint(tmp_path):
+    program = tmp_path / "onej.lsp"
+    program.write_text(
+        "(base (a-kind-of (box0)) (width 0.2) (length 0.2) (height 0.1) (children (arm)))\n"
+        "(arm (a-kind-of (cyl)) (parents (base)) (radius 0.02) (depth 0.5)"
+        " (model_point (0 0 0.1)) (rotatey 90) (velocity 1))\n"
+    )
+    result = run("ik", program, "--frame", "arm", "--target", "0 0 0.1")
+    assert_exit(result, 0)
+    assert "-j arm=" in result.output

@@ -692,3 +692,22 @@ def test_the_collision_model_is_pinocchios_own(robot):
         assert bool(scene.contacts(q)) == expected
         hits += expected
     assert 0 < hits < 100  # both kinds of configuration were tried
+
+
+def test_a_robot_with_one_joint_follows_a_via(tmp_path):
+    # Pinocchio's frame Jacobian is 1-D when nv == 1 (it crashed path --via)
+    urdf = tmp_path / "one.urdf"
+    urdf.write_text(
+        '<robot name="one"><link name="base"/><link name="l1"/><link name="tip"/>'
+        '<joint name="a" type="prismatic"><parent link="base"/><child link="l1"/>'
+        '<axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+        '<joint name="t" type="fixed"><parent link="l1"/><child link="tip"/>'
+        '<origin xyz="0 0 0.5"/></joint></robot>'
+    )
+    out = tmp_path / "p.csv"
+    result = run("path", urdf, "--frame", "tip", "--via", "0.3 0 0.5", "-o", out)
+    assert_exit(result, 0)
+    header, rows = read_csv(out)
+    assert rows[-1][header.index(next(h for h in header if h.startswith("a ")))] == (
+        pytest.approx(0.3, abs=1e-6)
+    )

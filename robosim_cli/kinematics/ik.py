@@ -70,7 +70,14 @@ ROTATION_WEIGHT = 0.25  # per unit of the chain's length (see IkSolver)
 
 _joint_jacobians = pin.computeJointJacobians
 _frame_placement = pin.updateFramePlacement
-_frame_jacobian = pin.getFrameJacobian
+_get_frame_jacobian = pin.getFrameJacobian
+
+
+def _frame_jacobian(model: pin.Model, data: pin.Data, fid: int, frame: object) -> np.ndarray:
+    """Pinocchio's frame Jacobian, always 6 x nv: it returns a 1-D array when nv == 1."""
+    return _get_frame_jacobian(model, data, fid, frame).reshape(6, model.nv)
+
+
 _log6 = pin.log6
 _LOCAL, _WORLD_ALIGNED = pin.ReferenceFrame.LOCAL, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
