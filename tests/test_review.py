@@ -440,3 +440,10 @@ def test_errors_behind_a_templates_intermediate_slots_are_at_the_users_slot(
     assert_exit(result, 1)
     assert result.stderr.startswith(f"{path}:1:{col}: error: {slot}"), result.stderr
     assert "note: in " in result.stderr and "inherited from 'rect'" in result.stderr
+
+
+def test_a_flat_box_of_two_dimensional_corners_is_located(write):
+    path = write('(m (draw (command "box" (0 0) (5 1))))\n')  # found by the fuzzer: IndexError
+    result = run_cli("check", path)
+    assert_exit(result, 1)
+    assert result.stderr.startswith(f'{path}:1:10: error: "box" corners (0 0) and (5 1)')

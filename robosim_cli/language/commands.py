@@ -64,7 +64,8 @@ def _box(args: tuple) -> Primitive:
         raise LispError(
             f'"box" corners {to_lisp(args[0])} and {to_lisp(args[1])} give no extent along '
             f"{' and '.join('xyz'[k] for k in flat)}: a box needs two opposite corners",
-            args[1][flat[0]],
+            # a 2-D point (x y) has z = 0 and no entry of its own for it
+            args[1][flat[0]] if flat[0] < len(args[1]) else None,
         )
     return Box(a, b)
 
