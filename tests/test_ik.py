@@ -532,6 +532,10 @@ def test_errors(args, code, message):
         ("x,y,z,qx,qy,qz\n0.3,0.1,0.2,0,0,0\n", ":1:1:", "lacks column qw"),
         ("x,y,z,qx,qy,qz,qw\n0.3,0.1,0.2,0,0,0,0\n", ":2:13:", "length zero"),
         ("x,y,z,roll,pitch,yaw,qx,qy,qz,qw\n", ":1:1:", "not both"),
+        # r,p,y only as x,y,z,r,p,y exactly: otherwise which y is the yaw is a guess
+        ("r,p,y,x,y,z\n0,0,0,0.4,0.1,0.3\n", ":1:1:", "column 'r': r, p, y stand for"),
+        ("x,y,z,y,p,r\n0.4,0.1,0.3,0,0,0\n", ":1:7:", "column 'y' is named twice (r, p, y"),
+        ("x,y,z,roll,pitch,y\n0.4,0.1,0.3,0,0,0\n", ":1:18:", "column 'y' is named twice"),
     ],
 )
 def test_bad_batch_rows_are_located(tmp_path, text, where, message):

@@ -535,7 +535,7 @@ class Targets:
 POSITION = ("x", "y", "z")
 QUATERNION = ("qx", "qy", "qz", "qw")
 RPY = ("roll", "pitch", "yaw")
-TARGET_HEADER = "x,y,z[,qx,qy,qz,qw | roll,pitch,yaw (or r,p,y)]"
+TARGET_HEADER = "x,y,z[,qx,qy,qz,qw | roll,pitch,yaw] (or exactly x,y,z,r,p,y)"
 
 
 def read_targets(path: Path) -> Targets:
@@ -584,18 +584,15 @@ def _read_npy_targets(path: Path) -> Targets:
     return Targets(values[:, :3].copy(), rotations, None, "quat" if rotations is not None else None)
 
 
+SHORT_HEADER = ["x", "y", "z", "r", "p", "y"]  # the only header with r, p, y
+
+
 def _header_names(header: list[str]) -> list[str]:
-    """The header's names with r, p and a second y read as roll, pitch, yaw."""
-    out = []
-    for name in header:
-        low = name.lower()
-        if low == "r":
-            low = "roll"
-        elif low == "p":
-            low = "pitch"
-        elif low == "y" and "y" in out:
-            low = "yaw"
-        out.append(low)
+    """The header's names, lower case; r,p,y read as roll,pitch,yaw only in the header
+    x,y,z,r,p,y exactly (elsewhere two columns named y would be ambiguous)."""
+    out = [name.lower() for name in header]
+    if out == SHORT_HEADER:
+        return [*POSITION, *RPY]
     return out
 
 
@@ -618,11 +615,16 @@ def _read_csv_targets(path: Path) -> Targets:
         return CompileError([error(message, Pos(str(path), lines[0], at))])
 
     known = (*POSITION, *QUATERNION, *RPY)
+    short = "r, p, y stand for roll, pitch, yaw only in the header x,y,z,r,p,y exactly"
     for c, name in enumerate(names):
+        if name in ("r", "p"):
+            raise header_error(f"column '{raw[c]}': {short}; else name them roll,pitch,yaw", c)
         if name not in known:
             raise header_error(f"unknown column '{raw[c]}'; the header is {TARGET_HEADER}", c)
         if names.count(name) > 1:
-            raise header_error(f"column '{raw[c]}' is named twice", c)
+            hint = f" ({short})" if name == "y" else ""
+            second = c + 1 + names[c + 1 :].index(name)
+            raise header_error(f"column '{raw[second]}' is named twice{hint}", second)
     missing = [n for n in POSITION if n not in names]
     if missing:
         raise header_error(f"no column {', '.join(missing)}; the header is {TARGET_HEADER}")
