@@ -63,7 +63,7 @@ def time_to_served(source: str) -> float:
 def reload_latency(runs: int) -> list[float]:
     import viser
 
-    from robosim_cli.cli.view import _watch
+    from robosim_cli.cli.view import Watched, _watch
     from robosim_cli.drawing.viewer import ViewerScene
     from robosim_cli.drawing.viewer_app import ViewerApp
     from robosim_cli.kinematics.layer import kinematics_of
@@ -81,7 +81,8 @@ def reload_latency(runs: int) -> list[float]:
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     app = ViewerApp(server, load, {}, lambda t: None)
     stop = threading.Event()
-    threading.Thread(target=_watch, args=(app, lambda: [program], stop), daemon=True).start()
+    watched = Watched(frozenset([program.resolve()]))
+    threading.Thread(target=_watch, args=(app, lambda: watched, stop), daemon=True).start()
     time.sleep(1.0)  # the watcher is up
     out = []
     try:
