@@ -711,3 +711,29 @@ def test_a_robot_with_one_joint_follows_a_via(tmp_path):
     assert rows[-1][header.index(next(h for h in header if h.startswith("a ")))] == (
         pytest.approx(0.3, abs=1e-6)
     )
+
+
+def test_a_huge_step_still_reaches_the_waypoint(tmp_path):
+    # ceil(length / step - 1e-9) was 0 for --step 1e9: the waypoint was dropped
+    out = tmp_path / "p.csv"
+    start = ["-j", UR5_START, "--frame", "tool0"]
+    result = run("path", UR5, *start, "--via", "0.4 0.1 0.4", "--step", "1e9", "-o", out)
+    assert_exit(result, 0)
+    header, rows = read_csv(out)
+    assert len(rows) == 2
+    q = ur5_q({j: rows[-1][header.index(f"{j} [deg]")] for j in UR5_JOINTS})
+    assert np.linalg.norm(tool_pose(q).translation - [0.4, 0.1, 0.4]) <= 1e-6
+
+
+@pytest.mark.parametrize("option", ["--via", "--via-joints"])
+def test_a_repeated_waypoint_adds_no_sample_at_the_same_time(tmp_path, option):
+    out = tmp_path / "p.csv"
+    via = "0.4 0.1 0.4" if option == "--via" else "elbow_joint=80"
+    result = run(
+        "path", UR5, "-j", UR5_START, "--frame", "tool0", option, via, option, via,
+        "--step", "0.05", "-o", out,
+    )  # fmt: skip
+    assert_exit(result, 0)
+    header, rows = read_csv(out)
+    assert header[0] == "t [s]"
+    assert np.all(np.diff(rows[:, 0]) > 0)

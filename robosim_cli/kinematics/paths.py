@@ -95,6 +95,14 @@ class Settings:
     max_slide: float  # length units: a prismatic joint's largest change between samples
 
 
+def _count(length: float, step: float) -> int:
+    """Samples over `length` at `step`: at least one for any length > 0, so a
+    waypoint is never dropped however large the step."""
+    if not length > 0:
+        return 0
+    return max(1, math.ceil(length / step - 1e-9))
+
+
 def robot_size(kin: Kinematics) -> float:
     """The diagonal of the box around every frame origin at home (length units); 1
     for a robot whose frames all sit at one point."""
@@ -227,7 +235,7 @@ class _Planner:
         delta = v1 - v0
         lever = np.array([self.settings.size if j.angular else 1.0 for j in self.joints])
         reach = float(np.max(np.abs(delta) * lever)) if len(delta) else 0.0
-        n = math.ceil(reach / self.settings.step - 1e-9) if reach > 0 else 0
+        n = _count(reach, self.settings.step)
         n = max(n, math.ceil(float(np.max(np.abs(delta), initial=0.0)) / math.pi - 1e-9))
         self._check_count(n, wp)
         start = len(self.qs) - 1
@@ -251,10 +259,12 @@ class _Planner:
         r1 = r0 if wp.rotation is None else np.asarray(wp.rotation, float)
         w = pin.log3(r0.T @ r1)
         length = max(float(np.linalg.norm(p1 - p0)), float(np.linalg.norm(w)) * self.settings.size)
-        n = math.ceil(length / self.settings.step - 1e-9) if length > 0 else 0
+        solver = self.solver(position_only)
+        n = _count(length, self.settings.step)
+        if n and self._arrived(solver, q0, pin.SE3(r1, p1)):
+            n = 0  # already there (a repeated waypoint): no sample at the same time
         self._check_count(n, wp)
         start = len(self.qs) - 1
-        solver = self.solver(position_only)
         q = q0
         for k in range(1, n + 1):
             s = k / n
@@ -265,6 +275,14 @@ class _Planner:
             q = np.asarray(result.q, float)
             self.add(q)
         self.segments.append(Segment(wp, start, len(self.qs) - 1, (p0, p1)))
+
+    @staticmethod
+    def _arrived(solver: object, q: np.ndarray, target: pin.SE3) -> bool:
+        """Whether q already puts the frame at target within the solver's tolerances."""
+        position, angle = solver.residuals(q, target)  # type: ignore[attr-defined]
+        tolerance = solver.tolerance  # type: ignore[attr-defined]
+        angle_tolerance = solver.angle_tolerance  # type: ignore[attr-defined]
+        return bool(position <= tolerance and angle <= angle_tolerance)
 
     def _check_count(self, n: int, wp: Waypoint) -> None:
         if len(self.qs) + n > MAX_SAMPLES:
