@@ -631,3 +631,24 @@ def test_a_program_with_one_joint(tmp_path):
     result = run("ik", program, "--frame", "arm", "--target", "0 0 0.1")
     assert_exit(result, 0)
     assert "-j arm=" in result.output
+
+
+@pytest.mark.parametrize(
+    ("args", "option"),
+    [
+        (["--target", "1e308 1e308 0"], "'--target'"),
+        (["--target", "1e308 0 0"], "'--target'"),
+        (["--target", "0.4 0 0.4", "--seed", str(10**23)], "'--seed'"),
+        (["--target", "0.4 0 0.4", "--seed", "-1"], "'--seed'"),
+        (["--target", "0.4 0 0.4", "--tolerance", "1e300"], "'--tolerance'"),
+        (["--target", "0.4 0 0.4", "--tolerance", "nan"], "'--tolerance'"),
+        (["--target", "0.4 0 0.4", "--angle-tolerance", "nan"], "'--angle-tolerance'"),
+        (["--target", "0.4 0 0.4", "--angle-tolerance", "inf"], "'--angle-tolerance'"),
+        (["--target", "0.4 0 0.4", "--rpy", "1e300 0 0"], "'--rpy'"),
+        (["--target", "0.4 0 0.4", "--quat", "1e300 0 0 1"], "'--quat'"),
+    ],
+)
+def test_out_of_range_numbers_are_usage_errors(args, option):
+    result = run("ik", "ur5_robot", "--frame", "tool0", *args)
+    assert_exit(result, 2)
+    assert option in result.output

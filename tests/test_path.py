@@ -737,3 +737,26 @@ def test_a_repeated_waypoint_adds_no_sample_at_the_same_time(tmp_path, option):
     header, rows = read_csv(out)
     assert header[0] == "t [s]"
     assert np.all(np.diff(rows[:, 0]) > 0)
+
+
+@pytest.mark.parametrize(
+    ("args", "option"),
+    [
+        (["--step", "1e-320"], "'--step'"),
+        (["--step", "2e9"], "'--step'"),
+        (["--step", "nan"], "'--step'"),
+        (["--via", "1e300 0 0.5"], "'--via'"),
+        (["--via-joints", "elbow_joint=1e300"], "'--via-joints'"),
+        (["--tolerance", "1e300"], "'--tolerance'"),
+        (["--tolerance", "nan"], "'--tolerance'"),
+        (["--max-jump", "inf"], "'--max-jump'"),
+        (["--speed", "5e-324"], "'--speed'"),  # gave infinite times
+        (["--speed", "nan"], "'--speed'"),
+    ],
+)
+def test_out_of_range_numbers_are_usage_errors(tmp_path, args, option):
+    out = tmp_path / "p.csv"
+    result = run("path", UR5, "--frame", "tool0", "--via", "0.4 0 0.5", *args, "-o", out)
+    assert_exit(result, 2)
+    assert option in result.stderr
+    assert not out.exists()

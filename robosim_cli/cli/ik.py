@@ -8,7 +8,7 @@ from pathlib import Path
 
 import click
 
-from ..numbers import parse_number
+from ..numbers import LENGTH_LIMIT, parse_number
 from .boundary import note, warn
 from .options import is_stdout, joint_option, joint_values, load, source_options, warn_if_radians
 
@@ -17,9 +17,32 @@ DEFAULT_ANGLE_TOLERANCE = 1e-5  # rad
 MAX_FAILURES_LISTED = 5
 
 
-def parse_numbers(text: str, count: int, option: str, what: str) -> list[float]:
-    """`count` finite numbers separated by spaces or commas; a usage error naming
-    the option otherwise."""
+SEED_MAX = 2**63 - 1
+TOLERANCE_MAX = 1e9
+
+
+def bounded(low: float, high: float, low_open: bool = False, what: str = ""):
+    """A click callback: the value (None passes) is a finite number in [low, high]
+    ((low, high] when low_open); a usage error naming the option otherwise. (click's
+    FloatRange lets nan through.)"""
+    span = f"{'(' if low_open else '['}{low:g}, {high:g}]"
+
+    def check(ctx: click.Context, param: click.Parameter, value: float | None) -> float | None:
+        if value is None:
+            return value
+        inside = low < value if low_open else low <= value
+        if not (math.isfinite(value) and inside and value <= high):
+            raise click.BadParameter(f"must be a finite number in {span}{what}, got {value:g}")
+        return value
+
+    return check
+
+
+def parse_numbers(
+    text: str, count: int, option: str, what: str, limit: float | None = None
+) -> list[float]:
+    """`count` finite numbers separated by spaces or commas, each within +-limit when
+    given; a usage error naming the option otherwise."""
     parts = [p for p in re.split(r"[\s,]+", text.strip()) if p]
     if len(parts) != count:
         raise click.BadParameter(
@@ -31,6 +54,11 @@ def parse_numbers(text: str, count: int, option: str, what: str) -> list[float]:
         if value is None:
             raise click.BadParameter(
                 f"{part!r} is not a finite number (in {text!r}; {what})", param_hint=option
+            )
+        if limit is not None and abs(value) > limit:
+            raise click.BadParameter(
+                f"{part!r} is out of range (in {text!r}; {what}: within +-{limit:g})",
+                param_hint=option,
             )
         values.append(value)
     return values
@@ -100,27 +128,29 @@ Examples:
 )
 @click.option(
     "--tolerance",
-    type=click.FloatRange(min=0, min_open=True),
+    type=float,
+    callback=bounded(0, TOLERANCE_MAX, low_open=True),
     default=1e-6,
     show_default=True,
     help="Largest position error of a solution, in length units.",
 )
 @click.option(
     "--angle-tolerance",
-    type=click.FloatRange(min=0, min_open=True),
+    type=float,
+    callback=bounded(0, TOLERANCE_MAX, low_open=True),
     default=None,
     help="Largest angle error of a solution, in degrees (radians with --rad) [default: 1e-5 rad].",
 )
 @click.option(
     "--max-iterations",
-    type=click.IntRange(min=1),
+    type=click.IntRange(min=1, max=10**9),
     default=2000,
     show_default=True,
     help="Steps per target, over all restarts.",
 )
 @click.option(
     "--seed",
-    type=int,
+    type=click.IntRange(min=0, max=SEED_MAX),
     default=0,
     show_default=True,
     help="Seed of the random restarts (a run is the same for the same seed).",
@@ -193,7 +223,11 @@ def ik(
             raise click.UsageError(f"-o {output}: batch output must be .csv or .npy (or -)")
         if fmt is not None:
             raise click.UsageError("--batch writes CSV or .npy by -o's extension: drop --format")
-    xyz = parse_numbers(target, 3, "'--target'", "x y z") if target is not None else None
+    xyz = (
+        parse_numbers(target, 3, "'--target'", "x y z", LENGTH_LIMIT)
+        if target is not None
+        else None
+    )
     rotation = _orientation(rpy, quat)
     if angle_tolerance is None:
         atol = DEFAULT_ANGLE_TOLERANCE
@@ -266,13 +300,13 @@ def _orientation(rpy: str | None, quat: str | None):
     from ..kinematics.transforms import rpy_matrix
 
     if rpy is not None:
-        r, p, y = parse_numbers(rpy, 3, "'--rpy'", "roll pitch yaw in degrees")
+        r, p, y = parse_numbers(rpy, 3, "'--rpy'", "roll pitch yaw in degrees", 1e9)
         return rpy_matrix(math.radians(r), math.radians(p), math.radians(y))
     if quat is None:
         return None
     from ..kinematics.ik import quaternion_matrix
 
-    values = parse_numbers(quat, 4, "'--quat'", "x y z w")
+    values = parse_numbers(quat, 4, "'--quat'", "x y z w", 1e9)
     norm = math.sqrt(sum(v * v for v in values))
     try:
         rot = quaternion_matrix(values)

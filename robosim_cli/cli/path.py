@@ -7,8 +7,9 @@ from pathlib import Path
 
 import click
 
-from ..numbers import parse_number
+from ..numbers import LENGTH_LIMIT, MIN_SIZE, parse_number
 from .boundary import note, print_diagnostics, warn
+from .ik import TOLERANCE_MAX, bounded
 from .options import (
     is_stdout,
     joint_option,
@@ -42,21 +43,8 @@ class WaypointCommand(click.Command):
         return parser
 
 
-def _positive():
-    def check(ctx: click.Context, param: click.Parameter, value: float | None) -> float | None:
-        if value is not None and not (math.isfinite(value) and value > 0):
-            raise click.BadParameter(f"must be a positive finite number, got {value:g}")
-        return value
-
-    return check
-
-
-def _speed(ctx: click.Context, param: click.Parameter, value: float) -> float:
-    if not (math.isfinite(value) and 0 < value <= 1):
-        raise click.BadParameter(
-            f"must be in (0, 1] (a fraction of each velocity limit), got {value:g}"
-        )
-    return value
+STEP_RANGE = (MIN_SIZE, LENGTH_LIMIT)  # length units
+SPEED_MIN = 1e-6  # a smaller fraction of the velocity limits gives times past any use
 
 
 @click.command(
@@ -104,7 +92,7 @@ Examples:
 @click.option(
     "--step",
     type=float,
-    callback=_positive(),
+    callback=bounded(*STEP_RANGE, what=" length units"),
     help="Length units between samples [default: the robot's size / 100]; a rotation "
     "counts as its angle times the size.",
 )
@@ -113,20 +101,20 @@ Examples:
     type=float,
     default=1.0,
     show_default=True,
-    callback=_speed,
+    callback=bounded(SPEED_MIN, 1, what=" (a fraction of each velocity limit)"),
     help="Fraction of each joint's velocity limit the slowest joint of each step runs at.",
 )
 @click.option(
     "--tolerance",
     type=float,
-    callback=_positive(),
+    callback=bounded(0, TOLERANCE_MAX, low_open=True, what=" length units"),
     help="Length units the frame may deviate from a straight line [default: the "
     "robot's size / 1000].",
 )
 @click.option(
     "--max-jump",
     type=float,
-    callback=_positive(),
+    callback=bounded(0, 1e9, low_open=True),
     help="Degrees (radians with --rad) a joint may move between two samples before it "
     "counts as a jump (an IK branch flip) [default: 10 deg]; prismatic joints: 10 steps.",
 )
@@ -347,6 +335,11 @@ def _parse_waypoint(kind: str, k: int, text: str):
                 "length units, then degrees)",
                 param_hint=hint,
             )
+        if any(abs(n) > LENGTH_LIMIT for n in numbers if n is not None):
+            raise click.BadParameter(
+                f"#{k} {text!r}: a number is out of range (within +-{LENGTH_LIMIT:g})",
+                param_hint=hint,
+            )
         return kind, k, text, [float(n) for n in numbers if n is not None]
     try:
         raw = parse_joint_values([text])
@@ -360,6 +353,11 @@ def _parse_waypoint(kind: str, k: int, text: str):
         if value is None:
             raise click.BadParameter(
                 f"#{k} {text!r}: {name}={value_text}: {value_text!r} is not a finite number",
+                param_hint=hint,
+            )
+        if abs(value) > LENGTH_LIMIT:
+            raise click.BadParameter(
+                f"#{k} {text!r}: {name}={value_text} is out of range (within +-{LENGTH_LIMIT:g})",
                 param_hint=hint,
             )
         values[name] = value
