@@ -88,7 +88,22 @@ def _geometry(model, geom, urdf: Path):
 def _mimic_pose_problems(original: Path, compiled: Path, rng) -> list[str]:
     """Link poses with the mimics followed (Pinocchio's mimic=True): a mimic that
     follows another driver than the original's moves its links elsewhere."""
-    m1 = pin.buildModelFromUrdf(str(original), mimic=True)
+    import xml.etree.ElementTree as ET
+
+    def mimics(urdf: Path) -> dict:
+        out = {}
+        for j in ET.parse(urdf).getroot().iter("joint"):
+            if (m := j.find("mimic")) is not None and j.get("type") != "fixed":
+                factor, offset = float(m.get("multiplier", 1)), float(m.get("offset", 0))
+                out[j.get("name")] = (m.get("joint"), factor, offset)
+        return out
+
+    if mimics(original) != mimics(compiled):
+        return [f"mimics differ: {mimics(original)} != {mimics(compiled)}"]
+    try:
+        m1 = pin.buildModelFromUrdf(str(original), mimic=True)
+    except ValueError:  # Pinocchio follows only a driver above the mimic in the tree
+        return []
     m2 = pin.buildModelFromUrdf(str(compiled), mimic=True)
     d1, d2 = m1.createData(), m2.createData()
     drivers = [n for n in list(m1.names)[1:] if m1.joints[m1.getJointId(n)].nq > 0]

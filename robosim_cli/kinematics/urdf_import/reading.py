@@ -140,12 +140,7 @@ class _Reader:
         if texture is not None:
             self.materials[name] = BLACK
             return BLACK
-        self.bad(
-            f"material {name!r} is not defined (no <material name={name!r}> at the top "
-            "of the robot, nor inline with a <color> in an earlier link); urdfdom refuses it",
-            m,
-        )
-        return None
+        return None  # a name nothing defines: no material (Pinocchio's default colour)
 
     def geometry(self, g: ET.Element | None, owner: ET.Element) -> Geometry | None:
         if g is None or len(g) == 0:
