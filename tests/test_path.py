@@ -760,3 +760,19 @@ def test_out_of_range_numbers_are_usage_errors(tmp_path, args, option):
     assert_exit(result, 2)
     assert option in result.stderr
     assert not out.exists()
+
+
+def test_a_malformed_collision_primitive_is_left_out_with_a_warning(tmp_path):
+    urdf = tmp_path / "bad.urdf"
+    urdf.write_text(
+        ARM_URDF.replace('<sphere radius="0.1"/>', '<sphere radius=" "/>', 1).replace(
+            '<sphere radius="0.1"/>', '<box size="0.1 0.1"/>', 1
+        )
+    )
+    result = run("path", urdf, "--frame", "link2", "--via-joints", "j1=10")
+    assert_exit(result, 0)
+    assert (
+        "warning: 2 collision object(s) with unreadable numbers left out of the collision "
+        "checks: link base (<sphere> radius), link link2 (<box> size)"
+    ) in result.stderr
+    assert "0 collision object(s)" in result.output

@@ -197,17 +197,23 @@ def collision_scene(
     """The robot's collision objects (and the world's, when given) with the pairs
     to test. Meshes not found are left out, with one warning through `notify`."""
     missing: list[str] = []
-    objects = collision_objects(kin, src, find_mesh, missing)
+    malformed: list[str] = []
+    objects = collision_objects(kin, src, find_mesh, missing, malformed)
     obstacles: list[tuple[str, pin.SE3, object]] = []
     if world is not None:
         wkin, wsrc, wfind = world
         q = wkin.configuration({}, limits=False)
         data = wkin.model.createData()
         pin.framesForwardKinematics(wkin.model, data, q)
-        for o in collision_objects(wkin, wsrc, wfind, missing):
+        for o in collision_objects(wkin, wsrc, wfind, missing, malformed):
             obstacles.append((o.link, data.oMf[o.frame] * o.placement, o.geometry))
         if not obstacles:
             notify(f"--world {wsrc.name} has no collision geometry: nothing to collide with")
+    if malformed:
+        notify(
+            f"{len(malformed)} collision object(s) with unreadable numbers left out of the "
+            f"collision checks: link {', link '.join(malformed)}"
+        )
     if missing:
         shown = ", ".join(dict.fromkeys(missing[:3]))
         more = f", ... ({len(missing) - 3} more)" if len(missing) > 3 else ""
@@ -219,9 +225,14 @@ def collision_scene(
 
 
 def collision_objects(
-    kin: Kinematics, src: RobotSource, find_mesh: MeshFinder, missing: list[str]
+    kin: Kinematics,
+    src: RobotSource,
+    find_mesh: MeshFinder,
+    missing: list[str],
+    malformed: list[str] | None = None,
 ) -> list[_Object]:
-    """Every `<collision>` of the source's links with a geometry coal can test."""
+    """Every `<collision>` of the source's links with a geometry coal can test; one
+    whose numbers cannot be read is left out, its link named in `malformed`."""
     import coal
 
     loader = coal.CachedMeshLoader()
@@ -244,32 +255,47 @@ def collision_objects(
                 element = shape[0] if shape is not None and len(shape) else None
                 if element is None:
                     continue
-                geometry, mesh = _geometry(element, src, find_mesh, generated, Path(tmp), loader)
+                try:
+                    origin = _origin(col.find("origin"))
+                    geometry, mesh = _geometry(
+                        element, src, find_mesh, generated, Path(tmp), loader
+                    )
+                except _Malformed as exc:
+                    if malformed is not None:
+                        malformed.append(f"{name} (<{element.tag}> {exc})")
+                    continue
                 if geometry is None:
                     if mesh:
                         missing.append(mesh)
                     continue
-                out.append(_Object(name, frame, _origin(col.find("origin")), geometry, mesh))
+                out.append(_Object(name, frame, origin, geometry, mesh))
     return out
 
 
-def _numbers(element: ET.Element, attr: str, default: str) -> list[float]:
-    """An attribute's numbers; Pinocchio has already accepted the URDF, so they parse
-    (a value it ignores and robosim cannot read counts as missing)."""
+class _Malformed(Exception):
+    """A collision primitive whose numbers cannot be read (urdfdom has warned at it)."""
+
+
+def _numbers(element: ET.Element, attr: str, default: str, count: int | None = None) -> list[float]:
+    """An attribute's numbers (`count` of them when given), the default when it is
+    absent; _Malformed when it is present but not that many finite numbers."""
+    text = element.get(attr)
     try:
-        values = [float(v) for v in (element.get(attr) or default).split()]
-    except ValueError:
-        values = [float(v) for v in default.split()]
-    return values if all(math.isfinite(v) for v in values) else [float(v) for v in default.split()]
+        values = [float(v) for v in (default if text is None else text).split()]
+    except ValueError as exc:
+        raise _Malformed(attr) from exc
+    if not values or not all(math.isfinite(v) for v in values):
+        raise _Malformed(attr)
+    if count is not None and len(values) != count:
+        raise _Malformed(attr)
+    return values
 
 
 def _origin(el: ET.Element | None) -> pin.SE3:
     if el is None:
         return pin.SE3.Identity()
-    xyz = _numbers(el, "xyz", "0 0 0")
-    rpy = _numbers(el, "rpy", "0 0 0")
-    if len(xyz) != 3 or len(rpy) != 3:
-        return pin.SE3.Identity()
+    xyz = _numbers(el, "xyz", "0 0 0", 3)
+    rpy = _numbers(el, "rpy", "0 0 0", 3)
     return pin.SE3(rpy_matrix(*rpy), np.array(xyz))
 
 
@@ -287,13 +313,13 @@ def _geometry(
 
     tag = element.tag
     if tag == "box":
-        size = _numbers(element, "size", "0 0 0")
-        return (coal.Box(*size) if len(size) == 3 and min(size) > 0 else None), ""
+        size = _numbers(element, "size", "0 0 0", 3)
+        return (coal.Box(*size) if min(size) > 0 else None), ""
     if tag == "cylinder":
-        (r,), (h,) = _numbers(element, "radius", "0")[:1], _numbers(element, "length", "0")[:1]
+        (r,), (h,) = _numbers(element, "radius", "0", 1), _numbers(element, "length", "0", 1)
         return (coal.Cylinder(r, h) if r > 0 and h > 0 else None), ""
     if tag == "sphere":
-        (r,) = _numbers(element, "radius", "0")[:1]
+        (r,) = _numbers(element, "radius", "0", 1)
         return (coal.Sphere(r) if r > 0 else None), ""
     if tag != "mesh":
         return None, ""
@@ -301,7 +327,7 @@ def _geometry(
     scale = _numbers(element, "scale", "1 1 1")
     scale = scale * 3 if len(scale) == 1 else scale
     if len(scale) != 3:
-        scale = [1.0, 1.0, 1.0]
+        raise _Malformed("scale")
     path = find_mesh(filename)
     made = generated.get((src.base_dir / filename).resolve()) if generated else None
     if path is None and made is not None:  # a program's cone, only in memory
