@@ -652,3 +652,24 @@ def test_out_of_range_numbers_are_usage_errors(args, option):
     result = run("ik", "ur5_robot", "--frame", "tool0", *args)
     assert_exit(result, 2)
     assert option in result.output
+
+
+def test_o_refuses_unknown_extensions_and_inputs(tmp_path):
+    victim = tmp_path / "victim.lsp"
+    victim.write_text("(a (a-kind-of (box0)))\n")
+    for extra in ([], ["--format", "json"]):
+        result = run(
+            "ik", "ur5_robot", "--frame", "tool0", "--target", "0.4 0 0.4", "-o", victim, *extra
+        )
+        assert_exit(result, 2)
+        assert "'-o'" in result.output and ".txt (table), .json or .csv" in result.output
+        assert victim.read_text() == "(a (a-kind-of (box0)))\n"
+    batch = tmp_path / "t.csv"
+    batch.write_text("x,y,z\n0.4,0,0.4\n")
+    result = run("ik", "ur5_robot", "--frame", "tool0", "--batch", batch, "-o", batch)
+    assert_exit(result, 1)
+    assert "is an input of this command" in result.output
+    assert batch.read_text() == "x,y,z\n0.4,0,0.4\n"
+    result = run("ik", "ur5_robot", "--frame", "tool0", "--batch", batch, "-o", tmp_path / "q.txt")
+    assert_exit(result, 2)
+    assert "'-o'" in result.output

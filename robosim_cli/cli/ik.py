@@ -220,7 +220,9 @@ def ik(
         if output is None:
             raise click.UsageError("--batch needs -o OUT.csv or -o OUT.npy (- for CSV)")
         if not to_stdout and suffix not in (".npy", ".csv"):
-            raise click.UsageError(f"-o {output}: batch output must be .csv or .npy (or -)")
+            raise click.BadParameter(
+                f"{output}: batch output must be .csv or .npy (or -)", param_hint="'-o'"
+            )
         if fmt is not None:
             raise click.UsageError("--batch writes CSV or .npy by -o's extension: drop --format")
     xyz = (
@@ -323,6 +325,11 @@ def _format(fmt: str | None, output: Path | None, suffix: str) -> str:
         raise click.UsageError(
             f"--format {fmt} and -o {output} disagree ({suffix} is {by_suffix}); "
             "drop --format or change the extension"
+        )
+    if by_suffix is None and suffix:
+        raise click.BadParameter(
+            f"{output}: ik writes .txt (table), .json or .csv (or - for standard output)",
+            param_hint="'-o'",
         )
     return fmt or by_suffix or "table"
 
