@@ -776,3 +776,23 @@ def test_a_malformed_collision_primitive_is_left_out_with_a_warning(tmp_path):
         "checks: link base (<sphere> radius), link link2 (<box> size)"
     ) in result.stderr
     assert "0 collision object(s)" in result.output
+
+
+def test_a_joint_without_a_velocity_limit_is_timed_at_1_and_flagged(tmp_path):
+    # Pinocchio gives a continuous joint without <limit> an infinite limit: the
+    # path took 0 s
+    urdf = tmp_path / "free.urdf"
+    urdf.write_text(TIMED_URDF.replace('<limit effort="1" velocity="4"/>', ""))
+    assert math.isinf(pin.buildModelFromUrdf(str(urdf)).velocityLimit[2])
+    out = tmp_path / "p.csv"
+    move = ["--via-joints", "wheel=90", "--step", "0.01", "-o", out]
+    result = run("path", urdf, "--frame", "tip", *move)
+    assert_exit(result, 0)
+    header, rows = read_csv(out)
+    assert rows[-1, 0] == pytest.approx(math.pi / 2, rel=1e-9)  # 90 deg at 1 rad/s
+    assert np.all(np.diff(rows[:, 0]) > 0)
+    assert (
+        "wheel moves at 57.2958 deg/s, with no velocity limit in the source (timed at 1 "
+        "rad/s, as for a limit of 0)"
+    ) in result.stderr
+    assert_exit(run("path", urdf, "--frame", "tip", *move[:-2], "--check"), 1)

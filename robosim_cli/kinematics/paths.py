@@ -17,7 +17,8 @@ Waypoints, in order, from a start configuration:
 Time: between two samples, every joint moves at a constant rate, and the
 slowest joint of the interval runs at its velocity limit (the URDF's
 `<limit velocity>`, a program's `(velocity V)`) times `speed`: dt = max over
-joints of |dq_i| / (v_i * speed). A joint whose limit is 0 is timed at 1 (rad
+joints of |dq_i| / (v_i * speed). A joint whose limit is 0, or that has none
+(Pinocchio's infinite limit: a URDF joint without <limit>), is timed at 1 (rad
 or length unit) per second and flagged by the velocity check.
 
 Checks (each gives the time and sample of every violation; `first_violation`
@@ -374,8 +375,8 @@ def timing(kin: Kinematics, q: np.ndarray, speed: float) -> np.ndarray:
     velocity limit times `speed` (see the module)."""
     steps = np.abs(joint_steps(kin, q))
     limits = rate_limits(kin)
-    rate = np.where(limits > 0, limits, ZERO_LIMIT_RATE) * speed
-    rate = np.where(np.isfinite(rate), rate, np.inf)
+    usable = np.isfinite(limits) & (limits > 0)  # inf: no limit in the source
+    rate = np.where(usable, limits, ZERO_LIMIT_RATE) * speed
     dt = (steps / rate).max(axis=1, initial=0.0) if len(steps) else np.zeros(0)
     return np.concatenate([[0.0], np.cumsum(dt)])
 
@@ -456,7 +457,8 @@ def check_velocities(kin: Kinematics, motion: Motion, degrees: bool) -> Finding 
     infos = {j.name: j for j in kin.joints}
     with np.errstate(divide="ignore", invalid="ignore"):
         rate = np.where(dt[:, None] > 0, steps / dt[:, None], np.where(steps > 0, np.inf, 0.0))
-    over = rate > limits * (1 + VELOCITY_SLACK) + 1e-12
+    unlimited = ~np.isfinite(limits)  # checked like a limit of 0 (and timed like one)
+    over = rate > np.where(unlimited, 0.0, limits) * (1 + VELOCITY_SLACK) + 1e-12
     found = []
     for i in np.flatnonzero(over.any(axis=0)):
         rows = np.flatnonzero(over[:, i])
@@ -465,14 +467,20 @@ def check_velocities(kin: Kinematics, motion: Motion, degrees: bool) -> Finding 
         angular = info is not None and info.angular
         scale = math.degrees(1.0) if angular and degrees else 1.0
         unit = (info.unit(degrees) if info is not None else "") + "/s"
+        if unlimited[i]:
+            limit = (
+                f"with no velocity limit in the source (timed at {ZERO_LIMIT_RATE:g} "
+                f"{'rad' if angular else 'length unit'}/s, as for a limit of 0)"
+            )
+        else:
+            limit = f"over its limit {limits[i] * scale:.6g} {unit}"
         found.append(
             (
                 Violation(
                     float(motion.t[k]),
                     k + 1,
                     "velocity limit",
-                    f"{names[i]} moves at {rate[k, i] * scale:.6g} {unit}, over its limit "
-                    f"{limits[i] * scale:.6g} {unit}",
+                    f"{names[i]} moves at {rate[k, i] * scale:.6g} {unit}, {limit}",
                     interval=True,
                     end_time=float(motion.t[k + 1]),
                 ),
