@@ -796,3 +796,20 @@ def test_a_joint_without_a_velocity_limit_is_timed_at_1_and_flagged(tmp_path):
         "rad/s, as for a limit of 0)"
     ) in result.stderr
     assert_exit(run("path", urdf, "--frame", "tip", *move[:-2], "--check"), 1)
+
+
+def test_a_continuous_joint_starts_from_its_unwrapped_value(tmp_path):
+    # -j wheel=400 was read back as 40: a move to 390 went 350 deg the long way
+    urdf = tmp_path / "timed.urdf"
+    urdf.write_text(TIMED_URDF)
+    out = tmp_path / "p.csv"
+    result = run(
+        "path", urdf, "--frame", "tip", "-j", "wheel=400", "--via-joints", "wheel=390",
+        "-o", out,
+    )  # fmt: skip
+    assert_exit(result, 0)
+    header, rows = read_csv(out)
+    wheel = rows[:, header.index("wheel [deg]")]
+    assert wheel[0] == pytest.approx(400) and wheel[-1] == pytest.approx(390)
+    assert np.all(np.diff(wheel) < 0)
+    assert rows[-1, 0] == pytest.approx(math.radians(10) / velocity_limits(TIMED_URDF)["wheel"])

@@ -243,6 +243,7 @@ def path(
         settings,
         degrees,
         Progress(len(waypoints), "path: waypoints"),
+        start_values={name: kin.joint(name).from_user(v, degrees) for name, v in start.items()},
     )
 
     from ..kinematics.collision import collision_scene

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import io
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -337,11 +337,18 @@ def plan_path(
     degrees: bool = True,
     progress: Callable[[int], None] | None = None,
     solver_factory: Callable[[bool], object] | None = None,
+    start_values: Mapping[str, float] | None = None,
 ) -> Motion:
     """The sampled, timed motion through the waypoints from q_start (see the module).
-    `solver_factory(position_only)` gives the IK solver (default: IkSolver)."""
+    `solver_factory(position_only)` gives the IK solver (default: IkSolver).
+    `start_values` (SI, by joint name) are the values the user gave for q_start: a
+    continuous joint starts from its unwrapped value (400 deg, not 40 deg)."""
     planner = _Planner(kin, frame_id, settings, degrees, solver_factory)
     planner.add(np.asarray(q_start, float).copy())
+    for name, value in (start_values or {}).items():
+        c = planner.column.get(name)
+        if c is not None and planner.joints[c].kind == "continuous":
+            planner.values[0][c] = value
     for k, wp in enumerate(waypoints):
         if wp.cartesian:
             planner.cartesian_segment(wp)
