@@ -461,7 +461,8 @@ def test_csv_and_npy_parse_back_and_agree(tmp_path):
     assert header == [
         "t [s]",
         *(f"{n} [deg]" for n in UR5_JOINTS),
-        "x [m]", "y [m]", "z [m]", "qx", "qy", "qz", "qw",
+        "frame x [m]", "frame y [m]", "frame z [m]",
+        "frame qx", "frame qy", "frame qz", "frame qw",
     ]  # fmt: skip
     npy = np.load(tmp_path / "p.npy")
     assert npy.shape == table.shape
@@ -813,3 +814,27 @@ def test_a_continuous_joint_starts_from_its_unwrapped_value(tmp_path):
     assert wheel[0] == pytest.approx(400) and wheel[-1] == pytest.approx(390)
     assert np.all(np.diff(wheel) < 0)
     assert rows[-1, 0] == pytest.approx(math.radians(10) / velocity_limits(TIMED_URDF)["wheel"])
+
+
+def test_joints_named_x_y_z_do_not_collide_with_the_frame_columns(tmp_path):
+    urdf = tmp_path / "xyz.urdf"
+    joints = "".join(
+        f'<joint name="{n}" type="prismatic"><parent link="{a}"/><child link="{b}"/>'
+        f'<axis xyz="{axis}"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+        for n, a, b, axis in (
+            ("x", "base", "l1", "1 0 0"),
+            ("y", "l1", "l2", "0 1 0"),
+            ("z", "l2", "l3", "0 0 1"),
+        )
+    )
+    urdf.write_text(
+        '<robot name="xyz"><link name="base"/><link name="l1"/><link name="l2"/>'
+        f'<link name="l3"/>{joints}</robot>'
+    )
+    out = tmp_path / "p.csv"
+    result = run("path", urdf, "--frame", "l3", "--via-joints", "x=0.5,y=-0.2", "-o", out)
+    assert_exit(result, 0)
+    header, rows = read_csv(out)
+    assert len(set(header)) == len(header)
+    assert header[1:4] == ["x [m]", "y [m]", "z [m]"]
+    np.testing.assert_allclose(rows[:, 1:4], rows[:, 4:7], atol=1e-12)  # l3 at (x, y, z)

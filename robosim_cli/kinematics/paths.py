@@ -688,7 +688,9 @@ def path_table(kin: Kinematics, motion: Motion) -> np.ndarray:
 
 def path_header(kin: Kinematics, degrees: bool) -> list[str]:
     joints = [f"{j.name} [{j.unit(degrees)}]" for j in kin.settable]
-    return ["t [s]", *joints, "x [m]", "y [m]", "z [m]", "qx", "qy", "qz", "qw"]
+    # "frame ..." keeps the pose's columns apart from joints named x, y, z or qx
+    pose = ["frame x [m]", "frame y [m]", "frame z [m]", *(f"frame q{c}" for c in "xyzw")]
+    return ["t [s]", *joints, *pose]
 
 
 def path_csv_text(kin: Kinematics, motion: Motion, degrees: bool) -> str:
