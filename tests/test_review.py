@@ -408,7 +408,7 @@ def test_ik_and_path_on_a_robot_without_joints_are_errors_not_crashes(write):
 
 
 def test_a_collision_mesh_no_reader_loads_is_a_located_error(write, tmp_path):
-    (tmp_path / "garbage.glb").write_bytes(b"glTF" + bytes(range(60)))
+    (tmp_path / "garbage.glb").write_bytes(bytes(range(64)))  # no glTF header
     path = write('(m (collision (mesh "garbage.glb")))\n')
     result = run_cli("compile", path, "-o", tmp_path / "out" / "m.urdf")
     assert_exit(result, 1)  # Pinocchio's geometry loader refused the URDF it wrote
@@ -447,3 +447,24 @@ def test_a_flat_box_of_two_dimensional_corners_is_located(write):
     result = run_cli("check", path)
     assert_exit(result, 1)
     assert result.stderr.startswith(f'{path}:1:10: error: "box" corners (0 0) and (5 1)')
+
+
+def test_a_bundled_robot_whose_name_has_a_folder_in_it_is_found(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    result = run_cli("robots", "--format", "json")
+    names = [e["name"] for e in json.loads(result.stdout) if "/" in e["name"] and e["loads"]]
+    assert names, "example-robot-data lists robots by folder/name"
+    result = run_cli("joints", names[0])
+    assert_exit(result, 0)
+
+
+def test_a_collision_dae_trimesh_reads_no_triangles_of_is_not_refused(write, tmp_path):
+    import importlib.metadata
+
+    root = importlib.metadata.distribution("example-robot-data").locate_file(
+        "cmeel.prefix/share/example-robot-data/robots"
+    )
+    foot = next(iter(__import__("pathlib").Path(root).rglob("anymal_foot.dae")))
+    path = write(f'(m (draw (command "box" (0 0 0) (1 1 1))) (collision (mesh "{foot}")))\n')
+    result = run_cli("compile", path, "-o", tmp_path / "m.urdf")
+    assert_exit(result, 0)  # Pinocchio's assimp reads it; robosim must not refuse it

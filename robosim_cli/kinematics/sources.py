@@ -115,8 +115,11 @@ def resolve_source(
     path = local if local is not None else Path(spec)
     suffix = path.suffix.lower()
     user_dirs = tuple(Path(d) for d in package_dirs)
-    # a name with a folder in it (./x, /dev/zero) is a path, never a bundled robot
-    looks_like_path = "/" in spec or spec.startswith(".")
+    # a name with a folder in it (./x, /dev/zero) is a path, unless it is the name of a
+    # bundled robot (anymal_b_simple_description/anymal) and no such file is here
+    looks_like_path = ("/" in spec or spec.startswith(".")) and not (
+        not path.exists() and spec in bundled_robots()
+    )
     if local is not None or suffix in LOCAL_SUFFIXES or looks_like_path or path.is_file():
         if path.is_dir():
             raise SourceError("this is a directory, not a program or URDF file", Pos.of_file(spec))

@@ -6,7 +6,7 @@ from __future__ import annotations
 import difflib
 from dataclasses import dataclass
 
-from ..errors import CompileError, Pos, did_you_mean, warning
+from ..errors import InputError, Pos, did_you_mean, error, warning
 from ..language.evaluator import FUNCTION_NAMES
 from ..language.objects import STRUCTURAL_SLOTS, ResolvedObject
 from ..language.printer import to_lisp
@@ -129,17 +129,18 @@ def link(obj: str, reader: SlotReader, meshes: MeshLoader) -> LinkSpec:
 def _read_mesh_files(
     primitives: tuple[Primitive, ...], meshes: MeshLoader, reader: SlotReader
 ) -> None:
-    """Every mesh file the link's visuals and collisions name is read (once: the
-    loader caches), so one that no reader can load is an error at its (mesh ...)
-    call, also when no mass is computed from it (a collision mesh, an explicit
-    (inertial ...)); Pinocchio's geometry loader would refuse the URDF later."""
+    """The mesh files the link's visuals and collisions name, checked as far as can be
+    told without parsing them (mesh_files.quick_check; the ones mass is computed from
+    were read in full already): a collision mesh no reader loads is an error at its
+    (mesh ...) call, not a URDF Pinocchio's geometry loader refuses later."""
+    from .mesh_files import quick_check
+
     for p in primitives:
-        if p.input_files():
+        for path in p.input_files():
             try:
-                p.shapes(8, meshes)
-            except CompileError as exc:
-                for d in exc.diagnostics():
-                    reader.report(d)
+                quick_check(path)
+            except InputError as exc:
+                reader.report(error(exc.message, p.pos))
 
 
 def _rgba(obj: str, c: tuple[float, ...], reader: SlotReader) -> RGBA | None:

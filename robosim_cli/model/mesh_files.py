@@ -39,6 +39,28 @@ class MeshCache:
         return [Shape(v.vertices * s, v.faces, None, v.rgba) for v in self._cache[path]]
 
 
+GLB_MAGIC = b"glTF"
+
+
+def quick_check(path: Path) -> None:
+    """What can be told of a mesh file without parsing it: it is there, a binary STL's
+    size matches its triangle count, a .glb starts with glTF's magic. For mesh files
+    no mass is computed from (collision meshes), whose full parse would cost every
+    compile a load of each; formats trimesh cannot read but Pinocchio's assimp can
+    (some .dae) are not refused."""
+    suffix = path.suffix.lower()
+    if suffix == ".stl":
+        _check_stl(path)
+        return
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(4)
+    except OSError as exc:
+        raise InputError(f"cannot read mesh {path}: {exc.strerror}") from exc
+    if suffix == ".glb" and head != GLB_MAGIC:
+        raise InputError(f"cannot read mesh {path}: not a valid .glb file (no glTF header)")
+
+
 def _check_stl(path: Path) -> None:
     """A binary STL says how many triangles it holds: the file's size must agree
     (trimesh reads any bytes as some triangles; Pinocchio's loader then refuses them)."""
