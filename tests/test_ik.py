@@ -673,3 +673,34 @@ def test_o_refuses_unknown_extensions_and_inputs(tmp_path):
     result = run("ik", "ur5_robot", "--frame", "tool0", "--batch", batch, "-o", tmp_path / "q.txt")
     assert_exit(result, 2)
     assert "'-o'" in result.output
+
+
+def help_examples(command: str) -> list[list[str]]:
+    """The commands of `robosim COMMAND --help`'s Examples, continuation lines joined
+    and a trailing comment (after 3 or more spaces) dropped."""
+    import shlex
+
+    result = run(command, "--help")
+    assert_exit(result, 0)
+    text = re.sub(r"\\\n\s*", " ", result.output.split("Examples:")[1])
+    lines = [line.strip() for line in text.splitlines() if line.strip().startswith("robosim ")]
+    return [shlex.split(re.split(r"\s{3,}", line)[0])[1:] for line in lines]
+
+
+def test_every_help_example_runs(tmp_path, monkeypatch):
+    # the six_axis example named a frame 'tool' and a joint 'j1' it does not have
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "robots").symlink_to(ROBOTS)
+    (tmp_path / "targets.csv").write_text("x,y,z\n0.4,0.2,0.3\n0.4,0.1,0.3\n")
+    model = pin.buildModelFromUrdf(str(bundled_robots()["ur5_robot"]))
+    rng = np.random.default_rng(3)
+    poses = []
+    for _ in range(2):
+        q = rng.uniform(-1, 1, model.nq)
+        pose = frame_pose(model, q, "tool0")
+        poses.append([*pose.translation, *pin.Quaternion(pose.rotation).coeffs()])
+    np.save(tmp_path / "poses.npy", np.array(poses))
+    examples = help_examples("ik")
+    assert any("robots/six_axis.lsp" in args for args in examples)
+    for args in examples:
+        assert_exit(run(*args), 0)

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import assert_exit
+from conftest import ROOT, assert_exit
 from conftest import run_cli as run
 from glb import Glb
 from test_export import validate
@@ -838,3 +838,20 @@ def test_joints_named_x_y_z_do_not_collide_with_the_frame_columns(tmp_path):
     assert len(set(header)) == len(header)
     assert header[1:4] == ["x [m]", "y [m]", "z [m]"]
     np.testing.assert_allclose(rows[:, 1:4], rows[:, 4:7], atol=1e-12)  # l3 at (x, y, z)
+
+
+def test_every_help_example_runs(tmp_path, monkeypatch):
+    from test_ik import help_examples
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "robots").symlink_to(ROOT / "robots")
+    # the README's table: the panda's hand reaches down through it (--check: exit 1)
+    (tmp_path / "table.lsp").write_text(
+        "(table (a-kind-of (box0)) (width 0.6) (length 1) (height 0.05)"
+        " (model_point (0.3 -0.5 -0.06)))\n"
+    )
+    examples = help_examples("path")
+    assert len(examples) >= 6
+    for args in examples:
+        assert_exit(run(*args), 1 if "table.lsp" in args else 0)
+    assert (tmp_path / "path.csv").exists() and (tmp_path / "path.glb").exists()

@@ -71,7 +71,7 @@ Examples:
   robosim ik ur5_robot --frame tool0 --target "0.4 0.2 0.3"          position only
   robosim ik ur5_robot --frame tool0 --target "0.4 0.2 0.3" --rpy "180 0 90"
   robosim ik panda --frame panda_hand --target "0.5 0 0.4" --quat "1 0 0 0"
-  robosim ik robots/six_axis.lsp --frame tool --target "1 0.5 1" -j j1=20   seeded
+  robosim ik robots/six_axis.lsp --frame tcp --target "0.5 0.2 0.5" -j upper_arm=20   seeded
   robosim ik panda --frame panda_hand --target "0.5 0 0.4" --format json
   robosim ik ur5_robot --frame tool0 --batch targets.csv -o q.csv     a CSV of targets
   robosim ik ur5_robot --frame tool0 --batch poses.npy -o q.npy       N x 7 in, SI out

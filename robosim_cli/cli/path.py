@@ -59,7 +59,7 @@ Examples:
   robosim path robots/scara.lsp --frame quill -j arm2=60 --via-joints "arm1=90" \\
       --via "0.2 0.3 0.45" -o path.glb
   robosim path panda --frame panda_hand -j panda_joint4=-90,panda_joint6=90 \\
-      --via "0.5 0.1 0.02" --world table.lsp --check       obstacles of a program
+      --via "0.5 0.1 0.02" --world table.lsp --check   a program's obstacles (exit 1 if hit)
   robosim path ur5_robot --frame tool0 --via "0.4 0 0.5" --speed 0.5 --render path.png
   robosim path ur5_robot --frame tool0 --via "0.4 0 0.5" -o path.npy      SI: s, rad, m
 """,
