@@ -468,3 +468,24 @@ def test_a_collision_dae_trimesh_reads_no_triangles_of_is_not_refused(write, tmp
     path = write(f'(m (draw (command "box" (0 0 0) (1 1 1))) (collision (mesh "{foot}")))\n')
     result = run_cli("compile", path, "-o", tmp_path / "m.urdf")
     assert_exit(result, 0)  # Pinocchio's assimp reads it; robosim must not refuse it
+
+
+ONE_JOINT = """<robot name="one"><link name="base"/><link name="l1"/><link name="tip"/>
+<joint name="a" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+<joint name="t" type="fixed"><parent link="l1"/><child link="tip"/><origin xyz="0.5 0 0"/></joint>
+</robot>
+"""
+
+
+def test_the_jacobian_of_a_one_joint_robot(tmp_path):
+    urdf = tmp_path / "one.urdf"
+    urdf.write_text(ONE_JOINT)
+    result = run_cli("fk", urdf, "--jacobian", "tip", "-j", "a=30", "--format", "json")
+    assert_exit(result, 0)  # was an internal error: Pinocchio's Jacobian is 1-D when nv == 1
+    jac = json.loads(result.stdout)["jacobian"]
+    rows = jac["matrix"] if isinstance(jac, dict) else jac
+    flat = np.asarray(rows, float).ravel()
+    # d(tip)/da = z x (0.5 cos 30, 0.5 sin 30, 0) = (-0.25, 0.433.., 0), w = (0, 0, 1)
+    expected = [-0.5 * math.sin(math.pi / 6), 0.5 * math.cos(math.pi / 6), 0, 0, 0, 1]
+    np.testing.assert_allclose(flat, expected, atol=1e-12)

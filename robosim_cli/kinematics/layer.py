@@ -299,9 +299,10 @@ class Kinematics:
 
     def jacobian(self, q: np.ndarray, frame_id: int) -> np.ndarray:
         """6 x nv, world-aligned axes at the frame's origin (LOCAL_WORLD_ALIGNED)."""
-        return pin.computeFrameJacobian(
+        jac = pin.computeFrameJacobian(
             self.model, self.data, q, frame_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         )
+        return np.asarray(jac).reshape(6, self.model.nv)  # 1-D when nv == 1
 
     def batch_configurations(
         self,
