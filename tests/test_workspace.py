@@ -446,8 +446,94 @@ def test_an_unreachable_scheduler_fails_fast(tmp_path):
     result = run("workspace", path, "--frame", "tip", "--scheduler", "tcp://127.0.0.1:9")
     assert time.monotonic() - t0 < 30
     assert_exit(result, 1)
-    assert "--scheduler tcp://127.0.0.1:9: no Dask scheduler answered within 5 s" in result.stderr
+    assert (
+        "--scheduler tcp://127.0.0.1:9 is not a Dask scheduler (or did not answer within 5 s)"
+        in (result.stderr)
+    )
     assert not list(tmp_path.glob("*.npy"))
+
+
+@pytest.fixture
+def listener():
+    """A TCP server on 127.0.0.1 that answers every connection with `reply` (None: it
+    accepts and never answers, as an HTTP server waiting for a request line does)."""
+    import socket
+    import threading
+
+    servers = []
+
+    def start(reply: bytes | None) -> str:
+        s = socket.socket()
+        s.bind(("127.0.0.1", 0))
+        s.listen()
+        servers.append(s)
+
+        def serve():
+            while True:
+                try:
+                    c, _ = s.accept()
+                except OSError:
+                    return
+                if reply is not None:
+                    try:
+                        c.recv(65536)
+                        c.sendall(reply)
+                    except OSError:
+                        pass
+                    c.close()
+                else:
+                    servers.append(c)
+
+        threading.Thread(target=serve, daemon=True).start()
+        return f"tcp://127.0.0.1:{s.getsockname()[1]}"
+
+    yield start
+    for s in servers:
+        s.close()
+
+
+def test_a_server_that_is_not_a_scheduler_is_an_error(tmp_path, listener):
+    from robosim_cli.errors import InputError
+    from robosim_cli.kinematics.workspace_engine import probe_scheduler
+
+    path = tmp_path / "planar.urdf"
+    path.write_text(planar_urdf())
+    # An HTTP 400 answer read as a Dask frame header asks for exabytes (MemoryError).
+    http400 = listener(
+        b"HTTP/1.1 400 Bad Request\r\nconnection: close\r\ncontent-length: 0\r\n\r\n"
+    )
+    result = run("workspace", path, "--frame", "tip", "--samples", 10, "--scheduler", http400)
+    assert_exit(result, 1)
+    assert f"--scheduler {http400} is not a Dask scheduler" in result.stderr
+    silent = listener(None)
+    t0 = time.monotonic()
+    with pytest.raises(InputError, match="is not a Dask scheduler .or did not answer within 0.5 s"):
+        probe_scheduler(silent, timeout=0.5)
+    assert time.monotonic() - t0 < 5
+
+
+def test_a_malformed_scheduler_address_is_a_usage_error(tmp_path):
+    path = tmp_path / "planar.urdf"
+    path.write_text(planar_urdf())
+    for address in ["garbage", "", "tcp://", "tls://127.0.0.1:1", "ucx://127.0.0.1:1", "h:99999"]:
+        result = run("workspace", path, "--frame", "tip", "--scheduler", address)
+        assert_exit(result, 2)
+        assert "--scheduler" in result.stderr, (address, result.stderr)
+
+
+def test_a_scheduler_without_workers_is_an_error():
+    from distributed import LocalCluster
+
+    from robosim_cli.errors import InputError
+    from robosim_cli.kinematics.workspace_engine import quiet, remote_client
+
+    quiet()
+    notes = []
+    with LocalCluster(n_workers=0, processes=False, dashboard_address=None) as lc:
+        with pytest.raises(InputError, match="the scheduler has no workers"):
+            with remote_client(lc.scheduler_address, worker_wait=0.5, on_wait=notes.append):
+                pass
+    assert notes and "waiting for a worker" in notes[0]
 
 
 def test_other_commands_do_not_import_dask():

@@ -134,6 +134,12 @@ def workspace(
 
     if workers is not None and scheduler is not None:
         raise click.UsageError("give --workers or --scheduler, not both")
+    if scheduler is not None:
+        from ..kinematics.workspace_engine import check_scheduler_address
+
+        why = check_scheduler_address(scheduler)
+        if why is not None:
+            raise click.BadParameter(why, param_hint="'--scheduler'")
     samples = _samples(samples_text)
     voxel = None
     if voxel_text is not None and voxel_text.strip().lower() != "auto":
@@ -244,7 +250,9 @@ def _run(spec, workers, scheduler):
 
     t0 = time.perf_counter()
     cluster: AbstractContextManager = (
-        engine.remote_client(scheduler) if scheduler is not None else engine.local_client(count)
+        engine.remote_client(scheduler, on_wait=note)
+        if scheduler is not None
+        else engine.local_client(count)
     )
     with cluster as client:
         engine.warm(client)

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import logging
 import os
+import re
 import uuid
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -76,21 +77,88 @@ def local_client(workers: int) -> Iterator[Any]:
         yield client
 
 
+SCHEDULER_RE = re.compile(r"(tcp://)?(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):([0-9]{1,5})")
+WORKER_WAIT_S = 10.0  # how long a --scheduler with no workers is waited for
+
+
+def check_scheduler_address(text: str) -> str | None:
+    """Why `text` is not a scheduler address (tcp://HOST:PORT or HOST:PORT), or None."""
+    m = SCHEDULER_RE.fullmatch(text.strip())
+    if m is None:
+        return f"{text!r} is not a scheduler address: give tcp://HOST:PORT or HOST:PORT"
+    if not 1 <= int(m.group(3)) <= 65535:
+        return f"{text!r}: the port must be 1 to 65535"
+    return None
+
+
+async def _identity(address: str, timeout: float) -> Any:
+    from distributed.comm import connect
+
+    comm = await connect(address, timeout=timeout)
+    try:
+        await comm.write({"op": "identity", "reply": True})
+        return await comm.read()
+    finally:
+        comm.abort()
+
+
+def _not_a_scheduler(address: str, timeout: float, why: str) -> InputError:
+    return InputError(
+        f"--scheduler {address} is not a Dask scheduler "
+        f"(or did not answer within {timeout:g} s){why}"
+    )
+
+
+def probe_scheduler(address: str, timeout: float = CONNECT_TIMEOUT_S) -> None:
+    """InputError unless a Dask scheduler answers at `address` within `timeout` s.
+
+    The whole exchange (connect, ask its identity, read the answer) runs under
+    one deadline: a server of another protocol may accept and never answer (an
+    HTTP server), or answer bytes that Dask reads as a frame of exabytes."""
+    import asyncio
+
+    try:
+        reply = asyncio.run(asyncio.wait_for(_identity(address, timeout), timeout))
+    except (OSError, MemoryError, ValueError, TypeError, EOFError) as exc:
+        # TimeoutError and Dask's CommClosedError are OSErrors; MemoryError is a
+        # garbage length header read as a frame size.
+        what = str(exc).strip()
+        raise _not_a_scheduler(
+            address, timeout, f" ({type(exc).__name__}: {what})" if what else ""
+        ) from exc
+    if not isinstance(reply, dict) or reply.get("type") != "Scheduler":
+        raise _not_a_scheduler(address, timeout, ": it answered, but not as a scheduler")
+
+
 @contextmanager
-def remote_client(address: str, timeout: float = CONNECT_TIMEOUT_S) -> Iterator[Any]:
+def remote_client(
+    address: str,
+    timeout: float = CONNECT_TIMEOUT_S,
+    worker_wait: float = WORKER_WAIT_S,
+    on_wait: Callable[[str], None] | None = None,
+) -> Iterator[Any]:
     """A Client of the cluster whose scheduler is at `address`; InputError when none
-    answers within `timeout` seconds."""
+    answers within `timeout` seconds, or it has no worker within `worker_wait`."""
     quiet()
+    probe_scheduler(address, timeout)
     from distributed import Client
 
     try:
         client = Client(address, timeout=timeout, set_as_default=False)
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise InputError(
-            f"--scheduler {address}: no Dask scheduler answered within {timeout:g} s "
-            f"({type(exc).__name__}: {exc})"
-        ) from exc
+    except (OSError, MemoryError, ValueError, TypeError) as exc:
+        raise _not_a_scheduler(address, timeout, f" ({type(exc).__name__}: {exc})") from exc
     try:
+        if not client.scheduler_info().get("workers"):
+            if on_wait is not None:
+                on_wait(f"waiting for a worker at {address} (at most {worker_wait:g} s)")
+            try:
+                client.wait_for_workers(1, timeout=worker_wait)
+            except TimeoutError as exc:
+                raise InputError(
+                    f"--scheduler {address}: the scheduler has no workers "
+                    f"(none joined within {worker_wait:g} s); start some with "
+                    f"`dask worker {address}`"
+                ) from exc
         yield client
     finally:
         client.close()
