@@ -553,3 +553,35 @@ def test_joints_restrict_the_samples_and_the_others_stay_at_their_values():
     assert home["bbox"] != rep["bbox"]  # the held wrist changes where the hand gets to
     # The same reach whatever the held joints that do not move the hand's origin.
     assert report_of(*args, *sampled, "-j", "panda_joint7=45")["bbox"] == home["bbox"]
+
+
+def test_workers_without_robosim_or_with_other_sources_are_an_error(monkeypatch):
+    import cloudpickle
+    from distributed import Client, LocalCluster
+
+    from robosim_cli.errors import InputError
+    from robosim_cli.kinematics import workspace_engine as engine
+
+    # The probe travels by value: it runs in a Python where robosim does not import.
+    blob = cloudpickle.dumps(engine._probe())
+    code = (
+        "import sys, pickle; sys.modules['robosim_cli'] = None; "
+        f"probe = pickle.loads({blob!r}); print(repr(probe({engine.TASK_MODULES!r})[0]), "
+        f"probe({engine.TASK_MODULES!r})[1].split(':')[0])"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert proc.stdout.split() == ["None", "ModuleNotFoundError"]
+    assert engine._probe()(engine.TASK_MODULES) == (engine.sources_digest(), "")
+
+    engine.quiet()
+    with (
+        LocalCluster(n_workers=1, processes=False, dashboard_address=None) as lc,
+        Client(lc, set_as_default=False) as client,
+    ):
+        engine.warm(client)
+        monkeypatch.setattr(engine, "_probe", lambda: lambda names: (None, "ImportError: x"))
+        with pytest.raises(InputError, match="install robosim .and its dependencies. where"):
+            engine.warm(client)
+        monkeypatch.setattr(engine, "_probe", lambda: lambda names: ("0" * 64, ""))
+        with pytest.raises(InputError, match="runs another version of robosim"):
+            engine.warm(client)

@@ -164,16 +164,73 @@ def remote_client(
         client.close()
 
 
+# The modules a chunk task runs; a worker must have these very sources.
+TASK_MODULES = (
+    "robosim_cli.kinematics.workspace",
+    "robosim_cli.kinematics.layer",
+    "robosim_cli.kinematics.urdf_tree",
+)
+
+# Run on each worker. It is compiled here, in a module of no importable name, so
+# Dask's pickler sends it by value: it runs where robosim does not import.
+_PROBE_SOURCE = """
+def probe(names):
+    import hashlib
+    import importlib
+    import importlib.util
+
+    digest = hashlib.sha256()
+    try:
+        import pinocchio  # noqa: F401
+
+        for name in names:
+            importlib.import_module(name)
+            with open(importlib.util.find_spec(name).origin, "rb") as f:
+                digest.update(f.read())
+    except ImportError as exc:
+        return None, type(exc).__name__ + ": " + str(exc)
+    return digest.hexdigest(), ""
+"""
+
+
+def _probe() -> Callable[[tuple[str, ...]], tuple[str | None, str]]:
+    namespace: dict[str, Any] = {"__name__": "robosim_worker_probe"}
+    exec(compile(_PROBE_SOURCE, "<robosim worker probe>", "exec"), namespace)
+    return namespace["probe"]
+
+
+def sources_digest(names: tuple[str, ...] = TASK_MODULES) -> str:
+    """The sha256 of the task modules' sources, as the probe computes it on a worker."""
+    import hashlib
+    import importlib.util
+
+    digest = hashlib.sha256()
+    for name in names:
+        spec = importlib.util.find_spec(name)
+        assert spec is not None and spec.origin is not None
+        with open(spec.origin, "rb") as f:
+            digest.update(f.read())
+    return digest.hexdigest()
+
+
 def warm(client: Any) -> None:
     """Every worker imports robosim's kinematics (and Pinocchio) now, as part of
-    starting up, rather than inside the first chunk."""
-    client.run(_import_kinematics)
-
-
-def _import_kinematics() -> None:
-    import pinocchio  # noqa: F401
-
-    from . import workspace  # noqa: F401
+    starting up, rather than inside the first chunk; InputError when a worker
+    cannot, or runs other sources of them than this process (its maps could differ)."""
+    answers = client.run(_probe(), TASK_MODULES)
+    mine = sources_digest()
+    for worker, (digest, error) in sorted(answers.items()):
+        if digest is None:
+            raise InputError(
+                f"the cluster's worker {worker} cannot run robosim's tasks ({error}); "
+                "install robosim (and its dependencies) where the workers run"
+            )
+        if digest != mine:
+            raise InputError(
+                f"the cluster's worker {worker} runs another version of robosim than this "
+                "process (its workspace sources differ); install the same robosim "
+                "where the workers run"
+            )
 
 
 def worker_count(client: Any) -> int:
