@@ -432,6 +432,11 @@ def test_bad_input_is_a_clear_error(tmp_path):
         (["--frame", "tip", "--voxel", "1e-9"], 1, "choose a larger voxel"),
         (["--frame", "tip", "-o", tmp_path / "w.txt"], 2, "written as .npy, .csv or .ply"),
         (["--frame", "tip", "--workers", 2, "--scheduler", "tcp://127.0.0.1:1"], 2, "not both"),
+        (["--frame", "tip", "--seed", "-1"], 2, "'--seed': -1 is not in the range 0<=x<="),
+        (["--frame", "tip", "--seed", 2**63], 2, "'--seed'"),
+        (["--frame", "tip", "--voxel", "1e103"], 2, "'--voxel': 1e103: give a voxel of 1e-09 to"),
+        (["--frame", "tip", "--voxel", "1e-10"], 2, "'--voxel'"),
+        (["--frame", "tip", "--workers", 4 * (os.cpu_count() or 1) + 1], 2, "at most"),
     ]
     for args, code, message in cases:
         result = run("workspace", path, *args)

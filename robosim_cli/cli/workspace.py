@@ -10,11 +10,12 @@ from pathlib import Path
 
 import click
 
-from ..numbers import num, parse_number
+from ..numbers import LENGTH_LIMIT, MIN_SIZE, num, parse_number
 from .boundary import note
 from .options import joint_option, joint_values, load, source_options, warn_if_radians
 
 OUTPUT_SUFFIXES = (".npy", ".csv", ".ply")
+MAX_WORKERS_PER_CORE = 4  # --workers beyond this many per core only thrash
 
 
 @click.command(
@@ -40,7 +41,13 @@ Examples:
     metavar="N",
     help="Joint samples, uniform within the limits (a full turn for continuous joints).",
 )
-@click.option("--seed", type=int, default=0, show_default=True, help="The samples' seed.")
+@click.option(
+    "--seed",
+    type=click.IntRange(0, 2**63 - 1),
+    default=0,
+    show_default=True,
+    help="The samples' seed, 0 to 2^63-1.",
+)
 @click.option(
     "--voxel",
     "voxel_text",
@@ -152,6 +159,18 @@ def workspace(
         raise InputError(f"--samples {samples_text}: give at least one sample")
     if voxel is not None and not voxel > 0:
         raise InputError(f"--voxel {voxel_text}: the voxel size must be a positive length (m)")
+    if voxel is not None and not MIN_SIZE <= voxel <= LENGTH_LIMIT:
+        raise click.BadParameter(
+            f"{voxel_text}: give a voxel of {num(MIN_SIZE)} to {num(LENGTH_LIMIT)} m (length units)",
+            param_hint="'--voxel'",
+        )
+    most = MAX_WORKERS_PER_CORE * (os.cpu_count() or 1)
+    if workers is not None and workers > most:
+        raise click.BadParameter(
+            f"{workers}: at most {most} worker processes "
+            f"({MAX_WORKERS_PER_CORE} per core of this machine's {os.cpu_count() or 1})",
+            param_hint="'--workers'",
+        )
     try:
         dexterous = ws.parse_dexterous(dexterous_text)
     except ValueError as exc:
