@@ -161,7 +161,8 @@ def workspace(
         raise InputError(f"--voxel {voxel_text}: the voxel size must be a positive length (m)")
     if voxel is not None and not MIN_SIZE <= voxel <= LENGTH_LIMIT:
         raise click.BadParameter(
-            f"{voxel_text}: give a voxel of {num(MIN_SIZE)} to {num(LENGTH_LIMIT)} m (length units)",
+            f"{voxel_text}: give a voxel of {num(MIN_SIZE)} to {num(LENGTH_LIMIT)} m "
+            "(length units)",
             param_hint="'--voxel'",
         )
     most = MAX_WORKERS_PER_CORE * (os.cpu_count() or 1)
