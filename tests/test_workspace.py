@@ -224,6 +224,10 @@ def test_cartesian_robot_volume_is_the_box_exactly(tmp_path):
         sides[2] / voxel
     )
     assert rep["volume"] == pytest.approx(math.prod(sides), rel=1e-9)
+    # Interior: the box less its outer layer of voxels.
+    inner = math.prod(round(s / voxel) - 2 for s in sides)
+    assert rep["interior_voxels"] == inner
+    assert rep["interior_volume"] == pytest.approx(inner * voxel**3, rel=1e-12)
     lows, highs = [lo for lo, _ in BOX.values()], [hi for _, hi in BOX.values()]
     np.testing.assert_allclose(rep["bbox"]["min"], lows, atol=1e-4)
     np.testing.assert_allclose(rep["bbox"]["max"], highs, atol=1e-4)
@@ -248,6 +252,10 @@ def test_scara_reach_is_its_analytic_reach(tmp_path):
     assert rep["bbox"]["min"][2] == pytest.approx(z_top - stroke, abs=1e-3)
     assert rep["bbox"]["max"][0] == pytest.approx(l1 + l2, abs=1e-3)
     rho_min = math.sqrt(l1**2 + l2**2 + 2 * l1 * l2 * math.cos(elbow))
+    # The set: an annular sector of 260 deg, 0.15 m tall. The occupied volume counts
+    # the boundary voxels as full (an upper estimate), the interior ones a lower.
+    exact = math.radians(260) / 2 * ((l1 + l2) ** 2 - rho_min**2) * stroke
+    assert rep["interior_volume"] < exact < rep["volume"], (rep["interior_volume"], exact)
     table = np.load(out)
     rho = np.hypot(table[:, 0], table[:, 1])
     assert rho.min() >= rho_min - 0.01 * math.sqrt(2)

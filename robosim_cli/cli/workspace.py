@@ -53,7 +53,7 @@ Examples:
     "voxel_text",
     default=None,
     metavar="SIZE",
-    help="Voxel edge in metres (length units) [default: a round size, ~60 across the reach].",
+    help="Voxel edge in metres (length units) [default: a round size, ~120 across the reach].",
 )
 @click.option(
     "--joints",
@@ -214,7 +214,10 @@ def workspace(
             f"does not move the origin of {frame}); --joints samples any joint"
         )
     if voxel is None:
-        note(f"--voxel {num(spec.voxel)} m (about 60 voxels across the reach)")
+        note(
+            f"--voxel {num(spec.voxel)} m (about 120 voxels across the bound of the reach); "
+            "the occupied volume overstates the set by its boundary layer, see the interior one"
+        )
 
     vmap, engine, elapsed, started = _run(spec, workers, scheduler)
     rep = ws.report(spec, vmap, kin, src.name, dexterous, degrees, held)

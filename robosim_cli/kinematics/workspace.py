@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import itertools
 import json
 import math
 import sys
@@ -48,7 +49,7 @@ INDEX_BITS = 21  # bits per axis of a voxel key
 INDEX_OFFSET = 1 << (INDEX_BITS - 1)
 MAX_INDEX = INDEX_OFFSET - 1  # voxels per axis on each side of the origin
 RANK_SAMPLES = 64  # configurations that decide the dimension the frame moves in
-DEFAULT_VOXELS_ACROSS = 60  # --voxel auto: about this many voxels across the reach
+DEFAULT_VOXELS_ACROSS = 120  # --voxel auto: about this many voxels across the reach
 
 
 # -- what a task carries -------------------------------------------------------------
@@ -513,7 +514,8 @@ def reach_bound(chain: Chain, spec: WorkspaceSpec) -> float:
 
 
 def nice_voxel(bound: float) -> float:
-    """A round voxel size (1, 2 or 5 times a power of ten) near bound * 2 / 60."""
+    """A round voxel size (1, 2 or 5 times a power of ten) near
+    bound * 2 / DEFAULT_VOXELS_ACROSS."""
     raw = max(2 * bound / DEFAULT_VOXELS_ACROSS, 1e-9)
     mag = 10 ** math.floor(math.log10(raw))
     for m in (1, 2, 5, 10):
@@ -558,7 +560,7 @@ def make_spec(
     """The spec of a run, the joints left out of the default set because they do
     not move the frame's origin (they turn it about itself: they stay at their -j
     values), and the bound of the reach (m). `voxel` None: a round size for about
-    60 voxels across the reach."""
+    120 voxels across the reach."""
     kin.frame_id(frame)
     if samples < 1:
         raise InputError(f"--samples {samples}: give at least one sample")
@@ -614,6 +616,29 @@ def volumes_at(vmap: VoxelMap, voxel: float, n: int) -> float:
     return float(np.count_nonzero(vmap.first < n)) * voxel**3
 
 
+def interior_count(vmap: VoxelMap) -> int:
+    """The occupied voxels whose neighbours (faces, edges and corners) are all
+    occupied, along every axis the map spans (a planar map in z = 0: the eight in
+    its plane). The other voxels, the boundary layer, are counted as full in the
+    occupied volume though the set covers only part of each: the occupied volume
+    is an upper estimate of the volume of the sampled set, the interior one a
+    lower estimate."""
+    if not len(vmap):
+        return 0
+    idx = vmap.indices()
+    spans = [idx[:, a].min() != idx[:, a].max() for a in range(3)]
+    keys = np.sort(vmap.keys)
+    inside = np.ones(len(vmap), bool)
+    steps = [np.int64(1) << np.int64(INDEX_BITS * (2 - a)) for a in range(3)]
+    for d in itertools.product((-1, 0, 1), repeat=3):
+        if d == (0, 0, 0) or any(d[a] and not spans[a] for a in range(3)):
+            continue
+        shifted = vmap.keys + sum(np.int64(d[a]) * steps[a] for a in range(3))
+        at = np.minimum(np.searchsorted(keys, shifted), len(keys) - 1)
+        inside &= keys[at] == shifted
+    return int(np.count_nonzero(inside))
+
+
 def parse_dexterous(text: str) -> tuple[float, bool]:
     """'50%' (of the largest manipulability sampled) or an absolute value."""
     from ..numbers import parse_number
@@ -638,6 +663,7 @@ def report(
     """The figures of a run, JSON-ready (SI lengths; joint ranges in user units)."""
     v3 = spec.voxel**3
     n = spec.samples
+    interior = interior_count(vmap)
     marks = sorted({max(1, n // 4), max(1, n // 2), n})
     convergence = [{"samples": k, "volume": volumes_at(vmap, spec.voxel, k)} for k in marks]
     wmax = float(vmap.wmax.max()) if len(vmap) else 0.0
@@ -665,6 +691,9 @@ def report(
         "held": dict(held or {}),
         "voxels": len(vmap),
         "volume": len(vmap) * v3,
+        "interior_voxels": interior,
+        "interior_volume": interior * v3,
+        "volume_note": VOLUME_NOTE,
         "convergence": convergence,
         "bbox": {"min": vmap.lo.tolist(), "max": vmap.hi.tolist()},
         "max_reach": vmap.reach,
@@ -680,6 +709,14 @@ def report(
             "volume": dex * v3,
         },
     }
+
+
+VOLUME_NOTE = (
+    "the occupied voxels converge, as N grows, to the volume of the voxelised set, which "
+    "counts every boundary voxel as full: an upper estimate of the set's volume; the "
+    "interior voxels (all 26 neighbours occupied) give a lower one; the difference is "
+    "the boundary layer, and shrinks with the voxel"
+)
 
 
 def manipulability_unit(kin: Kinematics, spec: WorkspaceSpec) -> str:
@@ -710,7 +747,16 @@ def render_table(rep: dict) -> str:
         f"reachable volume    {_g(rep['volume'])} m^3 ({rep['voxels']} voxels of "
         f"{_g(rep['voxel'] ** 3)} m^3)"
     )
+    lines.append(
+        f"interior volume     {_g(rep['interior_volume'])} m^3 ({rep['interior_voxels']} voxels "
+        "whose neighbours are all occupied)"
+    )
+    lines.append(
+        "  the set's volume lies between about these two: the occupied count converges "
+        "to the volume of the voxelised set, boundary voxels counted as full"
+    )
     conv = rep["convergence"]
+    lines.append("occupied volume with the first samples:")
     for c in conv:
         lines.append(f"  with {c['samples']:>12} samples  {_g(c['volume'])} m^3")
     if len(conv) >= 2 and conv[-2]["volume"] > 0:
