@@ -598,3 +598,23 @@ def test_workers_without_robosim_or_with_other_sources_are_an_error(monkeypatch)
         monkeypatch.setattr(engine, "_probe", lambda: lambda names: ("0" * 64, ""))
         with pytest.raises(InputError, match="runs another version of robosim"):
             engine.warm(client)
+
+
+def test_joints_that_leave_the_origin_still_or_sit_outside_their_limits_are_errors(tmp_path):
+    path = tmp_path / "planar.urdf"
+    path.write_text(planar_urdf())
+    # Turning j2 with the frame at j2's origin (link2) moves nothing: one point.
+    result = run("workspace", path, "--frame", "link2", "--joints", "j2", "--workers", 1)
+    assert_exit(result, 1)
+    assert "its workspace is one point" in result.stderr
+    limited = planar_urdf().replace(
+        '<joint name="j1" type="continuous">',
+        '<joint name="j1" type="revolute"><limit lower="0.5" upper="1" effort="1" velocity="1"/>',
+    )
+    path.write_text(limited)
+    result = run("workspace", path, "--frame", "tip", "--joints", "j2", "--samples", 10)
+    assert_exit(result, 1)
+    assert "j1 = 0 deg is outside its limits [28.64788976, 57.29577951] deg" in result.stderr
+    assert "at home (not sampled; give it with -j)" in result.stderr
+    args = ["--frame", "tip", "--joints", "j2", "-j", "j1=40", "--samples", 10, "--workers", 1]
+    assert_exit(run("workspace", path, *args), 0)

@@ -207,6 +207,7 @@ def workspace(
             f"joint '{both[0]}' is sampled and also given with -j; -j holds the joints "
             "that are not sampled (see --joints)"
         )
+    ws.check_held(kin, spec, held, degrees)
     if still:
         names_text = ", ".join(still)
         note(

@@ -569,6 +569,11 @@ def make_spec(
     infos = sampled_joints(kin, frame, joints)
     spec = _spec(kin, urdf_text, frame, infos, base_q, voxel, samples, seed)
     still: list[str] = []
+    if joints is not None and not any(moving_columns(Chain(kin, spec), spec)):
+        raise InputError(
+            f"no joint of --joints moves the origin of frame '{frame}' (they turn it about "
+            "itself): its workspace is one point"
+        )
     if joints is None:  # leave out what turns the frame about its own origin only
         moving = moving_columns(Chain(kin, spec), spec)
         still = [j.name for j, m in zip(infos, moving) if not m]
@@ -590,6 +595,22 @@ def make_spec(
         )
     spec = WorkspaceSpec(**{**_fields(spec), "rank": max(1, motion_rank(chain, spec))})
     return spec, still, bound
+
+
+def check_held(
+    kin: Kinematics,
+    spec: WorkspaceSpec,
+    held: Mapping[str, float],
+    degrees: bool = True,
+) -> None:
+    """JointValueError, as -j gives, for a joint that is not sampled and stays
+    where it is (its home, or -j's value) outside its limits."""
+    for info in kin.settable:
+        if info.name in spec.joints or info.name in kin.mimics or info.nq != 1:
+            continue
+        given = info.name in held
+        where = "-j " if given else "at home (not sampled; give it with -j): "
+        kin.check_value(info, spec.base_q[info.idx_q], degrees, where)
 
 
 def _spec(kin, urdf_text, frame, infos, base_q, voxel, samples, seed) -> WorkspaceSpec:
