@@ -618,3 +618,29 @@ def test_joints_that_leave_the_origin_still_or_sit_outside_their_limits_are_erro
     assert "at home (not sampled; give it with -j)" in result.stderr
     args = ["--frame", "tip", "--joints", "j2", "-j", "j1=40", "--samples", 10, "--workers", 1]
     assert_exit(run("workspace", path, *args), 0)
+
+
+def test_samples_that_take_a_mimic_follower_beyond_its_limits_are_dropped(tmp_path):
+    path = tmp_path / "mimic.urdf"
+    limit = '<limit lower="{}" upper="{}" effort="1" velocity="1"/>'
+    path.write_text(
+        '<robot name="mm"><link name="base"/><link name="a"/><link name="b"/><link name="t"/>'
+        '<joint name="q1" type="revolute"><parent link="base"/><child link="a"/>'
+        f'<axis xyz="0 0 1"/>{limit.format(0, math.pi / 2)}</joint>'
+        '<joint name="q2" type="revolute"><parent link="a"/><child link="b"/>'
+        f'<origin xyz="1 0 0"/><axis xyz="0 0 1"/>{limit.format(-3, 3)}'
+        '<mimic joint="q1" multiplier="2" offset="0"/></joint>'
+        '<joint name="f" type="fixed"><parent link="b"/><child link="t"/>'
+        '<origin xyz="1 0 0"/></joint></robot>'
+    )
+    n = 20000
+    err: list[str] = []
+    rep = report_of(path, "--frame", "t", "--samples", n, "--workers", 1, stderr=err)
+    # q2 = 2 q1 stays within 3 rad while q1 <= 1.5 of its pi/2.
+    p = (math.pi / 2 - 1.5) / (math.pi / 2)
+    assert abs(rep["rejected"] / n - p) < 4 * math.sqrt(p * (1 - p) / n), rep["rejected"]
+    # The same samples in process: the map holds the kept ones only.
+    table = ws.run_local(spec_of(path.read_text(), "t", n, 0.01))
+    assert table.rejected == rep["rejected"] and table.samples == n - rep["rejected"]
+    text = run("workspace", path, "--frame", "t", "--samples", n, "--workers", 1)
+    assert f"{rep['rejected']} samples rejected: a mimic follower left its limits" in text.stdout

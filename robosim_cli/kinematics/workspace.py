@@ -41,7 +41,7 @@ import numpy as np
 from ..errors import InputError, JointValueError
 from ..numbers import num
 from ..progress import Progress
-from .layer import JointInfo, Kinematics
+from .layer import LIMIT_TOLERANCE, JointInfo, Kinematics
 
 CHUNK = 1 << 18  # samples per task: fixed, so the samples never depend on the engine
 BLOCK = 1 << 16  # samples evaluated at once inside a chunk (bounds the temporaries)
@@ -71,6 +71,9 @@ class WorkspaceSpec:
     seed: int
     rank: int = 3  # the dimension the frame moves in (see manipulability)
     chunk: int = CHUNK
+    # Mimic followers of sampled joints, with limits: (column of the driver, factor,
+    # offset, lower, upper), SI; a sample that takes one beyond them is dropped.
+    followers: tuple[tuple[int, float, float, float, float], ...] = ()
 
     @property
     def n_chunks(self) -> int:
@@ -294,6 +297,7 @@ class VoxelMap:
     lo: np.ndarray  # 3: the samples' bounding box
     hi: np.ndarray
     reach: float  # the largest distance of a sample from the root (world origin)
+    rejected: int = 0  # samples dropped: a mimic follower left its limits
 
     @staticmethod
     def empty() -> VoxelMap:
@@ -347,17 +351,27 @@ def _reduce(keys, count, wsum, wmax, first) -> Parts:
     )
 
 
-def accumulate(points: np.ndarray, w: np.ndarray, voxel: float, start: int) -> VoxelMap:
-    """The map of one chunk of samples (sample indices start, start + 1, ...)."""
+def accumulate(
+    points: np.ndarray,
+    w: np.ndarray,
+    voxel: float,
+    start: int,
+    index: np.ndarray | None = None,
+    rejected: int = 0,
+) -> VoxelMap:
+    """The map of one chunk of samples (sample indices start, start + 1, ..., or
+    `index` when some were dropped)."""
     m = len(points)
     keys = voxel_keys(points, voxel)
-    parts = _reduce(keys, np.ones(m, np.int64), w, w, np.arange(start, start + m, dtype=np.int64))
+    if index is None:
+        index = np.arange(start, start + m, dtype=np.int64)
+    parts = _reduce(keys, np.ones(m, np.int64), w, w, index)
     if m:
         lo, hi = points.min(axis=0), points.max(axis=0)
         reach = float(np.sqrt((points * points).sum(axis=1)).max())
     else:
         lo, hi, reach = np.full(3, np.inf), np.full(3, -np.inf), 0.0
-    return VoxelMap(*parts, samples=m, lo=lo, hi=hi, reach=reach)
+    return VoxelMap(*parts, samples=m, lo=lo, hi=hi, reach=reach, rejected=rejected)
 
 
 def combine(a: VoxelMap, b: VoxelMap) -> VoxelMap:
@@ -378,17 +392,28 @@ def combine(a: VoxelMap, b: VoxelMap) -> VoxelMap:
         lo=np.minimum(a.lo, b.lo),
         hi=np.maximum(a.hi, b.hi),
         reach=max(a.reach, b.reach),
+        rejected=a.rejected + b.rejected,
     )
 
 
 def chunk_map(spec: WorkspaceSpec, c: int) -> VoxelMap:
     """The task: chunk c's samples, positions and manipulability, reduced to a map."""
     values = sample_values(spec, c)
+    start = spec.chunk_range(c)[0]
+    index, rejected = None, 0
+    if spec.followers:
+        keep = np.ones(len(values), bool)
+        for col, f, o, lo, hi in spec.followers:
+            q = f * values[:, col] + o
+            keep &= (q >= lo - LIMIT_TOLERANCE) & (q <= hi + LIMIT_TOLERANCE)
+        rejected = int(np.count_nonzero(~keep))
+        index = start + np.flatnonzero(keep).astype(np.int64)
+        values = values[keep]
     chain = chain_of(spec)
     points, w = np.empty((len(values), 3)), np.empty(len(values))
     for b in range(0, len(values), BLOCK):
         points[b : b + BLOCK], w[b : b + BLOCK] = chain.evaluate(values[b : b + BLOCK], spec.rank)
-    return accumulate(points, w, spec.voxel, spec.chunk_range(c)[0])
+    return accumulate(points, w, spec.voxel, start, index, rejected)
 
 
 class TreeReducer:
@@ -615,7 +640,15 @@ def check_held(
 
 def _spec(kin, urdf_text, frame, infos, base_q, voxel, samples, seed) -> WorkspaceSpec:
     ranges = [sampling_range(j) for j in infos]
+    columns = {j.name: i for i, j in enumerate(infos)}
+    followers = []
+    for name in kin.mimics:
+        info = kin.joint_info(name)
+        drive = _driver(kin, name, columns)
+        if drive is not None and info.lower is not None and info.upper is not None:
+            followers.append((drive[0], float(drive[1]), float(drive[2]), info.lower, info.upper))
     return WorkspaceSpec(
+        followers=tuple(followers),
         urdf_z=zlib.compress(urdf_text.encode("utf-8"), 6),
         mimics=tuple((n, d, float(f), float(o)) for n, (d, f, o) in kin.mimics.items()),
         frame=frame,
@@ -710,6 +743,7 @@ def report(
         "voxel": spec.voxel,
         "joints": ranges,
         "held": dict(held or {}),
+        "rejected": vmap.rejected,
         "voxels": len(vmap),
         "volume": len(vmap) * v3,
         "interior_voxels": interior,
@@ -764,6 +798,8 @@ def render_table(rep: dict) -> str:
         lines.append(f"  {name:<22} {_g(lo)} .. {_g(hi)} {rep['units']['joints'][name]}")
     for name, value in rep["held"].items():
         lines.append(f"  {name:<22} held at {_g(value)} {rep['units']['joints'][name]}")
+    if rep["rejected"]:
+        lines.append(f"{rep['rejected']} samples rejected: a mimic follower left its limits")
     lines.append(
         f"reachable volume    {_g(rep['volume'])} m^3 ({rep['voxels']} voxels of "
         f"{_g(rep['voxel'] ** 3)} m^3)"
