@@ -200,6 +200,12 @@ def test_planar_arm_area_is_the_annulus(tmp_path):
     voxel = 0.01
     rep = report_of(path, "--frame", "tip", "--samples", "1e6", "--voxel", voxel, "--workers", 1)
     area = rep["volume"] / voxel  # one layer of voxels: the arm stays in z = 0
+    assert rep["measure"]["kind"] == "area" and rep["measure"]["unit"] == "m^2"
+    assert rep["measure"]["occupied"] == pytest.approx(area, rel=1e-12)
+    assert rep["measure"]["interior"] == pytest.approx(rep["interior_volume"] / voxel, rel=1e-12)
+    for v in [rep["volume"], rep["interior_volume"], *(c["volume"] for c in rep["convergence"])]:
+        assert len(repr(v)) <= 15, v  # a count times voxel^3, no float noise
+    assert "units m per rad per joint" in rep["units"]["manipulability"]
     annulus = math.pi * ((L1 + L2) ** 2 - (L1 - L2) ** 2)
     assert abs(area / annulus - 1) < 0.01, (area, annulus)
     assert rep["bbox"]["min"][2] == rep["bbox"]["max"][2] == 0.0

@@ -719,7 +719,7 @@ def report(
     n = spec.samples
     interior = interior_count(vmap)
     marks = sorted({max(1, n // 4), max(1, n // 2), n})
-    convergence = [{"samples": k, "volume": volumes_at(vmap, spec.voxel, k)} for k in marks]
+    convergence = [{"samples": k, "volume": sig(volumes_at(vmap, spec.voxel, k))} for k in marks]
     wmax = float(vmap.wmax.max()) if len(vmap) else 0.0
     value, relative = dexterous
     threshold = value * wmax if relative else value
@@ -745,9 +745,10 @@ def report(
         "held": dict(held or {}),
         "rejected": vmap.rejected,
         "voxels": len(vmap),
-        "volume": len(vmap) * v3,
+        "volume": sig(len(vmap) * v3),
         "interior_voxels": interior,
-        "interior_volume": interior * v3,
+        "interior_volume": sig(interior * v3),
+        "measure": measure_of(spec, len(vmap), interior),
         "volume_note": VOLUME_NOTE,
         "convergence": convergence,
         "bbox": {"min": vmap.lo.tolist(), "max": vmap.hi.tolist()},
@@ -761,7 +762,7 @@ def report(
             "threshold": threshold,
             "of_max": value if relative else None,
             "voxels": dex,
-            "volume": dex * v3,
+            "volume": sig(dex * v3),
         },
     }
 
@@ -774,10 +775,42 @@ VOLUME_NOTE = (
 )
 
 
+def sig(x: float) -> float:
+    """`x` to 12 significant digits: a count times voxel^3 without float noise
+    (0.131513, not 0.13151300000000002)."""
+    return float(f"{x:.12g}")
+
+
+MEASURES = {3: ("volume", "m^3"), 2: ("area", "m^2"), 1: ("length", "m")}
+
+
+def measure_of(spec: WorkspaceSpec, voxels: int, interior: int) -> dict:
+    """The workspace's measure in the dimension the frame moves in (spec.rank): for
+    a frame moving in a plane, an area (voxels x voxel^2, the volume / voxel); on
+    a line, a length."""
+    kind, unit = MEASURES[max(1, min(3, spec.rank))]
+    size = spec.voxel**spec.rank
+    return {
+        "kind": kind,
+        "unit": unit,
+        "occupied": sig(voxels * size),
+        "interior": sig(interior * size),
+    }
+
+
 def manipulability_unit(kin: Kinematics, spec: WorkspaceSpec) -> str:
     kinds = {kin.joint(n).kind == "prismatic" for n in spec.joints}
-    per = "m/rad" if kinds == {False} else "m/m" if kinds == {True} else "m/rad or m/m"
-    return f"product of the {spec.rank} singular values of the position Jacobian ({per})"
+    per = (
+        "m per rad"
+        if kinds == {False}
+        else "m per m"
+        if kinds == {True}
+        else "m per rad or m per m"
+    )
+    return (
+        f"product of the {spec.rank} singular values of the position Jacobian; "
+        f"units {per} per joint"
+    )
 
 
 def render_json(rep: dict) -> str:
@@ -798,6 +831,14 @@ def render_table(rep: dict) -> str:
         lines.append(f"  {name:<22} {_g(lo)} .. {_g(hi)} {rep['units']['joints'][name]}")
     for name, value in rep["held"].items():
         lines.append(f"  {name:<22} held at {_g(value)} {rep['units']['joints'][name]}")
+    measure = rep["measure"]
+    if measure["kind"] != "volume":
+        lines.append(
+            f"reachable {measure['kind']:<9} {_g(measure['occupied'])} {measure['unit']} "
+            f"(interior {_g(measure['interior'])} {measure['unit']}; the frame moves in "
+            f"{'a plane' if measure['kind'] == 'area' else 'a line'}: the volume / voxel"
+            f"{'' if measure['kind'] == 'area' else '^2'})"
+        )
     if rep["rejected"]:
         lines.append(f"{rep['rejected']} samples rejected: a mimic follower left its limits")
     lines.append(
