@@ -305,7 +305,8 @@ def test_an_internal_error_is_exit_3_with_a_report_hint(write, monkeypatch):
     result = run_cli("compile", path)
     assert_exit(result, 3)
     assert "internal error: ZeroDivisionError: a bug" in result.stderr
-    assert "Traceback" not in result.stderr
+    assert isinstance(result.exception, SystemExit)  # the boundary caught it
+    assert not any(ln.startswith('  File "') for ln in result.stderr.splitlines())  # no frames
     monkeypatch.setenv("ROBOSIM_DEBUG", "1")
     debug = run_cli("compile", path)
     assert_exit(debug, 3)

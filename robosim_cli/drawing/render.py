@@ -128,18 +128,9 @@ def figure_png(
 
     for r, ((label, _, poses), soup) in enumerate(zip(rows, soups)):
         for c, (view, R) in enumerate(VIEWS):
-            ax = fig.add_axes((c * tile_w, 1 - (r + 1) * tile_h, tile_w, tile_h))
-            ax.set_facecolor(BACKGROUND)
-            ax.set_xticks([])
-            ax.set_yticks([])
-            for spine in ax.spines.values():
-                spine.set_color(BORDER)
-                spine.set_linewidth(0.8)
-            cx, cy = centres[c]
-            half = TILE_PX / 2 * scale
-            ax.set_xlim(cx - half, cx + half)
-            y0 = cy - (avail_h / 2 + PAD_PX) * scale
-            ax.set_ylim(y0, y0 + TILE_PX * scale)
+            rect = (c * tile_w, 1 - (r + 1) * tile_h, tile_w, tile_h)
+            ax = viewport_axes(fig, rect, centres[c], scale, avail_h)
+            y0 = ax.get_ylim()[0]  # the tile's bottom, for its header strip
 
             g = grid @ R[:2].T
             ax.add_collection(
@@ -213,6 +204,24 @@ def figure_png(
     buffer = io.BytesIO()
     image.save(buffer, format="png")
     return buffer.getvalue()
+
+
+def viewport_axes(fig, rect, centre, scale: float, avail_h: float):
+    """One viewport's axes at `rect` (figure fractions): the background, a border, no
+    ticks, TILE_PX pixels of `scale` units each around `centre`, room for the header."""
+    ax = fig.add_axes(rect)
+    ax.set_facecolor(BACKGROUND)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    for spine in ax.spines.values():
+        spine.set_color(BORDER)
+        spine.set_linewidth(0.8)
+    cx, cy = centre
+    half = TILE_PX / 2 * scale
+    ax.set_xlim(cx - half, cx + half)
+    y0 = cy - (avail_h / 2 + PAD_PX) * scale
+    ax.set_ylim(y0, y0 + TILE_PX * scale)
+    return ax
 
 
 def _triad(ax, R: np.ndarray, halo) -> None:

@@ -15,7 +15,17 @@ import io
 import numpy as np
 
 from .projection import VIEWS
-from .render import BACKGROUND, BORDER, DPI, HEADER_BG, HEADER_PX, PAD_PX, TEXT, TILE_PX
+from .render import (
+    BACKGROUND,
+    BORDER,
+    DPI,
+    HEADER_BG,
+    HEADER_PX,
+    PAD_PX,
+    TEXT,
+    TILE_PX,
+    viewport_axes,
+)
 from .render_geometry import prepare_row
 from .scene import FigureRow
 
@@ -65,18 +75,8 @@ def workspace_png(table: np.ndarray, voxel: float, robot: FigureRow, title: str)
     fig = Figure(figsize=(4 * TILE_PX / DPI, TILE_PX / DPI), dpi=DPI, facecolor=BACKGROUND)
     canvas = FigureCanvasAgg(fig)
     for c, (view, R) in enumerate(VIEWS):
-        ax = fig.add_axes((c / 4, 0, 1 / 4, 1))
-        ax.set_facecolor(BACKGROUND)
-        ax.set_xticks([])
-        ax.set_yticks([])
-        for spine in ax.spines.values():
-            spine.set_color(BORDER)
-            spine.set_linewidth(0.8)
-        cx, cy = centres_2d[c]
-        half = TILE_PX / 2 * scale
-        ax.set_xlim(cx - half, cx + half)
-        y0 = cy - (avail_h / 2 + PAD_PX) * scale
-        ax.set_ylim(y0, y0 + TILE_PX * scale)
+        ax = viewport_axes(fig, (c / 4, 0, 1 / 4, 1), centres_2d[c], scale, avail_h)
+        y0 = ax.get_ylim()[0]  # the tile's bottom, for its header strip
         if view != "isometric":
             H, extent = _density(centres, counts, voxel, R)
             shown = np.ma.masked_less_equal(H.T, 0)
