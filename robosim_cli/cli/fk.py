@@ -12,10 +12,9 @@ from .options import (
     joint_values,
     load,
     source_options,
+    text_format,
     warn_if_radians,
 )
-
-FORMAT_BY_SUFFIX = {".json": "json", ".csv": "csv", ".txt": "table"}
 
 
 @click.command(
@@ -112,7 +111,7 @@ def fk(
         raise click.UsageError(f"-o {output}: a .npy output needs --batch (one pose is text)")
     refuse_inputs([None if to_stdout else output], [source, batch])
     if batch is None:
-        fmt = _format(fmt, output, suffix)
+        fmt = text_format(fmt, output, suffix, "fk")
     if jacobian and fmt == "csv":
         raise click.UsageError("--jacobian needs --format table or json")
     src, kin = load(source, root, package_dirs)
@@ -137,22 +136,6 @@ def fk(
         click.echo(text.rstrip("\n"))
         if fmt == "csv":  # the table ends with its units line; a CSV has none of its own
             click.echo(report.TABLE_UNITS, err=True)
-
-
-def _format(fmt: str | None, output: Path | None, suffix: str) -> str:
-    """--format, or the one the output's extension names; both and different: usage error."""
-    by_suffix = FORMAT_BY_SUFFIX.get(suffix)
-    if fmt is not None and by_suffix is not None and fmt != by_suffix:
-        raise click.UsageError(
-            f"--format {fmt} and -o {output} disagree ({suffix} is {by_suffix}); "
-            "drop --format or change the extension"
-        )
-    if fmt is None and by_suffix is None and output is not None and suffix:
-        raise click.UsageError(
-            f"-o {output}: fk writes .txt (table), .json or .csv; give one of these "
-            "extensions, or --format"
-        )
-    return fmt or by_suffix or "table"
 
 
 def _fk_batch(kin, src, batch, output, frames, base_q, degrees, deg, limits):

@@ -3,65 +3,30 @@
 from __future__ import annotations
 
 import math
-import re
 from pathlib import Path
 
 import click
 
-from ..numbers import LENGTH_LIMIT, parse_number
+from ..numbers import LENGTH_LIMIT
 from .boundary import note, warn
-from .options import is_stdout, joint_option, joint_values, load, source_options, warn_if_radians
+from .options import (
+    TOLERANCE_MAX,
+    bounded,
+    is_stdout,
+    joint_option,
+    joint_values,
+    load,
+    parse_numbers,
+    source_options,
+    text_format,
+    warn_if_radians,
+)
 
-FORMAT_BY_SUFFIX = {".json": "json", ".csv": "csv", ".txt": "table"}
 DEFAULT_ANGLE_TOLERANCE = 1e-5  # rad
 MAX_FAILURES_LISTED = 5
 
 
 SEED_MAX = 2**63 - 1
-TOLERANCE_MAX = 1e9
-
-
-def bounded(low: float, high: float, low_open: bool = False, what: str = ""):
-    """A click callback: the value (None passes) is a finite number in [low, high]
-    ((low, high] when low_open); a usage error naming the option otherwise. (click's
-    FloatRange lets nan through.)"""
-    span = f"{'(' if low_open else '['}{low:g}, {high:g}]"
-
-    def check(ctx: click.Context, param: click.Parameter, value: float | None) -> float | None:
-        if value is None:
-            return value
-        inside = low < value if low_open else low <= value
-        if not (math.isfinite(value) and inside and value <= high):
-            raise click.BadParameter(f"must be a finite number in {span}{what}, got {value:g}")
-        return value
-
-    return check
-
-
-def parse_numbers(
-    text: str, count: int, option: str, what: str, limit: float | None = None
-) -> list[float]:
-    """`count` finite numbers separated by spaces or commas, each within +-limit when
-    given; a usage error naming the option otherwise."""
-    parts = [p for p in re.split(r"[\s,]+", text.strip()) if p]
-    if len(parts) != count:
-        raise click.BadParameter(
-            f"expected {count} numbers ({what}), got {len(parts)}: {text!r}", param_hint=option
-        )
-    values = []
-    for part in parts:
-        value = parse_number(part)
-        if value is None:
-            raise click.BadParameter(
-                f"{part!r} is not a finite number (in {text!r}; {what})", param_hint=option
-            )
-        if limit is not None and abs(value) > limit:
-            raise click.BadParameter(
-                f"{part!r} is out of range (in {text!r}; {what}: within +-{limit:g})",
-                param_hint=option,
-            )
-        values.append(value)
-    return values
 
 
 @click.command(
@@ -212,7 +177,7 @@ def ik(
             raise click.UsageError(f"-o {output}: a .npy output needs --batch")
         if strict:
             raise click.UsageError("--strict is for --batch")
-        fmt = _format(fmt, output, suffix)
+        fmt = text_format(fmt, output, suffix, "ik", strict=True)
     else:
         for name, value in (("--target", target), ("--rpy", rpy), ("--quat", quat)):
             if value is not None:
@@ -317,21 +282,6 @@ def _orientation(rpy: str | None, quat: str | None):
     if abs(norm - 1) > 1e-3:
         warn(f"--quat {quat}: not a unit quaternion (length {norm:.6g}); normalised")
     return rot
-
-
-def _format(fmt: str | None, output: Path | None, suffix: str) -> str:
-    by_suffix = FORMAT_BY_SUFFIX.get(suffix)
-    if fmt is not None and by_suffix is not None and fmt != by_suffix:
-        raise click.UsageError(
-            f"--format {fmt} and -o {output} disagree ({suffix} is {by_suffix}); "
-            "drop --format or change the extension"
-        )
-    if by_suffix is None and suffix:
-        raise click.BadParameter(
-            f"{output}: ik writes .txt (table), .json or .csv (or - for standard output)",
-            param_hint="'-o'",
-        )
-    return fmt or by_suffix or "table"
 
 
 def _batch(kin, solver, frame, targets, batch, output, q_seed, degrees, strict):

@@ -316,3 +316,72 @@ def drawing_options(f):
         "always keep their 8 corners).",
     )(f)
     return click.option("--no-limits", is_flag=True, help="Allow values outside the limits.")(f)
+
+
+# -- numbers and formats of the commands' own options ------------------------------------
+
+TOLERANCE_MAX = 1e9
+FORMAT_BY_SUFFIX = {".json": "json", ".csv": "csv", ".txt": "table"}
+
+
+def bounded(low: float, high: float, low_open: bool = False, what: str = ""):
+    """A click callback: the value (None passes) is a finite number in [low, high]
+    ((low, high] when low_open); a usage error naming the option otherwise. (click's
+    FloatRange lets nan through.)"""
+    span = f"{'(' if low_open else '['}{low:g}, {high:g}]"
+
+    def check(ctx: click.Context, param: click.Parameter, value: float | None) -> float | None:
+        if value is None:
+            return value
+        inside = low < value if low_open else low <= value
+        if not (math.isfinite(value) and inside and value <= high):
+            raise click.BadParameter(f"must be a finite number in {span}{what}, got {value:g}")
+        return value
+
+    return check
+
+
+def parse_numbers(
+    text: str, count: int, option: str, what: str, limit: float | None = None
+) -> list[float]:
+    """`count` finite numbers separated by spaces or commas, each within +-limit when
+    given; a usage error naming the option otherwise."""
+    parts = [p for p in re.split(r"[\s,]+", text.strip()) if p]
+    if len(parts) != count:
+        raise click.BadParameter(
+            f"expected {count} numbers ({what}), got {len(parts)}: {text!r}", param_hint=option
+        )
+    values = []
+    for part in parts:
+        value = parse_number(part)
+        if value is None:
+            raise click.BadParameter(
+                f"{part!r} is not a finite number (in {text!r}; {what})", param_hint=option
+            )
+        if limit is not None and abs(value) > limit:
+            raise click.BadParameter(
+                f"{part!r} is out of range (in {text!r}; {what}: within +-{limit:g})",
+                param_hint=option,
+            )
+        values.append(value)
+    return values
+
+
+def text_format(
+    fmt: str | None, output: Path | None, suffix: str, command: str, strict: bool = False
+) -> str:
+    """--format, or the one -o's extension names (table without either); both and
+    different is a usage error, and so is an extension the command does not write
+    (with --format too when `strict`: the file's name would lie about its content)."""
+    by_suffix = FORMAT_BY_SUFFIX.get(suffix)
+    if fmt is not None and by_suffix is not None and fmt != by_suffix:
+        raise click.UsageError(
+            f"--format {fmt} and -o {output} disagree ({suffix} is {by_suffix}); "
+            "drop --format or change the extension"
+        )
+    if by_suffix is None and suffix and (strict or fmt is None):
+        fix = "" if strict else "; give one of these extensions, or --format"
+        raise click.BadParameter(
+            f"{output}: {command} writes .txt (table), .json or .csv{fix}", param_hint="'-o'"
+        )
+    return fmt or by_suffix or "table"

@@ -9,8 +9,9 @@ import click
 
 from ..numbers import LENGTH_LIMIT, MIN_SIZE, parse_number
 from .boundary import note, print_diagnostics, warn
-from .ik import TOLERANCE_MAX, bounded
 from .options import (
+    TOLERANCE_MAX,
+    bounded,
     is_stdout,
     joint_option,
     joint_values,
