@@ -11,6 +11,7 @@ from pathlib import Path
 import click
 
 from ..numbers import LENGTH_LIMIT, MIN_SIZE, num, parse_number
+from ..progress import Progress
 from .boundary import note
 from .options import joint_option, joint_values, load, source_options, warn_if_radians
 
@@ -268,7 +269,7 @@ def _run(spec, workers, scheduler):
     count = max(1, min(workers if workers is not None else cores, spec.n_chunks))
     if scheduler is None and count == 1:
         t0 = time.perf_counter()
-        vmap = ws.run_local(spec, ws.RateProgress(spec.samples, "workspace"))
+        vmap = ws.run_local(spec, Progress(spec.samples, "workspace", "samples"))
         return vmap, "1 worker (this process)", time.perf_counter() - t0, None
     from ..kinematics import workspace_engine as engine
 
@@ -281,7 +282,7 @@ def _run(spec, workers, scheduler):
     with cluster as client:
         engine.warm(client)
         t1 = time.perf_counter()
-        vmap = engine.run_cluster(spec, client, ws.RateProgress(spec.samples, "workspace"))
+        vmap = engine.run_cluster(spec, client, Progress(spec.samples, "workspace", "samples"))
         t2 = time.perf_counter()
         n = engine.worker_count(client)
     if scheduler is not None:

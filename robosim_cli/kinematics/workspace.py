@@ -30,8 +30,6 @@ import hashlib
 import itertools
 import json
 import math
-import sys
-import time
 import zlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -40,7 +38,6 @@ import numpy as np
 
 from ..errors import InputError, JointValueError
 from ..numbers import num
-from ..progress import Progress
 from .layer import LIMIT_TOLERANCE, JointInfo, Kinematics
 
 CHUNK = 1 << 18  # samples per task: fixed, so the samples never depend on the engine
@@ -452,25 +449,6 @@ def run_local(spec: WorkspaceSpec, progress: Callable[[int], None] | None = None
         if progress is not None:
             progress(spec.chunk_range(c)[1])
     return tree.result()
-
-
-class RateProgress(Progress):
-    """The progress line, with samples per second."""
-
-    def __call__(self, done: int) -> None:
-        elapsed = time.perf_counter() - self.start
-        if not self.enabled or (elapsed < 1.0 and not self.shown):
-            return
-        self.shown = True
-        pct = 100 * done / max(1, self.total)
-        rate = done / elapsed if elapsed > 0 else 0.0
-        sys.stderr.write(
-            f"\r{self.label}: {done}/{self.total} samples ({pct:3.0f}%) "
-            f"{rate:,.0f} samples/s {elapsed:5.1f} s"
-        )
-        if done >= self.total:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
 
 
 # -- building the spec from the user's request -------------------------------------------
