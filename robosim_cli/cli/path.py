@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 from ..numbers import LENGTH_LIMIT, MIN_SIZE, parse_number
-from .boundary import note, print_diagnostics, warn
+from .boundary import note, warn
 from .options import (
     TOLERANCE_MAX,
     bounded,
@@ -17,7 +17,6 @@ from .options import (
     joint_values,
     load,
     parse_joint_values,
-    ros_package_path,
     source_options,
     warn_if_radians,
 )
@@ -400,15 +399,8 @@ def _waypoints(kin, parsed, degrees: bool):
 
 
 def _load_world(world: str, package_dirs):
-    from ..kinematics.layer import kinematics_of
-    from ..kinematics.sources import resolve_source
-
-    wsrc = resolve_source(world, None, [*package_dirs, *ros_package_path()])
-    if wsrc.compiled is not None:
-        print_diagnostics(wsrc.compiled.warnings)
-    print_diagnostics(wsrc.warnings)
-    wkin = kinematics_of(wsrc)
-    print_diagnostics(wkin.warnings)
+    """The obstacles' robot, read as every SOURCE is (its warnings said)."""
+    wsrc, wkin = load(world, None, package_dirs)
     return wkin, wsrc
 
 
