@@ -444,7 +444,67 @@ def test_repeated_legs_are_factored_into_frames(tmp_path):
     _import(runner, "solo12", tmp_path / "flat.lsp", "--flat")
     factored, flat = (tmp_path / "f.lsp").read_text(), (tmp_path / "flat.lsp").read_text()
     assert "a-kind-of" in factored and "a-kind-of" not in flat
-    assert len(factored) < len(flat)
+    # the legs are mirrored (left and right meshes, signs of offsets and of the
+    # products of inertia): one frame per part of a leg, the mirrors as parameters
+    assert len(factored) <= len(flat) / 2
+    assert "(the 'mirror_y)" in factored and '(side "right")' in factored
+
+
+def _mirrored_legs(tmp_path: Path) -> Path:
+    """A body with four legs mirrored front/hind and left/right: offsets, centres of
+    mass, products of inertia, joint limits, and mesh names leg_fl.stl ... leg_hr.stl."""
+    import trimesh
+
+    legs = []
+    for side, sx, sy in (("fl", 1, 1), ("fr", 1, -1), ("hl", -1, 1), ("hr", -1, -1)):
+        trimesh.creation.box((0.04, 0.03, 0.2 + 0.01 * len(legs))).export(
+            tmp_path / f"leg_{side}.stl"
+        )
+        legs.append(
+            f"""
+  <link name="{side}_leg">
+    <inertial><origin xyz="{0.01 * sx} {0.02 * sy} -0.1" rpy="0 0 0"/><mass value="0.7"/>
+      <inertia ixx="0.003" ixy="{1e-05 * sx * sy}" ixz="{2e-05 * sx}" iyy="0.0031" iyz="{-3e-05 * sy}" izz="0.0004"/></inertial>
+    <visual><origin xyz="0 {0.015 * sy} -0.1" rpy="{0.3 * sy} 0 0"/>
+      <geometry><mesh filename="leg_{side}.stl"/></geometry></visual>
+    <collision><origin xyz="0 0 -0.1" rpy="0 0 0"/><geometry><cylinder radius="0.02" length="0.2"/></geometry></collision>
+  </link>
+  <joint name="{side}_hip" type="revolute"><parent link="body"/><child link="{side}_leg"/>
+    <origin xyz="{0.25 * sx} {0.12 * sy} 0" rpy="0 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-1.2" upper="1.2" effort="40" velocity="8"/></joint>"""
+        )
+    path = tmp_path / "quad.urdf"
+    path.write_text(
+        '<?xml version="1.0"?>\n<robot name="quad">\n  <link name="body">\n'
+        '    <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="5"/>'
+        '<inertia ixx="0.1" ixy="0" ixz="0" iyy="0.2" iyz="0" izz="0.25"/></inertial>\n'
+        "  </link>" + "".join(legs) + "\n</robot>\n"
+    )
+    return path
+
+
+def test_mirrored_parts_are_one_frame_with_sign_and_side_parameters(tmp_path):
+    urdf = _mirrored_legs(tmp_path)
+    runner = CliRunner()
+    program = tmp_path / "quad.lsp"
+    _import(runner, str(urdf), program)
+    _import(runner, str(urdf), tmp_path / "flat.lsp", "--flat")
+    text = program.read_text()
+    # one frame for the four legs: every mirrored number a sign parameter, the
+    # mesh name a side parameter
+    frames = [block for block in text.split("\n\n") if "(the 'mirror_x)" in block]
+    assert len(frames) == 1 and frames[0].startswith("(leg_part")
+    assert "(the 'mirror_y)" in frames[0] and "(the 'side)" in frames[0]
+    assert "(* (the 'mirror_x) (the 'mirror_y) 1e-05)" in frames[0]  # ixy: both signs
+    for leg, mx, my in (("fl", 1, 1), ("fr", 1, -1), ("hl", -1, 1), ("hr", -1, -1)):
+        block = next(b for b in text.split("\n\n") if b.startswith(f"({leg}_leg"))
+        assert "(a-kind-of (leg_part))" in block and f'(side "{leg}")' in block
+        # a sign of 1 is the frame's own: only the mirrored legs set theirs
+        assert ("(mirror_x -1)" in block) == (mx == -1)
+        assert ("(mirror_y -1)" in block) == (my == -1)
+        assert "(draw" not in block and "(inertial" not in block and "(limits" not in block
+    # and it compiles to the URDF's numbers exactly
+    assert roundtrip_problems(urdf, _compile(program)) == []
 
 
 # -- regressions of the review ---------------------------------------------------

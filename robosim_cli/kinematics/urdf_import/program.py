@@ -49,7 +49,11 @@ class ImportResult:
 
 
 def _object(name: str, slots: dict[str, str]) -> str:
-    ordered = sorted(slots.items(), key=lambda kv: SLOT_ORDER.index(kv[0]))
+    # a frame's parameters (mirror_x, side) right after a-kind-of
+    ordered = sorted(
+        slots.items(),
+        key=lambda kv: SLOT_ORDER.index(kv[0]) if kv[0] in SLOT_ORDER else 0.5,
+    )
     lines = [f"({name_text(name)}"]
     lines += [f"  ({slot} {text})" for slot, text in ordered]
     return "\n".join(lines) + ")"
@@ -89,12 +93,7 @@ def import_urdf(src: RobotSource, out_dir: Path, flat: bool = False) -> ImportRe
         objects[name] = slots
     taken = set(objects) | {"world", meshes.object}
     frames: list[Frame] = [] if flat else factor(objects, taken)
-    kinds: dict[str, list[str]] = {}
-    for f in frames:
-        for m in f.members:
-            kinds.setdefault(m, []).append(f.name)
-    for name, ks in kinds.items():
-        objects[name]["a-kind-of"] = "(" + " ".join(name_text(k) for k in ks) + ")"
+    inheriting = sum("a-kind-of" in slots for slots in objects.values())
     if src.path is not None:  # compile refuses to write over the URDF this line names
         header = [
             marker_line(src.path),
@@ -118,7 +117,7 @@ def import_urdf(src: RobotSource, out_dir: Path, flat: bool = False) -> ImportRe
         len(order),
         len(robot.joints),
         len(frames),
-        len(kinds),
+        inheriting,
         paths,
         time.perf_counter() - start,
     )
