@@ -409,6 +409,83 @@ def test_what_cannot_be_imported_is_a_located_error(tmp_path, body, line, messag
     assert not (tmp_path / "out.lsp").exists()
 
 
+_A = (
+    '<link name="a"><inertial><mass value="1"/>'
+    '<inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>\n'
+)
+
+
+def _moving(joint: str, link: str, extra: str = "", limit: str = 'lower="-1" upper="1"') -> str:
+    """A link on line n and, on line n + 1, the revolute joint that moves it."""
+    return (
+        f'<link name="{link}"><inertial><mass value="1"/>'
+        '<inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>\n'
+        f'<joint name="{joint}" type="revolute"><parent link="a"/><child link="{link}"/>'
+        f'<axis xyz="0 0 1"/><limit {limit} effort="1" velocity="1"/>{extra}</joint>\n'
+    )
+
+
+def _drawn(geometry: str) -> str:
+    return (
+        f'<link name="v">\n<visual><geometry>{geometry}</geometry></visual>\n</link>\n'
+        '<joint name="jv" type="fixed"><parent link="a"/><child link="v"/></joint>\n'
+    )
+
+
+@pytest.mark.parametrize(
+    ("body", "line", "message"),
+    [
+        (_moving("j1", "b", limit='lower="1" upper="-1"'), 5, "(link 'b' and joint 'j1')"),
+        (
+            _moving("j1", "b")
+            + _moving("j2", "c", '<mimic joint="j1" multiplier="2"/>')
+            + _moving("j3", "d", '<mimic joint="j2"/>'),
+            9,
+            "which is itself a mimic",
+        ),
+        (_moving("j1", "b", '<mimic joint="nope"/>'), 5, "which is not another movable joint"),
+        (_moving("j1", "b", '<origin xyz="2e9 0 0"/>'), 5, "beyond ±1e+09"),
+        (_moving("", "b"), 5, "'joint_name' of 'b' must be a name"),
+        (_drawn('<box size="0 1 1"/>'), 5, "give no extent along x"),
+        (_drawn('<sphere radius="0"/>'), 5, '"sphere" radius must be a positive number'),
+        (_drawn('<mesh filename="m.stl" scale="0 1 1"/>'), 5, "mesh scale must be"),
+        (
+            _moving("j1", "b").replace('<mass value="1"/>', '<mass value="-2"/>'),
+            4,
+            "a mass in 0 .. 1e+30 kg",
+        ),
+    ],
+)
+def test_what_the_language_cannot_say_is_refused_at_the_urdf_element(tmp_path, body, line, message):
+    """The program is compiled before it is written; what would not compile is an
+    error at the URDF element its slot came from, and nothing is written."""
+    import trimesh
+
+    trimesh.creation.box((1, 1, 1)).export(tmp_path / "m.stl")
+    path = _urdf(tmp_path, _A + body)
+    for extra in ([], ["--flat"]):
+        out = tmp_path / "out.lsp"
+        result = CliRunner().invoke(cli, ["import", str(path), "-o", str(out), *extra])
+        assert result.exit_code == 1, result.output
+        assert isinstance(result.exception, SystemExit)
+        assert "cannot be imported" in result.output and message in result.output
+        assert f"{path}:{line}:" in result.output
+        assert not out.exists()
+    result = CliRunner().invoke(cli, ["import", str(path), "-o", "-"])
+    assert result.exit_code == 1 and result.stdout == ""
+
+
+def test_a_colour_above_one_is_clamped_with_a_warning(tmp_path):
+    body = _drawn('<box size="1 1 1"/>').replace(
+        "</geometry>", '</geometry><material name="x"><color rgba="2 0.5 0 1"/></material>'
+    )
+    path = _urdf(tmp_path, _A + body)
+    result = CliRunner().invoke(cli, ["import", str(path), "-o", str(tmp_path / "out.lsp")])
+    assert result.exit_code == 0 and result.exception is None
+    assert f"{path}:5:" in result.output and "outside 0 .. 1" in result.output
+    assert "(color (1 0.5 0 1))" in (tmp_path / "out.lsp").read_text()
+
+
 def test_malformed_urdf_is_located(tmp_path):
     path = tmp_path / "bad.urdf"
     path.write_text('<robot name="r">\n<link name="a">\n</robot>\n')

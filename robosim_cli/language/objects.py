@@ -24,7 +24,7 @@ from ..errors import (
     did_you_mean,
     error,
 )
-from .reader import Lst, Node, Str, Sym, read_file, to_text
+from .reader import Lst, Node, Str, Sym, read_file, read_text, to_text
 
 STRUCTURAL_SLOTS = frozenset({"a-kind-of", "children", "parents"})
 
@@ -90,15 +90,16 @@ def prelude_path() -> Path:
     return Path(str(resources.files("robosim_cli.language").joinpath("prelude.lsp")))
 
 
-def load_program(path: Path, with_prelude: bool = True) -> Program:
-    """Read a program and everything it includes; objects by name."""
+def load_program(path: Path, with_prelude: bool = True, text: str | None = None) -> Program:
+    """Read a program and everything it includes; objects by name. With `text`, that
+    is the program, read as if it were the file at `path` (nothing is read there)."""
     diags = Diagnostics()
     objects: dict[str, ObjectDef] = {}
     if with_prelude:
         prelude = prelude_path()
         _collect(read_file(prelude), objects, diags, from_prelude=True)
     loader = _Loader(objects, diags)
-    loader.load(Path(path), include_pos=None)
+    loader.load(Path(path), include_pos=None, text=text)
     diags.raise_if_errors()
     return Program(objects, loader.files, diags.warnings())
 
@@ -111,7 +112,7 @@ class _Loader:
         self.active: list[Path] = []  # include stack, for cycles
         self.done: set[Path] = set()
 
-    def load(self, path: Path, include_pos: Pos | None) -> None:
+    def load(self, path: Path, include_pos: Pos | None, text: str | None = None) -> None:
         try:
             real = path.resolve()
         except (OSError, ValueError) as exc:  # a NUL byte, a name too long
@@ -127,7 +128,7 @@ class _Loader:
         if real in self.done:  # included twice along different paths: once is enough
             return
         try:
-            forms = read_file(path)
+            forms = read_file(path) if text is None else read_text(text, str(path))
         except CompileError as exc:
             self.diags.extend(exc.diagnostics())
             return

@@ -17,8 +17,9 @@ class LoadedProgram:
     evaluator: Evaluator
 
 
-def load(path: Path) -> LoadedProgram:
-    """Read `path` and its includes (with the prelude), resolve inheritance."""
-    program = load_program(Path(path))
+def load(path: Path, text: str | None = None) -> LoadedProgram:
+    """Read `path` and its includes (with the prelude), resolve inheritance; with
+    `text`, that is the program at `path`."""
+    program = load_program(Path(path), text=text)
     objects = resolve_inheritance(program)
     return LoadedProgram(program, objects, Evaluator(objects))

@@ -37,12 +37,17 @@ class Compiled:
 
 
 def compile_file(
-    path: Path, out_dir: Path | None = None, root: str | None = None, absolute: bool = False
+    path: Path,
+    out_dir: Path | None = None,
+    root: str | None = None,
+    absolute: bool = False,
+    text: str | None = None,
 ) -> Compiled:
     """Compile a program; mesh paths in the URDF are relative to `out_dir` (default:
-    the program's folder), or absolute."""
+    the program's folder), or absolute. With `text`, that is the program, compiled
+    as if it were the file at `path` (which need not exist)."""
     path = Path(path)
-    loaded = load(path)
+    loaded = load(path, text)
     robot = build_robot(loaded.objects, loaded.evaluator, root, path.stem, str(path))
     doc = to_urdf(robot, Path(out_dir) if out_dir is not None else path.parent, None, absolute)
     return Compiled(loaded, robot, doc)

@@ -6,12 +6,12 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from ...errors import Diagnostic, warning
+from ...errors import CompileError, Diagnostic, InputError, Pos, error, warning
 from ...language.provenance import marker_line
 from ..sources import RobotSource
 from .factoring import Frame, factor
-from .reading import read_urdf
-from .slots import MeshNames, joint_slots, link_slots, name_text, string_text
+from .reading import UrdfRobot, read_urdf
+from .slots import MeshNames, joint_slots, link_slots, name_text, shape_text, string_text
 
 SLOT_ORDER = (
     "a-kind-of",
@@ -59,6 +59,81 @@ def _object(name: str, slots: dict[str, str]) -> str:
     return "\n".join(lines) + ")"
 
 
+def _assemble(
+    head: list[str], frames: list[Frame], objects: dict[str, dict[str, str]], order: list[str]
+) -> tuple[str, dict[int, tuple[str, str]]]:
+    """The program text, and the object and slot of each line of an object."""
+    parts = list(head)
+    if frames:
+        parts.append("; Frames of the parts that repeat (the objects name them in a-kind-of).")
+        parts += [_object(f.name, f.slots) for f in frames]
+        parts.append("; The robot, depth first from its root.")
+    at: dict[int, tuple[str, str]] = {}
+    line = sum(p.count("\n") + 2 for p in parts) + 1  # the first object's first line
+    for name in order:
+        block = _object(name, objects[name])
+        for k, row in enumerate(block.split("\n")[1:], start=1):
+            at[line + k] = (name, row.split(" ", 3)[2].lstrip("("))
+        at[line] = (name, "")
+        parts.append(block)
+        line += block.count("\n") + 2
+    return "\n\n".join(parts) + "\n", at
+
+
+def _compile_errors(text: str, path: Path) -> list[Diagnostic]:
+    from ...model.compile import compile_file
+
+    try:
+        compile_file(path, out_dir=path.parent, text=text)
+    except CompileError as exc:
+        return [d for d in exc.diagnostics() if d.severity == "error"]
+    except InputError as exc:
+        return exc.diagnostics()
+    return []
+
+
+JOINT_SLOTS = frozenset(
+    "joint_name joint model_point rotatex rotatey rotatez axis limits velocity effort "
+    "damping friction mimic".split()
+)
+
+
+def _at_urdf(
+    d: Diagnostic,
+    at: dict[int, tuple[str, str]],
+    robot: UrdfRobot,
+    meshes: MeshNames,
+) -> Diagnostic:
+    """A compile error of the flat program, at the URDF element its slot came from."""
+    if d.pos is None or d.pos.line not in at:
+        return error(
+            f"cannot be imported: {d.message}", Pos.of_file(robot.links[robot.root].pos.file)
+        )
+    name, slot = at[d.pos.line]
+    link = robot.links[name]
+    # the program's object is the link, with the joint that moves it
+    joint = robot.joints.get(name)
+    what = f"link {name!r}" + (f" and joint {joint.name!r}" if joint is not None else "")
+    message = f"cannot be imported ({what}): {d.message}"
+    where: Pos | None = link.pos
+    if slot in JOINT_SLOTS and name in robot.joints:
+        where = robot.joints[name].pos
+    elif slot == "inertial":
+        where = link.inertial_pos or link.pos
+    elif slot == "color":
+        where = next((v.pos for v in link.visuals if v.rgba is not None), link.pos)
+    elif slot in ("draw", "collision"):
+        shapes = link.visuals if slot == "draw" else link.collisions
+        col = len(f"  ({slot} ") + 1 + (len("(progn ") if len(shapes) > 1 else 0)
+        for shape in shapes:  # the shape whose text holds the column
+            end = col + len(shape_text(shape, meshes))
+            if col <= d.pos.col < end or shape is shapes[-1]:
+                where = shape.pos or link.pos
+                break
+            col = end + 1
+    return error(message, where)
+
+
 def import_urdf(src: RobotSource, out_dir: Path, flat: bool = False) -> ImportResult:
     """The frame program of a URDF source; mesh paths relative to `out_dir`."""
     start = time.perf_counter()
@@ -91,9 +166,9 @@ def import_urdf(src: RobotSource, out_dir: Path, flat: bool = False) -> ImportRe
         if kids:
             slots["children"] = "(" + " ".join(name_text(k) for k in kids) + ")"
         objects[name] = slots
+    full = {name: dict(slots) for name, slots in objects.items()}
     taken = set(objects) | {"world", meshes.object}
     frames: list[Frame] = [] if flat else factor(objects, taken)
-    inheriting = sum("a-kind-of" in slots for slots in objects.values())
     if src.path is not None:  # compile refuses to write over the URDF this line names
         header = [
             marker_line(src.path),
@@ -102,15 +177,27 @@ def import_urdf(src: RobotSource, out_dir: Path, flat: bool = False) -> ImportRe
         ]
     else:
         header = [f"; {robot.name}: imported by robosim import from {src.name}"]
-    parts = ["\n".join(header)]
+    head = ["\n".join(header)]
     if meshes.object:
-        parts.append(f"({meshes.object}\n  (dir {string_text(meshes.folder)}))  ; the mesh folder")
-    if frames:
-        parts.append("; Frames of the parts that repeat (the objects name them in a-kind-of).")
-        parts += [_object(f.name, f.slots) for f in frames]
-        parts.append("; The robot, depth first from its root.")
-    parts += [_object(n, objects[n]) for n in order]
-    text = "\n\n".join(parts) + "\n"
+        head.append(f"({meshes.object}\n  (dir {string_text(meshes.folder)}))  ; the mesh folder")
+    text, _ = _assemble(head, frames, objects, order)
+    # what the language cannot say (a mimic of a mimic, reversed limits, a flat box)
+    # is refused at the URDF's element, before anything is written
+    check = out_dir / "imported.lsp"  # read as if there: mesh names are relative to it
+    if _compile_errors(text, check):
+        flat_text, at = _assemble(head, [], full, order)
+        errors = _compile_errors(flat_text, check)
+        if errors:
+            raise CompileError([_at_urdf(d, at, robot, meshes) for d in errors])
+        warnings.append(  # the factoring's fault, not the URDF's
+            warning(
+                "the factored program did not compile (a robosim bug: please report it); "
+                "the program is written flat",
+                Pos.of_file(robot.links[robot.root].pos.file),
+            )
+        )
+        text, frames, objects = flat_text, [], full
+    inheriting = sum("a-kind-of" in slots for slots in objects.values())
     return ImportResult(
         text,
         warnings,

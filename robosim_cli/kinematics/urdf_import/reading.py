@@ -48,6 +48,7 @@ class Link:
     visuals: list[Shape] = field(default_factory=list)
     collisions: list[Shape] = field(default_factory=list)
     inertial: Inertial | None = None
+    inertial_pos: Pos | None = None
 
 
 @dataclass
@@ -134,6 +135,15 @@ class _Reader:
         c = m.find("color")
         if c is not None:
             rgba = self.numbers(c, "rgba", 4, ())
+            if any(not 0 <= x <= 1 for x in rgba):  # the language reads 2 as 2/255
+                self.diags.add(
+                    warning(
+                        f"<color> rgba={c.get('rgba')!r} is outside 0 .. 1 (the language "
+                        "would read a whole number above 1 as 0 .. 255): clamped to 0 .. 1",
+                        self.pos(c),
+                    )
+                )
+                rgba = tuple(min(1.0, max(0.0, x)) for x in rgba)
             if name:
                 self.materials[name] = rgba or BLACK
             return rgba or BLACK
@@ -226,6 +236,7 @@ class _Reader:
         i = el.find("inertial")
         if i is not None:
             link.inertial = self.inertial(i)
+            link.inertial_pos = self.pos(i)
         return link
 
     # -- joints ----------------------------------------------------------------------
