@@ -444,6 +444,11 @@ def test_bad_input_is_a_clear_error(tmp_path):
         (["--frame", "link1", "--joints", "j2"], 1, "joint 'j2' does not move frame 'link1'"),
         (["--frame", "tip", "-j", "j1=10"], 2, "joint 'j1' is sampled and also given with -j"),
         (["--frame", "tip", "--voxel", "1e-9"], 1, "choose a larger voxel"),
+        (  # memory: every sample might get a voxel of its own
+            ["--frame", "tip", "--voxel", "1e-5", "--samples", "30000000"],
+            1,
+            "the map could hold 3e+07 voxels (each sample in a voxel of its own), more than",
+        ),
         (["--frame", "tip", "-o", tmp_path / "w.txt"], 2, "written as .npy, .csv or .ply"),
         (["--frame", "tip", "--workers", 2, "--scheduler", "tcp://127.0.0.1:1"], 2, "not both"),
         (["--frame", "tip", "--seed", "-1"], 2, "'--seed': -1 is not in the range 0<=x<="),

@@ -45,6 +45,10 @@ BLOCK = 1 << 16  # samples evaluated at once inside a chunk (bounds the temporar
 INDEX_BITS = 21  # bits per axis of a voxel key
 INDEX_OFFSET = 1 << (INDEX_BITS - 1)
 MAX_INDEX = INDEX_OFFSET - 1  # voxels per axis on each side of the origin
+# Occupied voxels a map may hold: 40 bytes each, three to four times that while two
+# maps merge, so about 3 GB at the cap. A map never holds more voxels than samples,
+# nor more than fit in the ball of the reach.
+MAX_VOXELS = 20_000_000
 RANK_SAMPLES = 64  # configurations that decide the dimension the frame moves in
 DEFAULT_VOXELS_ACROSS = 120  # --voxel auto: about this many voxels across the reach
 
@@ -595,6 +599,14 @@ def make_spec(
         raise InputError(
             f"--voxel {num(spec.voxel)}: the frame may get {bound:.6g} m from the origin, "
             f"more than {MAX_INDEX} voxels of {num(spec.voxel)} m; choose a larger voxel"
+        )
+    possible = min(float(spec.samples), 4 / 3 * math.pi * (bound / spec.voxel + 1) ** 3)
+    if possible > MAX_VOXELS:
+        raise InputError(
+            f"--voxel {num(spec.voxel)} with {spec.samples} samples: the map could hold "
+            f"{possible:.3g} voxels (each sample in a voxel of its own), more than "
+            f"{MAX_VOXELS:,} (about {MAX_VOXELS * 160 / 1e9:.1f} GB while maps merge); "
+            "choose a larger voxel or fewer samples"
         )
     spec = WorkspaceSpec(**{**_fields(spec), "rank": max(1, motion_rank(chain, spec))})
     return spec, still, bound
