@@ -34,6 +34,14 @@ def _target(path: Path) -> Path:
     return path.resolve() if path.is_symlink() else path
 
 
+def landing(path: Path) -> Path:
+    """Where a file written at `path` lands: a symlink's target, else `path`."""
+    try:
+        return _target(Path(path))
+    except (OSError, ValueError):
+        return Path(path)
+
+
 def _is_special(path: Path) -> bool:
     """A device or pipe (-o /dev/stdout, a FIFO): written straight, never renamed over."""
     return path.exists() and not path.is_file() and not path.is_dir()

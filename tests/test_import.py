@@ -445,7 +445,6 @@ def _drawn(geometry: str) -> str:
         ),
         (_moving("j1", "b", '<mimic joint="nope"/>'), 5, "which is not another movable joint"),
         (_moving("j1", "b", '<origin xyz="2e9 0 0"/>'), 5, "beyond ±1e+09"),
-        (_moving("", "b"), 5, "'joint_name' of 'b' must be a name"),
         (_drawn('<box size="0 1 1"/>'), 5, "give no extent along x"),
         (_drawn('<sphere radius="0"/>'), 5, '"sphere" radius must be a positive number'),
         (_drawn('<mesh filename="m.stl" scale="0 1 1"/>'), 5, "mesh scale must be"),
@@ -757,3 +756,117 @@ def test_an_empty_output_name_is_a_usage_error(tmp_path):
     assert isinstance(result.exception, SystemExit)
     assert "-o" in result.output and "is empty" in result.output
     assert not (tmp_path / "robot.lsp").exists()
+
+
+# -- regressions of the second review ----------------------------------------------
+
+_INERTIAL = (
+    '<inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/>'
+    "</inertial>"
+)
+
+
+@pytest.mark.parametrize(
+    ("body", "line", "message"),
+    [
+        (  # a newline in a link name (it would split the program's line)
+            f'<link name="a">{_INERTIAL}</link>\n<link name="x&#10;y">{_INERTIAL}</link>\n'
+            '<joint name="j" type="fixed"><parent link="a"/><child link="x&#10;y"/></joint>\n',
+            4,
+            "link name 'x\\x0ay' holds a control character",
+        ),
+        (
+            f'<link name="a">{_INERTIAL}</link>\n<link name="b">{_INERTIAL}</link>\n'
+            '<joint name="j&#10;k" type="fixed"><parent link="a"/><child link="b"/></joint>\n',
+            5,
+            "joint name 'j\\x0ak' holds a control character",
+        ),
+        (
+            '<link name="a">\n<visual><geometry><mesh filename="a&#10;b.stl"/></geometry>'
+            "</visual>\n</link>\n",
+            4,
+            "mesh file name 'a\\x0ab.stl' holds a control character",
+        ),
+        (  # urdfdom refuses an inertial without a mass; Pinocchio would read I = 0
+            '<link name="a">\n<inertial><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" '
+            'izz="1"/></inertial>\n</link>\n',
+            4,
+            "<inertial> has no <mass>: urdfdom refuses it",
+        ),
+        (f"<link>{_INERTIAL}</link>\n", 3, "a <link> without a name: urdfdom refuses it"),
+        ("", 2, "the URDF has no <link>"),
+        (
+            f'<link name="a">{_INERTIAL}</link>\n<link name="b">{_INERTIAL}</link>\n'
+            '<joint name="" type="fixed"><parent link="a"/><child link="b"/></joint>\n',
+            5,
+            "a <joint> without a name: urdfdom refuses it",
+        ),
+    ],
+)
+def test_names_and_inertials_urdfdom_refuses_are_located(tmp_path, body, line, message):
+    path = _urdf(tmp_path, body)
+    result = CliRunner().invoke(cli, ["import", str(path), "-o", str(tmp_path / "out.lsp")])
+    assert result.exit_code == 1, result.output
+    assert isinstance(result.exception, SystemExit)
+    assert message in result.output and f"{path}:{line}:" in result.output
+    assert not (tmp_path / "out.lsp").exists()
+
+
+def test_a_robot_name_with_a_newline_stays_in_its_comment(tmp_path):
+    path = tmp_path / "r.urdf"
+    path.write_text(
+        f'<?xml version="1.0"?>\n<robot name="r&#10;(x)">\n<link name="a">{_INERTIAL}</link>\n'
+        "</robot>\n"
+    )
+    program = tmp_path / "r.lsp"
+    _import(CliRunner(), str(path), program)
+    assert '; robot "r\\x0a(x)"' in program.read_text()
+    compile_file(program, out_dir=tmp_path)  # one object, no stray program text
+
+
+def test_elements_the_import_leaves_out_are_warned_about(tmp_path):
+    path = _urdf(
+        tmp_path,
+        f'<link name="a">{_INERTIAL}\n<contact><lateral_friction value="1"/></contact>\n'
+        '<collision><geometry><cylinder radius="0.1" length="0.2"/></geometry></collision>\n'
+        '<collision_checking><capsule name="c"/></collision_checking>\n</link>\n',
+    )
+    result = CliRunner().invoke(cli, ["import", str(path), "-o", str(tmp_path / "out.lsp")])
+    assert result.exit_code == 0 and result.exception is None
+    for tag, line in (("contact", 4), ("lateral_friction", 4), ("collision_checking", 6)):
+        assert f"{path}:{line}:" in result.output
+        assert f"1 <{tag}> element(s) left out: the language has no form for them" in (
+            result.output
+        )
+
+
+def test_a_bare_name_imports_the_robot_even_beside_an_earlier_import(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    runner = CliRunner()
+    _import(runner, "ur5_robot", Path("ur5_robot.lsp"))
+    first = Path("ur5_robot.lsp").read_text()
+    # ./ur5_robot.lsp is a program: import reads URDFs, so the name is the robot's
+    result = runner.invoke(cli, ["import", "ur5_robot"])
+    assert result.exit_code == 0, result.output
+    assert Path("ur5_robot.lsp").read_text() == first
+    # a local NAME.urdf is what a bare NAME means, as in every command
+    Path("mine.urdf").write_text(
+        f'<?xml version="1.0"?>\n<robot name="mine"><link name="a">{_INERTIAL}</link></robot>\n'
+    )
+    Path("mine.lsp").write_text("(a)\n")
+    result = runner.invoke(cli, ["import", "mine", "-o", "again.lsp"])
+    assert result.exit_code == 0, result.output
+    assert "mine.urdf" in Path("again.lsp").read_text().splitlines()[0]
+
+
+def test_an_output_through_a_symlink_names_meshes_from_where_it_lands(tmp_path):
+    urdf = _mirrored_legs(tmp_path)
+    (tmp_path / "elsewhere").mkdir()
+    (tmp_path / "here").mkdir()
+    link = tmp_path / "here" / "quad.lsp"
+    link.symlink_to(tmp_path / "elsewhere" / "quad.lsp")
+    _import(CliRunner(), str(urdf), link)
+    landed = tmp_path / "elsewhere" / "quad.lsp"
+    assert landed.is_file() and link.is_symlink()
+    assert '"../leg_' in landed.read_text() or '(dir "../")' in landed.read_text()
+    assert roundtrip_problems(urdf, _compile(landed)) == []

@@ -54,16 +54,26 @@ def import_(source: str, output: str | None, flat: bool, package_dirs: tuple[Pat
     warning. Writes atomically and never over its input.
     """
     from ..errors import SourceError
-    from ..kinematics.sources import resolve_source
+    from ..kinematics.sources import bundled_robots, bundled_source, local_file, resolve_source
     from ..kinematics.urdf_import import import_urdf
-    from ..output import atomic_file, refuse_inputs
+    from ..output import atomic_file, landing, refuse_inputs
     from .options import ros_package_path
 
     if output == "":
         raise click.BadParameter("is empty: give a file name, or - for stdout", param_hint="-o")
     if source.lower().endswith(".lsp"):
         raise click.BadParameter("import reads a URDF file or a robot name, not a program")
-    src = resolve_source(source, None, [*package_dirs, *ros_package_path()])
+    dirs = [*package_dirs, *ros_package_path()]
+    local = local_file(source)
+    if local is not None and local.suffix == ".lsp":
+        # a bare NAME: import reads URDFs, so ./NAME.lsp (an earlier import of it,
+        # say) is not what it means, but ./NAME.urdf or the robot of that name
+        if Path(f"{source}.urdf").is_file():
+            source = f"{source}.urdf"
+    if local is not None and local.suffix == ".lsp" and source in bundled_robots():
+        src = bundled_source(source, tuple(dirs))
+    else:
+        src = resolve_source(source, None, dirs)
     if src.kind == "program":
         raise SourceError(f"{source} is a program already; import reads URDF files")
     print_diagnostics(src.warnings)
@@ -77,7 +87,8 @@ def import_(source: str, output: str | None, flat: bool, package_dirs: tuple[Pat
     else:
         out = Path(f"{src.name.replace('/', '_')}.lsp")
     refuse_inputs([out], [src.path])
-    out_dir = Path.cwd() if out is None else out.parent
+    # mesh names are relative to where the program lands (a symlink's target's folder)
+    out_dir = Path.cwd() if out is None else landing(out).parent
     result = import_urdf(src, out_dir, flat=flat)
     refuse_inputs([out], [src.path, *result.meshes])  # a mesh the URDF reads, too
     print_diagnostics(result.warnings)

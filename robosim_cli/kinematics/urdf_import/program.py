@@ -6,7 +6,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from ...errors import CompileError, Diagnostic, InputError, Pos, error, warning
+from ...errors import CompileError, Diagnostic, InputError, Pos, error, visible, warning
 from ...language.provenance import marker_line
 from ..sources import RobotSource
 from .factoring import Frame, factor
@@ -48,14 +48,17 @@ class ImportResult:
     seconds: float = 0.0
 
 
-def _object(name: str, slots: dict[str, str]) -> str:
-    # a frame's parameters (mirror_x, side) right after a-kind-of
-    ordered = sorted(
+def _ordered(slots: dict[str, str]) -> list[tuple[str, str]]:
+    # a frame's parameters (mirror_x, side) right after a-kind-of, by name
+    return sorted(
         slots.items(),
-        key=lambda kv: SLOT_ORDER.index(kv[0]) if kv[0] in SLOT_ORDER else 0.5,
+        key=lambda kv: (SLOT_ORDER.index(kv[0]), "") if kv[0] in SLOT_ORDER else (0.5, kv[0]),
     )
+
+
+def _object(name: str, slots: dict[str, str]) -> str:
     lines = [f"({name_text(name)}"]
-    lines += [f"  ({slot} {text})" for slot, text in ordered]
+    lines += [f"  ({slot} {text})" for slot, text in _ordered(slots)]
     return "\n".join(lines) + ")"
 
 
@@ -71,12 +74,14 @@ def _assemble(
     at: dict[int, tuple[str, str]] = {}
     line = sum(p.count("\n") + 2 for p in parts) + 1  # the first object's first line
     for name in order:
-        block = _object(name, objects[name])
-        for k, row in enumerate(block.split("\n")[1:], start=1):
-            at[line + k] = (name, row.split(" ", 3)[2].lstrip("("))
         at[line] = (name, "")
-        parts.append(block)
-        line += block.count("\n") + 2
+        line += _object(name, {}).count("\n") + 1  # a name may hold a newline
+        for slot, text in _ordered(objects[name]):
+            for k in range(f"  ({slot} {text})".count("\n") + 1):
+                at[line + k] = (name, slot)
+            line += text.count("\n") + 1
+        parts.append(_object(name, objects[name]))
+        line += 1  # the blank line between objects
     return "\n\n".join(parts) + "\n", at
 
 
@@ -169,14 +174,15 @@ def import_urdf(src: RobotSource, out_dir: Path, flat: bool = False) -> ImportRe
     full = {name: dict(slots) for name, slots in objects.items()}
     taken = set(objects) | {"world", meshes.object}
     frames: list[Frame] = [] if flat else factor(objects, taken)
+    label = f'"{visible(robot.name)}"'  # a comment line: no newline in it
     if src.path is not None:  # compile refuses to write over the URDF this line names
         header = [
             marker_line(src.path),
-            f"; {robot.name}: `robosim compile` will not write over that URDF; compile",
+            f"; robot {label}: `robosim compile` will not write over that URDF; compile",
             "; this program with -o OTHER.urdf (or delete the line above to allow it).",
         ]
     else:
-        header = [f"; {robot.name}: imported by robosim import from {src.name}"]
+        header = [f"; robot {label}: imported by robosim import from {visible(src.name)}"]
     head = ["\n".join(header)]
     if meshes.object:
         head.append(f"({meshes.object}\n  (dir {string_text(meshes.folder)}))  ; the mesh folder")

@@ -7,13 +7,30 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ...errors import CompileError, Diagnostic, Diagnostics, Note, Pos, error, warning
+from ...errors import CompileError, Diagnostic, Diagnostics, Note, Pos, error, visible, warning
 from ..sources import RobotSource, file_uri_path, package_file, package_search_text
 from ..urdf_xml import element_positions
 
 Vec = tuple[float, float, float]
 ZERO: Vec = (0.0, 0.0, 0.0)
 SUPPORTED_JOINTS = ("revolute", "continuous", "prismatic", "fixed")
+# What the import reads inside a link or a joint; any other element (<contact>,
+# <collision_checking>, <calibration>, <safety_controller>) is left out with a warning.
+_SHAPES = {"origin", "geometry", "box", "cylinder", "sphere", "mesh", "capsule"}
+KNOWN_CHILDREN = {
+    "link": {
+        "visual",
+        "collision",
+        "inertial",
+        "mass",
+        "inertia",
+        "material",
+        "color",
+        "texture",
+        *_SHAPES,
+    },
+    "joint": {"origin", "parent", "child", "axis", "limit", "mimic", "dynamics"},
+}
 BLACK = (0.0, 0.0, 0.0, 1.0)  # urdfdom's colour of a material without <color>
 
 
@@ -173,6 +190,9 @@ class _Reader:
         return None
 
     def mesh_path(self, name: str, el: ET.Element) -> Path | None:
+        if not name.isprintable():
+            self.bad(f"mesh file name '{visible(name)}' holds a control character", el)
+            return None
         try:
             return self._mesh_path(name, el)
         except (OSError, ValueError) as exc:  # a name too long, a NUL byte
@@ -210,6 +230,8 @@ class _Reader:
 
         xyz, rpy = self.origin(el)
         m = el.find("mass")
+        if m is None:
+            self.bad("<inertial> has no <mass>: urdfdom refuses it", el)
         mass = self.number(m, "value", 0.0) if m is not None else 0.0
         i = el.find("inertia")
         names = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
@@ -225,8 +247,21 @@ class _Reader:
             values += [float(t[1, 1]), float(t[1, 2]), float(t[2, 2])]
         return Inertial(mass or 0.0, xyz, tuple(values))
 
+    def named(self, el: ET.Element, what: str) -> str:
+        """The element's name; a missing, empty or unwritable one is an error."""
+        name = el.get("name", "")
+        if not name:
+            self.bad(f"a <{what}> without a name: urdfdom refuses it", el)
+        elif not name.isprintable():
+            self.bad(
+                f"{what} name '{visible(name)}' holds a control character, which no "
+                "program name can",
+                el,
+            )
+        return name
+
     def link(self, el: ET.Element) -> Link:
-        link = Link(el.get("name", ""), self.pos(el))
+        link = Link(self.named(el, "link"), self.pos(el))
         for v in el.findall("visual"):
             if (s := self.shape(v, True)) is not None:
                 link.visuals.append(s)
@@ -242,7 +277,7 @@ class _Reader:
     # -- joints ----------------------------------------------------------------------
 
     def joint(self, el: ET.Element) -> Joint | None:
-        name, jtype = el.get("name", ""), el.get("type", "")
+        name, jtype = self.named(el, "joint"), el.get("type", "")
         if jtype not in SUPPORTED_JOINTS:
             what = f"a {jtype} joint" if jtype else "a joint without a type"
             self.bad(
@@ -409,6 +444,8 @@ def read_urdf(src: RobotSource) -> UrdfRobot:
             continue
         joints[j.child] = j
         children.setdefault(j.parent, []).append(j.child)
+    if not links:
+        r.bad("the URDF has no <link>: a robot needs at least one", top)
     r.diags.raise_if_errors()
     roots = [n for n in links if n not in joints]
     if len(roots) != 1:
@@ -423,9 +460,13 @@ def read_urdf(src: RobotSource) -> UrdfRobot:
     for el in top:
         if el.tag not in ("link", "joint", "material"):
             skipped.setdefault(el.tag, []).append(el)
-    for el in top.iter():
-        if el.tag in ("calibration", "safety_controller"):
-            skipped.setdefault(el.tag, []).append(el)
+    for parent in top:
+        known = KNOWN_CHILDREN.get(parent.tag)
+        if known is None:
+            continue
+        for el in parent.iter():
+            if el is not parent and el.tag not in known:
+                skipped.setdefault(el.tag, []).append(el)
     if r.textures:
         skipped["texture"] = r.textures
     for tag, els in skipped.items():
