@@ -131,7 +131,7 @@ def _mimic_pose_problems(original: Path, compiled: Path, rng) -> list[str]:
 def roundtrip_problems(original: Path, compiled: Path, seed: int = 0) -> list[str]:
     """What differs between two URDFs as Pinocchio loads them ([] when equivalent)."""
     (m1, g1), (m2, g2) = _models(original), _models(compiled)
-    problems = []
+    problems = [] if m1.name == m2.name else [f"robot name {m1.name!r} != {m2.name!r}"]
     names1, names2 = list(m1.names)[1:], list(m2.names)[1:]
     if sorted(names1) != sorted(names2):
         return [f"joints differ: {sorted(set(names1) ^ set(names2))}"]
@@ -870,3 +870,17 @@ def test_an_output_through_a_symlink_names_meshes_from_where_it_lands(tmp_path):
     assert landed.is_file() and link.is_symlink()
     assert '"../leg_' in landed.read_text() or '(dir "../")' in landed.read_text()
     assert roundtrip_problems(urdf, _compile(landed)) == []
+
+
+def test_robot_name_names_the_urdf_robot(tmp_path):
+    _, root = _urdf_of(tmp_path, '(base (robot_name "my robot") (children (arm)))\n(arm)\n')
+    assert root.get("name") == "my robot"
+    _, root = _urdf_of(tmp_path, "(base (children (arm)))\n(arm)\n")
+    assert root.get("name") == "hand"  # the program's file name
+    program = tmp_path / "bad.lsp"
+    program.write_text("(base (robot_name 12) (children (arm)))\n(arm)\n")
+    result = CliRunner().invoke(cli, ["compile", str(program), "-o", "-"])
+    assert result.exit_code == 1 and isinstance(result.exception, SystemExit)
+    assert f"{program}:1:19: error: 'robot_name' of 'base' must be a name, got 12" in (
+        result.output
+    )

@@ -150,13 +150,18 @@ def joint(obj: str, parent: str, reader: SlotReader) -> JointSpec:
 def joint_name(obj: str, reader: SlotReader) -> str:
     """`(joint_name NAME)` (a name or a string) when the joint is not called as its
     child link, else the object's name."""
-    v = reader.raw(obj, "joint_name")
+    return name_slot(obj, "joint_name", reader, obj)
+
+
+def name_slot(obj: str, slot: str, reader: SlotReader, default: str) -> str:
+    """A slot holding a name (a symbol or a string), or `default` without one."""
+    v = reader.raw(obj, slot)
     if v is None or v == NIL:
-        return obj
+        return default
     if isinstance(v, (Symbol, str)) and str(v) and str(v).isprintable():
         return str(v)
-    reader.bad(obj, "joint_name", f"'joint_name' of '{obj}' must be a name, got {to_lisp(v)}")
-    return obj
+    reader.bad(obj, slot, f"'{slot}' of '{obj}' must be a name, got {to_lisp(v)}")
+    return default
 
 
 def _dynamics(obj: str, slot: str, reader: SlotReader) -> float | None:

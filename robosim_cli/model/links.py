@@ -40,6 +40,7 @@ KNOWN_SLOTS = (
     "collision",
     "mimic",
     "joint_name",
+    "robot_name",
     "damping",
     "friction",
     "inertial",

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field, replace
 from ..errors import Diagnostic, Diagnostics, warning
 from ..language.evaluator import Evaluator
 from ..language.objects import ResolvedObject
-from .joints import JointSpec, base_joint, joint, mimic
+from .joints import JointSpec, base_joint, joint, mimic, name_slot
 from .links import LinkSpec, evaluate_all, link
 from .mesh_files import MeshCache
 from .slots import SlotReader
@@ -67,6 +67,8 @@ def build_robot(
     joints: list[JointSpec] = []
     reader = SlotReader(ev, diags)
     meshes = MeshCache()
+    # `(robot_name NAME)` on the root: the URDF's <robot name>, else the file's stem
+    name = name_slot(tree.root, "robot_name", reader, name)
     for obj in tree.order:
         evaluate_all(objects[obj], reader)
         this = link(obj, reader, meshes)

@@ -15,6 +15,7 @@ from .slots import MeshNames, joint_slots, link_slots, name_text, shape_text, st
 
 SLOT_ORDER = (
     "a-kind-of",
+    "robot_name",
     "joint_name",
     "joint",
     "model_point",
@@ -171,6 +172,16 @@ def import_urdf(src: RobotSource, out_dir: Path, flat: bool = False) -> ImportRe
         if kids:
             slots["children"] = "(" + " ".join(name_text(k) for k in kids) + ")"
         objects[name] = slots
+    if robot.name.isprintable():  # <robot name>: the compiled URDF's, whatever the file
+        objects[robot.root]["robot_name"] = name_text(robot.name)
+    else:
+        warnings.append(
+            warning(
+                f"the robot's name '{visible(robot.name)}' holds a control character; the "
+                "compiled URDF takes the program's file name",
+                robot.links[robot.root].pos,
+            )
+        )
     full = {name: dict(slots) for name, slots in objects.items()}
     taken = set(objects) | {"world", meshes.object}
     frames: list[Frame] = [] if flat else factor(objects, taken)
