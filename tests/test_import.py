@@ -884,3 +884,17 @@ def test_robot_name_names_the_urdf_robot(tmp_path):
     assert f"{program}:1:19: error: 'robot_name' of 'base' must be a name, got 12" in (
         result.output
     )
+
+
+def test_a_folder_as_source_is_told_as_a_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    Path("robots_here").mkdir()
+    for command in ("import", "fk"):
+        result = CliRunner().invoke(cli, [command, "robots_here"])
+        assert result.exit_code == 1 and isinstance(result.exception, SystemExit)
+        assert "robots_here: error: this is a directory, not a program or URDF file" in (
+            result.output
+        )
+    Path("panda").mkdir()  # a folder does not hide a robot of its name
+    result = CliRunner().invoke(cli, ["fk", "panda"])
+    assert result.exit_code == 0, result.output

@@ -120,7 +120,15 @@ def resolve_source(
     looks_like_path = ("/" in spec or spec.startswith(".")) and not (
         not path.exists() and spec in bundled_robots()
     )
-    if local is not None or suffix in LOCAL_SUFFIXES or looks_like_path or path.is_file():
+    # a folder of that name is told as one, unless a bundled robot has the name
+    is_folder = path.is_dir() and spec not in bundled_robots()
+    if (
+        local is not None
+        or suffix in LOCAL_SUFFIXES
+        or looks_like_path
+        or path.is_file()
+        or is_folder
+    ):
         if path.is_dir():
             raise SourceError("this is a directory, not a program or URDF file", Pos.of_file(spec))
         if not path.exists():
