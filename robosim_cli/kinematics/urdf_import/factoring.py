@@ -20,6 +20,7 @@ makes the program shorter.
 
 from __future__ import annotations
 
+import functools
 import os
 import re
 from dataclasses import dataclass, field
@@ -94,8 +95,10 @@ class _Differs(Exception):
     """The values do not line up as one template."""
 
 
+@functools.lru_cache(maxsize=65536)
 def _parse(text: str) -> Node | None:
-    """The tree of a slot text the import wrote; None for one it cannot read back."""
+    """The tree of a slot text the import wrote; None for one it cannot read back.
+    Cached: the same texts are compared many times (the tree is never changed)."""
     stack: list[list] = [[]]
     pos = 0
     for m in TOKEN.finditer(text):
