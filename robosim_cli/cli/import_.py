@@ -46,12 +46,17 @@ def import_(source: str, output: str | None, flat: bool, package_dirs: tuple[Pat
     origins (exact to the double), visuals and collisions, colours and inertials.
 
     Parts that repeat (the legs of a quadruped, the fingers of a hand) become
-    frames the objects name in a-kind-of, holding the slots they share; --flat
+    frames the objects name in a-kind-of, holding the slots they share; mirrored
+    parts (left and right legs) share one frame whose differing signs and mesh
+    side words are parameters the objects set: (mirror_y -1), (side "r"). --flat
     writes every object in full. Mesh paths are relative to the program.
-    Angles are in degrees where that is exact, else (rad X). What the language
-    cannot express (planar and floating joints, closed loops, several roots) is
-    an error at its line; elements it leaves out (transmissions, gazebo) are a
-    warning. Writes atomically and never over its input.
+    Angles are in degrees where that is exact, else (rad X).
+
+    The program is compiled before it is written: what the language cannot
+    express (planar and floating joints, closed loops, several roots, a mimic of
+    a mimic, numbers beyond 1e9, ...) is an error at the URDF's line; elements
+    it leaves out (transmissions, gazebo) are a warning. Writes atomically and
+    never over its input.
     """
     from ..errors import SourceError
     from ..kinematics.sources import bundled_robots, bundled_source, local_file, resolve_source
