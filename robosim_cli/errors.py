@@ -205,6 +205,17 @@ def _located(severity: str, message: str, pos: Pos | None) -> list[str]:
 MAX_QUOTED = 120
 
 
+def has_control(text: str) -> bool:
+    """Whether `text` holds an ASCII control character (a tab, a newline, ESC, DEL),
+    which no program name may hold."""
+    return any(ord(c) < 32 or ord(c) == 127 for c in text)
+
+
+def escaped(text: str) -> str:
+    """`text` with every non-ASCII or control character as a Python escape."""
+    return text.encode("unicode_escape").decode("ascii")
+
+
 def visible(text: str) -> str:
     """Characters a terminal would not show as themselves written as escapes:
     control characters (an ESC that would recolour the terminal, a carriage return

@@ -31,6 +31,8 @@ FILE_MODE = 0o666 & ~_umask()
 def _target(path: Path) -> Path:
     """Where writing `path` lands: a symlink's target (renaming over the link would
     replace the link itself)."""
+    if _is_special(path):  # /dev/stdout -> /proc/self/fd/1 -> pipe:[...]: written straight
+        return path
     return path.resolve() if path.is_symlink() else path
 
 

@@ -773,19 +773,19 @@ _INERTIAL = (
             f'<link name="a">{_INERTIAL}</link>\n<link name="x&#10;y">{_INERTIAL}</link>\n'
             '<joint name="j" type="fixed"><parent link="a"/><child link="x&#10;y"/></joint>\n',
             4,
-            "link name 'x\\x0ay' holds a control character",
+            "link name 'x\\ny' holds a control character",
         ),
         (
             f'<link name="a">{_INERTIAL}</link>\n<link name="b">{_INERTIAL}</link>\n'
             '<joint name="j&#10;k" type="fixed"><parent link="a"/><child link="b"/></joint>\n',
             5,
-            "joint name 'j\\x0ak' holds a control character",
+            "joint name 'j\\nk' holds a control character",
         ),
         (
             '<link name="a">\n<visual><geometry><mesh filename="a&#10;b.stl"/></geometry>'
             "</visual>\n</link>\n",
             4,
-            "mesh file name 'a\\x0ab.stl' holds a control character",
+            "mesh file name 'a\\nb.stl' holds a control character",
         ),
         (  # urdfdom refuses an inertial without a mass; Pinocchio would read I = 0
             '<link name="a">\n<inertial><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" '
@@ -833,11 +833,24 @@ def test_elements_the_import_leaves_out_are_warned_about(tmp_path):
     )
     result = CliRunner().invoke(cli, ["import", str(path), "-o", str(tmp_path / "out.lsp")])
     assert result.exit_code == 0 and result.exception is None
-    for tag, line in (("contact", 4), ("lateral_friction", 4), ("collision_checking", 6)):
+    for tag, line in (("contact", 4), ("collision_checking", 6)):
         assert f"{path}:{line}:" in result.output
         assert f"1 <{tag}> element(s) left out: the language has no form for them" in (
             result.output
         )
+    # what is inside a left-out element is not looked at (a <contact>'s <damping> is
+    # no joint's), and a collision's material, which URDF readers ignore, is no loss
+    body = (
+        f'<link name="a">{_INERTIAL}\n<contact><damping value="3"/><friction value="2"/>'
+        "</contact>\n"
+        '<collision><geometry><sphere radius="0.1"/></geometry><material name="m">'
+        '<color rgba="1 0 0 1"/></material></collision>\n</link>\n'
+    )
+    result = CliRunner().invoke(
+        cli, ["import", str(_urdf(tmp_path, body)), "-o", str(tmp_path / "out.lsp")]
+    )
+    assert result.exit_code == 0 and result.exception is None
+    assert result.output.count("left out") == 1 and "1 <contact> element(s)" in result.output
 
 
 def test_a_bare_name_imports_the_robot_even_beside_an_earlier_import(tmp_path, monkeypatch):
@@ -898,3 +911,45 @@ def test_a_folder_as_source_is_told_as_a_folder(tmp_path, monkeypatch):
     Path("panda").mkdir()  # a folder does not hide a robot of its name
     result = CliRunner().invoke(cli, ["fk", "panda"])
     assert result.exit_code == 0, result.output
+
+
+def test_a_name_with_a_non_breaking_space_round_trips(tmp_path):
+    path = tmp_path / "nb.urdf"
+    path.write_text(
+        f'<?xml version="1.0"?>\n<robot name="nb"><link name="a">{_INERTIAL}</link>'
+        f'<link name="x\u00a0y">{_INERTIAL}</link><joint name="j\u200bk" type="fixed">'
+        '<parent link="a"/><child link="x\u00a0y"/></joint></robot>\n'
+    )
+    program = tmp_path / "nb.lsp"
+    _import(CliRunner(), str(path), program)
+    assert roundtrip_problems(path, _compile(program)) == []
+
+
+def test_the_default_output_replaces_an_earlier_import_only(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    Path("solo12.lsp").write_text("; my own work\n(base)\n")
+    result = CliRunner().invoke(cli, ["import", "solo12"])
+    assert result.exit_code == 1 and isinstance(result.exception, SystemExit)
+    assert "solo12.lsp: error: exists and is not a program robosim import wrote" in (result.output)
+    assert Path("solo12.lsp").read_text() == "; my own work\n(base)\n"
+    _import(CliRunner(), "solo12", Path("other.lsp"))  # -o is the user's choice
+    Path("solo12.lsp").unlink()
+    for _ in range(2):  # an earlier import is replaced
+        result = CliRunner().invoke(cli, ["import", "solo12"])
+        assert result.exit_code == 0, result.output
+
+
+def test_robot_name_on_another_object_is_a_warning_and_meshes_keep_the_file_name(tmp_path):
+    program = tmp_path / "arm.lsp"
+    program.write_text(
+        '(base (robot_name "big one") (children (tip)))\n'
+        '(tip (robot_name other) (draw (command "cone" (0 0 0) 0.1 0.2)))\n'
+    )
+    result = CliRunner().invoke(cli, ["compile", str(program), "-o", str(tmp_path / "a.urdf")])
+    assert result.exit_code == 0, result.output
+    assert f"{program}:2:6: warning: 'robot_name' of 'tip' names nothing: it is read on " in (
+        result.output
+    )
+    text = (tmp_path / "a.urdf").read_text()
+    assert '<robot name="big one">' in text and 'filename="arm_meshes/' in text
+    assert (tmp_path / "arm_meshes").is_dir()

@@ -58,9 +58,10 @@ def import_(source: str, output: str | None, flat: bool, package_dirs: tuple[Pat
     it leaves out (transmissions, gazebo) are a warning. Writes atomically and
     never over its input.
     """
-    from ..errors import SourceError
+    from ..errors import Pos, SourceError
     from ..kinematics.sources import bundled_robots, bundled_source, local_file, resolve_source
     from ..kinematics.urdf_import import import_urdf
+    from ..language.provenance import imported_from
     from ..output import atomic_file, landing, refuse_inputs
     from .options import ros_package_path
 
@@ -91,9 +92,19 @@ def import_(source: str, output: str | None, flat: bool, package_dirs: tuple[Pat
         out = src.path.with_suffix(".lsp")
     else:
         out = Path(f"{src.name.replace('/', '_')}.lsp")
+    if output is None and out is not None and out.exists() and imported_from(out) is None:
+        # the default name may be the user's own program: only an earlier import
+        # (its first line says so) is replaced without -o
+        raise SourceError(
+            "exists and is not a program robosim import wrote (its first line is not "
+            "`; robosim import of ...`); choose the output with -o",
+            Pos.of_file(str(out)),
+        )
     refuse_inputs([out], [src.path])
     # mesh names are relative to where the program lands (a symlink's target's folder)
-    out_dir = Path.cwd() if out is None else landing(out).parent
+    # a device or pipe (-o /dev/stdout) has no folder: names relative to here, as -o -
+    special = out is not None and out.exists() and not out.is_file() and not out.is_dir()
+    out_dir = Path.cwd() if out is None or special else landing(out).parent
     result = import_urdf(src, out_dir, flat=flat)
     refuse_inputs([out], [src.path, *result.meshes])  # a mesh the URDF reads, too
     print_diagnostics(result.warnings)

@@ -23,6 +23,8 @@ from ..errors import (
     Pos,
     did_you_mean,
     error,
+    escaped,
+    has_control,
 )
 from .reader import Lst, Node, Str, Sym, read_file, read_text, to_text
 
@@ -181,8 +183,8 @@ def _collect(
         written = form.items[0]
         # A name the reader would misread ("1", "a b") is written as a string.
         head = written if isinstance(written, Sym) else Sym(written.value, written.pos)
-        if any(ord(c) < 32 or ord(c) == 127 for c in head.name):
-            shown = head.name.encode("unicode_escape").decode("ascii")
+        if has_control(head.name):
+            shown = escaped(head.name)
             diags.add(error(f"object name '{shown}' holds a control character", head.pos))
             continue
         slots: dict[str, SlotDef] = {}

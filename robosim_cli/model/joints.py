@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..errors import Pos, did_you_mean, error, warning
+from ..errors import Pos, did_you_mean, error, has_control, warning
 from ..language.printer import to_lisp
 from ..language.values import NIL, Radians, Symbol, is_number, radians_of
 from ..numbers import LENGTH_LIMIT
@@ -158,7 +158,7 @@ def name_slot(obj: str, slot: str, reader: SlotReader, default: str) -> str:
     v = reader.raw(obj, slot)
     if v is None or v == NIL:
         return default
-    if isinstance(v, (Symbol, str)) and str(v) and str(v).isprintable():
+    if isinstance(v, (Symbol, str)) and str(v) and not has_control(str(v)):
         return str(v)
     reader.bad(obj, slot, f"'{slot}' of '{obj}' must be a name, got {to_lisp(v)}")
     return default

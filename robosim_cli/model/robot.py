@@ -21,11 +21,12 @@ from .structure import structure
 
 @dataclass(frozen=True)
 class RobotSpec:
-    name: str
+    name: str  # the program's: names the generated mesh folder
     root: str
     links: tuple[LinkSpec, ...]  # depth first from the root
     joints: tuple[JointSpec, ...]  # one per non-root link, same order; base first if any
     warnings: tuple[Diagnostic, ...] = field(default=())
+    urdf_name: str = ""  # <robot name>: the root's (robot_name NAME), else `name`
 
     def joint(self, name: str) -> JointSpec:
         return next(j for j in self.joints if j.name == name)
@@ -68,8 +69,17 @@ def build_robot(
     reader = SlotReader(ev, diags)
     meshes = MeshCache()
     # `(robot_name NAME)` on the root: the URDF's <robot name>, else the file's stem
-    name = name_slot(tree.root, "robot_name", reader, name)
+    urdf_name = name_slot(tree.root, "robot_name", reader, name)
     for obj in tree.order:
+        own = objects[obj].definition.slots.get("robot_name")
+        if obj != tree.root and own is not None:
+            reader.report(
+                warning(
+                    f"'robot_name' of '{obj}' names nothing: it is read on the root "
+                    f"object, '{tree.root}', only",
+                    own.pos,
+                )
+            )
         evaluate_all(objects[obj], reader)
         this = link(obj, reader, meshes)
         if obj == tree.root:
@@ -96,4 +106,6 @@ def build_robot(
         if j.child != tree.root and reader.has(j.child, "mimic"):
             joints[k] = replace(j, mimic=mimic(j.child, reader, movable))
     diags.raise_if_errors()
-    return RobotSpec(name, tree.root, tuple(links), tuple(joints), tuple(diags.warnings()))
+    return RobotSpec(
+        name, tree.root, tuple(links), tuple(joints), tuple(diags.warnings()), urdf_name
+    )

@@ -70,7 +70,8 @@ def to_urdf(
     """URDF for `robot`; mesh paths are written relative to `out_dir`, or absolute."""
     doc = UrdfDocument("")
     folder = mesh_folder or f"{file_stem(robot.name)}_meshes"
-    name = "".join(c if c.isprintable() else "_" for c in robot.name)  # XML has no controls
+    # XML has no control characters
+    name = "".join(c if c.isprintable() else "_" for c in robot.urdf_name or robot.name)
     lines = ['<?xml version="1.0"?>', f"<robot name={quoteattr(name)}>"]
     for link in robot.links:
         files = _LinkFiles(doc, out_dir, folder, link.name, absolute)

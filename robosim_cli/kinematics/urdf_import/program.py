@@ -6,7 +6,17 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from ...errors import CompileError, Diagnostic, InputError, Pos, error, visible, warning
+from ...errors import (
+    CompileError,
+    Diagnostic,
+    InputError,
+    Pos,
+    error,
+    escaped,
+    has_control,
+    visible,
+    warning,
+)
 from ...language.provenance import marker_line
 from ..sources import RobotSource
 from .factoring import Frame, factor
@@ -172,12 +182,12 @@ def import_urdf(src: RobotSource, out_dir: Path, flat: bool = False) -> ImportRe
         if kids:
             slots["children"] = "(" + " ".join(name_text(k) for k in kids) + ")"
         objects[name] = slots
-    if robot.name.isprintable():  # <robot name>: the compiled URDF's, whatever the file
+    if not has_control(robot.name):  # <robot name>: the compiled URDF's, whatever the file
         objects[robot.root]["robot_name"] = name_text(robot.name)
     else:
         warnings.append(
             warning(
-                f"the robot's name '{visible(robot.name)}' holds a control character; the "
+                f"the robot's name '{escaped(robot.name)}' cannot be a program name; the "
                 "compiled URDF takes the program's file name",
                 robot.links[robot.root].pos,
             )

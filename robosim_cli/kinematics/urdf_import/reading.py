@@ -7,28 +7,33 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ...errors import CompileError, Diagnostic, Diagnostics, Note, Pos, error, visible, warning
+from ...errors import (
+    CompileError,
+    Diagnostic,
+    Diagnostics,
+    Note,
+    Pos,
+    error,
+    escaped,
+    has_control,
+    warning,
+)
 from ..sources import RobotSource, file_uri_path, package_file, package_search_text
 from ..urdf_xml import element_positions
 
 Vec = tuple[float, float, float]
 ZERO: Vec = (0.0, 0.0, 0.0)
 SUPPORTED_JOINTS = ("revolute", "continuous", "prismatic", "fixed")
-# What the import reads inside a link or a joint; any other element (<contact>,
-# <collision_checking>, <calibration>, <safety_controller>) is left out with a warning.
-_SHAPES = {"origin", "geometry", "box", "cylinder", "sphere", "mesh", "capsule"}
-KNOWN_CHILDREN = {
-    "link": {
-        "visual",
-        "collision",
-        "inertial",
-        "mass",
-        "inertia",
-        "material",
-        "color",
-        "texture",
-        *_SHAPES,
-    },
+# The elements the import reads, by parent; any other (<contact>, <collision_checking>,
+# <calibration>, <safety_controller>, a vendor's tag) is left out with a warning, and
+# what is inside it is not looked at.
+READ = {
+    "link": {"visual", "collision", "inertial"},
+    "visual": {"origin", "geometry", "material"},
+    "collision": {"origin", "geometry", "material"},  # URDF readers ignore its material
+    "geometry": {"box", "cylinder", "sphere", "mesh", "capsule"},  # a capsule: an error
+    "material": {"color", "texture"},
+    "inertial": {"origin", "mass", "inertia"},
     "joint": {"origin", "parent", "child", "axis", "limit", "mimic", "dynamics"},
 }
 BLACK = (0.0, 0.0, 0.0, 1.0)  # urdfdom's colour of a material without <color>
@@ -190,8 +195,8 @@ class _Reader:
         return None
 
     def mesh_path(self, name: str, el: ET.Element) -> Path | None:
-        if not name.isprintable():
-            self.bad(f"mesh file name '{visible(name)}' holds a control character", el)
+        if has_control(name):
+            self.bad(f"mesh file name '{escaped(name)}' holds a control character", el)
             return None
         try:
             return self._mesh_path(name, el)
@@ -252,9 +257,9 @@ class _Reader:
         name = el.get("name", "")
         if not name:
             self.bad(f"a <{what}> without a name: urdfdom refuses it", el)
-        elif not name.isprintable():
+        elif has_control(name):
             self.bad(
-                f"{what} name '{visible(name)}' holds a control character, which no "
+                f"{what} name '{escaped(name)}' holds a control character, which no "
                 "program name can",
                 el,
             )
@@ -324,6 +329,16 @@ class _Reader:
             j.damping = self.number(dyn, "damping", None)
             j.friction = self.number(dyn, "friction", None)
         return j
+
+
+def _unread(el: ET.Element, found: dict[str, list[ET.Element]]) -> None:
+    """The elements below `el` that the import does not read, by tag."""
+    known = READ.get(el.tag, set())
+    for kid in el:
+        if kid.tag in known:
+            _unread(kid, found)
+        else:
+            found.setdefault(kid.tag, []).append(kid)
 
 
 def _refuse_unreached(
@@ -460,13 +475,9 @@ def read_urdf(src: RobotSource) -> UrdfRobot:
     for el in top:
         if el.tag not in ("link", "joint", "material"):
             skipped.setdefault(el.tag, []).append(el)
-    for parent in top:
-        known = KNOWN_CHILDREN.get(parent.tag)
-        if known is None:
-            continue
-        for el in parent.iter():
-            if el is not parent and el.tag not in known:
-                skipped.setdefault(el.tag, []).append(el)
+    for el in top:
+        if el.tag in ("link", "joint"):
+            _unread(el, skipped)
     if r.textures:
         skipped["texture"] = r.textures
     for tag, els in skipped.items():
