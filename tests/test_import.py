@@ -953,3 +953,26 @@ def test_robot_name_on_another_object_is_a_warning_and_meshes_keep_the_file_name
     text = (tmp_path / "a.urdf").read_text()
     assert '<robot name="big one">' in text and 'filename="arm_meshes/' in text
     assert (tmp_path / "arm_meshes").is_dir()
+
+
+def test_a_factored_program_that_fails_is_written_flat_with_a_warning(tmp_path, monkeypatch):
+    """The factoring's own mistake (here a frame forced to give a zero axis) is not
+    the URDF's: the flat program, which compiles, is written, and a warning says so."""
+    from robosim_cli.kinematics.urdf_import import program as program_module
+    from robosim_cli.kinematics.urdf_import.factoring import Frame
+
+    def broken(objects, taken):
+        movers = [name for name, slots in objects.items() if "axis" in slots]
+        for name in movers:
+            del objects[name]["axis"]
+            objects[name]["a-kind-of"] = "(broken_part)"
+        return [Frame("broken_part", movers, {"axis": "(0 0 0)"})]
+
+    monkeypatch.setattr(program_module, "factor", broken)
+    urdf = _mirrored_legs(tmp_path)
+    program = tmp_path / "quad.lsp"
+    result = CliRunner().invoke(cli, ["import", str(urdf), "-o", str(program)])
+    assert result.exit_code == 0 and result.exception is None, result.output
+    assert f"{urdf}: warning: the factored program did not compile" in result.output
+    assert "a-kind-of" not in program.read_text()
+    assert roundtrip_problems(urdf, _compile(program)) == []
