@@ -31,7 +31,7 @@ FILE_MODE = 0o666 & ~_umask()
 def _target(path: Path) -> Path:
     """Where writing `path` lands: a symlink's target (renaming over the link would
     replace the link itself)."""
-    if _is_special(path):  # /dev/stdout -> /proc/self/fd/1 -> pipe:[...]: written straight
+    if is_special(path):  # /dev/stdout -> /proc/self/fd/1 -> pipe:[...]: written straight
         return path
     return path.resolve() if path.is_symlink() else path
 
@@ -44,7 +44,7 @@ def landing(path: Path) -> Path:
         return Path(path)
 
 
-def _is_special(path: Path) -> bool:
+def is_special(path: Path) -> bool:
     """A device or pipe (-o /dev/stdout, a FIFO): written straight, never renamed over."""
     return path.exists() and not path.is_file() and not path.is_dir()
 
@@ -101,7 +101,7 @@ class OutputPlan:
 
     def commit(self) -> None:
         """Stage every file, then move them all in place; roll back on any failure."""
-        special = {p: d for p, d in self.files.items() if _is_special(p)}
+        special = {p: d for p, d in self.files.items() if is_special(p)}
         regular = {p: d for p, d in self.files.items() if p not in special}
         staged: list[tuple[str, Path]] = []
         made_dirs: list[Path] = []
@@ -213,7 +213,7 @@ def write_atomic(
 def atomic_file(path: Path) -> Iterator[BinaryIO]:
     """A binary file that appears at `path` only if the block completes."""
     path = OutputPlan().check(path)
-    if _is_special(path):
+    if is_special(path):
         try:
             with open(path, "wb") as fh:
                 yield fh

@@ -66,7 +66,7 @@ def compile(file: Path, output: str | None, root: str | None) -> None:
     """
     from ..language.provenance import refuse_import_source
     from ..model.compile import compile_file
-    from ..output import landing, refuse_inputs
+    from ..output import is_special, landing, refuse_inputs
 
     to_stdout = output == "-"
     out = None if to_stdout else Path(output) if output else file.with_suffix(".urdf")
@@ -74,7 +74,7 @@ def compile(file: Path, output: str | None, root: str | None) -> None:
     refuse_import_source(file, out)  # `; robosim import of "robot.urdf"`: not over it
     # A URDF on stdout or into a device or pipe (-o /dev/stdout) has no folder of its
     # own: its generated meshes go beside the program, named by absolute paths.
-    no_folder = out is None or (out.exists() and not out.is_file() and not out.is_dir())
+    no_folder = out is None or is_special(out)
     # mesh names are relative to where the URDF lands (a symlink's target's folder)
     out_dir = file.parent if no_folder or out is None else landing(out).parent
     compiled = compile_file(file, out_dir=out_dir, root=root, absolute=no_folder)

@@ -13,6 +13,7 @@ from .options import (
     load,
     source_options,
     text_format,
+    text_format_option,
     warn_if_radians,
 )
 
@@ -41,13 +42,7 @@ Examples:
     metavar="NAME",
     help="Only these frames (repeatable; any link, joint or Pinocchio frame name).",
 )
-@click.option(
-    "--format",
-    "fmt",
-    type=click.Choice(["table", "json", "csv"]),
-    default=None,
-    help="Output format [default: from -o's extension (.json, .csv, .txt), else table].",
-)
+@text_format_option
 @click.option(
     "--jacobian",
     metavar="FRAME",

@@ -19,6 +19,7 @@ from .options import (
     parse_numbers,
     source_options,
     text_format,
+    text_format_option,
     warn_if_radians,
 )
 
@@ -77,13 +78,7 @@ Examples:
     "(degrees), or a .npy N x 3 or N x 7 (x y z qx qy qz qw; SI). Each target is seeded "
     "from the last solution. Needs -o.",
 )
-@click.option(
-    "--format",
-    "fmt",
-    type=click.Choice(["table", "json", "csv"]),
-    default=None,
-    help="Output format [default: from -o's extension (.json, .csv, .txt), else table].",
-)
+@text_format_option
 @click.option(
     "-o",
     "--output",

@@ -59,29 +59,19 @@ def import_(source: str, output: str | None, flat: bool, package_dirs: tuple[Pat
     never over its input.
     """
     from ..errors import Pos, SourceError
-    from ..kinematics.sources import bundled_robots, bundled_source, local_file, resolve_source
+    from ..kinematics.sources import resolve_source
     from ..kinematics.urdf_import import import_urdf
     from ..language.provenance import imported_from
-    from ..output import atomic_file, landing, refuse_inputs
+    from ..output import atomic_file, is_special, landing, refuse_inputs
     from .options import ros_package_path
 
     if output == "":
         raise click.BadParameter("is empty: give a file name, or - for stdout", param_hint="-o")
     if source.lower().endswith(".lsp"):
         raise click.BadParameter("import reads a URDF file or a robot name, not a program")
-    dirs = [*package_dirs, *ros_package_path()]
-    local = local_file(source)
-    if local is not None and local.suffix == ".lsp":
-        # a bare NAME: import reads URDFs, so ./NAME.lsp (an earlier import of it,
-        # say) is not what it means, but ./NAME.urdf or the robot of that name
-        if Path(f"{source}.urdf").is_file():
-            source = f"{source}.urdf"
-    if local is not None and local.suffix == ".lsp" and source in bundled_robots():
-        src = bundled_source(source, tuple(dirs))
-    else:
-        src = resolve_source(source, None, dirs)
-    if src.kind == "program":
-        raise SourceError(f"{source} is a program already; import reads URDF files")
+    # a bare NAME is ./NAME.urdf or the robot of that name, never ./NAME.lsp (an
+    # earlier import of it, say)
+    src = resolve_source(source, None, [*package_dirs, *ros_package_path()], programs=False)
     print_diagnostics(src.warnings)
     to_stdout = output == "-"
     if to_stdout:
@@ -103,8 +93,7 @@ def import_(source: str, output: str | None, flat: bool, package_dirs: tuple[Pat
     refuse_inputs([out], [src.path])
     # mesh names are relative to where the program lands (a symlink's target's folder)
     # a device or pipe (-o /dev/stdout) has no folder: names relative to here, as -o -
-    special = out is not None and out.exists() and not out.is_file() and not out.is_dir()
-    out_dir = Path.cwd() if out is None or special else landing(out).parent
+    out_dir = Path.cwd() if out is None or is_special(out) else landing(out).parent
     result = import_urdf(src, out_dir, flat=flat)
     refuse_inputs([out], [src.path, *result.meshes])  # a mesh the URDF reads, too
     print_diagnostics(result.warnings)

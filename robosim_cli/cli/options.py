@@ -367,6 +367,17 @@ def parse_numbers(
     return values
 
 
+def text_format_option(f):
+    """--format for the commands whose text output text_format chooses (fk, ik)."""
+    return click.option(
+        "--format",
+        "fmt",
+        type=click.Choice(["table", "json", "csv"]),
+        default=None,
+        help="Output format [default: from -o's extension (.json, .csv, .txt), else table].",
+    )(f)
+
+
 def text_format(
     fmt: str | None, output: Path | None, suffix: str, command: str, strict: bool = False
 ) -> str:

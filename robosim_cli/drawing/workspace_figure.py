@@ -135,30 +135,19 @@ def workspace_png(table: np.ndarray, voxel: float, robot: FigureRow, title: str)
             y0 + (TILE_PX - header) * scale, y0 + TILE_PX * scale, color=HEADER_BG, zorder=6, lw=0
         )
         ax.axhline(y0 + (TILE_PX - header) * scale, color=BORDER, lw=0.6, zorder=6)
-        ax.text(
-            0.5,
-            1 - 11 / TILE_PX,
-            title,
-            transform=ax.transAxes,
-            ha="center",
-            va="center",
-            fontsize=8,
-            color=TEXT,
-            zorder=7,
-            clip_on=True,
-        )
-        ax.text(
-            0.5,
-            1 - (22 + HEADER_PX / 2) / TILE_PX,
-            f"{view}: {legend}",
-            transform=ax.transAxes,
-            ha="center",
-            va="center",
-            fontsize=8,
-            color=TEXT,
-            zorder=7,
-            clip_on=True,
-        )
+        for top, line in ((11, title), (22 + HEADER_PX / 2, f"{view}: {legend}")):
+            ax.text(
+                0.5,
+                1 - top / TILE_PX,
+                line,
+                transform=ax.transAxes,
+                ha="center",
+                va="center",
+                fontsize=8,
+                color=TEXT,
+                zorder=7,
+                clip_on=True,
+            )
     buffer = io.BytesIO()
     canvas.print_png(buffer)
     return buffer.getvalue()

@@ -138,18 +138,25 @@ def check_batch_limits(
         value = float(values[first_bad, bad_col])
         kin.check_value(info, info.from_user(value, degrees), degrees, f"row {first_bad + 1}: ")
     except JointValueError as exc:
-        raise JointValueError(
-            f"{exc.message} (--no-limits to allow)",
-            exc.joint,
-            exc.value,
-            exc.limits,
-            _row_pos(path, lines, first_bad),
-        ) from None
+        raise _at_row(exc, "", path, lines, first_bad) from None
 
 
 def _row_pos(path: Path, lines: list[int] | None, row: int) -> Pos:
     """A batch row's place: its line of a CSV file, the file for a .npy array."""
     return Pos(str(path), lines[row], 1) if lines else Pos.of_file(str(path))
+
+
+def _at_row(
+    exc: JointValueError, prefix: str, path: Path, lines: list[int] | None, row: int
+) -> JointValueError:
+    """A joint value's limit error, at its batch row, with the way out."""
+    return JointValueError(
+        f"{prefix}{exc.message} (--no-limits to allow)",
+        exc.joint,
+        exc.value,
+        exc.limits,
+        _row_pos(path, lines, row),
+    )
 
 
 def units_read(path: Path, columns: list[JointInfo], degrees: bool) -> str:
@@ -210,10 +217,4 @@ def check_batch_mimics(
     try:
         kin.check_mimics(qs[first_bad], degrees)
     except JointValueError as exc:
-        raise JointValueError(
-            f"row {first_bad + 1}: {exc.message} (--no-limits to allow)",
-            exc.joint,
-            exc.value,
-            exc.limits,
-            _row_pos(path, lines, first_bad),
-        ) from None
+        raise _at_row(exc, f"row {first_bad + 1}: ", path, lines, first_bad) from None

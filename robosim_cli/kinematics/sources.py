@@ -92,13 +92,16 @@ def package_dirs() -> tuple[Path, ...]:
 LOCAL_SUFFIXES = (".lsp", ".urdf")
 
 
-def local_file(spec: str, folder: Path | None = None) -> Path | None:
+def local_file(
+    spec: str, folder: Path | None = None, suffixes: tuple[str, ...] = LOCAL_SUFFIXES
+) -> Path | None:
     """The local NAME.lsp (or else NAME.urdf) a bare name means, when there is one:
-    a local file wins over a bundled robot of the same name."""
+    a local file wins over a bundled robot of the same name. `suffixes`: the kinds
+    of local file that count."""
     path = Path(spec)
     if path.suffix.lower() in LOCAL_SUFFIXES or path.is_file() or not spec.strip():
         return None
-    for suffix in LOCAL_SUFFIXES:
+    for suffix in suffixes:
         candidate = (folder or Path()) / f"{spec}{suffix}"
         if candidate.is_file():
             return candidate if folder is not None else Path(f"{spec}{suffix}")
@@ -106,12 +109,13 @@ def local_file(spec: str, folder: Path | None = None) -> Path | None:
 
 
 def resolve_source(
-    spec: str, root: str | None = None, package_dirs: Sequence[Path] = ()
+    spec: str, root: str | None = None, package_dirs: Sequence[Path] = (), programs: bool = True
 ) -> RobotSource:
     """SOURCE as the commands take it: FILE.lsp, FILE.urdf, a bare NAME of a local
     NAME.lsp or NAME.urdf, or a bundled robot name. `package_dirs` are the user's
-    folders for package:// names (searched first, and for packages below them)."""
-    local = local_file(spec)
+    folders for package:// names (searched first, and for packages below them).
+    Without `programs` (import reads URDFs) a bare NAME never means ./NAME.lsp."""
+    local = local_file(spec, suffixes=LOCAL_SUFFIXES if programs else (".urdf",))
     path = local if local is not None else Path(spec)
     suffix = path.suffix.lower()
     user_dirs = tuple(Path(d) for d in package_dirs)
