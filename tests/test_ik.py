@@ -704,3 +704,325 @@ def test_every_help_example_runs(tmp_path, monkeypatch):
     assert any("robots/six_axis.lsp" in args for args in examples)
     for args in examples:
         assert_exit(run(*args), 0)
+
+
+# -- frames with fewer degrees of freedom than the target asks for ----------------------
+
+COMPONENT_NAMES = ("x", "y", "z", "roll", "pitch", "yaw")  # world axes; roll turns about x
+
+
+def frame_id(model: pin.Model, frame: str) -> int:
+    if model.existFrame(frame, pin.FrameType.BODY):
+        return model.getFrameId(frame, pin.FrameType.BODY)
+    return model.getFrameId(frame)
+
+
+def direct_freedom(model: pin.Model, frame: str, seed: int = 11) -> tuple[int, list[str]]:
+    """The rank of the frame's 6 x nv Jacobian (Pinocchio's getFrameJacobian,
+    LOCAL_WORLD_ALIGNED) at the most of 8 random configurations within the
+    limits, and the world components whose row is not zero in any of them."""
+    data = model.createData()
+    fid = frame_id(model, frame)
+    rng = np.random.default_rng(seed)
+    lo = np.where(np.isfinite(model.lowerPositionLimit), model.lowerPositionLimit, -math.pi)
+    hi = np.where(np.isfinite(model.upperPositionLimit), model.upperPositionLimit, math.pi)
+    ranks, rows = [], np.zeros(6)
+    for _ in range(8):
+        q = rng.uniform(lo, hi)
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        jac = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED).reshape(6, -1)
+        ranks.append(np.linalg.matrix_rank(jac))
+        rows = np.maximum(rows, np.abs(jac).max(axis=1))
+    return max(ranks), [n for n, r in zip(COMPONENT_NAMES, rows) if r > 1e-9]
+
+
+def degrees_text(rad: float) -> str:
+    """A roll or pitch as the message writes it (rounded to 1e-9 deg, %.12g)."""
+    return f"{round(math.degrees(rad), 9) + 0.0:.12g}"
+
+
+@pytest.fixture(scope="module")
+def scara():
+    """robots/scara.lsp compiled, and Pinocchio's model of the URDF."""
+    compiled = run("compile", ROBOTS / "scara.lsp", "-o", "-")
+    assert_exit(compiled, 0)
+    return compiled.stdout, direct_model(compiled.stdout)
+
+
+def scara_pose(scara, seed: int) -> pin.SE3:
+    text, model = scara
+    return reachable_targets(text, model, "tool", 1, seed=seed)[0]
+
+
+def test_a_scara_given_a_full_orientation_says_what_it_can_match(scara):
+    text, model = scara
+    dof, moving = direct_freedom(model, "tool")
+    assert (dof, moving) == (4, ["x", "y", "z", "yaw"])  # Pinocchio: roll and pitch rows are 0
+    roll, pitch, _ = pin.rpy.matrixToRpy(frame_pose(model, pin.neutral(model), "tool").rotation)
+    r, p = degrees_text(roll), degrees_text(pitch)
+    target = scara_pose(scara, seed=12)  # a position it reaches
+    x, y, z = (repr(float(c)) for c in target.translation)
+    result = run(
+        "ik", ROBOTS / "scara.lsp", "--frame", "tool", "--target", f"{x} {y} {z}",
+        "--rpy", "10 20 30",
+    )  # fmt: skip
+    assert_exit(result, 1)
+    assert result.stdout == ""
+    assert result.stderr == (
+        f"error: no solution: tool has {dof} degrees of freedom (x, y, z and yaw about z) "
+        f"and the target asks for 6: its roll and pitch are always {r} and {p} deg (the "
+        f'target\'s: 10 and 20 deg); ask for only what it can match: --rpy "{r} {p} YAW" '
+        "(any yaw) or --position-only for the position alone\n"
+    )
+    # A quaternion target says the roll and pitch it stands for.
+    turned = pin.Quaternion(rpy_of(0, 90, 0)).coeffs()
+    result = run(
+        "ik", ROBOTS / "scara.lsp", "--frame", "tool", "--target", f"{x} {y} {z}",
+        "--quat", " ".join(repr(float(c)) for c in turned),
+    )  # fmt: skip
+    assert_exit(result, 1)
+    assert "(the target's: 0 and 90 deg)" in result.stderr
+
+
+def rpy_of(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """URDF's rpy in degrees as a matrix, by Pinocchio."""
+    return pin.rpy.rpyToMatrix(math.radians(roll), math.radians(pitch), math.radians(yaw))
+
+
+def test_what_the_message_offers_solves_the_target(scara):
+    """--rpy "R P YAW" with the roll and pitch it keeps, and --position-only: solved."""
+    text, model = scara
+    target = scara_pose(scara, seed=13)
+    x, y, z = (repr(float(c)) for c in target.translation)
+    _, _, yaw = pin.rpy.matrixToRpy(target.rotation)
+    for yaw_deg in (math.degrees(yaw), 30.0):
+        report = ik_json(
+            ROBOTS / "scara.lsp", "--frame", "tool", "--target", f"{x} {y} {z}",
+            "--rpy", f"0 0 {yaw_deg!r}",
+        )  # fmt: skip
+        wanted = pin.SE3(rpy_of(0, 0, yaw_deg), target.translation)
+        check_solution(text, model, report, "tool", wanted)
+    report = ik_json(
+        ROBOTS / "scara.lsp", "--frame", "tool", "--target", f"{x} {y} {z}", "--position-only"
+    )
+    check_solution(text, model, report, "tool", target, position_only=True)
+
+
+def test_an_orientation_it_can_take_out_of_reach_is_a_plain_no_solution(scara):
+    """Roll and pitch 0 are the tool's; below the quill's stroke there is no solution,
+    and the message says so without blaming the degrees of freedom."""
+    text, model = scara
+    limits = urdf_limits(text)
+    _, _, stroke = limits["quill"]
+    lowest = float(frame_pose(model, q_of(model, {"quill": stroke}), "tool").translation[2])
+    result = run(
+        "ik", ROBOTS / "scara.lsp", "--frame", "tool", "--target", f"0.3 0.2 {lowest - 0.05!r}",
+        "--rpy", "0 0 30", "--max-iterations", "200",
+    )  # fmt: skip
+    assert_exit(result, 1)
+    assert "no solution: tool did not come within" in result.stderr
+    assert "degrees of freedom" not in result.stderr
+    best = float(re.search(r"position error (\S+) m", result.stderr).group(1))
+    assert best == pytest.approx(0.05, rel=1e-2)  # the stroke's end, straight above
+
+
+def test_fewer_degrees_than_the_fixed_values_explain_adds_the_count(scara):
+    """The quill has arm1, arm2 and its own stroke: 3 degrees of freedom, its yaw
+    following its position. A pose with its roll and pitch but a yaw of another
+    configuration is searched for, and the failure gives the count."""
+    text, model = scara
+    dof, moving = direct_freedom(model, "quill")
+    assert (dof, moving) == (3, ["x", "y", "z", "yaw"])
+    position = reachable_targets(text, model, "quill", 1, seed=14)[0].translation
+    x, y, z = (repr(float(c)) for c in position)
+    result = run(
+        "ik", ROBOTS / "scara.lsp", "--frame", "quill", "--target", f"{x} {y} {z}",
+        "--rpy", "0 0 123", "--max-iterations", "200",
+    )  # fmt: skip
+    assert_exit(result, 1)
+    assert result.stderr.startswith("error: no solution: quill did not come within")
+    assert result.stderr.endswith(
+        f"; quill has {dof} degrees of freedom (at most {dof} of x, y, z and yaw about z at "
+        "once) and the target asks for 6, so most such targets are out of its reach "
+        "(--position-only solves for the position alone)\n"
+    )
+    # A roll it never has is refused at once, with only --position-only to offer
+    # (--rpy "0 0 YAW" asks for 4 numbers the quill cannot set apart).
+    result = run(
+        "ik", ROBOTS / "scara.lsp", "--frame", "quill", "--target", f"{x} {y} {z}",
+        "--rpy", "5 0 123",
+    )  # fmt: skip
+    assert_exit(result, 1)
+    assert result.stderr.endswith(
+        "(the target's: 5 and 0 deg); ask for only what it can match: --position-only for "
+        "the position alone\n"
+    )
+
+
+GANTRY_URDF = """<robot name="gantry">
+  <link name="base"/><link name="cx"/><link name="cy"/><link name="cz"/><link name="tool"/>
+  <joint name="sx" type="prismatic"><parent link="base"/><child link="cx"/>
+    <axis xyz="1 0 0"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="sy" type="prismatic"><parent link="cx"/><child link="cy"/>
+    <axis xyz="0 1 0"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="sz" type="prismatic"><parent link="cy"/><child link="cz"/>
+    <axis xyz="0 0 1"/><limit lower="0" upper="0.5" effort="1" velocity="1"/></joint>
+  <joint name="mount" type="fixed"><parent link="cz"/><child link="tool"/>
+    <origin xyz="0 0 -0.1" rpy="0.3 -0.2 1.1"/></joint>
+</robot>
+"""
+
+
+def test_a_frame_that_never_turns_keeps_its_whole_orientation(tmp_path):
+    urdf = tmp_path / "gantry.urdf"
+    urdf.write_text(GANTRY_URDF)
+    model = direct_model(urdf)
+    dof, moving = direct_freedom(model, "tool")
+    assert (dof, moving) == (3, ["x", "y", "z"])
+    home = frame_pose(model, pin.neutral(model), "tool").rotation
+    r, p, y = (degrees_text(a) for a in pin.rpy.matrixToRpy(home))
+    result = run("ik", urdf, "--frame", "tool", "--target", "0.5 0.5 0.1", "--rpy", "0 0 10")
+    assert_exit(result, 1)
+    assert result.stderr == (
+        "error: no solution: tool has 3 degrees of freedom (x, y and z) and the target asks "
+        f"for 6: its roll, pitch and yaw are always {r} {p} {y} deg (the target's: 0 0 10 "
+        f'deg); ask for only what it can match: --rpy "{r} {p} {y}" or --position-only for '
+        "the position alone\n"
+    )
+    report = ik_json(urdf, "--frame", "tool", "--target", "0.5 0.5 0.1", "--rpy", f"{r} {p} {y}")
+    check_solution(GANTRY_URDF, model, report, "tool", pin.SE3(home, np.array([0.5, 0.5, 0.1])))
+
+
+PLANAR_URDF = """<robot name="planar">
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="tip"/>
+  <joint name="a" type="revolute"><parent link="base"/><child link="l1"/>
+    <origin xyz="0 0 0.1"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="b" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.4 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="t" type="fixed"><parent link="l2"/><child link="tip"/>
+    <origin xyz="0.3 0 0"/></joint>
+</robot>
+"""
+
+
+def test_a_planar_arm_keeps_its_height_for_a_position_alone(tmp_path):
+    urdf = tmp_path / "planar.urdf"
+    urdf.write_text(PLANAR_URDF)
+    model = direct_model(urdf)
+    dof, moving = direct_freedom(model, "tip")
+    assert (dof, moving) == (2, ["x", "y", "yaw"])
+    height = float(frame_pose(model, pin.neutral(model), "tip").translation[2])
+    result = run("ik", urdf, "--frame", "tip", "--target", "0.3 0.2 0.3")
+    assert_exit(result, 1)
+    assert result.stderr.endswith(
+        "error: no solution: the origin of tip has 2 degrees of freedom (x and y) and the "
+        f"target asks for 3: its z is always {height:.6g} m (the target's: 0.3 m)\n"
+    )
+    assert_exit(run("ik", urdf, "--frame", "tip", "--target", f"0.3 0.2 {height!r}"), 0)
+    # With an orientation: no option can ask for x, y and yaw alone (2 of them at once).
+    result = run("ik", urdf, "--frame", "tip", "--target", "0.3 0.2 0.3", "--rpy", "0 0 30")
+    assert_exit(result, 1)
+    assert result.stderr == (
+        "error: no solution: tip has 2 degrees of freedom (at most 2 of x, y and yaw about z "
+        f"at once) and the target asks for 6: its z is always {height:.6g} m (the target's: "
+        "0.3 m)\n"
+    )
+
+
+TILTED_URDF = """<robot name="tilted">
+  <link name="base"/><link name="l1"/><link name="tip"/>
+  <joint name="a" type="revolute"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 0.6 0.8"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="t" type="fixed"><parent link="l1"/><child link="tip"/>
+    <origin xyz="0.5 0 0"/></joint>
+</robot>
+"""
+
+
+def test_an_axis_off_the_world_axes_is_named(tmp_path):
+    urdf = tmp_path / "tilted.urdf"
+    urdf.write_text(TILTED_URDF)
+    model = direct_model(urdf)
+    dof, _ = direct_freedom(model, "tip")
+    assert dof == 1
+    axis = np.array([0, 0.6, 0.8])
+    home = frame_pose(model, pin.neutral(model), "tip")
+    target = pin.SE3(rpy_of(40, 0, 0), np.array([0.1, 0.2, 0.3]))
+    off = abs(axis @ (target.translation - home.translation))  # along the axis it never moves
+    a, b = home.rotation.T @ axis, target.rotation.T @ axis  # the axis seen from the frame
+    angle = math.degrees(math.acos(np.clip(a @ b, -1, 1)))
+    result = run("ik", urdf, "--frame", "tip", "--target", "0.1 0.2 0.3", "--rpy", "40 0 0")
+    assert_exit(result, 1)
+    assert result.stderr.startswith(
+        "error: no solution: tip has 1 degree of freedom and the target asks for 6: its origin "
+        f"stays on a plane through (0.5 0 0), {off:.3g} m from the target; it turns about (0 "
+        "0.6 0.8) only, and the target's orientation is "
+    )
+    shown = float(re.search(r"orientation is (\S+) deg off", result.stderr).group(1))
+    assert shown == pytest.approx(angle, abs=1e-6)
+
+
+def test_batch_rows_beyond_the_frame_are_not_searched_and_said(tmp_path, scara):
+    text, model = scara
+    a, c = scara_pose(scara, seed=15), scara_pose(scara, seed=16)
+    tilted = pin.SE3(rpy_of(10, 0, 0) @ a.rotation, a.translation)  # a roll the tool never has
+    batch = tmp_path / "t.csv"
+    write_targets(batch, [a, tilted, c])
+    out = tmp_path / "q.csv"
+    args = ["ik", ROBOTS / "scara.lsp", "--frame", "tool", "--batch", batch, "-o", out, "--rad"]
+    result = run(*args)
+    assert_exit(result, 0)
+    explained = (
+        f". Of these, {batch}:3 ask for what tool cannot match and were not searched (their "
+        "rows hold the seed's residuals): tool has 4 degrees of freedom (x, y, z and yaw about "
+        "z) and its targets ask for 6: its roll and pitch are always 0 and 0 deg; ask for only "
+        "what it can match: roll,pitch columns of 0,0 (any yaw) or --position-only for the "
+        "position alone\n"
+    )
+    assert f"warning: 1 of 3 targets have no solution: {batch}:3 (success 0" in result.stderr
+    assert result.stderr.endswith(explained)
+    rows = list(csv.DictReader(io.StringIO(out.read_text())))
+    assert [r["success"] for r in rows] == ["1", "0", "1"]
+    names = ["arm1", "arm2", "quill", "tool"]
+    first = {n: float(rows[0][n]) for n in names}
+    assert {n: float(rows[1][n]) for n in names} == first  # the seed: the row before's answer
+    pos, ang = residuals(frame_pose(model, q_of(model, first), "tool"), tilted)
+    assert float(rows[1]["position_error"]) == pytest.approx(pos, abs=1e-9)
+    assert float(rows[1]["angle_error"]) == pytest.approx(ang, abs=1e-9)  # rad, about 10 deg
+    for row, target in zip((rows[0], rows[2]), (a, c)):
+        joints = {n: float(row[n]) for n in names}
+        pos, ang = residuals(frame_pose(model, q_of(model, joints), "tool"), target)
+        assert pos <= POSITION_TOL and ang <= ANGLE_TOL
+    strict = run(*args, "--strict")
+    assert_exit(strict, 1)
+    assert f"error: 1 of 3 targets have no solution: {batch}:3 (their rows" in strict.stderr
+    assert strict.stderr.endswith(explained)
+
+
+@pytest.mark.parametrize(
+    ("source", "frame"),
+    [
+        ("scara.lsp", "tool"),
+        ("scara.lsp", "quill"),
+        ("paper_robot.lsp", "arm4"),
+        ("six_axis.lsp", "tcp"),
+        ("ur5_robot", "tool0"),
+        ("panda", "panda_hand"),
+    ],
+)
+def test_the_solvers_degrees_of_freedom_are_pinocchios_rank(source, frame):
+    if source.endswith(".lsp"):
+        compiled = run("compile", ROBOTS / source, "-o", "-")
+        assert_exit(compiled, 0)
+        model, name = direct_model(compiled.stdout), str(ROBOTS / source)
+    else:
+        model, name = direct_model(bundled_robots()[source]), source
+    dof, moving = direct_freedom(model, frame)
+    kin = kinematics_of(resolve_source(name, None, []))
+    freedom = IkSolver(kin, kin.frame_id(frame)).freedom(pin.neutral(kin.model))
+    assert freedom.dof == dof
+    if len(moving) == dof:  # every component it moves, it moves apart
+        assert freedom.moves() == tuple(moving)

@@ -26,6 +26,15 @@
   starts again from a random configuration within the limits, as TRAC-IK's
   KDL-RR does. The best configuration seen over all starts is returned.
 
+Degrees of freedom: `IkSolver.freedom` takes the frame's Jacobian in the unknowns
+(LOCAL_WORLD_ALIGNED) at FREEDOM_SAMPLES configurations drawn within the limits
+by a fixed-seed generator. Its largest rank is the frame's degrees of freedom;
+the linear and angular rows of all the samples side by side span the directions
+the origin ever moves along and the axes the frame ever turns about. What they
+leave out never changes (`Freedom`): a SCARA's tool turns about z only, so its
+roll and pitch are those of any configuration. `IkSolver.out_of_reach` tells a
+target that asks otherwise, for which no search can succeed.
+
 Deterministic: the restarts draw from numpy's PCG64 generator (default_rng's)
 whose state is a BLAKE2b digest of the solver's `seed`, the target and the seed
 configuration (their bytes), so one call gives the same result whenever and
@@ -293,10 +302,17 @@ class IkSolver:
             done = e2 <= self._close2 and self._within(err, e)
         if self._v_run is not None:
             return e, jac[:, self._v_run], e2, done
+        return e, self._in_unknowns(jac), e2, done
+
+    def _in_unknowns(self, jac: np.ndarray) -> np.ndarray:
+        """A 6 x nv Jacobian's columns of the unknowns, a mimic's column on the chain
+        added to its driver's times the multiplier."""
+        if self._v_run is not None:
+            return jac[:, self._v_run]
         red = jac[:, self._v]
         for k, v, factor in self._mimic_cols:
             red[:, k] += factor * jac[:, v]
-        return e, red, e2, done
+        return red
 
     def _within(self, err: pin.SE3, e: np.ndarray) -> bool:
         p, w = err.translation, e[3:]  # log6's angular part is log3's (weighted here)
@@ -429,6 +445,124 @@ class IkSolver:
         if not length2 <= STEP_MAX**2:
             dx = dx * (STEP_MAX / math.sqrt(length2)) if math.isfinite(length2) else 0 * x
         return (x + dx).clip(lower, upper)
+
+    # -- what the frame can match ------------------------------------------------------
+
+    def freedom(self, q_seed: np.ndarray) -> Freedom:
+        """The frame's degrees of freedom in the unknowns, and the directions it never
+        moves along (see Freedom), from its Jacobian at FREEDOM_SAMPLES configurations
+        drawn within the limits by a fixed-seed generator (the others at q_seed)."""
+        q_seed = np.asarray(q_seed, float)
+        model, data, fid = self.model, self.data, self.frame_id
+        pin.framesForwardKinematics(model, data, q_seed)
+        home = data.oMf[fid].copy()
+        n = len(self.unknowns)
+        if n == 0:
+            return Freedom(0, 0, np.zeros((3, 0)), np.zeros((3, 0)), home)
+        lo, span = self._restart_box(self.values(q_seed).clip(self.lower, self.upper))
+        rng = np.random.default_rng(FREEDOM_SEED)
+        jacobians = []
+        for _ in range(FREEDOM_SAMPLES):
+            q = self._put(q_seed, rng.random(n) * span + lo)
+            _joint_jacobians(model, data, q)
+            _frame_placement(model, data, fid)
+            jac = self._in_unknowns(_frame_jacobian(model, data, fid, _WORLD_ALIGNED))
+            jac[3:] *= self.rotation_weight  # length units per radian, as the error's
+            jacobians.append(jac)
+        scale = max(float(np.linalg.norm(j, 2)) for j in jacobians)
+        tol = RANK_TOLERANCE * scale
+
+        def rank(m: np.ndarray) -> int:
+            return int((np.linalg.svd(m, compute_uv=False) > tol).sum())
+
+        def span_of(rows: slice) -> np.ndarray:
+            u, sv, _ = np.linalg.svd(np.hstack([j[rows] for j in jacobians]))
+            u = u[:, : int((sv > tol).sum())]
+            big = np.abs(u).argmax(axis=0)  # each column's largest entry positive
+            return u * np.sign(u[big, np.arange(u.shape[1])])
+
+        return Freedom(
+            dof=max(rank(j) for j in jacobians),
+            position_dof=max(rank(j[:3]) for j in jacobians),
+            moves_along=span_of(slice(0, 3)),
+            turns_about=span_of(slice(3, 6)),
+            home=home,
+        )
+
+    def out_of_reach(self, freedom: Freedom, target: pin.SE3) -> bool:
+        """Whether no configuration can be within the tolerances of `target`, because
+        the target asks for a position or orientation the frame can never take."""
+        position, angle = freedom.mismatch(target)
+        return position > self.tolerance or (
+            not self.position_only and angle > self.angle_tolerance
+        )
+
+
+FREEDOM_SAMPLES = 8  # configurations at which IkSolver.freedom takes the Jacobian
+FREEDOM_SEED = 0
+RANK_TOLERANCE = 1e-8  # singular values below this fraction of the largest are zero
+COMPONENTS = ("x", "y", "z", "roll", "pitch", "yaw")  # world axes; roll turns about x
+_AXIS = 1e-6  # how close to 0 or 1 a world axis's share of a subspace must be
+
+
+@dataclass(frozen=True)
+class Freedom:
+    """What a frame's unknowns can change (IkSolver.freedom).
+
+    `dof` is the largest rank of the frame's 6 x n Jacobian (LOCAL_WORLD_ALIGNED,
+    the angular rows weighted as the solver's error) over the sampled
+    configurations: 6 for a general arm, 4 for a SCARA (x, y, z and yaw), 5 for a
+    five-axis arm; `position_dof` that of its three linear rows. The linear and
+    the angular rows of all the samples side by side span the world directions
+    the origin ever moves along (`moves_along`, 3 x a orthonormal columns) and
+    the world axes the frame ever turns about (`turns_about`, 3 x b). Along
+    what `moves_along` leaves out, the origin's position never changes; when
+    the frame turns about one axis only (b == 1), that axis seen from the frame
+    (R^T axis) never changes; when it never turns (b == 0), its rotation never
+    changes. `home` is the frame's pose at the seed, where those are read.
+    """
+
+    dof: int
+    position_dof: int
+    moves_along: np.ndarray
+    turns_about: np.ndarray
+    home: pin.SE3
+
+    def mismatch(self, target: pin.SE3) -> tuple[float, float]:
+        """How far `target` is from every pose the frame can take, by what never
+        changes: (length units, radians). 0 where nothing tells (b >= 2)."""
+        gap = target.translation - self.home.translation
+        along = self.moves_along
+        position = float(np.linalg.norm(gap - along @ (along.T @ gap)))
+        b = self.turns_about.shape[1]
+        if b == 0:
+            angle = float(np.linalg.norm(pin.log3(self.home.rotation.T @ target.rotation)))
+        elif b == 1:
+            axis = self.turns_about[:, 0]
+            here, there = self.home.rotation.T @ axis, target.rotation.T @ axis
+            angle = math.atan2(np.linalg.norm(np.cross(here, there)), float(here @ there))
+        else:
+            angle = 0.0
+        return position, angle
+
+    def fixed(self, position_only: bool) -> int:
+        """How many numbers of a target's pose never change: those `mismatch` checks."""
+        rotation = 0 if position_only else {0: 3, 1: 2}.get(self.turns_about.shape[1], 0)
+        return 3 - self.moves_along.shape[1] + rotation
+
+    def moves(self) -> tuple[str, ...] | None:
+        """The components of COMPONENTS the frame can change, when what it never
+        changes lies along world axes (a SCARA: x, y, z, yaw); else None."""
+        out = []
+        for names, basis in (
+            (COMPONENTS[:3], self.moves_along),
+            (COMPONENTS[3:], self.turns_about),
+        ):
+            share = np.linalg.norm(basis, axis=1)  # of each world axis, in the subspace
+            if np.any((share > _AXIS) & (share < 1 - _AXIS)):
+                return None
+            out += [name for name, s in zip(names, share) if s >= 1 - _AXIS]
+        return tuple(out)
 
 
 def _driver(kin: Kinematics, name: str) -> tuple[str, float]:
@@ -829,13 +963,21 @@ def solve_batch(
     targets: Targets,
     q_seed: np.ndarray,
     progress: Callable[[int], None] | None = None,
+    freedom: Freedom | None = None,
 ) -> list[IkResult]:
     """Every target, each seeded from the last solution found (the first, and any
-    before a solution, from q_seed): a dense sequence gives a smooth joint sequence."""
+    before a solution, from q_seed): a dense sequence gives a smooth joint sequence.
+    With `freedom`, a target the frame can never match (IkSolver.out_of_reach) is
+    not searched: its result is the seed, unsolved, with the seed's residuals."""
     results = []
     seed = q_seed
     for i in range(len(targets.xyz)):
-        result = solver.solve(targets.pose(i), seed)
+        target = targets.pose(i)
+        if freedom is not None and solver.out_of_reach(freedom, target):
+            position, angle = solver.residuals(seed, target)
+            result = IkResult(seed.copy(), False, position, angle, 0, 0)
+        else:
+            result = solver.solve(target, seed)
         results.append(result)
         if result.success:
             seed = canonical_seed(kin, result.q)
