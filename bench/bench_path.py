@@ -124,7 +124,7 @@ def in_process(via: str, step: float, runs: int) -> dict[str, float]:
             fid,
             settings,
             True,
-            scene.contacts,
+            scene.sweep,
         )
         assert report.ok, report.findings
         timed("CSV text", paths.path_csv_text, kin, motion, True)

@@ -292,9 +292,13 @@ ARM_URDF = f"""<?xml version="1.0"?>
 
 
 def message_place(stderr: str, kind: str) -> tuple[float, int]:
-    match = re.search(rf"{kind} at t=([0-9.e+-]+) s, sample ([0-9]+)", stderr)
+    """(t, sample) of a violation: at a sample, or between two (the later one)."""
+    match = re.search(
+        rf"{kind} at t=([0-9.e+-]+) s, (?:sample ([0-9]+)|between samples [0-9]+ and ([0-9]+))",
+        stderr,
+    )
     assert match, stderr
-    return float(match.group(1)), int(match.group(2))
+    return float(match.group(1)), int(match.group(2) or match.group(3))
 
 
 def test_folding_the_arm_into_itself_is_a_self_collision_at_the_right_sample(tmp_path):
@@ -312,7 +316,9 @@ def test_folding_the_arm_into_itself_is_a_self_collision_at_the_right_sample(tmp
     first = int(np.flatnonzero(q2 > contact)[0])
     assert q2[first - 1] < contact < q2[first]
     t, sample = message_place(result.stderr, "self-collision")
-    assert sample == first and t == pytest.approx(table[first, 0], rel=1e-3)
+    # found between the samples, at the time j2 (1 rad/s, alone) reaches the contact
+    assert sample == first and t == pytest.approx(math.radians(contact), abs=1e-3)
+    assert f"between samples {first - 1} and {first}," in result.stderr
     assert "links 'base' and 'link2' touch" in result.stderr
     assert f"({len(table) - first} in all)" in result.stderr
     result = run("path", urdf, "--frame", "link2", *fold, "--check", "-o", tmp_path / "no.csv")
@@ -381,7 +387,8 @@ def test_an_obstacle_in_the_way_is_found(tmp_path, world_name):
     _, table = read_csv(out)
     first = int(np.flatnonzero(table[:, 1] > contact)[0])
     t, sample = message_place(result.stderr, "collision")
-    assert sample == first and t == pytest.approx(table[first, 0], rel=1e-3)
+    # j1 alone at its limit of 1 rad/s: the time is the angle in radians
+    assert sample == first and t == pytest.approx(math.radians(contact), abs=1e-3)
     assert f"link 'link2' touches obstacle 'box' (--world {world})" in result.stderr
     result = run("path", urdf, "--frame", "link2", *swing, "--check")
     assert_exit(result, 1)

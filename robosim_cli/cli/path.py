@@ -256,6 +256,7 @@ def path(
         None
         if world_scene is None
         else (world_scene[0], world_scene[1], lambda f: resolve_mesh_path(f, world_scene[1])),
+        settings.size,
     )
     if scene.home_pairs:
         note(
@@ -268,7 +269,7 @@ def path(
         frame_id,
         settings,
         degrees,
-        scene.contacts,
+        scene.sweep,
         world,
         Progress(len(motion.q), "path: collisions"),
     )

@@ -44,6 +44,7 @@ import pinocchio as pin
 from ..errors import InputError
 from .layer import Kinematics
 from .sources import RobotSource
+from .sweep import GAP_OF_SIZE, Sweep, Touch
 from .transforms import rpy_matrix
 from .urdf_xml import urdf_root
 
@@ -72,105 +73,99 @@ class CollisionScene:
     """The robot's collision objects, the obstacles', and the pairs tested.
 
     `contacts(q)` gives at most one Contact per kind (the first pair in collision
-    of each: self, world), the same q as Pinocchio's."""
+    of each: self, world); `sweep(qs)` the first contact of each kind over the
+    motion through the samples qs, between the samples too (sweep.py). `gap`:
+    objects closer than this (length units) touch."""
 
     def __init__(
         self,
         kin: Kinematics,
         objects: list[_Object],
         obstacles: list[tuple[str, pin.SE3, object]],
+        gap: float = GAP_OF_SIZE,
     ) -> None:
         model = kin.model
         self.kin = kin
-        self.geometry = pin.GeometryModel()
+        placed: list[pin.GeometryObject] = []
         self.links: list[str] = []
         for k, o in enumerate(objects):
             frame = model.frames[o.frame]
-            joint = frame.parentJoint
             placement = frame.placement * o.placement
-            self.geometry.addGeometryObject(
+            joint = frame.parentJoint
+            placed.append(
                 pin.GeometryObject(f"{o.link}_{k}", joint, o.frame, placement, o.geometry)
             )
             self.links.append(o.link)
         self.robot_count = len(objects)
         self.obstacle_links: list[str] = []
         for k, (link, placement, geometry) in enumerate(obstacles):
-            self.geometry.addGeometryObject(
-                pin.GeometryObject(f"world:{link}_{k}", 0, 0, placement, geometry)
-            )
+            placed.append(pin.GeometryObject(f"world:{link}_{k}", 0, 0, placement, geometry))
             self.obstacle_links.append(link)
-        self.self_pairs = self._self_pairs(model)
+        self._kinds = ["universe", *(j.kind for j in kin.joints)]
+        self.self_pairs = self._self_pairs(model, placed)
         self.home_pairs: list[tuple[str, str]] = []
-        self._drop_home_contacts(model)
+        if self.self_pairs:
+            probe = Sweep(model, placed, self.self_pairs, self._kinds, gap)
+            touching = probe.touching(home(kin))
+            kept = []
+            for (a, b), touches in zip(self.self_pairs, touching):
+                pair = (self.links[a], self.links[b])
+                if not touches:
+                    kept.append((a, b))
+                elif pair not in self.home_pairs:
+                    self.home_pairs.append(pair)
+            self.self_pairs = kept
         self.world_pairs = [
             (a, self.robot_count + b)
             for a in range(self.robot_count)
             for b in range(len(self.obstacle_links))
         ]
         self._pairs = [*self.self_pairs, *self.world_pairs]
-        for a, b in self._pairs:
-            self.geometry.addCollisionPair(pin.CollisionPair(a, b))
-        self.data = pin.GeometryData(self.geometry)
-        self._model_data = model.createData()
+        self._kind_of = ["self"] * len(self.self_pairs) + ["world"] * len(self.world_pairs)
+        self.checker = Sweep(model, placed, self._pairs, self._kinds, gap)
+        self.geometry = self.checker.exact
 
-    def _self_pairs(self, model: pin.Model) -> list[tuple[int, int]]:
-        objs = self.geometry.geometryObjects
+    def _self_pairs(
+        self, model: pin.Model, objects: list[pin.GeometryObject]
+    ) -> list[tuple[int, int]]:
         pairs = []
         for a in range(self.robot_count):
-            ja = objs[a].parentJoint
+            ja = objects[a].parentJoint
             for b in range(a + 1, self.robot_count):
-                jb = objs[b].parentJoint
+                jb = objects[b].parentJoint
                 if ja == jb or model.parents[ja] == jb or model.parents[jb] == ja:
                     continue
                 pairs.append((a, b))
         return pairs
 
-    def _drop_home_contacts(self, model: pin.Model) -> None:
-        if not self.self_pairs:
-            return
-        probe = pin.GeometryModel()
-        for o in self.geometry.geometryObjects:
-            probe.addGeometryObject(o)
-        for a, b in self.self_pairs:
-            probe.addCollisionPair(pin.CollisionPair(a, b))
-        data = pin.GeometryData(probe)
-        q = home(self.kin)
-        pin.computeCollisions(model, model.createData(), probe, data, q, False)
-        kept = []
-        for k, (a, b) in enumerate(self.self_pairs):
-            if data.collisionResults[k].isCollision():
-                pair = (self.links[a], self.links[b])
-                if pair not in self.home_pairs:
-                    self.home_pairs.append(pair)
-            else:
-                kept.append((a, b))
-        self.self_pairs = kept
-
     @property
     def pair_count(self) -> int:
         return len(self._pairs)
 
+    def _contact(self, p: int) -> Contact:
+        a, b = self._pairs[p]
+        if self._kind_of[p] == "self":
+            return Contact("self", self.links[a], self.links[b])
+        return Contact("world", self.links[a], self.obstacle_links[b - self.robot_count])
+
     def contacts(self, q: np.ndarray) -> list[Contact]:
         """The first self-collision and the first collision with an obstacle at q."""
+        out: dict[str, Contact] = {}
+        for p, touches in enumerate(self.checker.touching(q) if self._pairs else []):
+            if touches and self._kind_of[p] not in out:
+                out[self._kind_of[p]] = self._contact(p)
+        return list(out.values())
+
+    def sweep(
+        self, qs: np.ndarray, progress: Callable[[int], None] | None = None
+    ) -> list[tuple[Contact, Touch]]:
+        """The first contact of each kind (self, world) over the motion through the
+        samples qs (q linear between them), with where it is and how many steps
+        touch."""
         if not self._pairs:
             return []
-        pin.computeCollisions(self.kin.model, self._model_data, self.geometry, self.data, q, False)
-        out: list[Contact] = []
-        results = self.data.collisionResults
-        n_self = len(self.self_pairs)
-        for k, (a, b) in enumerate(self._pairs):
-            if not results[k].isCollision():
-                continue
-            if k < n_self:
-                if any(c.kind == "self" for c in out):
-                    continue
-                out.append(Contact("self", self.links[a], self.links[b]))
-            else:
-                out.append(
-                    Contact("world", self.links[a], self.obstacle_links[b - self.robot_count])
-                )
-                break  # the world pairs come last: nothing more to find
-        return out
+        found = self.checker.sweep(np.asarray(qs, float), self._kind_of, progress)
+        return [(self._contact(t.pair), t) for t in found.values()]
 
 
 def home(kin: Kinematics) -> np.ndarray:
@@ -193,9 +188,11 @@ def collision_scene(
     find_mesh: MeshFinder,
     notify: Callable[[str], None],
     world: tuple[Kinematics, RobotSource, MeshFinder] | None = None,
+    size: float = 1.0,
 ) -> CollisionScene:
     """The robot's collision objects (and the world's, when given) with the pairs
-    to test. Meshes not found are left out, with one warning through `notify`."""
+    to test; objects closer than GAP_OF_SIZE * `size` (the robot's, length units)
+    touch. Meshes not found are left out, with one warning through `notify`."""
     missing: list[str] = []
     malformed: list[str] = []
     objects = collision_objects(kin, src, find_mesh, missing, malformed)
@@ -221,7 +218,7 @@ def collision_scene(
             f"{len(missing)} collision mesh(es) not found ({shown}{more}); left out of the "
             "collision checks (--package-dir DIR says where packages are)"
         )
-    return CollisionScene(kin, objects, obstacles)
+    return CollisionScene(kin, objects, obstacles, GAP_OF_SIZE * size)
 
 
 def collision_objects(

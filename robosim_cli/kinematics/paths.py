@@ -52,6 +52,7 @@ from .transforms import quaternions
 
 if TYPE_CHECKING:
     from .collision import Contact
+    from .sweep import Touch
 
 ZERO_LIMIT_RATE = 1.0  # rad/s or length units/s for a joint whose velocity limit is 0
 VELOCITY_SLACK = 1e-9  # relative: rounding of dt, not a violation
@@ -398,17 +399,14 @@ class Violation:
     kind: str  # one of KINDS
     message: str
     interval: bool = False  # between sample-1 and sample
-    end_time: float | None = None
+    end_time: float | None = None  # the interval's end; None: at `time` within it
 
     def where(self, motion: Motion) -> str:
         seg = motion.segment_of(self.sample)
         way = f", on the way to {seg.waypoint.label}" if seg is not None else " (the start)"
         if self.interval:
-            assert self.end_time is not None
-            return (
-                f"t={self.time:.4g}..{self.end_time:.4g} s, between samples "
-                f"{self.sample - 1} and {self.sample}{way}"
-            )
+            when = f"{self.time:.4g}" + ("" if self.end_time is None else f"..{self.end_time:.4g}")
+            return f"t={when} s, between samples {self.sample - 1} and {self.sample}{way}"
         return f"t={self.time:.4g} s, sample {self.sample}{way}"
 
     def text(self, motion: Motion) -> str:
@@ -579,30 +577,33 @@ def check_deviation(
     return first, len(bad)
 
 
+Sweeper = Callable[..., "Sequence[tuple[Contact, Touch]]"]  # CollisionScene.sweep
+
+
 def check_collisions(
     motion: Motion,
-    contacts: Callable[[np.ndarray], Sequence[Contact]],
+    sweep: Sweeper,
     world_name: str | None,
     progress: Callable[[int], None] | None = None,
 ) -> list[Finding]:
-    """Self-collisions and collisions with obstacles at every sample."""
-    first: dict[str, Violation] = {}
-    counts = {"self": 0, "world": 0}
-    for k, q in enumerate(motion.q):
-        for c in contacts(q):
-            counts[c.kind] += 1
-            if c.kind in first:
-                continue
-            if c.kind == "self":
-                text = f"links '{c.first}' and '{c.second}' touch"
-                kind = "self-collision"
-            else:
-                text = f"link '{c.first}' touches obstacle '{c.second}' (--world {world_name})"
-                kind = "collision"
-            first[c.kind] = Violation(float(motion.t[k]), k, kind, text)
-        if progress is not None and k % 256 == 255:
-            progress(k + 1)
-    return [(v, counts[kind]) for kind, v in first.items()]
+    """Self-collisions and collisions with obstacles over the whole motion, between
+    the samples too: the first contact of each kind, at its time (q, and so the
+    time, linear between two samples), and how many steps touch."""
+    found = []
+    for c, touch in sweep(motion.q, progress):
+        k = touch.sample
+        between = 0 < k and touch.fraction < 1.0
+        time = float(motion.t[k])
+        if between:
+            time = float(motion.t[k - 1] + touch.fraction * (motion.t[k] - motion.t[k - 1]))
+        if c.kind == "self":
+            text = f"links '{c.first}' and '{c.second}' touch"
+            kind = "self-collision"
+        else:
+            text = f"link '{c.first}' touches obstacle '{c.second}' (--world {world_name})"
+            kind = "collision"
+        found.append((Violation(time, k, kind, text, interval=between), touch.steps))
+    return found
 
 
 @dataclass(frozen=True)
@@ -653,19 +654,19 @@ def check_path(
     frame_id: int,
     settings: Settings,
     degrees: bool = True,
-    contacts: Callable[[np.ndarray], Sequence[Contact]] | None = None,
+    sweep: Sweeper | None = None,
     world_name: str | None = None,
     progress: Callable[[int], None] | None = None,
 ) -> Report:
-    """Run every check; `contacts` (a CollisionScene's) adds the collision checks."""
+    """Run every check; `sweep` (a CollisionScene's) adds the collision checks."""
     found = [
         check_limits(motion, degrees),
         check_velocities(kin, motion, degrees),
         check_jumps(motion, settings, degrees),
         check_deviation(kin, motion, frame_id, settings),
     ]
-    if contacts is not None:
-        found += check_collisions(motion, contacts, world_name, progress)
+    if sweep is not None:
+        found += check_collisions(motion, sweep, world_name, progress)
     return Report({f[0].kind: f for f in found if f is not None})
 
 

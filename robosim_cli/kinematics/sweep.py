@@ -1,0 +1,383 @@
+"""Collisions between samples (`robosim path`): conservative advancement.
+
+Between two samples q0 and q1 the joints move linearly in q
+(`pin.interpolate`): each velocity coordinate changes by dv =
+difference(q0, q1) at a constant rate. Over a fraction h of the step, no
+point of a collision object moves farther than h * r, r = the sum over the
+joints of its chain of |dv_j| * w_j:
+
+- w_j = 1 for a prismatic joint;
+- for a revolute or continuous joint, a bound on the distance from its axis to
+  any point of the object: the offsets of the joints from it to the object's
+  joint (each joint placement's length; a prismatic joint on the way adds the
+  larger of its two end values), plus the distance of the object's bounding
+  sphere from its joint and the sphere's radius;
+- for any other joint (floating, planar), 1 + that length for each of its
+  coordinates (and on the way, the length of its first three q values at
+  either end plus its steps).
+
+Two robot objects: the joints their chains share move both together, which
+changes no distance between them, so the pair's r sums both objects' terms
+over the joints they do not share. An obstacle stands still: r is the robot
+object's own.
+
+A pair whose distances at the ends of a step, d0 and d1, exceed r by twice the
+gap together (d0 + d1 > r + 2 gap) stays farther apart than the gap over the
+whole step. Any other pair is searched from the step's start: a distance d at
+s keeps the pair apart until s + (d - gap / 2) / r, where the next distance is
+taken; the first distance within the gap is the first contact (to within
+gap / r of the step). gap = max(GAP_OF_SIZE * size, GAP_OF_BOUND * r): a near
+miss closer than that counts as touching, and a search takes a few thousand
+distances at worst (a link sliding along a surface).
+
+Distances: first the objects' convex hulls' (coal's GJK, microseconds each),
+a lower bound of the true distance; the exact one (coal on the meshes'
+triangles, a millisecond) only where the hulls come within the gap or within
+EXACT_SHARE of the way left. A mesh whose vertices lie in a plane has no hull
+(qhull cannot make one): its bounding box stands in. Closed meshes are solids
+(solids.py): at a sample where a pair's hulls touch and its surfaces do not,
+one point of each object is tested inside the other; between samples nothing
+gets inside a closed mesh without crossing its surface, which the distances
+see.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .solids import Surface, surface_of
+
+GAP_OF_SIZE = 1e-6  # a near miss closer than this fraction of the robot's size touches
+GAP_OF_BOUND = 1e-3  # ... or than this fraction of how far the pair can move in the step
+EXACT_SHARE = 0.1  # hulls nearer than this share of the way left: the exact distance
+FLAT = 1e-5  # a mesh thinner than this fraction of its length lies in a plane
+ANGULAR = ("revolute", "continuous")
+
+
+@dataclass(frozen=True)
+class Touch:
+    """The first contact of a kind of pair along a path."""
+
+    pair: int  # index into the sweep's pairs
+    sample: int  # in the step from sample - 1 to sample, or at the sample (fraction 1)
+    fraction: float  # into that step, in (0, 1]
+    steps: int  # how many steps touch (a path of one sample: that sample)
+
+
+def is_mesh(geometry: object) -> bool:
+    import coal
+
+    return isinstance(geometry, coal.BVHModelBase)
+
+
+def bounding_object(obj: pin.GeometryObject) -> pin.GeometryObject:
+    """The object with its mesh replaced by the convex hull of its vertices (its
+    bounding box when they lie in a plane); a primitive as it is."""
+    import coal
+
+    geometry = obj.geometry
+    if not is_mesh(geometry):
+        return obj
+    points = np.array(geometry.vertices(), float).reshape(-1, 3)
+    centre = (points.min(axis=0) + points.max(axis=0)) / 2 if len(points) else np.zeros(3)
+    _, _, axes = np.linalg.svd(points - centre, full_matrices=False)
+    axes = axes if len(axes) == 3 else np.eye(3)
+    if np.linalg.det(axes) < 0:
+        axes = -axes
+    local = (points - centre) @ axes.T
+    extent = local.max(axis=0, initial=0.0) - local.min(axis=0, initial=0.0)
+    placement = obj.placement
+    if extent.min() > FLAT * max(extent.max(), 1e-300):
+        if geometry.convex is None:  # a mesh shared by several links has it already
+            geometry.buildConvexHull(False, "Qt")
+        shape = geometry.convex
+    else:
+        middle = (local.max(axis=0) + local.min(axis=0)) / 2
+        floor = max(float(extent.max()) * FLAT, 1e-12)
+        shape = coal.Box(*np.maximum(extent, floor))
+        placement = placement * pin.SE3(axes.T, centre + axes.T @ middle)
+    return pin.GeometryObject(obj.name, obj.parentJoint, obj.parentFrame, placement, shape)
+
+
+class _Bounds:
+    """Each pair's weights of the motion bound (see the module): r = w . |dv|, plus,
+    when a prismatic (or other translating) joint lies on a chain, the lengths it
+    adds beyond its joints."""
+
+    def __init__(
+        self,
+        model: pin.Model,
+        kinds: Sequence[str],
+        objects: Sequence[pin.GeometryObject],
+        pairs: Sequence[tuple[int, int]],
+    ) -> None:
+        self.model = model
+        self.kinds = kinds
+        self.translating = [j for j in range(1, model.njoints) if kinds[j] not in ANGULAR]
+        index = {j: t for t, j in enumerate(self.translating)}
+        per_object = [self._object(o, index) for o in objects]
+        nv, nt = model.nv, len(self.translating)
+        self.weights = np.zeros((len(pairs), nv))
+        self.extra = np.zeros((len(pairs), nv, nt)) if nt else None
+        for p, (a, b) in enumerate(pairs):
+            shared = set(model.supports[objects[a].parentJoint])
+            shared &= set(model.supports[objects[b].parentJoint])
+            mask = np.ones(nv)
+            for j in shared - {0}:
+                mask[model.joints[j].idx_v : model.joints[j].idx_v + model.joints[j].nv] = 0.0
+            self.weights[p] = (per_object[a][0] + per_object[b][0]) * mask
+            if self.extra is not None:
+                self.extra[p] = (per_object[a][1] + per_object[b][1]) * mask[:, None]
+
+    def _object(
+        self, obj: pin.GeometryObject, index: dict[int, int]
+    ) -> tuple[np.ndarray, np.ndarray]:
+        model = self.model
+        w = np.zeros(model.nv)
+        extra = np.zeros((model.nv, len(self.translating)))
+        if obj.parentJoint == 0:  # an obstacle: fixed
+            return w, extra
+        geometry = obj.geometry
+        geometry.computeLocalAABB()
+        centre = obj.placement.act(np.asarray(geometry.aabb_center, float))
+        length = float(np.linalg.norm(centre)) + float(geometry.aabb_radius)
+        beyond: list[int] = []  # translating joints between this joint and the object
+        for j in reversed(list(model.supports[obj.parentJoint])[1:]):
+            joint, kind = model.joints[j], self.kinds[j]
+            cols = slice(joint.idx_v, joint.idx_v + joint.nv)
+            if kind == "prismatic":
+                w[cols] = 1.0
+            else:
+                w[cols] = length + (0.0 if kind in ANGULAR else 1.0)
+                extra[cols, beyond] = 1.0
+            if kind not in ANGULAR:
+                beyond.append(index[j])
+            length += float(np.linalg.norm(model.jointPlacements[j].translation))
+        return w, extra
+
+    def rates(self, q0: np.ndarray, q1: np.ndarray, dv: np.ndarray) -> np.ndarray:
+        """(P,) how far the pairs' points can move together over the step (dv >= 0)."""
+        r = self.weights @ dv
+        if self.extra is not None:
+            lengths = np.empty(len(self.translating))
+            for t, j in enumerate(self.translating):
+                joint = self.model.joints[j]
+                if self.kinds[j] == "prismatic":
+                    lengths[t] = max(abs(q0[joint.idx_q]), abs(q1[joint.idx_q]))
+                else:
+                    span = slice(joint.idx_q, joint.idx_q + min(3, joint.nq))
+                    ends = max(float(np.linalg.norm(q0[span])), float(np.linalg.norm(q1[span])))
+                    lengths[t] = ends + float(dv[joint.idx_v : joint.idx_v + joint.nv].sum())
+            r += np.einsum("pvt,v,t->p", self.extra, dv, lengths)
+        return r
+
+
+class Sweep:
+    """The distances of pairs of collision objects, at a configuration and over the
+    steps of a path (see the module). `objects` are the exact objects (robot
+    links on their joints, obstacles on the universe); `pairs` index them."""
+
+    def __init__(
+        self,
+        model: pin.Model,
+        objects: Sequence[pin.GeometryObject],
+        pairs: Sequence[tuple[int, int]],
+        kinds: Sequence[str],
+        gap: float,
+    ) -> None:
+        self.model, self.data = model, model.createData()
+        self.pairs = list(pairs)
+        self.gap = gap
+        self.exact, self.hulls = pin.GeometryModel(), pin.GeometryModel()
+        for o in objects:
+            self.exact.addGeometryObject(o)
+            self.hulls.addGeometryObject(bounding_object(o))
+        for geometry in (self.exact, self.hulls):
+            for a, b in self.pairs:
+                geometry.addCollisionPair(pin.CollisionPair(a, b))
+        self.exact_data = pin.GeometryData(self.exact)
+        self.hull_data = pin.GeometryData(self.hulls)
+        meshes = [is_mesh(o.geometry) for o in objects]
+        self.convex = [not (meshes[a] or meshes[b]) for a, b in self.pairs]  # hull is exact
+        self.bounds = _Bounds(model, kinds, objects, self.pairs)
+        self._surfaces: dict[int, Surface] = {}
+        self._points: dict[int, np.ndarray] = {}
+        self._key: object = None  # what the placements are of
+        self.ends: dict[tuple[int, int], float] = {}  # (sample, pair): its exact distance
+        self._exact_placed = False
+
+    # -- at one configuration --------------------------------------------------------
+
+    def _at(self, q: np.ndarray, key: object = None) -> None:
+        if key is not None and key == self._key:
+            return
+        pin.forwardKinematics(self.model, self.data, q)
+        pin.updateGeometryPlacements(self.model, self.data, self.hulls, self.hull_data)
+        self._key, self._exact_placed = key, False
+
+    def _exact(self, p: int) -> float:
+        if not self._exact_placed:
+            pin.updateGeometryPlacements(self.model, self.data, self.exact, self.exact_data)
+            self._exact_placed = True
+        return float(pin.computeDistance(self.exact, self.exact_data, p).min_distance)
+
+    def hull_distances(self, q: np.ndarray, key: object = None) -> np.ndarray:
+        """(P,) the hulls' distances at q: lower bounds of the exact ones."""
+        self._at(q, key)
+        if not self.pairs:
+            return np.zeros(0)
+        pin.computeDistances(self.hulls, self.hull_data)
+        return np.array([r.min_distance for r in self.hull_data.distanceResults])
+
+    def solid_distance(self, p: int, hull: float, need: float, solids: bool = True) -> float:
+        """At the placed configuration, a lower bound of pair p's distance, exact when
+        the hulls' (`hull`) is within `need`; with `solids`, -inf when one object
+        lies inside the other's closed mesh."""
+        if hull > need or self.convex[p]:
+            return hull
+        d = self._exact(p)
+        if solids and d > 0 and hull <= 0:
+            a, b = self.pairs[p]
+            if self._holds(a, b) or self._holds(b, a):
+                return -np.inf
+        return d
+
+    def _holds(self, outer: int, inner: int) -> bool:
+        """Whether object `inner` lies in the closed mesh `outer` (placed, apart)."""
+        geometry = self.exact.geometryObjects[outer].geometry
+        if not is_mesh(geometry):
+            return False
+        surface = self._surfaces.get(outer)
+        if surface is None:
+            surface = self._surfaces[outer] = surface_of(geometry)
+        if not surface.closed:
+            return False
+        point = self._points.get(inner)
+        if point is None:
+            inner_geometry = self.exact.geometryObjects[inner].geometry
+            point = (
+                np.array(inner_geometry.vertices()[0], float)
+                if is_mesh(inner_geometry) and inner_geometry.num_vertices
+                else np.zeros(3)
+            )
+            self._points[inner] = point
+        oMg = self.exact_data.oMg
+        return surface.contains(oMg[outer].actInv(oMg[inner].act(point)))
+
+    def touching(self, q: np.ndarray) -> list[bool]:
+        """Whether each pair touches (within the gap) at q."""
+        hull = self.hull_distances(q)
+        return [self.solid_distance(p, h, self.gap) <= self.gap for p, h in enumerate(hull)]
+
+    # -- along a path ----------------------------------------------------------------
+
+    def sweep(
+        self,
+        qs: np.ndarray,
+        kind_of: Sequence[str],
+        progress: Callable[[int], None] | None = None,
+    ) -> dict[str, Touch]:
+        """For each kind of pair (`kind_of[p]`), the first contact along the path
+        through the samples `qs`, and how many steps touch."""
+        first: dict[str, tuple[int, float, int]] = {}
+        steps: dict[str, int] = {}
+        before = self.hull_distances(qs[0], 0)
+        if len(qs) == 1:
+            for p, h in enumerate(before):
+                if self.solid_distance(p, h, self.gap) <= self.gap:
+                    first.setdefault(kind_of[p], (0, 1.0, p))
+                    steps[kind_of[p]] = 1
+        for k in range(1, len(qs)):
+            after = self.hull_distances(qs[k], k)
+            dv = np.abs(pin.difference(self.model, qs[k - 1], qs[k]))
+            r = self.bounds.rates(qs[k - 1], qs[k], dv)
+            gap = np.maximum(self.gap, GAP_OF_BOUND * r)
+            suspects = np.flatnonzero(before + after <= r + 2 * gap).tolist()
+            if suspects:
+                step = _Step(self, qs, k, before, after, r, gap)
+                for kind in dict.fromkeys(kind_of[p] for p in suspects):
+                    mine = [p for p in suspects if kind_of[p] == kind]
+                    found = step.first(mine, all_of=kind not in first)
+                    if found is not None:
+                        first.setdefault(kind, found)
+                        steps[kind] = steps.get(kind, 0) + 1
+            before = after
+            self.ends = {key: d for key, d in self.ends.items() if key[0] == k}
+            if progress is not None and k % 256 == 0:
+                progress(k)
+        return {
+            kind: Touch(pair, sample, fraction, steps[kind])
+            for kind, (sample, fraction, pair) in first.items()
+        }
+
+
+class _Step:
+    """One step of a sweep, from sample k - 1 to sample k."""
+
+    def __init__(
+        self,
+        sweep: Sweep,
+        qs: np.ndarray,
+        k: int,
+        before: np.ndarray,
+        after: np.ndarray,
+        r: np.ndarray,
+        gap: np.ndarray,
+    ) -> None:
+        self.sweep, self.qs, self.k = sweep, qs, k
+        self.before, self.after, self.r, self.gap = before, after, r, gap
+
+    def first(self, pairs: list[int], all_of: bool) -> tuple[int, float, int] | None:
+        """(sample, fraction, pair) of the earliest contact in the step among `pairs`
+        (the first pair found to touch unless `all_of`), or None."""
+        best: tuple[int, float, int] | None = None
+        for p in pairs:
+            s = self._contact(p)
+            if s is None:
+                continue
+            at = (self.k - 1, 1.0, p) if s == 0.0 else (self.k, s, p)
+            if best is None or (at[0], at[1]) < (best[0], best[1]):
+                best = at
+            if not all_of or s == 0.0:
+                break
+        return best
+
+    def _end(self, p: int, k: int, hull: float) -> float:
+        """Pair p's distance at sample k (the exact one kept for the next step)."""
+        sweep = self.sweep
+        need = max(float(self.gap[p]), EXACT_SHARE * float(self.r[p]))
+        if hull > need or sweep.convex[p]:
+            return hull
+        known = sweep.ends.get((k, p))
+        if known is None:
+            sweep._at(self.qs[k], k)
+            known = sweep.ends[(k, p)] = sweep.solid_distance(p, hull, need)
+        return known
+
+    def _contact(self, p: int) -> float | None:
+        """The fraction of the step where pair p first comes within the gap (0: at
+        its start), or None when it stays apart."""
+        r, gap = float(self.r[p]), float(self.gap[p])
+        d0 = self._end(p, self.k - 1, float(self.before[p]))
+        if d0 <= gap:
+            return 0.0
+        d1 = self._end(p, self.k, float(self.after[p]))
+        if d0 + d1 > r + 2 * gap or r <= 0:
+            return 1.0 if d1 <= gap else None
+        end = 1.0 if d1 <= gap else 1.0 - (d1 - gap / 2) / r
+        sweep, model = self.sweep, self.sweep.model
+        q0, q1 = self.qs[self.k - 1], self.qs[self.k]
+        s, d = 0.0, d0
+        while True:
+            s += (d - gap / 2) / r
+            if s >= end:
+                return 1.0 if d1 <= gap else None
+            sweep._at(pin.interpolate(model, q0, q1, s))
+            hull = float(pin.computeDistance(sweep.hulls, sweep.hull_data, p).min_distance)
+            d = sweep.solid_distance(p, hull, max(gap, EXACT_SHARE * r * (end - s)), False)
+            if d <= gap:
+                return s
