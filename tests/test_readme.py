@@ -462,3 +462,44 @@ def test_the_readme_examples_are_found():
     assert "Overview: robosim demo" in labels
     assert len(EXAMPLES) >= 60
     assert sum(e.shown is not None for e in EXAMPLES) >= 15
+
+
+def test_the_reader_and_the_comparison_on_a_document_of_their_own(tmp_path):
+    """What the harness takes from a document, and what counts as the same output."""
+    doc = tmp_path / "x.md"
+    doc.write_text(
+        "# t\n\n## Kinematics: `fk`\n\n"
+        "  ```\n  $ robosim fk a.lsp \\\n      -j a=1   # a comment\n  link  x\n\n"
+        "  $ cat b.csv\n  x,y\n  ```\n\n"
+        '```sh\nrobosim dyn a.lsp   # "quoted # kept"\npip install x\n```\n\n'
+        "```lisp\n(a (b 1))\n```\n",
+        encoding="utf-8",
+    )
+    blocks = list(_blocks(doc))
+    assert [(start, lang, heading) for start, lang, _, _, heading in blocks] == [
+        (5, "", "Kinematics: fk"),
+        (14, "sh", "Kinematics: fk"),
+        (19, "lisp", "Kinematics: fk"),
+    ]
+    _, _, body, numbers, _ = blocks[0]
+    assert _session(body, numbers) == [
+        (6, "robosim fk a.lsp -j a=1   # a comment", ("link  x",)),
+        (10, "cat b.csv", ("x,y",)),
+    ]
+    _, _, body, numbers, _ = blocks[1]
+    assert [c for _, c, _ in _script(body, numbers)] == [
+        'robosim dyn a.lsp   # "quoted # kept"',
+        "pip install x",
+    ]
+    assert strip_comment('robosim dyn a.lsp   # "quoted # kept"') == "robosim dyn a.lsp"
+    assert strip_comment('robosim ik --target "1 # 2"') == 'robosim ik --target "1 # 2"'
+    # … matches any text within one line, and only there
+    assert line_matches("wrote … in … s", "wrote a.glb in 0.42 s")
+    assert not line_matches("wrote … in … s", "wrote a.glb in 0.42 ms")
+    assert compare(("a …", "b"), "a x\nb\n\n") is None
+    assert compare(("a …",), "a x\nb\n") is not None  # a line more is a difference
+    assert compare(("a", "b"), "b\na\n") is not None  # and so is another order
+    one = Example("x.md", 1, "s", 1, "robosim x", ("f.lsp:1:2: error: bad",), True)
+    usage = Example("x.md", 1, "s", 1, "robosim x", ("Usage: robosim x", "Error: no"), True)
+    quiet = Example("x.md", 1, "s", 1, "robosim x", None, False)
+    assert [expected_exit(e) for e in (one, usage, quiet)] == [1, 2, 0]
