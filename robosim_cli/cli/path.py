@@ -281,6 +281,7 @@ def path(
 
     files: dict[Path, bytes] = {}
     drawn: list = []  # the link geometry, read once for the GLB and the figure
+    drawn_world: list = []  # the obstacles', the same
     stdout_csv = any(is_stdout(p) for p in outputs)
     csv_text = None
     for out in files_out:
@@ -291,9 +292,11 @@ def path(
         elif suffix == ".npy":
             files[out] = paths.path_npy_bytes(kin, motion)
         else:
-            files[out] = _glb(src, kin, motion, suffix, _links(src, drawn))
+            obstacles = _obstacles(world_scene, drawn_world)
+            files[out] = _glb(src, kin, motion, suffix, _links(src, drawn), obstacles)
     if figure is not None:
-        files[figure] = _figure(src, kin, motion, _links(src, drawn))
+        obstacles = _obstacles(world_scene, drawn_world)
+        files[figure] = _figure(src, kin, motion, _links(src, drawn), obstacles)
     if files:
         write_atomic(files, inputs)
     if stdout_csv:
@@ -301,7 +304,7 @@ def path(
     else:
         click.echo(_summary(kin, motion, settings, report, scene, degrees))
     for out in files:
-        click.echo(f"wrote {out}: {_what(out, kin, motion, degrees)}", err=True)
+        click.echo(f"wrote {out}: {_what(out, kin, motion, degrees, world)}", err=True)
 
 
 def _ordered(order: list[str], vias, via_joints) -> list[tuple[str, int, str]]:
@@ -414,7 +417,23 @@ def _links(src, drawn: list) -> list:
     return drawn[0]
 
 
-def _glb(src, kin, motion, suffix: str, links) -> bytes:
+def _obstacles(world_scene, drawn: list):
+    """The obstacles' collision geometry and world poses (their home, as the
+    collision checks place them), read at the first call; None without --world."""
+    if world_scene is None:
+        return None
+    if not drawn:
+        from ..drawing.geometry import DEFAULT_SECTIONS, link_geometry
+        from ..drawing.selection import link_poses, select
+
+        wkin, wsrc = world_scene
+        q = wkin.configuration({}, limits=False)
+        geometry = link_geometry(wsrc, DEFAULT_SECTIONS, warn, collision=True)
+        drawn.append((geometry, link_poses(wkin, q, select(wsrc, wkin, None, None))))
+    return drawn[0]
+
+
+def _glb(src, kin, motion, suffix: str, links, obstacles) -> bytes:
     from ..drawing.path_scene import path_gltf
     from ..drawing.selection import link_poses, select
 
@@ -422,10 +441,10 @@ def _glb(src, kin, motion, suffix: str, links) -> bytes:
     poses = [link_poses(kin, q, sel) for q in motion.q]
     trace = motion.poses[:, :3, 3]
     name = f"path of {motion.frame}"
-    return path_gltf(links, poses, motion.t, trace, name, binary=suffix == ".glb")
+    return path_gltf(links, poses, motion.t, trace, name, suffix == ".glb", obstacles)
 
 
-def _figure(src, kin, motion, links) -> bytes:
+def _figure(src, kin, motion, links, obstacles) -> bytes:
     from ..drawing.path_scene import path_figure
     from ..drawing.selection import check_not_empty, link_poses, select
 
@@ -436,10 +455,11 @@ def _figure(src, kin, motion, links) -> bytes:
         ("start (t=0 s)", link_poses(kin, motion.q[0], sel)),
         (f"end (t={end:.4g} s)", link_poses(kin, motion.q[-1], sel)),
     ]
-    return path_figure(links, rows, motion.poses[:, :3, 3], f"{src.name}: path of {motion.frame}")
+    title = f"{src.name}: path of {motion.frame}"
+    return path_figure(links, rows, motion.poses[:, :3, 3], title, obstacles)
 
 
-def _what(out: Path, kin, motion, degrees: bool) -> str:
+def _what(out: Path, kin, motion, degrees: bool, world: str | None) -> str:
     n = len(motion.q)
     suffix = out.suffix.lower()
     joints = len(kin.settable)
@@ -454,8 +474,12 @@ def _what(out: Path, kin, motion, degrees: bool) -> str:
             "(rad, m), frame x y z (m), qx qy qz qw"
         )
     if suffix == ".png":
-        return "start and end, 4 viewports each, with the frame's trace"
-    return f"{n} keyframes over {float(motion.t[-1]):.4g} s, the frame's trace as a line strip"
+        return "start and end, 4 viewports each, with the frame's trace" + (
+            "" if world is None else f" and the obstacles of {world}"
+        )
+    return f"{n} keyframes over {float(motion.t[-1]):.4g} s, the frame's trace as a line strip" + (
+        "" if world is None else f", the obstacles of {world} under node 'obstacles'"
+    )
 
 
 def _pairs_text(pairs, shown: int = 4) -> str:

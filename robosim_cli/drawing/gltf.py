@@ -163,6 +163,46 @@ def _animation(b: _Builder, anim: Animation, node_of: dict[str, int]) -> dict:
     return {"name": anim.name, "samplers": samplers, "channels": channels}
 
 
+def add_group(
+    doc: dict, blob: bytes, other: dict, other_blob: bytes, name: str
+) -> tuple[dict, bytes]:
+    """`doc` with the nodes of a second document (`build`'s, not animated) under one
+    more root node `name`; its buffer views, accessors, materials and meshes
+    appended after doc's own."""
+    data = bytearray(blob)
+    while len(data) % 4:
+        data.append(0)
+    offset = len(data)
+    data.extend(other_blob)
+    counts = {key: len(doc.get(key, [])) for key in ("bufferViews", "accessors", "materials")}
+    n_meshes, n_nodes = len(doc.get("meshes", [])), len(doc["nodes"])
+    for view in other.get("bufferViews", []):
+        doc["bufferViews"].append({**view, "byteOffset": view.get("byteOffset", 0) + offset})
+    for acc in other.get("accessors", []):
+        doc["accessors"].append({**acc, "bufferView": acc["bufferView"] + counts["bufferViews"]})
+    doc.setdefault("materials", []).extend(other.get("materials", []))
+    for mesh in other.get("meshes", []):
+        prims = []
+        for prim in mesh["primitives"]:
+            moved = {k: v + counts["accessors"] for k, v in prim["attributes"].items()}
+            prims.append(
+                {
+                    **prim,
+                    "attributes": moved,
+                    "indices": prim["indices"] + counts["accessors"],
+                    "material": prim["material"] + counts["materials"],
+                }
+            )
+        doc.setdefault("meshes", []).append({**mesh, "primitives": prims})
+    for node in other["nodes"]:
+        doc["nodes"].append({**node, "mesh": node["mesh"] + n_meshes} if "mesh" in node else node)
+    roots = [n + n_nodes for n in other["scenes"][0]["nodes"]]
+    doc["nodes"].append({"name": name, "children": roots})
+    doc["scenes"][0]["nodes"].append(len(doc["nodes"]) - 1)
+    doc["buffers"] = [{"byteLength": len(data)}]
+    return doc, bytes(data)
+
+
 def glb_bytes(doc: dict, blob: bytes) -> bytes:
     text = json.dumps(doc, separators=(",", ":")).encode("utf-8")
     text += b" " * (-len(text) % 4)

@@ -4,9 +4,11 @@ frame's trace, and the four-viewport figure with the trace.
 The GLB is `gltf.build`'s document (one node per link, animated by the link
 poses at the path's sample times) with one more node, `trace`: a mesh whose one
 primitive is a LINE_STRIP through the frame's positions, in world coordinates,
-and a material of its own colour. The figure is `render`'s, two rows (the
-robot at the start and at the end of the path), the trace drawn in both as
-line segments.
+and a material of its own colour. The obstacles of `--world`, when given, are
+one more root node, `obstacles`, with a child node per obstacle link, named
+after it, at its pose in the world, drawn in OBSTACLE_RGBA. The figure is
+`render`'s, two rows (the robot at the start and at the end of the path), the
+trace drawn in both as line segments, and the obstacles in both.
 """
 
 from __future__ import annotations
@@ -16,13 +18,29 @@ from collections.abc import Sequence
 import numpy as np
 
 from . import gltf
-from .geometry import LinkGeometry
+from .geometry import LinkGeometry, Visual
 from .render import figure_png
 from .scene import FigureRow, WorldPart, pose_scene
 
 LINE_STRIP = 3
 TRACE_RGBA = (0.85, 0.1, 0.55, 1.0)  # magenta: apart from the palette's link colours
 TRACE_NAME = "trace"
+OBSTACLE_RGBA = (0.93, 0.69, 0.13, 1.0)  # amber: the obstacles of --world
+OBSTACLES_NAME = "obstacles"
+
+Obstacles = tuple[list[LinkGeometry], dict[str, np.ndarray]]  # geometry, world poses
+
+
+def obstacle_geometry(links: list[LinkGeometry]) -> list[LinkGeometry]:
+    """The obstacles' links with every visual in OBSTACLE_RGBA."""
+    return [
+        LinkGeometry(
+            g.name,
+            [Visual(v.vertices, v.faces, v.segments, OBSTACLE_RGBA) for v in g.visuals],
+            g.missing,
+        )
+        for g in links
+    ]
 
 
 def strictly_increasing(times: np.ndarray) -> np.ndarray:
@@ -42,15 +60,20 @@ def path_gltf(
     trace: np.ndarray,
     name: str = "path",
     binary: bool = True,
+    obstacles: Obstacles | None = None,
 ) -> bytes:
     """A GLB (or, not `binary`, an embedded .gltf) of the motion: the links animated
     through `link_poses` (one dict of link -> 4 x 4 world pose per sample) at `times`
-    (s), and `trace` (N x 3, the frame's positions) as a LINE_STRIP."""
+    (s), `trace` (N x 3, the frame's positions) as a LINE_STRIP, and the obstacles
+    (their geometry and world poses) standing still."""
     first = link_poses[0]
     poses = {n: np.stack([p[n] for p in link_poses]) for n in first}
     anim = gltf.Animation(strictly_increasing(times).astype(float), poses, name)
     doc, blob = gltf.build(links, first, anim if len(times) > 1 else None)
     doc, blob = add_line_strip(doc, blob, trace, TRACE_NAME, TRACE_RGBA)
+    if obstacles is not None:
+        other, other_blob = gltf.build(obstacle_geometry(obstacles[0]), obstacles[1])
+        doc, blob = gltf.add_group(doc, blob, other, other_blob, OBSTACLES_NAME)
     return gltf.glb_bytes(doc, blob) if binary else gltf.gltf_bytes(doc, blob)
 
 
@@ -130,12 +153,15 @@ def path_figure(
     rows: Sequence[tuple[str, dict[str, np.ndarray]]],
     trace: np.ndarray,
     title: str,
+    obstacles: Obstacles | None = None,
 ) -> bytes:
-    """A PNG: one row of four viewports per (label, link poses), the trace in each."""
+    """A PNG: one row of four viewports per (label, link poses), the trace and the
+    obstacles in each."""
     part = trace_part(trace)
+    still = [] if obstacles is None else pose_scene(obstacle_geometry(obstacles[0]), obstacles[1])
     figure: list[FigureRow] = []
     for label, poses in rows:
-        parts = pose_scene(links, poses)
+        parts = pose_scene(links, poses) + still
         if part.segments is not None:
             parts.append(part)
         figure.append((label, parts, poses))

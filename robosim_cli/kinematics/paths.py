@@ -60,6 +60,10 @@ DEFAULT_STEP_FRACTION = 100  # --step defaults to the robot's size / this
 DEFAULT_TOLERANCE_FRACTION = 1000  # --tolerance defaults to the size / this
 DEFAULT_MAX_JUMP_DEG = 10.0
 SLIDE_STEPS = 10  # a prismatic joint jumps when it moves more than this many steps at once
+IK_TOLERANCE = 1e-6  # length units: IK's default (`robosim ik`), or a tenth of a smaller step
+IK_ANGLE_TOLERANCE = 1e-5  # rad: the same for the orientation
+IK_STEP_SHARE = 0.1  # each sample is solved to within this share of the step
+MIN_STEP_OF_SIZE = 1e-12  # doubles resolve a pose to about 1e-15 of the robot's size
 MAX_SAMPLES = 1_000_000  # a path longer than this is a mistake (a tiny --step)
 
 KINDS = ("joint limit", "velocity limit", "jump", "deviation", "self-collision", "collision")
@@ -95,6 +99,8 @@ class Settings:
     tolerance: float  # length units: deviation allowed from a straight line
     max_jump: float  # rad: an angular joint's largest change between samples
     max_slide: float  # length units: a prismatic joint's largest change between samples
+    ik_tolerance: float = IK_TOLERANCE  # length units: how close IK puts each sample
+    ik_angle_tolerance: float = IK_ANGLE_TOLERANCE  # rad
 
 
 def _count(length: float, step: float) -> int:
@@ -124,8 +130,16 @@ def default_settings(
     tolerance: float | None = None,
     max_jump: float | None = None,
 ) -> Settings:
+    """The path's settings; IK solves each sample to within a tenth of the step
+    (so that two samples never share a pose, nor a time), IK's own tolerances at
+    most. A step below what doubles resolve on a robot of this size is an error."""
     size = robot_size(kin)
     step = step if step is not None else size / DEFAULT_STEP_FRACTION
+    if step < MIN_STEP_OF_SIZE * size:
+        raise PathError(
+            f"--step {num(step)} is below what IK resolves on this robot (its size is "
+            f"{size:.4g} m): give at least {MIN_STEP_OF_SIZE * size:.3g}"
+        )
     return Settings(
         step=step,
         size=size,
@@ -133,6 +147,8 @@ def default_settings(
         tolerance=tolerance if tolerance is not None else size / DEFAULT_TOLERANCE_FRACTION,
         max_jump=max_jump if max_jump is not None else math.radians(DEFAULT_MAX_JUMP_DEG),
         max_slide=SLIDE_STEPS * step,
+        ik_tolerance=min(IK_TOLERANCE, IK_STEP_SHARE * step),
+        ik_angle_tolerance=min(IK_ANGLE_TOLERANCE, IK_STEP_SHARE * step / size),
     )
 
 
@@ -213,7 +229,11 @@ class _Planner:
                 from .ik import IkSolver
 
                 self._solvers[position_only] = IkSolver(
-                    self.kin, self.frame_id, position_only=position_only
+                    self.kin,
+                    self.frame_id,
+                    position_only=position_only,
+                    tolerance=self.settings.ik_tolerance,
+                    angle_tolerance=self.settings.ik_angle_tolerance,
                 )
         return self._solvers[position_only]
 
