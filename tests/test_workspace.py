@@ -171,7 +171,7 @@ def test_positions_and_manipulability_are_pinocchios(urdf, frame):
     spec = spec_of(urdf, frame, 300, 0.05, seed=7)
     values = ws.sample_values(spec, 0)
     assert values.shape == (300, len(spec.joints))
-    points, w = ws.chain_of(spec).evaluate(values, spec.rank)
+    points, w, _ = ws.chain_of(spec).evaluate(values, spec.rank)
     p_ref, w_ref = pinocchio_expectation(urdf, frame, spec, values)
     np.testing.assert_allclose(points, p_ref, atol=1e-12)
     np.testing.assert_allclose(w, w_ref, rtol=1e-9, atol=1e-12)
@@ -200,7 +200,7 @@ def test_planar_arm_area_is_the_annulus(tmp_path):
     voxel = 0.01
     rep = report_of(path, "--frame", "tip", "--samples", "1e6", "--voxel", voxel, "--workers", 1)
     area = rep["volume"] / voxel  # one layer of voxels: the arm stays in z = 0
-    assert rep["measure"]["kind"] == "area" and rep["measure"]["unit"] == "m^2"
+    assert rep["measure"]["kind"] == "plane" and rep["measure"]["unit"] == "m^2"
     assert rep["measure"]["occupied"] == pytest.approx(area, rel=1e-12)
     assert rep["measure"]["interior"] == pytest.approx(rep["interior_volume"] / voxel, rel=1e-12)
     for v in [rep["volume"], rep["interior_volume"], *(c["volume"] for c in rep["convergence"])]:
@@ -350,8 +350,17 @@ def test_a_killed_worker_changes_nothing(cluster):
     got = run_cluster(spec, client, kill_one)
     assert killed and killed[0][1] < spec.samples  # killed while work was left
     for a, b in zip(
-        (got.keys, got.count, got.wsum, got.wmax, got.first),
-        (expected.keys, expected.count, expected.wsum, expected.wmax, expected.first),
+        (got.keys, got.count, got.wsum, got.wmax, got.first, got.second, got.wn, got.cells.hi),
+        (
+            expected.keys,
+            expected.count,
+            expected.wsum,
+            expected.wmax,
+            expected.first,
+            expected.second,
+            expected.wn,
+            expected.cells.hi,
+        ),
     ):
         np.testing.assert_array_equal(a, b)
     assert got.samples == spec.samples

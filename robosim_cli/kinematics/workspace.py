@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import functools
 import hashlib
-import itertools
 import json
 import math
 import zlib
@@ -38,17 +37,18 @@ import numpy as np
 
 from ..errors import InputError, JointValueError
 from ..numbers import num
+from . import workspace_measures as wm
 from .layer import LIMIT_TOLERANCE, JointInfo, Kinematics
+from .workspace_measures import MAX_INDEX
 
 CHUNK = 1 << 18  # samples per task: fixed, so the samples never depend on the engine
 BLOCK = 1 << 16  # samples evaluated at once inside a chunk (bounds the temporaries)
-INDEX_BITS = 21  # bits per axis of a voxel key
-INDEX_OFFSET = 1 << (INDEX_BITS - 1)
-MAX_INDEX = INDEX_OFFSET - 1  # voxels per axis on each side of the origin
-# Occupied voxels a map may hold: 40 bytes each, three to four times that while two
-# maps merge, so about 3 GB at the cap. A map never holds more voxels than samples,
+# Occupied voxels a map may hold: BYTES_PER_VOXEL each, three to four times that while
+# two maps merge, so about 4 GB at the cap. A map never holds more voxels than samples,
 # nor more than fit in the ball of the reach.
 MAX_VOXELS = 20_000_000
+BYTES_PER_VOXEL = 68  # key, count, three sums, first and second index, extent codes
+NO_SECOND = np.iinfo(np.int64).max  # the second sample index of a voxel that holds one
 RANK_SAMPLES = 64  # configurations that decide the dimension the frame moves in
 DEFAULT_VOXELS_ACROSS = 120  # --voxel auto: about this many voxels across the reach
 
@@ -75,6 +75,10 @@ class WorkspaceSpec:
     # Mimic followers of sampled joints, with limits: (column of the driver, factor,
     # offset, lower, upper), SI; a sample that takes one beyond them is dropped.
     followers: tuple[tuple[int, float, float, float, float], ...] = ()
+    # The plane (rank 2) or line (rank 1) a probe of samples lies in: its point
+    # nearest the origin, then its axes (workspace_measures.fit_flat); () if none.
+    flat: tuple[tuple[float, ...], ...] = ()
+    flat_tolerance: float = 0.0  # m: samples this close to it lie in it
 
     @property
     def n_chunks(self) -> int:
@@ -162,10 +166,11 @@ class Chain:
         self.R_end, self.t_end = R @ P.rotation, t + R @ P.translation
         self.moving = {spec.joints[s.column] for s in self.steps}
 
-    def evaluate(self, values: np.ndarray, rank: int = 3) -> tuple[np.ndarray, np.ndarray]:
-        """Positions (m, 3) and manipulability (m,) for (m, k) sampled values."""
+    def evaluate(self, values: np.ndarray, rank: int = 3) -> tuple[np.ndarray, ...]:
+        """Positions (m, 3), manipulability (m,) and orientation weights (m,:
+        workspace_measures.orientation_weights) for (m, k) sampled values."""
         end, J = self.jacobian(values)
-        return end, manipulability(J, rank)
+        return end, manipulability(J, rank), wm.orientation_weights(J, rank)
 
     def jacobian(self, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Positions (m, 3) and position Jacobians (3, k, m: component-major), world axes.
@@ -284,72 +289,152 @@ def kinematics_of_text(spec: WorkspaceSpec) -> Kinematics:
 
 
 @dataclass
-class VoxelMap:
-    """Occupied voxels, sorted by key (x, then y, then z index), with per-voxel
-    count, sum and maximum of manipulability and the first sample index that
-    reached it; and what the samples give exactly (count, bounding box, reach)."""
+class CellMap:
+    """Occupied cells, sorted by key: per cell the sample count, the first sample
+    index that reached it and the extent codes of its samples along each axis
+    (workspace_measures). The voxels of the frame's positions, or the pixels (bins)
+    of the plane (line) it moves in."""
 
     keys: np.ndarray  # int64
     count: np.ndarray  # int64
+    first: np.ndarray  # int64: the smallest sample index in the cell
+    lo: np.ndarray  # (M, D) uint16
+    hi: np.ndarray
+
+    @staticmethod
+    def empty(dims: int) -> CellMap:
+        z = np.zeros(0, np.int64)
+        e = np.zeros((0, dims), np.uint16)
+        return CellMap(z, z, z, e, e)
+
+    @staticmethod
+    def of(coords: np.ndarray, size: float, index: np.ndarray) -> CellMap:
+        idx, lo, hi = wm.cells(coords, size)
+        ones = np.ones(len(idx), np.int64)
+        return CellMap(*_reduce(wm.pack(idx), [(ones, np.add), (index, np.minimum)], [lo, hi]))
+
+    def __len__(self) -> int:
+        return len(self.keys)
+
+    def merged(self, other: CellMap) -> CellMap:
+        a, b = _in_key_order(self, other)
+        return CellMap(
+            *_reduce(
+                np.concatenate([a.keys, b.keys]),
+                [(np.concatenate([a.count, b.count]), np.add)]
+                + [(np.concatenate([a.first, b.first]), np.minimum)],
+                [np.concatenate([a.lo, b.lo]), np.concatenate([a.hi, b.hi])],
+            )
+        )
+
+    def before(self, n: int) -> CellMap:
+        """The cells the first n samples reached (with the whole run's counts and extents)."""
+        keep = self.first < n
+        return CellMap(
+            self.keys[keep], self.count[keep], self.first[keep], self.lo[keep], self.hi[keep]
+        )
+
+
+@dataclass
+class VoxelMap:
+    """The occupied voxels (`cells`), with per voxel the sum and maximum of the
+    manipulability and the sum of the orientation weights (workspace_measures);
+    the pixels (bins) of the plane (line) the frame moves in, when the spec names
+    one (`flat`), and the samples' largest distance from it; and what the samples
+    give exactly (count, bounding box, reach)."""
+
+    cells: CellMap
     wsum: np.ndarray  # float64
     wmax: np.ndarray
-    first: np.ndarray  # int64: the smallest sample index in the voxel
+    wn: np.ndarray
+    second: np.ndarray  # int64: the second smallest sample index in the voxel, or NO_SECOND
     samples: int
     lo: np.ndarray  # 3: the samples' bounding box
     hi: np.ndarray
     reach: float  # the largest distance of a sample from the root (world origin)
     rejected: int = 0  # samples dropped: a mimic follower left its limits
+    flat: CellMap | None = None
+    off_flat: float = 0.0
 
     @staticmethod
     def empty() -> VoxelMap:
-        z = np.zeros(0, np.int64)
-        return VoxelMap(
-            z, z, np.zeros(0), np.zeros(0), z, 0, np.full(3, np.inf), np.full(3, -np.inf), 0.0
-        )
+        f, z = np.zeros(0), np.zeros(0, np.int64)
+        inf = np.full(3, np.inf)
+        return VoxelMap(CellMap.empty(3), f, f, f, z, 0, inf, -inf, 0.0)
 
     def __len__(self) -> int:
-        return len(self.keys)
+        return len(self.cells)
+
+    @property
+    def keys(self) -> np.ndarray:
+        return self.cells.keys
+
+    @property
+    def count(self) -> np.ndarray:
+        return self.cells.count
+
+    @property
+    def first(self) -> np.ndarray:
+        return self.cells.first
 
     def indices(self) -> np.ndarray:
         """(M, 3) integer voxel indices: centres at index * voxel."""
-        mask = (1 << INDEX_BITS) - 1
-        k = self.keys
-        return np.stack(
-            [(k >> (2 * INDEX_BITS)) & mask, (k >> INDEX_BITS) & mask, k & mask], axis=1
-        ) - np.int64(INDEX_OFFSET)
+        return wm.unpack(self.keys, 3)
 
 
 def voxel_keys(points: np.ndarray, voxel: float) -> np.ndarray:
     """One int64 key per point: the voxel (centred at integer multiples of `voxel`)
     it falls in, the x index in the high bits."""
     idx = np.floor(points / voxel + 0.5).astype(np.int64)
+    _check_indices(idx, points, voxel)
+    return wm.pack(idx)
+
+
+def _check_indices(idx: np.ndarray, points: np.ndarray, voxel: float) -> None:
     if idx.size and np.abs(idx).max() > MAX_INDEX:
         raise InputError(
             f"--voxel {num(voxel)}: the frame gets {num(float(np.abs(points).max()))} m from "
             f"the origin, more than {MAX_INDEX} voxels; choose a larger voxel"
         )
-    u = idx + np.int64(INDEX_OFFSET)
-    return (u[:, 0] << (2 * INDEX_BITS)) | (u[:, 1] << INDEX_BITS) | u[:, 2]
 
 
-Parts = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
-
-
-def _reduce(keys, count, wsum, wmax, first) -> Parts:
-    """Entries with the same key merged: counts and sums added (in a fixed
-    order), maxima and first indices kept."""
+def _reduce(keys, columns, extents, seconds=None) -> tuple:
+    """Entries with the same key merged: each column by its ufunc (sums added in a
+    fixed order), extent codes (M, D) by minimum (the first) and maximum (the
+    second). Returns the keys, the columns, then the extents; and with `seconds`
+    (the second smallest sample index of each entry, NO_SECOND for none; the
+    second column holds the smallest), the second smallest index of each key."""
     order = np.argsort(keys, kind="stable")
     sk = keys[order]
     if not len(sk):
-        return sk, count, wsum, wmax, first
+        return (sk, *(c for c, _ in columns), *extents, *([seconds] if seconds is not None else []))
     starts = np.concatenate([[0], np.flatnonzero(sk[1:] != sk[:-1]) + 1])
-    return (
+    merged = [f.reduceat(c[order], starts) for c, f in columns]
+    lo, hi = extents
+    out = (
         sk[starts],
-        np.add.reduceat(count[order], starts),
-        np.add.reduceat(wsum[order], starts),
-        np.maximum.reduceat(wmax[order], starts),
-        np.minimum.reduceat(first[order], starts),
+        *merged,
+        np.minimum.reduceat(lo[order], starts, axis=0),
+        np.maximum.reduceat(hi[order], starts, axis=0),
     )
+    if seconds is None:
+        return out
+    # The two smallest of each key's entries' (first, second) pairs: the smallest
+    # is the least first; the second, the least of the other firsts and the seconds.
+    firsts = columns[1][0][order]
+    size = np.diff(np.append(starts, len(sk)))
+    least_first = np.repeat(merged[1], size)  # sample indices are distinct: one entry each
+    others = np.minimum.reduceat(np.where(firsts == least_first, NO_SECOND, firsts), starts)
+    least = np.minimum.reduceat(seconds[order], starts)
+    return (*out, np.minimum(others, least))
+
+
+def _in_key_order(a, b):
+    """The two maps with the one whose first key is smaller first: the order of a
+    concatenation (and so of each sum) is the keys', whatever the order of merging."""
+    if len(a.keys) and len(b.keys) and a.keys[0] > b.keys[0]:
+        return b, a
+    return a, b
 
 
 def accumulate(
@@ -359,41 +444,69 @@ def accumulate(
     start: int,
     index: np.ndarray | None = None,
     rejected: int = 0,
+    wn: np.ndarray | None = None,
+    flat: tuple = (),
 ) -> VoxelMap:
     """The map of one chunk of samples (sample indices start, start + 1, ..., or
-    `index` when some were dropped)."""
+    `index` when some were dropped); `wn` the samples' orientation weights, `flat`
+    the plane or line of the spec (workspace_measures.fit_flat)."""
     m = len(points)
-    keys = voxel_keys(points, voxel)
     if index is None:
         index = np.arange(start, start + m, dtype=np.int64)
-    parts = _reduce(keys, np.ones(m, np.int64), w, w, index)
+    if wn is None:
+        wn = np.ones(m)
+    idx, lo_code, hi_code = wm.cells(points, voxel)
+    _check_indices(idx, points, voxel)
+    ones = np.ones(m, np.int64)
+    keys, count, first, wsum, wmax, wnsum, lo_c, hi_c, second = _reduce(
+        wm.pack(idx),
+        [(ones, np.add), (index, np.minimum), (w, np.add), (w, np.maximum), (wn, np.add)],
+        [lo_code, hi_code],
+        np.full(m, NO_SECOND, np.int64),
+    )
+    cells = CellMap(keys, count, first, lo_c, hi_c)
+    flat_map, off = None, 0.0
+    if flat:
+        coords, off = wm.flat_coordinates(points, flat)
+        flat_map = CellMap.of(coords, voxel, index)
     if m:
         lo, hi = points.min(axis=0), points.max(axis=0)
         reach = float(np.sqrt((points * points).sum(axis=1)).max())
     else:
         lo, hi, reach = np.full(3, np.inf), np.full(3, -np.inf), 0.0
-    return VoxelMap(*parts, samples=m, lo=lo, hi=hi, reach=reach, rejected=rejected)
+    return VoxelMap(cells, wsum, wmax, wnsum, second, m, lo, hi, reach, rejected, flat_map, off)
 
 
 def combine(a: VoxelMap, b: VoxelMap) -> VoxelMap:
     """Both maps in one. Commutative bit for bit; not associative in the last bit
     of the sums, which is why the reduction tree is fixed (TreeReducer)."""
-    if a.keys.size and b.keys.size and a.keys[0] > b.keys[0]:
-        a, b = b, a  # the order of the concatenation (and so of each sum) is the keys'
-    parts = _reduce(
+    a, b = _in_key_order(a, b)
+    keys, count, first, wsum, wmax, wn, lo_c, hi_c, second = _reduce(
         np.concatenate([a.keys, b.keys]),
-        np.concatenate([a.count, b.count]),
-        np.concatenate([a.wsum, b.wsum]),
-        np.concatenate([a.wmax, b.wmax]),
-        np.concatenate([a.first, b.first]),
+        [
+            (np.concatenate([a.count, b.count]), np.add),
+            (np.concatenate([a.first, b.first]), np.minimum),
+            (np.concatenate([a.wsum, b.wsum]), np.add),
+            (np.concatenate([a.wmax, b.wmax]), np.maximum),
+            (np.concatenate([a.wn, b.wn]), np.add),
+        ],
+        [np.concatenate([a.cells.lo, b.cells.lo]), np.concatenate([a.cells.hi, b.cells.hi])],
+        np.concatenate([a.second, b.second]),
     )
+    flat = a.flat if b.flat is None else b.flat if a.flat is None else a.flat.merged(b.flat)
     return VoxelMap(
-        *parts,
+        CellMap(keys, count, first, lo_c, hi_c),
+        wsum,
+        wmax,
+        wn,
+        second,
         samples=a.samples + b.samples,
         lo=np.minimum(a.lo, b.lo),
         hi=np.maximum(a.hi, b.hi),
         reach=max(a.reach, b.reach),
         rejected=a.rejected + b.rejected,
+        flat=flat,
+        off_flat=max(a.off_flat, b.off_flat),
     )
 
 
@@ -411,10 +524,11 @@ def chunk_map(spec: WorkspaceSpec, c: int) -> VoxelMap:
         index = start + np.flatnonzero(keep).astype(np.int64)
         values = values[keep]
     chain = chain_of(spec)
-    points, w = np.empty((len(values), 3)), np.empty(len(values))
+    points, w, wn = np.empty((len(values), 3)), np.empty(len(values)), np.empty(len(values))
     for b in range(0, len(values), BLOCK):
-        points[b : b + BLOCK], w[b : b + BLOCK] = chain.evaluate(values[b : b + BLOCK], spec.rank)
-    return accumulate(points, w, spec.voxel, start, index, rejected)
+        block = slice(b, b + BLOCK)
+        points[block], w[block], wn[block] = chain.evaluate(values[block], spec.rank)
+    return accumulate(points, w, spec.voxel, start, index, rejected, wn, spec.flat)
 
 
 class TreeReducer:
@@ -531,20 +645,34 @@ def nice_voxel(bound: float) -> float:
     return float(f"{10 * mag:.3g}")
 
 
-def motion_rank(chain: Chain, spec: WorkspaceSpec) -> int:
-    """The dimension the frame moves in: the largest rank of J over a few
-    configurations (a planar arm's is 2)."""
+def _probe(chain: Chain, spec: WorkspaceSpec) -> tuple[np.ndarray, np.ndarray]:
+    """Positions and Jacobians at a few configurations (RANK_SAMPLES, seed 0)."""
     probe = WorkspaceSpec(**{**_fields(spec), "samples": RANK_SAMPLES, "seed": 0})
-    _, J = chain.jacobian(sample_values(probe, 0))
+    return chain.jacobian(sample_values(probe, 0))
+
+
+def motion_shape(chain: Chain, spec: WorkspaceSpec, bound: float) -> WorkspaceSpec:
+    """The spec with the dimension the frame moves in (the largest rank of J over a
+    few configurations: a planar arm's is 2), and the plane or line those
+    configurations lie in, if they do (to FLAT_TOLERANCE of the reach bound)."""
+    points, J = _probe(chain, spec)
     scale = max(float(np.abs(J).max()), 1e-300)
-    return int(max(np.linalg.matrix_rank(j, tol=1e-9 * scale) for j in J.transpose(2, 0, 1)))
+    rank = int(max(np.linalg.matrix_rank(j, tol=1e-9 * scale) for j in J.transpose(2, 0, 1)))
+    rank = max(1, rank)
+    return WorkspaceSpec(
+        **{
+            **_fields(spec),
+            "rank": rank,
+            "flat": wm.fit_flat(points, rank, bound),
+            "flat_tolerance": wm.FLAT_TOLERANCE * bound,
+        }
+    )
 
 
 def moving_columns(chain: Chain, spec: WorkspaceSpec) -> list[bool]:
     """For each sampled joint: does it move the frame's origin (a column of J that
     is not zero at some of a few configurations)?"""
-    probe = WorkspaceSpec(**{**_fields(spec), "samples": RANK_SAMPLES, "seed": 0})
-    _, J = chain.jacobian(sample_values(probe, 0))
+    _, J = _probe(chain, spec)
     size = np.abs(J).max(axis=(0, 2))  # per column
     scale = max(float(size.max()), 1e-300)
     return [bool(s > 1e-12 * scale) for s in size]
@@ -605,10 +733,11 @@ def make_spec(
         raise InputError(
             f"--voxel {num(spec.voxel)} with {spec.samples} samples: the map could hold "
             f"{possible:.3g} voxels (each sample in a voxel of its own), more than "
-            f"{MAX_VOXELS:,} (about {MAX_VOXELS * 160 / 1e9:.1f} GB while maps merge); "
+            f"{MAX_VOXELS:,} (about {MAX_VOXELS * 4 * BYTES_PER_VOXEL / 1e9:.1f} GB while maps "
+            "merge); "
             "choose a larger voxel or fewer samples"
         )
-    spec = WorkspaceSpec(**{**_fields(spec), "rank": max(1, motion_rank(chain, spec))})
+    spec = motion_shape(chain, spec, bound)
     return spec, still, bound
 
 
@@ -663,24 +792,55 @@ def volumes_at(vmap: VoxelMap, voxel: float, n: int) -> float:
 def interior_count(vmap: VoxelMap) -> int:
     """The occupied voxels whose neighbours (faces, edges and corners) are all
     occupied, along every axis the map spans (a planar map in z = 0: the eight in
-    its plane). The other voxels, the boundary layer, are counted as full in the
-    occupied volume though the set covers only part of each: the occupied volume
-    is an upper estimate of the volume of the sampled set, the interior one a
-    lower estimate."""
-    if not len(vmap):
-        return 0
-    idx = vmap.indices()
-    spans = [idx[:, a].min() != idx[:, a].max() for a in range(3)]
-    keys = np.sort(vmap.keys)
-    inside = np.ones(len(vmap), bool)
-    steps = [np.int64(1) << np.int64(INDEX_BITS * (2 - a)) for a in range(3)]
-    for d in itertools.product((-1, 0, 1), repeat=3):
-        if d == (0, 0, 0) or any(d[a] and not spans[a] for a in range(3)):
-            continue
-        shifted = vmap.keys + sum(np.int64(d[a]) * steps[a] for a in range(3))
-        at = np.minimum(np.searchsorted(keys, shifted), len(keys) - 1)
-        inside &= keys[at] == shifted
-    return int(np.count_nonzero(inside))
+    its plane): a lower estimate of the volume of the sampled set, as the
+    occupied voxels are an upper one."""
+    return wm.cell_measure(vmap.keys, vmap.count, vmap.cells.lo, vmap.cells.hi, 3)[1]
+
+
+def kind_of(spec: WorkspaceSpec, vmap: VoxelMap) -> str:
+    """volume, plane, surface, line or curve: the shape of the set the frame moves in."""
+    if spec.rank >= 3:
+        return "volume"
+    flat = bool(spec.flat) and vmap.flat is not None and vmap.off_flat <= spec.flat_tolerance
+    if spec.rank == 2:
+        return "plane" if flat else "surface"
+    return "line" if flat else "curve"
+
+
+MEASURE_UNITS = {"volume": "m^3", "plane": "m^2", "surface": "m^2", "line": "m", "curve": "m"}
+
+
+def measure_of(spec: WorkspaceSpec, vmap: VoxelMap, n: int | None = None) -> dict:
+    """The set's measure in the dimension the frame moves in, from the first n
+    samples (all by default): the estimate, and the occupied and interior cells'
+    measures beside it (workspace_measures explains each)."""
+    kind = kind_of(spec, vmap)
+    h = spec.voxel
+    size = h ** min(3, spec.rank)
+    out = {"kind": kind, "unit": MEASURE_UNITS[kind]}
+    grid = vmap.cells if kind in ("volume", "surface", "curve") else vmap.flat
+    assert grid is not None
+    keep = grid.first < (n if n is not None else vmap.samples + 1)
+    cells = grid.before(n) if n is not None else grid
+    if kind in ("surface", "curve"):
+        if kind == "surface":
+            w = vmap.wn[keep] / vmap.count[keep]
+            once = vmap.second[keep] >= (n if n is not None else NO_SECOND)
+            est = float(w.sum() + 2 * w[once].sum())
+        else:
+            est = wm.chord_sum(cells.count, cells.lo, cells.hi)
+        interior: float | None = None
+    else:
+        dims = {"volume": 3, "plane": 2, "line": 1}[kind]
+        est, inner = wm.cell_measure(cells.keys, cells.count, cells.lo, cells.hi, dims)
+        interior = sig(inner * size)
+    out.update(estimate=sig(est * size), occupied=sig(len(cells) * size), interior=interior)
+    out["cells"] = len(cells)
+    if kind == "plane":
+        out["normal"] = np.cross(spec.flat[1], spec.flat[2]).tolist()
+    elif kind == "line":
+        out["direction"] = list(spec.flat[1])
+    return out
 
 
 def parse_dexterous(text: str) -> tuple[float, bool]:
@@ -708,8 +868,16 @@ def report(
     v3 = spec.voxel**3
     n = spec.samples
     interior = interior_count(vmap)
+    measure = measure_of(spec, vmap)
     marks = sorted({max(1, n // 4), max(1, n // 2), n})
-    convergence = [{"samples": k, "volume": sig(volumes_at(vmap, spec.voxel, k))} for k in marks]
+    convergence = [
+        {
+            "samples": k,
+            "volume": sig(volumes_at(vmap, spec.voxel, k)),
+            "estimate": measure["estimate"] if k == n else measure_of(spec, vmap, k)["estimate"],
+        }
+        for k in marks
+    ]
     wmax = float(vmap.wmax.max()) if len(vmap) else 0.0
     value, relative = dexterous
     threshold = value * wmax if relative else value
@@ -735,10 +903,11 @@ def report(
         "held": dict(held or {}),
         "rejected": vmap.rejected,
         "voxels": len(vmap),
+        "volume_estimate": measure["estimate"] if measure["kind"] == "volume" else 0.0,
         "volume": sig(len(vmap) * v3),
         "interior_voxels": interior,
         "interior_volume": sig(interior * v3),
-        "measure": measure_of(spec, len(vmap), interior),
+        "measure": measure,
         "volume_note": VOLUME_NOTE,
         "convergence": convergence,
         "bbox": {"min": vmap.lo.tolist(), "max": vmap.hi.tolist()},
@@ -758,10 +927,12 @@ def report(
 
 
 VOLUME_NOTE = (
-    "the occupied voxels converge, as N grows, to the volume of the voxelised set, which "
-    "counts every boundary voxel as full: an upper estimate of the set's volume; the "
-    "interior voxels (all 26 neighbours occupied) give a lower one; the difference is "
-    "the boundary layer, and shrinks with the voxel"
+    "volume_estimate counts interior voxels (all 26 neighbours occupied) as full and "
+    "boundary voxels by the fraction of them the set fills (the extent of their samples "
+    "across a face, else one half); volume (every occupied voxel counted full) is an "
+    "upper bound, interior_volume a lower one; all three converge to the set's volume "
+    "as the voxel shrinks and the samples grow; a frame that moves on a surface or a "
+    "curve has no volume (0): see measure"
 )
 
 
@@ -769,23 +940,6 @@ def sig(x: float) -> float:
     """`x` to 12 significant digits: a count times voxel^3 without float noise
     (0.131513, not 0.13151300000000002)."""
     return float(f"{x:.12g}")
-
-
-MEASURES = {3: ("volume", "m^3"), 2: ("area", "m^2"), 1: ("length", "m")}
-
-
-def measure_of(spec: WorkspaceSpec, voxels: int, interior: int) -> dict:
-    """The workspace's measure in the dimension the frame moves in (spec.rank): for
-    a frame moving in a plane, an area (voxels x voxel^2, the volume / voxel); on
-    a line, a length."""
-    kind, unit = MEASURES[max(1, min(3, spec.rank))]
-    size = spec.voxel**spec.rank
-    return {
-        "kind": kind,
-        "unit": unit,
-        "occupied": sig(voxels * size),
-        "interior": sig(interior * size),
-    }
 
 
 def manipulability_unit(kin: Kinematics, spec: WorkspaceSpec) -> str:
@@ -811,6 +965,15 @@ def _g(x: float) -> str:
     return f"{x:.6g}"
 
 
+SHAPE_WORDS = {
+    "volume": "volume",
+    "plane": "area",
+    "surface": "area",
+    "line": "length",
+    "curve": "length",
+}
+
+
 def render_table(rep: dict) -> str:
     n = rep["samples"]
     lines = [
@@ -821,35 +984,9 @@ def render_table(rep: dict) -> str:
         lines.append(f"  {name:<22} {_g(lo)} .. {_g(hi)} {rep['units']['joints'][name]}")
     for name, value in rep["held"].items():
         lines.append(f"  {name:<22} held at {_g(value)} {rep['units']['joints'][name]}")
-    measure = rep["measure"]
-    if measure["kind"] != "volume":
-        lines.append(
-            f"reachable {measure['kind']:<9} {_g(measure['occupied'])} {measure['unit']} "
-            f"(interior {_g(measure['interior'])} {measure['unit']}; the frame moves in "
-            f"{'a plane' if measure['kind'] == 'area' else 'a line'}: the volume / voxel"
-            f"{'' if measure['kind'] == 'area' else '^2'})"
-        )
     if rep["rejected"]:
         lines.append(f"{rep['rejected']} samples rejected: a mimic follower left its limits")
-    lines.append(
-        f"reachable volume    {_g(rep['volume'])} m^3 ({rep['voxels']} voxels of "
-        f"{_g(rep['voxel'] ** 3)} m^3)"
-    )
-    lines.append(
-        f"interior volume     {_g(rep['interior_volume'])} m^3 ({rep['interior_voxels']} voxels "
-        "whose neighbours are all occupied)"
-    )
-    lines.append(
-        "  the set's volume lies between about these two: the occupied count converges "
-        "to the volume of the voxelised set, boundary voxels counted as full"
-    )
-    conv = rep["convergence"]
-    lines.append("occupied volume with the first samples:")
-    for c in conv:
-        lines.append(f"  with {c['samples']:>12} samples  {_g(c['volume'])} m^3")
-    if len(conv) >= 2 and conv[-2]["volume"] > 0:
-        change = 100 * (conv[-1]["volume"] / conv[-2]["volume"] - 1)
-        lines.append(f"  change over the last doubling  {change:+.2f} %")
+    lines += _measure_lines(rep)
     lo, hi = rep["bbox"]["min"], rep["bbox"]["max"]
     lines.append(
         "bounding box        "
@@ -867,6 +1004,57 @@ def render_table(rep: dict) -> str:
     )
     lines.append(f"(manipulability: {rep['units']['manipulability']})")
     return "\n".join(lines)
+
+
+def _measure_lines(rep: dict) -> list[str]:
+    """The measure, its bounds and how it was counted; the voxel map's volumes; the
+    convergence of the estimate."""
+    m, u = rep["measure"], rep["measure"]["unit"]
+    kind, word = m["kind"], SHAPE_WORDS[m["kind"]]
+    h = num(rep["voxel"])
+    head = f"reachable {word:<9} {_g(m['estimate'])} {u}"
+    if m["interior"] is not None:
+        head += f" (estimate; between {_g(m['interior'])} and {_g(m['occupied'])} {u})"
+    lines = [head]
+    if kind == "volume":
+        lines += [
+            f"  occupied          {_g(rep['volume'])} m^3 ({rep['voxels']} voxels of "
+            f"{_g(rep['voxel'] ** 3)} m^3, each counted full: an upper bound)",
+            f"  interior          {_g(rep['interior_volume'])} m^3 ({rep['interior_voxels']} "
+            "voxels whose 26 neighbours are all occupied: a lower bound)",
+            "  the estimate counts interior voxels full and boundary voxels by the fraction "
+            "of them the set fills",
+        ]
+    elif kind in ("plane", "line"):
+        axis = "normal" if kind == "plane" else "direction"
+        cell = "pixels" if kind == "plane" else "bins"
+        lines.append(
+            f"  the frame moves in a {kind} ({axis} {' '.join(_g(x) for x in m[axis])}): "
+            f"{m['cells']} {cell} of {h} m in it are occupied, the estimate counts "
+            "interior ones full and boundary ones by the fraction of them the set fills"
+        )
+    else:
+        per = "1/|n|_1 of the surface's normal" if kind == "surface" else "its samples' chord"
+        lines.append(
+            f"  the frame moves on a {kind}, not in a {'plane' if kind == 'surface' else 'line'}:"
+            f" {rep['voxels']} voxels of {h} m are crossed ({_g(m['occupied'])} {u} at one "
+            f"voxel {'face' if kind == 'surface' else 'edge'} each), each weighted by {per}"
+        )
+    if kind != "volume":
+        lines.append(
+            f"voxel map           {rep['voxels']} voxels, {_g(rep['volume'])} m^3 (a {kind} "
+            "has no volume: these are the voxels it crosses)"
+        )
+    conv = rep["convergence"]
+    lines.append(f"{word} with the first samples (estimate; occupied volume):")
+    for c in conv:
+        lines.append(
+            f"  with {c['samples']:>12} samples  {_g(c['estimate'])} {u}; {_g(c['volume'])} m^3"
+        )
+    if len(conv) >= 2 and conv[-2]["estimate"] > 0:
+        change = 100 * (conv[-1]["estimate"] / conv[-2]["estimate"] - 1)
+        lines.append(f"  change of the estimate over the last doubling  {change:+.2f} %")
+    return lines
 
 
 # -- outputs -----------------------------------------------------------------------

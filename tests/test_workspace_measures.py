@@ -1,0 +1,233 @@
+"""robosim workspace: areas, lengths and volumes that are true whatever the
+orientation of the set, against the exact measures of sets written out here
+(an annulus on a tilted base, a diagonal stroke, a sphere, a box, the SCARA's
+annular sector with its elbow's sideways angle, a tilted arc), and the words
+for the shape (plane, surface, line, curve).
+
+The targets are the issue's: seed 0, the voxel and sample counts given with
+each; the estimate within 2 or 3 % of the exact measure, the occupied and
+interior measures on either side of it.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from conftest import ROBOTS, assert_exit
+from conftest import run_cli as run
+
+
+def rpy_matrix(r: float, p: float, y: float) -> np.ndarray:
+    """URDF's fixed-axis roll, pitch, yaw: Rz(y) Ry(p) Rx(r), written out."""
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(r),
+        math.sin(r),
+        math.cos(p),
+        math.sin(p),
+        math.cos(y),
+        math.sin(y),
+    )
+    Rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    Ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    return Rz @ Ry @ Rx
+
+
+def planar_urdf(rpy: str | None = None, l1: float = 1.0, l2: float = 0.8) -> str:
+    """Two continuous joints about the base's z, links along x; the base tilted by rpy."""
+    tilt = (
+        f'<link name="world"/><joint name="tilt" type="fixed"><parent link="world"/>'
+        f'<child link="base"/><origin rpy="{rpy}"/></joint>'
+        if rpy
+        else ""
+    )
+    return f"""<?xml version="1.0"?>
+<robot name="planar">{tilt}
+  <link name="base"/><link name="link1"/><link name="link2"/><link name="tip"/>
+  <joint name="j1" type="continuous"><parent link="base"/><child link="link1"/><axis xyz="0 0 1"/></joint>
+  <joint name="j2" type="continuous"><parent link="link1"/><child link="link2"/>
+    <origin xyz="{l1} 0 0"/><axis xyz="0 0 1"/></joint>
+  <joint name="tip_joint" type="fixed"><parent link="link2"/><child link="tip"/><origin xyz="{l2} 0 0"/></joint>
+</robot>"""
+
+
+def line_urdf() -> str:
+    a = repr(1 / math.sqrt(3))
+    return f"""<?xml version="1.0"?><robot name="line"><link name="base"/><link name="slider"/>
+<joint name="s" type="prismatic"><parent link="base"/><child link="slider"/>
+<axis xyz="{a} {a} {a}"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint></robot>"""
+
+
+def pan_tilt_urdf() -> str:
+    """Pan about z (a full turn), tilt about y (+-90 deg), the tip 1 m out: a unit sphere."""
+    return """<?xml version="1.0"?><robot name="pantilt">
+<link name="base"/><link name="head"/><link name="arm"/><link name="tip"/>
+<joint name="pan" type="continuous"><parent link="base"/><child link="head"/><axis xyz="0 0 1"/></joint>
+<joint name="tilt" type="revolute"><parent link="head"/><child link="arm"/><axis xyz="0 1 0"/>
+<limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="1" velocity="1"/></joint>
+<joint name="tip_joint" type="fixed"><parent link="arm"/><child link="tip"/><origin xyz="1 0 0"/></joint>
+</robot>"""
+
+
+def box_urdf(sides=(0.2, 0.3, 0.4)) -> str:
+    joints, parent = [], "base"
+    for axis, side in zip("xyz", sides):
+        xyz = {"x": "1 0 0", "y": "0 1 0", "z": "0 0 1"}[axis]
+        joints.append(
+            f'<link name="l{axis}"/><joint name="{axis}" type="prismatic"><parent link="{parent}"/>'
+            f'<child link="l{axis}"/><axis xyz="{xyz}"/>'
+            f'<limit lower="0" upper="{side}" effort="1" velocity="1"/></joint>'
+        )
+        parent = f"l{axis}"
+    return (
+        f'<?xml version="1.0"?><robot name="cartesian"><link name="base"/>{"".join(joints)}</robot>'
+    )
+
+
+def arc_urdf(radius: float, degrees: float) -> str:
+    """One revolute joint about a skew axis, the tip `radius` from it: an arc."""
+    lim = math.radians(degrees) / 2
+    return f"""<?xml version="1.0"?><robot name="arc"><link name="base"/><link name="arm"/><link name="tip"/>
+<joint name="j" type="revolute"><parent link="base"/><child link="arm"/><origin rpy="0.3 0.7 0.2"/>
+<axis xyz="0 0 1"/><limit lower="{-lim!r}" upper="{lim!r}" effort="1" velocity="1"/></joint>
+<joint name="tip_joint" type="fixed"><parent link="arm"/><child link="tip"/><origin xyz="{radius} 0 0.1"/></joint>
+</robot>"""
+
+
+def report(tmp_path, urdf: str, frame: str, samples, voxel, *extra, fmt="json"):
+    path = tmp_path / "robot.urdf"
+    path.write_text(urdf)
+    result = run(
+        "workspace",
+        path,
+        "--frame",
+        frame,
+        "--samples",
+        samples,
+        "--voxel",
+        voxel,
+        "--workers",
+        1,
+        *extra,
+        "--format",
+        fmt,
+    )
+    assert_exit(result, 0)
+    return json.loads(result.stdout) if fmt == "json" else result.stdout
+
+
+ANNULUS = math.pi * (1.8**2 - 0.2**2)  # 10.053 m^2
+
+
+@pytest.mark.parametrize("rpy", [None, "0.6 0.4 0", "1.5707963267948966 0 0.7853981633974483"])
+def test_a_planar_arm_has_the_annulus_area_whatever_the_tilt(tmp_path, rpy):
+    rep = report(tmp_path, planar_urdf(rpy), "tip", "4e6", 0.02)
+    m = rep["measure"]
+    assert m["kind"] == "plane" and m["unit"] == "m^2"
+    assert abs(m["estimate"] / ANNULUS - 1) < 0.03, m
+    assert m["interior"] < ANNULUS < m["occupied"], m
+    normal = rpy_matrix(*map(float, (rpy or "0 0 0").split())) @ [0, 0, 1]
+    assert abs(abs(np.dot(m["normal"], normal)) - 1) < 1e-9
+    assert rep["volume_estimate"] == 0.0  # a plane has no volume
+    assert rep["manipulability"]["rank"] == 2
+
+
+def test_the_words_say_plane_or_surface_as_they_are(tmp_path):
+    plane = report(tmp_path, planar_urdf("0.6 0.4 0"), "tip", "2e5", 0.05, fmt="table")
+    assert "the frame moves in a plane (normal" in plane
+    assert "surface" not in plane
+    sphere = report(tmp_path, pan_tilt_urdf(), "tip", "2e5", 0.05, fmt="table")
+    assert "the frame moves on a surface, not in a plane" in sphere
+    assert "in a plane (" not in sphere
+
+
+def test_a_diagonal_stroke_has_its_length(tmp_path):
+    rep = report(tmp_path, line_urdf(), "slider", "1e6", 0.01)
+    m = rep["measure"]
+    assert m["kind"] == "line" and m["unit"] == "m"
+    assert abs(m["estimate"] - 1.0) < 0.02, m
+    np.testing.assert_allclose(np.abs(m["direction"]), [1 / math.sqrt(3)] * 3, atol=1e-9)
+
+
+def test_a_sphere_has_its_area(tmp_path):
+    rep = report(tmp_path, pan_tilt_urdf(), "tip", "4e6", 0.02)
+    m = rep["measure"]
+    assert m["kind"] == "surface" and m["unit"] == "m^2" and m["interior"] is None
+    assert abs(m["estimate"] / (4 * math.pi) - 1) < 0.03, m
+    # The voxel count alone overstates a surface by its orientation (|n|_1 up to sqrt 3).
+    assert m["occupied"] > 1.3 * 4 * math.pi
+    assert rep["max_reach"] == pytest.approx(1.0, abs=1e-12)
+
+
+def test_a_tilted_arc_is_a_curve_with_its_length(tmp_path):
+    radius, degrees = 0.5, 300
+    rep = report(tmp_path, arc_urdf(radius, degrees), "tip", "2e5", 0.01)
+    m = rep["measure"]
+    assert m["kind"] == "curve" and m["unit"] == "m"
+    exact = radius * math.radians(degrees)
+    assert abs(m["estimate"] / exact - 1) < 0.02, (m, exact)
+
+
+def test_a_cartesian_robot_has_its_box_volume(tmp_path):
+    rep = report(tmp_path, box_urdf(), "lz", "1e6", 0.01)
+    exact = 0.2 * 0.3 * 0.4
+    assert rep["measure"]["kind"] == "volume"
+    assert abs(rep["volume_estimate"] / exact - 1) < 0.02, rep["volume_estimate"]
+    assert rep["interior_volume"] < exact < rep["volume"]
+    assert rep["measure"]["estimate"] == rep["volume_estimate"]
+    assert rep["convergence"][-1]["estimate"] == rep["volume_estimate"]
+
+
+def test_a_box_whose_faces_lie_on_voxel_faces_is_still_its_volume(tmp_path):
+    """Faces at odd multiples of half the voxel: each boundary voxel is full, and the
+    extent of its samples says so (one half would be 10 % low)."""
+    urdf = box_urdf().replace('lower="0"', 'lower="0.005"')
+    urdf = urdf.replace('upper="0.2"', 'upper="0.205"').replace('upper="0.3"', 'upper="0.305"')
+    urdf = urdf.replace('upper="0.4"', 'upper="0.405"')
+    rep = report(tmp_path, urdf, "lz", "1e6", 0.01)
+    assert abs(rep["volume_estimate"] / 0.024 - 1) < 0.02, rep["volume_estimate"]
+
+
+def scara_volume() -> float:
+    """The SCARA's tcp set, from the program: arms of 0.35 and 0.30 m, base +-130 deg,
+    elbow +-145 deg, 0.15 m of stroke. At radius r the elbow bends by q2(r) (law of
+    cosines) and turns the tool sideways by phi(r) = atan2(l2 sin q2, l1 + l2 cos q2);
+    with both elbow signs the tool spans 260 deg + 2 phi(r), capped at a full turn."""
+    from scipy.integrate import quad
+
+    l1, l2, base, elbow, stroke = 0.35, 0.30, math.radians(130), math.radians(145), 0.15
+    r_min = math.sqrt(l1**2 + l2**2 + 2 * l1 * l2 * math.cos(elbow))
+
+    def span(r: float) -> float:
+        q2 = math.acos(max(-1.0, min(1.0, (r * r - l1 * l1 - l2 * l2) / (2 * l1 * l2))))
+        phi = math.atan2(l2 * math.sin(q2), l1 + l2 * math.cos(q2))
+        return min(2 * math.pi, 2 * base + 2 * phi)
+
+    area, _ = quad(lambda r: span(r) * r, r_min, l1 + l2, limit=200)
+    return area * stroke
+
+
+def test_the_scara_has_its_exact_volume(tmp_path):
+    exact = scara_volume()
+    assert exact == pytest.approx(0.1659, abs=1e-4)
+    result = run(
+        "workspace",
+        ROBOTS / "scara.lsp",
+        "--frame",
+        "tcp",
+        "--samples",
+        "1e7",
+        "--voxel",
+        0.01,
+        "--workers",
+        1,
+        "--format",
+        "json",
+    )
+    assert_exit(result, 0)
+    rep = json.loads(result.stdout)
+    assert abs(rep["volume_estimate"] / exact - 1) < 0.03, (rep["volume_estimate"], exact)
+    assert rep["interior_volume"] < exact < rep["volume"]
