@@ -176,11 +176,12 @@ def path(
     as its slowest joint needs at its velocity limit (URDF <limit velocity>, a
     program's (velocity V)) times --speed.
 
-    Checked at every sample: joint limits, velocity limits, jumps between
-    samples, the frame's deviation from each straight line (also halfway
-    between samples), self-collisions between links that are not parent and
+    Checked: joint limits, velocity limits, jumps between samples, the
+    frame's deviation from each straight line (at the samples and halfway
+    between them), self-collisions between links that are not parent and
     child (pairs that already touch at home are left out) and collisions with
-    --world obstacles (Pinocchio and coal on the collision geometry).
+    --world obstacles (Pinocchio and coal on the collision geometry, closed
+    meshes as solids), over the whole motion, between the samples too.
     """
     from ..kinematics import paths
     from ..output import refuse_inputs, write_atomic

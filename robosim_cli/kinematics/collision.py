@@ -27,6 +27,10 @@ pairs in an SRDF:
 Obstacles (`--world scene.lsp|scene.urdf`): the world's collision geometry at
 its home pose, placed in the robot's world frame (the world's root at the
 origin), fixed; every robot object is tested against every obstacle.
+
+Touching: two objects closer than the scene's gap (a millionth of the robot's
+size), a closed mesh holding the other object counted too (solids.py); over a
+path, between the samples too, by conservative advancement (sweep.py).
 """
 
 from __future__ import annotations
@@ -44,7 +48,7 @@ import pinocchio as pin
 from ..errors import InputError
 from .layer import Kinematics
 from .sources import RobotSource
-from .sweep import GAP_OF_SIZE, Sweep, Touch
+from .sweep import GAP_OF_SIZE, Bodies, Sweep, Touch
 from .transforms import rpy_matrix
 from .urdf_xml import urdf_root
 
@@ -101,11 +105,11 @@ class CollisionScene:
         for k, (link, placement, geometry) in enumerate(obstacles):
             placed.append(pin.GeometryObject(f"world:{link}_{k}", 0, 0, placement, geometry))
             self.obstacle_links.append(link)
-        self._kinds = ["universe", *(j.kind for j in kin.joints)]
+        bodies = Bodies(model, ["universe", *(j.kind for j in kin.joints)], placed)
         self.self_pairs = self._self_pairs(model, placed)
         self.home_pairs: list[tuple[str, str]] = []
         if self.self_pairs:
-            probe = Sweep(model, placed, self.self_pairs, self._kinds, gap)
+            probe = Sweep(bodies, self.self_pairs, gap)
             touching = probe.touching(home(kin))
             kept = []
             for (a, b), touches in zip(self.self_pairs, touching):
@@ -122,7 +126,7 @@ class CollisionScene:
         ]
         self._pairs = [*self.self_pairs, *self.world_pairs]
         self._kind_of = ["self"] * len(self.self_pairs) + ["world"] * len(self.world_pairs)
-        self.checker = Sweep(model, placed, self._pairs, self._kinds, gap)
+        self.checker = Sweep(bodies, self._pairs, gap)
         self.geometry = self.checker.exact
 
     def _self_pairs(

@@ -8,7 +8,8 @@ Waypoints, in order, from a start configuration:
   waypoint gives none (position-only IK). The line is sampled every `step`
   length units (a rotation counts as its angle times the robot's size), and
   each sample is solved by IK seeded from the sample before it, so a smooth
-  line gives a smooth joint sequence.
+  line gives a smooth joint sequence; to within a tenth of the step (IK's
+  own tolerances at most), so that no two samples share a pose or a time.
 - Joint space (`--via-joints "a=..,b=.."`): every given joint moves linearly in
   its value (a continuous joint the way the values say, never wrapped); the
   others keep theirs. Sampled so that no point of the robot moves much more
@@ -28,7 +29,9 @@ or a prismatic joint more than `max_slide`, between two samples: an IK branch
 flip); deviation of the frame from the straight line, at every sample of a
 Cartesian segment and halfway between samples (the controller moves q
 linearly between them); self-collisions and collisions with obstacles
-(kinematics/collision.py) at every sample.
+(kinematics/collision.py) over the whole motion, between the samples too
+(kinematics/sweep.py): the first contact at its time, q (and so the time)
+linear between the two samples around it.
 
 Units: SI inside (radians, length units, seconds); messages in the user's
 units (degrees unless told otherwise).

@@ -103,39 +103,27 @@ def bounding_object(obj: pin.GeometryObject) -> pin.GeometryObject:
     return pin.GeometryObject(obj.name, obj.parentJoint, obj.parentFrame, placement, shape)
 
 
-class _Bounds:
-    """Each pair's weights of the motion bound (see the module): r = w . |dv|, plus,
-    when a prismatic (or other translating) joint lies on a chain, the lengths it
-    adds beyond its joints."""
+class Bodies:
+    """The collision objects of a scene, once: the exact ones (robot links on their
+    joints, obstacles on the universe), their hulls, and each robot object's
+    weights of the motion bound (see the module)."""
 
     def __init__(
-        self,
-        model: pin.Model,
-        kinds: Sequence[str],
-        objects: Sequence[pin.GeometryObject],
-        pairs: Sequence[tuple[int, int]],
+        self, model: pin.Model, kinds: Sequence[str], objects: Sequence[pin.GeometryObject]
     ) -> None:
-        self.model = model
-        self.kinds = kinds
+        self.model, self.kinds = model, kinds
+        self.objects = list(objects)
+        self.hulls = [bounding_object(o) for o in objects]
+        self.meshes = [is_mesh(o.geometry) for o in objects]
         self.translating = [j for j in range(1, model.njoints) if kinds[j] not in ANGULAR]
         index = {j: t for t, j in enumerate(self.translating)}
-        per_object = [self._object(o, index) for o in objects]
-        nv, nt = model.nv, len(self.translating)
-        self.weights = np.zeros((len(pairs), nv))
-        self.extra = np.zeros((len(pairs), nv, nt)) if nt else None
-        for p, (a, b) in enumerate(pairs):
-            shared = set(model.supports[objects[a].parentJoint])
-            shared &= set(model.supports[objects[b].parentJoint])
-            mask = np.ones(nv)
-            for j in shared - {0}:
-                mask[model.joints[j].idx_v : model.joints[j].idx_v + model.joints[j].nv] = 0.0
-            self.weights[p] = (per_object[a][0] + per_object[b][0]) * mask
-            if self.extra is not None:
-                self.extra[p] = (per_object[a][1] + per_object[b][1]) * mask[:, None]
+        self.weights = [self._weights(o, index) for o in objects]
 
-    def _object(
+    def _weights(
         self, obj: pin.GeometryObject, index: dict[int, int]
     ) -> tuple[np.ndarray, np.ndarray]:
+        """(w (nv,), extra (nv, translating joints)): r = w . |dv| + the lengths the
+        translating joints beyond a joint add to its lever (`extra`)."""
         model = self.model
         w = np.zeros(model.nv)
         extra = np.zeros((model.nv, len(self.translating)))
@@ -159,6 +147,28 @@ class _Bounds:
             length += float(np.linalg.norm(model.jointPlacements[j].translation))
         return w, extra
 
+
+class _Bounds:
+    """Each pair's weights of the motion bound: both objects' over the joints their
+    chains do not share (see the module)."""
+
+    def __init__(self, bodies: Bodies, pairs: Sequence[tuple[int, int]]) -> None:
+        model, objects = bodies.model, bodies.objects
+        self.model, self.kinds, self.translating = model, bodies.kinds, bodies.translating
+        nv, nt = model.nv, len(self.translating)
+        self.weights = np.zeros((len(pairs), nv))
+        self.extra = np.zeros((len(pairs), nv, nt)) if nt else None
+        for p, (a, b) in enumerate(pairs):
+            shared = set(model.supports[objects[a].parentJoint])
+            shared &= set(model.supports[objects[b].parentJoint])
+            mask = np.ones(nv)
+            for j in shared - {0}:
+                mask[model.joints[j].idx_v : model.joints[j].idx_v + model.joints[j].nv] = 0.0
+            (wa, ea), (wb, eb) = bodies.weights[a], bodies.weights[b]
+            self.weights[p] = (wa + wb) * mask
+            if self.extra is not None:
+                self.extra[p] = (ea + eb) * mask[:, None]
+
     def rates(self, q0: np.ndarray, q1: np.ndarray, dv: np.ndarray) -> np.ndarray:
         """(P,) how far the pairs' points can move together over the step (dv >= 0)."""
         r = self.weights @ dv
@@ -177,33 +187,26 @@ class _Bounds:
 
 
 class Sweep:
-    """The distances of pairs of collision objects, at a configuration and over the
-    steps of a path (see the module). `objects` are the exact objects (robot
-    links on their joints, obstacles on the universe); `pairs` index them."""
+    """The distances of pairs of the bodies' objects (`pairs` index them), at a
+    configuration and over the steps of a path (see the module)."""
 
-    def __init__(
-        self,
-        model: pin.Model,
-        objects: Sequence[pin.GeometryObject],
-        pairs: Sequence[tuple[int, int]],
-        kinds: Sequence[str],
-        gap: float,
-    ) -> None:
+    def __init__(self, bodies: Bodies, pairs: Sequence[tuple[int, int]], gap: float) -> None:
+        model = bodies.model
         self.model, self.data = model, model.createData()
         self.pairs = list(pairs)
         self.gap = gap
         self.exact, self.hulls = pin.GeometryModel(), pin.GeometryModel()
-        for o in objects:
-            self.exact.addGeometryObject(o)
-            self.hulls.addGeometryObject(bounding_object(o))
+        for exact, hull in zip(bodies.objects, bodies.hulls):
+            self.exact.addGeometryObject(exact)
+            self.hulls.addGeometryObject(hull)
         for geometry in (self.exact, self.hulls):
             for a, b in self.pairs:
                 geometry.addCollisionPair(pin.CollisionPair(a, b))
         self.exact_data = pin.GeometryData(self.exact)
         self.hull_data = pin.GeometryData(self.hulls)
-        meshes = [is_mesh(o.geometry) for o in objects]
+        meshes = bodies.meshes
         self.convex = [not (meshes[a] or meshes[b]) for a, b in self.pairs]  # hull is exact
-        self.bounds = _Bounds(model, kinds, objects, self.pairs)
+        self.bounds = _Bounds(bodies, self.pairs)
         self._surfaces: dict[int, Surface] = {}
         self._points: dict[int, np.ndarray] = {}
         self._key: object = None  # what the placements are of
