@@ -196,6 +196,24 @@ def refuse_inputs(outputs, inputs) -> None:
             raise InputError(f"-o {out} is an input of this command; choose another output")
 
 
+def check_writable(path: Path) -> None:
+    """An InputError now, before any work, for an output that cannot be written: an
+    input, a folder, a name that is no file name, or a place whose nearest existing
+    folder this process may not write in (missing folders are made at the end)."""
+    target = OutputPlan().check(path)
+    if is_special(target):
+        return
+    folder = target.parent
+    while not folder.exists() and folder != folder.parent:
+        folder = folder.parent
+    if not folder.is_dir():
+        raise _cannot_write(path, f"{folder} is not a folder")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise _cannot_write(path, f"permission denied in {folder}")
+    if target.exists() and not os.access(target, os.W_OK) and not os.access(folder, os.W_OK):
+        raise _cannot_write(path, "permission denied")
+
+
 def write_atomic(
     files: dict[Path, bytes],
     inputs: Iterable[Path | str | None] = (),

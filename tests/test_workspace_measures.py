@@ -231,3 +231,128 @@ def test_the_scara_has_its_exact_volume(tmp_path):
     rep = json.loads(result.stdout)
     assert abs(rep["volume_estimate"] / exact - 1) < 0.03, (rep["volume_estimate"], exact)
     assert rep["interior_volume"] < exact < rep["volume"]
+
+
+# -- outputs checked before sampling, the figure, the default engine ---------------------
+
+
+def run_process(*args, timeout=300):
+    """robosim in a process of its own, with a ceiling: a check that came after
+    sampling 10^12 samples would never return."""
+    import subprocess
+    import sys
+
+    return subprocess.run(
+        [sys.executable, "-m", "robosim_cli.cli", *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+
+
+def test_outputs_that_cannot_be_written_fail_before_sampling(tmp_path):
+    path = tmp_path / "robot.urdf"
+    path.write_text(planar_urdf())
+    many = ["--frame", "tip", "--samples", "1e12", "--voxel", "0.5", "--workers", 1]
+    for bad in (["-o", "/dev/null/w.npy"], ["--render", tmp_path]):
+        proc = run_process("workspace", path, *many, *bad)
+        assert proc.returncode in (1, 2), proc.stderr
+        assert "cannot write" in proc.stderr or "is a directory" in proc.stderr, proc.stderr
+        assert "Traceback" not in proc.stderr
+
+
+def test_a_robot_whose_meshes_are_missing_fails_before_sampling(tmp_path):
+    urdf = planar_urdf().replace(
+        '<link name="link1"/>',
+        '<link name="link1"><visual><geometry><mesh filename="package://nowhere/arm.stl"/>'
+        "</geometry></visual></link>",
+    )
+    path = tmp_path / "robot.urdf"
+    path.write_text(urdf)
+    proc = run_process(
+        "workspace",
+        path,
+        "--frame",
+        "tip",
+        "--samples",
+        "1e12",
+        "--voxel",
+        "0.5",
+        "--workers",
+        1,
+        "--render",
+        tmp_path / "w.png",
+    )
+    assert proc.returncode == 1, proc.stderr
+    assert "nothing to draw" in proc.stderr and "arm.stl" in proc.stderr
+    assert not (tmp_path / "w.png").exists()
+
+
+def test_a_robot_without_visuals_is_drawn_as_the_map_alone_and_keeps_o(tmp_path):
+    from PIL import Image
+
+    path = tmp_path / "robot.urdf"
+    path.write_text(planar_urdf())
+    png, npy = tmp_path / "w.png", tmp_path / "w.npy"
+    result = run(
+        "workspace",
+        path,
+        "--frame",
+        "tip",
+        "--samples",
+        "1e5",
+        "--voxel",
+        0.05,
+        "--workers",
+        1,
+        "--render",
+        png,
+        "-o",
+        npy,
+    )
+    assert_exit(result, 0)
+    assert "warning: --render: the robot has no visual geometry" in result.stderr
+    assert np.load(npy).shape[1] == 6
+    image = np.asarray(Image.open(png).convert("RGB")).astype(int)
+    assert image.shape == (400, 1600, 3)
+
+
+def test_the_figure_has_a_colour_bar_under_each_view_and_no_black_density(tmp_path):
+    from PIL import Image
+
+    png = tmp_path / "ur5.png"
+    result = run(
+        "workspace",
+        "ur5_robot",
+        "--frame",
+        "tool0",
+        "--samples",
+        "3e5",
+        "--workers",
+        1,
+        "--render",
+        png,
+    )
+    assert_exit(result, 0)
+    image = np.asarray(Image.open(png).convert("RGB")).astype(int)
+    for k in range(4):
+        bar = image[400 - 40 : 400 - 34, k * 400 + 60 : (k + 1) * 400 - 60].reshape(-1, 3)
+        assert len(np.unique(bar, axis=0)) > 40, k  # a gradient, not a blank strip
+    for k in range(3):  # density: the darkest drawn colour is a dark red, not black
+        tile = image[60:340, k * 400 + 10 : (k + 1) * 400 - 10].reshape(-1, 3)
+        drawn = tile[np.abs(tile - [0xF6, 0xF7, 0xF9]).max(axis=1) > 30]
+        assert len(drawn) > 0.2 * len(tile)
+        assert (drawn.sum(axis=1) > 40).mean() > 0.99, k
+
+
+def test_a_short_run_stays_in_this_process_and_workers_still_means_workers(tmp_path):
+    path = tmp_path / "robot.urdf"
+    path.write_text(planar_urdf())
+    common = ["workspace", path, "--frame", "tip", "--samples", 3 * 2**18, "--voxel", 0.05]
+    short = run(*common)
+    assert_exit(short, 0)
+    assert "on 1 worker (this process, the default for a run of about" in short.stderr
+    two = run(*common, "--workers", 2)
+    assert_exit(two, 0)
+    assert "on a local Dask cluster of 2 worker processes" in two.stderr
+    assert two.stdout == short.stdout

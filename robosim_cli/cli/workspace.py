@@ -17,6 +17,10 @@ from .options import joint_option, joint_values, load, source_options, warn_if_r
 
 OUTPUT_SUFFIXES = (".npy", ".csv", ".ply")
 MAX_WORKERS_PER_CORE = 4  # --workers beyond this many per core only thrash
+# Without --workers, a run this process would finish in fewer seconds stays in it:
+# a local cluster takes 2-6 s to start here, and two workers win back about half
+# the run (bench/bench_workspace.py measures the crossing; README, "The engine").
+CLUSTER_PAYS_AFTER = 10.0
 
 
 @click.command(
@@ -136,9 +140,10 @@ def workspace(
     frame that moves in a plane). The same --seed and N give the same map
     whatever the workers.
     """
+    from ..drawing.workspace_figure import workspace_png
     from ..errors import InputError
     from ..kinematics import workspace as ws
-    from ..output import refuse_inputs, write_atomic
+    from ..output import check_writable, refuse_inputs, write_atomic
 
     if workers is not None and scheduler is not None:
         raise click.UsageError("give --workers or --scheduler, not both")
@@ -221,6 +226,11 @@ def workspace(
             "the occupied volume overstates the set by its boundary layer, see the interior one"
         )
 
+    for path in (output, render):
+        if path is not None:
+            check_writable(path)
+    robot = _robot(src, kin, held, degrees) if render is not None else None
+
     vmap, engine, elapsed, started = _run(spec, workers, scheduler)
     rep = ws.report(spec, vmap, kin, src.name, dexterous, degrees, held)
     files = {}
@@ -232,7 +242,9 @@ def workspace(
         files[output] = ws.OUTPUT_WRITERS[output.suffix.lower()](table)
     if render is not None:
         assert table is not None
-        files[render] = _figure(src, kin, held, degrees, table, spec, rep)
+        title = f"{src.name}: workspace of {spec.frame} ({spec.samples} samples)"
+        unit = rep["units"]["manipulability"].rsplit("units ", 1)[-1]
+        files[render] = workspace_png(table, spec.voxel, robot, title, unit)
     if files:
         write_atomic(files)
     text = ws.render_json(rep) if fmt == "json" else ws.render_table(rep)
@@ -267,10 +279,19 @@ def _run(spec, workers, scheduler):
 
     cores = os.cpu_count() or 1
     count = max(1, min(workers if workers is not None else cores, spec.n_chunks))
+    engine_note = ""
+    if workers is None and scheduler is None and count > 1:
+        guess = ws.estimate_seconds(spec)
+        if guess < CLUSTER_PAYS_AFTER:
+            count = 1
+            engine_note = (
+                f", the default for a run of about {guess:.2g} s: a local cluster pays "
+                f"from about {CLUSTER_PAYS_AFTER:g} s"
+            )
     if scheduler is None and count == 1:
         t0 = time.perf_counter()
         vmap = ws.run_local(spec, Progress(spec.samples, "workspace", "samples"))
-        return vmap, "1 worker (this process)", time.perf_counter() - t0, None
+        return vmap, f"1 worker (this process{engine_note})", time.perf_counter() - t0, None
     from ..kinematics import workspace_engine as engine
 
     t0 = time.perf_counter()
@@ -290,11 +311,15 @@ def _run(spec, workers, scheduler):
     return vmap, f"a local Dask cluster of {count} worker processes", t2 - t1, t1 - t0
 
 
-def _figure(src, kin, held, degrees, table, spec, rep) -> bytes:
+def _robot(src, kin, held, degrees):
+    """The robot posed for the figure's outline, before any sampling: meshes that
+    cannot be found are the error they are everywhere; a robot without visual
+    geometry is drawn as the map alone, with a warning."""
     from ..drawing.figure import figure_rows
-    from ..drawing.workspace_figure import workspace_png
     from .boundary import warn
 
-    rows = figure_rows(src, kin, held, [(None, {})], degrees, True, 24, None, None, warn)
-    title = f"{src.name}: workspace of {spec.frame} ({spec.samples} samples)"
-    return workspace_png(table, spec.voxel, rows[0], title)
+    rows = figure_rows(src, kin, held, [(None, {})], degrees, True, 24, None, None, warn, True)
+    if not rows:
+        warn("--render: the robot has no visual geometry; the figure shows the map alone")
+        return None
+    return rows[0]

@@ -38,9 +38,15 @@ def figure_rows(
     part: str | None,
     from_: str | None,
     notify: Callable[[str], None],
+    empty_ok: bool = False,
 ) -> list[FigureRow]:
+    """One row per pose. `empty_ok`: no rows, instead of the error, when no selected
+    link has visual geometry (and none is missing: a mesh not found stays an error)."""
     links = link_geometry(src, sections, notify)
     sel = select(src, kin, part, from_)
+    chosen = set(sel.links)
+    if empty_ok and not any(g.visuals or g.missing for g in links if g.name in chosen):
+        return []
     check_not_empty(links, sel)
     rows = []
     for name, extra in poses:

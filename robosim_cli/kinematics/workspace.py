@@ -559,6 +559,24 @@ class TreeReducer:
         return item
 
 
+PROBE_BLOCK = 1 << 14  # samples timed to estimate a run
+
+
+def estimate_seconds(spec: WorkspaceSpec) -> float:
+    """About how long this process would take for the whole run: a block of
+    PROBE_BLOCK samples evaluated and reduced, timed, scaled to N (the best of two,
+    the first also building the chain)."""
+    import time
+
+    probe = WorkspaceSpec(**{**_fields(spec), "samples": min(spec.samples, PROBE_BLOCK)})
+    best = math.inf
+    for _ in range(2):
+        t0 = time.perf_counter()
+        chunk_map(probe, 0)
+        best = min(best, time.perf_counter() - t0)
+    return best * spec.samples / probe.samples
+
+
 def run_local(spec: WorkspaceSpec, progress: Callable[[int], None] | None = None) -> VoxelMap:
     """Every chunk in this process, one after another (`--workers 1`)."""
     tree = TreeReducer(combine)
