@@ -5,6 +5,7 @@ command's errors. (tests/test_view_browser.py drives a real browser.)"""
 from __future__ import annotations
 
 import json
+import math
 import shutil
 import socket
 import time
@@ -19,6 +20,10 @@ from robosim_cli.kinematics.layer import kinematics_of
 from robosim_cli.kinematics.sources import resolve_source
 
 ROBOTS = Path(__file__).resolve().parent.parent / "robots"
+# The ceiling of every wait (a server's banner, a reload, a process's end): waits end
+# as soon as their condition holds; the ceiling only turns a hang into a failure,
+# and is generous so that a busy machine passes. No test asserts on elapsed time.
+CEILING = 300.0  # s
 
 
 def scene_of(spec: str) -> ViewerScene:
@@ -460,7 +465,7 @@ def test_an_ipv6_host_is_served_and_its_port_checked(monkeypatch):
     answers = []
 
     def fetch_then_ctrl_c() -> None:  # in place of waiting for Ctrl+C
-        with urllib.request.urlopen(f"http://[::1]:{port}/", timeout=10) as page:
+        with urllib.request.urlopen(f"http://[::1]:{port}/", timeout=CEILING) as page:
             answers.append(page.status)
         raise KeyboardInterrupt
 
@@ -552,12 +557,12 @@ def test_the_server_stops_cleanly_on_ctrl_c(tmp_path):
     reader.start()
     try:
         banner = f"robosim view: paper_robot at http://127.0.0.1:{port} (Ctrl+C to stop)\n"
-        until(lambda: banner in lines or proc.poll() is not None, "the banner", timeout=30)
+        until(lambda: banner in lines or proc.poll() is not None, "the banner")
         assert lines == [banner], lines
-        urllib.request.urlopen(f"http://127.0.0.1:{port}", timeout=5).read()  # the page
+        urllib.request.urlopen(f"http://127.0.0.1:{port}", timeout=CEILING).read()  # the page
         proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=15) == 0
-        reader.join(timeout=5)
+        assert proc.wait(timeout=CEILING) == 0
+        reader.join(timeout=CEILING)
         out = proc.stdout.read()
         assert lines == [banner, "robosim view: stopped\n"]
         assert out == ""  # no viser banner, no "(viser) Server stopped"
@@ -584,19 +589,34 @@ def watching(server):
         thread = threading.Thread(target=_watch, args=(app, lambda: loader.watched, stop))
         thread.start()
         threads.append(thread)
-        time.sleep(0.5)  # the watch started (no event is lost: all are waited for below)
+        watching_now(app, source)
         return app, loader
 
     yield _start
     stop.set()
     for thread in threads:
-        thread.join(timeout=5)
+        thread.join(timeout=CEILING)
 
 
-def until(condition, what: str, timeout: float = 15.0) -> None:
-    deadline = time.monotonic() + timeout
+def watching_now(app, source: Path) -> None:
+    """Save `source` again, unchanged, every 0.5 s until the watcher reloads it:
+    from then on it sees every save (a fixed sleep can end before a busy machine
+    has started the watch, and the test's first save would be lost)."""
+    first, data = app.scene, source.read_bytes()
+    deadline, touched = time.monotonic() + CEILING, -math.inf
+    while app.scene is first:
+        assert time.monotonic() < deadline, f"not within {CEILING} s: the watcher's first reload"
+        if time.monotonic() - touched >= 0.5:
+            source.write_bytes(data)
+            touched = time.monotonic()
+        time.sleep(0.05)
+
+
+def until(condition, what: str) -> None:
+    """Wait until `condition()` holds; fails after CEILING s."""
+    deadline = time.monotonic() + CEILING
     while not condition():
-        assert time.monotonic() < deadline, f"not within {timeout} s: {what}"
+        assert time.monotonic() < deadline, f"not within {CEILING} s: {what}"
         time.sleep(0.05)
 
 

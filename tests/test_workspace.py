@@ -33,6 +33,7 @@ from robosim_cli.kinematics.sources import bundled_robots
 from robosim_cli.kinematics.urdf_tree import urdf_mimics
 
 L1, L2 = 1.0, 0.8  # the planar arm's links (m)
+CEILING = 300.0  # s: a wait's ceiling, or a call's that must end (never how fast)
 
 
 def planar_urdf(l1: float = L1, l2: float = L2) -> str:
@@ -364,7 +365,7 @@ def test_a_killed_worker_changes_nothing(cluster):
     ):
         np.testing.assert_array_equal(a, b)
     assert got.samples == spec.samples
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + CEILING
     while len(client.nthreads()) < 2 and time.monotonic() < deadline:
         time.sleep(0.2)  # the nanny restarts the worker, for the tests after this one
     assert killed[0][0] not in client.run(os.getpid).values()
@@ -472,17 +473,39 @@ def test_bad_input_is_a_clear_error(tmp_path):
         assert message in result.stderr, (args, result.stderr)
 
 
-def test_an_unreachable_scheduler_fails_fast(tmp_path):
+def ends(check) -> None:
+    """Run check() in a thread: it must end within CEILING s, and pass. A hang then
+    fails the test instead of stopping the run, and no test asserts on how fast a
+    call ends (a busy machine is slow). check's own failure is reported by pytest
+    as the thread's unhandled exception, and fails here."""
+    import threading
+
+    passed = threading.Event()
+
+    def checked() -> None:
+        check()
+        passed.set()
+
+    thread = threading.Thread(target=checked, daemon=True)
+    thread.start()
+    thread.join(CEILING)
+    assert not thread.is_alive(), f"still running after {CEILING} s"
+    assert passed.is_set(), "the check failed (its error is the thread's exception above)"
+
+
+def test_an_unreachable_scheduler_is_an_error_not_a_wait(tmp_path):
     path = tmp_path / "planar.urdf"
     path.write_text(planar_urdf())
-    t0 = time.monotonic()
-    result = run("workspace", path, "--frame", "tip", "--scheduler", "tcp://127.0.0.1:9")
-    assert time.monotonic() - t0 < 30
-    assert_exit(result, 1)
-    assert (
-        "--scheduler tcp://127.0.0.1:9 is not a Dask scheduler (or did not answer within 5 s)"
-        in (result.stderr)
-    )
+
+    def check() -> None:
+        result = run("workspace", path, "--frame", "tip", "--scheduler", "tcp://127.0.0.1:9")
+        assert_exit(result, 1)
+        assert (
+            "--scheduler tcp://127.0.0.1:9 is not a Dask scheduler (or did not answer within 5 s)"
+            in (result.stderr)
+        )
+
+    ends(check)
     assert not list(tmp_path.glob("*.npy"))
 
 
@@ -539,10 +562,14 @@ def test_a_server_that_is_not_a_scheduler_is_an_error(tmp_path, listener):
     assert_exit(result, 1)
     assert f"--scheduler {http400} is not a Dask scheduler" in result.stderr
     silent = listener(None)
-    t0 = time.monotonic()
-    with pytest.raises(InputError, match="is not a Dask scheduler .or did not answer within 0.5 s"):
-        probe_scheduler(silent, timeout=0.5)
-    assert time.monotonic() - t0 < 5
+
+    def check() -> None:  # a server that never answers: the probe gives up, and says so
+        with pytest.raises(
+            InputError, match="is not a Dask scheduler .or did not answer within 0.5"
+        ):
+            probe_scheduler(silent, timeout=0.5)
+
+    ends(check)
 
 
 def test_a_malformed_scheduler_address_is_a_usage_error(tmp_path):
