@@ -83,6 +83,9 @@ ANY = "…"
 
 # Lines of sh blocks and `$` commands that are not run, and why. Exactly these.
 NOT_RUN = {
+    "python3 -m venv .venv && . .venv/bin/activate": (
+        "makes and activates a virtual environment; the suite already runs in one"
+    ),
     "pip install -e . && robosim demo": (
         "installs robosim into the environment this suite runs in; `robosim demo` "
         "itself runs from the overview block"
