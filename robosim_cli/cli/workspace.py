@@ -131,9 +131,12 @@ def workspace(
 ):
     """The workspace of a frame: where it gets to over uniform joint samples.
 
-    Reports the reachable volume (occupied voxels x voxel volume) with the
-    estimates at N/4, N/2 and N samples (if they still grow, N was not
-    enough), the samples' bounding box, the largest distance from the root,
+    Reports the reachable volume, or the area of the plane or surface, or the
+    length of the line or curve the frame moves on: an estimate that
+    converges to the set's measure, between the occupied cells (an upper
+    bound) and the interior ones (a lower bound), with the estimate at N/4,
+    N/2 and N samples (if it still grows, N was not enough); the samples'
+    bounding box, the largest distance from the root,
     and the dexterous volume: voxels where the best manipulability sampled
     reaches a threshold. Manipulability is Yoshikawa's sqrt(det(J J^T)) of
     the frame's position Jacobian (the product of its singular values for a
@@ -222,8 +225,7 @@ def workspace(
         )
     if voxel is None:
         note(
-            f"--voxel {num(spec.voxel)} m (about 120 voxels across the bound of the reach); "
-            "the occupied volume overstates the set by its boundary layer, see the interior one"
+            f"--voxel {num(spec.voxel)} m (about 120 voxels across the bound of the reach)"
         )
 
     for path in (output, render):
