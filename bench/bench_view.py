@@ -11,11 +11,21 @@ Figures:
      the file watcher of `robosim view` itself, in-process): target < 0.3 s.
   3. A slider move to updated link transforms on the server (talos_full_v2,
      in-process, mean of 200 moves): target < 20 ms.
+  4. From a save of the program to a changed picture in the browser, what a user
+     sees (paper_robot, `robosim view` as a subprocess, headless Chromium driven
+     by Playwright as in tests/test_view_browser.py, median of the runs; each
+     time includes the screenshot that sees the change): target < 2 s, the
+     issue's bound. The browser test checks only that the picture changes, with
+     a generous ceiling, so that a busy machine passes it; this is the figure.
+     Needs Chromium (ROBOSIM_CHROMIUM, `chromium` on PATH or /usr/bin/chromium)
+     and the playwright package; without them the row says SKIP.
 """
 
 from __future__ import annotations
 
 import argparse
+import io
+import os
 import shutil
 import socket
 import statistics
@@ -103,6 +113,113 @@ def reload_latency(runs: int) -> list[float]:
     return out
 
 
+CHROMIUM_FLAGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--enable-unsafe-swiftshader",
+]  # see DEVELOPERS.md
+BROWSER_CEILING = 300.0  # s: any one wait of the browser figure
+# The browser test's camera on the paper's robot and a fixed pixel ratio (viser's URL options)
+PAGE_OPTIONS = (
+    "?initialCameraPosition=6.5,-4.5,6&initialCameraLookAt=1.2,1.6,3.4&initialCameraUp=0,0,1"
+    "&fixedDpr=1&hideViserLogo"
+)
+
+
+def chromium() -> str | None:
+    found = os.environ.get("ROBOSIM_CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
+    return found if Path(found).is_file() else None
+
+
+def _picture(page):
+    """The canvas, the control panel hidden (as the browser test takes it)."""
+    import numpy as np
+    from PIL import Image
+
+    png = page.screenshot(
+        style="body *:not(:has(canvas)):not(canvas) { visibility: hidden !important; }",
+        animations="disabled",
+    )
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(np.int16)
+
+
+def _changed(a, b) -> float:
+    return float((abs(a - b).max(axis=2) > 48).mean())
+
+
+def _still(page, condition) -> object:
+    """The picture once it meets `condition` and is the same 0.5 s later."""
+    deadline = time.perf_counter() + BROWSER_CEILING
+    last = _picture(page)
+    while time.perf_counter() < deadline:
+        time.sleep(0.5)
+        now = _picture(page)
+        if condition(now) and _changed(now, last) == 0:
+            return now
+        last = now
+    raise RuntimeError(f"the picture did not settle in {BROWSER_CEILING} s")
+
+
+def _wait_served(url: str, proc: subprocess.Popen) -> None:
+    import urllib.request
+
+    deadline = time.perf_counter() + BROWSER_CEILING
+    while time.perf_counter() < deadline and proc.poll() is None:
+        try:
+            with urllib.request.urlopen(url, timeout=30) as answer:
+                if answer.status == 200:
+                    return
+        except OSError:
+            time.sleep(0.2)
+    raise RuntimeError(f"robosim view did not serve {url}")
+
+
+def browser_reload_latency(runs: int, browser_path: str) -> list[float]:
+    """Seconds from each save of a copy of paper_robot.lsp to the first screenshot
+    of the page that differs from the one before the save."""
+    from playwright.sync_api import sync_playwright
+
+    folder = Path(tempfile.mkdtemp(prefix="bench_view_browser_"))
+    program = folder / "paper_robot.lsp"
+    shutil.copy(PAPER, program)
+    text = program.read_text()
+    port = free_port()
+    url = f"http://127.0.0.1:{port}/"
+    proc = subprocess.Popen(
+        [*robosim_command(), "view", str(program), "--port", str(port)],
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    out = []
+    try:
+        with sync_playwright() as playwright:
+            browser = playwright.chromium.launch(
+                executable_path=browser_path, args=CHROMIUM_FLAGS, headless=True
+            )
+            page = browser.new_page(viewport={"width": 1280, "height": 800})
+            page.set_default_timeout(BROWSER_CEILING * 1000)
+            _wait_served(url, proc)
+            page.goto(url + PAGE_OPTIONS)
+            page.get_by_text("arm1 (deg)", exact=True).first.wait_for()
+            blank = _picture(page)[0, 0]
+            before = _still(page, lambda pic: (abs(pic - blank).max(axis=2) > 48).mean() > 0.02)
+            for k in range(runs):
+                program.write_text(text.replace("(width 1)", f"(width {2 + (k % 2)})"))
+                t0 = time.perf_counter()
+                while _changed(_picture(page), before) <= 0.002:
+                    if time.perf_counter() - t0 > BROWSER_CEILING:
+                        raise RuntimeError(f"no change of the picture in {BROWSER_CEILING} s")
+                out.append(time.perf_counter() - t0)
+                before = _still(page, lambda pic, b=before: _changed(pic, b) > 0.002)
+            browser.close()
+    finally:
+        proc.terminate()
+        proc.wait(timeout=60)
+        shutil.rmtree(folder, ignore_errors=True)
+    return out
+
+
 def slider_latency(moves: int) -> float:
     import numpy as np
     import viser
@@ -172,7 +289,25 @@ def main() -> int:
             move < 0.02,
         )
     )
+    rows.append(browser_row(max(5, args.runs)))
     return print_summary(f"best of {args.runs} for start-up", rows)
+
+
+def browser_row(runs: int):
+    figure = "paper_robot: save to changed picture in Chromium (median)"
+    path = chromium()
+    try:
+        import playwright  # noqa: F401
+    except ImportError:
+        path = None
+    if path is None:
+        print("save -> changed picture in Chromium: no Chromium or no playwright (SKIP)")
+        return (figure, "-", "< 2 s", "SKIP")
+    times = browser_reload_latency(runs, path)
+    median = statistics.median(times)
+    shown = ", ".join(f"{t:.2f}" for t in times)
+    print(f"save -> changed picture in Chromium: median {median:.2f} s ({shown} s)")
+    return row(figure, f"{median:.2f} s", "< 2 s", median < 2.0)
 
 
 if __name__ == "__main__":
