@@ -234,26 +234,7 @@ def ik(
         _batch(kin, solver, frame, targets, batch, output, q_seed, degrees, strict)
         return
     assert xyz is not None
-    pose = solve.target_pose(xyz, rotation)
-    freedom = solver.freedom(q_seed)
-    if solver.out_of_reach(freedom, pose):  # no search can succeed: say why at once
-        raise InputError(f"no solution: {_cannot(frame, freedom, solver, pose)}")
-    result = solver.solve(pose, q_seed)
-    report = solve.solution_report(kin, solver, frame, pose, result, degrees)
-    if not result.success:
-        goal = f"{tolerance:g} m" + ("" if only else f" and {_angle(atol, degrees)}")
-        raise InputError(
-            f"no solution: {frame} did not come within {goal} of the target in "
-            f"{result.iterations} iterations and {result.restarts} restarts; the best: "
-            f"{solve.residual_text(report)}, at -j {solve.joint_spec(report, kin)}"
-            f"{_too_few(frame, freedom, only)}"
-        )
-    if fmt == "json":
-        text = solve.render_json(report)
-    elif fmt == "csv":
-        text = solve.batch_csv(kin, [result], degrees, only)
-    else:
-        text = solve.render_table(report, kin)
+    text = _solve_one(kin, solver, frame, solve.target_pose(xyz, rotation), q_seed, degrees, fmt)
     if output is not None and not to_stdout:
         from ..output import write_atomic
 
@@ -261,6 +242,33 @@ def ik(
         click.echo(f"wrote {output}: the solution as {fmt}", err=True)
     else:
         click.echo(text.rstrip("\n"))
+
+
+def _solve_one(kin, solver, frame: str, pose, q_seed, degrees: bool, fmt: str) -> str:
+    """One target's solution as text in `fmt`; InputError when there is none."""
+    from ..errors import InputError
+    from ..kinematics import ik as solve
+
+    only = solver.position_only
+    freedom = solver.freedom(q_seed)
+    if solver.out_of_reach(freedom, pose):  # no search can succeed: say why at once
+        raise InputError(f"no solution: {_cannot(frame, freedom, solver, pose)}")
+    result = solver.solve(pose, q_seed)
+    report = solve.solution_report(kin, solver, frame, pose, result, degrees)
+    if not result.success:
+        goal = f"{solver.tolerance:g} m"
+        goal += "" if only else f" and {_angle(solver.angle_tolerance, degrees)}"
+        raise InputError(
+            f"no solution: {frame} did not come within {goal} of the target in "
+            f"{result.iterations} iterations and {result.restarts} restarts; the best: "
+            f"{solve.residual_text(report)}, at -j {solve.joint_spec(report, kin)}"
+            f"{_too_few(frame, freedom, only)}"
+        )
+    if fmt == "json":
+        return solve.render_json(report)
+    if fmt == "csv":
+        return solve.batch_csv(kin, [result], degrees, only)
+    return solve.render_table(report, kin)
 
 
 def _angle(rad: float, degrees: bool) -> str:
