@@ -224,9 +224,7 @@ def workspace(
             f"does not move the origin of {frame}); --joints samples any joint"
         )
     if voxel is None:
-        note(
-            f"--voxel {num(spec.voxel)} m (about 120 voxels across the bound of the reach)"
-        )
+        note(f"--voxel {num(spec.voxel)} m (about 120 voxels across the bound of the reach)")
 
     for path in (output, render):
         if path is not None:

@@ -32,6 +32,7 @@ import math
 import zlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -835,7 +836,7 @@ def measure_of(spec: WorkspaceSpec, vmap: VoxelMap, n: int | None = None) -> dic
     kind = kind_of(spec, vmap)
     h = spec.voxel
     size = h ** min(3, spec.rank)
-    out = {"kind": kind, "unit": MEASURE_UNITS[kind]}
+    out: dict[str, Any] = {"kind": kind, "unit": MEASURE_UNITS[kind]}
     grid = vmap.cells if kind in ("volume", "surface", "curve") else vmap.flat
     assert grid is not None
     keep = grid.first < (n if n is not None else vmap.samples + 1)
