@@ -28,9 +28,10 @@ Obstacles (`--world scene.lsp|scene.urdf`): the world's collision geometry at
 its home pose, placed in the robot's world frame (the world's root at the
 origin), fixed; every robot object is tested against every obstacle.
 
-Touching: two objects closer than the scene's gap (a millionth of the robot's
-size), a closed mesh holding the other object counted too (solids.py); over a
-path, between the samples too, by conservative advancement (sweep.py).
+Touching: two objects closer than the scene's gap (GAP_OF_SIZE of the robot's
+size: 85 um on the UR5), a closed mesh holding the other object counted too
+(solids.py); over a path, between the samples too, by conservative advancement
+(sweep.py).
 """
 
 from __future__ import annotations

@@ -49,6 +49,10 @@ class Surface:
         return is_closed(self.vertices, self.triangles)
 
     @cached_property
+    def _box(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.vertices.min(axis=0), self.vertices.max(axis=0)
+
+    @cached_property
     def _corners(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         v0 = self.vertices[self.triangles[:, 0]]
         return (
@@ -60,8 +64,8 @@ class Surface:
     def contains(self, point: np.ndarray) -> bool:
         """Whether `point` (in the mesh's frame) lies inside the closed mesh."""
         p = np.asarray(point, float)
-        lo, hi = self.vertices.min(axis=0), self.vertices.max(axis=0)
-        if not (np.all(p >= lo) and np.all(p <= hi)):
+        lo, hi = self._box
+        if not (lo[0] <= p[0] <= hi[0] and lo[1] <= p[1] <= hi[1] and lo[2] <= p[2] <= hi[2]):
             return False
         votes = sum(_crossings(self._corners, p, d) % 2 for d in RAYS)
         return votes >= 2

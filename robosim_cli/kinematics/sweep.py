@@ -31,14 +31,17 @@ miss closer than that counts as touching, and a search takes a few thousand
 distances at worst (a link sliding along a surface).
 
 Distances: first the objects' convex hulls' (coal's GJK, microseconds each),
-a lower bound of the true distance; the exact one (coal on the meshes'
-triangles, a millisecond) only where the hulls come within the gap or within
-EXACT_SHARE of the way left. A mesh whose vertices lie in a plane has no hull
-(qhull cannot make one): its bounding box stands in. Closed meshes are solids
-(solids.py): at a sample where a pair's hulls touch and its surfaces do not,
-one point of each object is tested inside the other; between samples nothing
-gets inside a closed mesh without crossing its surface, which the distances
-see.
+a lower bound of the true distance; where the hulls come nearer than what
+would settle the question (clear the step, or the rest of it), the meshes
+themselves: coal's collision test with the gap as its margin says whether
+they touch (it stops at the first triangles that do, where a distance between
+crossing meshes takes long), and only when they do not is their exact
+distance taken. A mesh whose vertices lie in a plane has no hull (qhull cannot
+make one), nor one coal refuses: its bounding box stands in. Closed meshes are
+solids (solids.py): at a sample where a pair's hulls overlap and its surfaces
+are apart, one point of each object is tested inside the other; between
+samples nothing gets inside a closed mesh without crossing its surface, which
+the distances see.
 """
 
 from __future__ import annotations
@@ -51,9 +54,8 @@ import pinocchio as pin
 
 from .solids import Surface, surface_of
 
-GAP_OF_SIZE = 1e-6  # a near miss closer than this fraction of the robot's size touches
+GAP_OF_SIZE = 1e-4  # a near miss closer than this fraction of the robot's size touches
 GAP_OF_BOUND = 1e-3  # ... or than this fraction of how far the pair can move in the step
-EXACT_SHARE = 0.1  # hulls nearer than this share of the way left: the exact distance
 FLAT = 1e-5  # a mesh thinner than this fraction of its length lies in a plane
 ANGULAR = ("revolute", "continuous")
 
@@ -65,7 +67,7 @@ class Touch:
     pair: int  # index into the sweep's pairs
     sample: int  # in the step from sample - 1 to sample, or at the sample (fraction 1)
     fraction: float  # into that step, in (0, 1]
-    steps: int  # how many steps touch (a path of one sample: that sample)
+    steps: int  # how many steps touch, and the start when it does
 
 
 def is_mesh(geometry: object) -> bool:
@@ -91,11 +93,15 @@ def bounding_object(obj: pin.GeometryObject) -> pin.GeometryObject:
     local = (points - centre) @ axes.T
     extent = local.max(axis=0, initial=0.0) - local.min(axis=0, initial=0.0)
     placement = obj.placement
+    shape = None
     if extent.min() > FLAT * max(extent.max(), 1e-300):
         if geometry.convex is None:  # a mesh shared by several links has it already
-            geometry.buildConvexHull(False, "Qt")
+            try:
+                geometry.buildConvexHull(False, "Qt")
+            except RuntimeError:  # coal refuses some hulls ("Too many neighbors")
+                pass
         shape = geometry.convex
-    else:
+    if shape is None:
         middle = (local.max(axis=0) + local.min(axis=0)) / 2
         floor = max(float(extent.max()) * FLAT, 1e-12)
         shape = coal.Box(*np.maximum(extent, floor))
@@ -117,7 +123,15 @@ class Bodies:
         self.meshes = [is_mesh(o.geometry) for o in objects]
         self.translating = [j for j in range(1, model.njoints) if kinds[j] not in ANGULAR]
         index = {j: t for t, j in enumerate(self.translating)}
-        self.weights = [self._weights(o, index) for o in objects]
+        weights = [self._weights(o, index) for o in objects]
+        nv, nt = model.nv, len(self.translating)
+        self.w = np.array([w for w, _ in weights]).reshape(len(objects), nv)
+        self.extra = np.array([e for _, e in weights]).reshape(len(objects), nv, nt)
+        self.chains = np.zeros((len(objects), nv), dtype=bool)  # the coordinates moving each
+        for k, o in enumerate(objects):
+            for j in list(model.supports[o.parentJoint])[1:]:
+                joint = model.joints[j]
+                self.chains[k, joint.idx_v : joint.idx_v + joint.nv] = True
 
     def _weights(
         self, obj: pin.GeometryObject, index: dict[int, int]
@@ -153,21 +167,13 @@ class _Bounds:
     chains do not share (see the module)."""
 
     def __init__(self, bodies: Bodies, pairs: Sequence[tuple[int, int]]) -> None:
-        model, objects = bodies.model, bodies.objects
-        self.model, self.kinds, self.translating = model, bodies.kinds, bodies.translating
-        nv, nt = model.nv, len(self.translating)
-        self.weights = np.zeros((len(pairs), nv))
-        self.extra = np.zeros((len(pairs), nv, nt)) if nt else None
-        for p, (a, b) in enumerate(pairs):
-            shared = set(model.supports[objects[a].parentJoint])
-            shared &= set(model.supports[objects[b].parentJoint])
-            mask = np.ones(nv)
-            for j in shared - {0}:
-                mask[model.joints[j].idx_v : model.joints[j].idx_v + model.joints[j].nv] = 0.0
-            (wa, ea), (wb, eb) = bodies.weights[a], bodies.weights[b]
-            self.weights[p] = (wa + wb) * mask
-            if self.extra is not None:
-                self.extra[p] = (ea + eb) * mask[:, None]
+        self.model, self.kinds, self.translating = bodies.model, bodies.kinds, bodies.translating
+        a = np.array([x for x, _ in pairs], dtype=int)
+        b = np.array([y for _, y in pairs], dtype=int)
+        chain, w, extra = bodies.chains, bodies.w, bodies.extra
+        free = ~(chain[a] & chain[b])  # coordinates the two chains do not share
+        self.weights = (w[a] + w[b]) * free
+        self.extra = (extra[a] + extra[b]) * free[:, :, None] if extra.shape[2] else None
 
     def rates(self, q0: np.ndarray, q1: np.ndarray, dv: np.ndarray) -> np.ndarray:
         """(P,) how far the pairs' points can move together over the step (dv >= 0)."""
@@ -210,7 +216,6 @@ class Sweep:
         self._surfaces: dict[int, Surface] = {}
         self._points: dict[int, np.ndarray] = {}
         self._key: object = None  # what the placements are of
-        self.ends: dict[tuple[int, int], float] = {}  # (sample, pair): its exact distance
         self._exact_placed = False
 
     # -- at one configuration --------------------------------------------------------
@@ -222,11 +227,16 @@ class Sweep:
         pin.updateGeometryPlacements(self.model, self.data, self.hulls, self.hull_data)
         self._key, self._exact_placed = key, False
 
-    def _exact(self, p: int) -> float:
+    def _place_exact(self) -> None:
         if not self._exact_placed:
             pin.updateGeometryPlacements(self.model, self.data, self.exact, self.exact_data)
             self._exact_placed = True
-        return float(pin.computeDistance(self.exact, self.exact_data, p).min_distance)
+
+    def _within(self, p: int, margin: float) -> bool:
+        """Whether pair p's objects come within `margin` (coal's collision test with a
+        security margin: it stops at the first triangles that do; keep it small)."""
+        self.exact_data.collisionRequests[p].security_margin = margin
+        return bool(pin.computeCollision(self.exact, self.exact_data, p))
 
     def hull_distances(self, q: np.ndarray, key: object = None) -> np.ndarray:
         """(P,) the hulls' distances at q: lower bounds of the exact ones."""
@@ -237,17 +247,22 @@ class Sweep:
         return np.array([r.min_distance for r in self.hull_data.distanceResults])
 
     def solid_distance(self, p: int, hull: float, need: float, solids: bool = True) -> float:
-        """At the placed configuration, a lower bound of pair p's distance, exact when
-        the hulls' (`hull`) is within `need`; with `solids`, -inf when one object
-        lies inside the other's closed mesh."""
+        """At the placed configuration, a lower bound of pair p's distance: the hulls'
+        (`hull`) when it exceeds `need`, else 0.0 when the objects touch (within
+        the gap), else their exact distance; with `solids`, -inf when one lies
+        inside the other's closed mesh. (coal's distance between meshes that
+        cross takes long, its collision test with a small margin does not; the
+        same test with a large margin takes longer than the distance.)"""
         if hull > need or self.convex[p]:
             return hull
-        d = self._exact(p)
-        if solids and d > 0 and hull <= 0:
+        self._place_exact()
+        if hull <= self.gap and self._within(p, self.gap):  # apart hulls: apart meshes
+            return 0.0
+        if solids and hull <= 0:
             a, b = self.pairs[p]
             if self._holds(a, b) or self._holds(b, a):
                 return -np.inf
-        return d
+        return float(pin.computeDistance(self.exact, self.exact_data, p).min_distance)
 
     def _holds(self, outer: int, inner: int) -> bool:
         """Whether object `inner` lies in the closed mesh `outer` (placed, apart)."""
@@ -273,8 +288,8 @@ class Sweep:
 
     def touching(self, q: np.ndarray) -> list[bool]:
         """Whether each pair touches (within the gap) at q."""
-        hull = self.hull_distances(q)
-        return [self.solid_distance(p, h, self.gap) <= self.gap for p, h in enumerate(hull)]
+        hull, gap = self.hull_distances(q), self.gap
+        return [self.solid_distance(p, h, 2 * gap) <= gap for p, h in enumerate(hull)]
 
     # -- along a path ----------------------------------------------------------------
 
@@ -288,34 +303,50 @@ class Sweep:
         through the samples `qs`, and how many steps touch."""
         first: dict[str, tuple[int, float, int]] = {}
         steps: dict[str, int] = {}
-        before = self.hull_distances(qs[0], 0)
+        hull = self.hull_distances(qs[0], 0)
+        before = _Ends(hull, hull.copy(), np.zeros(len(hull), dtype=bool))
         if len(qs) == 1:
-            for p, h in enumerate(before):
-                if self.solid_distance(p, h, self.gap) <= self.gap:
+            for p, h in enumerate(hull):
+                if self.solid_distance(p, h, 2 * self.gap) <= self.gap:
                     first.setdefault(kind_of[p], (0, 1.0, p))
                     steps[kind_of[p]] = 1
         for k in range(1, len(qs)):
-            after = self.hull_distances(qs[k], k)
+            hull = self.hull_distances(qs[k], k)
             dv = np.abs(pin.difference(self.model, qs[k - 1], qs[k]))
             r = self.bounds.rates(qs[k - 1], qs[k], dv)
             gap = np.maximum(self.gap, GAP_OF_BOUND * r)
-            suspects = np.flatnonzero(before + after <= r + 2 * gap).tolist()
+            # a distance changes by r at most over the step: an exact one taken at an
+            # earlier sample bounds this one too, until the steps since add up to it
+            after = _Ends(hull, np.maximum(hull, before.bound - r), np.zeros(len(hull), bool))
+            suspects = np.flatnonzero(before.bound + after.bound <= r + 2 * gap).tolist()
             if suspects:
-                step = _Step(self, qs, k, before, after, r, gap)
+                step = _Step(self, qs, k, (before, after), r, gap)
                 for kind in dict.fromkeys(kind_of[p] for p in suspects):
                     mine = [p for p in suspects if kind_of[p] == kind]
                     found = step.first(mine, all_of=kind not in first)
                     if found is not None:
                         first.setdefault(kind, found)
-                        steps[kind] = steps.get(kind, 0) + 1
+                        # the start counts as one too when it touches
+                        start = 2 if found[0] == 0 and kind not in steps else 1
+                        steps[kind] = steps.get(kind, 0) + start
             before = after
-            self.ends = {key: d for key, d in self.ends.items() if key[0] == k}
             if progress is not None and k % 256 == 0:
                 progress(k)
         return {
             kind: Touch(pair, sample, fraction, steps[kind])
             for kind, (sample, fraction, pair) in first.items()
         }
+
+
+@dataclass
+class _Ends:
+    """The pairs' distances at one sample: the hulls', the best lower bound known
+    (an exact distance there, or one carried from an earlier sample), and which
+    bounds are exact."""
+
+    hull: np.ndarray
+    bound: np.ndarray
+    exact: np.ndarray
 
 
 class _Step:
@@ -326,13 +357,12 @@ class _Step:
         sweep: Sweep,
         qs: np.ndarray,
         k: int,
-        before: np.ndarray,
-        after: np.ndarray,
+        ends: tuple[_Ends, _Ends],
         r: np.ndarray,
         gap: np.ndarray,
     ) -> None:
         self.sweep, self.qs, self.k = sweep, qs, k
-        self.before, self.after, self.r, self.gap = before, after, r, gap
+        self.ends, self.r, self.gap = ends, r, gap
 
     def first(self, pairs: list[int], all_of: bool) -> tuple[int, float, int] | None:
         """(sample, fraction, pair) of the earliest contact in the step among `pairs`
@@ -349,26 +379,27 @@ class _Step:
                 break
         return best
 
-    def _end(self, p: int, k: int, hull: float) -> float:
-        """Pair p's distance at sample k (the exact one kept for the next step)."""
-        sweep = self.sweep
-        need = max(float(self.gap[p]), EXACT_SHARE * float(self.r[p]))
-        if hull > need or sweep.convex[p]:
-            return hull
-        known = sweep.ends.get((k, p))
-        if known is None:
-            sweep._at(self.qs[k], k)
-            known = sweep.ends[(k, p)] = sweep.solid_distance(p, hull, need)
-        return known
+    def _end(self, p: int, end: int) -> float:
+        """A lower bound of pair p's distance at the step's start (end 0) or end (1),
+        at least what clears the step alone when the pair is that far apart; an
+        exact one is kept for the steps after."""
+        ends, sweep, k = self.ends[end], self.sweep, self.k - 1 + end
+        need = float(self.r[p]) + 2 * float(self.gap[p])
+        if ends.bound[p] > need or ends.exact[p] or sweep.convex[p]:
+            return float(ends.bound[p])
+        sweep._at(self.qs[k], k)
+        d = sweep.solid_distance(p, float(ends.hull[p]), need)  # the hull is within need
+        ends.bound[p], ends.exact[p] = d, True
+        return d
 
     def _contact(self, p: int) -> float | None:
         """The fraction of the step where pair p first comes within the gap (0: at
         its start), or None when it stays apart."""
         r, gap = float(self.r[p]), float(self.gap[p])
-        d0 = self._end(p, self.k - 1, float(self.before[p]))
+        d0 = self._end(p, 0)
         if d0 <= gap:
             return 0.0
-        d1 = self._end(p, self.k, float(self.after[p]))
+        d1 = self._end(p, 1)
         if d0 + d1 > r + 2 * gap or r <= 0:
             return 1.0 if d1 <= gap else None
         end = 1.0 if d1 <= gap else 1.0 - (d1 - gap / 2) / r
@@ -381,6 +412,6 @@ class _Step:
                 return 1.0 if d1 <= gap else None
             sweep._at(pin.interpolate(model, q0, q1, s))
             hull = float(pin.computeDistance(sweep.hulls, sweep.hull_data, p).min_distance)
-            d = sweep.solid_distance(p, hull, max(gap, EXACT_SHARE * r * (end - s)), False)
+            d = sweep.solid_distance(p, hull, r * (end - s) + gap, False)
             if d <= gap:
                 return s
