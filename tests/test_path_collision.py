@@ -140,6 +140,69 @@ def test_the_first_contact_is_found_from_the_far_side_too(bar):
     assert t == pytest.approx(first_contact_angle(), abs=3e-3)
 
 
+def test_a_flat_mesh_obstacle_is_hit_too(tmp_path, bar):
+    """A sheet (two triangles in the plane x = 0, no convex hull to be had) across
+    the sweep: the bar's leading face meets its edge x = 0 at y = 0.5 when
+    0.5 cos a = 0.025."""
+    urdf, _ = bar
+    sheet = trimesh.Trimesh(
+        [[0, 0.5, -0.1], [0, 0.7, -0.1], [0, 0.7, 0.1], [0, 0.5, 0.1]], [[0, 1, 2], [0, 2, 3]]
+    )
+    sheet.export(tmp_path / "sheet.stl")
+    world = tmp_path / "sheet.urdf"
+    world.write_text(
+        '<robot name="sheets"><link name="sheet"><collision><geometry>'
+        '<mesh filename="sheet.stl"/></geometry></collision></link></robot>'
+    )
+    result = run(
+        "path", urdf, "--frame", "bar", "--via-joints", "j=180", "--step", "0.5",
+        "--max-jump", "180", "--world", world, "--check",
+    )  # fmt: skip
+    assert_exit(result, 1)
+    assert "link 'bar' touches obstacle 'sheet'" in result.stderr
+    t, _ = message_place(result.stderr, "collision")
+    assert t == pytest.approx(math.acos(HALF_WIDTH / 0.5), abs=2e-3)
+
+
+# The arm turns about z (j, 1 rad/s) and slides along its x (slide, 0..1): a ball of
+# radius 0.05 on the slider. At slide = 0.9 the ball runs on a circle of 0.9.
+SLIDER_URDF = """<?xml version="1.0"?>
+<robot name="slider">
+  <link name="base"/>
+  <link name="arm"/>
+  <link name="slider"><collision><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <joint name="j" type="revolute">
+    <parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+    <limit lower="-3.2" upper="3.2" effort="1" velocity="1"/>
+  </joint>
+  <joint name="slide" type="prismatic">
+    <parent link="arm"/><child link="slider"/><axis xyz="1 0 0"/>
+    <limit lower="0" upper="1" effort="1" velocity="1"/>
+  </joint>
+</robot>
+"""
+
+
+def test_a_prismatic_joint_lengthens_the_lever_of_the_joints_before_it(tmp_path):
+    """The ball's lever about j is the slide's 0.9, not its own 0.05: one step of
+    180 deg still meets the wall across x = 0 (from y = 0.8 to 1.0), when the
+    ball's centre is 0.05 from its face x = 0.005: 0.9 cos a = 0.055."""
+    urdf = tmp_path / "slider.urdf"
+    urdf.write_text(SLIDER_URDF)
+    world = tmp_path / "wall.urdf"
+    world.write_text(WALL_URDF.replace('xyz="0 0.6 0"', 'xyz="0 0.9 0"'))
+    result = run(
+        "path", urdf, "--frame", "slider", "-j", "slide=0.9", "--via-joints", "j=180",
+        "--step", "1e9", "--max-jump", "180", "--world", world, "--check",
+    )  # fmt: skip
+    assert_exit(result, 1)
+    assert "link 'slider' touches obstacle 'wall'" in result.stderr
+    assert "between samples 0 and 1," in result.stderr  # one step: the ends are clear
+    t, _ = message_place(result.stderr, "collision")
+    contact = math.acos(0.055 / 0.9)
+    assert contact - 0.01 <= t <= contact + 5e-4
+
+
 # -- closed meshes are solids -------------------------------------------------------
 
 # A ball of radius 0.1 at 0.5 along the arm, which turns about z at the origin.
