@@ -36,12 +36,15 @@ would settle the question (clear the step, or the rest of it), the meshes
 themselves: coal's collision test with the gap as its margin says whether
 they touch (it stops at the first triangles that do, where a distance between
 crossing meshes takes long), and only when they do not is their exact
-distance taken. A mesh whose vertices lie in a plane has no hull (qhull cannot
-make one), nor one coal refuses: its bounding box stands in. Closed meshes are
-solids (solids.py): at a sample where a pair's hulls overlap and its surfaces
-are apart, one point of each object is tested inside the other; between
-samples nothing gets inside a closed mesh without crossing its surface, which
-the distances see.
+distance taken. An exact distance d taken at a sample bounds the later
+samples' too (d less the r of the steps since), so a pair whose hulls overlap
+while its meshes stay apart is measured again only once the steps since could
+have closed the gap. A mesh whose vertices lie in a plane gets no hull (qhull
+crashes on a flat set of points), nor does one whose hull coal refuses: its
+bounding box stands in. Closed meshes are solids (solids.py): at a sample
+where a pair's hulls overlap and its surfaces are apart, one point of each
+object is tested inside the other; between samples nothing gets inside a
+closed mesh without crossing its surface, which the distances see.
 """
 
 from __future__ import annotations
