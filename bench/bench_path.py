@@ -13,7 +13,8 @@ alike):
      turn of the tool, sampled into exactly 100 steps (S = the line's length /
      100; the turn is shorter than that, counted as angle times the robot's
      size), each solved by IK, timed, and checked (limits, velocities, jumps,
-     deviation from the line, self-collisions on the UR5's collision meshes).
+     deviation from the line, self-collisions on the UR5's collision meshes
+     over every step, between the samples too).
      Target: under 1.5 s. The CSV must hold 101 samples and the command must
      report every check passed.
   2. The anchor, measured in the same run: `robosim fk ur5_robot --frame
@@ -109,15 +110,17 @@ def in_process(via: str, step: float, runs: int) -> dict[str, float]:
             settings,
         )
         scene = timed(
-            "collision model (meshes, pairs, home contacts)",
+            "collision model (meshes, hulls, pairs, home contacts)",
             collision_scene,
             kin,
             src,
             partial(resolve_mesh_path, src=src),
             print,
+            None,
+            settings.size,
         )
         report = timed(
-            "checks (limits, jumps, deviation, collisions)",
+            "checks (limits, jumps, deviation, collisions over every step)",
             paths.check_path,
             kin,
             motion,
