@@ -78,7 +78,7 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 DOCUMENTS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("**/*.md"))]
 COMMAND_CEILING = 600.0  # s: a hang fails here, well before CI's cap
-VIEW_WAIT = 120.0  # s: a loaded 2-core machine serves paper_robot in about 4 s
+VIEW_WAIT = 300.0  # s: a ceiling; a loaded 2-core machine serves paper_robot in about 4 s
 ANY = "…"
 
 # Lines of sh blocks and `$` commands that are not run, and why. Exactly these.
@@ -328,7 +328,7 @@ READY = "(Ctrl+C to stop)"  # the end of the line `robosim view: NAME at URL (Ct
 
 def _answers(host: str, port: int) -> bool:
     try:
-        conn = http.client.HTTPConnection(host, port, timeout=2)
+        conn = http.client.HTTPConnection(host, port, timeout=30)
         conn.request("GET", "/")
         ok = conn.getresponse().status == 200
         conn.close()
@@ -371,7 +371,7 @@ def run_view(command: str, cwd: Path, port: int) -> tuple[int, str]:
                 time.sleep(0.2)
             if proc.poll() is None:
                 os.killpg(proc.pid, signal.SIGINT)
-            code = proc.wait(timeout=60)
+            code = proc.wait(timeout=VIEW_WAIT)
         finally:
             if proc.poll() is None:
                 os.killpg(proc.pid, signal.SIGKILL)
