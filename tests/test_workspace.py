@@ -206,7 +206,7 @@ def test_planar_arm_area_is_the_annulus(tmp_path):
     assert rep["measure"]["interior"] == pytest.approx(rep["interior_volume"] / voxel, rel=1e-12)
     for v in [rep["volume"], rep["interior_volume"], *(c["volume"] for c in rep["convergence"])]:
         assert len(repr(v)) <= 15, v  # a count times voxel^3, no float noise
-    assert "units m per rad per joint" in rep["units"]["manipulability"]
+    assert "unit m^2/rad^2" in rep["units"]["manipulability"]
     annulus = math.pi * ((L1 + L2) ** 2 - (L1 - L2) ** 2)
     assert abs(area / annulus - 1) < 0.01, (area, annulus)
     assert rep["bbox"]["min"][2] == rep["bbox"]["max"][2] == 0.0

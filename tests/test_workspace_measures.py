@@ -356,3 +356,40 @@ def test_a_short_run_stays_in_this_process_and_workers_still_means_workers(tmp_p
     assert_exit(two, 0)
     assert "on a local Dask cluster of 2 worker processes" in two.stderr
     assert two.stdout == short.stdout
+
+
+def test_the_dexterous_estimate_lies_within_the_reachable_one(tmp_path):
+    result = run(
+        "workspace",
+        ROBOTS / "scara.lsp",
+        "--frame",
+        "tcp",
+        "--samples",
+        "1e6",
+        "--voxel",
+        0.02,
+        "--workers",
+        1,
+        "--format",
+        "json",
+    )
+    assert_exit(result, 0)
+    rep = json.loads(result.stdout)
+    dex = rep["dexterous"]
+    assert dex["estimate"] <= rep["volume_estimate"] < rep["volume"]
+    assert dex["estimate"] <= dex["volume"] <= rep["volume"]
+
+
+def test_an_estimate_that_has_not_settled_is_said(tmp_path):
+    """The SCARA at 1 cm and 10^6 samples: holes everywhere, the estimate still grows."""
+    args = [ROBOTS / "scara.lsp", "--frame", "tcp", "--samples", "1e6", "--workers", 1]
+    thin = run("workspace", *args, "--voxel", 0.01)
+    assert_exit(thin, 0)
+    assert "warning: the estimate changed by +" in thin.stderr
+    assert "it has not settled; give more --samples or a larger --voxel" in thin.stderr
+    auto = run("workspace", *args, "--format", "json")  # the default voxel for 10^6 samples
+    assert_exit(auto, 0)
+    assert "has not settled" not in auto.stderr
+    rep = json.loads(auto.stdout)
+    assert rep["samples"] / rep["voxels"] >= 20  # about 30 samples per voxel, or more
+    assert abs(rep["volume_estimate"] / scara_volume() - 1) < 0.03

@@ -224,7 +224,10 @@ def workspace(
             f"does not move the origin of {frame}); --joints samples any joint"
         )
     if voxel is None:
-        note(f"--voxel {num(spec.voxel)} m (about 120 voxels across the bound of the reach)")
+        note(
+            f"--voxel {num(spec.voxel)} m (a round size: about 120 voxels across the bound of "
+            f"the reach, or larger, for about {ws.SAMPLES_PER_CELL} samples per voxel in it)"
+        )
 
     for path in (output, render):
         if path is not None:
@@ -243,12 +246,13 @@ def workspace(
     if render is not None:
         assert table is not None
         title = f"{src.name}: workspace of {spec.frame} ({spec.samples} samples)"
-        unit = rep["units"]["manipulability"].rsplit("units ", 1)[-1]
+        unit = rep["units"]["manipulability"].rsplit("; unit ", 1)[-1].split(" (")[0]
         files[render] = workspace_png(table, spec.voxel, robot, title, unit)
     if files:
         write_atomic(files)
     text = ws.render_json(rep) if fmt == "json" else ws.render_table(rep)
     click.echo(text)
+    _warn_if_unsettled(rep)
     rate = samples / elapsed if elapsed > 0 else math.inf
     start = f" (started in {started:.2f} s)" if started is not None else ""
     click.echo(
@@ -258,6 +262,23 @@ def workspace(
     for path in files:
         what = "picture" if path == render else f"{len(vmap)} voxels"
         click.echo(f"wrote {path}: {what}", err=True)
+
+
+UNSETTLED = 0.01  # an estimate that moved more over the last doubling is said to be unsettled
+
+
+def _warn_if_unsettled(rep: dict) -> None:
+    from .boundary import warn
+
+    conv = rep["convergence"]
+    if len(conv) < 2 or not conv[-2]["estimate"]:
+        return
+    change = conv[-1]["estimate"] / conv[-2]["estimate"] - 1
+    if abs(change) > UNSETTLED:
+        warn(
+            f"the estimate changed by {100 * change:+.1f} % over the last doubling of the "
+            f"samples: it has not settled; give more --samples or a larger --voxel"
+        )
 
 
 def _samples(text: str) -> int:

@@ -2,8 +2,8 @@
 viewports of render.py, with one shared scale and a colour bar with its unit
 under each. Top, front and side show the density of samples, the voxel counts
 summed along the view in bins large enough to hold about MIN_PER_BIN samples
-(log scale, from the 1st to the 99th percentile of the bins, light to dark
-red); the isometric view shows the voxels behind a vertical cut through the
+(log scale, from the 1st to the 99th percentile of the bins, cream to dark
+purple, never black); the isometric view shows the voxels behind a vertical cut through the
 root, coloured by their best manipulability, farthest first. The robot at its
 held pose (home unless -j) is drawn in outline in every view.
 
@@ -40,7 +40,7 @@ GHOST_RGBA = (1.0, 1.0, 1.0, 0.35)  # and their fill: the robot shows through th
 LINE_RGBA = (0.12, 0.13, 0.16, 0.6)  # line segments of the robot
 POINT_PT = 72 / DPI  # a pixel, in points
 DENSITY_CMAP = "magma_r"
-DENSITY_RANGE = (0.04, 0.82)  # the part of the map used: light to dark red, never black
+DENSITY_RANGE = (0.04, 0.82)  # the part of magma used: cream to dark purple, never black
 MANIP_CMAP = "viridis"
 BAR_PX = 38  # the strip under each drawing that holds its colour bar
 
@@ -204,8 +204,11 @@ def _colour_bar(fig, column: int, mappable, label: str) -> None:
     """A horizontal colour bar with its label and unit, at the foot of the tile."""
     left = (column + 0.12) / 4
     cax = fig.add_axes((left, 34 / TILE_PX, 0.76 / 4, 7 / TILE_PX))
+    from matplotlib.ticker import NullFormatter
+
     bar = fig.colorbar(mappable, cax=cax, orientation="horizontal")
-    bar.ax.tick_params(labelsize=6, length=2, pad=1, colors=TEXT)
+    bar.ax.xaxis.set_minor_formatter(NullFormatter())  # log bars: decades only, no overlap
+    bar.ax.tick_params(which="both", labelsize=6, length=2, pad=1, colors=TEXT)
     bar.outline.set_edgecolor(BORDER)
     bar.set_label(label, fontsize=6.5, color=TEXT, labelpad=1)
 

@@ -653,15 +653,34 @@ def reach_bound(chain: Chain, spec: WorkspaceSpec) -> float:
     return total
 
 
-def nice_voxel(bound: float) -> float:
+SAMPLES_PER_CELL = 30  # --voxel auto: at least about this many samples per cell
+
+
+EXTENT_SAMPLES = 4096  # --voxel auto: samples that size the set
+
+
+def nice_voxel(bound: float, samples: int | None = None, rank: int = 3, extent=None) -> float:
     """A round voxel size (1, 2 or 5 times a power of ten) near
-    bound * 2 / DEFAULT_VOXELS_ACROSS."""
+    bound * 2 / DEFAULT_VOXELS_ACROSS, or larger when the samples would not put
+    about SAMPLES_PER_CELL in each cell of a set of measure `extent` (m^rank):
+    an estimate from too few samples per voxel is low (its holes)."""
     raw = max(2 * bound / DEFAULT_VOXELS_ACROSS, 1e-9)
+    if samples is not None and extent:
+        raw = max(raw, (extent * SAMPLES_PER_CELL / samples) ** (1 / rank))
     mag = 10 ** math.floor(math.log10(raw))
     for m in (1, 2, 5, 10):
         if m * mag >= raw * 0.75:
             return float(f"{m * mag:.3g}")
     return float(f"{10 * mag:.3g}")
+
+
+def _set_extent(chain: Chain, spec: WorkspaceSpec, bound: float, rank: int) -> float:
+    """About how big the set is (m^rank): the voxels of 4 times the default size
+    that EXTENT_SAMPLES samples reach (an overestimate for a tilted plane)."""
+    probe = WorkspaceSpec(**{**_fields(spec), "samples": EXTENT_SAMPLES, "seed": 0})
+    points, _, _ = chain.evaluate(sample_values(probe, 0), rank)
+    h0 = 4 * nice_voxel(bound)
+    return len(np.unique(np.floor(points / h0).astype(np.int64), axis=0)) * h0**rank
 
 
 def _probe(chain: Chain, spec: WorkspaceSpec) -> tuple[np.ndarray, np.ndarray]:
@@ -740,8 +759,11 @@ def make_spec(
             spec = _spec(kin, urdf_text, frame, infos, base_q, voxel, samples, seed)
     chain = Chain(kin, spec)
     bound = reach_bound(chain, spec)
+    spec = motion_shape(chain, spec, bound)
     if voxel is None:
-        spec = WorkspaceSpec(**{**_fields(spec), "voxel": nice_voxel(bound)})
+        rank = min(3, spec.rank)
+        size = nice_voxel(bound, spec.samples, rank, _set_extent(chain, spec, bound, rank))
+        spec = WorkspaceSpec(**{**_fields(spec), "voxel": size})
     if bound / spec.voxel > MAX_INDEX:
         raise InputError(
             f"--voxel {num(spec.voxel)}: the frame may get {bound:.6g} m from the origin, "
@@ -756,7 +778,6 @@ def make_spec(
             "merge); "
             "choose a larger voxel or fewer samples"
         )
-    spec = motion_shape(chain, spec, bound)
     return spec, still, bound
 
 
@@ -900,7 +921,12 @@ def report(
     wmax = float(vmap.wmax.max()) if len(vmap) else 0.0
     value, relative = dexterous
     threshold = value * wmax if relative else value
-    dex = int(np.count_nonzero(vmap.wmax >= threshold)) if len(vmap) else 0
+    dexterous_voxels = vmap.wmax >= threshold
+    dex = int(np.count_nonzero(dexterous_voxels))
+    dex_estimate = None
+    if measure["kind"] == "volume":
+        fill, _ = wm.cell_fill(vmap.keys, vmap.count, vmap.cells.lo, vmap.cells.hi, 3)
+        dex_estimate = sig(float(fill[dexterous_voxels].sum()) * v3)
     ranges = {}
     for name, lo, hi in zip(spec.joints, spec.lower, spec.upper):
         info = kin.joint(name)
@@ -941,6 +967,7 @@ def report(
             "of_max": value if relative else None,
             "voxels": dex,
             "volume": sig(dex * v3),
+            "estimate": dex_estimate,
         },
     }
 
@@ -962,18 +989,17 @@ def sig(x: float) -> float:
 
 
 def manipulability_unit(kin: Kinematics, spec: WorkspaceSpec) -> str:
+    """What the manipulability is and its unit: a product of r singular values, each
+    m/rad for revolute columns and m/m (no unit) for prismatic ones."""
     kinds = {kin.joint(n).kind == "prismatic" for n in spec.joints}
-    per = (
-        "m per rad"
-        if kinds == {False}
-        else "m per m"
-        if kinds == {True}
-        else "m per rad or m per m"
-    )
-    return (
-        f"product of the {spec.rank} singular values of the position Jacobian; "
-        f"units {per} per joint"
-    )
+    r = spec.rank
+    if kinds == {False}:
+        unit = "m/rad" if r == 1 else f"m^{r}/rad^{r}"
+    elif kinds == {True}:
+        unit = "none (m/m)"
+    else:
+        unit = f"between none and m^{r}/rad^{r} (m/rad per revolute column, m/m per prismatic)"
+    return f"product of the {r} singular values of the position Jacobian; unit {unit}"
 
 
 def render_json(rep: dict) -> str:
@@ -1017,10 +1043,17 @@ def render_table(rep: dict) -> str:
     lines.append(f"manipulability      max {_g(man['max'])}, mean {_g(man['mean'])}")
     dex = rep["dexterous"]
     of = f", {_g(100 * dex['of_max'])} % of the max" if dex["of_max"] is not None else ""
-    lines.append(
-        f"dexterous volume    {_g(dex['volume'])} m^3 ({dex['voxels']} voxels whose best "
-        f"manipulability >= {_g(dex['threshold'])}{of})"
-    )
+    if dex["estimate"] is not None:
+        lines.append(
+            f"dexterous volume    {_g(dex['estimate'])} m^3 (estimate, as the reachable one; "
+            f"{dex['voxels']} voxels whose best manipulability >= {_g(dex['threshold'])}{of},"
+            f" {_g(dex['volume'])} m^3 counted full)"
+        )
+    else:
+        lines.append(
+            f"dexterous voxels    {dex['voxels']} ({_g(dex['volume'])} m^3 counted full) whose "
+            f"best manipulability >= {_g(dex['threshold'])}{of}"
+        )
     lines.append(f"(manipulability: {rep['units']['manipulability']})")
     return "\n".join(lines)
 

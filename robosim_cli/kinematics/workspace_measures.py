@@ -98,8 +98,17 @@ def cell_measure(
 ) -> tuple[float, int]:
     """The estimate, in cells, of the set's measure (see the module's text), and the
     number of interior cells. `keys` sorted; lo and hi (M, dims) extent codes."""
+    fill, inside = cell_fill(keys, count, lo, hi, dims)
+    return float(fill.sum()), int(np.count_nonzero(inside))
+
+
+def cell_fill(
+    keys: np.ndarray, count: np.ndarray, lo: np.ndarray, hi: np.ndarray, dims: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per cell, the fraction of it the set fills (see the module's text), and
+    whether it is interior."""
     if not len(keys):
-        return 0.0, 0
+        return np.zeros(0), np.zeros(0, bool)
     near = neighbours(keys, dims)
     inside = np.ones(len(keys), bool)
     for present in near.values():
@@ -116,7 +125,7 @@ def cell_measure(
                 if d[a] != side:
                     on_face &= present
             fill = np.where(on_face, np.minimum(extent[:, a], 1.0), fill)
-    return float(fill.sum()), int(np.count_nonzero(inside))
+    return fill, inside
 
 
 def chord_sum(count: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
