@@ -771,7 +771,8 @@ def test_a_scara_given_a_full_orientation_says_what_it_can_match(scara):
     assert result.stdout == ""
     assert result.stderr == (
         f"error: no solution: tool has {dof} degrees of freedom (x, y, z and yaw about z) "
-        f"and the target asks for 6: its roll and pitch are always {r} and {p} deg (the "
+        f"and the target asks for a pose it never takes: its roll and pitch are always {r} "
+        f"and {p} deg (the "
         f'target\'s: 10 and 20 deg); ask for only what it can match: --rpy "{r} {p} YAW" '
         "(any yaw) or --position-only for the position alone\n"
     )
@@ -844,7 +845,8 @@ def test_fewer_degrees_than_the_fixed_values_explain_adds_the_count(scara):
     assert result.stderr.startswith("error: no solution: quill did not come within")
     assert result.stderr.endswith(
         f"; quill has {dof} degrees of freedom (at most {dof} of x, y, z and yaw about z at "
-        "once) and the target asks for 6, so most such targets are out of its reach "
+        "once) and the target asks for 4 (x, y, z and yaw about z; the 2 others match what "
+        "quill keeps), so most such targets are out of its reach "
         "(--position-only solves for the position alone)\n"
     )
     # A roll it never has is refused at once, with only --position-only to offer
@@ -886,7 +888,7 @@ def test_a_frame_that_never_turns_keeps_its_whole_orientation(tmp_path):
     assert_exit(result, 1)
     assert result.stderr == (
         "error: no solution: tool has 3 degrees of freedom (x, y and z) and the target asks "
-        f"for 6: its roll, pitch and yaw are always {r} {p} {y} deg (the target's: 0 0 10 "
+        f"for a pose it never takes: its roll, pitch and yaw are always {r} {p} {y} deg (the target's: 0 0 10 "
         f'deg); ask for only what it can match: --rpy "{r} {p} {y}" or --position-only for '
         "the position alone\n"
     )
@@ -919,7 +921,7 @@ def test_a_planar_arm_keeps_its_height_for_a_position_alone(tmp_path):
     assert_exit(result, 1)
     assert result.stderr.endswith(
         "error: no solution: the origin of tip has 2 degrees of freedom (x and y) and the "
-        f"target asks for 3: its z is always {height:.6g} m (the target's: 0.3 m)\n"
+        f"target asks for a position it never takes: its z is always {height:.6g} m (the target's: 0.3 m)\n"
     )
     assert_exit(run("ik", urdf, "--frame", "tip", "--target", f"0.3 0.2 {height!r}"), 0)
     # With an orientation: no option can ask for x, y and yaw alone (2 of them at once).
@@ -927,8 +929,8 @@ def test_a_planar_arm_keeps_its_height_for_a_position_alone(tmp_path):
     assert_exit(result, 1)
     assert result.stderr == (
         "error: no solution: tip has 2 degrees of freedom (at most 2 of x, y and yaw about z "
-        f"at once) and the target asks for 6: its z is always {height:.6g} m (the target's: "
-        "0.3 m)\n"
+        "at once) and the target asks for a pose it never takes: its z is always "
+        f"{height:.6g} m (the target's: 0.3 m)\n"
     )
 
 
@@ -957,9 +959,10 @@ def test_an_axis_off_the_world_axes_is_named(tmp_path):
     result = run("ik", urdf, "--frame", "tip", "--target", "0.1 0.2 0.3", "--rpy", "40 0 0")
     assert_exit(result, 1)
     assert result.stderr.startswith(
-        "error: no solution: tip has 1 degree of freedom and the target asks for 6: its origin "
-        f"stays on a plane through (0.5 0 0), {off:.3g} m from the target; it turns about (0 "
-        "0.6 0.8) only, and the target's orientation is "
+        "error: no solution: tip has 1 degree of freedom and the target asks for a pose it "
+        "never takes: its origin stays on a plane through (0.5 0 0) with normal (0 0.6 0.8), "
+        f"{off:.3g} m from the target; it turns about (0 0.6 0.8) only, and the target's "
+        "orientation is "
     )
     shown = float(re.search(r"orientation is (\S+) deg off", result.stderr).group(1))
     assert shown == pytest.approx(angle, abs=1e-6)
@@ -978,7 +981,7 @@ def test_batch_rows_beyond_the_frame_are_not_searched_and_said(tmp_path, scara):
     explained = (
         f". Of these, {batch}:3 ask for what tool cannot match and were not searched (their "
         "rows hold the seed's residuals): tool has 4 degrees of freedom (x, y, z and yaw about "
-        "z) and its targets ask for 6: its roll and pitch are always 0 and 0 deg; ask for only "
+        "z) and its targets ask for poses it never takes: its roll and pitch are always 0 and 0 deg; ask for only "
         "what it can match: roll,pitch columns of 0,0 (any yaw) or --position-only for the "
         "position alone\n"
     )
@@ -1026,3 +1029,153 @@ def test_the_solvers_degrees_of_freedom_are_pinocchios_rank(source, frame):
     assert freedom.dof == dof
     if len(moving) == dof:  # every component it moves, it moves apart
         assert freedom.moves() == tuple(moving)
+
+
+def test_only_the_components_that_do_not_match_are_listed(scara):
+    """arm1 turns about z only, its origin fixed: a target at its x and y but
+    another height lists the z alone."""
+    text, model = scara
+    dof, moving = direct_freedom(model, "arm1")
+    assert (dof, moving) == (1, ["yaw"])
+    home = frame_pose(model, pin.neutral(model), "arm1").translation
+    x, y, z = (float(c) for c in home)
+    result = run(
+        "ik", ROBOTS / "scara.lsp", "--frame", "arm1", "--target", f"{x!r} {y!r} {z + 0.1!r}",
+        "--rpy", "0 0 30",
+    )  # fmt: skip
+    assert_exit(result, 1)
+    assert result.stderr == (
+        "error: no solution: arm1 has 1 degree of freedom (yaw about z) and the target asks "
+        f"for a pose it never takes: its z is always {z:.6g} m (the target's: {z + 0.1:.6g} "
+        'm); ask for only what it can match: --rpy "0 0 YAW" (any yaw)\n'
+    )
+
+
+def noise_free(v: np.ndarray) -> str:
+    """A vector as the messages write it: entries below 1e-12 as 0, %.6g."""
+    return " ".join(f"{(0.0 if abs(c) < 1e-12 else float(c)) + 0.0:.6g}" for c in v)
+
+
+SLIDE_URDF = """<robot name="slide">
+  <link name="base"/><link name="l1"/><link name="tip"/>
+  <joint name="s" type="prismatic"><parent link="base"/><child link="l1"/>
+    <origin xyz="0.2 0.1 0.3" rpy="1.5707963267948966 0 0"/><axis xyz="0.6 0.8 0"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="t" type="fixed"><parent link="l1"/><child link="tip"/></joint>
+</robot>
+"""
+
+TURNED_URDF = """<robot name="turned">
+  <link name="base"/><link name="l1"/><link name="tip"/>
+  <joint name="a" type="revolute"><parent link="base"/><child link="l1"/>
+    <origin rpy="1.5707963267948966 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="t" type="fixed"><parent link="l1"/><child link="tip"/>
+    <origin xyz="0.5 0.3 0"/></joint>
+</robot>
+"""
+
+
+def test_a_line_gives_its_direction_and_a_plane_its_normal_without_noise(tmp_path):
+    """A slide along a tilted axis: the line's point and direction, as Pinocchio's
+    joint axis in the world. A joint turned a quarter about x: its axis is the
+    world's -y up to rounding (Pinocchio's placement), its origin on the plane y = 0
+    up to rounding: both written without the noise."""
+    urdf = tmp_path / "slide.urdf"
+    urdf.write_text(SLIDE_URDF)
+    model = direct_model(urdf)
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    joint = data.oMi[model.getJointId("s")]
+    direction = joint.rotation @ np.array([0.6, 0.8, 0.0])
+    direction *= np.sign(direction[np.abs(direction).argmax()])
+    point = frame_pose(model, pin.neutral(model), "tip").translation
+    target = np.array([0.1, 0.2, 0.3])
+    gap = target - point
+    off = np.linalg.norm(gap - direction * (direction @ gap))
+    result = run("ik", urdf, "--frame", "tip", "--target", "0.1 0.2 0.3")
+    assert_exit(result, 1)
+    assert result.stderr.endswith(
+        "error: no solution: the origin of tip has 1 degree of freedom and the target asks "
+        f"for a position it never takes: its origin stays on a line through ({noise_free(point)}) "
+        f"along ({noise_free(direction)}), {off:.3g} m from the target\n"
+    )
+    assert "e-1" not in result.stderr  # no rounding noise
+    urdf = tmp_path / "turned.urdf"
+    urdf.write_text(TURNED_URDF)
+    model = direct_model(urdf)
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    axis = data.oMi[model.getJointId("a")].rotation @ np.array([0.0, 0.0, 1.0])
+    assert 0 < np.abs(axis[[0, 2]]).max() < 1e-12  # Pinocchio's axis has the noise
+    axis *= np.sign(axis[np.abs(axis).argmax()])
+    height = frame_pose(model, pin.neutral(model), "tip").translation[1]  # the plane's y
+    assert 0 < abs(height) < 1e-12
+    result = run("ik", urdf, "--frame", "tip", "--target", "0.1 0.2 0.3", "--rpy", "40 0 0")
+    assert_exit(result, 1)
+    assert result.stderr.startswith(
+        "error: no solution: tip has 1 degree of freedom (at most 1 of x, z and pitch about y "
+        f"at once) and the target asks for a pose it never takes: its y is always "
+        f"{noise_free([height])} m (the target's: 0.2 m); it turns about ({noise_free(axis)}) "
+        "only, and the target's orientation is "
+    )
+    assert noise_free(axis) == "0 1 0"
+
+
+def test_a_path_to_a_pose_beyond_the_frame_says_why(scara):
+    """robosim path's waypoint with a roll and pitch the SCARA's tool never has: the
+    failure names its degrees of freedom and the roll and pitch it keeps."""
+    text, model = scara
+    dof, moving = direct_freedom(model, "tool")
+    assert (dof, moving) == (4, ["x", "y", "z", "yaw"])
+    roll, pitch, _ = pin.rpy.matrixToRpy(frame_pose(model, pin.neutral(model), "tool").rotation)
+    result = run(
+        "path", ROBOTS / "scara.lsp", "--frame", "tool", "-j", "arm2=60",
+        "--via", "0.3 0.2 0.15 10 20 30",
+    )  # fmt: skip
+    assert_exit(result, 1)
+    assert result.stderr.endswith(
+        f"): tool has {dof} degrees of freedom (x, y, z and yaw about z) and the waypoint "
+        f"asks for a pose it never takes: its roll and pitch are always "
+        f"{degrees_text(roll)} and {degrees_text(pitch)} deg (the waypoint's: 10 and 20 deg)\n"
+    )
+    assert "the waypoint itself has no solution either" in result.stderr
+    # A waypoint it can take is no such failure.
+    plain = run(
+        "path", ROBOTS / "scara.lsp", "--frame", "tool", "-j", "arm2=60",
+        "--via", "0.3 0.2 0.15 0 0 30", "-o", "-",
+    )  # fmt: skip
+    assert "degrees of freedom" not in plain.stderr
+
+
+def test_a_refused_rows_residuals_are_its_own_seeds(tmp_path, scara):
+    """Refused rows (a roll the tool never has) hold their seed's residuals for their
+    own target, by Pinocchio: the first row's seed is -j's, a later one's the last
+    solution; in the CSV and the .npy alike."""
+    text, model = scara
+    a, c = scara_pose(scara, seed=17), scara_pose(scara, seed=18)
+    roll = rpy_of(10, 0, 0)
+    first = pin.SE3(roll @ c.rotation, c.translation)
+    later = pin.SE3(roll @ a.rotation, c.translation)  # not row 2's position
+    batch = tmp_path / "t.csv"
+    write_targets(batch, [first, a, later])
+    seed = {"arm1": math.radians(20), "arm2": math.radians(40), "quill": 0.05, "tool": 0.0}
+    common = ["ik", ROBOTS / "scara.lsp", "--frame", "tool", "--batch", batch, "--rad"]
+    joints = ",".join(f"{n}={v!r}" for n, v in seed.items())
+    result = run(*common, "-o", tmp_path / "q.csv", "-j", joints)
+    assert_exit(result, 0)
+    rows = list(csv.DictReader(io.StringIO((tmp_path / "q.csv").read_text())))
+    assert [r["success"] for r in rows] == ["0", "1", "0"]
+    names = ["arm1", "arm2", "quill", "tool"]
+    solved = {n: float(rows[1][n]) for n in names}
+    result = run(*common, "-o", tmp_path / "q.npy", "-j", joints)
+    assert_exit(result, 0)
+    table = np.load(tmp_path / "q.npy")
+    for i, (target, q) in enumerate(((first, seed), (later, solved))):
+        row = rows[2 * i]
+        assert {n: float(row[n]) for n in names} == pytest.approx(q, abs=1e-12)
+        pos, ang = residuals(frame_pose(model, q_of(model, q), "tool"), target)
+        assert float(row["position_error"]) == pytest.approx(pos, rel=1e-9, abs=1e-12)
+        assert float(row["angle_error"]) == pytest.approx(ang, rel=1e-9)
+        assert table[2 * i, :3] == pytest.approx([0.0, pos, ang], rel=1e-9, abs=1e-12)
+    assert float(rows[2]["position_error"]) > 1e-3  # its own, not row 2's ~0

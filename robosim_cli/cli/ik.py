@@ -247,12 +247,14 @@ def ik(
 def _solve_one(kin, solver, frame: str, pose, q_seed, degrees: bool, fmt: str) -> str:
     """One target's solution as text in `fmt`; InputError when there is none."""
     from ..errors import InputError
+    from ..kinematics import freedom_text as words
     from ..kinematics import ik as solve
 
     only = solver.position_only
     freedom = solver.freedom(q_seed)
     if solver.out_of_reach(freedom, pose):  # no search can succeed: say why at once
-        raise InputError(f"no solution: {_cannot(frame, freedom, solver, pose)}")
+        reason = words.cannot(frame, freedom, solver, pose)
+        raise InputError(f"no solution: {reason}{words.instead(freedom, solver, batch=False)}")
     result = solver.solve(pose, q_seed)
     report = solve.solution_report(kin, solver, frame, pose, result, degrees)
     if not result.success:
@@ -262,7 +264,7 @@ def _solve_one(kin, solver, frame: str, pose, q_seed, degrees: bool, fmt: str) -
             f"no solution: {frame} did not come within {goal} of the target in "
             f"{result.iterations} iterations and {result.restarts} restarts; the best: "
             f"{solve.residual_text(report)}, at -j {solve.joint_spec(report, kin)}"
-            f"{_too_few(frame, freedom, only)}"
+            f"{words.too_few(frame, freedom, only)}"
         )
     if fmt == "json":
         return solve.render_json(report)
@@ -273,131 +275,6 @@ def _solve_one(kin, solver, frame: str, pose, q_seed, degrees: bool, fmt: str) -
 
 def _angle(rad: float, degrees: bool) -> str:
     return f"{math.degrees(rad):g} deg" if degrees else f"{rad:g} rad"
-
-
-# -- what a frame cannot match (kinematics.ik.Freedom), in words ----------------------
-
-LABELS = {"roll": "roll about x", "pitch": "pitch about y", "yaw": "yaw about z"}
-
-
-def _deg(rad: float) -> str:
-    """Degrees as a user types them back: rounding noise off, exact to 1e-9 deg."""
-    return f"{round(math.degrees(rad), 9) + 0.0:.12g}"
-
-
-def _listed(names) -> str:
-    names = [LABELS.get(n, n) for n in names]
-    return names[0] if len(names) == 1 else f"{', '.join(names[:-1])} and {names[-1]}"
-
-
-def _degrees_of_freedom(frame: str, freedom, position_only: bool, whose: str) -> str:
-    """'tool has 4 degrees of freedom (x, y, z and yaw about z) and the target asks
-    for 6'."""
-    asked = 3 if position_only else 6
-    dof = freedom.position_dof if position_only else freedom.dof
-    moves = freedom.moves()
-    if moves is not None and position_only:
-        moves = [n for n in moves if n in ("x", "y", "z")]
-    what = ""
-    if moves and len(moves) == dof:
-        what = f" ({_listed(moves)})"
-    elif moves:
-        what = f" (at most {dof} of {_listed(moves)} at once)"
-    who = f"the origin of {frame}" if position_only else frame
-    plural = "" if dof == 1 else "s"
-    return f"{who} has {dof} degree{plural} of freedom{what} and {whose} for {asked}"
-
-
-def _about_z(freedom) -> bool:
-    axes = freedom.turns_about
-    return axes.shape[1] == 1 and abs(abs(float(axes[2, 0])) - 1) < 1e-9
-
-
-def _position_free(freedom) -> bool:
-    """Whether --position-only can match every position within reach."""
-    return freedom.position_dof == 3 and freedom.moves_along.shape[1] == 3
-
-
-def _kept(freedom, solver, target) -> list[str]:
-    """What the frame always keeps and the target asks otherwise (all it keeps when
-    target is None), in user units."""
-    position, angle = (math.inf, math.inf) if target is None else freedom.mismatch(target)
-    out = _kept_position(freedom, target, position) if position > solver.tolerance else []
-    if not solver.position_only and angle > solver.angle_tolerance:
-        out.append(_kept_orientation(freedom, target, angle))
-    return out
-
-
-def _kept_position(freedom, target, distance: float) -> list[str]:
-    home = freedom.home.translation
-    moves = freedom.moves()
-    if moves is None:  # a line or a plane off the world axes (a point or all: on them)
-        xyz = " ".join(f"{c:.6g}" for c in home)
-        shape = "line" if freedom.moves_along.shape[1] == 1 else "plane"
-        off = "" if target is None else f", {distance:.3g} m from the target"
-        return [f"its origin stays on a {shape} through ({xyz}){off}"]
-    out = []
-    for i, name in enumerate(("x", "y", "z")):
-        if name not in moves:
-            theirs = "" if target is None else f" (the target's: {target.translation[i]:.6g} m)"
-            out.append(f"its {name} is always {home[i]:.6g} m{theirs}")
-    return out
-
-
-def _kept_orientation(freedom, target, angle: float) -> str:
-    from ..kinematics.transforms import matrix_rpy
-
-    r, p, y = matrix_rpy(freedom.home.rotation)
-    theirs = [] if target is None else [_deg(a) for a in matrix_rpy(target.rotation)]
-    if freedom.turns_about.shape[1] == 0:
-        told = " (the target's: {} {} {} deg)".format(*theirs) if theirs else ""
-        return f"its roll, pitch and yaw are always {_deg(r)} {_deg(p)} {_deg(y)} deg{told}"
-    if _about_z(freedom):
-        told = f" (the target's: {theirs[0]} and {theirs[1]} deg)" if theirs else ""
-        return f"its roll and pitch are always {_deg(r)} and {_deg(p)} deg{told}"
-    axis = " ".join(f"{c:.6g}" for c in freedom.turns_about[:, 0] + 0.0)
-    off = f", and the target's orientation is {_deg(angle)} deg off" if theirs else ""
-    return f"it turns about ({axis}) only{off}"
-
-
-def _instead(freedom, solver, batch: bool) -> str:
-    """How to ask for only what the frame can match ("" when there is no option)."""
-    from ..kinematics.transforms import matrix_rpy
-
-    if solver.position_only:
-        return ""
-    r, p, y = (_deg(a) for a in matrix_rpy(freedom.home.rotation))
-    ways = []
-    free = freedom.dof + freedom.fixed(False) == 6  # what does change, changes freely
-    if free and freedom.turns_about.shape[1] == 0:
-        ways.append(f"roll,pitch,yaw columns of {r},{p},{y}" if batch else f'--rpy "{r} {p} {y}"')
-    elif free and _about_z(freedom):
-        ways.append(f"roll,pitch columns of {r},{p}" if batch else f'--rpy "{r} {p} YAW"')
-        ways[-1] += " (any yaw)"
-    if _position_free(freedom):
-        ways.append("--position-only for the position alone")
-    return f"; ask for only what it can match: {' or '.join(ways)}" if ways else ""
-
-
-def _cannot(frame: str, freedom, solver, target) -> str:
-    """Why no configuration can match `target` (IkSolver.out_of_reach), and what to ask."""
-    dof = _degrees_of_freedom(frame, freedom, solver.position_only, "the target asks")
-    kept = "; ".join(_kept(freedom, solver, target))
-    return f"{dof}: {kept}{_instead(freedom, solver, batch=False)}"
-
-
-def _too_few(frame: str, freedom, position_only: bool) -> str:
-    """After a failed search: the frame's degrees of freedom when they are fewer
-    than the target's and what never changes does not account for all of them."""
-    asked = 3 if position_only else 6
-    dof = freedom.position_dof if position_only else freedom.dof
-    if dof >= asked or freedom.fixed(position_only) >= asked - dof:
-        return ""
-    text = _degrees_of_freedom(frame, freedom, position_only, "the target asks")
-    hint = ""
-    if not position_only and _position_free(freedom):
-        hint = " (--position-only solves for the position alone)"
-    return f"; {text}, so most such targets are out of its reach{hint}"
 
 
 def _orientation(rpy: str | None, quat: str | None):
@@ -474,14 +351,14 @@ def _batch(kin, solver, frame, targets, batch, output, q_seed, degrees, strict):
 
 def _batch_cannot(frame: str, freedom, solver, rows: list[str]) -> str:
     """The batch's rows no configuration can match (not searched), and why."""
+    from ..kinematics import freedom_text as words
+
     if not rows:
         return ""
     shown = ", ".join(rows[:MAX_FAILURES_LISTED])
     more = f" and {len(rows) - MAX_FAILURES_LISTED} more" if len(rows) > MAX_FAILURES_LISTED else ""
-    dof = _degrees_of_freedom(frame, freedom, solver.position_only, "its targets ask")
-    kept = "; ".join(_kept(freedom, solver, None))
     return (
         f". Of these, {shown}{more} ask for what {frame} cannot match and were not "
-        f"searched (their rows hold the seed's residuals): {dof}: {kept}"
-        f"{_instead(freedom, solver, batch=True)}"
+        f"searched (their rows hold the seed's residuals): "
+        f"{words.cannot(frame, freedom, solver, None)}{words.instead(freedom, solver, batch=True)}"
     )

@@ -320,15 +320,16 @@ class _Planner:
         frame = self.kin.model.frames[self.frame_id].name
         residual = _residual_text(result)
         xyz = " ".join(f"{c:.6g}" for c in target.translation)
-        if k == n:
-            return PathError(
-                f"{wp.label}: no IK solution for frame '{frame}' at the waypoint itself; "
-                f"best residual {residual}"
-            )
         end = pin.SE3(
             wp.rotation if wp.rotation is not None else target.rotation,
             np.asarray(wp.position, float),
         )
+        beyond = _beyond_freedom(frame, solver, q_seed, end)
+        if k == n:
+            return PathError(
+                f"{wp.label}: no IK solution for frame '{frame}' at the waypoint itself; "
+                f"best residual {residual}{beyond}"
+            )
         alone = solver.solve(end, q_seed)
         if alone.success:
             why = (
@@ -337,12 +338,26 @@ class _Planner:
             )
         else:
             best = _residual_text(alone)
-            why = f"the waypoint itself has no solution either (best residual {best})"
+            why = f"the waypoint itself has no solution either (best residual {best}){beyond}"
         return PathError(
             f"{wp.label}: no IK solution for frame '{frame}' at sample {k} of {n} of the "
             f"straight line ({100 * k / n:.0f}% of the way, at {xyz}); best residual "
             f"{residual}; {why}"
         )
+
+
+def _beyond_freedom(frame: str, solver, q_seed: np.ndarray, end: pin.SE3) -> str:
+    """': FRAME has N degrees of freedom ... and the waypoint asks for a pose it
+    never takes: ...' when that is why `end` has no solution (as `robosim ik` says
+    it); else ""."""
+    if not hasattr(solver, "freedom"):  # a solver_factory's solver
+        return ""
+    freedom = solver.freedom(q_seed)
+    if not solver.out_of_reach(freedom, end):
+        return ""
+    from .freedom_text import cannot
+
+    return f": {cannot(frame, freedom, solver, end, noun='waypoint')}"
 
 
 def _residual_text(result) -> str:
