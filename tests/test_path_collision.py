@@ -459,3 +459,109 @@ def test_the_figure_draws_the_obstacles(tmp_path, bar):
     assert wall[:, 0].max() < rod[:, 0].min()
     height = wall[:, 0].max() - wall[:, 0].min()  # 0.2 tall against the bar's 1 long
     assert height == pytest.approx(0.2 * (rod[:, 1].max() - rod[:, 1].min()), rel=0.15)
+
+
+# A bar 0.8 long, 0.05 square, from 0.2 to 1.0 along x of its joint (z, 50 rad/s), and
+# a shelf whose underside (z = 0.1135 - 0.173 / 2 = 0.027) lies 2 mm over the bar's
+# top (z = 0.025), across the bar's sweep at y = 0.6.
+NEAR_BAR_URDF = """<robot name="near">
+  <link name="base"/>
+  <link name="bar"><collision><origin xyz="0.6 0 0"/><geometry><box size="0.8 0.05 0.05"/></geometry></collision></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="bar"/><axis xyz="0 0 1"/>
+    <limit lower="-3.2" upper="3.2" effort="1" velocity="50"/></joint>
+</robot>
+"""
+SHELF_URDF = """<robot name="shelf">
+  <link name="shelf"><collision><origin xyz="0 0.6 0.1135"/><geometry><box size="0.3 0.3 0.173"/></geometry></collision></link>
+</robot>
+"""
+CLEARANCE = 0.1135 - 0.173 / 2 - 0.025
+
+
+def test_a_near_miss_within_the_steps_travel_says_how_close_not_touches(tmp_path):
+    urdf, world = tmp_path / "near.urdf", tmp_path / "shelf.urdf"
+    urdf.write_text(NEAR_BAR_URDF)
+    world.write_text(SHELF_URDF)
+    assert CLEARANCE == pytest.approx(0.002)
+    move = ["--frame", "bar", "--via-joints", "j1=180", "--max-jump", "200", "--world", world]
+    fine = run("path", urdf, *move, "--check", "--step", "0.01")
+    assert_exit(fine, 0)
+    assert "every check passed" in fine.stdout
+    coarse = run("path", urdf, *move, "--check", "--step", "10")
+    assert_exit(coarse, 1)
+    assert "touches" not in coarse.stderr
+    found = re.search(
+        r"link 'bar' comes within ([0-9.e+-]+) mm of obstacle 'shelf' \(--world .*\), "
+        r"closer than the check can prove clear at --step 10 \(a smaller --step decides\)",
+        coarse.stderr,
+    )
+    assert found, coarse.stderr
+    # one step of pi rad: the bar's points move at most pi * (0.6 + the half diagonal
+    # of its box) over it, and a near miss within 1/1000 of that counts
+    travel_gap = 1e-3 * math.pi * (0.6 + math.sqrt(0.4**2 + 2 * 0.025**2))
+    distance = float(found.group(1)) * 1e-3
+    assert CLEARANCE * 0.99 <= distance <= travel_gap * 1.01
+
+
+def test_a_second_world_is_a_usage_error(tmp_path, bar):
+    urdf, world = bar
+    result = run(
+        "path", urdf, "--frame", "bar", "--via-joints", "j=10", "--world", world, "--world", world
+    )
+    assert_exit(result, 2)
+    assert "'--world'" in result.stderr and "given 2 times" in result.stderr
+
+
+def test_a_world_with_no_collision_geometry_left_is_an_error(tmp_path, bar):
+    urdf, _ = bar
+    world = tmp_path / "broken.urdf"
+    world.write_text(
+        """<robot name="broken">
+  <link name="shelf"><collision><geometry><mesh filename="nowhere.stl"/></geometry></collision></link>
+  <link name="post"><collision><geometry><sphere radius=" "/></geometry></collision></link>
+  <joint name="f" type="fixed"><parent link="shelf"/><child link="post"/></joint>
+</robot>
+"""
+    )
+    for check in (["--check"], []):
+        result = run(
+            "path", urdf, "--frame", "bar", "--via-joints", "j=10", "--world", world, *check
+        )
+        assert_exit(result, 1)
+        assert "collision mesh(es) not found (link shelf: nowhere.stl)" in result.stderr
+        assert "unreadable numbers left out of the collision checks: link post" in result.stderr
+        assert "nothing of the world can be checked" in result.stderr
+        assert "every check passed" not in result.stdout
+
+
+def test_world_nodes_named_as_robot_nodes_get_a_suffix(tmp_path):
+    robot = tmp_path / "arm.urdf"
+    robot.write_text(BAR_URDF)  # links base and bar
+    world = tmp_path / "clash.urdf"
+    boxes = {"base": -0.6, "obstacles": -0.8, "trace": -1.0}
+    links = "".join(
+        f'<link name="{n}"><collision><origin xyz="0 {y} 0"/><geometry><box size="0.1 0.1 0.1"/>'
+        "</geometry></collision></link>"
+        for n, y in boxes.items()
+    )
+    joints = "".join(
+        f'<joint name="f{n}" type="fixed"><parent link="base"/><child link="{n}"/></joint>'
+        for n in ("obstacles", "trace")
+    )
+    world.write_text(f'<robot name="clash">{links}{joints}</robot>')
+    out = tmp_path / "p.glb"
+    assert_exit(
+        run("path", robot, "--frame", "bar", "--via-joints", "j=10", "--world", world, "-o", out), 0
+    )
+    glb = Glb(out)
+    names = [n.get("name") for n in glb.json["nodes"]]
+    assert len(names) == len(set(names)), names
+    group = glb.node("obstacles")
+    children = {glb.json["nodes"][c]["name"] for c in group["children"]}
+    assert children == {"base (world)", "obstacles (world)", "trace (world)"}
+    assert glb.primitives("trace")[0]["mode"] == 3  # the robot's trace kept its name
+    for name, y in boxes.items():  # each at its place, with its box
+        matrix = glb.node_matrix(f"{name} (world)")
+        (prim,) = glb.primitives(f"{name} (world)")
+        centre = glb.accessor(prim["attributes"]["POSITION"]).mean(axis=0)
+        assert matrix[:3, :3] @ centre + matrix[:3, 3] == pytest.approx([0, y, 0], abs=1e-6)

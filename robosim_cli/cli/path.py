@@ -127,9 +127,11 @@ Examples:
 )
 @click.option(
     "--world",
+    "worlds",
+    multiple=True,  # to refuse a second one, which click would keep silently
     metavar="SCENE",
     help="Obstacles: a .lsp program or .urdf file (or robot name) whose collision "
-    "geometry, at its home pose, stands in the robot's world.",
+    "geometry, at its home pose, stands in the robot's world (once).",
 )
 @click.option(
     "-o",
@@ -163,7 +165,7 @@ def path(
     tolerance,
     max_jump,
     check,
-    world,
+    worlds,
     outputs,
     figure,
 ):
@@ -187,6 +189,13 @@ def path(
     from ..output import refuse_inputs, write_atomic
     from ..progress import Progress
 
+    if len(worlds) > 1:
+        raise click.BadParameter(
+            f"given {len(worlds)} times ({', '.join(worlds)}): one scene only (put every "
+            "obstacle in one file)",
+            param_hint="'--world'",
+        )
+    world = worlds[0] if worlds else None
     order = ctx.meta.get(ORDER_KEY, [])
     texts = _ordered(order, vias, via_joints)
     if not texts:

@@ -6,7 +6,8 @@ poses at the path's sample times) with one more node, `trace`: a mesh whose one
 primitive is a LINE_STRIP through the frame's positions, in world coordinates,
 and a material of its own colour. The obstacles of `--world`, when given, are
 one more root node, `obstacles`, with a child node per obstacle link, named
-after it, at its pose in the world, drawn in OBSTACLE_RGBA. The figure is
+after it (suffixed WORLD_SUFFIX where a robot link, `trace` or `obstacles` has
+the name), at its pose in the world, drawn in OBSTACLE_RGBA. The figure is
 `render`'s, two rows (the robot at the start and at the end of the path), the
 trace drawn in both as line segments, and the obstacles in both.
 """
@@ -27,6 +28,7 @@ TRACE_RGBA = (0.85, 0.1, 0.55, 1.0)  # magenta: apart from the palette's link co
 TRACE_NAME = "trace"
 OBSTACLE_RGBA = (0.93, 0.69, 0.13, 1.0)  # amber: the obstacles of --world
 OBSTACLES_NAME = "obstacles"
+WORLD_SUFFIX = " (world)"  # an obstacle link named as a robot link (or trace, obstacles)
 
 Obstacles = tuple[list[LinkGeometry], dict[str, np.ndarray]]  # geometry, world poses
 
@@ -41,6 +43,28 @@ def obstacle_geometry(links: list[LinkGeometry]) -> list[LinkGeometry]:
         )
         for g in links
     ]
+
+
+def unique_obstacles(obstacles: Obstacles, taken: set[str]) -> Obstacles:
+    """The obstacles with every link name not in `taken` (the robot's links, the
+    trace's and the group's nodes) kept, the others suffixed WORLD_SUFFIX (and a
+    number, if that is taken too), so that no two nodes share a name."""
+    geometry, poses = obstacles
+    used = set(taken)
+    names: dict[str, str] = {}
+    for name in [*(g.name for g in geometry), *poses]:
+        if name in names:
+            continue
+        new, n = name, 1
+        while new in used:
+            new = f"{name}{WORLD_SUFFIX}" + (f" {n}" if n > 1 else "")
+            n += 1
+        names[name] = new
+        used.add(new)
+    return (
+        [LinkGeometry(names[g.name], g.visuals, g.missing) for g in geometry],
+        {names[k]: v for k, v in poses.items()},
+    )
 
 
 def strictly_increasing(times: np.ndarray) -> np.ndarray:
@@ -72,7 +96,9 @@ def path_gltf(
     doc, blob = gltf.build(links, first, anim if len(times) > 1 else None)
     doc, blob = add_line_strip(doc, blob, trace, TRACE_NAME, TRACE_RGBA)
     if obstacles is not None:
-        other, other_blob = gltf.build(obstacle_geometry(obstacles[0]), obstacles[1])
+        taken = {TRACE_NAME, OBSTACLES_NAME, *first, *(g.name for g in links)}
+        geometry, world_poses = unique_obstacles(obstacles, taken)
+        other, other_blob = gltf.build(obstacle_geometry(geometry), world_poses)
         doc, blob = gltf.add_group(doc, blob, other, other_blob, OBSTACLES_NAME)
     return gltf.glb_bytes(doc, blob) if binary else gltf.gltf_bytes(doc, blob)
 

@@ -26,7 +26,9 @@ pairs in an SRDF:
 
 Obstacles (`--world scene.lsp|scene.urdf`): the world's collision geometry at
 its home pose, placed in the robot's world frame (the world's root at the
-origin), fixed; every robot object is tested against every obstacle.
+origin), fixed; every robot object is tested against every obstacle. A world
+with no collision geometry left (meshes not found, numbers unreadable) is an
+InputError: nothing of it could be checked.
 
 Touching: two objects closer than the scene's gap (GAP_OF_SIZE of the robot's
 size: 85 um on the UR5), a closed mesh holding the other object counted too
@@ -209,8 +211,6 @@ def collision_scene(
         pin.framesForwardKinematics(wkin.model, data, q)
         for o in collision_objects(wkin, wsrc, wfind, missing, malformed):
             obstacles.append((o.link, data.oMf[o.frame] * o.placement, o.geometry))
-        if not obstacles:
-            notify(f"--world {wsrc.name} has no collision geometry: nothing to collide with")
     if malformed:
         notify(
             f"{len(malformed)} collision object(s) with unreadable numbers left out of the "
@@ -222,6 +222,12 @@ def collision_scene(
         notify(
             f"{len(missing)} collision mesh(es) not found ({shown}{more}); left out of the "
             "collision checks (--package-dir DIR says where packages are)"
+        )
+    if world is not None and not obstacles:
+        left = " left (see the warnings above)" if missing or malformed else ""
+        raise InputError(
+            f"--world {world[1].name} has no collision geometry{left}: nothing of the "
+            "world can be checked"
         )
     return CollisionScene(kin, objects, obstacles, GAP_OF_SIZE * size)
 
@@ -268,7 +274,7 @@ def collision_objects(
                     continue
                 if geometry is None:
                     if mesh:
-                        missing.append(mesh)
+                        missing.append(f"link {name}: {mesh}")
                     continue
                 out.append(_Object(name, frame, origin, geometry, mesh))
     return out

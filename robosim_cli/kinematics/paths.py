@@ -623,10 +623,13 @@ def check_collisions(
     sweep: Sweeper,
     world_name: str | None,
     progress: Callable[[int], None] | None = None,
+    step: float | None = None,
 ) -> list[Finding]:
     """Self-collisions and collisions with obstacles over the whole motion, between
     the samples too: the first contact of each kind, at its time (q, and so the
-    time, linear between two samples), and how many steps touch."""
+    time, linear between two samples), and how many steps touch. A contact by
+    the travel rule (closer than the step's travel lets the check prove clear,
+    yet apart) says how close, and that a smaller `step` decides."""
     found = []
     for c, touch in sweep(motion.q, progress):
         k = touch.sample
@@ -634,14 +637,30 @@ def check_collisions(
         time = float(motion.t[k])
         if between:
             time = float(motion.t[k - 1] + touch.fraction * (motion.t[k] - motion.t[k - 1]))
+        near = ""  # a contact by the travel rule: how close, and what decides
+        if touch.by_travel:
+            at = "" if step is None else f" at --step {step:.4g}"
+            near = f", closer than the check can prove clear{at} (a smaller --step decides)"
+        within = f"within {_length_text(touch.distance)}"
         if c.kind == "self":
-            text = f"links '{c.first}' and '{c.second}' touch"
+            pair = f"links '{c.first}' and '{c.second}'"
+            text = f"{pair} come {within} of each other{near}" if near else f"{pair} touch"
             kind = "self-collision"
         else:
-            text = f"link '{c.first}' touches obstacle '{c.second}' (--world {world_name})"
+            obstacle = f"obstacle '{c.second}' (--world {world_name})"
+            text = (
+                f"link '{c.first}' comes {within} of {obstacle}{near}"
+                if near
+                else f"link '{c.first}' touches {obstacle}"
+            )
             kind = "collision"
         found.append((Violation(time, k, kind, text, interval=between), touch.steps))
     return found
+
+
+def _length_text(d: float) -> str:
+    """A distance (m) for a message: in mm below a metre, else in m."""
+    return f"{d * 1e3:.3g} mm" if d < 1 else f"{d:.4g} m"
 
 
 @dataclass(frozen=True)
@@ -704,7 +723,7 @@ def check_path(
         check_deviation(kin, motion, frame_id, settings),
     ]
     if sweep is not None:
-        found += check_collisions(motion, sweep, world_name, progress)
+        found += check_collisions(motion, sweep, world_name, progress, settings.step)
     return Report({f[0].kind: f for f in found if f is not None})
 
 

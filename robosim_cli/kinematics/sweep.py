@@ -28,7 +28,11 @@ s keeps the pair apart until s + (d - gap / 2) / r, where the next distance is
 taken; the first distance within the gap is the first contact (to within
 gap / r of the step). gap = max(GAP_OF_SIZE * size, GAP_OF_BOUND * r): a near
 miss closer than that counts as touching, and a search takes a few thousand
-distances at worst (a link sliding along a surface).
+distances at worst (a link sliding along a surface). The first contact of a
+kind found by the second term alone (the pair apart by more than GAP_OF_SIZE *
+size) is searched on over the rest of its step with that gap alone, for at most
+REFINE distances: a real contact replaces it, else it stays, with the least
+distance seen (`Touch.by_travel`: the command says how close, not "touches").
 
 Distances: first the objects' convex hulls' (coal's GJK, microseconds each),
 a lower bound of the true distance; where the hulls come nearer than what
@@ -59,6 +63,7 @@ from .solids import Surface, surface_of
 
 GAP_OF_SIZE = 1e-4  # a near miss closer than this fraction of the robot's size touches
 GAP_OF_BOUND = 1e-3  # ... or than this fraction of how far the pair can move in the step
+REFINE = 4096  # distances at most to tell a near miss of the travel rule from a touch
 FLAT = 1e-5  # a mesh thinner than this fraction of its length lies in a plane
 ANGULAR = ("revolute", "continuous")
 
@@ -71,6 +76,8 @@ class Touch:
     sample: int  # in the step from sample - 1 to sample, or at the sample (fraction 1)
     fraction: float  # into that step, in (0, 1]
     steps: int  # how many steps touch, and the start when it does
+    distance: float = 0.0  # the pair's distance there (0 or less: in contact)
+    by_travel: bool = False  # apart by more than the sweep's gap: within GAP_OF_BOUND * r
 
 
 def is_mesh(geometry: object) -> bool:
@@ -304,14 +311,14 @@ class Sweep:
     ) -> dict[str, Touch]:
         """For each kind of pair (`kind_of[p]`), the first contact along the path
         through the samples `qs`, and how many steps touch."""
-        first: dict[str, tuple[int, float, int]] = {}
+        first: dict[str, tuple[int, float, int, float]] = {}
         steps: dict[str, int] = {}
         hull = self.hull_distances(qs[0], 0)
         before = _Ends(hull, hull.copy(), np.zeros(len(hull), dtype=bool))
         if len(qs) == 1:
             for p, h in enumerate(hull):
                 if self.solid_distance(p, h, 2 * self.gap) <= self.gap:
-                    first.setdefault(kind_of[p], (0, 1.0, p))
+                    first.setdefault(kind_of[p], (0, 1.0, p, 0.0))
                     steps[kind_of[p]] = 1
         for k in range(1, len(qs)):
             hull = self.hull_distances(qs[k], k)
@@ -328,6 +335,8 @@ class Sweep:
                     mine = [p for p in suspects if kind_of[p] == kind]
                     found = step.first(mine, all_of=kind not in first)
                     if found is not None:
+                        if kind not in first and found[3] > self.gap:  # by the travel rule
+                            found = step.refine(found)
                         first.setdefault(kind, found)
                         # the start counts as one too when it touches
                         start = 2 if found[0] == 0 and kind not in steps else 1
@@ -336,8 +345,8 @@ class Sweep:
             if progress is not None and k % 256 == 0:
                 progress(k)
         return {
-            kind: Touch(pair, sample, fraction, steps[kind])
-            for kind, (sample, fraction, pair) in first.items()
+            kind: Touch(pair, sample, fraction, steps[kind], max(d, 0.0), d > self.gap)
+            for kind, (sample, fraction, pair, d) in first.items()
         }
 
 
@@ -367,20 +376,51 @@ class _Step:
         self.sweep, self.qs, self.k = sweep, qs, k
         self.ends, self.r, self.gap = ends, r, gap
 
-    def first(self, pairs: list[int], all_of: bool) -> tuple[int, float, int] | None:
-        """(sample, fraction, pair) of the earliest contact in the step among `pairs`
-        (the first pair found to touch unless `all_of`), or None."""
-        best: tuple[int, float, int] | None = None
+    def first(self, pairs: list[int], all_of: bool) -> tuple[int, float, int, float] | None:
+        """(sample, fraction, pair, distance) of the earliest contact in the step among
+        `pairs` (the first pair found to touch unless `all_of`), or None."""
+        best: tuple[int, float, int, float] | None = None
         for p in pairs:
-            s = self._contact(p)
-            if s is None:
+            found = self._contact(p)
+            if found is None:
                 continue
-            at = (self.k - 1, 1.0, p) if s == 0.0 else (self.k, s, p)
+            s, d = found
+            at = (self.k - 1, 1.0, p, d) if s == 0.0 else (self.k, s, p, d)
             if best is None or (at[0], at[1]) < (best[0], best[1]):
                 best = at
             if not all_of or s == 0.0:
                 break
         return best
+
+    def refine(self, found: tuple[int, float, int, float]) -> tuple[int, float, int, float]:
+        """A contact found by the travel rule (apart by more than the sweep's gap),
+        searched on over the rest of the step with the sweep's gap alone, for at
+        most REFINE distances: where the pair really touches, if it does, else
+        the contact as found with the least distance seen."""
+        sample, fraction, p, d = found
+        if sample == self.k and fraction >= 1.0:
+            return found
+        sweep, model, r = self.sweep, self.sweep.model, float(self.r[p])
+        gap = sweep.gap
+        q0, q1 = self.qs[self.k - 1], self.qs[self.k]
+        s = 0.0 if sample == self.k - 1 else fraction
+        least, dist = d, d
+        for _ in range(REFINE):
+            s += (dist - gap / 2) / r
+            if s >= 1.0:
+                break
+            sweep._at(pin.interpolate(model, q0, q1, s))
+            hull = float(pin.computeDistance(sweep.hulls, sweep.hull_data, p).min_distance)
+            dist = sweep.solid_distance(p, hull, r * (1.0 - s) + gap, False)
+            if dist <= gap:
+                return self.k, s, p, dist
+            least = min(least, dist)
+        else:
+            return sample, fraction, p, least
+        end = self._end(p, 1)
+        if end <= gap:
+            return self.k, 1.0, p, end
+        return sample, fraction, p, min(least, end)
 
     def _end(self, p: int, end: int) -> float:
         """A lower bound of pair p's distance at the step's start (end 0) or end (1),
@@ -395,16 +435,16 @@ class _Step:
         ends.bound[p], ends.exact[p] = d, True
         return d
 
-    def _contact(self, p: int) -> float | None:
-        """The fraction of the step where pair p first comes within the gap (0: at
-        its start), or None when it stays apart."""
+    def _contact(self, p: int) -> tuple[float, float] | None:
+        """(fraction, distance): where in the step pair p first comes within the gap
+        (0: at its start) and its distance there, or None when it stays apart."""
         r, gap = float(self.r[p]), float(self.gap[p])
         d0 = self._end(p, 0)
         if d0 <= gap:
-            return 0.0
+            return 0.0, d0
         d1 = self._end(p, 1)
         if d0 + d1 > r + 2 * gap or r <= 0:
-            return 1.0 if d1 <= gap else None
+            return (1.0, d1) if d1 <= gap else None
         end = 1.0 if d1 <= gap else 1.0 - (d1 - gap / 2) / r
         sweep, model = self.sweep, self.sweep.model
         q0, q1 = self.qs[self.k - 1], self.qs[self.k]
@@ -412,9 +452,9 @@ class _Step:
         while True:
             s += (d - gap / 2) / r
             if s >= end:
-                return 1.0 if d1 <= gap else None
+                return (1.0, d1) if d1 <= gap else None
             sweep._at(pin.interpolate(model, q0, q1, s))
             hull = float(pin.computeDistance(sweep.hulls, sweep.hull_data, p).min_distance)
             d = sweep.solid_distance(p, hull, r * (end - s) + gap, False)
             if d <= gap:
-                return s
+                return s, d
