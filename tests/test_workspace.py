@@ -203,7 +203,11 @@ def test_planar_arm_area_is_the_annulus(tmp_path):
     area = rep["volume"] / voxel  # one layer of voxels: the arm stays in z = 0
     assert rep["measure"]["kind"] == "plane" and rep["measure"]["unit"] == "m^2"
     assert rep["measure"]["occupied"] == pytest.approx(area, rel=1e-12)
-    assert rep["measure"]["interior"] == pytest.approx(rep["interior_volume"] / voxel, rel=1e-12)
+    # One layer of voxels has no interior voxel: a plane has no volume, and the
+    # interior pixels of the plane are the lower bound of its area.
+    assert rep["interior_volume"] == 0 and rep["volume_estimate"] == 0
+    annulus_area = math.pi * ((L1 + L2) ** 2 - (L1 - L2) ** 2)
+    assert rep["measure"]["interior"] < annulus_area < rep["measure"]["occupied"]
     for v in [rep["volume"], rep["interior_volume"], *(c["volume"] for c in rep["convergence"])]:
         assert len(repr(v)) <= 15, v  # a count times voxel^3, no float noise
     assert "unit m^2/rad^2" in rep["units"]["manipulability"]

@@ -393,3 +393,55 @@ def test_an_estimate_that_has_not_settled_is_said(tmp_path):
     rep = json.loads(auto.stdout)
     assert rep["samples"] / rep["voxels"] >= 20  # about 30 samples per voxel, or more
     assert abs(rep["volume_estimate"] / scara_volume() - 1) < 0.03
+
+
+def test_sets_thinner_than_a_voxel_are_their_measure_and_above_their_lower_bound(tmp_path):
+    """A slab 1 cm thick in 2 cm voxels, and a box inside one 5 m voxel: every voxel is
+    on the boundary (the lower bound is 0), and the extents of the samples give the
+    thickness."""
+    slab = box_urdf((1.0, 1.0, 0.01)).replace(
+        'lower="0" upper="0.01"', 'lower="-0.005" upper="0.005"'
+    )
+    rep = report(tmp_path, slab, "lz", "1e6", 0.02)
+    assert rep["interior_volume"] == 0 < 0.01 < rep["volume"]
+    assert abs(rep["volume_estimate"] / 0.01 - 1) < 0.02, rep["volume_estimate"]
+    one = report(tmp_path, box_urdf(), "lz", "1e5", 5)
+    assert one["interior_volume"] == 0 and one["volume"] == 125
+    assert abs(one["volume_estimate"] / 0.024 - 1) < 0.02, one["volume_estimate"]
+
+
+def test_the_default_voxel_does_not_depend_on_where_the_robot_stands(tmp_path):
+    near = report(tmp_path, planar_urdf(), "tip", "1e6", "auto")
+    far_urdf = planar_urdf("0 0 0").replace(
+        '<origin rpy="0 0 0"/>', '<origin xyz="100.37 -55.11 20.005"/>'
+    )
+    far = report(tmp_path, far_urdf, "tip", "1e6", "auto")
+    assert far["voxel"] == near["voxel"]
+    for rep in (near, far):
+        assert abs(rep["measure"]["estimate"] / ANNULUS - 1) < 0.03, rep["measure"]
+
+
+def test_a_cylinder_with_edges_has_its_area(tmp_path):
+    """A turn and a 0.4 m stroke, 0.5 m from the axis, on a tilted base: 2 pi 0.5 0.4.
+    The voxels along its two edges hold half a patch each."""
+    urdf = """<?xml version="1.0"?><robot name="cyl"><link name="world"/><link name="base"/>
+<link name="a"/><link name="b"/><link name="tip"/>
+<joint name="tilt" type="fixed"><parent link="world"/><child link="base"/><origin rpy="0.7 0.2 0"/></joint>
+<joint name="rz" type="continuous"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/></joint>
+<joint name="pz" type="prismatic"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+<limit lower="0" upper="0.4" effort="1" velocity="1"/></joint>
+<joint name="t" type="fixed"><parent link="b"/><child link="tip"/><origin xyz="0.5 0 0"/></joint></robot>"""
+    rep = report(tmp_path, urdf, "tip", "4e6", 0.02)
+    assert rep["measure"]["kind"] == "surface"
+    assert abs(rep["measure"]["estimate"] / (2 * math.pi * 0.5 * 0.4) - 1) < 0.03, rep["measure"]
+
+
+def test_workers_beyond_the_chunks_are_said(tmp_path):
+    path = tmp_path / "robot.urdf"
+    path.write_text(planar_urdf())
+    result = run("workspace", path, "--frame", "tip", "--samples", "1e5", "--workers", 3)
+    assert_exit(result, 0)
+    assert (
+        "note: --workers 3: 1 used, one per chunk of 262,144 samples (1 chunk here)"
+        in result.stderr
+    )

@@ -225,8 +225,8 @@ def workspace(
         )
     if voxel is None:
         note(
-            f"--voxel {num(spec.voxel)} m (a round size: about 120 voxels across the bound of "
-            f"the reach, or larger, for about {ws.SAMPLES_PER_CELL} samples per voxel in it)"
+            f"--voxel {num(spec.voxel)} m (a round size: about 120 voxels across the set, or "
+            f"larger, for about {ws.SAMPLES_PER_CELL} samples per voxel of it)"
         )
 
     for path in (output, render):
@@ -301,6 +301,11 @@ def _run(spec, workers, scheduler):
     cores = os.cpu_count() or 1
     count = max(1, min(workers if workers is not None else cores, spec.n_chunks))
     engine_note = ""
+    if workers is not None and count < workers:
+        note(
+            f"--workers {workers}: {count} used, one per chunk of {ws.CHUNK:,} samples "
+            f"({spec.n_chunks} chunk{'s' if spec.n_chunks > 1 else ''} here)"
+        )
     if workers is None and scheduler is None and count > 1:
         guess = ws.estimate_seconds(spec)
         if guess < CLUSTER_PAYS_AFTER:

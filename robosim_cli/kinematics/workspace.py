@@ -356,6 +356,9 @@ class VoxelMap:
     rejected: int = 0  # samples dropped: a mimic follower left its limits
     flat: CellMap | None = None
     off_flat: float = 0.0
+    # Per voxel, 1 where a sample lies within EDGE_BAND of an edge of the surface
+    # (a sampled joint near a limit: rank 2 only, else None); such voxels count half.
+    edge: np.ndarray | None = None
 
     @staticmethod
     def empty() -> VoxelMap:
@@ -447,6 +450,7 @@ def accumulate(
     rejected: int = 0,
     wn: np.ndarray | None = None,
     flat: tuple = (),
+    edge: np.ndarray | None = None,
 ) -> VoxelMap:
     """The map of one chunk of samples (sample indices start, start + 1, ..., or
     `index` when some were dropped); `wn` the samples' orientation weights, `flat`
@@ -459,11 +463,11 @@ def accumulate(
     idx, lo_code, hi_code = wm.cells(points, voxel)
     _check_indices(idx, points, voxel)
     ones = np.ones(m, np.int64)
-    keys, count, first, wsum, wmax, wnsum, lo_c, hi_c, second = _reduce(
-        wm.pack(idx),
-        [(ones, np.add), (index, np.minimum), (w, np.add), (w, np.maximum), (wn, np.add)],
-        [lo_code, hi_code],
-        np.full(m, NO_SECOND, np.int64),
+    columns = [(ones, np.add), (index, np.minimum), (w, np.add), (w, np.maximum), (wn, np.add)]
+    if edge is not None:
+        columns.append((edge.astype(np.int8), np.maximum))
+    keys, count, first, wsum, wmax, wnsum, *edges, lo_c, hi_c, second = _reduce(
+        wm.pack(idx), columns, [lo_code, hi_code], np.full(m, NO_SECOND, np.int64)
     )
     cells = CellMap(keys, count, first, lo_c, hi_c)
     flat_map, off = None, 0.0
@@ -475,22 +479,39 @@ def accumulate(
         reach = float(np.sqrt((points * points).sum(axis=1)).max())
     else:
         lo, hi, reach = np.full(3, np.inf), np.full(3, -np.inf), 0.0
-    return VoxelMap(cells, wsum, wmax, wnsum, second, m, lo, hi, reach, rejected, flat_map, off)
+    return VoxelMap(
+        cells,
+        wsum,
+        wmax,
+        wnsum,
+        second,
+        m,
+        lo,
+        hi,
+        reach,
+        rejected,
+        flat_map,
+        off,
+        edges[0] if edges else None,
+    )
 
 
 def combine(a: VoxelMap, b: VoxelMap) -> VoxelMap:
     """Both maps in one. Commutative bit for bit; not associative in the last bit
     of the sums, which is why the reduction tree is fixed (TreeReducer)."""
     a, b = _in_key_order(a, b)
-    keys, count, first, wsum, wmax, wn, lo_c, hi_c, second = _reduce(
+    columns = [
+        (np.concatenate([a.count, b.count]), np.add),
+        (np.concatenate([a.first, b.first]), np.minimum),
+        (np.concatenate([a.wsum, b.wsum]), np.add),
+        (np.concatenate([a.wmax, b.wmax]), np.maximum),
+        (np.concatenate([a.wn, b.wn]), np.add),
+    ]
+    if a.edge is not None and b.edge is not None:
+        columns.append((np.concatenate([a.edge, b.edge]), np.maximum))
+    keys, count, first, wsum, wmax, wn, *edges, lo_c, hi_c, second = _reduce(
         np.concatenate([a.keys, b.keys]),
-        [
-            (np.concatenate([a.count, b.count]), np.add),
-            (np.concatenate([a.first, b.first]), np.minimum),
-            (np.concatenate([a.wsum, b.wsum]), np.add),
-            (np.concatenate([a.wmax, b.wmax]), np.maximum),
-            (np.concatenate([a.wn, b.wn]), np.add),
-        ],
+        columns,
         [np.concatenate([a.cells.lo, b.cells.lo]), np.concatenate([a.cells.hi, b.cells.hi])],
         np.concatenate([a.second, b.second]),
     )
@@ -508,6 +529,7 @@ def combine(a: VoxelMap, b: VoxelMap) -> VoxelMap:
         rejected=a.rejected + b.rejected,
         flat=flat,
         off_flat=max(a.off_flat, b.off_flat),
+        edge=edges[0] if edges else None,
     )
 
 
@@ -526,10 +548,32 @@ def chunk_map(spec: WorkspaceSpec, c: int) -> VoxelMap:
         values = values[keep]
     chain = chain_of(spec)
     points, w, wn = np.empty((len(values), 3)), np.empty(len(values)), np.empty(len(values))
+    edge = np.zeros(len(values), bool) if spec.rank == 2 else None
     for b in range(0, len(values), BLOCK):
         block = slice(b, b + BLOCK)
         points[block], w[block], wn[block] = chain.evaluate(values[block], spec.rank)
-    return accumulate(points, w, spec.voxel, start, index, rejected, wn, spec.flat)
+        if edge is not None:
+            edge[block] = _near_an_edge(chain, spec, values[block])
+    return accumulate(points, w, spec.voxel, start, index, rejected, wn, spec.flat, edge)
+
+
+EDGE_BAND = 0.125  # of the voxel: samples this near a surface's edge mark their voxel
+
+
+def _near_an_edge(chain: Chain, spec: WorkspaceSpec, values: np.ndarray) -> np.ndarray:
+    """Samples whose frame lies within EDGE_BAND voxels of the surface's edge: a
+    sampled joint (not a full turn) nearer a limit than that much of the frame's
+    motion, by the norm of its Jacobian column. A voxel the edge crosses holds
+    about half of a whole voxel's patch."""
+    _, J = chain.jacobian(values)
+    near = np.zeros(len(values), bool)
+    for j, (lo, hi) in enumerate(zip(spec.lower, spec.upper)):
+        if hi - lo >= 2 * math.pi - 1e-12:
+            continue
+        speed = np.sqrt((J[:, j, :] ** 2).sum(axis=0))
+        gap = np.minimum(values[:, j] - lo, hi - values[:, j])
+        near |= gap * speed < spec.voxel * EDGE_BAND
+    return near
 
 
 class TreeReducer:
@@ -674,13 +718,19 @@ def nice_voxel(bound: float, samples: int | None = None, rank: int = 3, extent=N
     return float(f"{10 * mag:.3g}")
 
 
-def _set_extent(chain: Chain, spec: WorkspaceSpec, bound: float, rank: int) -> float:
-    """About how big the set is (m^rank): the voxels of 4 times the default size
-    that EXTENT_SAMPLES samples reach (an overestimate for a tilted plane)."""
+def _set_size(chain: Chain, spec: WorkspaceSpec, rank: int) -> tuple[float, float]:
+    """About how big the set is, from EXTENT_SAMPLES samples: half the diagonal of
+    their box (m), and the measure (m^rank) of the voxels of a 30th of that
+    diagonal they reach (an overestimate for a tilted plane). Where the set lies
+    does not matter: a robot far from the origin gets the voxel of one at it."""
     probe = WorkspaceSpec(**{**_fields(spec), "samples": EXTENT_SAMPLES, "seed": 0})
     points, _, _ = chain.evaluate(sample_values(probe, 0), rank)
-    h0 = 4 * nice_voxel(bound)
-    return len(np.unique(np.floor(points / h0).astype(np.int64), axis=0)) * h0**rank
+    half = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0))) / 2
+    if not half > 0:
+        return 0.0, 0.0
+    h0 = half / 15
+    cells = np.unique(np.floor((points - points.min(axis=0)) / h0).astype(np.int64), axis=0)
+    return half, len(cells) * h0**rank
 
 
 def _probe(chain: Chain, spec: WorkspaceSpec) -> tuple[np.ndarray, np.ndarray]:
@@ -762,7 +812,8 @@ def make_spec(
     spec = motion_shape(chain, spec, bound)
     if voxel is None:
         rank = min(3, spec.rank)
-        size = nice_voxel(bound, spec.samples, rank, _set_extent(chain, spec, bound, rank))
+        half, extent = _set_size(chain, spec, rank)
+        size = nice_voxel(half or bound, spec.samples, rank, extent)
         spec = WorkspaceSpec(**{**_fields(spec), "voxel": size})
     if bound / spec.voxel > MAX_INDEX:
         raise InputError(
@@ -865,6 +916,8 @@ def measure_of(spec: WorkspaceSpec, vmap: VoxelMap, n: int | None = None) -> dic
     if kind in ("surface", "curve"):
         if kind == "surface":
             w = vmap.wn[keep] / vmap.count[keep]
+            if vmap.edge is not None:
+                w = np.where(vmap.edge[keep] > 0, w / 2, w)
             once = vmap.second[keep] >= (n if n is not None else NO_SECOND)
             est = float(w.sum() + 2 * w[once].sum())
         else:

@@ -40,6 +40,12 @@ INDEX_BITS = 21  # bits per axis of a cell key
 INDEX_OFFSET = 1 << (INDEX_BITS - 1)
 MAX_INDEX = INDEX_OFFSET - 1  # cells per axis on each side of the origin
 SUB = 65535  # extent codes per cell
+# A boundary cell with no empty face neighbour (only an edge or corner neighbour
+# empty): the set leaves out about a corner of it. Mirror of the cells whose
+# filled part is a corner (about a quarter, by the product of their extents), as
+# the cells a plane cuts mirror each other: three quarters. Calibrated on a ball
+# and a box rotated off every axis (+1.5 % and +0.6 %; one half gives -4 %).
+CORNER_EMPTY = 0.75
 FLAT_TOLERANCE = 1e-9  # samples within this fraction of the reach of a plane (line) lie in it
 
 
@@ -72,14 +78,12 @@ def unpack(keys: np.ndarray, dims: int) -> np.ndarray:
 
 
 def neighbours(keys: np.ndarray, dims: int) -> dict[tuple[int, ...], np.ndarray]:
-    """For each neighbour offset (along the axes the cells span), whether that
-    neighbour of each cell is occupied. `keys` sorted."""
-    idx = unpack(keys, dims)
-    spans = [len(idx) and idx[:, a].min() != idx[:, a].max() for a in range(dims)]
+    """For each of the 3^dims - 1 neighbour offsets, whether that neighbour of each
+    cell is occupied. `keys` sorted."""
     steps = [np.int64(1) << np.int64(INDEX_BITS * (dims - 1 - a)) for a in range(dims)]
     out = {}
     for d in itertools.product((-1, 0, 1), repeat=dims):
-        if not any(d) or any(d[a] and not spans[a] for a in range(dims)):
+        if not any(d):
             continue
         shifted = keys + sum(np.int64(d[a]) * steps[a] for a in range(dims))
         at = np.minimum(np.searchsorted(keys, shifted), len(keys) - 1)
@@ -105,27 +109,56 @@ def cell_measure(
 def cell_fill(
     keys: np.ndarray, count: np.ndarray, lo: np.ndarray, hi: np.ndarray, dims: int
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Per cell, the fraction of it the set fills (see the module's text), and
-    whether it is interior."""
+    """Per cell, the fraction of it the set fills, and whether it is interior. A
+    boundary cell is *open* across an axis on a side whose face neighbour is empty:
+    across both sides (the set is thinner than the cell there) it counts the
+    extent of its samples along that axis; across one side of one axis only, with
+    every empty neighbour on that side (a face), that extent too; across one side
+    of several axes (an edge or corner, or an oblique face), the product of those
+    extents, at most one half; open across none (only edge or corner neighbours
+    empty), CORNER_EMPTY. Extents need 3 samples; below, one half."""
     if not len(keys):
         return np.zeros(0), np.zeros(0, bool)
     near = neighbours(keys, dims)
     inside = np.ones(len(keys), bool)
     for present in near.values():
         inside &= present
-    fill = np.where(inside, 1.0, 0.5)
-    extent = (hi.astype(float) - lo) / SUB * range_factor(count)[:, None]
+    extent = np.minimum((hi.astype(float) - lo) / SUB * range_factor(count)[:, None], 1.0)
+    faces = [
+        [~near[tuple(s if b == a else 0 for b in range(dims))] for s in (-1, 1)]
+        for a in range(dims)
+    ]
+    both = [f[0] & f[1] for f in faces]
+    one = [f[0] ^ f[1] for f in faces]
+    thin = np.ones(len(keys))
+    for a in range(dims):
+        thin = np.where(both[a], thin * extent[:, a], thin)
+    k = sum(o.astype(int) for o in one)
+    several = np.ones(len(keys))
+    for a in range(dims):
+        several = np.where(one[a], several * extent[:, a], several)
+    rest = np.where(k >= 2, np.minimum(several, 0.5), np.where(k == 0, CORNER_EMPTY, 0.5))
+    any_both = np.logical_or.reduce(both)
+    rest = np.where((k == 0) & any_both, 1.0, rest)
     for a in range(dims):
         for side in (-1, 1):
             face = tuple(side if b == a else 0 for b in range(dims))
-            if face not in near:
-                continue
-            on_face = ~near[face] & ~inside & (count >= 3)
+            on_face = one[a] & ~near[face] & (k == 1)
             for d, present in near.items():
                 if d[a] != side:
-                    on_face &= present
-            fill = np.where(on_face, np.minimum(extent[:, a], 1.0), fill)
-    return fill, inside
+                    on_face &= present | _across_thin(d, both)
+            rest = np.where(on_face, extent[:, a], rest)
+    fill = np.where(count >= 3, thin * rest, 0.5)
+    return np.where(inside, 1.0, fill), inside
+
+
+def _across_thin(d: tuple[int, ...], both: list[np.ndarray]) -> np.ndarray:
+    """Neighbours across an axis the set is thin along are empty by that, not by a face."""
+    out = np.zeros(len(both[0]), bool)
+    for b, thin in enumerate(both):
+        if d[b]:
+            out |= thin
+    return out
 
 
 def chord_sum(count: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
