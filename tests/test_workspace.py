@@ -454,6 +454,7 @@ def test_bad_input_is_a_clear_error(tmp_path):
         (["--frame", "tip", "--voxel", "0"], 1, "--voxel 0: the voxel size must be a positive"),
         (["--frame", "tip", "--samples", "0"], 1, "--samples 0: give at least one sample"),
         (["--frame", "tip", "--samples", "1.5"], 2, "not a whole number of samples"),
+        (["--frame", "tip", "--samples", "1e100"], 2, "'--samples': '1e100': at most 1e+15"),
         (["--frame", "tip", "--joints", "j3"], 1, "unknown joint 'j3'"),
         (["--frame", "link1", "--joints", "j2"], 1, "joint 'j2' does not move frame 'link1'"),
         (["--frame", "tip", "-j", "j1=10"], 2, "joint 'j1' is sampled and also given with -j"),

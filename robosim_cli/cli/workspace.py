@@ -264,6 +264,7 @@ def workspace(
         click.echo(f"wrote {path}: {what}", err=True)
 
 
+MAX_SAMPLES = 1e15  # --samples: beyond this, no run ends
 UNSETTLED = 0.01  # an estimate that moved more over the last doubling is said to be unsettled
 
 
@@ -284,7 +285,11 @@ def _warn_if_unsettled(rep: dict) -> None:
 def _samples(text: str) -> int:
     """N as an integer: 1000000, 1e6 or 1_000_000; a usage error when not a whole number."""
     value = parse_number(text.replace("_", ""))
-    if value is None or value != int(value) or abs(value) > 1e15:
+    if value is not None and abs(value) > MAX_SAMPLES:
+        raise click.BadParameter(
+            f"{text!r}: at most {MAX_SAMPLES:.0e} samples", param_hint="'--samples'"
+        )
+    if value is None or value != int(value):
         raise click.BadParameter(
             f"{text!r} is not a whole number of samples", param_hint="'--samples'"
         )
