@@ -605,7 +605,8 @@ def watching_now(app, source: Path) -> None:
     first, data = app.scene, source.read_bytes()
     deadline, touched = time.monotonic() + CEILING, -math.inf
     while app.scene is first:
-        assert time.monotonic() < deadline, f"not within {CEILING} s: the watcher's first reload"
+        if time.monotonic() > deadline:
+            pytest.fail(f"not within {CEILING} s: the watcher's first reload")
         if time.monotonic() - touched >= 0.5:
             source.write_bytes(data)
             touched = time.monotonic()
@@ -616,7 +617,8 @@ def until(condition, what: str) -> None:
     """Wait until `condition()` holds; fails after CEILING s."""
     deadline = time.monotonic() + CEILING
     while not condition():
-        assert time.monotonic() < deadline, f"not within {CEILING} s: {what}"
+        if time.monotonic() > deadline:
+            pytest.fail(f"not within {CEILING} s: {what}")
         time.sleep(0.05)
 
 

@@ -63,9 +63,10 @@ def planar_urdf(l1: float = L1, l2: float = L2) -> str:
 BOX = {"x": (-0.29, 0.31), "y": (-0.15, 0.55), "z": (0.05, 0.85)}
 
 
-def cartesian_urdf() -> str:
+def cartesian_urdf(box: dict[str, tuple[float, float]] = BOX) -> str:
+    """Three prismatic joints along x, y and z, each over its (lower, upper) of `box`."""
     joints, parent = [], "base"
-    for axis, (lo, hi) in BOX.items():
+    for axis, (lo, hi) in box.items():
         xyz = {"x": "1 0 0", "y": "0 1 0", "z": "0 0 1"}[axis]
         joints.append(
             f'<link name="l{axis}"/><joint name="{axis}" type="prismatic"><parent link="{parent}"/>'

@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 from conftest import ROBOTS, assert_exit
 from conftest import run_cli as run
+from test_workspace import cartesian_urdf
 
 
 def rpy_matrix(r: float, p: float, y: float) -> np.ndarray:
@@ -73,18 +74,7 @@ def pan_tilt_urdf() -> str:
 
 
 def box_urdf(sides=(0.2, 0.3, 0.4)) -> str:
-    joints, parent = [], "base"
-    for axis, side in zip("xyz", sides):
-        xyz = {"x": "1 0 0", "y": "0 1 0", "z": "0 0 1"}[axis]
-        joints.append(
-            f'<link name="l{axis}"/><joint name="{axis}" type="prismatic"><parent link="{parent}"/>'
-            f'<child link="l{axis}"/><axis xyz="{xyz}"/>'
-            f'<limit lower="0" upper="{side}" effort="1" velocity="1"/></joint>'
-        )
-        parent = f"l{axis}"
-    return (
-        f'<?xml version="1.0"?><robot name="cartesian"><link name="base"/>{"".join(joints)}</robot>'
-    )
+    return cartesian_urdf({axis: (0, side) for axis, side in zip("xyz", sides)})
 
 
 def arc_urdf(radius: float, degrees: float) -> str:
@@ -117,6 +107,26 @@ def report(tmp_path, urdf: str, frame: str, samples, voxel, *extra, fmt="json"):
     )
     assert_exit(result, 0)
     return json.loads(result.stdout) if fmt == "json" else result.stdout
+
+
+def scara_report(samples: str, voxel: float) -> dict:
+    """The JSON report of robots/scara.lsp's tcp, in this process (--workers 1)."""
+    result = run(
+        "workspace",
+        ROBOTS / "scara.lsp",
+        "--frame",
+        "tcp",
+        "--samples",
+        samples,
+        "--voxel",
+        voxel,
+        "--workers",
+        1,
+        "--format",
+        "json",
+    )
+    assert_exit(result, 0)
+    return json.loads(result.stdout)
 
 
 ANNULUS = math.pi * (1.8**2 - 0.2**2)  # 10.053 m^2
@@ -213,22 +223,7 @@ def scara_volume() -> float:
 def test_the_scara_has_its_exact_volume(tmp_path):
     exact = scara_volume()
     assert exact == pytest.approx(0.1659, abs=1e-4)
-    result = run(
-        "workspace",
-        ROBOTS / "scara.lsp",
-        "--frame",
-        "tcp",
-        "--samples",
-        "1e7",
-        "--voxel",
-        0.01,
-        "--workers",
-        1,
-        "--format",
-        "json",
-    )
-    assert_exit(result, 0)
-    rep = json.loads(result.stdout)
+    rep = scara_report("1e7", 0.01)
     assert abs(rep["volume_estimate"] / exact - 1) < 0.03, (rep["volume_estimate"], exact)
     assert rep["interior_volume"] < exact < rep["volume"]
 
@@ -359,22 +354,7 @@ def test_a_short_run_stays_in_this_process_and_workers_still_means_workers(tmp_p
 
 
 def test_the_dexterous_estimate_lies_within_the_reachable_one(tmp_path):
-    result = run(
-        "workspace",
-        ROBOTS / "scara.lsp",
-        "--frame",
-        "tcp",
-        "--samples",
-        "1e6",
-        "--voxel",
-        0.02,
-        "--workers",
-        1,
-        "--format",
-        "json",
-    )
-    assert_exit(result, 0)
-    rep = json.loads(result.stdout)
+    rep = scara_report("1e6", 0.02)
     dex = rep["dexterous"]
     assert dex["estimate"] <= rep["volume_estimate"] < rep["volume"]
     assert dex["estimate"] <= dex["volume"] <= rep["volume"]
