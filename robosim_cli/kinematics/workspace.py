@@ -551,21 +551,22 @@ def chunk_map(spec: WorkspaceSpec, c: int) -> VoxelMap:
     edge = np.zeros(len(values), bool) if spec.rank == 2 else None
     for b in range(0, len(values), BLOCK):
         block = slice(b, b + BLOCK)
-        points[block], w[block], wn[block] = chain.evaluate(values[block], spec.rank)
+        points[block], J = chain.jacobian(values[block])
+        w[block] = manipulability(J, spec.rank)
+        wn[block] = wm.orientation_weights(J, spec.rank)
         if edge is not None:
-            edge[block] = _near_an_edge(chain, spec, values[block])
+            edge[block] = _near_an_edge(J, spec, values[block])
     return accumulate(points, w, spec.voxel, start, index, rejected, wn, spec.flat, edge)
 
 
 EDGE_BAND = 0.125  # of the voxel: samples this near a surface's edge mark their voxel
 
 
-def _near_an_edge(chain: Chain, spec: WorkspaceSpec, values: np.ndarray) -> np.ndarray:
+def _near_an_edge(J: np.ndarray, spec: WorkspaceSpec, values: np.ndarray) -> np.ndarray:
     """Samples whose frame lies within EDGE_BAND voxels of the surface's edge: a
     sampled joint (not a full turn) nearer a limit than that much of the frame's
-    motion, by the norm of its Jacobian column. A voxel the edge crosses holds
+    motion, by the norm of its column of J (3, k, m). A voxel the edge crosses holds
     about half of a whole voxel's patch."""
-    _, J = chain.jacobian(values)
     near = np.zeros(len(values), bool)
     for j, (lo, hi) in enumerate(zip(spec.lower, spec.upper)):
         if hi - lo >= 2 * math.pi - 1e-12:
