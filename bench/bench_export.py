@@ -23,7 +23,7 @@ from common import RunFailed, robosim_command, row, time_runs
 YOURDFPY_SCRIPT = """
 import sys
 import yourdfpy
-from robosim_cli.kinematics.sources import bundled_robots, package_dirs
+from robosim_cli.sources.robot_source import bundled_robots, package_dirs
 
 share = str(package_dirs()[0])
 

@@ -189,12 +189,12 @@ def main() -> int:
     robosim = robosim_command()
     rows: list[tuple[str, str, str, str]] = []
     try:
-        from robosim_cli.kinematics.sources import bundled_robots
+        from robosim_cli.sources.robot_source import bundled_robots
 
         urdf = bundled_robots()[ROBOT]
     except Exception as exc:  # noqa: BLE001 - any failure here means no benchmark
         print(
-            f"cannot find the {ROBOT} URDF via robosim_cli.kinematics.sources: {exc}",
+            f"cannot find the {ROBOT} URDF via robosim_cli.sources.robot_source: {exc}",
             file=sys.stderr,
         )
         return 2

@@ -169,9 +169,9 @@ class Tally:
 def bench_robot(name, frame, args, clock):
     import pinocchio as pin
 
-    from robosim_cli.kinematics.ik import IkSolver
     from robosim_cli.kinematics.layer import kinematics_of
-    from robosim_cli.kinematics.sources import bundled_robots, resolve_source
+    from robosim_cli.motion.ik import IkSolver
+    from robosim_cli.sources.robot_source import bundled_robots, resolve_source
 
     urdf = bundled_robots()[name]
     model = pin.buildModelFromUrdf(str(urdf))  # the checks' and the CLIK's, directly

@@ -50,10 +50,10 @@ def main() -> int:
     from test_import import roundtrip_problems
 
     from robosim_cli.errors import RobosimError
-    from robosim_cli.kinematics.catalog import catalog
-    from robosim_cli.kinematics.sources import bundled_robots, bundled_source
-    from robosim_cli.kinematics.urdf_import import import_urdf
+    from robosim_cli.importing import import_urdf
     from robosim_cli.model.compile import compile_file
+    from robosim_cli.sources.catalog import catalog
+    from robosim_cli.sources.robot_source import bundled_robots, bundled_source
 
     names = [e.name for e in catalog() if e.problem is None]
     rows = []

@@ -55,7 +55,7 @@ def waypoint() -> tuple[str, float]:
     import numpy as np
     import pinocchio as pin
 
-    from robosim_cli.kinematics.sources import bundled_robots
+    from robosim_cli.sources.robot_source import bundled_robots
 
     model = pin.buildModelFromUrdf(str(bundled_robots()[ROBOT]))
     data = model.createData()
@@ -76,10 +76,10 @@ def in_process(via: str, step: float, runs: int) -> dict[str, float]:
     """Best time of each phase, in this process (imports already done)."""
     from robosim_cli.cli.path import _parse_waypoint, _waypoints
     from robosim_cli.drawing.geometry import resolve_mesh_path
-    from robosim_cli.kinematics import paths
-    from robosim_cli.kinematics.collision import collision_scene
     from robosim_cli.kinematics.layer import kinematics_of
-    from robosim_cli.kinematics.sources import resolve_source
+    from robosim_cli.motion import paths
+    from robosim_cli.motion.collision import collision_scene
+    from robosim_cli.sources.robot_source import resolve_source
 
     best: dict[str, float] = {}
 

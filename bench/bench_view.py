@@ -77,7 +77,7 @@ def reload_latency(runs: int) -> list[float]:
     from robosim_cli.drawing.viewer import ViewerScene
     from robosim_cli.drawing.viewer_app import ViewerApp
     from robosim_cli.kinematics.layer import kinematics_of
-    from robosim_cli.kinematics.sources import resolve_source
+    from robosim_cli.sources.robot_source import resolve_source
 
     folder = Path(tempfile.mkdtemp(prefix="bench_view_"))
     program = folder / "paper_robot.lsp"
@@ -227,7 +227,7 @@ def slider_latency(moves: int) -> float:
     from robosim_cli.drawing.viewer import ViewerScene
     from robosim_cli.drawing.viewer_app import ViewerApp
     from robosim_cli.kinematics.layer import kinematics_of
-    from robosim_cli.kinematics.sources import resolve_source
+    from robosim_cli.sources.robot_source import resolve_source
 
     src = resolve_source("talos_full_v2")
     scene = ViewerScene(src, kinematics_of(src))

@@ -62,7 +62,7 @@ def anchor(n: int, runs: int) -> float:
     """Samples per second of the plain Pinocchio loop (best of runs)."""
     import pinocchio as pin
 
-    from robosim_cli.kinematics.sources import bundled_robots
+    from robosim_cli.sources.robot_source import bundled_robots
 
     model = pin.buildModelFromUrdf(str(bundled_robots()[ROBOT]))
     data = model.createData()
@@ -116,7 +116,7 @@ def _chunks(args: tuple[int, int, int]) -> float:
     """Seconds for chunks [c0, c1) of a UR5 run of n samples, in this process."""
     c0, c1, n = args
     from robosim_cli.cli.options import load
-    from robosim_cli.kinematics import workspace as ws
+    from robosim_cli.workspace import voxels as ws
 
     src, kin = load(ROBOT, None)
     spec, _, _ = ws.make_spec(kin, src.urdf_text, FRAME, None, kin.configuration({}), VOXEL, n, 0)
@@ -132,7 +132,7 @@ def machine_speedup(chunks: int) -> float:
     running `chunks` chunks: the parallel speedup this machine allows right now."""
     import multiprocessing
 
-    from robosim_cli.kinematics.workspace import CHUNK
+    from robosim_cli.workspace.voxels import CHUNK
 
     n = 2 * chunks * CHUNK
     ctx = multiprocessing.get_context("spawn")
@@ -145,7 +145,7 @@ def machine_speedup(chunks: int) -> float:
 
 def task_overhead(tasks: int = 200) -> float:
     """Seconds of scheduling per task on a local cluster of two workers."""
-    from robosim_cli.kinematics.workspace_engine import local_client
+    from robosim_cli.workspace.engine import local_client
 
     with local_client(2) as client:
         from distributed import as_completed
@@ -170,7 +170,7 @@ def main() -> int:
     ap.add_argument("--runs", type=int, default=2)
     ap.add_argument("--keep", action="store_true")
     args = ap.parse_args()
-    from robosim_cli.kinematics.workspace import CHUNK
+    from robosim_cli.workspace.voxels import CHUNK
 
     robosim = robosim_command()
     rows = []

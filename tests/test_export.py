@@ -14,7 +14,7 @@ from conftest import ROBOTS, ROOT, assert_exit, paper_robot_by_hand, urdf_joints
 from conftest import run_cli as run
 from glb import Glb
 
-from robosim_cli.kinematics.sources import bundled_robots
+from robosim_cli.sources.robot_source import bundled_robots
 
 PAPER = ROBOTS / "paper_robot.lsp"
 BOX_CORNERS = {"robot": (2, 3, 0.5), "arm3": (1, 5, 0.5), "arm4": (1, 5, 0.5)}

@@ -17,8 +17,8 @@ import pytest
 from conftest import ONE_DOF, ROBOTS, assert_exit, paper_robot_by_hand, rot_axis, urdf_joints
 from conftest import run_cli as run
 
-from robosim_cli.kinematics.sources import bundled_robots
 from robosim_cli.kinematics.transforms import quaternions
+from robosim_cli.sources.robot_source import bundled_robots
 
 
 def fk_json(*args) -> dict:

@@ -15,8 +15,8 @@ import pytest
 from click.testing import CliRunner
 
 from robosim_cli.cli.app import cli
-from robosim_cli.kinematics.sources import bundled_robots, package_dirs
 from robosim_cli.model.compile import compile_file
+from robosim_cli.sources.robot_source import bundled_robots, package_dirs
 
 REPO = Path(__file__).resolve().parent.parent
 # paper_table2 and paper_table4 are the paper's listings with their errors (their
@@ -958,8 +958,8 @@ def test_robot_name_on_another_object_is_a_warning_and_meshes_keep_the_file_name
 def test_a_factored_program_that_fails_is_written_flat_with_a_warning(tmp_path, monkeypatch):
     """The factoring's own mistake (here a frame forced to give a zero axis) is not
     the URDF's: the flat program, which compiles, is written, and a warning says so."""
-    from robosim_cli.kinematics.urdf_import import program as program_module
-    from robosim_cli.kinematics.urdf_import.factoring import Frame
+    from robosim_cli.importing import program as program_module
+    from robosim_cli.importing.factoring import Frame
 
     def broken(objects, taken):
         movers = [name for name, slots in objects.items() if "axis" in slots]

@@ -20,7 +20,19 @@ ROOT = Path(__file__).resolve().parent.parent / PACKAGE
 
 # Pipeline order. The shared modules at the top of the package (errors, numbers,
 # output, progress) are the base every layer may use.
-LAYERS = ("<base>", "primitives", "language", "model", "kinematics", "drawing", "cli")
+LAYERS = (
+    "<base>",
+    "primitives",
+    "language",
+    "model",
+    "sources",
+    "kinematics",
+    "motion",
+    "workspace",
+    "importing",
+    "drawing",
+    "cli",
+)
 DATA_PACKAGES = ("grammar", "robots")  # shipped data, imported by name only
 
 

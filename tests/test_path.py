@@ -23,7 +23,7 @@ from conftest import run_cli as run
 from glb import Glb
 from test_export import validate
 
-from robosim_cli.kinematics.sources import bundled_robots
+from robosim_cli.sources.robot_source import bundled_robots
 
 UR5 = "ur5_robot"
 # A pose of the UR5 away from its singularities (wrist_2 = 0 aligns the wrist axes).
@@ -663,9 +663,9 @@ def test_the_collision_model_is_pinocchios_own(robot):
     pin.buildGeomFromUrdf (same frames, same placements), and they collide at the
     same seeded random configurations."""
     from robosim_cli.drawing.geometry import resolve_mesh_path
-    from robosim_cli.kinematics.collision import collision_scene
     from robosim_cli.kinematics.layer import kinematics_of
-    from robosim_cli.kinematics.sources import resolve_source
+    from robosim_cli.motion.collision import collision_scene
+    from robosim_cli.sources.robot_source import resolve_source
 
     src = resolve_source(robot)
     kin = kinematics_of(src)

@@ -309,7 +309,7 @@ def test_a_link_inside_another_links_closed_mesh_is_a_self_collision(tmp_path):
 
 
 def test_closed_is_trimeshs_watertight():
-    from robosim_cli.kinematics.solids import is_closed
+    from robosim_cli.motion.solids import is_closed
 
     meshes = [
         trimesh.creation.box((1, 2, 3)),
@@ -329,7 +329,7 @@ def test_closed_is_trimeshs_watertight():
 def test_inside_a_closed_mesh_that_is_not_convex(tmp_path):
     """An annulus: a point in its hole is outside it (the convex hull would hold it),
     a point in its ring inside; trimesh's `contains` agrees."""
-    from robosim_cli.kinematics.solids import Surface
+    from robosim_cli.motion.solids import Surface
 
     ring = trimesh.creation.annulus(0.2, 0.5, 0.3)
     surface = Surface(np.asarray(ring.vertices, float), np.asarray(ring.faces))

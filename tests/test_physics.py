@@ -248,7 +248,7 @@ def test_prismatic_gravity_force_is_m_g(write):
 
 
 def test_dyn_equals_pinocchio_directly_for_a_urdf_robot():
-    from robosim_cli.kinematics.sources import bundled_robots
+    from robosim_cli.sources.robot_source import bundled_robots
 
     path = bundled_robots()["ur5_robot"]
     movable = [j.get("name") for j in urdf_joints(path) if j.get("type") != "fixed"]

@@ -388,9 +388,9 @@ def test_a_series_pads_to_a_bounded_width(tmp_path):
 def test_ik_and_path_on_a_robot_without_joints_are_errors_not_crashes(write):
     import pinocchio as pin
 
-    from robosim_cli.kinematics.ik import IkSolver
     from robosim_cli.kinematics.layer import kinematics_of
-    from robosim_cli.kinematics.sources import resolve_source
+    from robosim_cli.motion.ik import IkSolver
+    from robosim_cli.sources.robot_source import resolve_source
 
     path = write("(robot (a-kind-of (box0)) (width 1) (length 1) (height 1))\n")
     result = run_cli("path", path, "--frame", "robot", "--via", "0 0 1")

@@ -98,7 +98,7 @@ def test_a_bundled_name_without_local_file_is_the_bundled_robot(here):
     assert "is ur5_robot" not in result.stderr
     import pinocchio as pin
 
-    from robosim_cli.kinematics.sources import bundled_robots
+    from robosim_cli.sources.robot_source import bundled_robots
 
     model = pin.buildModelFromUrdf(str(bundled_robots()["ur5_robot"]))
     assert [r["name"] for r in json.loads(result.stdout)] == list(model.names)[1:]

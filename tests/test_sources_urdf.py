@@ -370,7 +370,8 @@ def test_the_axis_of_a_fixed_joint_is_not_read(tmp_path):
 
 
 def test_a_bundled_robot_refused_for_its_axis_is_left_out_of_the_catalog(monkeypatch, tmp_path):
-    from robosim_cli.kinematics import catalog, sources
+    from robosim_cli.sources import catalog
+    from robosim_cli.sources import robot_source as sources
 
     path = tmp_path / "ax.urdf"
     path.write_text(ONE_JOINT.format(kind="revolute", axis="0 0 0"))
@@ -646,7 +647,7 @@ def test_a_chain_of_mimics_is_followed(tmp_path):
 
 
 def test_a_shipped_robot_goes_past_mimics_it_can_ignore(monkeypatch, tmp_path):
-    from robosim_cli.kinematics import sources
+    from robosim_cli.sources import robot_source as sources
 
     path = tmp_path / "m.urdf"
     path.write_text(mimics(m2='<mimic joint="j11"/>', m4='<mimic joint="j1"/>'))
@@ -668,8 +669,8 @@ def test_a_shipped_robot_goes_past_mimics_it_can_ignore(monkeypatch, tmp_path):
 
 
 def test_talos_reduced_keeps_mimics_on_fixed_joints_and_loads_quietly():
-    from robosim_cli.kinematics.sources import bundled_robots
-    from robosim_cli.kinematics.urdf_xml import urdf_root
+    from robosim_cli.sources.robot_source import bundled_robots
+    from robosim_cli.sources.urdf_xml import urdf_root
 
     root = urdf_root(bundled_robots()["talos_reduced"].read_text())
     fixed = [

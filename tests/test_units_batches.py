@@ -136,7 +136,7 @@ def test_dyn_json_carries_units_and_the_pose():
 
 
 def test_joints_rows_say_their_unit_and_limits_read_back(tmp_path):
-    from robosim_cli.kinematics.sources import bundled_robots
+    from robosim_cli.sources.robot_source import bundled_robots
 
     rows = json.loads(run("joints", "ur5_robot", "--format", "json").stdout)
     model = pin.buildModelFromUrdf(str(bundled_robots()["ur5_robot"]))

@@ -17,7 +17,7 @@ from conftest import assert_exit, run_cli
 
 from robosim_cli.drawing.viewer import ViewerScene
 from robosim_cli.kinematics.layer import kinematics_of
-from robosim_cli.kinematics.sources import resolve_source
+from robosim_cli.sources.robot_source import resolve_source
 
 ROBOTS = Path(__file__).resolve().parent.parent / "robots"
 # The ceiling of every wait (a server's banner, a reload, a process's end): waits end

@@ -27,10 +27,10 @@ import pytest
 from conftest import ROBOTS, assert_exit
 from conftest import run_cli as run
 
-from robosim_cli.kinematics import workspace as ws
 from robosim_cli.kinematics.layer import Kinematics
-from robosim_cli.kinematics.sources import bundled_robots
-from robosim_cli.kinematics.urdf_tree import urdf_mimics
+from robosim_cli.sources.robot_source import bundled_robots
+from robosim_cli.sources.urdf_tree import urdf_mimics
+from robosim_cli.workspace import voxels as ws
 
 L1, L2 = 1.0, 0.8  # the planar arm's links (m)
 CEILING = 300.0  # s: a wait's ceiling, or a call's that must end (never how fast)
@@ -292,7 +292,7 @@ def test_convergence_volumes_are_those_of_shorter_runs():
 @pytest.fixture(scope="module")
 def cluster():
     """A local cluster of two worker processes, started by the test."""
-    from robosim_cli.kinematics.workspace_engine import quiet
+    from robosim_cli.workspace.engine import quiet
 
     quiet()
     from distributed import Client, LocalCluster
@@ -337,7 +337,7 @@ def test_same_map_in_process_on_two_workers_and_on_a_cluster(tmp_path, cluster):
 
 
 def test_a_killed_worker_changes_nothing(cluster):
-    from robosim_cli.kinematics.workspace_engine import run_cluster
+    from robosim_cli.workspace.engine import run_cluster
 
     _, client = cluster
     urdf = bundled_robots()["ur5_robot"].read_text()
@@ -556,7 +556,7 @@ def listener():
 
 def test_a_server_that_is_not_a_scheduler_is_an_error(tmp_path, listener):
     from robosim_cli.errors import InputError
-    from robosim_cli.kinematics.workspace_engine import probe_scheduler
+    from robosim_cli.workspace.engine import probe_scheduler
 
     path = tmp_path / "planar.urdf"
     path.write_text(planar_urdf())
@@ -591,7 +591,7 @@ def test_a_scheduler_without_workers_is_an_error():
     from distributed import LocalCluster
 
     from robosim_cli.errors import InputError
-    from robosim_cli.kinematics.workspace_engine import quiet, remote_client
+    from robosim_cli.workspace.engine import quiet, remote_client
 
     quiet()
     notes = []
@@ -626,7 +626,7 @@ def test_workers_without_robosim_or_with_other_sources_are_an_error(monkeypatch)
     from distributed import Client, LocalCluster
 
     from robosim_cli.errors import InputError
-    from robosim_cli.kinematics import workspace_engine as engine
+    from robosim_cli.workspace import engine as engine
 
     # The probe travels by value: it runs in a Python where robosim does not import.
     blob = cloudpickle.dumps(engine._probe())

@@ -40,9 +40,9 @@ def demo(out_dir: Path) -> None:
     """
     from ..errors import InputError, Pos
     from ..kinematics.layer import kinematics_of
-    from ..kinematics.sources import program_source
     from ..model.compile import compile_file
     from ..output import write_atomic
+    from ..sources.robot_source import program_source
 
     if out_dir.exists() and not out_dir.is_dir():  # a file, or a symlink to one
         raise InputError(

@@ -142,8 +142,8 @@ def _fk_batch(kin, src, batch, output, frames, base_q, degrees, deg, limits):
         units_read,
         write_batch,
     )
-    from ..kinematics.urdf_tree import leaf_links
     from ..progress import Progress
+    from ..sources.urdf_tree import leaf_links
 
     columns, values, lines = read_batch(batch, kin)
     # A .npy array is SI (radians, metres) unless --deg; a CSV file follows --joint.

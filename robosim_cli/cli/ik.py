@@ -207,7 +207,7 @@ def ik(
 
     refuse_inputs([None if to_stdout else output], source_inputs(src))
     from ..errors import InputError
-    from ..kinematics import ik as solve
+    from ..motion import ik as solve
 
     fid = kin.frame_id(frame)
     values = joint_values(kin, joint_specs)
@@ -247,8 +247,8 @@ def ik(
 def _solve_one(kin, solver, frame: str, pose, q_seed, degrees: bool, fmt: str) -> str:
     """One target's solution as text in `fmt`; InputError when there is none."""
     from ..errors import InputError
-    from ..kinematics import freedom_text as words
-    from ..kinematics import ik as solve
+    from ..motion import freedom_text as words
+    from ..motion import ik as solve
 
     only = solver.position_only
     freedom = solver.freedom(q_seed)
@@ -286,7 +286,7 @@ def _orientation(rpy: str | None, quat: str | None):
         return rpy_matrix(math.radians(r), math.radians(p), math.radians(y))
     if quat is None:
         return None
-    from ..kinematics.ik import quaternion_matrix
+    from ..motion.ik import quaternion_matrix
 
     values = parse_numbers(quat, 4, "'--quat'", "x y z w", 1e9)
     norm = math.sqrt(sum(v * v for v in values))
@@ -303,7 +303,7 @@ def _batch(kin, solver, frame, targets, batch, output, q_seed, degrees, strict):
     import numpy as np
 
     from ..errors import InputError
-    from ..kinematics import ik as solve
+    from ..motion import ik as solve
     from ..output import atomic_file
     from ..progress import Progress
 
@@ -351,7 +351,7 @@ def _batch(kin, solver, frame, targets, batch, output, q_seed, degrees, strict):
 
 def _batch_cannot(frame: str, freedom, solver, rows: list[str]) -> str:
     """The batch's rows no configuration can match (not searched), and why."""
-    from ..kinematics import freedom_text as words
+    from ..motion import freedom_text as words
 
     if not rows:
         return ""

@@ -59,10 +59,10 @@ def import_(source: str, output: str | None, flat: bool, package_dirs: tuple[Pat
     never over its input.
     """
     from ..errors import Pos, SourceError
-    from ..kinematics.sources import resolve_source
-    from ..kinematics.urdf_import import import_urdf
+    from ..importing import import_urdf
     from ..language.provenance import imported_from
     from ..output import atomic_file, is_special, landing, refuse_inputs
+    from ..sources.robot_source import resolve_source
     from .options import ros_package_path
 
     if output == "":

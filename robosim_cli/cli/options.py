@@ -24,7 +24,7 @@ from .boundary import note, print_diagnostics, warn
 if TYPE_CHECKING:
     from ..drawing.keyframes import Sweep
     from ..kinematics.layer import Kinematics
-    from ..kinematics.sources import RobotSource
+    from ..sources.robot_source import RobotSource
 
 
 def optional_program_argument(f):
@@ -78,7 +78,7 @@ MAX_LISTED = 20
 def _source_argument(ctx: click.Context, param: click.Parameter, value: str | None) -> str:
     """SOURCE as given, the local NAME.lsp or NAME.urdf a bare NAME means, or,
     when it is left out, the program of the current folder; said on stderr."""
-    from ..kinematics.sources import bundled_robots, local_file
+    from ..sources.robot_source import bundled_robots, local_file
 
     if value is None:
         return default_program(Path.cwd())
@@ -144,7 +144,7 @@ def load(
     """The source and its Kinematics; the warnings of reading it are printed.
     `package_dirs` (--package-dir) come before ROS_PACKAGE_PATH's."""
     from ..kinematics.layer import kinematics_of
-    from ..kinematics.sources import resolve_source
+    from ..sources.robot_source import resolve_source
 
     dirs = [*package_dirs, *ros_package_path()]
     src = resolve_source(source, root, dirs)

@@ -185,7 +185,7 @@ def path(
     --world obstacles (Pinocchio and coal on the collision geometry, closed
     meshes as solids), over the whole motion, between the samples too.
     """
-    from ..kinematics import paths
+    from ..motion import paths
     from ..output import refuse_inputs, write_atomic
     from ..progress import Progress
 
@@ -256,7 +256,7 @@ def path(
         start_values={name: kin.joint(name).from_user(v, degrees) for name, v in start.items()},
     )
 
-    from ..kinematics.collision import collision_scene
+    from ..motion.collision import collision_scene
 
     scene = collision_scene(
         kin,
@@ -381,8 +381,8 @@ def _parse_waypoint(kind: str, k: int, text: str):
 
 def _waypoints(kin, parsed, degrees: bool):
     from ..errors import JointValueError, UnknownNameError
-    from ..kinematics.paths import Waypoint
     from ..kinematics.transforms import rpy_matrix
+    from ..motion.paths import Waypoint
 
     out = []
     for n, (kind, k, text, values) in enumerate(parsed, start=1):

@@ -23,7 +23,7 @@ def robots(fmt):
 
     Robots whose URDF Pinocchio cannot load are listed apart, with the reason.
     """
-    from ..kinematics.catalog import catalog, render_catalog
+    from ..sources.catalog import catalog, render_catalog
 
     entries = catalog()
     if fmt == "json":

@@ -145,13 +145,13 @@ def workspace(
     """
     from ..drawing.workspace_figure import workspace_png
     from ..errors import InputError
-    from ..kinematics import workspace as ws
     from ..output import check_writable, refuse_inputs, write_atomic
+    from ..workspace import voxels as ws
 
     if workers is not None and scheduler is not None:
         raise click.UsageError("give --workers or --scheduler, not both")
     if scheduler is not None:
-        from ..kinematics.workspace_engine import check_scheduler_address
+        from ..workspace.engine import check_scheduler_address
 
         why = check_scheduler_address(scheduler)
         if why is not None:
@@ -301,7 +301,7 @@ def _run(spec, workers, scheduler):
     to or starting a cluster (None in this process)."""
     from contextlib import AbstractContextManager
 
-    from ..kinematics import workspace as ws
+    from ..workspace import voxels as ws
 
     cores = os.cpu_count() or 1
     count = max(1, min(workers if workers is not None else cores, spec.n_chunks))
@@ -323,7 +323,7 @@ def _run(spec, workers, scheduler):
         t0 = time.perf_counter()
         vmap = ws.run_local(spec, Progress(spec.samples, "workspace", "samples"))
         return vmap, f"1 worker (this process{engine_note})", time.perf_counter() - t0, None
-    from ..kinematics import workspace_engine as engine
+    from ..workspace import engine as engine
 
     t0 = time.perf_counter()
     cluster: AbstractContextManager = (

@@ -16,17 +16,17 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CompileError, Diagnostic, Note, Pos, error, format_diagnostic, remember_source
-from ..kinematics.sources import (
+from ..kinematics.transforms import rpy_matrix, transform_points
+from ..model.mesh_files import MESH_GREY, MeshCache
+from ..model.robot import RobotSpec
+from ..primitives import RGBA, Box, Cylinder, Mesh, Primitive, Sphere
+from ..sources.robot_source import (
     RobotSource,
     file_uri_path,
     file_uri_problem,
     package_file,
     package_search_text,
 )
-from ..kinematics.transforms import rpy_matrix, transform_points
-from ..model.mesh_files import MESH_GREY, MeshCache
-from ..model.robot import RobotSpec
-from ..primitives import RGBA, Box, Cylinder, Mesh, Primitive, Sphere
 
 DEFAULT_SECTIONS = 48  # facets around a cylinder, cone or sphere: looks round at print size
 
@@ -109,7 +109,7 @@ def mesh_inputs(src: RobotSource) -> list[Path]:
             for p in (*link.primitives, *link.collisions)
             for f in p.input_files()
         ]
-    from ..kinematics.urdf_xml import urdf_root
+    from ..sources.urdf_xml import urdf_root
 
     found = []
     for link in urdf_root(src.urdf_text).iter("link"):
@@ -299,7 +299,7 @@ def urdf_geometry(
     warn: Callable[[str], None] | None = None,
     collision: bool = False,
 ) -> list[LinkGeometry]:
-    from ..kinematics.urdf_xml import element_positions
+    from ..sources.urdf_xml import element_positions
 
     root, positions = element_positions(src.urdf_text)
     numbers = _Numbers(src, positions)

@@ -12,8 +12,8 @@ import numpy as np
 
 from ..errors import InputError, UnknownNameError
 from ..kinematics.layer import Kinematics
-from ..kinematics.sources import RobotSource
-from ..kinematics.urdf_tree import subtree
+from ..sources.robot_source import RobotSource
+from ..sources.urdf_tree import subtree
 from .geometry import LinkGeometry, missing_text
 
 

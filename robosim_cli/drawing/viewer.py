@@ -22,9 +22,9 @@ from pathlib import Path
 import numpy as np
 
 from ..kinematics.layer import LIMIT_TOLERANCE, JointInfo, Kinematics
-from ..kinematics.sources import RobotSource
 from ..kinematics.transforms import pose_fields
 from ..numbers import num
+from ..sources.robot_source import RobotSource
 from .geometry import DEFAULT_SECTIONS, LinkGeometry, link_geometry
 from .selection import Selection, link_poses, select
 
@@ -138,7 +138,7 @@ class ViewerScene:
         """Where each mesh left out as missing would be found (a URDF's relative,
         absolute and file:// names; package:// names in every folder searched), so
         that the page reloads when one appears."""
-        from ..kinematics.sources import file_uri_path
+        from ..sources.robot_source import file_uri_path
 
         geometry = [*self.visual, *(self._collision or [])]
         out: list[Path] = []
@@ -336,7 +336,7 @@ class ViewerScene:
         return "m" if self.src.compiled is None else "length units"
 
     def _urdf_facts(self, link: str) -> list[str]:
-        from ..kinematics.urdf_xml import urdf_root
+        from ..sources.urdf_xml import urdf_root
 
         root = urdf_root(self.src.urdf_text)
         out = []

@@ -10,8 +10,8 @@ import pinocchio as pin
 
 from ..errors import Diagnostic, Pos
 from ..numbers import clean
+from ..sources.robot_source import RobotSource
 from .layer import Kinematics
-from .sources import RobotSource
 
 
 def joints_rows(kin: Kinematics, degrees: bool) -> list[dict]:
@@ -163,7 +163,7 @@ def limit_warnings(kin: Kinematics, src: RobotSource, degrees: bool) -> list[Dia
 
 def _limit_element(src: RobotSource, joint: str) -> tuple[ET.Element | None, Pos | None]:
     """The joint's <limit> element and, for a URDF file, where it is."""
-    from .urdf_xml import element_positions, top_element
+    from ..sources.urdf_xml import element_positions, top_element
 
     try:
         root, positions = element_positions(src.urdf_text)

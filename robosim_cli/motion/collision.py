@@ -49,11 +49,11 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import InputError
-from .layer import Kinematics
-from .sources import RobotSource
+from ..kinematics.layer import Kinematics
+from ..kinematics.transforms import rpy_matrix
+from ..sources.robot_source import RobotSource
+from ..sources.urdf_xml import urdf_root
 from .sweep import GAP_OF_SIZE, Bodies, Sweep, Touch
-from .transforms import rpy_matrix
-from .urdf_xml import urdf_root
 
 MeshFinder = Callable[[str], "Path | None"]  # a URDF mesh filename -> the file, or None
 

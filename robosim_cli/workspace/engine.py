@@ -22,7 +22,7 @@ from contextlib import contextmanager
 from typing import Any
 
 from ..errors import InputError
-from .workspace import TreeReducer, VoxelMap, WorkspaceSpec, chunk_map, combine
+from .voxels import TreeReducer, VoxelMap, WorkspaceSpec, chunk_map, combine
 
 CONNECT_TIMEOUT_S = 5.0  # an unreachable --scheduler fails after this long
 WINDOW_PER_WORKER = 4  # unfinished chunk tasks per worker
@@ -166,9 +166,9 @@ def remote_client(
 
 # The modules a chunk task runs; a worker must have these very sources.
 TASK_MODULES = (
-    "robosim_cli.kinematics.workspace",
+    "robosim_cli.workspace.voxels",
     "robosim_cli.kinematics.layer",
-    "robosim_cli.kinematics.urdf_tree",
+    "robosim_cli.sources.urdf_tree",
 )
 
 # Run on each worker. It is compiled here, in a module of no importable name, so

@@ -7,7 +7,7 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ...errors import (
+from ..errors import (
     CompileError,
     Diagnostic,
     Diagnostics,
@@ -18,8 +18,8 @@ from ...errors import (
     has_control,
     warning,
 )
-from ..sources import RobotSource, file_uri_path, package_file, package_search_text
-from ..urdf_xml import element_positions
+from ..sources.robot_source import RobotSource, file_uri_path, package_file, package_search_text
+from ..sources.urdf_xml import element_positions
 
 Vec = tuple[float, float, float]
 ZERO: Vec = (0.0, 0.0, 0.0)
@@ -231,7 +231,7 @@ class _Reader:
         return Shape(xyz, rpy, geometry, rgba, self.pos(el))
 
     def inertial(self, el: ET.Element) -> Inertial:
-        from ..transforms import rpy_matrix
+        from ..kinematics.transforms import rpy_matrix
 
         xyz, rpy = self.origin(el)
         m = el.find("mass")

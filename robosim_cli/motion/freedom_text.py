@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from .transforms import matrix_rpy
+from ..kinematics.transforms import matrix_rpy
 
 LABELS = {"roll": "roll about x", "pitch": "pitch about y", "yaw": "yaw about z"}
 NOISE = 1e-12  # a vector's components below this are written as 0

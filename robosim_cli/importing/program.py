@@ -6,7 +6,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from ...errors import (
+from ..errors import (
     CompileError,
     Diagnostic,
     InputError,
@@ -17,8 +17,8 @@ from ...errors import (
     visible,
     warning,
 )
-from ...language.provenance import marker_line
-from ..sources import RobotSource
+from ..language.provenance import marker_line
+from ..sources.robot_source import RobotSource
 from .factoring import Frame, factor
 from .reading import UrdfRobot, read_urdf
 from .slots import MeshNames, joint_slots, link_slots, name_text, shape_text, string_text
@@ -97,7 +97,7 @@ def _assemble(
 
 
 def _compile_errors(text: str, path: Path) -> list[Diagnostic]:
-    from ...model.compile import compile_file
+    from ..model.compile import compile_file
 
     try:
         compile_file(path, out_dir=path.parent, text=text)

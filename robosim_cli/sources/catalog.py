@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..errors import UrdfLoadError
-from .sources import build_model, bundled_robots, bundled_source
+from .robot_source import build_model, bundled_robots, bundled_source
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,7 @@ the first sample index that reached each voxel), so memory is bounded by the
 map, never by N: raw positions never leave a chunk. Maps combine in a tree whose
 shape depends on the number of chunks only (`TreeReducer`), so the same seed and
 N give the same map, bit for bit, whatever runs the chunks: this process
-(`run_local`) or a Dask cluster (workspace_engine.py).
+(`run_local`) or a Dask cluster (engine.py).
 
 Each chunk task carries a `WorkspaceSpec` (the URDF text, compressed, and the
 sampling) and builds its kinematic chain once per process (`chain_of`, cached).
@@ -37,10 +37,10 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError, JointValueError
+from ..kinematics.layer import LIMIT_TOLERANCE, JointInfo, Kinematics
 from ..numbers import num
-from . import workspace_measures as wm
-from .layer import LIMIT_TOLERANCE, JointInfo, Kinematics
-from .workspace_measures import MAX_INDEX
+from . import measures as wm
+from .measures import MAX_INDEX
 
 CHUNK = 1 << 18  # samples per task: fixed, so the samples never depend on the engine
 BLOCK = 1 << 16  # samples evaluated at once inside a chunk (bounds the temporaries)
@@ -77,7 +77,7 @@ class WorkspaceSpec:
     # offset, lower, upper), SI; a sample that takes one beyond them is dropped.
     followers: tuple[tuple[int, float, float, float, float], ...] = ()
     # The plane (rank 2) or line (rank 1) a probe of samples lies in: its point
-    # nearest the origin, then its axes (workspace_measures.fit_flat); () if none.
+    # nearest the origin, then its axes (measures.fit_flat); () if none.
     flat: tuple[tuple[float, ...], ...] = ()
     flat_tolerance: float = 0.0  # m: samples this close to it lie in it
 
@@ -169,7 +169,7 @@ class Chain:
 
     def evaluate(self, values: np.ndarray, rank: int = 3) -> tuple[np.ndarray, ...]:
         """Positions (m, 3), manipulability (m,) and orientation weights (m,:
-        workspace_measures.orientation_weights) for (m, k) sampled values."""
+        measures.orientation_weights) for (m, k) sampled values."""
         end, J = self.jacobian(values)
         return end, manipulability(J, rank), wm.orientation_weights(J, rank)
 
@@ -278,7 +278,7 @@ def kinematics_of_text(spec: WorkspaceSpec) -> Kinematics:
     """Kinematics from the URDF text a task carries (checked before, by the client)."""
     import pinocchio as pin
 
-    from .sources import captured_stderr
+    from ..sources.robot_source import captured_stderr
 
     with captured_stderr():  # urdfdom's warnings were said once, by the client
         model = pin.buildModelFromXML(zlib.decompress(spec.urdf_z).decode("utf-8"))
@@ -293,7 +293,7 @@ def kinematics_of_text(spec: WorkspaceSpec) -> Kinematics:
 class CellMap:
     """Occupied cells, sorted by key: per cell the sample count, the first sample
     index that reached it and the extent codes of its samples along each axis
-    (workspace_measures). The voxels of the frame's positions, or the pixels (bins)
+    (measures.py). The voxels of the frame's positions, or the pixels (bins)
     of the plane (line) it moves in."""
 
     keys: np.ndarray  # int64
@@ -339,7 +339,7 @@ class CellMap:
 @dataclass
 class VoxelMap:
     """The occupied voxels (`cells`), with per voxel the sum and maximum of the
-    manipulability and the sum of the orientation weights (workspace_measures);
+    manipulability and the sum of the orientation weights (measures.py);
     the pixels (bins) of the plane (line) the frame moves in, when the spec names
     one (`flat`), and the samples' largest distance from it; and what the samples
     give exactly (count, bounding box, reach)."""
@@ -454,7 +454,7 @@ def accumulate(
 ) -> VoxelMap:
     """The map of one chunk of samples (sample indices start, start + 1, ..., or
     `index` when some were dropped); `wn` the samples' orientation weights, `flat`
-    the plane or line of the spec (workspace_measures.fit_flat)."""
+    the plane or line of the spec (measures.fit_flat)."""
     m = len(points)
     if index is None:
         index = np.arange(start, start + m, dtype=np.int64)
@@ -905,7 +905,7 @@ MEASURE_UNITS = {"volume": "m^3", "plane": "m^2", "surface": "m^2", "line": "m",
 def measure_of(spec: WorkspaceSpec, vmap: VoxelMap, n: int | None = None) -> dict:
     """The set's measure in the dimension the frame moves in, from the first n
     samples (all by default): the estimate, and the occupied and interior cells'
-    measures beside it (workspace_measures explains each)."""
+    measures beside it (measures.py explains each)."""
     kind = kind_of(spec, vmap)
     h = spec.voxel
     size = h ** min(3, spec.rank)

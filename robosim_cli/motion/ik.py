@@ -63,9 +63,9 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import CompileError, InputError, Pos, error, remember_source
+from ..kinematics.layer import JointInfo, Kinematics
+from ..kinematics.transforms import quaternions, rpy_matrix
 from ..numbers import fixed_decimals, num, parse_number
-from .layer import JointInfo, Kinematics
-from .transforms import quaternions, rpy_matrix
 
 DAMPING_WEIGHT = 0.05  # lambda = DAMPING_WEIGHT * |e|^2 + DAMPING_FLOOR
 DAMPING_FLOOR = 1e-9

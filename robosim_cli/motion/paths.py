@@ -29,8 +29,8 @@ or a prismatic joint more than `max_slide`, between two samples: an IK branch
 flip); deviation of the frame from the straight line, at every sample of a
 Cartesian segment and halfway between samples (the controller moves q
 linearly between them); self-collisions and collisions with obstacles
-(kinematics/collision.py) over the whole motion, between the samples too
-(kinematics/sweep.py): the first contact at its time, q (and so the time)
+(motion/collision.py) over the whole motion, between the samples too
+(motion/sweep.py): the first contact at its time, q (and so the time)
 linear between the two samples around it.
 
 Units: SI inside (radians, length units, seconds); messages in the user's
@@ -49,9 +49,9 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import Diagnostic, InputError, Note
+from ..kinematics.layer import LIMIT_TOLERANCE, JointInfo, Kinematics, set_q
+from ..kinematics.transforms import quaternions
 from ..numbers import num
-from .layer import LIMIT_TOLERANCE, JointInfo, Kinematics, set_q
-from .transforms import quaternions
 
 if TYPE_CHECKING:
     from .collision import Contact

@@ -14,9 +14,9 @@ import os
 import re
 from pathlib import Path
 
-from ...errors import Pos
-from ...language.evaluator import FUNCTION_NAMES
-from ...numbers import num
+from ..errors import Pos
+from ..language.evaluator import FUNCTION_NAMES
+from ..numbers import num
 from .reading import Geometry, Joint, Link, Shape
 
 SYMBOL = re.compile(r"""[^\s()'";]+""")
