@@ -75,10 +75,10 @@ def waypoint() -> tuple[str, float]:
 def in_process(via: str, step: float, runs: int) -> dict[str, float]:
     """Best time of each phase, in this process (imports already done)."""
     from robosim_cli.cli.path import _parse_waypoint, _waypoints
-    from robosim_cli.drawing.geometry import resolve_mesh_path
     from robosim_cli.kinematics.layer import kinematics_of
     from robosim_cli.motion import paths
     from robosim_cli.motion.collision import collision_scene
+    from robosim_cli.sources.meshes import resolve_mesh_path
     from robosim_cli.sources.robot_source import resolve_source
 
     best: dict[str, float] = {}

@@ -662,9 +662,9 @@ def test_the_collision_model_is_pinocchios_own(robot):
     """The objects robosim builds from the <collision> elements are those of
     pin.buildGeomFromUrdf (same frames, same placements), and they collide at the
     same seeded random configurations."""
-    from robosim_cli.drawing.geometry import resolve_mesh_path
     from robosim_cli.kinematics.layer import kinematics_of
     from robosim_cli.motion.collision import collision_scene
+    from robosim_cli.sources.meshes import resolve_mesh_path
     from robosim_cli.sources.robot_source import resolve_source
 
     src = resolve_source(robot)

@@ -213,7 +213,7 @@ def test_the_crawl_is_breadth_first_and_skips_hidden_and_package_folders(urdf, t
 
 
 def test_the_crawl_is_bounded_and_says_where_it_looked(urdf, tmp_path, monkeypatch):
-    from robosim_cli.sources import robot_source as sources
+    from robosim_cli.sources import packages as sources
 
     monkeypatch.setattr(sources, "MAX_CRAWLED", 12)
     sources.packages_under.cache_clear()
@@ -235,7 +235,7 @@ def test_the_crawl_is_bounded_and_says_where_it_looked(urdf, tmp_path, monkeypat
 
 
 def test_the_crawl_goes_no_deeper_than_its_levels(urdf, tmp_path):
-    from robosim_cli.sources.robot_source import PACKAGE_DEPTH
+    from robosim_cli.sources.packages import PACKAGE_DEPTH
 
     deep = tmp_path / "deep"
     package(deep.joinpath(*[f"l{i}" for i in range(PACKAGE_DEPTH + 1)]), "mypkg", (1.0, 1, 1))
@@ -350,7 +350,7 @@ def test_meshes_left_out_are_located_at_their_mesh_element(
 
 
 def test_every_mesh_left_out_is_located_up_to_a_bound(tmp_path, monkeypatch):
-    from robosim_cli.drawing.geometry import MAX_NOTES
+    from robosim_cli.sources.meshes import MAX_NOTES
 
     monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
     count = MAX_NOTES + 3

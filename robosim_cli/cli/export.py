@@ -77,7 +77,7 @@ def export(
     PLY hold one merged mesh (lines left out). Cylinders, cones and spheres
     are tessellated with --sections facets. Coordinates are in metres.
     """
-    from ..drawing.geometry import link_geometry, source_inputs
+    from ..drawing.geometry import link_geometry
     from ..drawing.keyframes import keyframe_values, sweep_steps
     from ..drawing.mesh_export import (
         MAX_SERIES_WIDTH,
@@ -89,6 +89,7 @@ def export(
     from ..drawing.selection import check_not_empty, link_poses, select
     from ..output import refuse_inputs, write_atomic
     from ..progress import Progress
+    from ..sources.meshes import source_inputs
 
     if output is None:
         output = default_output(source, ".glb")

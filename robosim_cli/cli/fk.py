@@ -110,7 +110,7 @@ def fk(
     if jacobian and fmt == "csv":
         raise click.UsageError("--jacobian needs --format table or json")
     src, kin = load(source, root, package_dirs)
-    from ..drawing.geometry import source_inputs
+    from ..sources.meshes import source_inputs
 
     refuse_inputs([None if to_stdout else output], source_inputs(src))
     degrees = not rad

@@ -203,7 +203,7 @@ def ik(
         atol = math.radians(angle_tolerance) if degrees else angle_tolerance
     refuse_inputs([None if to_stdout else output], [source, batch])
     src, kin = load(source, root, package_dirs)
-    from ..drawing.geometry import source_inputs
+    from ..sources.meshes import source_inputs
 
     refuse_inputs([None if to_stdout else output], source_inputs(src))
     from ..errors import InputError

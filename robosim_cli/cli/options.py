@@ -24,7 +24,7 @@ from .boundary import note, print_diagnostics, warn
 if TYPE_CHECKING:
     from ..drawing.keyframes import Sweep
     from ..kinematics.layer import Kinematics
-    from ..sources.robot_source import RobotSource
+    from ..sources.source import RobotSource
 
 
 def optional_program_argument(f):

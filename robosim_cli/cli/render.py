@@ -68,10 +68,10 @@ def render(
     --rad, metres for prismatic joints).
     """
     from ..drawing.figure import figure_rows
-    from ..drawing.geometry import source_inputs
     from ..drawing.render import render_figure
     from ..errors import InputError
     from ..output import refuse_inputs
+    from ..sources.meshes import source_inputs
 
     if output is None:
         output = default_output(source, ".png")

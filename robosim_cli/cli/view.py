@@ -216,7 +216,7 @@ class Watched:
 
     @staticmethod
     def of(scene) -> Watched:
-        from ..drawing.geometry import source_inputs
+        from ..sources.meshes import source_inputs
 
         files = [*source_inputs(scene.src), *scene.missing_files()]
         return Watched(frozenset(Path(f).resolve() for f in files))

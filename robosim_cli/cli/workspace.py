@@ -194,7 +194,7 @@ def workspace(
     outputs = [output, render]
     refuse_inputs(outputs, [source])
     src, kin = load(source, root, package_dirs)
-    from ..drawing.geometry import source_inputs
+    from ..sources.meshes import source_inputs
 
     refuse_inputs(outputs, source_inputs(src))
     degrees = not rad

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 
 from ..kinematics.layer import Kinematics
-from ..sources.robot_source import RobotSource
+from ..sources.source import RobotSource
 from .geometry import link_geometry
 from .scene import FigureRow, pose_scene
 from .selection import check_not_empty, link_poses, select

@@ -12,9 +12,10 @@ import numpy as np
 
 from ..errors import InputError, UnknownNameError
 from ..kinematics.layer import Kinematics
-from ..sources.robot_source import RobotSource
+from ..sources.meshes import missing_text
+from ..sources.source import RobotSource
 from ..sources.urdf_tree import subtree
-from .geometry import LinkGeometry, missing_text
+from .geometry import LinkGeometry
 
 
 @dataclass

@@ -24,7 +24,7 @@ import numpy as np
 from ..kinematics.layer import LIMIT_TOLERANCE, JointInfo, Kinematics
 from ..kinematics.transforms import pose_fields
 from ..numbers import num
-from ..sources.robot_source import RobotSource
+from ..sources.source import RobotSource
 from .geometry import DEFAULT_SECTIONS, LinkGeometry, link_geometry
 from .selection import Selection, link_poses, select
 
@@ -138,7 +138,7 @@ class ViewerScene:
         """Where each mesh left out as missing would be found (a URDF's relative,
         absolute and file:// names; package:// names in every folder searched), so
         that the page reloads when one appears."""
-        from ..sources.robot_source import file_uri_path
+        from ..sources.packages import file_uri_path
 
         geometry = [*self.visual, *(self._collision or [])]
         out: list[Path] = []

@@ -18,7 +18,7 @@ from ..errors import (
     warning,
 )
 from ..language.provenance import marker_line
-from ..sources.robot_source import RobotSource
+from ..sources.source import RobotSource
 from .factoring import Frame, factor
 from .reading import UrdfRobot, read_urdf
 from .slots import MeshNames, joint_slots, link_slots, name_text, shape_text, string_text

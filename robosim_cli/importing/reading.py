@@ -18,7 +18,8 @@ from ..errors import (
     has_control,
     warning,
 )
-from ..sources.robot_source import RobotSource, file_uri_path, package_file, package_search_text
+from ..sources.packages import file_uri_path, package_file, package_search_text
+from ..sources.source import RobotSource
 from ..sources.urdf_xml import element_positions
 
 Vec = tuple[float, float, float]

@@ -10,7 +10,7 @@ import pinocchio as pin
 
 from ..errors import Diagnostic, Pos
 from ..numbers import clean
-from ..sources.robot_source import RobotSource
+from ..sources.source import RobotSource
 from .layer import Kinematics
 
 

@@ -16,7 +16,8 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import Diagnostic, JointValueError, UnknownNameError
-from ..sources.robot_source import RobotSource, build_model
+from ..sources.source import RobotSource
+from ..sources.urdf_model import build_model
 from ..sources.urdf_tree import Mimic, urdf_mimics
 
 LIMIT_TOLERANCE = 1e-9

@@ -51,7 +51,7 @@ import pinocchio as pin
 from ..errors import InputError
 from ..kinematics.layer import Kinematics
 from ..kinematics.transforms import rpy_matrix
-from ..sources.robot_source import RobotSource
+from ..sources.source import RobotSource
 from ..sources.urdf_xml import urdf_root
 from .sweep import GAP_OF_SIZE, Bodies, Sweep, Touch
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..errors import UrdfLoadError
-from .robot_source import build_model, bundled_robots, bundled_source
+from .robot_source import bundled_robots, bundled_source
+from .urdf_model import build_model
 
 
 @dataclass(frozen=True)
