@@ -25,7 +25,8 @@ from conftest import ROBOTS, assert_exit
 from conftest import run_cli as run
 
 from robosim_cli.kinematics.layer import kinematics_of
-from robosim_cli.motion.ik import IkSolver, angle_si, quaternion_matrix
+from robosim_cli.motion.ik import IkSolver
+from robosim_cli.motion.targets import angle_si, quaternion_matrix
 from robosim_cli.sources.robot_source import bundled_robots, resolve_source
 
 POSITION_TOL = 1e-6  # m, robosim ik's default

@@ -207,15 +207,17 @@ def ik(
 
     refuse_inputs([None if to_stdout else output], source_inputs(src))
     from ..errors import InputError
-    from ..motion import ik as solve
+    from ..motion.ik import IkSolver
+    from ..motion.targets import target_pose
+    from .ik_report import read_targets
 
     fid = kin.frame_id(frame)
     values = joint_values(kin, joint_specs)
     warn_if_radians(kin, values, degrees)
     q_seed = kin.configuration(values, degrees)
-    targets = solve.read_targets(batch) if batch is not None else None
+    targets = read_targets(batch) if batch is not None else None
     only = position_only or (rotation is None if targets is None else targets.rotations is None)
-    solver = solve.IkSolver(
+    solver = IkSolver(
         kin,
         fid,
         position_only=only,
@@ -234,7 +236,7 @@ def ik(
         _batch(kin, solver, frame, targets, batch, output, q_seed, degrees, strict)
         return
     assert xyz is not None
-    text = _solve_one(kin, solver, frame, solve.target_pose(xyz, rotation), q_seed, degrees, fmt)
+    text = _solve_one(kin, solver, frame, target_pose(xyz, rotation), q_seed, degrees, fmt)
     if output is not None and not to_stdout:
         from ..output import write_atomic
 
@@ -248,7 +250,14 @@ def _solve_one(kin, solver, frame: str, pose, q_seed, degrees: bool, fmt: str) -
     """One target's solution as text in `fmt`; InputError when there is none."""
     from ..errors import InputError
     from ..motion import freedom_text as words
-    from ..motion import ik as solve
+    from .ik_report import (
+        batch_csv,
+        joint_spec,
+        render_json,
+        render_table,
+        report_residuals,
+        solution_report,
+    )
 
     only = solver.position_only
     freedom = solver.freedom(q_seed)
@@ -256,21 +265,21 @@ def _solve_one(kin, solver, frame: str, pose, q_seed, degrees: bool, fmt: str) -
         reason = words.cannot(frame, freedom, solver, pose)
         raise InputError(f"no solution: {reason}{words.instead(freedom, solver, batch=False)}")
     result = solver.solve(pose, q_seed)
-    report = solve.solution_report(kin, solver, frame, pose, result, degrees)
+    report = solution_report(kin, solver, frame, pose, result, degrees)
     if not result.success:
         goal = f"{solver.tolerance:g} m"
         goal += "" if only else f" and {_angle(solver.angle_tolerance, degrees)}"
         raise InputError(
             f"no solution: {frame} did not come within {goal} of the target in "
             f"{result.iterations} iterations and {result.restarts} restarts; the best: "
-            f"{solve.residual_text(report)}, at -j {solve.joint_spec(report, kin)}"
+            f"{report_residuals(report)}, at -j {joint_spec(report, kin)}"
             f"{words.too_few(frame, freedom, only)}"
         )
     if fmt == "json":
-        return solve.render_json(report)
+        return render_json(report)
     if fmt == "csv":
-        return solve.batch_csv(kin, [result], degrees, only)
-    return solve.render_table(report, kin)
+        return batch_csv(kin, [result], degrees, only)
+    return render_table(report, kin)
 
 
 def _angle(rad: float, degrees: bool) -> str:
@@ -286,7 +295,7 @@ def _orientation(rpy: str | None, quat: str | None):
         return rpy_matrix(math.radians(r), math.radians(p), math.radians(y))
     if quat is None:
         return None
-    from ..motion.ik import quaternion_matrix
+    from ..motion.targets import quaternion_matrix
 
     values = parse_numbers(quat, 4, "'--quat'", "x y z w", 1e9)
     norm = math.sqrt(sum(v * v for v in values))
@@ -303,22 +312,23 @@ def _batch(kin, solver, frame, targets, batch, output, q_seed, degrees, strict):
     import numpy as np
 
     from ..errors import InputError
-    from ..motion import ik as solve
+    from ..motion.targets import solve_batch
     from ..output import atomic_file
     from ..progress import Progress
+    from .ik_report import batch_array, batch_csv
 
     freedom = solver.freedom(q_seed)
     progress = Progress(len(targets.xyz), "ik")
-    results = solve.solve_batch(solver, kin, targets, q_seed, progress, freedom)
+    results = solve_batch(solver, kin, targets, q_seed, progress, freedom)
     only = solver.position_only
     npy = not is_stdout(output) and output.suffix.lower() == ".npy"
     if npy:
         with atomic_file(output) as fh:
-            np.save(fh, solve.batch_array(kin, results))
+            np.save(fh, batch_array(kin, results))
         where = str(output)
         units = "success, position error (m), angle error (rad), joint values in rad and m"
     else:
-        text = solve.batch_csv(kin, results, degrees, only)
+        text = batch_csv(kin, results, degrees, only)
         angle = "deg" if degrees else "rad"
         units = (
             f"position_error in m{'' if only else f', angle_error in {angle}'}, "

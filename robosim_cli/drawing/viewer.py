@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..kinematics import mimic
 from ..kinematics.layer import LIMIT_TOLERANCE, JointInfo, Kinematics
 from ..kinematics.transforms import pose_fields
 from ..numbers import num
@@ -229,10 +230,7 @@ class ViewerScene:
             f = self._info[follower]
             if f.kind == "continuous" or f.lower is None or f.upper is None:
                 continue  # fk does not check these (see Kinematics.check_mimics)
-            if factor == 0.0:
-                a, b = (-math.inf, math.inf) if f.lower <= offset <= f.upper else (1.0, -1.0)
-            else:
-                a, b = sorted(((f.lower - offset) / factor, (f.upper - offset) / factor))
+            a, b = mimic.driver_range(f.lower, f.upper, factor, offset)
             if a > lo or b < hi:
                 lo, hi = max(lo, a), min(hi, b)
                 flo, fhi = f.user_value(f.lower), f.user_value(f.upper)
@@ -261,18 +259,8 @@ class ViewerScene:
         """Every joint that follows `driver`, through chains of mimics too, as SI
         (factor, offset): follower = factor * driver + offset. A chain through a
         continuous joint is left out (its angle wraps)."""
-        mimics = self.kin.mimics
-        out: dict[str, tuple[float, float]] = {}
-        frontier = [(driver, 1.0, 0.0)]
-        while frontier:
-            name, m0, c0 = frontier.pop()
-            for follower, (other, factor, offset) in mimics.items():
-                if other != name or follower in out or follower == driver:
-                    continue
-                out[follower] = (factor * m0, factor * c0 + offset)
-                if self._info[follower].kind != "continuous":
-                    frontier.append((follower, *out[follower]))
-        return out
+        wraps = {n for n, info in self._info.items() if info.kind == "continuous"}
+        return mimic.followers(self.kin.mimics, driver, stop=wraps)
 
     def pose_values(self, values: Mapping[str, float]) -> dict[str, float]:
         """Every slider's value the robot is drawn at, in joint order: the value

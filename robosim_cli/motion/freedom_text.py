@@ -167,3 +167,14 @@ def too_few(frame: str, freedom, position_only: bool) -> str:
         f"; {_has(frame, freedom, position_only)} and the target asks for {wanted}{why}, "
         f"so most such targets are out of its reach{hint}"
     )
+
+
+def residual_text(
+    position_error: float, angle_error: float | None = None, unit: str = "deg"
+) -> str:
+    """How far a solve stayed from its target, as ik and path say it: 'position error
+    0.0123 m, angle error 1.5 deg' (`angle_error` in `unit`; None: position only)."""
+    text = f"position error {position_error:.3g} m"
+    if angle_error is not None:
+        text += f", angle error {angle_error:.3g} {unit}"
+    return text

@@ -26,14 +26,7 @@
   starts again from a random configuration within the limits, as TRAC-IK's
   KDL-RR does. The best configuration seen over all starts is returned.
 
-Degrees of freedom: `IkSolver.freedom` takes the frame's Jacobian in the unknowns
-(LOCAL_WORLD_ALIGNED) at FREEDOM_SAMPLES configurations drawn within the limits
-by a fixed-seed generator. Its largest rank is the frame's degrees of freedom;
-the linear and angular rows of all the samples side by side span the directions
-the origin ever moves along and the axes the frame ever turns about. What they
-leave out never changes (`Freedom`): a SCARA's tool turns about z only, so its
-roll and pitch are those of any configuration. `IkSolver.out_of_reach` tells a
-target that asks otherwise, for which no search can succeed.
+Degrees of freedom: `IkSolver.freedom` (see freedom.py).
 
 Deterministic: the restarts draw from numpy's PCG64 generator (default_rng's)
 whose state is a BLAKE2b digest of the solver's `seed`, the target and the seed
@@ -49,23 +42,19 @@ units and radians.
 
 from __future__ import annotations
 
-import csv
 import hashlib
-import io
-import json
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
-from ..errors import CompileError, InputError, Pos, error, remember_source
-from ..kinematics.layer import JointInfo, Kinematics
-from ..kinematics.transforms import quaternions, rpy_matrix
-from ..numbers import fixed_decimals, num, parse_number
+from ..kinematics import mimic
+from ..kinematics.layer import Kinematics
+from .freedom import Freedom, measure_freedom
+from .unknowns import unknowns
 
 DAMPING_WEIGHT = 0.05  # lambda = DAMPING_WEIGHT * |e|^2 + DAMPING_FLOOR
 DAMPING_FLOOR = 1e-9
@@ -103,6 +92,28 @@ def _lapack_solve():
 
 
 _solve = _lapack_solve()
+STEP_MAX_2 = STEP_MAX**2
+
+
+def damped_step(jac: np.ndarray, e: np.ndarray, lam: float) -> np.ndarray:
+    """The damped least-squares step dx = J^T (J J^T + lam I)^-1 e, solved as the
+    smaller of that system and (J^T J + lam I) dx = J^T e, and cut to STEP_MAX (no
+    step when it is not a number)."""
+    jt = jac.T
+    if jac.shape[1] <= jac.shape[0]:
+        a = jt.dot(jac)
+        a.ravel()[:: a.shape[0] + 1] += lam
+        dx = _solve(a, jt.dot(e))
+    else:
+        a = jac.dot(jt)
+        a.ravel()[:: a.shape[0] + 1] += lam
+        dx = jt.dot(_solve(a, e))
+    length2 = dx.dot(dx)
+    if length2 <= STEP_MAX_2:
+        return dx
+    if not math.isfinite(length2):  # not a number: no step
+        return np.zeros(jac.shape[1])
+    return dx * (STEP_MAX / math.sqrt(length2))
 
 
 @dataclass(frozen=True)
@@ -113,13 +124,6 @@ class IkResult:
     angle_error: float  # radians, |log3(R(q)^T R_target)|; 0.0 when position_only
     iterations: int
     restarts: int
-
-
-@dataclass(frozen=True)
-class _Unknown:
-    info: JointInfo
-    lower: float  # -inf / inf when unbounded
-    upper: float
 
 
 class IkSolver:
@@ -157,7 +161,11 @@ class IkSolver:
         self.seed = seed
         self._bits = np.random.PCG64(0)
         self._generator = np.random.Generator(self._bits)
-        self.unknowns = _unknowns(kin, frame_id)
+        self.unknowns = unknowns(kin, frame_id)
+        self._weigh(frame_id, tolerance, angle_tolerance)
+        self._index(kin, frame_id)
+
+    def _weigh(self, frame_id: int, tolerance: float, angle_tolerance: float) -> None:
         # The angular error's weight against the linear one, in length units per
         # radian: ROTATION_WEIGHT times the chain's length (the offsets between
         # its joints and to the frame), so the solver is the same in any unit.
@@ -172,6 +180,9 @@ class IkSolver:
         # |e|^2 below this before the exact test: log6's linear part is the position
         # error turned and scaled by at most (1 + angle^2)
         self._close2 = 2 * (self._tol2 + self._atol2)
+
+    def _index(self, kin: Kinematics, frame_id: int) -> None:
+        """Where the unknowns sit in q and v, the mimics on the chain, the fast paths."""
         u = self.unknowns
         self.names = [x.info.name for x in u]
         self.lower = np.array([x.lower for x in u])
@@ -192,7 +203,7 @@ class IkSolver:
         for name in kin.mimics:
             if self.model.getJointId(name) not in support:
                 continue
-            driver, factor = _driver(kin, name)
+            driver, factor, _ = mimic.chain(kin.mimics, name)
             if driver in column:
                 self._mimic_cols.append((column[driver], by_name[name].idx_v, factor))
         # The common case, an arm: the unknowns are one run of q and of v, in order,
@@ -354,13 +365,10 @@ class IkSolver:
         rng: np.random.Generator | None = None
         box_lo = box_span = x_seed
         history = [e2]
-        n, m = len(x), len(e)
-        tall = n <= m  # solve the n x n system; else the m x m one
-        diagonal = slice(None, None, min(n, m) + 1)
-        put, evaluate, solve = self._put, self._evaluate, _solve
+        n = len(x)
+        put, evaluate = self._put, self._evaluate
         lower, upper = self.lower, self.upper
         window, keep = STALL_WINDOW, (1 - STALL_GAIN) ** 2
-        step_max2 = STEP_MAX**2
         # (ndarray.dot and tobytes: numpy's @ and == .all() cost twice and ten times as
         # much on these small arrays, and the loop is mostly such calls.)
         while not done and iterations < self.max_iterations:
@@ -368,19 +376,7 @@ class IkSolver:
                 break
             iterations += 1
             lam = DAMPING_WEIGHT * e2 + DAMPING_FLOOR
-            jt = jac.T
-            if tall:
-                a = jt.dot(jac)
-                a.ravel()[diagonal] += lam
-                dx = solve(a, jt.dot(e))
-            else:
-                a = jac.dot(jt)
-                a.ravel()[diagonal] += lam
-                dx = jt.dot(solve(a, e))
-            length2 = dx.dot(dx)
-            if not length2 <= step_max2:  # too long, or not a number: no step
-                dx = dx * (STEP_MAX / math.sqrt(length2)) if math.isfinite(length2) else 0 * x
-            x_new = x + dx
+            x_new = x + damped_step(jac, e, lam)
             clamped = x_new.clip(lower, upper)
             if clamped.tobytes() != x_new.tobytes():
                 x_new = self._into_limits(x, x_new, clamped, jac, e, lam)
@@ -431,20 +427,7 @@ class IkSolver:
         free = (clamped != x) | (clamped == x_new)
         if free.all():
             return clamped
-        jac = jac * free
-        jt = jac.T
-        if jac.shape[1] <= jac.shape[0]:
-            a = jt.dot(jac)
-            a.ravel()[:: a.shape[0] + 1] += lam
-            dx = _solve(a, jt.dot(e))
-        else:
-            a = jac.dot(jt)
-            a.ravel()[:: a.shape[0] + 1] += lam
-            dx = jt.dot(_solve(a, e))
-        length2 = dx.dot(dx)
-        if not length2 <= STEP_MAX**2:
-            dx = dx * (STEP_MAX / math.sqrt(length2)) if math.isfinite(length2) else 0 * x
-        return (x + dx).clip(lower, upper)
+        return (x + damped_step(jac * free, e, lam)).clip(lower, upper)
 
     # -- what the frame can match ------------------------------------------------------
 
@@ -456,38 +439,18 @@ class IkSolver:
         model, data, fid = self.model, self.data, self.frame_id
         pin.framesForwardKinematics(model, data, q_seed)
         home = data.oMf[fid].copy()
-        n = len(self.unknowns)
-        if n == 0:
+        if not self.unknowns:
             return Freedom(0, 0, np.zeros((3, 0)), np.zeros((3, 0)), home)
-        lo, span = self._restart_box(self.values(q_seed).clip(self.lower, self.upper))
-        rng = np.random.default_rng(FREEDOM_SEED)
-        jacobians = []
-        for _ in range(FREEDOM_SAMPLES):
-            q = self._put(q_seed, rng.random(n) * span + lo)
-            _joint_jacobians(model, data, q)
+
+        def jacobian(x: np.ndarray) -> np.ndarray:
+            _joint_jacobians(model, data, self._put(q_seed, x))
             _frame_placement(model, data, fid)
             jac = self._in_unknowns(_frame_jacobian(model, data, fid, _WORLD_ALIGNED))
             jac[3:] *= self.rotation_weight  # length units per radian, as the error's
-            jacobians.append(jac)
-        scale = max(float(np.linalg.norm(j, 2)) for j in jacobians)
-        tol = RANK_TOLERANCE * scale
+            return jac
 
-        def rank(m: np.ndarray) -> int:
-            return int((np.linalg.svd(m, compute_uv=False) > tol).sum())
-
-        def span_of(rows: slice) -> np.ndarray:
-            u, sv, _ = np.linalg.svd(np.hstack([j[rows] for j in jacobians]))
-            u = u[:, : int((sv > tol).sum())]
-            big = np.abs(u).argmax(axis=0)  # each column's largest entry positive
-            return u * np.sign(u[big, np.arange(u.shape[1])])
-
-        return Freedom(
-            dof=max(rank(j) for j in jacobians),
-            position_dof=max(rank(j[:3]) for j in jacobians),
-            moves_along=span_of(slice(0, 3)),
-            turns_about=span_of(slice(3, 6)),
-            home=home,
-        )
+        box = self._restart_box(self.values(q_seed).clip(self.lower, self.upper))
+        return measure_freedom(jacobian, *box, home)
 
     def out_of_reach(self, freedom: Freedom, target: pin.SE3) -> bool:
         """Whether no configuration can be within the tolerances of `target`, because
@@ -498,489 +461,4 @@ class IkSolver:
         )
 
 
-FREEDOM_SAMPLES = 8  # configurations at which IkSolver.freedom takes the Jacobian
-FREEDOM_SEED = 0
-RANK_TOLERANCE = 1e-8  # singular values below this fraction of the largest are zero
-COMPONENTS = ("x", "y", "z", "roll", "pitch", "yaw")  # world axes; roll turns about x
-_AXIS = 1e-6  # how close to 0 or 1 a world axis's share of a subspace must be
-
-
-@dataclass(frozen=True)
-class Freedom:
-    """What a frame's unknowns can change (IkSolver.freedom).
-
-    `dof` is the largest rank of the frame's 6 x n Jacobian (LOCAL_WORLD_ALIGNED,
-    the angular rows weighted as the solver's error) over the sampled
-    configurations: 6 for a general arm, 4 for a SCARA (x, y, z and yaw), 5 for a
-    five-axis arm; `position_dof` that of its three linear rows. The linear and
-    the angular rows of all the samples side by side span the world directions
-    the origin ever moves along (`moves_along`, 3 x a orthonormal columns) and
-    the world axes the frame ever turns about (`turns_about`, 3 x b). Along
-    what `moves_along` leaves out, the origin's position never changes; when
-    the frame turns about one axis only (b == 1), that axis seen from the frame
-    (R^T axis) never changes; when it never turns (b == 0), its rotation never
-    changes. `home` is the frame's pose at the seed, where those are read.
-    """
-
-    dof: int
-    position_dof: int
-    moves_along: np.ndarray
-    turns_about: np.ndarray
-    home: pin.SE3
-
-    def mismatch(self, target: pin.SE3) -> tuple[float, float]:
-        """How far `target` is from every pose the frame can take, by what never
-        changes: (length units, radians). 0 where nothing tells (b >= 2)."""
-        gap = target.translation - self.home.translation
-        along = self.moves_along
-        position = float(np.linalg.norm(gap - along @ (along.T @ gap)))
-        b = self.turns_about.shape[1]
-        if b == 0:
-            angle = float(np.linalg.norm(pin.log3(self.home.rotation.T @ target.rotation)))
-        elif b == 1:
-            axis = self.turns_about[:, 0]
-            here, there = self.home.rotation.T @ axis, target.rotation.T @ axis
-            angle = math.atan2(np.linalg.norm(np.cross(here, there)), float(here @ there))
-        else:
-            angle = 0.0
-        return position, angle
-
-    def fixed(self, position_only: bool) -> int:
-        """How many numbers of a target's pose never change: those `mismatch` checks."""
-        rotation = 0 if position_only else {0: 3, 1: 2}.get(self.turns_about.shape[1], 0)
-        return 3 - self.moves_along.shape[1] + rotation
-
-    def moves(self) -> tuple[str, ...] | None:
-        """The components of COMPONENTS the frame can change, when what it never
-        changes lies along world axes (a SCARA: x, y, z, yaw); else None."""
-        out = []
-        for names, basis in (
-            (COMPONENTS[:3], self.moves_along),
-            (COMPONENTS[3:], self.turns_about),
-        ):
-            share = np.linalg.norm(basis, axis=1)  # of each world axis, in the subspace
-            if np.any((share > _AXIS) & (share < 1 - _AXIS)):
-                return None
-            out += [name for name, s in zip(names, share) if s >= 1 - _AXIS]
-        return tuple(out)
-
-
-def _driver(kin: Kinematics, name: str) -> tuple[str, float]:
-    """The settable joint a mimic follows at last, and the product of multipliers."""
-    factor = 1.0
-    seen = set()
-    while name in kin.mimics and name not in seen:
-        seen.add(name)
-        name, f, _ = kin.mimics[name]
-        factor *= f
-    return name, factor
-
-
-def _unknowns(kin: Kinematics, frame_id: int) -> list[_Unknown]:
-    """The settable joints that move the frame, in the robot's joint order, with
-    limits narrowed by the limits of the mimic joints they drive."""
-    model = kin.model
-    support = set(model.supports[model.frames[frame_id].parentJoint])
-    settable = {j.name: j for j in kin.settable}
-    wanted = {n for n in settable if model.getJointId(n) in support}
-    for name in kin.mimics:
-        if model.getJointId(name) in support:
-            driver, _ = _driver(kin, name)
-            if driver in settable:
-                wanted.add(driver)
-    out = []
-    for j in kin.settable:
-        if j.name not in wanted:
-            continue
-        lo = -math.inf if j.lower is None else j.lower
-        hi = math.inf if j.upper is None else j.upper
-        for name, (_, _, _) in kin.mimics.items():
-            driver, _ = _driver(kin, name)
-            if driver != j.name:
-                continue
-            m_lo, m_hi = _mimic_bounds(kin, name)
-            lo, hi = max(lo, m_lo), min(hi, m_hi)
-        if lo > hi:  # reversed limits, or mimics no value satisfies: left at the seed
-            continue
-        out.append(_Unknown(j, lo, hi))
-    return out
-
-
-def _mimic_bounds(kin: Kinematics, name: str) -> tuple[float, float]:
-    """The driver values that keep mimic `name` within its own limits."""
-    info = next(j for j in kin.joints if j.name == name)
-    if info.lower is None or info.upper is None:
-        return -math.inf, math.inf
-    # Compose the chain of mimics: value = factor * driver + offset.
-    factor, offset, cur = 1.0, 0.0, name
-    seen = set()
-    while cur in kin.mimics and cur not in seen:
-        seen.add(cur)
-        cur, f, off = kin.mimics[cur]
-        factor, offset = factor * f, offset + factor * off
-    if factor == 0:
-        return -math.inf, math.inf
-    a, b = (info.lower - offset) / factor, (info.upper - offset) / factor
-    return min(a, b), max(a, b)
-
-
 # -- targets and reports for `robosim ik` ------------------------------------------------
-
-
-def quaternion_matrix(quat: Sequence[float]) -> np.ndarray:
-    """The rotation of a quaternion x y z w, normalised; ValueError when it is zero."""
-    x, y, z, w = (float(c) for c in quat)
-    norm = math.sqrt(x * x + y * y + z * z + w * w)
-    if not norm > 1e-12 or not math.isfinite(norm):
-        raise ValueError("a quaternion of length zero is no rotation")
-    x, y, z, w = x / norm, y / norm, z / norm, w / norm
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-
-
-def target_pose(xyz: Sequence[float], rotation: np.ndarray | None) -> pin.SE3:
-    """A target as Pinocchio's SE3 (the identity rotation when only a position)."""
-    rot = np.eye(3) if rotation is None else np.asarray(rotation, float)
-    return pin.SE3(rot, np.asarray(xyz, float).copy())
-
-
-@dataclass(frozen=True)
-class Targets:
-    """A batch of targets: N positions, N rotations (None: positions only), each
-    row's line in a CSV file (None for .npy), and what the orientation was given as."""
-
-    xyz: np.ndarray  # N x 3, length units
-    rotations: np.ndarray | None  # N x 3 x 3
-    lines: list[int] | None
-    orientation: str | None  # "quat", "rpy" or None
-
-    def pose(self, i: int) -> pin.SE3:
-        return target_pose(self.xyz[i], None if self.rotations is None else self.rotations[i])
-
-    def where(self, path: Path, i: int) -> str:
-        return f"{path}:{self.lines[i]}" if self.lines else f"{path} row {i + 1}"
-
-
-POSITION = ("x", "y", "z")
-QUATERNION = ("qx", "qy", "qz", "qw")
-RPY = ("roll", "pitch", "yaw")
-TARGET_HEADER = "x,y,z[,qx,qy,qz,qw | roll,pitch,yaw] (or exactly x,y,z,r,p,y)"
-
-
-def read_targets(path: Path) -> Targets:
-    """Targets from a .csv (a header x,y,z[,qx,qy,qz,qw | roll,pitch,yaw], angles in
-    degrees, positions in length units) or a .npy (N x 3 or N x 7: x y z qx qy qz qw,
-    SI), with located errors."""
-    suffix = path.suffix.lower()
-    if suffix == ".npy":
-        return _read_npy_targets(path)
-    if suffix == ".csv":
-        return _read_csv_targets(path)
-    raise InputError(f"--batch {path}: expected a .csv or .npy file of targets")
-
-
-def _read_npy_targets(path: Path) -> Targets:
-    try:
-        values = np.load(path, allow_pickle=False)
-    except (OSError, ValueError) as exc:
-        raise InputError(f"{path}: not a .npy array of numbers") from exc
-    if values.ndim == 1 and values.shape[0] in (3, 7):
-        values = values[None, :]
-    if values.ndim != 2 or values.shape[1] not in (3, 7):
-        raise InputError(
-            f"{path}: expected an N x 3 (x y z) or N x 7 (x y z qx qy qz qw) array of "
-            f"targets, got shape {values.shape}"
-        )
-    if not (np.issubdtype(values.dtype, np.integer) or np.issubdtype(values.dtype, np.floating)):
-        raise InputError(f"{path}: expected real numbers, got dtype {values.dtype}")
-    values = values.astype(float)
-    bad = np.argwhere(~np.isfinite(values))
-    if bad.size:
-        r, c = bad[0]
-        names = (*POSITION, *QUATERNION)
-        raise InputError(
-            f"{path}: row {r + 1}, column {c + 1} ({names[c]}) is {values[r, c]}, "
-            "not a finite number"
-        )
-    rotations = None
-    if values.shape[1] == 7:
-        rotations = np.empty((len(values), 3, 3))
-        for i, quat in enumerate(values[:, 3:]):
-            try:
-                rotations[i] = quaternion_matrix(quat)
-            except ValueError as exc:
-                raise InputError(f"{path}: row {i + 1}: {exc}") from exc
-    return Targets(values[:, :3].copy(), rotations, None, "quat" if rotations is not None else None)
-
-
-SHORT_HEADER = ["x", "y", "z", "r", "p", "y"]  # the only header with r, p, y
-
-
-def _header_names(header: list[str]) -> list[str]:
-    """The header's names, lower case; r,p,y read as roll,pitch,yaw only in the header
-    x,y,z,r,p,y exactly (elsewhere two columns named y would be ambiguous)."""
-    out = [name.lower() for name in header]
-    if out == SHORT_HEADER:
-        return [*POSITION, *RPY]
-    return out
-
-
-def _read_csv_targets(path: Path) -> Targets:
-    try:
-        text = path.read_text(encoding="utf-8-sig")  # a spreadsheet's byte-order mark
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read {path}: {exc}") from exc
-    remember_source(str(path), text)
-    rows = list(csv.reader(io.StringIO(text)))
-    lines = [i + 1 for i, r in enumerate(rows) if any(c.strip() for c in r)]
-    rows = [r for r in rows if any(c.strip() for c in r)]
-    if not rows:
-        raise InputError(f"{path}: empty batch file (expected a header row {TARGET_HEADER})")
-    raw = [c.strip() for c in rows[0]]
-    names = _header_names(raw)
-
-    def header_error(message: str, col: int = 0) -> CompileError:
-        at = sum(len(c) + 1 for c in rows[0][:col]) + 1
-        return CompileError([error(message, Pos(str(path), lines[0], at))])
-
-    known = (*POSITION, *QUATERNION, *RPY)
-    short = "r, p, y stand for roll, pitch, yaw only in the header x,y,z,r,p,y exactly"
-    for c, name in enumerate(names):
-        if name in ("r", "p"):
-            raise header_error(f"column '{raw[c]}': {short}; else name them roll,pitch,yaw", c)
-        if name not in known:
-            raise header_error(f"unknown column '{raw[c]}'; the header is {TARGET_HEADER}", c)
-        if names.count(name) > 1:
-            hint = f" ({short})" if name == "y" else ""
-            second = c + 1 + names[c + 1 :].index(name)
-            raise header_error(f"column '{raw[second]}' is named twice{hint}", second)
-    missing = [n for n in POSITION if n not in names]
-    if missing:
-        raise header_error(f"no column {', '.join(missing)}; the header is {TARGET_HEADER}")
-    has_quat = [n for n in QUATERNION if n in names]
-    has_rpy = [n for n in RPY if n in names]
-    if has_quat and has_rpy:
-        raise header_error("give the orientation as qx,qy,qz,qw or as roll,pitch,yaw, not both")
-    for group, given in ((QUATERNION, has_quat), (RPY, has_rpy)):
-        if given and len(given) != len(group):
-            lacking = ", ".join(n for n in group if n not in given)
-            raise header_error(f"the orientation lacks column {lacking}")
-    columns = [names.index(n) for n in (*POSITION, *(has_quat or has_rpy))]
-    values = np.empty((len(rows) - 1, len(columns)))
-    for r, (row, line) in enumerate(zip(rows[1:], lines[1:])):
-        if len(row) != len(names):
-            raise CompileError(
-                [
-                    error(
-                        f"row has {len(row)} values, the header names {len(names)} columns",
-                        Pos(str(path), line, 1),
-                    )
-                ]
-            )
-        for k, c in enumerate(columns):
-            value = parse_number(row[c])
-            if value is None:
-                col = sum(len(x) + 1 for x in row[:c]) + 1
-                message = f"{row[c].strip()!r} is not a finite number"
-                raise CompileError([error(message, Pos(str(path), line, col))])
-            values[r, k] = value
-    rotations = None
-    if has_quat:
-        rotations = np.empty((len(values), 3, 3))
-        for i, quat in enumerate(values[:, 3:]):
-            try:
-                rotations[i] = quaternion_matrix(quat)
-            except ValueError as exc:
-                col = sum(len(x) + 1 for x in rows[i + 1][: names.index("qx")]) + 1
-                raise CompileError([error(str(exc), Pos(str(path), lines[i + 1], col))]) from exc
-    elif has_rpy:
-        rotations = np.array([rpy_matrix(*np.radians(v[3:])) for v in values])
-    kind = "quat" if has_quat else "rpy" if has_rpy else None
-    return Targets(values[:, :3].copy(), rotations, lines[1:], kind)
-
-
-def angle_si(info: JointInfo, si: float) -> float:
-    """A continuous joint's angle in (-pi, pi]; others as they are."""
-    if info.kind == "continuous" and si <= -math.pi:
-        return si + TURN
-    return si
-
-
-def joint_si(kin: Kinematics, q: np.ndarray) -> dict[str, float]:
-    """Every 1-dof joint's SI value in q; continuous joints in (-pi, pi]."""
-    out = {}
-    for j in kin.joints:
-        if j.kind == "other":
-            continue
-        si = math.atan2(q[j.idx_q + 1], q[j.idx_q]) if j.kind == "continuous" else q[j.idx_q]
-        out[j.name] = angle_si(j, float(si)) + 0.0
-    return out
-
-
-def canonical_seed(kin: Kinematics, q: np.ndarray) -> np.ndarray:
-    """q as `Kinematics.configuration` builds it from the joint values it shows: the
-    seed a solution gives the next target of a batch is then bit for bit the one
-    its printed -j values give a single solve."""
-    settable = {j.name for j in kin.settable}
-    values = {n: v for n, v in joint_si(kin, q).items() if n in settable}
-    base = q.copy()
-    out = kin.configuration(values, degrees=False, limits=False)
-    for j in kin.joints:  # multi-dof joints (a floating base) as they were
-        if j.kind == "other":
-            out[j.idx_q : j.idx_q + j.nq] = base[j.idx_q : j.idx_q + j.nq]
-    return out
-
-
-def ik_units(kin: Kinematics, degrees: bool, position_only: bool) -> dict:
-    angle = "deg" if degrees else "rad"
-    out: dict = {
-        "joints": {j.name: j.unit(degrees) for j in kin.joints if j.kind != "other"},
-        "position_error": "m",
-        "target": {"xyz": "m"},
-    }
-    if not position_only:
-        out["angle_error"] = angle
-        out["target"]["quat"] = "x y z w, unit quaternion with w >= 0"
-    return out
-
-
-def solution_report(
-    kin: Kinematics,
-    solver: IkSolver,
-    frame: str,
-    target: pin.SE3,
-    result: IkResult,
-    degrees: bool,
-) -> dict:
-    """What `robosim ik` prints of one solve, in user units."""
-    si = joint_si(kin, result.q)
-    by_name = {j.name: j for j in kin.joints}
-    joints = {n: by_name[n].user_value(v, degrees) for n, v in si.items()}
-    report: dict = {
-        "units": ik_units(kin, degrees, solver.position_only),
-        "frame": frame,
-        "target": {"xyz": [float(c) for c in target.translation]},
-        "position_only": solver.position_only,
-        "success": result.success,
-        "position_error": result.position_error,
-    }
-    if not solver.position_only:
-        report["target"]["quat"] = [float(c) + 0.0 for c in quaternions(target.rotation)]
-        report["angle_error"] = math.degrees(result.angle_error) if degrees else result.angle_error
-    report |= {
-        "iterations": result.iterations,
-        "restarts": result.restarts,
-        "joints": joints,
-        "solved": list(solver.names),
-        "mimics": {n: kin.mimics[n][0] for n in kin.mimics},
-    }
-    return report
-
-
-def joint_spec(report: dict, kin: Kinematics) -> str:
-    """The settable joints' values as a -j string (numbers that read back exactly)."""
-    settable = [j.name for j in kin.settable]
-    return ",".join(f"{n}={num(report['joints'][n])}" for n in settable)
-
-
-def residual_text(report: dict) -> str:
-    units = report["units"]
-    text = f"position error {report['position_error']:.3g} m"
-    if "angle_error" in report:
-        text += f", angle error {report['angle_error']:.3g} {units['angle_error']}"
-    return text
-
-
-def render_table(report: dict, kin: Kinematics) -> str:
-    joints, units = report["joints"], report["units"]["joints"]
-    solved = set(report["solved"])
-    w = max([5, *(len(n) for n in joints)])
-    lines = [f"{'joint':<{w}}  {'value':>12}  unit"]
-    for name, value in joints.items():
-        if name in report["mimics"]:
-            why = f"  (follows {report['mimics'][name]})"
-        else:
-            why = "" if name in solved else "  (seed: does not move the frame)"
-        lines.append(f"{name:<{w}}  {fixed_decimals(value, 6):>12}  {units[name]:<4}{why}".rstrip())
-    how = "position only" if report["position_only"] else "position and orientation"
-    lines.append(
-        f"{report['frame']}: {how} within tolerance; {residual_text(report)}; "
-        f"{report['iterations']} iterations, {report['restarts']} restarts"
-    )
-    lines.append(f"-j {joint_spec(report, kin)}")
-    return "\n".join(lines)
-
-
-def render_json(report: dict) -> str:
-    return json.dumps(report, indent=2)
-
-
-def batch_columns(kin: Kinematics, position_only: bool) -> list[str]:
-    """The columns of a batch's rows: index, success, residuals, the settable joints."""
-    residuals = ["position_error"] + ([] if position_only else ["angle_error"])
-    return ["index", "success", *residuals, *(j.name for j in kin.settable)]
-
-
-def batch_csv(
-    kin: Kinematics, results: Sequence[IkResult], degrees: bool, position_only: bool
-) -> str:
-    """One CSV row per target: index, success (1 or 0), position error (length units),
-    angle error (deg, or rad), the settable joints' values (deg or rad, length units)."""
-    out = io.StringIO()
-    out.write(",".join(batch_columns(kin, position_only)) + "\n")
-    settable = kin.settable
-    for i, r in enumerate(results):
-        si = joint_si(kin, r.q)
-        cells = [str(i), "1" if r.success else "0", repr(r.position_error)]
-        if not position_only:
-            cells.append(repr(math.degrees(r.angle_error) if degrees else r.angle_error))
-        cells += [repr(j.user_value(si[j.name], degrees)) for j in settable]
-        out.write(",".join(cells) + "\n")
-    return out.getvalue()
-
-
-def batch_array(kin: Kinematics, results: Sequence[IkResult]) -> np.ndarray:
-    """N x (3 + settable joints): success (1.0 or 0.0), position error (length
-    units), angle error (rad; 0 when position only), joint values (rad, length
-    units) in `robosim joints` order: the last columns are a .npy batch for fk."""
-    settable = kin.settable
-    out = np.empty((len(results), 3 + len(settable)))
-    for i, r in enumerate(results):
-        si = joint_si(kin, r.q)
-        out[i, :3] = (1.0 if r.success else 0.0, r.position_error, r.angle_error)
-        out[i, 3:] = [si[j.name] for j in settable]
-    return out
-
-
-def solve_batch(
-    solver: IkSolver,
-    kin: Kinematics,
-    targets: Targets,
-    q_seed: np.ndarray,
-    progress: Callable[[int], None] | None = None,
-    freedom: Freedom | None = None,
-) -> list[IkResult]:
-    """Every target, each seeded from the last solution found (the first, and any
-    before a solution, from q_seed): a dense sequence gives a smooth joint sequence.
-    With `freedom`, a target the frame can never match (IkSolver.out_of_reach) is
-    not searched: its result is the seed, unsolved, with the seed's residuals."""
-    results = []
-    seed = q_seed
-    for i in range(len(targets.xyz)):
-        target = targets.pose(i)
-        if freedom is not None and solver.out_of_reach(freedom, target):
-            position, angle = solver.residuals(seed, target)
-            result = IkResult(seed.copy(), False, position, angle, 0, 0)
-        else:
-            result = solver.solve(target, seed)
-        results.append(result)
-        if result.success:
-            seed = canonical_seed(kin, result.q)
-        if progress is not None:
-            progress(i + 1)
-    return results

@@ -1,0 +1,117 @@
+"""Targets of inverse kinematics and batches of them: poses from positions and
+quaternions, a batch solved target after target (each seeded from the last
+solution), and joint values read back from q."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from ..kinematics.layer import JointInfo, Kinematics
+from .freedom import Freedom
+from .ik import TURN, IkResult, IkSolver
+
+
+def quaternion_matrix(quat: Sequence[float]) -> np.ndarray:
+    """The rotation of a quaternion x y z w, normalised; ValueError when it is zero."""
+    x, y, z, w = (float(c) for c in quat)
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
+    if not norm > 1e-12 or not math.isfinite(norm):
+        raise ValueError("a quaternion of length zero is no rotation")
+    x, y, z, w = x / norm, y / norm, z / norm, w / norm
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def target_pose(xyz: Sequence[float], rotation: np.ndarray | None) -> pin.SE3:
+    """A target as Pinocchio's SE3 (the identity rotation when only a position)."""
+    rot = np.eye(3) if rotation is None else np.asarray(rotation, float)
+    return pin.SE3(rot, np.asarray(xyz, float).copy())
+
+
+@dataclass(frozen=True)
+class Targets:
+    """A batch of targets: N positions, N rotations (None: positions only), each
+    row's line in a CSV file (None for .npy), and what the orientation was given as."""
+
+    xyz: np.ndarray  # N x 3, length units
+    rotations: np.ndarray | None  # N x 3 x 3
+    lines: list[int] | None
+    orientation: str | None  # "quat", "rpy" or None
+
+    def pose(self, i: int) -> pin.SE3:
+        return target_pose(self.xyz[i], None if self.rotations is None else self.rotations[i])
+
+    def where(self, path: Path, i: int) -> str:
+        return f"{path}:{self.lines[i]}" if self.lines else f"{path} row {i + 1}"
+
+
+def angle_si(info: JointInfo, si: float) -> float:
+    """A continuous joint's angle in (-pi, pi]; others as they are."""
+    if info.kind == "continuous" and si <= -math.pi:
+        return si + TURN
+    return si
+
+
+def joint_si(kin: Kinematics, q: np.ndarray) -> dict[str, float]:
+    """Every 1-dof joint's SI value in q; continuous joints in (-pi, pi]."""
+    out = {}
+    for j in kin.joints:
+        if j.kind == "other":
+            continue
+        si = math.atan2(q[j.idx_q + 1], q[j.idx_q]) if j.kind == "continuous" else q[j.idx_q]
+        out[j.name] = angle_si(j, float(si)) + 0.0
+    return out
+
+
+def canonical_seed(kin: Kinematics, q: np.ndarray) -> np.ndarray:
+    """q as `Kinematics.configuration` builds it from the joint values it shows: the
+    seed a solution gives the next target of a batch is then bit for bit the one
+    its printed -j values give a single solve."""
+    settable = {j.name for j in kin.settable}
+    values = {n: v for n, v in joint_si(kin, q).items() if n in settable}
+    base = q.copy()
+    out = kin.configuration(values, degrees=False, limits=False)
+    for j in kin.joints:  # multi-dof joints (a floating base) as they were
+        if j.kind == "other":
+            out[j.idx_q : j.idx_q + j.nq] = base[j.idx_q : j.idx_q + j.nq]
+    return out
+
+
+def solve_batch(
+    solver: IkSolver,
+    kin: Kinematics,
+    targets: Targets,
+    q_seed: np.ndarray,
+    progress: Callable[[int], None] | None = None,
+    freedom: Freedom | None = None,
+) -> list[IkResult]:
+    """Every target, each seeded from the last solution found (the first, and any
+    before a solution, from q_seed): a dense sequence gives a smooth joint sequence.
+    With `freedom`, a target the frame can never match (IkSolver.out_of_reach) is
+    not searched: its result is the seed, unsolved, with the seed's residuals."""
+    results = []
+    seed = q_seed
+    for i in range(len(targets.xyz)):
+        target = targets.pose(i)
+        if freedom is not None and solver.out_of_reach(freedom, target):
+            position, angle = solver.residuals(seed, target)
+            result = IkResult(seed.copy(), False, position, angle, 0, 0)
+        else:
+            result = solver.solve(target, seed)
+        results.append(result)
+        if result.success:
+            seed = canonical_seed(kin, result.q)
+        if progress is not None:
+            progress(i + 1)
+    return results
