@@ -165,6 +165,80 @@ def ik(
     degrees = not rad
     to_stdout = is_stdout(output)
     suffix = output.suffix.lower() if output is not None and not to_stdout else ""
+    fmt = _check_options(target, rpy, quat, batch, output, fmt, position_only, strict, suffix)
+    xyz = (
+        parse_numbers(target, 3, "'--target'", "x y z", LENGTH_LIMIT)
+        if target is not None
+        else None
+    )
+    rotation = _orientation(rpy, quat)
+    atol = _angle_tolerance(angle_tolerance, degrees)
+    refuse_inputs([None if to_stdout else output], [source, batch])
+    src, kin = load(source, root, package_dirs)
+    from ..sources.meshes import source_inputs
+
+    refuse_inputs([None if to_stdout else output], source_inputs(src))
+    from ..motion.targets import target_pose
+    from .ik_report import read_targets
+
+    values = joint_values(kin, joint_specs)
+    warn_if_radians(kin, values, degrees)
+    q_seed = kin.configuration(values, degrees)
+    targets = read_targets(batch) if batch is not None else None
+    only = position_only or (rotation is None if targets is None else targets.rotations is None)
+    solver = _solver(kin, frame, only, tolerance, atol, max_iterations, seed)
+    if only and not position_only:
+        note("no orientation given: solving for the position only (--position-only)")
+    if targets is not None and position_only and targets.rotations is not None:
+        note(f"--position-only: the orientation columns of {batch} are ignored")
+    if targets is not None:
+        _batch(kin, solver, frame, targets, batch, output, q_seed, degrees, strict)
+        return
+    assert xyz is not None
+    text = _solve_one(kin, solver, frame, target_pose(xyz, rotation), q_seed, degrees, fmt)
+    _emit(text, output, fmt)
+
+
+def _angle_tolerance(value: float | None, degrees: bool) -> float:
+    """--angle-tolerance in radians (typed in degrees unless --rad)."""
+    if value is None:
+        return DEFAULT_ANGLE_TOLERANCE
+    return math.radians(value) if degrees else value
+
+
+def _solver(kin, frame: str, only: bool, tolerance, atol, max_iterations, seed):
+    """The solver for FRAME; an error when no joint moves it."""
+    from ..errors import InputError
+    from ..motion.ik import IkSolver
+
+    solver = IkSolver(
+        kin,
+        kin.frame_id(frame),
+        position_only=only,
+        tolerance=tolerance,
+        angle_tolerance=atol,
+        max_iterations=max_iterations,
+        seed=seed,
+    )
+    if not solver.unknowns:
+        raise InputError(f"no joint moves frame '{frame}': there is nothing to solve for")
+    return solver
+
+
+def _emit(text: str, output, fmt: str) -> None:
+    """A single solve's text on stdout, or written to -o's file."""
+    if output is not None and not is_stdout(output):
+        from ..output import write_atomic
+
+        write_atomic({output: (text.rstrip("\n") + "\n").encode()})
+        click.echo(f"wrote {output}: the solution as {fmt}", err=True)
+    else:
+        click.echo(text.rstrip("\n"))
+
+
+def _check_options(target, rpy, quat, batch, output, fmt, position_only, strict, suffix):
+    """Usage errors of option combinations; the text format of a single solve."""
+    to_stdout = is_stdout(output)
     if rpy is not None and quat is not None:
         raise click.UsageError("give the orientation once: --rpy or --quat, not both")
     if batch is None:
@@ -191,59 +265,7 @@ def ik(
             )
         if fmt is not None:
             raise click.UsageError("--batch writes CSV or .npy by -o's extension: drop --format")
-    xyz = (
-        parse_numbers(target, 3, "'--target'", "x y z", LENGTH_LIMIT)
-        if target is not None
-        else None
-    )
-    rotation = _orientation(rpy, quat)
-    if angle_tolerance is None:
-        atol = DEFAULT_ANGLE_TOLERANCE
-    else:
-        atol = math.radians(angle_tolerance) if degrees else angle_tolerance
-    refuse_inputs([None if to_stdout else output], [source, batch])
-    src, kin = load(source, root, package_dirs)
-    from ..sources.meshes import source_inputs
-
-    refuse_inputs([None if to_stdout else output], source_inputs(src))
-    from ..errors import InputError
-    from ..motion.ik import IkSolver
-    from ..motion.targets import target_pose
-    from .ik_report import read_targets
-
-    fid = kin.frame_id(frame)
-    values = joint_values(kin, joint_specs)
-    warn_if_radians(kin, values, degrees)
-    q_seed = kin.configuration(values, degrees)
-    targets = read_targets(batch) if batch is not None else None
-    only = position_only or (rotation is None if targets is None else targets.rotations is None)
-    solver = IkSolver(
-        kin,
-        fid,
-        position_only=only,
-        tolerance=tolerance,
-        angle_tolerance=atol,
-        max_iterations=max_iterations,
-        seed=seed,
-    )
-    if not solver.unknowns:
-        raise InputError(f"no joint moves frame '{frame}': there is nothing to solve for")
-    if only and not position_only:
-        note("no orientation given: solving for the position only (--position-only)")
-    if targets is not None and position_only and targets.rotations is not None:
-        note(f"--position-only: the orientation columns of {batch} are ignored")
-    if targets is not None:
-        _batch(kin, solver, frame, targets, batch, output, q_seed, degrees, strict)
-        return
-    assert xyz is not None
-    text = _solve_one(kin, solver, frame, target_pose(xyz, rotation), q_seed, degrees, fmt)
-    if output is not None and not to_stdout:
-        from ..output import write_atomic
-
-        write_atomic({output: (text.rstrip("\n") + "\n").encode()})
-        click.echo(f"wrote {output}: the solution as {fmt}", err=True)
-    else:
-        click.echo(text.rstrip("\n"))
+    return fmt
 
 
 def _solve_one(kin, solver, frame: str, pose, q_seed, degrees: bool, fmt: str) -> str:
