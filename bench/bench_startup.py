@@ -8,18 +8,29 @@ Figures (best of --runs, median shown too):
   3. `robosim compile robots/paper_robot.lsp -o -`         shown, and that it imports
      neither Pinocchio nor trimesh (checked in a separate run, not timed)
 Beside them, as the anchor of the same run: `python -c pass` (the interpreter alone).
+
+    python bench/bench_startup.py --against REV
+
+times `--help` and the fk command of this checkout and of git revision REV (a
+temporary worktree) side by side, runs interleaved (old, new, old, new...) so a
+busy machine slows both alike; both as `python -m robosim_cli.cli` with
+PYTHONPATH at the code. Target: the checkout no slower than REV (best of runs,
+within 5 % for the noise of a shared machine).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import subprocess
 import sys
+import tempfile
+import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from common import print_summary, robosim_command, row, time_runs  # noqa: E402
+from common import Timing, print_summary, robosim_command, row, time_runs  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 HELP_MAX_S = 0.15
@@ -38,7 +49,10 @@ finally:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--runs", type=int, default=10, help="timed runs per figure (default 10)")
+    ap.add_argument("--against", metavar="REV", help="compare with git revision REV, side by side")
     args = ap.parse_args()
+    if args.against:
+        return against(args.against, args.runs)
     robosim = robosim_command()
     program = str(ROOT / "robots" / "paper_robot.lsp")
 
@@ -69,6 +83,52 @@ def main() -> int:
         row("compile imports pinocchio/trimesh", heavy, "[]", heavy == "[]"),
     ]
     return print_summary(f"best of {args.runs} whole runs", rows)
+
+
+SLACK = 1.05  # a shared machine's noise between two best-of-N figures
+
+
+def _timed(code: Path, argv: list[str]) -> float:
+    env = {**os.environ, "PYTHONPATH": str(code)}
+    cmd = [sys.executable, "-m", "robosim_cli.cli", *argv]
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, env=env, cwd=ROOT, stdin=subprocess.DEVNULL, capture_output=True)
+    elapsed = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise SystemExit(f"{' '.join(cmd)} (code {code}) failed: {proc.stderr.decode()[-2000:]}")
+    return elapsed
+
+
+def against(rev: str, runs: int) -> int:
+    """--help and fk of this checkout and of `rev`, interleaved, best of `runs`."""
+    program = str(ROOT / "robots" / "paper_robot.lsp")
+    commands = {
+        "robosim --help": ["--help"],
+        "robosim fk robots/paper_robot.lsp --joint arm1=45": ["fk", program, "--joint", "arm1=45"],
+    }
+    with tempfile.TemporaryDirectory() as tmp:
+        old = Path(tmp) / "old"
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(old), rev],
+                       check=True, capture_output=True)  # fmt: skip
+        try:
+            rows = []
+            for name, argv in commands.items():
+                times: dict[str, list[float]] = {"old": [], "new": []}
+                for code in (old, ROOT):  # once each, untimed: the byte-code caches
+                    _timed(code, argv)
+                for _ in range(runs):
+                    times["old"].append(_timed(old, argv))
+                    times["new"].append(_timed(ROOT, argv))
+                a, b = Timing(times["old"]), Timing(times["new"])
+                print(f"{name}: {rev} {a}; this checkout {b}")
+                ratio = b.best / a.best
+                rows.append(
+                    row(f"{name}: new / {rev}", f"{ratio:.3f}", f"<= {SLACK}", ratio <= SLACK)
+                )
+        finally:
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(old)],
+                           check=False, capture_output=True)  # fmt: skip
+    return print_summary(f"best of {runs} whole runs each, interleaved", rows)
 
 
 if __name__ == "__main__":
