@@ -1,7 +1,8 @@
 """Every example of the README that runs a command is run here, and the output it
 shows is compared with what the command prints, line by line.
 
-How the README is read (README.md, and any .md under docs/):
+How the README is read (README.md, and every .md under docs/, its subfolders too:
+docs/commands/ holds a page per command):
 
 - A fenced block whose lines start with `$ ` is a terminal session. Each `$ ` line
   (with its `\\` continuations) is a command; the lines after it, up to the next
@@ -461,8 +462,11 @@ def test_the_readme_examples_are_found():
     """The reader finds the README's sessions and sh blocks (a parser that found
     nothing would pass every example)."""
     labels = {e.label for e in EXAMPLES}
-    assert "Kinematics: robosim fk robots/paper_robot.lsp --joint arm1=45" in labels
-    assert "Overview: robosim demo" in labels
+    # docs/commands/fk.md's first example, and one of the README's
+    assert "Usage: robosim fk robots/paper_robot.lsp --joint arm1=45" in labels
+    assert "The commands: robosim demo" in labels
+    documents = {e.document for e in EXAMPLES}
+    assert {"README.md", "docs/commands/fk.md", "docs/commands/ik.md"} <= documents
     assert len(EXAMPLES) >= 60
     assert sum(e.shown is not None for e in EXAMPLES) >= 15
 
