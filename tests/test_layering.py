@@ -164,7 +164,7 @@ def test_base_modules_import_only_the_base():
 
 def test_function_level_imports_are_seen():
     # cli/fk.py imports the batch reader only inside the command.
-    assert "robosim_cli.kinematics.batches" in GRAPH["robosim_cli.cli.fk"]
+    assert "robosim_cli.cli.fk_batch" in GRAPH["robosim_cli.cli.fk"]
     # The Pinocchio layer is reached lazily from cli/options.py.
     assert "robosim_cli.kinematics.layer" in GRAPH["robosim_cli.cli.options"]
 

@@ -38,6 +38,7 @@ def dyn(source, root, rad, package_dirs, joint_specs, fmt, no_limits):
     pose (every 1-dof joint, in its unit), "units" names the unit of each entry.
     """
     from ..kinematics import dyn as dynmod
+    from . import dyn_report
 
     _, kin = load(source, root, package_dirs)
     degrees = not rad
@@ -45,4 +46,6 @@ def dyn(source, root, rad, package_dirs, joint_specs, fmt, no_limits):
     warn_if_radians(kin, values, degrees)
     q = kin.configuration(values, degrees, limits=not no_limits)
     report = dynmod.dynamics_report(kin, q, degrees, values)
-    click.echo(dynmod.render_json(report) if fmt == "json" else dynmod.render_table(report, kin))
+    click.echo(
+        dyn_report.render_json(report) if fmt == "json" else dyn_report.render_table(report, kin)
+    )

@@ -91,6 +91,7 @@ def fk(
     """
     from ..kinematics import fk as report
     from ..output import refuse_inputs, write_atomic
+    from . import fk_report
 
     if rad and deg:
         raise click.UsageError("give --rad or --deg, not both")
@@ -121,20 +122,26 @@ def fk(
         _fk_batch(kin, src, batch, output, frames, base_q, degrees, deg, not no_limits)
         return
     pose = report.pose_report(kin, base_q, frames, degrees, jacobian, given=values)
-    render = {"table": report.render_table, "json": report.render_json, "csv": report.render_csv}
+    render = {
+        "table": fk_report.render_table,
+        "json": fk_report.render_json,
+        "csv": fk_report.render_csv,
+    }
     text = render[fmt](pose)
     if output is not None and not to_stdout:
         write_atomic({output: (text.rstrip("\n") + "\n").encode()})
-        units = f" {report.TABLE_UNITS}" if fmt == "csv" else ""  # the others say their own
+        units = f" {fk_report.TABLE_UNITS}" if fmt == "csv" else ""  # the others say their own
         click.echo(f"wrote {output}: {len(pose['links'])} frames as {fmt}{units}", err=True)
     else:
         click.echo(text.rstrip("\n"))
         if fmt == "csv":  # the table ends with its units line; a CSV has none of its own
-            click.echo(report.TABLE_UNITS, err=True)
+            click.echo(fk_report.TABLE_UNITS, err=True)
 
 
 def _fk_batch(kin, src, batch, output, frames, base_q, degrees, deg, limits):
-    from ..kinematics.batches import (
+    from ..progress import Progress
+    from ..sources.urdf_tree import leaf_links
+    from .fk_batch import (
         batch_csv_text,
         check_batch_limits,
         check_batch_mimics,
@@ -142,8 +149,6 @@ def _fk_batch(kin, src, batch, output, frames, base_q, degrees, deg, limits):
         units_read,
         write_batch,
     )
-    from ..progress import Progress
-    from ..sources.urdf_tree import leaf_links
 
     columns, values, lines = read_batch(batch, kin)
     # A .npy array is SI (radians, metres) unless --deg; a CSV file follows --joint.

@@ -6,6 +6,7 @@ import json
 
 import click
 
+from ..numbers import clean
 from .boundary import print_diagnostics
 from .options import load, source_options
 
@@ -41,8 +42,6 @@ def joints(source, root, rad, package_dirs, fmt):
         joints_rows,
         limit_warnings,
         multi_dof_rows,
-        render_joints,
-        render_multi_dof,
     )
 
     src, kin = load(source, root, package_dirs)
@@ -57,3 +56,37 @@ def joints(source, root, rad, package_dirs, fmt):
         click.echo(f"mimic: {kin.mimic_text(name)} (follows, takes no value)")
     for line in render_multi_dof(multi_dof_rows(kin)):
         click.echo(line)
+
+
+def render_joints(rows: list[dict]) -> str:
+    if not rows:
+        return "(no movable joints)"
+    cells = []
+    for r in rows:
+        axis = " ".join(f"{clean(a):.6g}" for a in r["axis"]) if r["axis"] else "-"
+        if r["limits"] is None:
+            lim = "unbounded"
+        else:
+            lim = f"{r['limits'][0]:g} .. {r['limits'][1]:g}"
+            if r.get("limits_problem"):
+                lim += f" ({r['limits_problem']})"
+        cells.append((r["name"], r["type"], axis, lim, r["unit"]))
+    w = max(5, *(len(c[0]) for c in cells))
+    aw = max(20, *(len(c[2]) for c in cells))
+    lw = max(22, *(len(c[3]) for c in cells))
+    out = [f"{'joint':<{w}}  {'type':<10}  {'axis':<{aw}}  {'limits':<{lw}}  unit"]
+    for name, kind, axis, lim, unit in cells:
+        out.append(f"{name:<{w}}  {kind:<10}  {axis:<{aw}}  {lim:<{lw}}  {unit}")
+    return "\n".join(out)
+
+
+def render_multi_dof(rows: list[dict]) -> list[str]:
+    """A line for each joint of several coordinates, after the table."""
+    out = []
+    for r in rows:
+        q = f"nq {r['nq']}" + (f" ({r['position']})" if r["position"] else "")
+        out.append(
+            f"{r['name']}: {r['type']} joint, {q}, nv {r['nv']} ({r['velocity']}); "
+            "takes no -j value, stays at home"
+        )
+    return out

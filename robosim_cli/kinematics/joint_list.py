@@ -9,7 +9,6 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import Diagnostic, Pos
-from ..numbers import clean
 from ..sources.source import RobotSource
 from .layer import Kinematics
 
@@ -34,28 +33,6 @@ def joints_rows(kin: Kinematics, degrees: bool) -> list[dict]:
             }
         )
     return rows
-
-
-def render_joints(rows: list[dict]) -> str:
-    if not rows:
-        return "(no movable joints)"
-    cells = []
-    for r in rows:
-        axis = " ".join(f"{clean(a):.6g}" for a in r["axis"]) if r["axis"] else "-"
-        if r["limits"] is None:
-            lim = "unbounded"
-        else:
-            lim = f"{r['limits'][0]:g} .. {r['limits'][1]:g}"
-            if r.get("limits_problem"):
-                lim += f" ({r['limits_problem']})"
-        cells.append((r["name"], r["type"], axis, lim, r["unit"]))
-    w = max(5, *(len(c[0]) for c in cells))
-    aw = max(20, *(len(c[2]) for c in cells))
-    lw = max(22, *(len(c[3]) for c in cells))
-    out = [f"{'joint':<{w}}  {'type':<10}  {'axis':<{aw}}  {'limits':<{lw}}  unit"]
-    for name, kind, axis, lim, unit in cells:
-        out.append(f"{name:<{w}}  {kind:<10}  {axis:<{aw}}  {lim:<{lw}}  {unit}")
-    return "\n".join(out)
 
 
 # Pinocchio's joint models that URDF (and programs) can give, by URDF's name.
@@ -120,18 +97,6 @@ def multi_dof_rows(kin: Kinematics) -> list[dict]:
             }
         )
     return rows
-
-
-def render_multi_dof(rows: list[dict]) -> list[str]:
-    """A line for each joint of several coordinates, after the table."""
-    out = []
-    for r in rows:
-        q = f"nq {r['nq']}" + (f" ({r['position']})" if r["position"] else "")
-        out.append(
-            f"{r['name']}: {r['type']} joint, {q}, nv {r['nv']} ({r['velocity']}); "
-            "takes no -j value, stays at home"
-        )
-    return out
 
 
 def limit_warnings(kin: Kinematics, src: RobotSource, degrees: bool) -> list[Diagnostic]:

@@ -52,9 +52,7 @@ def followers(
     return out
 
 
-def driver_range(
-    lower: float, upper: float, factor: float, offset: float
-) -> tuple[float, float]:
+def driver_range(lower: float, upper: float, factor: float, offset: float) -> tuple[float, float]:
     """The driver values that keep a follower (factor * driver + offset) within
     [lower, upper]. A follower with factor 0 sits at its offset: every value
     when that is within the limits, none (lo > hi) when it is not."""

@@ -40,16 +40,3 @@ def catalog() -> list[CatalogEntry]:
             continue
         entries.append(CatalogEntry(name, str(path), model.nq, model.nv, model.njoints - 1))
     return entries
-
-
-def render_catalog(entries: list[CatalogEntry]) -> str:
-    ok = [e for e in entries if e.problem is None]
-    bad = [e for e in entries if e.problem is not None]
-    w = max(4, *(len(e.name) for e in entries))
-    lines = [f"{'robot':<{w}}  {'dof':>4}  {'nq':>4}"]
-    lines += [f"{e.name:<{w}}  {e.nv:>4}  {e.nq:>4}" for e in ok]
-    lines.append(f"\n{len(ok)} robots load in Pinocchio.")
-    if bad:
-        lines.append(f"Left out, {len(bad)} that Pinocchio cannot load:")
-        lines += [f"  {e.name}: {e.problem}" for e in bad]
-    return "\n".join(lines)

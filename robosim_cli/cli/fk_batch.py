@@ -1,5 +1,5 @@
-"""Batches of configurations for `robosim fk --batch`: reading CSV (a header of
-joint names) or .npy (N x settable joints) with located errors, checking limits,
+"""What `robosim fk --batch` reads and writes: batches of configurations, from
+CSV (a header of joint names) or .npy (N x settable joints) with located errors, checking limits,
 writing the poses as .npy or CSV.
 
 Units: a .npy array is SI, radians and metres, in and out (`--deg` reads its
@@ -15,10 +15,10 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CompileError, InputError, JointValueError, Pos, error, remember_source
+from ..kinematics.layer import JointInfo, Kinematics
+from ..kinematics.transforms import quaternions
 from ..numbers import parse_number
 from ..output import atomic_file
-from .layer import JointInfo, Kinematics
-from .transforms import quaternions
 
 
 def read_batch(path: Path, kin: Kinematics) -> tuple[list[JointInfo], np.ndarray, list[int] | None]:
