@@ -75,6 +75,7 @@ def waypoint() -> tuple[str, float]:
 def in_process(via: str, step: float, runs: int) -> dict[str, float]:
     """Best time of each phase, in this process (imports already done)."""
     from robosim_cli.cli.path import _parse_waypoint, _waypoints
+    from robosim_cli.cli.path_report import path_csv_text
     from robosim_cli.kinematics.layer import kinematics_of
     from robosim_cli.motion import paths
     from robosim_cli.motion.collision import collision_scene
@@ -130,7 +131,7 @@ def in_process(via: str, step: float, runs: int) -> dict[str, float]:
             scene.sweep,
         )
         assert report.ok, report.findings
-        timed("CSV text", paths.path_csv_text, kin, motion, True)
+        timed("CSV text", path_csv_text, kin, motion, True)
     return best
 
 

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
@@ -20,6 +22,10 @@ from .options import (
     source_options,
     warn_if_radians,
 )
+
+if TYPE_CHECKING:
+    from ..kinematics.layer import Kinematics
+    from ..sources.source import RobotSource
 
 ORDER_KEY = "robosim.path.waypoints"
 WAYPOINT_PARAMS = ("vias", "via_joints")
@@ -185,22 +191,57 @@ def path(
     --world obstacles (Pinocchio and coal on the collision geometry, closed
     meshes as solids), over the whole motion, between the samples too.
     """
-    from ..motion import paths
-    from ..output import refuse_inputs, write_atomic
-    from ..progress import Progress
+    from ..output import write_atomic
+    from .path_report import path_csv_text, path_files, summary, written_text
 
+    world = _one_world(worlds)
+    texts = _ordered(ctx.meta.get(ORDER_KEY, []), vias, via_joints)
+    if not texts:
+        raise click.UsageError('no waypoints: give --via "x y z [r p y]" or --via-joints a=..')
+    parsed = [_parse_waypoint(kind, k, text) for kind, k, text in texts]
+    files_out = _file_outputs(outputs, figure)
+    written = [*files_out, *([figure] if figure is not None else [])]
+    robot = _read(source, root, package_dirs, frame, world, written)
+    degrees = not rad
+    limits = (step, speed, tolerance, max_jump)
+    motion, settings = _plan(robot.kin, robot.frame_id, joint_specs, parsed, degrees, limits)
+    scene, report = _check(robot, motion, settings, degrees, world, check)
+    files, csv_text = path_files(
+        robot.src, robot.kin, robot.world_scene, motion, degrees, files_out, figure
+    )
+    if files:
+        write_atomic(files, robot.inputs)
+    if any(is_stdout(p) for p in outputs):
+        click.echo(csv_text or path_csv_text(robot.kin, motion, degrees), nl=False)
+    else:
+        click.echo(summary(motion, settings, report, scene))
+    for out in files:
+        click.echo(f"wrote {out}: {written_text(out, robot.kin, motion, degrees, world)}", err=True)
+
+
+@dataclass
+class _Robot:
+    """The robot read for the path, and the obstacles' with --world."""
+
+    src: RobotSource
+    kin: Kinematics
+    frame_id: int
+    inputs: list[Path]  # every file read: never an output
+    world_scene: tuple[Kinematics, RobotSource] | None
+
+
+def _one_world(worlds: tuple[str, ...]) -> str | None:
     if len(worlds) > 1:
         raise click.BadParameter(
             f"given {len(worlds)} times ({', '.join(worlds)}): one scene only (put every "
             "obstacle in one file)",
             param_hint="'--world'",
         )
-    world = worlds[0] if worlds else None
-    order = ctx.meta.get(ORDER_KEY, [])
-    texts = _ordered(order, vias, via_joints)
-    if not texts:
-        raise click.UsageError('no waypoints: give --via "x y z [r p y]" or --via-joints a=..')
-    parsed = [_parse_waypoint(kind, k, text) for kind, k, text in texts]
+    return worlds[0] if worlds else None
+
+
+def _file_outputs(outputs: tuple[Path, ...], figure: Path | None) -> list[Path]:
+    """The -o files (not standard output), each of a format the path is written as."""
     files_out = [p for p in outputs if not is_stdout(p)]
     for out in files_out:
         if out.suffix.lower() not in OUTPUT_SUFFIXES:
@@ -212,12 +253,17 @@ def path(
         raise click.BadParameter("standard output (-) can be given once", param_hint="'-o'")
     if figure is not None and figure.suffix.lower() != ".png":
         raise click.BadParameter(f"{figure}: the figure is a .png", param_hint="'--render'")
-    written = [*files_out, *([figure] if figure is not None else [])]
+    return files_out
+
+
+def _read(source, root, package_dirs, frame: str, world: str | None, written) -> _Robot:
+    """The robot and the --world obstacles, read before the work (their errors
+    first); no output may be one of the files they read."""
+    from ..output import refuse_inputs
+    from ..sources.meshes import source_inputs
+
     refuse_inputs(written, [source, world])
-
     src, kin = load(source, root, package_dirs)
-    from ..drawing.geometry import resolve_mesh_path, source_inputs
-
     inputs = source_inputs(src)
     refuse_inputs(written, inputs)
     frame_id = kin.frame_id(frame)
@@ -226,7 +272,16 @@ def path(
         world_scene = _load_world(world, package_dirs)
         inputs += source_inputs(world_scene[1])
         refuse_inputs(written, inputs)
-    degrees = not rad
+    return _Robot(src, kin, frame_id, inputs, world_scene)
+
+
+def _plan(kin, frame_id: int, joint_specs, parsed, degrees: bool, limits):
+    """The motion from the -j values through the waypoints, and its settings;
+    `limits` are --step, --speed, --tolerance and --max-jump as given."""
+    from ..motion import paths
+    from ..progress import Progress
+
+    step, speed, tolerance, max_jump = limits
     start = joint_values(kin, joint_specs)
     warn_if_radians(kin, start, degrees)
     q_start = kin.configuration(start, degrees, limits=False)
@@ -255,9 +310,18 @@ def path(
         Progress(len(waypoints), "path: waypoints"),
         start_values={name: kin.joint(name).from_user(v, degrees) for name, v in start.items()},
     )
+    return motion, settings
 
+
+def _check(robot: _Robot, motion, settings, degrees: bool, world: str | None, check: bool):
+    """The collision scene and every check's report; with --check, the first
+    violation is the error, else each kind is a warning."""
+    from ..motion import paths
     from ..motion.collision import collision_scene
+    from ..progress import Progress
+    from ..sources.meshes import resolve_mesh_path
 
+    src, kin, world_scene = robot.src, robot.kin, robot.world_scene
     scene = collision_scene(
         kin,
         src,
@@ -276,7 +340,7 @@ def path(
     report = paths.check_path(
         kin,
         motion,
-        frame_id,
+        robot.frame_id,
         settings,
         degrees,
         scene.sweep,
@@ -288,33 +352,7 @@ def path(
     for first, count in report.in_time_order():
         more = f" ({count} in all)" if count > 1 else ""
         warn(f"path: {first.text(motion)}{more}")
-
-    files: dict[Path, bytes] = {}
-    drawn: list = []  # the link geometry, read once for the GLB and the figure
-    drawn_world: list = []  # the obstacles', the same
-    stdout_csv = any(is_stdout(p) for p in outputs)
-    csv_text = None
-    for out in files_out:
-        suffix = out.suffix.lower()
-        if suffix == ".csv":
-            csv_text = csv_text or paths.path_csv_text(kin, motion, degrees)
-            files[out] = csv_text.encode()
-        elif suffix == ".npy":
-            files[out] = paths.path_npy_bytes(kin, motion)
-        else:
-            obstacles = _obstacles(world_scene, drawn_world)
-            files[out] = _glb(src, kin, motion, suffix, _links(src, drawn), obstacles)
-    if figure is not None:
-        obstacles = _obstacles(world_scene, drawn_world)
-        files[figure] = _figure(src, kin, motion, _links(src, drawn), obstacles)
-    if files:
-        write_atomic(files, inputs)
-    if stdout_csv:
-        click.echo(csv_text or paths.path_csv_text(kin, motion, degrees), nl=False)
-    else:
-        click.echo(_summary(kin, motion, settings, report, scene, degrees))
-    for out in files:
-        click.echo(f"wrote {out}: {_what(out, kin, motion, degrees, world)}", err=True)
+    return scene, report
 
 
 def _ordered(order: list[str], vias, via_joints) -> list[tuple[str, int, str]]:
@@ -418,101 +456,6 @@ def _load_world(world: str, package_dirs):
     return wkin, wsrc
 
 
-def _links(src, drawn: list) -> list:
-    """The link geometry (visuals) of the source, read at the first call."""
-    from ..drawing.geometry import DEFAULT_SECTIONS, link_geometry
-
-    if not drawn:
-        drawn.append(link_geometry(src, DEFAULT_SECTIONS, warn))
-    return drawn[0]
-
-
-def _obstacles(world_scene, drawn: list):
-    """The obstacles' collision geometry and world poses (their home, as the
-    collision checks place them), read at the first call; None without --world."""
-    if world_scene is None:
-        return None
-    if not drawn:
-        from ..drawing.geometry import DEFAULT_SECTIONS, link_geometry
-        from ..drawing.selection import link_poses, select
-
-        wkin, wsrc = world_scene
-        q = wkin.configuration({}, limits=False)
-        geometry = link_geometry(wsrc, DEFAULT_SECTIONS, warn, collision=True)
-        drawn.append((geometry, link_poses(wkin, q, select(wsrc, wkin, None, None))))
-    return drawn[0]
-
-
-def _glb(src, kin, motion, suffix: str, links, obstacles) -> bytes:
-    from ..drawing.path_scene import path_gltf
-    from ..drawing.selection import link_poses, select
-
-    sel = select(src, kin, None, None)
-    poses = [link_poses(kin, q, sel) for q in motion.q]
-    trace = motion.poses[:, :3, 3]
-    name = f"path of {motion.frame}"
-    return path_gltf(links, poses, motion.t, trace, name, suffix == ".glb", obstacles)
-
-
-def _figure(src, kin, motion, links, obstacles) -> bytes:
-    from ..drawing.path_scene import path_figure
-    from ..drawing.selection import check_not_empty, link_poses, select
-
-    sel = select(src, kin, None, None)
-    check_not_empty(links, sel)
-    end = float(motion.t[-1])
-    rows = [
-        ("start (t=0 s)", link_poses(kin, motion.q[0], sel)),
-        (f"end (t={end:.4g} s)", link_poses(kin, motion.q[-1], sel)),
-    ]
-    title = f"{src.name}: path of {motion.frame}"
-    return path_figure(links, rows, motion.poses[:, :3, 3], title, obstacles)
-
-
-def _what(out: Path, kin, motion, degrees: bool, world: str | None) -> str:
-    n = len(motion.q)
-    suffix = out.suffix.lower()
-    joints = len(kin.settable)
-    if suffix == ".csv":
-        unit = "degrees" if degrees else "radians"
-        return (
-            f"{n} samples: t (s), {joints} joints ({unit}, metres), frame x y z (m) and quaternion"
-        )
-    if suffix == ".npy":
-        return (
-            f"{n} x {1 + joints + 7} array: t (s), {joints} joints in `robosim joints` order "
-            "(rad, m), frame x y z (m), qx qy qz qw"
-        )
-    if suffix == ".png":
-        return "start and end, 4 viewports each, with the frame's trace" + (
-            "" if world is None else f" and the obstacles of {world}"
-        )
-    return f"{n} keyframes over {float(motion.t[-1]):.4g} s, the frame's trace as a line strip" + (
-        "" if world is None else f", the obstacles of {world} under node 'obstacles'"
-    )
-
-
 def _pairs_text(pairs, shown: int = 4) -> str:
     text = ", ".join(f"{a}/{b}" for a, b in pairs[:shown])
     return text + (f", ... ({len(pairs) - shown} more)" if len(pairs) > shown else "")
-
-
-def _summary(kin, motion, settings, report, scene, degrees: bool) -> str:
-    rows = [("start", 0, 0.0)]
-    for seg in motion.segments:
-        rows.append((seg.waypoint.label, seg.stop, float(motion.t[seg.stop])))
-    w = max(len(r[0]) for r in rows)
-    lines = [f"{'waypoint':<{w}}  {'sample':>6}  {'t (s)':>9}"]
-    for label, sample, t in rows:
-        lines.append(f"{label:<{w}}  {sample:>6}  {t:>9.4f}")
-    checked = f"{scene.geometry.ngeoms} collision object(s), {scene.pair_count} pair(s) checked"
-    verdict = (
-        "every check passed"
-        if report.ok
-        else f"{len(report.findings)} kind(s) of violation (warnings above)"
-    )
-    lines.append(
-        f"(frame {motion.frame}: {len(motion.q)} samples, {float(motion.t[-1]):.4g} s at "
-        f"speed {settings.speed:g}, step {settings.step:.4g} m; {checked}; {verdict})"
-    )
-    return "\n".join(lines)

@@ -39,7 +39,6 @@ units (degrees unless told otherwise).
 
 from __future__ import annotations
 
-import io
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -50,7 +49,6 @@ import pinocchio as pin
 
 from ..errors import Diagnostic, InputError, Note
 from ..kinematics.layer import LIMIT_TOLERANCE, JointInfo, Kinematics, set_q
-from ..kinematics.transforms import quaternions
 from ..numbers import num
 
 if TYPE_CHECKING:
@@ -725,50 +723,3 @@ def check_path(
     if sweep is not None:
         found += check_collisions(motion, sweep, world_name, progress, settings.step)
     return Report({f[0].kind: f for f in found if f is not None})
-
-
-# -- outputs ----------------------------------------------------------------------------
-
-
-def settable_columns(kin: Kinematics, motion: Motion) -> list[int]:
-    """The columns of `motion.values` the outputs hold: the settable joints (drivers;
-    mimics follow them), in `robosim joints` order."""
-    index = {j.name: k for k, j in enumerate(motion.joints)}
-    return [index[j.name] for j in kin.settable]
-
-
-def path_table(kin: Kinematics, motion: Motion) -> np.ndarray:
-    """(N, 1 + J + 7): t (s), the settable joints (SI), x y z, qx qy qz qw."""
-    cols = settable_columns(kin, motion)
-    quat = quaternions(motion.poses[:, :3, :3])
-    return np.hstack([motion.t[:, None], motion.values[:, cols], motion.poses[:, :3, 3], quat])
-
-
-def path_header(kin: Kinematics, degrees: bool) -> list[str]:
-    joints = [f"{j.name} [{j.unit(degrees)}]" for j in kin.settable]
-    # "frame ..." keeps the pose's columns apart from joints named x, y, z or qx
-    pose = ["frame x [m]", "frame y [m]", "frame z [m]", *(f"frame q{c}" for c in "xyzw")]
-    return ["t [s]", *joints, *pose]
-
-
-def path_csv_text(kin: Kinematics, motion: Motion, degrees: bool) -> str:
-    """One row per sample: t, every settable joint in user units (continuous ones
-    unwrapped along the path), the frame's x y z and quaternion (x y z w, w >= 0);
-    each unit in the header; numbers that read back to the same double (angles in
-    degrees as the shortest decimal that converts back to the same radians)."""
-    table = path_table(kin, motion).tolist()
-    joints = kin.settable
-    body = io.StringIO()
-    body.write(",".join(path_header(kin, degrees)) + "\n")
-    for row in table:
-        values = [j.user_value(si, degrees) for j, si in zip(joints, row[1 : 1 + len(joints)])]
-        cells = [row[0], *values, *row[1 + len(joints) :]]
-        body.write(",".join(num(x) for x in cells) + "\n")
-    return body.getvalue()
-
-
-def path_npy_bytes(kin: Kinematics, motion: Motion) -> bytes:
-    """The table as .npy (SI: seconds, radians, metres)."""
-    buf = io.BytesIO()
-    np.save(buf, path_table(kin, motion))
-    return buf.getvalue()
