@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import click
 
 from .boundary import note, warn
@@ -79,38 +81,15 @@ def export(
     """
     from ..drawing.geometry import link_geometry
     from ..drawing.keyframes import keyframe_values, sweep_steps
-    from ..drawing.mesh_export import (
-        MAX_SERIES_WIDTH,
-        SERIES_RE,
-        output_format,
-        scene_bytes,
-        series_paths,
-    )
+    from ..drawing.mesh_export import output_format, scene_bytes
     from ..drawing.selection import check_not_empty, link_poses, select
     from ..output import refuse_inputs, write_atomic
-    from ..progress import Progress
     from ..sources.meshes import source_inputs
 
     if output is None:
         output = default_output(source, ".glb")
     fmt = output_format(output)
-    series = SERIES_RE.search(output.name) is not None
-    if len(SERIES_RE.findall(str(output))) > 1:
-        raise click.UsageError(f"-o {output}: a numbered series takes one %d placeholder")
-    width = SERIES_RE.search(output.name)
-    if width is not None and int(width.group()[1:-1] or 0) > MAX_SERIES_WIDTH:
-        raise click.UsageError(
-            f"-o {output}: {width.group()} pads numbers to more than {MAX_SERIES_WIDTH} digits"
-        )
-    if part and from_:
-        raise click.UsageError("give --part or --from, not both")
-    if series and not sweeps:
-        raise click.UsageError(f"-o {output}: a numbered series needs --sweep")
-    if sweeps and not series and fmt not in (".glb", ".gltf"):
-        raise click.UsageError(
-            f"-o {output}: an animated sweep needs .glb or .gltf; for {fmt} snapshots use a "
-            f"numbered name such as pose_%03d{fmt}"
-        )
+    series = _check_output(output, fmt, sweeps, part, from_)
     parsed = sweeps_option_values(sweeps, joint_names(joint_specs))
     refuse_inputs([output], [source])
     src, kin = load(source, root, package_dirs)
@@ -135,21 +114,69 @@ def export(
         kin.configuration(v, degrees, limits=not no_limits)
         for v in keyframe_values(values, parsed, steps)
     ]
-    progress = Progress(steps, "export")
     if series:
-        files = {}
-        paths = series_paths(output, steps)
-        refuse_inputs(paths, [source, *meshes])
-        for k, path in enumerate(paths):
-            files[path] = scene_bytes(fmt, links, link_poses(kin, qs[k], sel), note)
-            progress(k + 1)
-        write_atomic(files, root=output.parent)  # a numbered file never lands elsewhere
-        click.echo(f"wrote {steps} files: {min(files)} .. {max(files)}", err=True)
-        return
+        _write_series(output, fmt, links, kin, sel, qs, [source, *meshes])
+    else:
+        _write_animation(output, fmt, links, kin, sel, qs, fps)
+
+
+def _check_output(output: Path, fmt: str, sweeps, part, from_) -> bool:
+    """Whether -o names a numbered series; a usage error for an output the options
+    cannot make (two placeholders, too wide a number, a series without --sweep, an
+    animation in a format without one) and for --part with --from."""
+    from ..drawing.mesh_export import MAX_SERIES_WIDTH, SERIES_RE
+
+    series = SERIES_RE.search(output.name) is not None
+    if len(SERIES_RE.findall(str(output))) > 1:
+        raise click.UsageError(f"-o {output}: a numbered series takes one %d placeholder")
+    width = SERIES_RE.search(output.name)
+    if width is not None and int(width.group()[1:-1] or 0) > MAX_SERIES_WIDTH:
+        raise click.UsageError(
+            f"-o {output}: {width.group()} pads numbers to more than {MAX_SERIES_WIDTH} digits"
+        )
+    if part and from_:
+        raise click.UsageError("give --part or --from, not both")
+    if series and not sweeps:
+        raise click.UsageError(f"-o {output}: a numbered series needs --sweep")
+    if sweeps and not series and fmt not in (".glb", ".gltf"):
+        raise click.UsageError(
+            f"-o {output}: an animated sweep needs .glb or .gltf; for {fmt} snapshots use a "
+            f"numbered name such as pose_%03d{fmt}"
+        )
+    return series
+
+
+def _write_series(output: Path, fmt: str, links, kin, sel, qs, inputs) -> None:
+    """One file per keyframe, numbered by -o's placeholder, none of them an input."""
+    from ..drawing.mesh_export import scene_bytes, series_paths
+    from ..drawing.selection import link_poses
+    from ..output import refuse_inputs, write_atomic
+    from ..progress import Progress
+
+    steps = len(qs)
+    progress = Progress(steps, "export")
+    files = {}
+    paths = series_paths(output, steps)
+    refuse_inputs(paths, inputs)
+    for k, path in enumerate(paths):
+        files[path] = scene_bytes(fmt, links, link_poses(kin, qs[k], sel), note)
+        progress(k + 1)
+    write_atomic(files, root=output.parent)  # a numbered file never lands elsewhere
+    click.echo(f"wrote {steps} files: {min(files)} .. {max(files)}", err=True)
+
+
+def _write_animation(output: Path, fmt: str, links, kin, sel, qs, fps: float) -> None:
+    """One glTF scene whose animation runs through the keyframes at `fps`."""
     import numpy as np
 
     from ..drawing.gltf import Animation
+    from ..drawing.mesh_export import scene_bytes
+    from ..drawing.selection import link_poses
+    from ..output import write_atomic
+    from ..progress import Progress
 
+    steps = len(qs)
+    progress = Progress(steps, "export")
     keyframes = []
     for k, q in enumerate(qs):
         keyframes.append(link_poses(kin, q, sel))

@@ -78,42 +78,17 @@ def figure_png(
     `face_budget` bounds the triangles drawn per row (each pose is one scene).
     Raises InputError when no row has any geometry.
     """
-    all_pts = [pts for _, parts, _ in rows for pts in geometry_points(parts)]
-    all_pts = [p for p in all_pts if len(p)]
-    if not all_pts:
-        raise InputError(
-            "nothing to draw: no part has triangles or line segments"
-            + ("" if rows else " (no poses given)")
-        )
-    pts = np.concatenate(all_pts)
-    pts = pts[np.isfinite(pts).all(axis=1)]
-    if not len(pts):
-        raise InputError("nothing to draw: every vertex is NaN or infinite")
-    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    lo, hi = _extent(rows)
     diag = float(np.linalg.norm(hi - lo)) or 1.0
     split_len = diag / SPLIT_DIVISIONS
     soups = [prepare_row(parts, face_budget, split_len) for _, parts, _ in rows]
     grid, grid_axis = ground_grid(lo, hi)
-
-    # One scale for every viewport: the view that needs the most room decides.
     header = HEADER_PX + (TITLE_PX if title else 0)
-    avail_w = TILE_PX - 2 * PAD_PX
     avail_h = TILE_PX - header - 2 * PAD_PX
-    centres, scale = [], 0.0
-    for _, R in VIEWS:
-        projected = [grid.reshape(-1, 3) @ R[:2].T]
-        for s in soups:
-            projected.append(s.tris.reshape(-1, 3) @ R[:2].T)
-            projected.append(s.segs.reshape(-1, 3) @ R[:2].T)
-        xy = np.concatenate(projected)
-        a, b = xy.min(axis=0), xy.max(axis=0)
-        centres.append((a + b) / 2)
-        scale = max(scale, (b[0] - a[0]) / avail_w, (b[1] - a[1]) / avail_h)
-    scale = scale or diag / avail_w  # units per pixel
+    centres, scale = _one_scale(grid, soups, avail_h, diag)
 
     from matplotlib import patheffects
     from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.collections import LineCollection, PolyCollection
     from matplotlib.figure import Figure
 
     n_rows = len(rows)
@@ -131,53 +106,11 @@ def figure_png(
             rect = (c * tile_w, 1 - (r + 1) * tile_h, tile_w, tile_h)
             ax = viewport_axes(fig, rect, centres[c], scale, avail_h)
             y0 = ax.get_ylim()[0]  # the tile's bottom, for its header strip
-
-            g = grid @ R[:2].T
-            ax.add_collection(
-                LineCollection(
-                    g,
-                    colors=[GRID_AXIS if a else GRID for a in grid_axis],
-                    linewidths=[0.9 if a else 0.6 for a in grid_axis],
-                    zorder=1,
-                ),
-                autolim=False,
-            )
-            polys, colour = project_view(soup, R, bias=diag * 1e-4, px=scale)
-            if len(polys):
-                pc = PolyCollection(
-                    polys,
-                    facecolors=colour,
-                    edgecolors=colour,
-                    linewidths=0,
-                    antialiased=False,  # adjacent faces tile exactly: no seams
-                    zorder=2,
-                )
-                ax.add_collection(pc, autolim=False)
+            _draw_view(ax, R, soup, (grid, grid_axis), scale, diag)
             _triad(ax, R, halo)
             if labels:
                 _labels(ax, poses, R, scale, header, halo)
-
-            # Title strip inside the tile.
-            ax.axhspan(
-                y0 + (TILE_PX - header) * scale,
-                y0 + TILE_PX * scale,
-                color=HEADER_BG,
-                zorder=6,
-                lw=0,
-            )
-            ax.axhline(y0 + (TILE_PX - header) * scale, color=BORDER, lw=0.6, zorder=6)
-            ax.text(
-                0.5,
-                1 - (header - HEADER_PX / 2) / TILE_PX,
-                f"{label} — {view}",
-                transform=ax.transAxes,
-                ha="center",
-                va="center",
-                fontsize=10,
-                color=TEXT,
-                zorder=7,
-                clip_on=True,
-            )
+            _tile_header(ax, f"{label} — {view}", y0, header, scale)
     if title:
         fig.text(
             0.5,
@@ -190,9 +123,98 @@ def figure_png(
             color=TEXT,
             zorder=8,
         )
+    return _png(canvas)
 
-    # Average SUPERSAMPLE x SUPERSAMPLE blocks: anti-aliasing without seams
-    # between faces, and the exact size of 400 px per viewport.
+
+def _extent(rows: list[FigureRow]) -> tuple[np.ndarray, np.ndarray]:
+    """The corners of the box around every finite point of every row; InputError
+    when there is none."""
+    all_pts = [pts for _, parts, _ in rows for pts in geometry_points(parts)]
+    all_pts = [p for p in all_pts if len(p)]
+    if not all_pts:
+        raise InputError(
+            "nothing to draw: no part has triangles or line segments"
+            + ("" if rows else " (no poses given)")
+        )
+    pts = np.concatenate(all_pts)
+    pts = pts[np.isfinite(pts).all(axis=1)]
+    if not len(pts):
+        raise InputError("nothing to draw: every vertex is NaN or infinite")
+    return pts.min(axis=0), pts.max(axis=0)
+
+
+def _one_scale(grid: np.ndarray, soups, avail_h: float, diag: float):
+    """One scale for every viewport (units per pixel: the view that needs the most
+    room decides), and each view's centre."""
+    avail_w = TILE_PX - 2 * PAD_PX
+    centres, scale = [], 0.0
+    for _, R in VIEWS:
+        projected = [grid.reshape(-1, 3) @ R[:2].T]
+        for s in soups:
+            projected.append(s.tris.reshape(-1, 3) @ R[:2].T)
+            projected.append(s.segs.reshape(-1, 3) @ R[:2].T)
+        xy = np.concatenate(projected)
+        a, b = xy.min(axis=0), xy.max(axis=0)
+        centres.append((a + b) / 2)
+        scale = max(scale, (b[0] - a[0]) / avail_w, (b[1] - a[1]) / avail_h)
+    return centres, scale or diag / avail_w
+
+
+def _draw_view(ax, R: np.ndarray, soup, ground, scale: float, diag: float) -> None:
+    """The ground grid and the row's faces and segments, seen along R."""
+    from matplotlib.collections import LineCollection, PolyCollection
+
+    grid, grid_axis = ground
+    g = grid @ R[:2].T
+    ax.add_collection(
+        LineCollection(
+            g,
+            colors=[GRID_AXIS if a else GRID for a in grid_axis],
+            linewidths=[0.9 if a else 0.6 for a in grid_axis],
+            zorder=1,
+        ),
+        autolim=False,
+    )
+    polys, colour = project_view(soup, R, bias=diag * 1e-4, px=scale)
+    if len(polys):
+        pc = PolyCollection(
+            polys,
+            facecolors=colour,
+            edgecolors=colour,
+            linewidths=0,
+            antialiased=False,  # adjacent faces tile exactly: no seams
+            zorder=2,
+        )
+        ax.add_collection(pc, autolim=False)
+
+
+def _tile_header(ax, text: str, y0: float, header: float, scale: float) -> None:
+    """The title strip inside the tile (whose bottom is at y0)."""
+    ax.axhspan(
+        y0 + (TILE_PX - header) * scale,
+        y0 + TILE_PX * scale,
+        color=HEADER_BG,
+        zorder=6,
+        lw=0,
+    )
+    ax.axhline(y0 + (TILE_PX - header) * scale, color=BORDER, lw=0.6, zorder=6)
+    ax.text(
+        0.5,
+        1 - (header - HEADER_PX / 2) / TILE_PX,
+        text,
+        transform=ax.transAxes,
+        ha="center",
+        va="center",
+        fontsize=10,
+        color=TEXT,
+        zorder=7,
+        clip_on=True,
+    )
+
+
+def _png(canvas) -> bytes:
+    """The figure drawn, SUPERSAMPLE x SUPERSAMPLE blocks averaged: anti-aliasing
+    without seams between faces, and the exact size of 400 px per viewport."""
     with warnings.catch_warnings():
         # Link names in scripts DejaVu Sans lacks draw as boxes; no need to say so per glyph.
         warnings.filterwarnings("ignore", message="Glyph .* missing from")
