@@ -161,8 +161,6 @@ def import_urdf(src: RobotSource, out_dir: Path, flat: bool = False) -> ImportRe
         n = stack.pop()
         order.append(n)
         stack.extend(reversed(robot.children.get(n, [])))
-    objects: dict[str, dict[str, str]] = {}
-    by_name = {j.name: j for j in robot.joints.values()}
     paths = [
         s.geometry.path
         for link in robot.links.values()
@@ -172,41 +170,11 @@ def import_urdf(src: RobotSource, out_dir: Path, flat: bool = False) -> ImportRe
     meshes = MeshNames(
         out_dir, paths, set(robot.links) | {"world"}, share=not flat and len(robot.links) > 1
     )
-    for name in order:
-        link = robot.links[name]
-        slots, notes = link_slots(link, meshes)
-        warnings += [warning(n, where or link.pos) for n, where in notes]
-        if name in robot.joints:
-            slots = {**joint_slots(robot.joints[name], by_name), **slots}
-        kids = robot.children.get(name)
-        if kids:
-            slots["children"] = "(" + " ".join(name_text(k) for k in kids) + ")"
-        objects[name] = slots
-    if not has_control(robot.name):  # <robot name>: the compiled URDF's, whatever the file
-        objects[robot.root]["robot_name"] = name_text(robot.name)
-    else:
-        warnings.append(
-            warning(
-                f"the robot's name '{escaped(robot.name)}' cannot be a program name; the "
-                "compiled URDF takes the program's file name",
-                robot.links[robot.root].pos,
-            )
-        )
+    objects = _objects(robot, order, meshes, warnings)
     full = {name: dict(slots) for name, slots in objects.items()}
     taken = set(objects) | {"world", meshes.object}
     frames: list[Frame] = [] if flat else factor(objects, taken)
-    label = f'"{visible(robot.name)}"'  # a comment line: no newline in it
-    if src.path is not None:  # compile refuses to write over the URDF this line names
-        header = [
-            marker_line(src.path),
-            f"; robot {label}: `robosim compile` will not write over that URDF; compile",
-            "; this program with -o OTHER.urdf (or delete the line above to allow it).",
-        ]
-    else:
-        header = [f"; robot {label}: imported by robosim import from {visible(src.name)}"]
-    head = ["\n".join(header)]
-    if meshes.object:
-        head.append(f"({meshes.object}\n  (dir {string_text(meshes.folder)}))  ; the mesh folder")
+    head = _head(src, robot, meshes)
     text, _ = _assemble(head, frames, objects, order)
     # what the language cannot say (a mimic of a mimic, reversed limits, a flat box)
     # is refused at the URDF's element, before anything is written
@@ -235,3 +203,50 @@ def import_urdf(src: RobotSource, out_dir: Path, flat: bool = False) -> ImportRe
         paths,
         time.perf_counter() - start,
     )
+
+
+def _objects(
+    robot: UrdfRobot, order: list[str], meshes: MeshNames, warnings: list[Diagnostic]
+) -> dict[str, dict[str, str]]:
+    """Each link's object, in `order`: its slots and its joint's; what they leave
+    out is added to `warnings`."""
+    objects: dict[str, dict[str, str]] = {}
+    by_name = {j.name: j for j in robot.joints.values()}
+    for name in order:
+        link = robot.links[name]
+        slots, notes = link_slots(link, meshes)
+        warnings += [warning(n, where or link.pos) for n, where in notes]
+        if name in robot.joints:
+            slots = {**joint_slots(robot.joints[name], by_name), **slots}
+        kids = robot.children.get(name)
+        if kids:
+            slots["children"] = "(" + " ".join(name_text(k) for k in kids) + ")"
+        objects[name] = slots
+    if not has_control(robot.name):  # <robot name>: the compiled URDF's, whatever the file
+        objects[robot.root]["robot_name"] = name_text(robot.name)
+    else:
+        warnings.append(
+            warning(
+                f"the robot's name '{escaped(robot.name)}' cannot be a program name; the "
+                "compiled URDF takes the program's file name",
+                robot.links[robot.root].pos,
+            )
+        )
+    return objects
+
+
+def _head(src: RobotSource, robot: UrdfRobot, meshes: MeshNames) -> list[str]:
+    """The program's first parts: its header comment and the mesh folder's object."""
+    label = f'"{visible(robot.name)}"'  # a comment line: no newline in it
+    if src.path is not None:  # compile refuses to write over the URDF this line names
+        header = [
+            marker_line(src.path),
+            f"; robot {label}: `robosim compile` will not write over that URDF; compile",
+            "; this program with -o OTHER.urdf (or delete the line above to allow it).",
+        ]
+    else:
+        header = [f"; robot {label}: imported by robosim import from {visible(src.name)}"]
+    head = ["\n".join(header)]
+    if meshes.object:
+        head.append(f"({meshes.object}\n  (dir {string_text(meshes.folder)}))  ; the mesh folder")
+    return head

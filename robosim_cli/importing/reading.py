@@ -472,6 +472,14 @@ def read_urdf(src: RobotSource) -> UrdfRobot:
             [error(f"the URDF has {what}; a robot is one tree", Pos.of_file(r.file), *notes)]
         )
     _refuse_unreached(r, roots[0], links, joints, children)
+    _warn_left_out(r, top)
+    name = top.get("name", "") or src.name
+    return UrdfRobot(name, roots[0], links, joints, children, r.diags.warnings())
+
+
+def _warn_left_out(r: _Reader, top: ET.Element) -> None:
+    """A warning per tag the import leaves out (elements the language has no form
+    for), at its first element."""
     skipped: dict[str, list[ET.Element]] = {}
     for el in top:
         if el.tag not in ("link", "joint", "material"):
@@ -488,5 +496,3 @@ def read_urdf(src: RobotSource) -> UrdfRobot:
                 r.pos(els[0]),
             )
         )
-    name = top.get("name", "") or src.name
-    return UrdfRobot(name, roots[0], links, joints, children, r.diags.warnings())

@@ -412,45 +412,11 @@ def mimic_diagnostics(source: UrdfText, shipped: bool = False) -> list[Diagnosti
         name, kind = joint.get("name", ""), joint.get("type", "")
         if other is None or (kind not in MOVING and kind not in NOT_MOVING):
             continue  # urdfdom's message (no joint attribute, an unknown type)
-        drivers = [n for n, t in kinds.items() if t in MOVING and n != name]
-        ignored = "error"  # the severity of a mimic robosim could ignore
-        if kind == "fixed":
-            if shipped:
-                continue
-            why = (
-                f"joint '{name}' is fixed, and its <mimic> of '{other}' is ignored: "
-                f"{ONE_VALUE}; remove the <mimic>, or give the joint its type"
-            )
-            ignored = "warning"
-        elif kind in NOT_MOVING:
-            why = f"joint '{name}' is {kind} and cannot mimic '{other}': {ONE_VALUE}"
-            found.append((k, "error", why, ()))
-            continue
-        elif other == name:
-            why = f"joint '{name}' mimics itself: {ONE_VALUE} other than itself"
-            found.append((k, "error", why, ()))
-            continue
-        elif not other:
-            listing = UnknownNameError("joint", "", drivers).message.removeprefix(
-                "unknown joint ''"
-            )
-            why = f"joint '{name}' has a <mimic> with an empty joint name{listing}"
-        elif other not in kinds:
-            unknown = UnknownNameError("joint", other, drivers).message
-            if shipped:  # the names are no help to someone who cannot edit the file
-                unknown = f"unknown joint '{other}'{did_you_mean(other, drivers)}"
-            why = f"joint '{name}' mimics {unknown}"
-        elif kinds[other] in NOT_MOVING:
-            why = f"joint '{name}' mimics '{other}', a {kinds[other]} joint: {ONE_VALUE}"
-        elif kinds[other] not in MOVING:
-            continue  # a driver of no known type: urdfdom's message
-        else:
+        problem = _mimic_problem(name, kind, other, kinds, shipped)
+        if problem is not None:
+            found.append((k, *problem, ()))
+        elif kind in MOVING and kinds.get(other) in MOVING:
             follows[name] = (k, other)
-            continue
-        if shipped and ignored == "error":
-            ignored = "warning"
-            why += f"; the <mimic> is ignored, and '{name}' takes its own value"
-        found.append((k, ignored, why, ()))
     found += _mimic_cycles(follows)
     if not found:
         return []
@@ -461,6 +427,43 @@ def mimic_diagnostics(source: UrdfText, shipped: bool = False) -> list[Diagnosti
         located = tuple(Note(_pos_at(where, j, "mimic"), text) for j, text in notes)
         out.append(Diagnostic(d.severity, d.message, d.pos, located))
     return out
+
+
+def _mimic_problem(
+    name: str, kind: str, other: str, kinds: dict[str, str], shipped: bool
+) -> tuple[str, str] | None:
+    """(severity, message) of what is wrong with joint `name` (of type `kind`) mimicking
+    `other`; None when nothing is, or nothing is said (see `mimic_diagnostics`)."""
+    drivers = [n for n, t in kinds.items() if t in MOVING and n != name]
+    ignored = "error"  # the severity of a mimic robosim could ignore
+    if kind == "fixed":
+        if shipped:
+            return None
+        why = (
+            f"joint '{name}' is fixed, and its <mimic> of '{other}' is ignored: "
+            f"{ONE_VALUE}; remove the <mimic>, or give the joint its type"
+        )
+        ignored = "warning"
+    elif kind in NOT_MOVING:
+        return "error", f"joint '{name}' is {kind} and cannot mimic '{other}': {ONE_VALUE}"
+    elif other == name:
+        return "error", f"joint '{name}' mimics itself: {ONE_VALUE} other than itself"
+    elif not other:
+        listing = UnknownNameError("joint", "", drivers).message.removeprefix("unknown joint ''")
+        why = f"joint '{name}' has a <mimic> with an empty joint name{listing}"
+    elif other not in kinds:
+        unknown = UnknownNameError("joint", other, drivers).message
+        if shipped:  # the names are no help to someone who cannot edit the file
+            unknown = f"unknown joint '{other}'{did_you_mean(other, drivers)}"
+        why = f"joint '{name}' mimics {unknown}"
+    elif kinds[other] in NOT_MOVING:
+        why = f"joint '{name}' mimics '{other}', a {kinds[other]} joint: {ONE_VALUE}"
+    else:
+        return None  # it follows a moving joint, or a driver of no known type: urdfdom's
+    if shipped and ignored == "error":
+        ignored = "warning"
+        why += f"; the <mimic> is ignored, and '{name}' takes its own value"
+    return ignored, why
 
 
 def _mimic_cycles(follows: dict[str, tuple[int, str]]):
