@@ -116,14 +116,15 @@ def _chunks(args: tuple[int, int, int]) -> float:
     """Seconds for chunks [c0, c1) of a UR5 run of n samples, in this process."""
     c0, c1, n = args
     from robosim_cli.cli.options import load
-    from robosim_cli.workspace import voxels as ws
+    from robosim_cli.workspace.sampling import make_spec
+    from robosim_cli.workspace.voxels import chunk_map
 
     src, kin = load(ROBOT, None)
-    spec, _, _ = ws.make_spec(kin, src.urdf_text, FRAME, None, kin.configuration({}), VOXEL, n, 0)
-    ws.chunk_map(spec, c1 % spec.n_chunks)  # warm: the chain is built
+    spec, _, _ = make_spec(kin, src.urdf_text, FRAME, None, kin.configuration({}), VOXEL, n, 0)
+    chunk_map(spec, c1 % spec.n_chunks)  # warm: the chain is built
     t0 = time.perf_counter()
     for c in range(c0, c1):
-        ws.chunk_map(spec, c)
+        chunk_map(spec, c)
     return time.perf_counter() - t0
 
 
@@ -132,7 +133,7 @@ def machine_speedup(chunks: int) -> float:
     running `chunks` chunks: the parallel speedup this machine allows right now."""
     import multiprocessing
 
-    from robosim_cli.workspace.voxels import CHUNK
+    from robosim_cli.workspace.spec import CHUNK
 
     n = 2 * chunks * CHUNK
     ctx = multiprocessing.get_context("spawn")
@@ -170,7 +171,7 @@ def main() -> int:
     ap.add_argument("--runs", type=int, default=2)
     ap.add_argument("--keep", action="store_true")
     args = ap.parse_args()
-    from robosim_cli.workspace.voxels import CHUNK
+    from robosim_cli.workspace.spec import CHUNK
 
     robosim = robosim_command()
     rows = []

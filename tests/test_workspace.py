@@ -30,7 +30,11 @@ from conftest import run_cli as run
 from robosim_cli.kinematics.layer import Kinematics
 from robosim_cli.sources.robot_source import bundled_robots
 from robosim_cli.sources.urdf_tree import urdf_mimics
-from robosim_cli.workspace import voxels as ws
+from robosim_cli.workspace.chain import chain_of
+from robosim_cli.workspace.sampling import make_spec
+from robosim_cli.workspace.spec import CHUNK, sample_values
+from robosim_cli.workspace.summary import volumes_at
+from robosim_cli.workspace.voxels import TreeReducer, run_local
 
 L1, L2 = 1.0, 0.8  # the planar arm's links (m)
 CEILING = 300.0  # s: a wait's ceiling, or a call's that must end (never how fast)
@@ -120,7 +124,7 @@ def kin_of(urdf: str) -> Kinematics:
 
 def spec_of(urdf: str, frame: str, samples: int, voxel: float, seed: int = 0, joints=None):
     kin = kin_of(urdf)
-    spec, _, _ = ws.make_spec(kin, urdf, frame, joints, kin.configuration({}), voxel, samples, seed)
+    spec, _, _ = make_spec(kin, urdf, frame, joints, kin.configuration({}), voxel, samples, seed)
     return spec
 
 
@@ -171,9 +175,9 @@ def pinocchio_expectation(urdf: str, frame: str, spec, values: np.ndarray):
 )
 def test_positions_and_manipulability_are_pinocchios(urdf, frame):
     spec = spec_of(urdf, frame, 300, 0.05, seed=7)
-    values = ws.sample_values(spec, 0)
+    values = sample_values(spec, 0)
     assert values.shape == (300, len(spec.joints))
-    points, w, _ = ws.chain_of(spec).evaluate(values, spec.rank)
+    points, w, _ = chain_of(spec).evaluate(values, spec.rank)
     p_ref, w_ref = pinocchio_expectation(urdf, frame, spec, values)
     np.testing.assert_allclose(points, p_ref, atol=1e-12)
     np.testing.assert_allclose(w, w_ref, rtol=1e-9, atol=1e-12)
@@ -184,7 +188,7 @@ def test_samples_are_uniform_within_limits_and_a_full_turn_for_continuous_joints
     spec = spec_of(MIXED_URDF, "tip", 1000, 0.05)
     assert spec.joints == ("j1", "slide", "wheel")  # the mimic follows j1
     assert (spec.lower, spec.upper) == ((-2.0, 0.0, -math.pi), (2.0, 0.4, math.pi))
-    v = ws.sample_values(spec, 0)
+    v = sample_values(spec, 0)
     rng = np.random.default_rng([0, 0])  # the per-chunk seed: [seed, chunk index]
     np.testing.assert_array_equal(
         v,
@@ -281,9 +285,9 @@ def test_scara_reach_is_its_analytic_reach(tmp_path):
 def test_convergence_volumes_are_those_of_shorter_runs():
     """The first N/4 samples of a run are the samples of a run of N/4: the same chunks."""
     spec = spec_of(planar_urdf(), "tip", 400_000, 0.02)
-    whole = ws.run_local(spec)
-    quarter = ws.run_local(spec_of(planar_urdf(), "tip", 100_000, 0.02))
-    assert ws.volumes_at(whole, 0.02, 100_000) == len(quarter) * 0.02**3
+    whole = run_local(spec)
+    quarter = run_local(spec_of(planar_urdf(), "tip", 100_000, 0.02))
+    assert volumes_at(whole, 0.02, 100_000) == len(quarter) * 0.02**3
 
 
 # -- the same map whatever runs it -------------------------------------------------------
@@ -316,7 +320,7 @@ def test_same_map_in_process_on_two_workers_and_on_a_cluster(tmp_path, cluster):
     lc, _ = cluster
     path = tmp_path / "planar.urdf"
     path.write_text(planar_urdf())
-    common = [path, "--frame", "tip", "--samples", 3 * ws.CHUNK + 123, "--voxel", 0.02, "--seed", 3]
+    common = [path, "--frame", "tip", "--samples", 3 * CHUNK + 123, "--voxel", 0.02, "--seed", 3]
     outputs = {}
     reports = {}
     for name, engine in [
@@ -343,7 +347,7 @@ def test_a_killed_worker_changes_nothing(cluster):
     urdf = bundled_robots()["ur5_robot"].read_text()
     # Small chunks, many tasks: a chunk's size is part of the spec, fixed for a run.
     spec = dataclasses.replace(spec_of(urdf, "tool0", 12 * 2**15, 0.05, seed=11), chunk=2**15)
-    expected = ws.run_local(spec)
+    expected = run_local(spec)
     pids = client.run(os.getpid)
     killed = []
 
@@ -379,7 +383,7 @@ def test_a_killed_worker_changes_nothing(cluster):
 def test_tree_is_the_same_whatever_the_order_of_completion():
     """The tree depends on the number of leaves only: pairs, then collapsing from the
     right, written out for seven leaves."""
-    tree = ws.TreeReducer(lambda a, b: f"({a} {b})")
+    tree = TreeReducer(lambda a, b: f"({a} {b})")
     for leaf in "abcdefg":
         tree.push(leaf)
     assert tree.result() == "(((a b) (c d)) ((e f) g))"
@@ -621,6 +625,32 @@ def test_joints_restrict_the_samples_and_the_others_stay_at_their_values():
     assert report_of(*args, *sampled, "-j", "panda_joint7=45")["bbox"] == home["bbox"]
 
 
+def test_the_sources_a_worker_is_checked_for_are_those_a_chunk_task_loads():
+    """A fresh process that runs a chunk as a Dask worker does (the spec unpickled,
+    chunk_map called) loads exactly engine.TASK_MODULES of robosim (besides the
+    packages' __init__ files): a module left out could differ on a worker unseen."""
+    import pickle
+
+    from robosim_cli.workspace import engine
+
+    spec = spec_of(MIXED_URDF, "tip", 1000, 0.05)  # with a mimic, a follower with limits
+    assert spec.followers
+    code = (
+        "import pickle, sys\n"
+        f"spec = pickle.loads({pickle.dumps(spec)!r})\n"
+        "from robosim_cli.workspace.voxels import chunk_map\n"
+        "chunk_map(spec, 0)\n"
+        "for name, module in sorted(sys.modules.items()):\n"
+        "    if name.startswith('robosim_cli') and not module.__file__.endswith('__init__.py'):\n"
+        "        print(name)\n"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=CEILING
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert sorted(proc.stdout.split()) == sorted(engine.TASK_MODULES)
+
+
 def test_workers_without_robosim_or_with_other_sources_are_an_error(monkeypatch):
     import cloudpickle
     from distributed import Client, LocalCluster
@@ -693,7 +723,7 @@ def test_samples_that_take_a_mimic_follower_beyond_its_limits_are_dropped(tmp_pa
     p = (math.pi / 2 - 1.5) / (math.pi / 2)
     assert abs(rep["rejected"] / n - p) < 4 * math.sqrt(p * (1 - p) / n), rep["rejected"]
     # The same samples in process: the map holds the kept ones only.
-    table = ws.run_local(spec_of(path.read_text(), "t", n, 0.01))
+    table = run_local(spec_of(path.read_text(), "t", n, 0.01))
     assert table.rejected == rep["rejected"] and table.samples == n - rep["rejected"]
     text = run("workspace", path, "--frame", "t", "--samples", n, "--workers", 1)
     assert f"{rep['rejected']} samples rejected: a mimic follower left its limits" in text.stdout

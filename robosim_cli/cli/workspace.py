@@ -146,7 +146,9 @@ def workspace(
     from ..drawing.workspace_figure import workspace_png
     from ..errors import InputError
     from ..output import check_writable, refuse_inputs, write_atomic
-    from ..workspace import voxels as ws
+    from ..workspace import sampling
+    from ..workspace.summary import report
+    from . import workspace_report as wr
 
     if workers is not None and scheduler is not None:
         raise click.UsageError("give --workers or --scheduler, not both")
@@ -182,7 +184,7 @@ def workspace(
             param_hint="'--workers'",
         )
     try:
-        dexterous = ws.parse_dexterous(dexterous_text)
+        dexterous = wr.parse_dexterous(dexterous_text)
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="'--dexterous'") from exc
     if output is not None and output.suffix.lower() not in OUTPUT_SUFFIXES:
@@ -209,14 +211,16 @@ def workspace(
         if len(set(names)) != len(names):
             twice = next(n for n in names if names.count(n) > 1)
             raise click.BadParameter(f"joint '{twice}' is given twice", param_hint="'--joints'")
-    spec, still, _ = ws.make_spec(kin, src.urdf_text, frame, names, base_q, voxel, samples, seed)
+    spec, still, _ = sampling.make_spec(
+        kin, src.urdf_text, frame, names, base_q, voxel, samples, seed
+    )
     both = sorted(set(held) & set(spec.joints))
     if both:
         raise click.UsageError(
             f"joint '{both[0]}' is sampled and also given with -j; -j holds the joints "
             "that are not sampled (see --joints)"
         )
-    ws.check_held(kin, spec, held, degrees)
+    sampling.check_held(kin, spec, held, degrees)
     if still:
         names_text = ", ".join(still)
         note(
@@ -226,7 +230,7 @@ def workspace(
     if voxel is None:
         note(
             f"--voxel {num(spec.voxel)} m (a round size: about 120 voxels across the set, or "
-            f"larger, for about {ws.SAMPLES_PER_CELL} samples per voxel of it)"
+            f"larger, for about {sampling.SAMPLES_PER_CELL} samples per voxel of it)"
         )
 
     for path in (output, render):
@@ -235,14 +239,14 @@ def workspace(
     robot = _robot(src, kin, held, degrees) if render is not None else None
 
     vmap, engine, elapsed, started = _run(spec, workers, scheduler)
-    rep = ws.report(spec, vmap, kin, src.name, dexterous, degrees, held)
+    rep = report(spec, vmap, kin, src.name, dexterous, degrees, held)
     files = {}
     table = None
     if output is not None or render is not None:
-        table = ws.voxel_table(vmap, spec.voxel)
+        table = wr.voxel_table(vmap, spec.voxel)
     if output is not None:
         assert table is not None
-        files[output] = ws.OUTPUT_WRITERS[output.suffix.lower()](table)
+        files[output] = wr.OUTPUT_WRITERS[output.suffix.lower()](table)
     if render is not None:
         assert table is not None
         title = f"{src.name}: workspace of {spec.frame} ({spec.samples} samples)"
@@ -250,7 +254,7 @@ def workspace(
         files[render] = workspace_png(table, spec.voxel, robot, title, unit)
     if files:
         write_atomic(files)
-    text = ws.render_json(rep) if fmt == "json" else ws.render_table(rep)
+    text = wr.render_json(rep) if fmt == "json" else wr.render_table(rep)
     click.echo(text)
     _warn_if_unsettled(rep)
     rate = samples / elapsed if elapsed > 0 else math.inf
@@ -301,18 +305,19 @@ def _run(spec, workers, scheduler):
     to or starting a cluster (None in this process)."""
     from contextlib import AbstractContextManager
 
-    from ..workspace import voxels as ws
+    from ..workspace.spec import CHUNK
+    from ..workspace.voxels import estimate_seconds, run_local
 
     cores = os.cpu_count() or 1
     count = max(1, min(workers if workers is not None else cores, spec.n_chunks))
     engine_note = ""
     if workers is not None and count < workers:
         note(
-            f"--workers {workers}: {count} used, one per chunk of {ws.CHUNK:,} samples "
+            f"--workers {workers}: {count} used, one per chunk of {CHUNK:,} samples "
             f"({spec.n_chunks} chunk{'s' if spec.n_chunks > 1 else ''} here)"
         )
     if workers is None and scheduler is None and count > 1:
-        guess = ws.estimate_seconds(spec)
+        guess = estimate_seconds(spec)
         if guess < CLUSTER_PAYS_AFTER:
             count = 1
             engine_note = (
@@ -321,7 +326,7 @@ def _run(spec, workers, scheduler):
             )
     if scheduler is None and count == 1:
         t0 = time.perf_counter()
-        vmap = ws.run_local(spec, Progress(spec.samples, "workspace", "samples"))
+        vmap = run_local(spec, Progress(spec.samples, "workspace", "samples"))
         return vmap, f"1 worker (this process{engine_note})", time.perf_counter() - t0, None
     from ..workspace import engine as engine
 

@@ -3,7 +3,7 @@ existing cluster by its scheduler's address.
 
 Chunk tasks are submitted in order, at most `window` unfinished at a time (so the
 scheduler holds a bounded backlog and partial maps are combined as they come),
-and combined along workspace.TreeReducer's tree, each merge a task of its own:
+and combined along voxels.TreeReducer's tree, each merge a task of its own:
 the map is the one `run_local` gives, bit for bit. A worker that dies loses
 what it held; Dask runs those tasks again from their inputs, which the graph
 keeps until the result is in.
@@ -22,7 +22,8 @@ from contextlib import contextmanager
 from typing import Any
 
 from ..errors import InputError
-from .voxels import TreeReducer, VoxelMap, WorkspaceSpec, chunk_map, combine
+from .spec import WorkspaceSpec
+from .voxels import TreeReducer, VoxelMap, chunk_map, combine
 
 CONNECT_TIMEOUT_S = 5.0  # an unreachable --scheduler fails after this long
 WINDOW_PER_WORKER = 4  # unfinished chunk tasks per worker
@@ -164,11 +165,22 @@ def remote_client(
         client.close()
 
 
-# The modules a chunk task runs; a worker must have these very sources.
+# Every module of robosim a chunk task loads (voxels.chunk_map on a WorkspaceSpec:
+# its samples, the chain, the map; tests/test_workspace.py checks the list against a
+# fresh process's). A worker must have these very sources, or its maps could differ.
 TASK_MODULES = (
+    "robosim_cli.workspace.spec",
+    "robosim_cli.workspace.chain",
+    "robosim_cli.workspace.measures",
     "robosim_cli.workspace.voxels",
     "robosim_cli.kinematics.layer",
+    "robosim_cli.kinematics.mimic",
+    "robosim_cli.sources.source",
+    "robosim_cli.sources.urdf_model",
     "robosim_cli.sources.urdf_tree",
+    "robosim_cli.sources.urdf_xml",
+    "robosim_cli.errors",
+    "robosim_cli.numbers",
 )
 
 # Run on each worker. It is compiled here, in a module of no importable name, so
