@@ -77,7 +77,7 @@ def in_process(via: str, step: float, runs: int) -> dict[str, float]:
     from robosim_cli.cli.path import _parse_waypoint, _waypoints
     from robosim_cli.cli.path_report import path_csv_text
     from robosim_cli.kinematics.layer import kinematics_of
-    from robosim_cli.motion import paths
+    from robosim_cli.motion import path_checks, paths
     from robosim_cli.motion.collision import collision_scene
     from robosim_cli.sources.meshes import resolve_mesh_path
     from robosim_cli.sources.robot_source import resolve_source
@@ -122,7 +122,7 @@ def in_process(via: str, step: float, runs: int) -> dict[str, float]:
         )
         report = timed(
             "checks (limits, jumps, deviation, collisions over every step)",
-            paths.check_path,
+            path_checks.check_path,
             kin,
             motion,
             fid,

@@ -627,7 +627,7 @@ def test_no_solution_at_a_waypoint_names_it_with_its_residual(tmp_path):
     # far out of reach (3 m away; the UR5 reaches under 1 m from its shoulder)
     assert re.search(r"at sample [0-9]+ of [0-9]+ of the straight line", message)
     residual = re.search(
-        r"the waypoint itself has no solution either \(best residual ([0-9.e+-]+) m", message
+        r"the waypoint itself has no solution either \(best position error ([0-9.e+-]+) m", message
     )
     assert residual and float(residual.group(1)) > 1.5
     assert not out.exists()
@@ -637,7 +637,7 @@ def test_no_solution_at_a_waypoint_names_it_with_its_residual(tmp_path):
     )
     assert_exit(result, 1)
     assert (
-        "waypoint 1 (--via #1 \"3 0 0.5\"): no IK solution for frame 'tool0' at the waypoint itself; best residual"
+        "waypoint 1 (--via #1 \"3 0 0.5\"): no IK solution for frame 'tool0' at the waypoint itself; best position error"
         in result.stderr
     )
 

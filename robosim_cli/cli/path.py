@@ -316,7 +316,7 @@ def _plan(kin, frame_id: int, joint_specs, parsed, degrees: bool, limits):
 def _check(robot: _Robot, motion, settings, degrees: bool, world: str | None, check: bool):
     """The collision scene and every check's report; with --check, the first
     violation is the error, else each kind is a warning."""
-    from ..motion import paths
+    from ..motion import path_checks
     from ..motion.collision import collision_scene
     from ..progress import Progress
     from ..sources.meshes import resolve_mesh_path
@@ -337,7 +337,7 @@ def _check(robot: _Robot, motion, settings, degrees: bool, world: str | None, ch
             f"{len(scene.home_pairs)} link pair(s) already touch at home and are not checked "
             f"for self-collision: {_pairs_text(scene.home_pairs)}"
         )
-    report = paths.check_path(
+    report = path_checks.check_path(
         kin,
         motion,
         robot.frame_id,
@@ -348,7 +348,7 @@ def _check(robot: _Robot, motion, settings, degrees: bool, world: str | None, ch
         Progress(len(motion.q), "path: collisions"),
     )
     if check and not report.ok:
-        raise paths.PathCheckError(motion, report)
+        raise path_checks.PathCheckError(motion, report)
     for first, count in report.in_time_order():
         more = f" ({count} in all)" if count > 1 else ""
         warn(f"path: {first.text(motion)}{more}")

@@ -17,7 +17,8 @@ from .boundary import warn
 if TYPE_CHECKING:
     from ..kinematics.layer import Kinematics
     from ..motion.collision import CollisionScene
-    from ..motion.paths import Motion, Report, Settings
+    from ..motion.path_checks import Report
+    from ..motion.paths import Motion, Settings
 
 
 def settable_columns(kin: Kinematics, motion: Motion) -> list[int]:
