@@ -190,6 +190,12 @@ def _draw_view(ax, R: np.ndarray, soup, ground, scale: float, diag: float) -> No
 
 def _tile_header(ax, text: str, y0: float, header: float, scale: float) -> None:
     """The title strip inside the tile (whose bottom is at y0)."""
+    tile_header(ax, y0, header, scale, ((header - HEADER_PX / 2, text),), 10)
+
+
+def tile_header(ax, y0: float, header: float, scale: float, lines, fontsize: float) -> None:
+    """A tile's header strip, `header` px tall at the top of the tile whose bottom
+    is at y0, and its lines of text, each (px from the tile's top, text), centred."""
     ax.axhspan(
         y0 + (TILE_PX - header) * scale,
         y0 + TILE_PX * scale,
@@ -198,18 +204,19 @@ def _tile_header(ax, text: str, y0: float, header: float, scale: float) -> None:
         lw=0,
     )
     ax.axhline(y0 + (TILE_PX - header) * scale, color=BORDER, lw=0.6, zorder=6)
-    ax.text(
-        0.5,
-        1 - (header - HEADER_PX / 2) / TILE_PX,
-        text,
-        transform=ax.transAxes,
-        ha="center",
-        va="center",
-        fontsize=10,
-        color=TEXT,
-        zorder=7,
-        clip_on=True,
-    )
+    for top, text in lines:
+        ax.text(
+            0.5,
+            1 - top / TILE_PX,
+            text,
+            transform=ax.transAxes,
+            ha="center",
+            va="center",
+            fontsize=fontsize,
+            color=TEXT,
+            zorder=7,
+            clip_on=True,
+        )
 
 
 def _png(canvas) -> bytes:

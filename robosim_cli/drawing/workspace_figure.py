@@ -21,11 +21,11 @@ from .render import (
     BACKGROUND,
     BORDER,
     DPI,
-    HEADER_BG,
     HEADER_PX,
     PAD_PX,
     TEXT,
     TILE_PX,
+    tile_header,
     viewport_axes,
 )
 from .render_geometry import prepare_row
@@ -181,23 +181,8 @@ def _draw_outline(ax, soup, R: np.ndarray) -> None:
 
 def _header(ax, scale: float, header: int, texts: tuple[str, str]) -> None:
     y0 = ax.get_ylim()[0]  # the tile's bottom, for its header strip
-    ax.axhspan(
-        y0 + (TILE_PX - header) * scale, y0 + TILE_PX * scale, color=HEADER_BG, zorder=6, lw=0
-    )
-    ax.axhline(y0 + (TILE_PX - header) * scale, color=BORDER, lw=0.6, zorder=6)
-    for top, line in ((11, texts[0]), (22 + HEADER_PX / 2, texts[1])):
-        ax.text(
-            0.5,
-            1 - top / TILE_PX,
-            line,
-            transform=ax.transAxes,
-            ha="center",
-            va="center",
-            fontsize=8,
-            color=TEXT,
-            zorder=7,
-            clip_on=True,
-        )
+    lines = ((11, texts[0]), (22 + HEADER_PX / 2, texts[1]))
+    tile_header(ax, y0, header, scale, lines, 8)
 
 
 def _colour_bar(fig, column: int, mappable, label: str) -> None:
