@@ -143,12 +143,37 @@ def workspace(
     frame that moves in a plane). The same --seed and N give the same map
     whatever the workers.
     """
-    from ..drawing.workspace_figure import workspace_png
-    from ..errors import InputError
-    from ..output import check_writable, refuse_inputs, write_atomic
-    from ..workspace import sampling
+    from ..output import check_writable
     from ..workspace.summary import report
-    from . import workspace_report as wr
+
+    samples, voxel, dexterous = _options(
+        samples_text, voxel_text, workers, scheduler, dexterous_text, output, render
+    )
+    degrees = not rad
+    src, kin, held, base_q = _robot_and_joints(
+        source, root, package_dirs, joint_specs, degrees, output, render
+    )
+    names = _joint_names(joints_text)
+    spec = _spec(src, kin, frame, names, held, base_q, degrees, voxel, samples, seed)
+    for path in (output, render):
+        if path is not None:
+            check_writable(path)
+    robot = _robot(src, kin, held, degrees) if render is not None else None
+
+    vmap, engine, elapsed, started = _run(spec, workers, scheduler)
+    rep = report(spec, vmap, kin, src.name, dexterous, degrees, held)
+    files = _files(spec, vmap, rep, src.name, output, render, robot)
+    _print(rep, fmt, elapsed, engine, started)
+    for path in files:
+        what = "picture" if path == render else f"{len(vmap)} voxels"
+        click.echo(f"wrote {path}: {what}", err=True)
+
+
+def _options(samples_text, voxel_text, workers, scheduler, dexterous_text, output, render):
+    """The options checked on their own, before the robot loads: N, the voxel (None
+    for auto) and --dexterous as (value, relative)."""
+    from ..errors import InputError
+    from .workspace_report import parse_dexterous
 
     if workers is not None and scheduler is not None:
         raise click.UsageError("give --workers or --scheduler, not both")
@@ -184,33 +209,56 @@ def workspace(
             param_hint="'--workers'",
         )
     try:
-        dexterous = wr.parse_dexterous(dexterous_text)
+        dexterous = parse_dexterous(dexterous_text)
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="'--dexterous'") from exc
+    _check_output_names(output, render)
+    return samples, voxel, dexterous
+
+
+def _check_output_names(output, render) -> None:
     if output is not None and output.suffix.lower() not in OUTPUT_SUFFIXES:
         raise click.UsageError(f"-o {output}: the voxel map is written as .npy, .csv or .ply")
     if render is not None and render.suffix.lower() != ".png":
         raise click.UsageError(f"--render {render}: the picture is a .png file")
     if output is not None and render is not None and output.resolve() == render.resolve():
         raise click.UsageError("-o and --render name the same file")
+
+
+def _robot_and_joints(source, root, package_dirs, joint_specs, degrees, output, render):
+    """The source and its kinematics (no output may overwrite an input), the -j
+    values and the held configuration (Pinocchio's q)."""
+    from ..output import refuse_inputs
+
     outputs = [output, render]
     refuse_inputs(outputs, [source])
     src, kin = load(source, root, package_dirs)
     from ..sources.meshes import source_inputs
 
     refuse_inputs(outputs, source_inputs(src))
-    degrees = not rad
     held = joint_values(kin, joint_specs)
     warn_if_radians(kin, held, degrees)
-    base_q = kin.configuration(held, degrees)
-    names = None
-    if joints_text is not None:
-        names = [n.strip() for n in joints_text.split(",") if n.strip()]
-        if not names:
-            raise click.BadParameter("name at least one joint", param_hint="'--joints'")
-        if len(set(names)) != len(names):
-            twice = next(n for n in names if names.count(n) > 1)
-            raise click.BadParameter(f"joint '{twice}' is given twice", param_hint="'--joints'")
+    return src, kin, held, kin.configuration(held, degrees)
+
+
+def _joint_names(joints_text):
+    """--joints as a list of names (None: every joint that moves the frame)."""
+    if joints_text is None:
+        return None
+    names = [n.strip() for n in joints_text.split(",") if n.strip()]
+    if not names:
+        raise click.BadParameter("name at least one joint", param_hint="'--joints'")
+    if len(set(names)) != len(names):
+        twice = next(n for n in names if names.count(n) > 1)
+        raise click.BadParameter(f"joint '{twice}' is given twice", param_hint="'--joints'")
+    return names
+
+
+def _spec(src, kin, frame, names, held, base_q, degrees, voxel, samples, seed):
+    """The run's spec, the held joints checked; notes of the joints left out and of
+    the voxel chosen."""
+    from ..workspace import sampling
+
     spec, still, _ = sampling.make_spec(
         kin, src.urdf_text, frame, names, base_q, voxel, samples, seed
     )
@@ -232,40 +280,44 @@ def workspace(
             f"--voxel {num(spec.voxel)} m (a round size: about 120 voxels across the set, or "
             f"larger, for about {sampling.SAMPLES_PER_CELL} samples per voxel of it)"
         )
+    return spec
 
-    for path in (output, render):
-        if path is not None:
-            check_writable(path)
-    robot = _robot(src, kin, held, degrees) if render is not None else None
 
-    vmap, engine, elapsed, started = _run(spec, workers, scheduler)
-    rep = report(spec, vmap, kin, src.name, dexterous, degrees, held)
-    files = {}
-    table = None
-    if output is not None or render is not None:
-        table = wr.voxel_table(vmap, spec.voxel)
+def _files(spec, vmap, rep, name, output, render, robot) -> dict[Path, bytes]:
+    """The files of -o and --render, written at once: path -> bytes."""
+    from ..output import write_atomic
+    from . import workspace_report as wr
+
+    files: dict[Path, bytes] = {}
+    if output is None and render is None:
+        return files
+    table = wr.voxel_table(vmap, spec.voxel)
     if output is not None:
-        assert table is not None
         files[output] = wr.OUTPUT_WRITERS[output.suffix.lower()](table)
     if render is not None:
-        assert table is not None
-        title = f"{src.name}: workspace of {spec.frame} ({spec.samples} samples)"
+        from ..drawing.workspace_figure import workspace_png
+
+        title = f"{name}: workspace of {spec.frame} ({spec.samples} samples)"
         unit = rep["units"]["manipulability"].rsplit("; unit ", 1)[-1].split(" (")[0]
         files[render] = workspace_png(table, spec.voxel, robot, title, unit)
-    if files:
-        write_atomic(files)
-    text = wr.render_json(rep) if fmt == "json" else wr.render_table(rep)
-    click.echo(text)
+    write_atomic(files)
+    return files
+
+
+def _print(rep: dict, fmt: str, elapsed: float, engine: str, started: float | None) -> None:
+    """The report on standard output; on standard error, an unsettled estimate
+    and how long the run took on what."""
+    from . import workspace_report as wr
+
+    click.echo(wr.render_json(rep) if fmt == "json" else wr.render_table(rep))
     _warn_if_unsettled(rep)
+    samples = rep["samples"]
     rate = samples / elapsed if elapsed > 0 else math.inf
     start = f" (started in {started:.2f} s)" if started is not None else ""
     click.echo(
         f"{samples} samples in {elapsed:.2f} s ({rate:,.0f} samples/s) on {engine}{start}",
         err=True,
     )
-    for path in files:
-        what = "picture" if path == render else f"{len(vmap)} voxels"
-        click.echo(f"wrote {path}: {what}", err=True)
 
 
 MAX_SAMPLES = 1e15  # --samples: beyond this, no run ends
