@@ -9,14 +9,12 @@ import json
 
 import numpy as np
 
-from ..numbers import num
+from ..numbers import num, parse_number
 from ..workspace.voxels import VoxelMap
 
 
 def parse_dexterous(text: str) -> tuple[float, bool]:
     """'50%' (of the largest manipulability sampled) or an absolute value."""
-    from ..numbers import parse_number
-
     t = text.strip()
     relative = t.endswith("%")
     value = parse_number(t[:-1] if relative else t)

@@ -127,14 +127,6 @@ class VoxelMap:
         return wm.unpack(self.keys, 3)
 
 
-def voxel_keys(points: np.ndarray, voxel: float) -> np.ndarray:
-    """One int64 key per point: the voxel (centred at integer multiples of `voxel`)
-    it falls in, the x index in the high bits."""
-    idx = np.floor(points / voxel + 0.5).astype(np.int64)
-    _check_indices(idx, points, voxel)
-    return wm.pack(idx)
-
-
 def _check_indices(idx: np.ndarray, points: np.ndarray, voxel: float) -> None:
     if idx.size and np.abs(idx).max() > MAX_INDEX:
         raise InputError(
