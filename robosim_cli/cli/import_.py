@@ -62,8 +62,8 @@ def import_(source: str, output: str | None, flat: bool, package_dirs: tuple[Pat
     from ..importing import import_urdf
     from ..language.provenance import imported_from
     from ..output import atomic_file, is_special, landing, refuse_inputs
+    from ..sources.packages import ros_package_path
     from ..sources.robot_source import resolve_source
-    from .options import ros_package_path
 
     if output == "":
         raise click.BadParameter("is empty: give a file name, or - for stdout", param_hint="-o")

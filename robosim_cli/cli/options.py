@@ -9,7 +9,6 @@ not fit the robot (an unknown joint, a value outside its limits) is bad input
 from __future__ import annotations
 
 import math
-import os
 import re
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
@@ -72,9 +71,6 @@ def source_options(f):
     return click.argument("source", required=False, callback=_source_argument)(f)
 
 
-MAX_LISTED = 20
-
-
 def _source_argument(ctx: click.Context, param: click.Parameter, value: str | None) -> str:
     """SOURCE as given, the local NAME.lsp or NAME.urdf a bare NAME means, or,
     when it is left out, the program of the current folder; said on stderr."""
@@ -95,35 +91,16 @@ def _source_argument(ctx: click.Context, param: click.Parameter, value: str | No
 
 
 def default_program(folder: Path) -> str:
-    """The program a command without SOURCE uses: the one .lsp file in `folder`,
-    or robot.lsp among several; a usage error otherwise, listing them."""
-    programs = sorted(p.name for p in folder.glob("*.lsp") if p.is_file())
-    listed = ", ".join(programs[:MAX_LISTED]) + (
-        f", ... ({len(programs) - MAX_LISTED} more)" if len(programs) > MAX_LISTED else ""
-    )
-    if len(programs) == 1:
-        chosen, why = programs[0], "the one program in the current folder"
-    elif "robot.lsp" in programs:
-        chosen, why = "robot.lsp", f"of the {len(programs)} programs here: {listed}"
-    elif not programs:
-        raise click.UsageError(
-            "no SOURCE given and no .lsp program in the current folder; give a .lsp "
-            "program, a .urdf file or a robot name (robosim robots lists them)"
-        )
-    else:
-        raise click.UsageError(
-            f"no SOURCE given and {len(programs)} programs in the current folder, none "
-            f"of them robot.lsp: {listed}; name one"
-        )
+    """The program a command without SOURCE uses (sources.robot_source.folder_program),
+    said on stderr; a usage error when the folder has none, or several and no
+    robot.lsp."""
+    from ..sources.robot_source import folder_program
+
+    chosen, why = folder_program(folder)
+    if chosen is None:
+        raise click.UsageError(why)
     note(f"using {chosen} ({why})")
     return chosen
-
-
-def ros_package_path() -> list[Path]:
-    """ROS_PACKAGE_PATH's folders (colon-separated, as ROS tools read it; empty
-    entries and folders that do not exist are skipped)."""
-    value = os.environ.get("ROS_PACKAGE_PATH", "")
-    return [Path(p) for p in value.split(os.pathsep) if p and Path(p).is_dir()]
 
 
 def joint_option(f):
@@ -144,6 +121,7 @@ def load(
     """The source and its Kinematics; the warnings of reading it are printed.
     `package_dirs` (--package-dir) come before ROS_PACKAGE_PATH's."""
     from ..kinematics.layer import kinematics_of
+    from ..sources.packages import ros_package_path
     from ..sources.robot_source import resolve_source
 
     dirs = [*package_dirs, *ros_package_path()]

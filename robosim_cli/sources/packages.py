@@ -187,3 +187,10 @@ def file_uri_path(uri: str) -> Path | None:
         return None
     rest = uri[len(FILE_URI) :]
     return Path(unquote(rest.removeprefix("localhost")))
+
+
+def ros_package_path() -> list[Path]:
+    """ROS_PACKAGE_PATH's folders (colon-separated, as ROS tools read it; empty
+    entries and folders that do not exist are skipped)."""
+    value = os.environ.get("ROS_PACKAGE_PATH", "")
+    return [Path(p) for p in value.split(os.pathsep) if p and Path(p).is_dir()]

@@ -222,3 +222,28 @@ def _expat_reason(exc: Exception) -> str:
 
     code = getattr(exc, "code", None)
     return ErrorString(code) if isinstance(code, int) and code else "not well-formed"
+
+
+MAX_LISTED = 20  # programs named in a message at most
+
+
+def folder_program(folder: Path) -> tuple[str | None, str]:
+    """The program a command without SOURCE uses: the one .lsp file in `folder`, or
+    robot.lsp among several, and why; (None, the problem) when there is none."""
+    programs = sorted(p.name for p in folder.glob("*.lsp") if p.is_file())
+    listed = ", ".join(programs[:MAX_LISTED]) + (
+        f", ... ({len(programs) - MAX_LISTED} more)" if len(programs) > MAX_LISTED else ""
+    )
+    if len(programs) == 1:
+        return programs[0], "the one program in the current folder"
+    if "robot.lsp" in programs:
+        return "robot.lsp", f"of the {len(programs)} programs here: {listed}"
+    if not programs:
+        return None, (
+            "no SOURCE given and no .lsp program in the current folder; give a .lsp "
+            "program, a .urdf file or a robot name (robosim robots lists them)"
+        )
+    return None, (
+        f"no SOURCE given and {len(programs)} programs in the current folder, none "
+        f"of them robot.lsp: {listed}; name one"
+    )
