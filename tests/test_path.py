@@ -852,7 +852,7 @@ def test_every_help_example_runs(tmp_path, monkeypatch):
 
     monkeypatch.chdir(tmp_path)
     (tmp_path / "robots").symlink_to(ROOT / "robots")
-    # the README's table: the panda's hand reaches down through it (--check: exit 1)
+    # the table of docs/commands/path.md: the panda's hand reaches down through it (--check: exit 1)
     (tmp_path / "table.lsp").write_text(
         "(table (a-kind-of (box0)) (width 0.6) (length 1) (height 0.05)"
         " (model_point (0.3 -0.5 -0.06)))\n"

@@ -7,7 +7,7 @@ import sys
 PROGRAM = "fuzz.lsp"  # the program's name in its folder
 
 # fmt: off
-# name:min:max of every built-in and special form (* for any number), as the README has them
+# name:min:max of every built-in and special form (* for any number), as docs/language.md has them
 BUILTIN_ARITY = {
     name: (int(lo), None if hi == "*" else int(hi))
     for name, lo, hi in (spec.split(":") for spec in """

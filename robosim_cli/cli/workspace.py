@@ -19,7 +19,8 @@ OUTPUT_SUFFIXES = (".npy", ".csv", ".ply")
 MAX_WORKERS_PER_CORE = 4  # --workers beyond this many per core only thrash
 # Without --workers, a run this process would finish in fewer seconds stays in it:
 # a local cluster takes 2-6 s to start here, and two workers win back about half
-# the run (bench/bench_workspace.py measures the crossing; README, "The engine").
+# the run (bench/bench_workspace.py measures the crossing; docs/commands/workspace.md,
+# "The engine").
 CLUSTER_PAYS_AFTER = 10.0
 
 
