@@ -181,12 +181,13 @@ def ik(
     from ..motion.targets import target_pose
     from .ik_report import read_targets
 
+    fid = kin.frame_id(frame)  # an unknown frame is the first error, before -j's
     values = joint_values(kin, joint_specs)
     warn_if_radians(kin, values, degrees)
     q_seed = kin.configuration(values, degrees)
     targets = read_targets(batch) if batch is not None else None
     only = position_only or (rotation is None if targets is None else targets.rotations is None)
-    solver = _solver(kin, frame, only, tolerance, atol, max_iterations, seed)
+    solver = _solver(kin, fid, frame, only, tolerance, atol, max_iterations, seed)
     if only and not position_only:
         note("no orientation given: solving for the position only (--position-only)")
     if targets is not None and position_only and targets.rotations is not None:
@@ -206,14 +207,14 @@ def _angle_tolerance(value: float | None, degrees: bool) -> float:
     return math.radians(value) if degrees else value
 
 
-def _solver(kin, frame: str, only: bool, tolerance, atol, max_iterations, seed):
+def _solver(kin, fid: int, frame: str, only: bool, tolerance, atol, max_iterations, seed):
     """The solver for FRAME; an error when no joint moves it."""
     from ..errors import InputError
     from ..motion.ik import IkSolver
 
     solver = IkSolver(
         kin,
-        kin.frame_id(frame),
+        fid,
         position_only=only,
         tolerance=tolerance,
         angle_tolerance=atol,

@@ -38,17 +38,21 @@ def chain(mimics: Mimics, name: str, stop: Collection[str] = ()) -> tuple[str, f
 def followers(
     mimics: Mimics, driver: str, stop: Collection[str] = ()
 ) -> dict[str, tuple[float, float]]:
-    """Every joint whose chain ends at `driver`, as (factor, offset): follower =
-    factor * driver + offset. A chain through a joint in `stop` ends there, so
-    its followers beyond are left out (the viewer stops at continuous joints,
-    whose angle wraps)."""
-    out = {}
-    for name in mimics:
-        if name == driver:
-            continue
-        end, factor, offset = chain(mimics, name, stop)
-        if end == driver:
-            out[name] = (factor, offset)
+    """Every joint that follows `driver`, through chains of mimics too, as (factor,
+    offset): follower = factor * driver + offset; nearest first (the walk goes out
+    from the driver, a follower's own followers after it). The walk does not go on
+    past a joint in `stop` (the viewer stops at continuous joints, whose angle
+    wraps), though that joint itself is a follower."""
+    out: dict[str, tuple[float, float]] = {}
+    frontier = [(driver, 1.0, 0.0)]
+    while frontier:
+        name, m0, c0 = frontier.pop()
+        for follower, (other, factor, offset) in mimics.items():
+            if other != name or follower in out or follower == driver:
+                continue
+            out[follower] = (factor * m0, factor * c0 + offset)
+            if follower not in stop:
+                frontier.append((follower, *out[follower]))
     return out
 
 

@@ -35,11 +35,14 @@ def unknowns(kin: Kinematics, frame_id: int) -> list[Unknown]:
             continue
         lo = -math.inf if j.lower is None else j.lower
         hi = math.inf if j.upper is None else j.upper
-        for name, (factor, offset) in mimic.followers(kin.mimics, j.name).items():
+        for name in kin.mimics:
+            driver, factor, offset = mimic.chain(kin.mimics, name)
             info = kin.joint_info(name)
-            if info.lower is not None and info.upper is not None:
-                m_lo, m_hi = mimic.driver_range(info.lower, info.upper, factor, offset)
-                lo, hi = max(lo, m_lo), min(hi, m_hi)
+            # a follower of multiplier 0 does not move with its driver: no bound on it
+            if driver != j.name or factor == 0 or info.lower is None or info.upper is None:
+                continue
+            m_lo, m_hi = mimic.driver_range(info.lower, info.upper, factor, offset)
+            lo, hi = max(lo, m_lo), min(hi, m_hi)
         if lo > hi:  # reversed limits, or mimics no value satisfies: left at the seed
             continue
         out.append(Unknown(j, lo, hi))
