@@ -43,7 +43,7 @@ How an example runs:
 - Exit status: 1 when the shown output has `error:` in it, 2 when a line starts
   with click's `Error:` (a usage error), else 0.
 - The comparison is exact, line for line, numbers in full. The one placeholder
-  is `…` (U+2026, the README says so under "Reading the examples"): in a shown
+  is `…` (U+2026, docs/index.md says so under "Reading the examples"): in a shown
   line it matches any text within that line (an absolute path that depends on
   where Python keeps its packages, a timing). Nothing else is loosened.
 - `robosim view` serves until Ctrl+C. Its examples that should exit 0 run on a
