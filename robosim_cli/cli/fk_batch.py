@@ -8,7 +8,6 @@ caller says which with `degrees`; prismatic columns are metres either way."""
 
 from __future__ import annotations
 
-import csv
 import io
 from pathlib import Path
 
@@ -17,8 +16,8 @@ import numpy as np
 from ..errors import CompileError, InputError, JointValueError, Pos, error, remember_source
 from ..kinematics.layer import JointInfo, Kinematics
 from ..kinematics.transforms import quaternions
-from ..numbers import parse_number
 from ..output import atomic_file
+from .csv_rows import cell_column, csv_rows, number_rows
 
 
 def read_batch(path: Path, kin: Kinematics) -> tuple[list[JointInfo], np.ndarray, list[int] | None]:
@@ -73,9 +72,7 @@ def _read_csv(path: Path, kin: Kinematics):
             f"cannot read this file: {exc.strerror or exc}", Pos.of_file(str(path))
         ) from exc
     remember_source(str(path), text)
-    rows = list(csv.reader(io.StringIO(text)))
-    lines = [i + 1 for i, r in enumerate(rows) if any(c.strip() for c in r)]
-    rows = [r for r in rows if any(c.strip() for c in r)]
+    rows, lines = csv_rows(text)
     if not rows:
         raise InputError(
             "empty batch file (expected a header row of joint names)", Pos.of_file(str(path))
@@ -92,26 +89,10 @@ def _read_csv(path: Path, kin: Kinematics):
             columns.append(kin.joint(name))
         except InputError as exc:  # an unknown, fixed or mimic joint: at its header cell
             raw = rows[0][k]
-            col = sum(len(x) + 1 for x in rows[0][:k]) + 1 + len(raw) - len(raw.lstrip())
+            col = cell_column(rows[0], k) + len(raw) - len(raw.lstrip())
             raise CompileError([error(exc.message, Pos(str(path), lines[0], col))]) from exc
-    values = np.empty((len(rows) - 1, len(columns)))
-    for r, (row, line) in enumerate(zip(rows[1:], lines[1:])):
-        if len(row) != len(columns):
-            raise CompileError(
-                [
-                    error(
-                        f"row has {len(row)} values, the header names {len(columns)} joints",
-                        Pos(str(path), line, 1),
-                    )
-                ]
-            )
-        for c, cell in enumerate(row):
-            value = parse_number(cell)
-            if value is None:
-                col = sum(len(x) + 1 for x in row[:c]) + 1
-                message = f"{cell.strip()!r} is not a finite number"
-                raise CompileError([error(message, Pos(str(path), line, col))])
-            values[r, c] = value
+    n = len(columns)
+    values = number_rows(path, rows, lines, range(n), n, "joints")
     return columns, values, lines[1:]
 
 

@@ -4,7 +4,6 @@ errors) or a .npy array."""
 
 from __future__ import annotations
 
-import csv
 import io
 import json
 import math
@@ -20,7 +19,8 @@ from ..kinematics.transforms import quaternions, rpy_matrix
 from ..motion.freedom_text import residual_text
 from ..motion.ik import IkResult, IkSolver
 from ..motion.targets import Targets, joint_si, quaternion_matrix
-from ..numbers import fixed_decimals, num, parse_number
+from ..numbers import fixed_decimals, num
+from .csv_rows import cell_column, csv_rows, number_rows
 
 POSITION = ("x", "y", "z")
 QUATERNION = ("qx", "qy", "qz", "qw")
@@ -92,16 +92,14 @@ def _read_csv_targets(path: Path) -> Targets:
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"cannot read {path}: {exc}") from exc
     remember_source(str(path), text)
-    rows = list(csv.reader(io.StringIO(text)))
-    lines = [i + 1 for i, r in enumerate(rows) if any(c.strip() for c in r)]
-    rows = [r for r in rows if any(c.strip() for c in r)]
+    rows, lines = csv_rows(text)
     if not rows:
         raise InputError(f"{path}: empty batch file (expected a header row {TARGET_HEADER})")
     raw = [c.strip() for c in rows[0]]
     names = _header_names(raw)
 
     def header_error(message: str, col: int = 0) -> CompileError:
-        at = sum(len(c) + 1 for c in rows[0][:col]) + 1
+        at = cell_column(rows[0], col)
         return CompileError([error(message, Pos(str(path), lines[0], at))])
 
     known = (*POSITION, *QUATERNION, *RPY)
@@ -127,24 +125,7 @@ def _read_csv_targets(path: Path) -> Targets:
             lacking = ", ".join(n for n in group if n not in given)
             raise header_error(f"the orientation lacks column {lacking}")
     columns = [names.index(n) for n in (*POSITION, *(has_quat or has_rpy))]
-    values = np.empty((len(rows) - 1, len(columns)))
-    for r, (row, line) in enumerate(zip(rows[1:], lines[1:])):
-        if len(row) != len(names):
-            raise CompileError(
-                [
-                    error(
-                        f"row has {len(row)} values, the header names {len(names)} columns",
-                        Pos(str(path), line, 1),
-                    )
-                ]
-            )
-        for k, c in enumerate(columns):
-            value = parse_number(row[c])
-            if value is None:
-                col = sum(len(x) + 1 for x in row[:c]) + 1
-                message = f"{row[c].strip()!r} is not a finite number"
-                raise CompileError([error(message, Pos(str(path), line, col))])
-            values[r, k] = value
+    values = number_rows(path, rows, lines, columns, len(names), "columns")
     rotations = None
     if has_quat:
         rotations = np.empty((len(values), 3, 3))
@@ -152,7 +133,7 @@ def _read_csv_targets(path: Path) -> Targets:
             try:
                 rotations[i] = quaternion_matrix(quat)
             except ValueError as exc:
-                col = sum(len(x) + 1 for x in rows[i + 1][: names.index("qx")]) + 1
+                col = cell_column(rows[i + 1], names.index("qx"))
                 raise CompileError([error(str(exc), Pos(str(path), lines[i + 1], col))]) from exc
     elif has_rpy:
         rotations = np.array([rpy_matrix(*np.radians(v[3:])) for v in values])

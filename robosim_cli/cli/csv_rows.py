@@ -1,0 +1,52 @@
+"""The CSV files commands read (fk's and ik's --batch): the non-blank rows with
+their line numbers, where a cell starts on its line, and the numbers of the
+data rows with located errors."""
+
+from __future__ import annotations
+
+import csv
+import io
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import CompileError, Pos, error
+from ..numbers import parse_number
+
+
+def csv_rows(text: str) -> tuple[list[list[str]], list[int]]:
+    """The rows that hold anything but blanks, and the line number of each."""
+    rows = list(csv.reader(io.StringIO(text)))
+    lines = [i + 1 for i, r in enumerate(rows) if any(c.strip() for c in r)]
+    return [r for r in rows if any(c.strip() for c in r)], lines
+
+
+def cell_column(row: Sequence[str], c: int) -> int:
+    """The 1-based column on its line where cell `c` of a CSV row starts."""
+    return sum(len(x) + 1 for x in row[:c]) + 1
+
+
+def number_rows(
+    path: Path,
+    rows: Sequence[Sequence[str]],
+    lines: Sequence[int],
+    picks: Sequence[int],
+    width: int,
+    noun: str,
+) -> np.ndarray:
+    """The cells `picks` of every data row (after the header) as numbers. A row of
+    other than `width` cells ('the header names 3 columns': `noun`), or a cell that
+    is not a finite number, is an error at its line and column."""
+    values = np.empty((len(rows) - 1, len(picks)))
+    for r, (row, line) in enumerate(zip(rows[1:], lines[1:])):
+        if len(row) != width:
+            message = f"row has {len(row)} values, the header names {width} {noun}"
+            raise CompileError([error(message, Pos(str(path), line, 1))])
+        for k, c in enumerate(picks):
+            value = parse_number(row[c])
+            if value is None:
+                message = f"{row[c].strip()!r} is not a finite number"
+                raise CompileError([error(message, Pos(str(path), line, cell_column(row, c)))])
+            values[r, k] = value
+    return values
