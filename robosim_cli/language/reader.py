@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Union
 
 from ..errors import CompileError, InputError, Pos, error, remember_source
+from .parens import extra_close, never_closed
 
 
 @dataclass(frozen=True, slots=True)
@@ -251,10 +252,7 @@ def _syntax_error(exc, text: str, file: str):
 
     line, col = getattr(exc, "line", 0), getattr(exc, "column", 0)
     if isinstance(exc, lark.exceptions.UnexpectedEOF) or line in (0, -1):
-        unclosed = _innermost_unclosed(text)
-        if unclosed is not None:
-            return error("'(' is never closed", Pos(file, *unclosed))
-        return error("unexpected end of file", _end_pos(text, file))
+        return never_closed(text, file) or error("unexpected end of file", _end_pos(text, file))
     pos = Pos(file, line, col)
     if isinstance(exc, lark.exceptions.UnexpectedCharacters):
         char = exc.char
@@ -263,11 +261,12 @@ def _syntax_error(exc, text: str, file: str):
         return error(f"unexpected character {char!r}", pos)
     token = getattr(exc, "token", None)
     if token is not None and token.type == "$END":
-        unclosed = _innermost_unclosed(text)
+        unclosed = never_closed(text, file)
         if unclosed is not None:
-            return error("'(' is never closed", Pos(file, *unclosed))
+            return unclosed
     if token is not None and token.type == "RPAR":
-        return error("unexpected ')' with no matching '('", pos)
+        notes = [n for n in [extra_close(text, file, line, col)] if n is not None]
+        return error("unexpected ')' with no matching '('", pos, *notes)
     if token is not None and token.type == "QUOTE" or str(token) == "'":
         return error("quote must be followed by a value", pos)
     return error(f"unexpected {str(token)!r}", pos)
@@ -276,40 +275,6 @@ def _syntax_error(exc, text: str, file: str):
 def _end_pos(text: str, file: str) -> Pos:
     lines = text.split("\n")
     return Pos(file, len(lines), len(lines[-1]) + 1)
-
-
-def _innermost_unclosed(text: str) -> tuple[int, int] | None:
-    """Line and column of the last '(' left open, skipping strings and comments."""
-    stack: list[tuple[int, int]] = []
-    line, col = 1, 1
-    i, n = 0, len(text)
-    while i < n:
-        c = text[i]
-        if c == ";":
-            while i < n and text[i] != "\n":
-                i += 1
-            continue
-        if c == '"':
-            i += 1
-            col += 1
-            while i < n and text[i] != '"':
-                if text[i] == "\\":
-                    i += 1
-                    col += 1
-                if i < n and text[i] == "\n":
-                    line, col = line + 1, 0
-                i += 1
-                col += 1
-        elif c == "(":
-            stack.append((line, col))
-        elif c == ")" and stack:
-            stack.pop()
-        if i < n and text[i] == "\n":
-            line, col = line + 1, 1
-        else:
-            col += 1
-        i += 1
-    return stack[-1] if stack else None
 
 
 TEXT_CHARS = 240  # a datum quoted in a message is cut here, with "..."

@@ -1,0 +1,171 @@
+"""Where a missing ')' most likely belongs, read from the indentation.
+
+The LALR parser only knows that a '(' is still open when the file ends. As
+Python's and rustc's parsers do, the layout says more: a later line that starts
+at or left of an open '(' (a new top-level form, or a sibling slot) is where
+that '(''s body ended, so its ')' belongs at the end of the code before that
+line. Strings and comments are skipped, so parentheses inside them count for
+nothing, and a line that starts inside a string has no indentation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..errors import Diagnostic, Note, Pos, error
+
+_DELIMITERS = frozenset("()'\";")
+
+
+@dataclass(frozen=True, slots=True)
+class _Token:
+    kind: str  # "(", ")" or "atom" (a symbol, number, string or quote)
+    line: int
+    col: int
+    end_line: int
+    end_col: int  # the column just after its last character
+
+
+def _tokens(text: str) -> list[_Token]:
+    """The tokens of `text` with where each starts and ends (lines and columns as
+    the reader counts them); comments and white space left out."""
+    out: list[_Token] = []
+    i, n, line, line_start = 0, len(text), 1, 0
+    while i < n:
+        c = text[i]
+        if c == "\n":
+            i, line, line_start = i + 1, line + 1, i + 1
+            continue
+        if c.isspace():
+            i += 1
+            continue
+        if c == ";":
+            while i < n and text[i] != "\n":
+                i += 1
+            continue
+        start_line, col = line, i - line_start + 1
+        if c in "()'":
+            i += 1
+        elif c == '"':
+            i += 1
+            while i < n and text[i] != '"':
+                if text[i] == "\\":
+                    i += 1
+                if i < n and text[i] == "\n":
+                    line, line_start = line + 1, i + 1
+                i += 1
+            i += 1
+        else:
+            while i < n and not (text[i].isspace() or text[i] in _DELIMITERS):
+                i += 1
+        kind = c if c in "()" else "atom"
+        out.append(_Token(kind, start_line, col, line, min(i, n) - line_start + 1))
+    return out
+
+
+@dataclass(frozen=True, slots=True)
+class MissingClose:
+    """The '(' left open, and where its ')' probably belongs (None: the file just
+    ends, and the layout says nothing)."""
+
+    opened: tuple[int, int]
+    after: tuple[int, int] | None = None  # line and column where the ')' goes
+    returns: tuple[int, int] | None = None  # the line whose indentation ends the body
+
+
+def missing_close(text: str) -> MissingClose | None:
+    """The '(' whose ')' is missing, by the indentation, or None when every '('
+    is closed. Only the last top-level form that is never closed can hold the
+    missing ')': a guess before it would leave a later ')' unmatched."""
+    tokens = _tokens(text)
+    stack: list[tuple[_Token, int]] = []  # an open '(' and the column its body must pass
+    guess: MissingClose | None = None
+    line_indent: dict[int, int] = {}
+    spanning = 0  # the last line a multi-line string reaches
+    for k, tok in enumerate(tokens):
+        first = tok.line not in line_indent and tok.line > spanning
+        if first:
+            line_indent[tok.line] = tok.col
+            if stack and guess is None and tok.kind != ")" and tok.col <= stack[-1][1]:
+                before = tokens[k - 1]
+                guess = MissingClose(
+                    (stack[-1][0].line, stack[-1][0].col),
+                    (before.end_line, before.end_col),
+                    (tok.line, tok.col),
+                )
+        if tok.end_line > tok.line:  # the lines after a string's first start inside it
+            spanning = tok.end_line
+        if tok.kind == "(":
+            ends_line = k + 1 == len(tokens) or tokens[k + 1].line > tok.line
+            # a '(' that ends its line holds a body indented from its line, not from it
+            bound = line_indent.get(tok.line, tok.col) if ends_line else tok.col
+            stack.append((tok, bound))
+        elif tok.kind == ")" and stack:
+            stack.pop()
+            if not stack:
+                guess = None
+    if not stack:
+        return None
+    if guess is not None:
+        return guess
+    innermost = stack[-1][0]
+    return MissingClose((innermost.line, innermost.col))
+
+
+def last_line(text: str) -> int:
+    """The number of the file's last line (a final newline starts no line)."""
+    return text.count("\n") + (0 if text.endswith("\n") or not text else 1)
+
+
+def never_closed(text: str, file: str) -> Diagnostic | None:
+    """The error for a '(' that is never closed, with where its ')' probably
+    belongs when the indentation says so; None when every '(' is closed."""
+    found = missing_close(text)
+    if found is None:
+        return None
+    pos = Pos(file, *found.opened)
+    if found.after is None or found.returns is None:
+        return error(f"'(' is never closed (the file ends at line {last_line(text)})", pos)
+    line, col = found.returns
+    message = (
+        f"'(' is never closed; the ')' is probably missing at the end of line"
+        f" {found.after[0]}, before line {line}, where the indentation returns to column {col}"
+    )
+    return error(message, pos, Note(Pos(file, *found.after), "the ')' probably belongs here"))
+
+
+def extra_close(text: str, file: str, line: int, col: int) -> Note | None:
+    """For a ')' at `line`:`col` that closes nothing: the earlier ')' that is
+    probably one too many, when the indentation says so. A ')' that ends a line
+    and closes a '(' while the next line is indented further than that '(' (so
+    inside it) closed it too early. Removing any ')' before the stray one gives it
+    a '(' to close, so the last such ')' before it is the likely one."""
+    tokens = _tokens(text)
+    stack: list[tuple[_Token, int]] = []
+    closed: tuple[_Token, _Token, int] | None = None  # a ')', its '(' and that one's bound
+    guess: Note | None = None
+    line_indent: dict[int, int] = {}
+    spanning = 0
+    for k, tok in enumerate(tokens):
+        if (tok.line, tok.col) == (line, col):
+            return guess
+        if tok.line not in line_indent and tok.line > spanning:
+            line_indent[tok.line] = tok.col
+            if closed is not None and closed[0] is tokens[k - 1]:
+                shut, opened, bound = closed
+                if tok.kind != ")" and tok.col > bound:
+                    message = (
+                        f"this ')' is probably one too many: it closes the '(' at"
+                        f" {opened.line}:{opened.col}, but line {tok.line} is indented"
+                        f" to column {tok.col}, inside that '('"
+                    )
+                    guess = Note(Pos(file, shut.line, shut.col), message)
+        if tok.end_line > tok.line:
+            spanning = tok.end_line
+        if tok.kind == "(":
+            ends_line = k + 1 == len(tokens) or tokens[k + 1].line > tok.line
+            stack.append((tok, line_indent.get(tok.line, tok.col) if ends_line else tok.col))
+        elif tok.kind == ")" and stack:
+            opened, bound = stack.pop()
+            closed = (tok, opened, bound)
+    return guess
