@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 
 import click
 
+from ..errors import InputError, Pos
 from .boundary import print_diagnostics
 from .options import optional_program_argument
 
@@ -16,17 +17,22 @@ if TYPE_CHECKING:
     from ..output import OutputPlan
 
 
+def counts_text(links: int, joint_types: list[str]) -> str:
+    """'5 links, 4 joints (4 revolute)': links and joints by type."""
+    counts: dict[str, int] = {}
+    for kind in joint_types:
+        counts[kind] = counts.get(kind, 0) + 1
+    kinds = ", ".join(f"{n} {t}" for t, n in sorted(counts.items()))
+    joints = len(joint_types)
+    return f"{links} link{'s' * (links != 1)}, {joints} joint{'s' * (joints != 1)}" + (
+        f" ({kinds})" if kinds else ""
+    )
+
+
 def summary(compiled: Compiled, wrote_meshes: bool = False) -> str:
     """'5 links, 4 joints (4 revolute)' and what has no URDF form or went elsewhere."""
     robot = compiled.robot
-    counts: dict[str, int] = {}
-    for j in robot.joints:
-        counts[j.type] = counts.get(j.type, 0) + 1
-    kinds = ", ".join(f"{n} {t}" for t, n in sorted(counts.items()))
-    links, joints = len(robot.links), len(robot.joints)
-    text = f"{links} link{'s' * (links != 1)}, {joints} joint{'s' * (joints != 1)}" + (
-        f" ({kinds})" if kinds else ""
-    )
+    text = counts_text(len(robot.links), [j.type for j in robot.joints])
     if compiled.urdf.polylines:
         text += f"; {compiled.urdf.polylines} polyline(s) have no URDF form, kept for export"
     if wrote_meshes and compiled.urdf.files:
@@ -67,7 +73,14 @@ def compile(file: Path, output: str | None, root: str | None) -> None:
     from ..language.provenance import refuse_import_source
     from ..model.compile import compile_file
     from ..output import is_special, landing, refuse_inputs
+    from ..sources.urdf_check import is_urdf
 
+    if is_urdf(file):  # before its output is found to be itself
+        raise NotAProgramError(
+            f"this is already a URDF: `robosim import {file}` makes a program of it, "
+            f"`robosim check {file}` checks it",
+            Pos.of_file(str(file)),
+        )
     to_stdout = output == "-"
     out = None if to_stdout else Path(output) if output else file.with_suffix(".urdf")
     refuse_inputs([out], [file])
@@ -88,6 +101,12 @@ def compile(file: Path, output: str | None, root: str | None) -> None:
         click.echo(f"{file}: {summary(compiled, wrote_meshes=True)}", err=True)
         return
     click.echo(f"wrote {out}: {summary(compiled, wrote_meshes=True)}", err=True)
+
+
+class NotAProgramError(InputError):
+    """A URDF given to compile, which takes programs: the wrong command, a usage error."""
+
+    exit_code = 2
 
 
 def output_plan(compiled: Compiled, out_dir: Path) -> OutputPlan:

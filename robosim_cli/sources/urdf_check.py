@@ -1,0 +1,83 @@
+"""`robosim check` of a URDF: what a file is (a URDF by its suffix or by its first
+element, `<robot>`), and every diagnostic of one, located at its element.
+
+The diagnostics are those every command says when it loads the URDF
+(urdfdom's and Pinocchio's, robosim's own in `urdf_diagnostics`), or the
+reasons it is refused, plus the physical-sense checks of `urdf_physics`, which
+only `check` runs.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import Diagnostic
+from .source import RobotSource
+
+SNIFF_BYTES = 64 * 1024  # a URDF's first element comes before this (after comments, a DTD)
+
+
+def first_element(path: Path) -> str | None:
+    """The tag of the file's first element when its start reads as XML; None for
+    a file that is not (a program), cannot be read, or is not a regular file."""
+    import pyexpat
+
+    try:
+        if not path.is_file():
+            return None
+        with open(path, "rb") as fh:
+            head = fh.read(SNIFF_BYTES)
+    except OSError:
+        return None
+    found: list[str] = []
+
+    def start(tag: str, attrs: dict[str, str]) -> None:
+        found.append(tag)
+        raise StopIteration  # the first element is all we want
+
+    parser = pyexpat.ParserCreate()
+    parser.StartElementHandler = start
+    try:
+        parser.Parse(head, False)
+    except (pyexpat.ExpatError, StopIteration):
+        pass
+    return found[0] if found else None
+
+
+def is_urdf(path: Path) -> bool:
+    """A URDF by its name (FILE.urdf) or by its content (its first element is <robot>)."""
+    return path.suffix.lower() == ".urdf" or first_element(path) == "robot"
+
+
+def urdf_source(path: Path) -> RobotSource:
+    """The URDF file as a source, whatever its suffix (`is_urdf` said it is one)."""
+    from .robot_source import _urdf_file, resolve_source
+
+    if path.suffix.lower() == ".urdf":
+        return resolve_source(str(path), programs=False)
+    return _urdf_file(path)
+
+
+def check_urdf(source: RobotSource) -> list[Diagnostic]:
+    """Every diagnostic of the source's URDF, in the order of the file: reading it,
+    loading it (or why Pinocchio refuses it) and its physical sense."""
+    from .urdf_diagnostics import UrdfText
+    from .urdf_model import UrdfRefusedError, build_model
+    from .urdf_physics import physics_diagnostics
+
+    diags = list(source.warnings)
+    try:
+        build_model(source, diags)
+    except UrdfRefusedError as exc:
+        diags.extend(exc.diagnostics())
+    located = UrdfText(source.urdf_text, source.urdf_file, source.name)
+    diags.extend(physics_diagnostics(located))
+    return sorted(diags, key=lambda d: (d.pos.line, d.pos.col) if d.pos is not None else (0, 0))
+
+
+def urdf_counts(source: RobotSource) -> tuple[int, list[str]]:
+    """The URDF's number of links and its joints' types, in file order."""
+    from .urdf_xml import urdf_root
+
+    root = urdf_root(source.urdf_text)
+    return len(root.findall("link")), [j.get("type", "") for j in root.findall("joint")]
