@@ -26,7 +26,7 @@ from ..errors import (
     escaped,
     has_control,
 )
-from .reader import Lst, Node, Str, Sym, read_file, read_text, to_text
+from .reader import Lst, MissingFileError, Node, Str, Sym, read_file, read_text, to_text
 
 STRUCTURAL_SLOTS = frozenset({"a-kind-of", "children", "parents"})
 
@@ -114,7 +114,9 @@ class _Loader:
         self.active: list[Path] = []  # include stack, for cycles
         self.done: set[Path] = set()
 
-    def load(self, path: Path, include_pos: Pos | None, text: str | None = None) -> None:
+    def load(
+        self, path: Path, include_pos: Pos | None, text: str | None = None, written: str = ""
+    ) -> None:
         try:
             real = path.resolve()
         except (OSError, ValueError) as exc:  # a NUL byte, a name too long
@@ -134,10 +136,16 @@ class _Loader:
         except CompileError as exc:
             self.diags.extend(exc.diagnostics())
             return
+        except MissingFileError:
+            if include_pos is None:
+                raise
+            self.diags.add(error(_not_found(written, [path]), include_pos))
+            return
         except InputError as exc:
             if include_pos is None:
                 raise
-            self.diags.add(error(exc.message, include_pos))
+            message = f"cannot include {written!r} ({path}): {exc.message}"
+            self.diags.add(error(message, include_pos))
             return
         self.files.append(path)
         self.active.append(real)
@@ -149,9 +157,16 @@ class _Loader:
         for form in forms:
             inc = _include_target(form, self.diags)
             if inc is not None:
-                self.load(folder / inc.value, inc.pos)
+                self.load(folder / inc.value, inc.pos, written=inc.value)
             elif not _is_include(form):
                 _collect([form], self.objects, self.diags, from_prelude=False)
+
+
+def _not_found(written: str, tried: list[Path]) -> str:
+    """An include that names no file, with every path tried, in order."""
+    paths = ", then ".join(str(p) for p in tried)
+    where = "" if Path(written).is_absolute() else " (an include is read relative to its file)"
+    return f"cannot include {written!r}: no such file; tried {paths}{where}"
 
 
 def _is_include(form: Node) -> bool:

@@ -210,6 +210,10 @@ def _fast_read(text: str, file: str) -> list[Node] | None:
     return stack[0]
 
 
+class MissingFileError(InputError):
+    """A program file that does not exist (an include says the paths it tried)."""
+
+
 def read_file(path: Path) -> list[Node]:
     if "\0" in str(path):
         raise InputError(f"{str(path)!r} cannot be a file name (it holds a NUL byte)")
@@ -224,7 +228,7 @@ def read_file(path: Path) -> list[Node]:
         # utf-8-sig: a byte-order mark that some Windows editors write is not a character
         text = path.read_text(encoding="utf-8-sig")
     except FileNotFoundError as exc:
-        raise InputError("no such file", Pos.of_file(str(path))) from exc
+        raise MissingFileError("no such file", Pos.of_file(str(path))) from exc
     except IsADirectoryError as exc:
         raise InputError("this is a directory, not a program", Pos.of_file(str(path))) from exc
     except UnicodeDecodeError as exc:
