@@ -191,7 +191,7 @@ def test_the_checks_catch_a_back_edge_and_a_cycle(tmp_path):
     assert cycles(graph) == [[f"{PACKAGE}.model.b", f"{PACKAGE}.model.c"]]
 
 
-HEAVY = ("pinocchio", "trimesh", "yourdfpy", "matplotlib", "manifold3d")
+HEAVY = ("pinocchio", "trimesh", "yourdfpy", "matplotlib", "manifold3d", "xacro")
 
 
 def heavy_imports(tmp_path: Path, *args: str) -> list[str]:

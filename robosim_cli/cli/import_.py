@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
 from .boundary import note, print_diagnostics
+
+if TYPE_CHECKING:
+    from ..sources.source import RobotSource
 
 
 @click.command(
@@ -19,9 +23,10 @@ Examples:
   robosim import robot.urdf -o robot.lsp
   robosim import ur5_robot --flat -o -   every object in full, on stdout
   robosim import ur5_robot && robosim compile ur5_robot.lsp   the round trip
+  robosim import robot.urdf.xacro --arg reach:=0.7   xacro first  -> ./robot.lsp
 """,
 )
-@click.argument("source", metavar="FILE.urdf|NAME")
+@click.argument("source", metavar="FILE.urdf|FILE.xacro|NAME")
 @click.option(
     "-o",
     "--output",
@@ -38,9 +43,23 @@ Examples:
     multiple=True,
     type=click.Path(exists=True, file_okay=False, path_type=Path),
     metavar="DIR",
-    help="Where package://NAME/... meshes are (also ROS_PACKAGE_PATH).",
+    help="Where package://NAME/... meshes and xacro's $(find NAME) are (also ROS_PACKAGE_PATH).",
 )
-def import_(source: str, output: str | None, flat: bool, package_dirs: tuple[Path, ...]) -> None:
+@click.option(
+    "--arg",
+    "xacro_args",
+    multiple=True,
+    metavar="NAME:=VALUE",
+    callback=lambda ctx, param, value: _xacro_args(value),
+    help="A xacro argument (repeatable), for a FILE.xacro: <xacro:arg name=...>'s value.",
+)
+def import_(
+    source: str,
+    output: str | None,
+    flat: bool,
+    package_dirs: tuple[Path, ...],
+    xacro_args: dict[str, str],
+) -> None:
     """Write a frame program that `robosim compile` turns back into an equivalent
     URDF: the same link and joint names, types, axes, limits, mimics, dynamics,
     origins (exact to the double), visuals and collisions, colours and inertials.
@@ -57,39 +76,22 @@ def import_(source: str, output: str | None, flat: bool, package_dirs: tuple[Pat
     a mimic, numbers beyond 1e9, ...) is an error at the URDF's line; elements
     it leaves out (transmissions, gazebo) are a warning. Writes atomically and
     never over its input.
+
+    A FILE.xacro (robot.urdf.xacro) is expanded by xacro first, with each --arg
+    NAME:=VALUE, without ROS: $(find NAME) is found in --package-dir's folders,
+    ROS_PACKAGE_PATH's and those above the file; the program's first line names
+    the xacro file and its args.
     """
-    from ..errors import Pos, SourceError
     from ..importing import import_urdf
-    from ..language.provenance import imported_from
     from ..output import atomic_file, is_special, landing, refuse_inputs
-    from ..sources.packages import ros_package_path
-    from ..sources.robot_source import resolve_source
 
     if output == "":
         raise click.BadParameter("is empty: give a file name, or - for stdout", param_hint="-o")
     if source.lower().endswith(".lsp"):
         raise click.BadParameter("import reads a URDF file or a robot name, not a program")
-    # a bare NAME is ./NAME.urdf or the robot of that name, never ./NAME.lsp (an
-    # earlier import of it, say)
-    src = resolve_source(source, None, [*package_dirs, *ros_package_path()], programs=False)
+    src = _read_source(source, xacro_args, package_dirs)
     print_diagnostics(src.warnings)
-    to_stdout = output == "-"
-    if to_stdout:
-        out = None
-    elif output:
-        out = Path(output)
-    elif src.kind == "urdf" and src.path is not None:
-        out = src.path.with_suffix(".lsp")
-    else:
-        out = Path(f"{src.name.replace('/', '_')}.lsp")
-    if output is None and out is not None and out.exists() and imported_from(out) is None:
-        # the default name may be the user's own program: only an earlier import
-        # (its first line says so) is replaced without -o
-        raise SourceError(
-            "exists and is not a program robosim import wrote (its first line is not "
-            "`; robosim import of ...`); choose the output with -o",
-            Pos.of_file(str(out)),
-        )
+    out = _output_path(output, source, src)
     refuse_inputs([out], [src.path])
     # mesh names are relative to where the program lands (a symlink's target's folder)
     # a device or pipe (-o /dev/stdout) has no folder: names relative to here, as -o -
@@ -116,8 +118,66 @@ def import_(source: str, output: str | None, flat: bool, package_dirs: tuple[Pat
         )
 
 
+def _read_source(
+    source: str, xacro_args: dict[str, str], package_dirs: tuple[Path, ...]
+) -> RobotSource:
+    """SOURCE read: a FILE.xacro expanded with its args, else a URDF or a robot name."""
+    from ..sources.packages import ros_package_path
+    from ..sources.robot_source import resolve_source
+    from ..sources.xacro_source import is_xacro, xacro_source
+
+    dirs = [*package_dirs, *ros_package_path()]
+    if is_xacro(source):
+        return xacro_source(Path(source), xacro_args, dirs)
+    if xacro_args:
+        raise click.UsageError("--arg is a xacro argument: the source is no FILE.xacro")
+    # a bare NAME is ./NAME.urdf or the robot of that name, never ./NAME.lsp (an
+    # earlier import of it, say)
+    return resolve_source(source, None, dirs, programs=False)
+
+
+def _output_path(output: str | None, source: str, src: RobotSource) -> Path | None:
+    """Where the program goes (None: stdout): -o, else NAME.lsp beside the file
+    read (robot.lsp for robot.urdf.xacro), else in the current folder."""
+    from ..errors import Pos, SourceError
+    from ..language.provenance import imported_from
+    from ..sources.xacro_source import is_xacro, robot_stem
+
+    if output == "-":
+        return None
+    if output:
+        return Path(output)
+    if src.kind == "urdf" and src.path is not None:
+        stem = robot_stem(src.path) if is_xacro(source) else src.path.stem
+        out = src.path.with_name(stem + ".lsp")
+    else:
+        out = Path(f"{src.name.replace('/', '_')}.lsp")
+    if out.exists() and imported_from(out) is None:
+        # the default name may be the user's own program: only an earlier import
+        # (its first line says so) is replaced without -o
+        raise SourceError(
+            "exists and is not a program robosim import wrote (its first line is not "
+            "`; robosim import of ...`); choose the output with -o",
+            Pos.of_file(str(out)),
+        )
+    return out
+
+
 def _same_file(a: Path, b: Path) -> bool:
     try:
         return a.resolve() == b.resolve()
     except (OSError, ValueError):
         return False
+
+
+def _xacro_args(values: tuple[str, ...]) -> dict[str, str]:
+    """--arg NAME:=VALUE (xacro's own form) as NAME -> VALUE; the last one of a name wins."""
+    args: dict[str, str] = {}
+    for value in values:
+        name, sep, text = value.partition(":=")
+        if not sep or not name.strip() or name != name.strip():
+            raise click.BadParameter(
+                f"{value!r} is not NAME:=VALUE (e.g. --arg reach:=0.7)", param_hint="--arg"
+            )
+        args[name] = text
+    return args

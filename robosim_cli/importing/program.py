@@ -239,9 +239,10 @@ def _head(src: RobotSource, robot: UrdfRobot, meshes: MeshNames) -> list[str]:
     """The program's first parts: its header comment and the mesh folder's object."""
     label = f'"{visible(robot.name)}"'  # a comment line: no newline in it
     if src.path is not None:  # compile refuses to write over the URDF this line names
+        that = "xacro file" if src.listing is not None else "URDF"
         header = [
-            marker_line(src.path),
-            f"; robot {label}: `robosim compile` will not write over that URDF; compile",
+            marker_line(src.path, src.args),
+            f"; robot {label}: `robosim compile` will not write over that {that}; compile",
             "; this program with -o OTHER.urdf (or delete the line above to allow it).",
         ]
     else:

@@ -103,7 +103,7 @@ class UrdfRobot:
 class _Reader:
     def __init__(self, src: RobotSource) -> None:
         self.src = src
-        self.file = str(src.path) if src.path is not None else src.name
+        self.file = src.listing or (str(src.path) if src.path is not None else src.name)
         self.diags = Diagnostics()
         self.root, self.positions = element_positions(src.urdf_text)
         # a material without <color> (a texture only) is urdfdom's default, 0 0 0 1

@@ -1,14 +1,17 @@
 """The first line `robosim import` writes: which URDF a program was imported from.
 
 `; robosim import of "/abs/path/robot.urdf"` (the path JSON-quoted, so any name
-fits on one line). `robosim compile` reads it and refuses to write over that URDF:
-`robosim import robot.urdf && robosim compile robot.lsp` would otherwise replace
-the user's original with the round trip. Deleting the line lifts the refusal.
+fits on one line); for a xacro file, the args it was expanded with follow:
+`; robosim import of "/abs/path/robot.urdf.xacro" --arg reach:=0.7`. `robosim
+compile` reads it and refuses to write over that file: `robosim import robot.urdf
+&& robosim compile robot.lsp` would otherwise replace the user's original with
+the round trip. Deleting the line lifts the refusal.
 """
 
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 from ..errors import CompileError, Pos, error
@@ -16,8 +19,13 @@ from ..errors import CompileError, Pos, error
 MARKER = "; robosim import of "
 
 
-def marker_line(urdf: Path) -> str:
-    return MARKER + json.dumps(str(urdf.resolve()))
+def marker_line(urdf: Path, args: tuple[str, ...] = ()) -> str:
+    """The line; `args` (name:=value) JSON-quoted where a shell would need quotes."""
+    quoted = (a if PLAIN_ARG.fullmatch(a) else json.dumps(a) for a in args)
+    return MARKER + json.dumps(str(urdf.resolve())) + "".join(f" --arg {a}" for a in quoted)
+
+
+PLAIN_ARG = re.compile(r"[\w.,:=/+@%-]+")
 
 
 def imported_from(program: Path) -> Path | None:
@@ -31,7 +39,7 @@ def imported_from(program: Path) -> Path | None:
     if not line.startswith(MARKER):
         return None
     try:
-        name = json.loads(line[len(MARKER) :])
+        name, _ = json.JSONDecoder().raw_decode(line[len(MARKER) :])  # then args, maybe
     except ValueError:
         return None
     return Path(name) if isinstance(name, str) and name else None

@@ -26,8 +26,13 @@ class RobotSource:
     # also for packages below them by their package.xml name.
     user_package_dirs: tuple[Path, ...] = ()
     warnings: tuple[Diagnostic, ...] = ()  # reading the source went on past these
+    # The name the text's lines are told under when the text is no file of its own
+    # (a xacro file's expansion: its lines are not the xacro file's).
+    listing: str | None = None
+    args: tuple[str, ...] = ()  # the xacro args it was expanded with, as name:=value
 
     @property
     def urdf_file(self) -> Path | None:
-        """The URDF file the text is (None for a program, compiled in memory)."""
-        return self.path if self.kind != "program" else None
+        """The URDF file the text is (None for a program, compiled in memory, and
+        for a xacro file's expansion)."""
+        return self.path if self.kind != "program" and self.listing is None else None
