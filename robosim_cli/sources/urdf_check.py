@@ -45,14 +45,23 @@ def first_element(path: Path) -> str | None:
 
 
 def is_urdf(path: Path) -> bool:
-    """A URDF by its name (FILE.urdf) or by its content (its first element is <robot>)."""
-    return path.suffix.lower() == ".urdf" or first_element(path) == "robot"
+    """A URDF by its name (FILE.urdf) or by its content (its first element is <robot>),
+    or a robot of example-robot-data by its name (no such file here)."""
+    return path.suffix.lower() == ".urdf" or first_element(path) == "robot" or _bundled(path)
+
+
+def _bundled(path: Path) -> bool:
+    from .robot_source import bundled_robots
+
+    return path.suffix == "" and not path.exists() and str(path) in bundled_robots()
 
 
 def urdf_source(path: Path) -> RobotSource:
-    """The URDF file as a source, whatever its suffix (`is_urdf` said it is one)."""
-    from .robot_source import _urdf_file, resolve_source
+    """The URDF as a source, whatever its suffix (`is_urdf` said it is one)."""
+    from .robot_source import _urdf_file, bundled_source, resolve_source
 
+    if _bundled(path):
+        return bundled_source(str(path))
     if path.suffix.lower() == ".urdf":
         return resolve_source(str(path), programs=False)
     return _urdf_file(path)
