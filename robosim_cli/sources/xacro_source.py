@@ -110,9 +110,10 @@ def _current_file(xacro: Any, path: Path) -> str:
 
 
 def _xacro_error(xacro: Any, exc: Exception, path: Path) -> Diagnostic:
-    """xacro's message at the file it was reading (at the line of the name it
-    stopped at, when that is in the file), with the macros being instantiated and
-    the files that included it as notes."""
+    """xacro's message, at the line of the name it stopped at (in the innermost
+    macro's file, else in the files being read, innermost first; else at the file
+    it was reading), with the macros being instantiated and the files that
+    included it as notes."""
     stack = [str(f) for f in (getattr(xacro, "filestack", None) or []) if f]
     where = stack[-1] if stack else str(path)
     inner = getattr(exc, "exc", None)
@@ -126,17 +127,20 @@ def _xacro_error(xacro: Any, exc: Exception, path: Path) -> Diagnostic:
         needle = rf"\$\{{(?:[^}}]*?\W)?({re.escape(inner.name)})\b"
     else:
         message, needle = "xacro: " + " ".join(str(exc).split()), ""
+    macros = list(reversed(getattr(xacro, "macrostack", None) or []))
+    defined = [str(m.history[-1][-1]) for m in macros if m.history and m.history[-1]]
     notes = [
-        Note(None, f"when instantiating macro '{m.body.getAttribute('name')}'")
-        for m in reversed(getattr(xacro, "macrostack", None) or [])
+        Note(None, f"when instantiating macro '{m.body.getAttribute('name')}'") for m in macros
     ]
     notes += [Note(Pos.of_file(f), "included from here") for f in reversed(stack[:-1])]
-    return Diagnostic("error", message, _find_in(where, needle), tuple(notes))
+    found = (_find_in(f, needle) for f in dict.fromkeys([*defined, *reversed(stack)]))
+    pos = next((p for p in found if p is not None), Pos.of_file(where))
+    return Diagnostic("error", message, pos, tuple(notes))
 
 
-def _find_in(file: str, needle: str) -> Pos:
+def _find_in(file: str, needle: str) -> Pos | None:
     """The first place the pattern `needle` matches in the file (xacro's DOM keeps
-    no lines), or the file."""
+    no lines), or None."""
     try:
         text = Path(file).read_text(encoding="utf-8") if needle else ""
     except (OSError, UnicodeDecodeError):
@@ -146,7 +150,7 @@ def _find_in(file: str, needle: str) -> Pos:
         if found:
             remember_source(file, text)
             return Pos(file, number, found.start(1 if found.groups() else 0) + 1)
-    return Pos.of_file(file)
+    return None
 
 
 @contextmanager
