@@ -63,7 +63,7 @@ def test_quote_and_nil_and_comments():
 @pytest.mark.parametrize(
     "text, line, col, message",
     [
-        ("(a\n (b 1)", 1, 1, "'(' is never closed"),
+        ("(a\n (b 1)", 1, 1, "'(' is never closed (the file ends at line 2)"),
         ("(a (b 1)))", 1, 10, "unexpected ')'"),
         ('(a "open)', 1, 4, "unterminated string"),
         ("(a ')", 1, 5, "unexpected ')'"),
