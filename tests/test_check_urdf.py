@@ -89,8 +89,9 @@ def test_a_urdf_by_content_whatever_its_name(tmp_path):
     assert_exit(result, 0)
     assert result.stderr == f"{path}: ok, 2 links, 1 joint (1 revolute)\n"
     result = run_cli("compile", path)
-    assert_exit(result, 2)
-    assert result.exception.code == 2 and not (tmp_path / "robot.urdf").exists()
+    assert_exit(result, 1)
+    assert "error: this is already a URDF" in result.stderr
+    assert not (tmp_path / "robot.urdf").exists()
 
 
 def test_compile_of_a_urdf_says_what_to_do(tmp_path):
@@ -98,7 +99,7 @@ def test_compile_of_a_urdf_says_what_to_do(tmp_path):
     path.write_text(arm(), encoding="utf-8")
     before = path.read_text()
     result = run_cli("compile", path)
-    assert_exit(result, 2)
+    assert_exit(result, 1)  # a located error, as robosim's are (click's usage errors are 2)
     assert result.stderr == (
         f"{path}: error: this is already a URDF: `robosim import {path}` makes a program "
         f"of it, `robosim check {path}` checks it\n"

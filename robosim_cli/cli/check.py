@@ -13,22 +13,27 @@ from .options import optional_program_argument
 
 @click.command()
 @optional_program_argument
-@click.option("--root", default=None, metavar="NAME", help="Object to use as the root link.")
+@click.option(
+    "--root", default=None, metavar="NAME", help="Object to use as the root link (programs only)."
+)
 def check(file: Path, root: str | None) -> None:
     """Report every diagnostic of FILE; write nothing. Exit 0 without errors.
 
-    FILE is a .lsp program or a URDF (FILE.urdf, or any file whose first element
-    is <robot>). Without FILE: the one .lsp program in the current folder, or
-    robot.lsp among several. For a program, check runs every check compile runs,
-    short of writing. For a URDF, what every command says when it loads it, and
-    its physical sense: inertias (positive definite, triangle inequality),
-    masses of moving links, centres of mass far outside boxes, cylinders and
-    spheres, joint limits of velocity or effort 0, continuous joints with limits.
+    FILE is a .lsp program or a URDF (FILE.urdf, any file whose first element is
+    <robot>, or the name of a robot of `robosim robots`). Without FILE: the one
+    .lsp program in the current folder, or robot.lsp among several.
+
+    For a program, check runs every check compile runs, short of writing. For a
+    URDF: what every command says when it loads it, and its physical sense:
+    inertias (positive definite, triangle inequality), masses of moving links,
+    centres of mass far outside boxes, cylinders and spheres, joint limits of
+    velocity or effort 0, continuous joints with limits.
 
     \b
     Examples:
       robosim check robots/paper_table4.lsp
       robosim check robot.urdf
+      robosim check ur5_robot
     """
     from ..model.compile import compile_file
     from ..sources.urdf_check import is_urdf

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 import click
 
-from ..errors import InputError, Pos
+from ..errors import Pos, SourceError
 from .boundary import print_diagnostics
 from .options import optional_program_argument
 
@@ -76,7 +76,7 @@ def compile(file: Path, output: str | None, root: str | None) -> None:
     from ..sources.urdf_check import is_urdf
 
     if is_urdf(file):  # before its output is found to be itself
-        raise NotAProgramError(
+        raise SourceError(
             f"this is already a URDF: `robosim import {file}` makes a program of it, "
             f"`robosim check {file}` checks it",
             Pos.of_file(str(file)),
@@ -101,12 +101,6 @@ def compile(file: Path, output: str | None, root: str | None) -> None:
         click.echo(f"{file}: {summary(compiled, wrote_meshes=True)}", err=True)
         return
     click.echo(f"wrote {out}: {summary(compiled, wrote_meshes=True)}", err=True)
-
-
-class NotAProgramError(InputError):
-    """A URDF given to compile, which takes programs: the wrong command, a usage error."""
-
-    exit_code = 2
 
 
 def output_plan(compiled: Compiled, out_dir: Path) -> OutputPlan:
