@@ -103,10 +103,12 @@ def _robot(folder: Path, include: str = "parts.xacro", parts: str = PARTS) -> Pa
 
 
 def _xacro_urdf(path: Path, mappings: dict[str, str], out: Path) -> Path:
-    """The URDF xacro's own API makes of the file, written to `out`."""
+    """The URDF xacro's own API makes of the file, written to `out` as xacro's
+    command writes it (two-space indents)."""
     import xacro
 
-    out.write_text(xacro.process_file(str(path), mappings=dict(mappings)).toprettyxml())
+    doc = xacro.process_file(str(path), mappings=dict(mappings))
+    out.write_text(doc.toprettyxml(indent="  "))
     return out
 
 
@@ -278,3 +280,14 @@ def test_help_shows_a_xacro_example():
     assert_exit(result, 0)
     assert "robosim import robot.urdf.xacro --arg reach:=0.7" in result.output
     assert "--arg NAME:=VALUE" in result.output
+
+
+def test_what_the_language_cannot_say_is_located_in_the_expanded_text(tmp_path):
+    path = _robot(tmp_path, parts=PARTS.replace('type="revolute"', 'type="planar"'))
+    result = run_cli("import", path, "-o", "-")
+    assert_exit(result, 1)
+    # the line of the joint in the text xacro's API makes (xacro's command prints it)
+    expanded = _xacro_urdf(path, {}, tmp_path / "expanded.urdf")
+    line, col = _line_col(expanded, '<joint name="upper_joint"')
+    where = f"{path} (as xacro expands it):{line}:{col}: error: joint 'upper_joint' is a planar"
+    assert where in result.output
