@@ -369,3 +369,19 @@ def test_bundled_findings_are_located():
     for name in bad:
         assert f"link '{name}': its inertia breaks the triangle inequality" in result.stderr
     assert result.stderr.count("triangle inequality") == len(bad)
+
+
+def test_extreme_numbers_give_no_false_finding(tmp_path):
+    # 1e308 overflows a sum of moments; 1e-20 is rounding noise (icub's), read as 0
+    _, result = check(tmp_path, arm(inertial(inertia=INERTIA.format(1e308, 0, 0, 1e308, 0, 1e308))))
+    assert_exit(result, 0)
+    assert "its inertia" not in result.stderr
+    noise = (-1e-20, 0, 0, 1e-20, 0, 0)
+    assert moments(noise)[0] < 0  # negative to numpy, but by 1e-20 kg m^2
+    _, result = check(tmp_path, arm(inertial(inertia=INERTIA.format(*noise))))
+    assert_exit(result, 0)
+    assert "warning: link 'arm': its inertia is not positive definite" in result.stderr
+    zero = '<visual><geometry><box size="0 0 0"/></geometry></visual>'
+    _, result = check(tmp_path, arm(inertial(origin='<origin xyz="0 0 1"/>'), zero))
+    assert_exit(result, 0)
+    assert "centre of mass" not in result.stderr  # a geometry of no size bounds nothing

@@ -136,32 +136,32 @@ def inertia_problem(values: Sequence[float]) -> tuple[str, str] | None:
     ixx, ixy, ixz, iyy, iyz, izz, or None when it is a body's."""
     import numpy as np
 
-    ixx, ixy, ixz, iyy, iyz, izz = values
+    peak = max(abs(v) for v in values) or 1.0  # compared scaled to 1: 1e308 overflows nothing
+    ixx, ixy, ixz, iyy, iyz, izz = (v / peak for v in values)
     tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-    moments = [float(v) for v in np.linalg.eigvalsh(tensor)]  # ascending
-    scale = sum(abs(v) for v in moments)
-    tol = max(REL_TOL * scale, ABS_TOL)
-    listed = f"principal moments {_g(moments)} kg m^2"
-    if moments[0] < -tol:
+    scaled = [float(v) for v in np.linalg.eigvalsh(tensor)]  # ascending
+    tol = max(REL_TOL * sum(abs(v) for v in scaled), ABS_TOL / peak)
+    listed = f"principal moments {_g([v * peak for v in scaled])} kg m^2"
+    if scaled[0] < -tol:
         return "error", (
             f"its inertia is not positive definite: {listed}, one negative; no body has a "
             "negative moment of inertia"
         )
     diagonal = {"ixx": ixx, "iyy": iyy, "izz": izz}
     for big, (a, b) in (("izz", ("ixx", "iyy")), ("iyy", ("ixx", "izz")), ("ixx", ("iyy", "izz"))):
-        total = diagonal[a] + diagonal[b]
-        if total < diagonal[big] - tol:
+        if diagonal[a] + diagonal[b] < diagonal[big] - tol:
+            total = values[INERTIA.index(a)] + values[INERTIA.index(b)]
             return "error", (
                 f"its inertia breaks the triangle inequality: {a} + {b} = {total:.6g} < "
-                f"{big} = {diagonal[big]:.6g} kg m^2; no body has one moment larger than "
-                "the sum of the other two"
+                f"{big} = {values[INERTIA.index(big)]:.6g} kg m^2; no body has one moment "
+                "larger than the sum of the other two"
             )
-    if moments[0] + moments[1] < moments[2] - tol:
+    if scaled[0] + scaled[1] < scaled[2] - tol:
         return "error", (
             f"its inertia breaks the triangle inequality: {listed}, the largest more than "
             "the sum of the other two; no body has such moments"
         )
-    if moments[0] <= tol:
+    if scaled[0] <= tol:
         return "warning", (
             f"its inertia is not positive definite: {listed}, the smallest 0 to rounding (a point "
             "or a rod, with no extent about an axis); some simulators refuse it"
@@ -180,9 +180,9 @@ def _far_centre(link: ET.Element, inertial: ET.Element) -> str | None:
         return None
     lo, hi = bounds
     c = np.asarray(centre)
-    size = float(np.linalg.norm(hi - lo))
-    outside = float(np.linalg.norm(np.maximum(np.maximum(lo - c, c - hi), 0.0)))
-    if outside <= size:
+    size = math.hypot(*(float(v) for v in hi - lo))
+    outside = math.hypot(*(float(v) for v in np.maximum(np.maximum(lo - c, c - hi), 0.0)))
+    if size <= 0 or outside <= size:  # a geometry of no size (a box 0 0 0) bounds nothing
         return None
     box = ", ".join(f"{axis} {a:.6g} .. {b:.6g}" for axis, a, b in zip("xyz", lo, hi))
     return (
