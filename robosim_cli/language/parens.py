@@ -14,53 +14,16 @@ from dataclasses import dataclass
 
 from ..errors import Diagnostic, Note, Pos, error
 
-_DELIMITERS = frozenset("()'\";")
-
 
 @dataclass(frozen=True, slots=True)
-class _Token:
+class Token:
+    """A token as the reader's scanner finds it (see reader.layout_tokens)."""
+
     kind: str  # "(", ")" or "atom" (a symbol, number, string or quote)
     line: int
     col: int
     end_line: int
     end_col: int  # the column just after its last character
-
-
-def _tokens(text: str) -> list[_Token]:
-    """The tokens of `text` with where each starts and ends (lines and columns as
-    the reader counts them); comments and white space left out."""
-    out: list[_Token] = []
-    i, n, line, line_start = 0, len(text), 1, 0
-    while i < n:
-        c = text[i]
-        if c == "\n":
-            i, line, line_start = i + 1, line + 1, i + 1
-            continue
-        if c.isspace():
-            i += 1
-            continue
-        if c == ";":
-            while i < n and text[i] != "\n":
-                i += 1
-            continue
-        start_line, col = line, i - line_start + 1
-        if c in "()'":
-            i += 1
-        elif c == '"':
-            i += 1
-            while i < n and text[i] != '"':
-                if text[i] == "\\":
-                    i += 1
-                if i < n and text[i] == "\n":
-                    line, line_start = line + 1, i + 1
-                i += 1
-            i += 1
-        else:
-            while i < n and not (text[i].isspace() or text[i] in _DELIMITERS):
-                i += 1
-        kind = c if c in "()" else "atom"
-        out.append(_Token(kind, start_line, col, line, min(i, n) - line_start + 1))
-    return out
 
 
 @dataclass(frozen=True, slots=True)
@@ -73,12 +36,11 @@ class MissingClose:
     returns: tuple[int, int] | None = None  # the line whose indentation ends the body
 
 
-def missing_close(text: str) -> MissingClose | None:
+def missing_close(tokens: list[Token]) -> MissingClose | None:
     """The '(' whose ')' is missing, by the indentation, or None when every '('
     is closed. Only the last top-level form that is never closed can hold the
     missing ')': a guess before it would leave a later ')' unmatched."""
-    tokens = _tokens(text)
-    stack: list[tuple[_Token, int]] = []  # an open '(' and the column its body must pass
+    stack: list[tuple[Token, int]] = []  # an open '(' and the column its body must pass
     guess: MissingClose | None = None
     line_indent: dict[int, int] = {}
     spanning = 0  # the last line a multi-line string reaches
@@ -117,10 +79,10 @@ def last_line(text: str) -> int:
     return text.count("\n") + (0 if text.endswith("\n") or not text else 1)
 
 
-def never_closed(text: str, file: str) -> Diagnostic | None:
+def never_closed(text: str, tokens: list[Token], file: str) -> Diagnostic | None:
     """The error for a '(' that is never closed, with where its ')' probably
     belongs when the indentation says so; None when every '(' is closed."""
-    found = missing_close(text)
+    found = missing_close(tokens)
     if found is None:
         return None
     pos = Pos(file, *found.opened)
@@ -134,15 +96,14 @@ def never_closed(text: str, file: str) -> Diagnostic | None:
     return error(message, pos, Note(Pos(file, *found.after), "the ')' probably belongs here"))
 
 
-def extra_close(text: str, file: str, line: int, col: int) -> Note | None:
+def extra_close(tokens: list[Token], file: str, line: int, col: int) -> Note | None:
     """For a ')' at `line`:`col` that closes nothing: the earlier ')' that is
     probably one too many, when the indentation says so. A ')' that ends a line
     and closes a '(' while the next line is indented further than that '(' (so
     inside it) closed it too early. Removing any ')' before the stray one gives it
     a '(' to close, so the last such ')' before it is the likely one."""
-    tokens = _tokens(text)
-    stack: list[tuple[_Token, int]] = []
-    closed: tuple[_Token, _Token, int] | None = None  # a ')', its '(' and that one's bound
+    stack: list[tuple[Token, int]] = []
+    closed: tuple[Token, Token, int] | None = None  # a ')', its '(' and that one's bound
     guess: Note | None = None
     line_indent: dict[int, int] = {}
     spanning = 0

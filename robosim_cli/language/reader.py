@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Union
 
 from ..errors import CompileError, InputError, Pos, error, remember_source
-from .parens import extra_close, never_closed
+from .parens import Token, extra_close, never_closed
 
 
 @dataclass(frozen=True, slots=True)
@@ -157,6 +157,24 @@ def _scanner() -> tuple[re.Pattern, frozenset[str]]:
     return re.compile("|".join(groups)), frozenset(parser.ignore_tokens)
 
 
+def layout_tokens(text: str) -> list[Token]:
+    """Every token of `text` with where it starts and ends, as the scanner reads it
+    (comments and white space left out): what parens.py reads the layout from."""
+    pattern, ignored = _scanner()
+    out: list[Token] = []
+    line, line_start = 1, 0
+    for m in pattern.finditer(text):
+        kind, start, chunk = m.lastgroup, m.start(), m.group()
+        first = (line, start - line_start + 1)
+        if "\n" in chunk:
+            line += chunk.count("\n")
+            line_start = start + chunk.rindex("\n") + 1
+        if kind not in ignored:
+            shown = {"LPAR": "(", "RPAR": ")"}.get(kind or "", "atom")
+            out.append(Token(shown, *first, line, m.end() - line_start + 1))
+    return out
+
+
 def _fast_read(text: str, file: str) -> list[Node] | None:
     """Forms of well-formed text, or None to let the LALR parser report the error."""
     pattern, ignored = _scanner()
@@ -256,7 +274,8 @@ def _syntax_error(exc, text: str, file: str):
 
     line, col = getattr(exc, "line", 0), getattr(exc, "column", 0)
     if isinstance(exc, lark.exceptions.UnexpectedEOF) or line in (0, -1):
-        return never_closed(text, file) or error("unexpected end of file", _end_pos(text, file))
+        unclosed = never_closed(text, layout_tokens(text), file)
+        return unclosed or error("unexpected end of file", _end_pos(text, file))
     pos = Pos(file, line, col)
     if isinstance(exc, lark.exceptions.UnexpectedCharacters):
         char = exc.char
@@ -265,11 +284,11 @@ def _syntax_error(exc, text: str, file: str):
         return error(f"unexpected character {char!r}", pos)
     token = getattr(exc, "token", None)
     if token is not None and token.type == "$END":
-        unclosed = never_closed(text, file)
+        unclosed = never_closed(text, layout_tokens(text), file)
         if unclosed is not None:
             return unclosed
     if token is not None and token.type == "RPAR":
-        notes = [n for n in [extra_close(text, file, line, col)] if n is not None]
+        notes = [n for n in [extra_close(layout_tokens(text), file, line, col)] if n is not None]
         return error("unexpected ')' with no matching '('", pos, *notes)
     if token is not None and token.type == "QUOTE" or str(token) == "'":
         return error("quote must be followed by a value", pos)
