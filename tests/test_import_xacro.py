@@ -291,3 +291,43 @@ def test_what_the_language_cannot_say_is_located_in_the_expanded_text(tmp_path):
     line, col = _line_col(expanded, '<joint name="upper_joint"')
     where = f"{path} (as xacro expands it):{line}:{col}: error: joint 'upper_joint' is a planar"
     assert where in result.output
+
+
+def test_an_arg_the_file_never_names_is_a_warning(tmp_path):
+    path = _robot(tmp_path)
+    program = tmp_path / "robot.lsp"
+    result = run_cli("import", path, "--arg", "reahc:=0.7", "--arg", "limit_deg:=30", "-o", program)
+    assert_exit(result, 0)
+    assert f'{path}: warning: --arg reahc:=...: no <xacro:arg name="reahc">' in result.output
+    assert "(did you mean 'reach'?)" in result.output
+    assert "limit_deg" not in result.output  # used in the included parts.xacro
+    assert_exit(run_cli("compile", program, "-o", tmp_path / "back.urdf"), 0)
+    expected = _xacro_urdf(path, {"limit_deg": "30"}, tmp_path / "expected.urdf")
+    _assert_same_robot(expected, tmp_path / "back.urdf")
+
+
+def _xacro_of(tmp_path: Path, body: str) -> Path:
+    path = tmp_path / "e.xacro"
+    path.write_text(
+        f'<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro">\n{body}\n</robot>\n'
+    )
+    return path
+
+
+@pytest.mark.parametrize(
+    ("body", "message"),
+    [
+        ("<xacro:nomacro/>", "xacro: unknown macro name: xacro:nomacro"),
+        ('<link name="$(arg nope)"/>', "xacro: Undefined substitution argument nope"),
+        (
+            '<xacro:macro name="m"><xacro:m/></xacro:macro><xacro:m/>',
+            "xacro: recursion too deep (a macro that instantiates itself without end?)",
+        ),
+    ],
+    ids=["unknown macro", "undefined arg", "recursion"],
+)
+def test_other_xacro_errors_are_at_the_file(tmp_path, body, message):
+    path = _xacro_of(tmp_path, body)
+    result = run_cli("import", path, "-o", "-")
+    assert_exit(result, 1)
+    assert result.output.splitlines()[0] == f"{path}: error: {message}"

@@ -17,7 +17,17 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from ..errors import CompileError, Diagnostic, Note, Pos, SourceError, error, remember_source
+from ..errors import (
+    CompileError,
+    Diagnostic,
+    Note,
+    Pos,
+    SourceError,
+    did_you_mean,
+    error,
+    remember_source,
+    warning,
+)
 from .packages import _package_name, package_dirs_for, packages_under
 from .source import RobotSource
 
@@ -61,6 +71,7 @@ def xacro_source(
         raise SourceError("this is not a regular file", Pos.of_file(str(path)))
     dirs = tuple(Path(d) for d in user_dirs)
     text = expand(path, args, dirs)
+    warnings = _undeclared_args(path, args)
     listing = listing_name(path)
     remember_source(listing, text)
     return RobotSource(
@@ -72,9 +83,39 @@ def xacro_source(
         None,
         path,
         dirs,
-        (),
+        warnings,
         listing,
         tuple(f"{k}:={v}" for k, v in args.items()),
+    )
+
+
+# <xacro:arg name="NAME" ...> declares an arg, $(arg NAME) uses one
+ARG_NAMED = re.compile(r"""<xacro:arg\b[^>]*?\bname\s*=\s*["']([^"']*)["']|\$\(arg\s+([^\s)]+)""")
+
+
+def _undeclared_args(path: Path, args: Mapping[str, str]) -> tuple[Diagnostic, ...]:
+    """A warning for each --arg that neither the file nor the files it included
+    (xacro's list of the last run) declares or uses: xacro ignores it, so a
+    misspelt name would change nothing without a word."""
+    import xacro
+
+    if not args:
+        return ()
+    known: set[str] = set()
+    for file in dict.fromkeys([str(path), *(str(f) for f in xacro.all_includes)]):
+        try:
+            text = Path(file).read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError):
+            continue
+        known.update(a or b for a, b in ARG_NAMED.findall(text))
+    return tuple(
+        warning(
+            f'--arg {name}:=...: no <xacro:arg name="{name}"> or $(arg {name}) in this '
+            f"file or the files it includes, so xacro ignores it{did_you_mean(name, known)}",
+            Pos.of_file(str(path)),
+        )
+        for name in args
+        if name not in known
     )
 
 
@@ -96,6 +137,10 @@ def expand(path: Path, args: Mapping[str, str], user_dirs: tuple[Path, ...] = ()
         raise CompileError([error(f"not well-formed XML: {reason}", pos)]) from exc
     except xacro.XacroException as exc:
         raise CompileError([_xacro_error(xacro, exc, path)]) from exc
+    except RecursionError as exc:  # a macro that instantiates itself, say
+        where = _current_file(xacro, path)
+        message = "xacro: recursion too deep (a macro that instantiates itself without end?)"
+        raise SourceError(message, Pos.of_file(where)) from exc
     except UnicodeDecodeError as exc:
         where = _current_file(xacro, path)
         raise SourceError("is not UTF-8 text", Pos.of_file(where)) from exc
@@ -141,10 +186,12 @@ def _xacro_error(xacro: Any, exc: Exception, path: Path) -> Diagnostic:
 def _find_in(file: str, needle: str) -> Pos | None:
     """The first place the pattern `needle` matches in the file (xacro's DOM keeps
     no lines), or None."""
+    if not needle:
+        return None
     try:
-        text = Path(file).read_text(encoding="utf-8") if needle else ""
+        text = Path(file).read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError):
-        text = ""
+        return None
     for number, line in enumerate(text.split("\n"), 1):
         found = re.search(needle, line)
         if found:
