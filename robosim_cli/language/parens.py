@@ -10,13 +10,14 @@ nothing, and a line that starts inside a string has no indentation.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from ..errors import Diagnostic, Note, Pos, error
 
 
-@dataclass(frozen=True, slots=True)
-class Token:
+class Token(NamedTuple):
     """A token as the reader's scanner finds it (see reader.layout_tokens)."""
 
     kind: str  # "(", ")" or "atom" (a symbol, number, string or quote)
@@ -36,36 +37,53 @@ class MissingClose:
     returns: tuple[int, int] | None = None  # the line whose indentation ends the body
 
 
+class _Layout:
+    """A walk over the tokens that keeps the open '('s, each with the column its
+    body must stay right of, and says which tokens start their line."""
+
+    def __init__(self, tokens: list[Token]) -> None:
+        self.tokens = tokens
+        self.stack: list[tuple[Token, int]] = []  # an open '(' and its body's bound
+        self.closed: tuple[int, Token, int] | None = None  # the last ')': index, '(', bound
+
+    def walk(self) -> Iterator[tuple[int, Token, bool]]:
+        """(index, token, whether it starts its line), before the token is applied."""
+        tokens, line_indent = self.tokens, {}
+        spanning = 0  # the last line a multi-line string reaches
+        for k, tok in enumerate(tokens):
+            first = tok.line not in line_indent and tok.line > spanning
+            if first:
+                line_indent[tok.line] = tok.col
+            yield k, tok, first
+            if tok.end_line > tok.line:  # the lines after a string's first start inside it
+                spanning = tok.end_line
+            if tok.kind == "(":
+                ends_line = k + 1 == len(tokens) or tokens[k + 1].line > tok.line
+                # a '(' that ends its line holds a body indented from its line, not from it
+                bound = line_indent.get(tok.line, tok.col) if ends_line else tok.col
+                self.stack.append((tok, bound))
+            elif tok.kind == ")" and self.stack:
+                opened, bound = self.stack.pop()
+                self.closed = (k, opened, bound)
+
+
 def missing_close(tokens: list[Token]) -> MissingClose | None:
     """The '(' whose ')' is missing, by the indentation, or None when every '('
     is closed. Only the last top-level form that is never closed can hold the
     missing ')': a guess before it would leave a later ')' unmatched."""
-    stack: list[tuple[Token, int]] = []  # an open '(' and the column its body must pass
+    layout = _Layout(tokens)
+    stack = layout.stack
     guess: MissingClose | None = None
-    line_indent: dict[int, int] = {}
-    spanning = 0  # the last line a multi-line string reaches
-    for k, tok in enumerate(tokens):
-        first = tok.line not in line_indent and tok.line > spanning
-        if first:
-            line_indent[tok.line] = tok.col
-            if stack and guess is None and tok.kind != ")" and tok.col <= stack[-1][1]:
-                before = tokens[k - 1]
-                guess = MissingClose(
-                    (stack[-1][0].line, stack[-1][0].col),
-                    (before.end_line, before.end_col),
-                    (tok.line, tok.col),
-                )
-        if tok.end_line > tok.line:  # the lines after a string's first start inside it
-            spanning = tok.end_line
-        if tok.kind == "(":
-            ends_line = k + 1 == len(tokens) or tokens[k + 1].line > tok.line
-            # a '(' that ends its line holds a body indented from its line, not from it
-            bound = line_indent.get(tok.line, tok.col) if ends_line else tok.col
-            stack.append((tok, bound))
-        elif tok.kind == ")" and stack:
-            stack.pop()
-            if not stack:
-                guess = None
+    for k, tok, first in layout.walk():
+        if first and stack and guess is None and tok.kind != ")" and tok.col <= stack[-1][1]:
+            before = tokens[k - 1]
+            guess = MissingClose(
+                (stack[-1][0].line, stack[-1][0].col),
+                (before.end_line, before.end_col),
+                (tok.line, tok.col),
+            )
+        if tok.kind == ")" and len(stack) == 1:  # the form ends: no guess inside it holds
+            guess = None
     if not stack:
         return None
     if guess is not None:
@@ -102,31 +120,20 @@ def extra_close(tokens: list[Token], file: str, line: int, col: int) -> Note | N
     and closes a '(' while the next line is indented further than that '(' (so
     inside it) closed it too early. Removing any ')' before the stray one gives it
     a '(' to close, so the last such ')' before it is the likely one."""
-    stack: list[tuple[Token, int]] = []
-    closed: tuple[Token, Token, int] | None = None  # a ')', its '(' and that one's bound
+    layout = _Layout(tokens)
     guess: Note | None = None
-    line_indent: dict[int, int] = {}
-    spanning = 0
-    for k, tok in enumerate(tokens):
+    for k, tok, first in layout.walk():
         if (tok.line, tok.col) == (line, col):
-            return guess
-        if tok.line not in line_indent and tok.line > spanning:
-            line_indent[tok.line] = tok.col
-            if closed is not None and closed[0] is tokens[k - 1]:
-                shut, opened, bound = closed
-                if tok.kind != ")" and tok.col > bound:
-                    message = (
-                        f"this ')' is probably one too many: it closes the '(' at"
-                        f" {opened.line}:{opened.col}, but line {tok.line} is indented"
-                        f" to column {tok.col}, inside that '('"
-                    )
-                    guess = Note(Pos(file, shut.line, shut.col), message)
-        if tok.end_line > tok.line:
-            spanning = tok.end_line
-        if tok.kind == "(":
-            ends_line = k + 1 == len(tokens) or tokens[k + 1].line > tok.line
-            stack.append((tok, line_indent.get(tok.line, tok.col) if ends_line else tok.col))
-        elif tok.kind == ")" and stack:
-            opened, bound = stack.pop()
-            closed = (tok, opened, bound)
+            break
+        closed = layout.closed
+        if first and closed is not None and closed[0] == k - 1:
+            _, opened, bound = closed
+            if tok.kind != ")" and tok.col > bound:
+                shut = tokens[k - 1]
+                message = (
+                    f"this ')' is probably one too many: it closes the '(' at"
+                    f" {opened.line}:{opened.col}, but line {tok.line} is indented"
+                    f" to column {tok.col}, inside that '('"
+                )
+                guess = Note(Pos(file, shut.line, shut.col), message)
     return guess
