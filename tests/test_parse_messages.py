@@ -82,6 +82,11 @@ PLACED = {
         '(arm (a-kind-of link) (name ")"))\n',
         "(arm",
     ),
+    # the points are indented from their line, not from the '(' that ends it
+    "a quoted list that ends its line": (
+        "(path (a-kind-of thing)\n  ⟨points '(\n    (0 0 0)\n    (1 1 1))⟩\n  (speed 2))\n",
+        "(speed 2)",
+    ),
     "a string whose lines start at column 1": (
         "\n".join(
             [
