@@ -445,8 +445,6 @@ def _drawn(geometry: str) -> str:
         ),
         (_moving("j1", "b", '<mimic joint="nope"/>'), 5, "which is not another movable joint"),
         (_moving("j1", "b", '<origin xyz="2e9 0 0"/>'), 5, "beyond ±1e+09"),
-        (_drawn('<box size="0 1 1"/>'), 5, "give no extent along x"),
-        (_drawn('<sphere radius="0"/>'), 5, '"sphere" radius must be a positive number'),
         (_drawn('<mesh filename="m.stl" scale="0 1 1"/>'), 5, "mesh scale must be"),
         (
             _moving("j1", "b").replace('<mass value="1"/>', '<mass value="-2"/>'),

@@ -8,17 +8,17 @@ from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import CompileError, Pos, error, remember_source
+from ..errors import CompileError, Note, Pos, error, remember_source
 from ..kinematics.transforms import rpy_matrix, transform_points
 from ..model.mesh_files import MESH_GREY, MeshCache
 from ..model.robot import RobotSpec
 from ..primitives import RGBA, Box, Cylinder, Mesh, Primitive, Sphere
-from ..sources.meshes import MissingMesh, find_mesh, missing_warning
+from ..sources.meshes import MissingMesh, find_mesh, missing_warning, noted_warning
 from ..sources.packages import file_uri_problem
 from ..sources.source import RobotSource
 
@@ -53,6 +53,7 @@ class LinkGeometry:
     name: str
     visuals: list[Visual] = field(default_factory=list)
     missing: list[MissingMesh] = field(default_factory=list)  # left out
+    empty: list[tuple[str, Pos]] = field(default_factory=list)  # size 0: drawn as nothing
 
 
 def link_geometry(
@@ -155,6 +156,13 @@ class _Numbers:
             raise CompileError([error(message, self.pos(el))])
         return values
 
+    def size(self, el: ET.Element, attr: str, count: int) -> list[float]:
+        """A size: finite numbers, none negative (0 is a shape that draws nothing)."""
+        values = self.get(el, attr, (count,))
+        if any(v < 0 for v in values):
+            self.get(el, attr, (count,), positive=True)  # the error, at the element
+        return values
+
     def pos(self, el: ET.Element) -> Pos:
         """Where the element starts (the file as a whole when that is not known)."""
         line, col = self.positions.get(el, (0, 0))
@@ -216,7 +224,22 @@ def urdf_geometry(
     missing = [m for g in out for m in g.missing]
     if missing and warn:
         warn(missing_warning(missing))
+    empty = [e for g in out for e in g.empty]
+    if empty and warn:
+        warn(empty_warning(empty))
     return out
+
+
+def empty_warning(empty: Sequence[tuple[str, Pos]]) -> str:
+    """The one warning about the shapes of size 0 left out (without its 'warning: '),
+    a note at each element where the URDF is a file."""
+    n = len(empty)
+    message = (
+        f"{'1 shape' if n == 1 else f'{n} shapes'} of size 0 left out: "
+        f"{'it draws' if n == 1 else 'they draw'} nothing"
+    )
+    notes = [Note(pos, text) for text, pos in empty if pos.line > 0]
+    return noted_warning(message, notes, "elements")
 
 
 def _urdf_primitive(
@@ -227,15 +250,22 @@ def _urdf_primitive(
     if element is None:
         return None
     tag = element.tag
+    sizes = {"box": (("size", 3),), "cylinder": (("radius", 1), ("length", 1))}
+    sizes["sphere"] = (("radius", 1),)
+    if tag in sizes:
+        values = [numbers.size(element, attr, count) for attr, count in sizes[tag]]
+        if any(v == 0 for vs in values for v in vs):  # URDF readers load it; it draws nothing
+            attrs = " ".join(f'{a}="{element.get(a)}"' for a, _ in sizes[tag])
+            geom.empty.append((f"<{tag} {attrs}>", numbers.pos(element)))
+            return None
     if tag == "box":
-        sx, sy, sz = numbers.get(element, "size", (3,), positive=True)
+        sx, sy, sz = values[0]
         return Box((-sx / 2, -sy / 2, -sz / 2), (sx / 2, sy / 2, sz / 2))
     if tag == "cylinder":
-        (r,) = numbers.get(element, "radius", (1,), positive=True)
-        (h,) = numbers.get(element, "length", (1,), positive=True)
+        (r,), (h,) = values
         return Cylinder((0.0, 0.0, -h / 2), r, h)
     if tag == "sphere":
-        (r,) = numbers.get(element, "radius", (1,), positive=True)
+        (r,) = values[0]
         return Sphere((0.0, 0.0, 0.0), r)
     if tag == "mesh":
         filename = element.get("filename", "")

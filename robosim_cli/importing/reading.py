@@ -21,6 +21,7 @@ from ..errors import (
 from ..sources.packages import file_uri_path, package_file, package_search_text
 from ..sources.source import RobotSource
 from ..sources.urdf_xml import element_positions
+from .empty import SIZE_ATTRIBUTES, empty_shape
 
 Vec = tuple[float, float, float]
 ZERO: Vec = (0.0, 0.0, 0.0)
@@ -180,13 +181,14 @@ class _Reader:
             self.bad(f"<{owner.tag}> has no <geometry>", owner)
             return None
         shape = g[0]
-        if shape.tag == "box":
-            return Geometry("box", self.numbers(shape, "size", 3, (0.0, 0.0, 0.0)))
-        if shape.tag == "cylinder":
-            r, length = self.number(shape, "radius", 0.0), self.number(shape, "length", 0.0)
-            return Geometry("cylinder", (r or 0.0, length or 0.0))
-        if shape.tag == "sphere":
-            return Geometry("sphere", (self.number(shape, "radius", 0.0) or 0.0,))
+        if (attrs := SIZE_ATTRIBUTES.get(shape.tag)) is not None:  # box, cylinder, sphere
+            box = shape.tag == "box"
+            size = self.numbers(shape, "size", 3, (0.0,) * 3) if box else None
+            size = size or tuple(self.number(shape, a, 0.0) or 0.0 for a in attrs)
+            if (empty := empty_shape(shape, size)) is not None:
+                self.diags.add(warning(empty, self.pos(shape)))  # URDF readers load it
+                return None
+            return Geometry(shape.tag, tuple(size))
         if shape.tag == "mesh":
             name = shape.get("filename", "")
             path = self.mesh_path(name, shape)

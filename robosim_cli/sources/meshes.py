@@ -154,11 +154,15 @@ def missing_text(missing: Sequence[MissingMesh], shown: int = 3) -> str:
 def missing_warning(missing: Sequence[MissingMesh]) -> str:
     """The one warning about the meshes left out (without its 'warning: '), with a
     note at each <mesh> element where the URDF is a file (MAX_NOTES at most)."""
-    located = [m for m in missing if m.pos is not None and m.pos.line > 0]
-    notes = [Note(m.pos, m.note) for m in located[:MAX_NOTES]]
-    if len(located) > MAX_NOTES:
-        notes.append(Note(None, f"... and {len(located) - MAX_NOTES} more <mesh> elements"))
-    text = format_diagnostic(
-        Diagnostic("warning", missing_text(missing) + "; left out", None, tuple(notes))
-    )
+    located = [Note(m.pos, m.note) for m in missing if m.pos is not None and m.pos.line > 0]
+    return noted_warning(missing_text(missing) + "; left out", located, "<mesh> elements")
+
+
+def noted_warning(message: str, notes: Sequence[Note], what: str) -> str:
+    """A warning with a note at each element it is about (MAX_NOTES at most, then
+    how many more `what`), as text without its 'warning: '."""
+    shown = list(notes[:MAX_NOTES])
+    if len(notes) > MAX_NOTES:
+        shown.append(Note(None, f"... and {len(notes) - MAX_NOTES} more {what}"))
+    text = format_diagnostic(Diagnostic("warning", message, None, tuple(shown)))
     return text.removeprefix("warning: ")
