@@ -10,6 +10,7 @@ from functools import lru_cache
 from pathlib import Path
 from urllib.parse import unquote
 
+from ..errors import Diagnostic
 from .source import RobotSource
 
 
@@ -194,3 +195,29 @@ def ros_package_path() -> list[Path]:
     entries and folders that do not exist are skipped)."""
     value = os.environ.get("ROS_PACKAGE_PATH", "")
     return [Path(p) for p in value.split(os.pathsep) if p and Path(p).is_dir()]
+
+
+def file_source(
+    path: Path,
+    text: str,
+    user_dirs: tuple[Path, ...],
+    warnings: tuple[Diagnostic, ...] = (),
+    name: str | None = None,
+    listing: str | None = None,
+    args: tuple[str, ...] = (),
+) -> RobotSource:
+    """URDF text read from a file (a URDF, or a xacro file's expansion): relative
+    names resolve from its folder, package:// names in the folders above it."""
+    return RobotSource(
+        name or path.stem,
+        "urdf",
+        text,
+        path.parent.resolve(),
+        package_dirs_for(path),
+        None,
+        path,
+        user_dirs,
+        warnings,
+        listing,
+        args,
+    )

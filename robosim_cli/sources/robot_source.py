@@ -24,7 +24,7 @@ from ..errors import (
     remember_source,
     warning,
 )
-from .packages import package_dirs_for
+from .packages import file_source
 from .source import RobotSource
 
 if TYPE_CHECKING:
@@ -177,17 +177,7 @@ def _urdf_file(path: Path, user_dirs: tuple[Path, ...] = ()) -> RobotSource:
                 Pos(str(path), line, col + 1),
             ),
         )
-    return RobotSource(
-        path.stem,
-        "urdf",
-        text,
-        path.parent.resolve(),
-        package_dirs_for(path),
-        None,
-        path,
-        user_dirs,
-        warnings,
-    )
+    return file_source(path, text, user_dirs, warnings)
 
 
 DECLARED_ENCODING = re.compile(rb"""^\s*<\?xml[^>]*\bencoding\s*=\s*["']([A-Za-z0-9._:-]+)["']""")

@@ -28,7 +28,7 @@ from ..errors import (
     remember_source,
     warning,
 )
-from .packages import _package_name, package_dirs_for, packages_under
+from .packages import _package_name, file_source, package_dirs_for, packages_under
 from .source import RobotSource
 
 SUFFIX = ".xacro"
@@ -74,19 +74,8 @@ def xacro_source(
     warnings = _undeclared_args(path, args)
     listing = listing_name(path)
     remember_source(listing, text)
-    return RobotSource(
-        robot_stem(path),
-        "urdf",
-        text,
-        path.parent.resolve(),
-        package_dirs_for(path),
-        None,
-        path,
-        dirs,
-        warnings,
-        listing,
-        tuple(f"{k}:={v}" for k, v in args.items()),
-    )
+    given = tuple(f"{k}:={v}" for k, v in args.items())
+    return file_source(path, text, dirs, warnings, robot_stem(path), listing, given)
 
 
 # <xacro:arg name="NAME" ...> declares an arg, $(arg NAME) uses one
