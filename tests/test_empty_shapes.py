@@ -98,3 +98,21 @@ def test_import_leaves_shapes_of_size_0_out_and_says_where(tmp_path):
         next(link for link in root.iter("link") if link.get("name") == "base").find("visual")
         is None
     )
+
+
+def test_import_refuses_a_negative_size_and_warns_of_no_size_it_cannot_read(tmp_path):
+    for bad, message in (
+        ('<box size="-1 1 1"/>', '<box size="-1 1 1">: a size must not be negative'),
+        ('<box size="0.1 0.1 abc"/>', "<box> size='0.1 0.1 abc' is not 3 finite number(s)"),
+    ):
+        text = URDF.replace('<box size="0 0 0"/>', bad)
+        path = tmp_path / "bad.urdf"
+        path.write_text(text)
+        out = tmp_path / "bad.lsp"
+        result = run("import", path, "-o", out)
+        assert_exit(result, 1)
+        line, col = where(text, bad)
+        assert f"{path}:{line}:{col}: error: {message}" in result.output
+        # the one size of 0 the file has is still said; the unreadable one is not
+        assert result.output.count("has a size of 0") == 2  # the sphere's and cylinder's
+        assert not out.exists()

@@ -7,14 +7,19 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 
+from ..errors import Diagnostic, Pos, error, warning
+
 SIZE_ATTRIBUTES = {"box": ("size",), "cylinder": ("radius", "length"), "sphere": ("radius",)}
 
 
-def empty_shape(shape: ET.Element, size: tuple[float, ...]) -> str | None:
-    """The warning for a shape whose given size is 0 and none negative, else None."""
+def empty_shape(shape: ET.Element, size: tuple[float, ...], pos: Pos) -> Diagnostic | None:
+    """What is wrong with a shape's size as read: a negative one is an error (as for
+    the commands that draw it), a given size of 0 a warning; None when neither."""
     names = SIZE_ATTRIBUTES.get(shape.tag, ())
-    given = bool(names) and all(shape.get(a) is not None for a in names)
-    if not given or any(v < 0 for v in size) or all(v != 0 for v in size):
-        return None
     attrs = " ".join(f'{a}="{shape.get(a)}"' for a in names)
-    return f"<{shape.tag} {attrs}> has a size of 0 and draws nothing: left out"
+    if any(v < 0 for v in size):
+        return error(f"<{shape.tag} {attrs}>: a size must not be negative", pos)
+    given = bool(names) and all(shape.get(a) is not None for a in names)
+    if not given or all(v != 0 for v in size):
+        return None
+    return warning(f"<{shape.tag} {attrs}> has a size of 0 and draws nothing: left out", pos)

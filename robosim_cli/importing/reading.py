@@ -182,11 +182,11 @@ class _Reader:
             return None
         shape = g[0]
         if (attrs := SIZE_ATTRIBUTES.get(shape.tag)) is not None:  # box, cylinder, sphere
-            box = shape.tag == "box"
-            size = self.numbers(shape, "size", 3, (0.0,) * 3) if box else None
+            errors = len(self.diags.items)
+            size = self.numbers(shape, "size", 3, (0.0,) * 3) if shape.tag == "box" else None
             size = size or tuple(self.number(shape, a, 0.0) or 0.0 for a in attrs)
-            if (empty := empty_shape(shape, size)) is not None:
-                self.diags.add(warning(empty, self.pos(shape)))  # URDF readers load it
+            if len(self.diags.items) == errors and (d := empty_shape(shape, size, self.pos(shape))):
+                self.diags.add(d)  # a size of 0: URDF readers load it; it draws nothing
                 return None
             return Geometry(shape.tag, tuple(size))
         if shape.tag == "mesh":
