@@ -87,6 +87,30 @@ PLACED = {
         "(path (a-kind-of thing)\n  ⟨points '(\n    (0 0 0)\n    (1 1 1))⟩\n  (speed 2))\n",
         "(speed 2)",
     ),
+    # a list continued on a line indented less than its '(' is closed there or later:
+    # that line is no place for the missing ')', which is the one after `0.1`
+    "a list continued left of its '('": (
+        "(base\n"
+        "  (a-kind-of part)\n"
+        '  (draw (command "box" (0 0 0)\n'
+        "    (0.1 0.1 0.1)))\n"
+        "  ⟨radius 0.1⟩\n"
+        "  (depth 0.05))\n",
+        "(depth",
+    ),
+    "numbers continued left of their '('": (
+        "(base\n  (a-kind-of part)\n  (color (0.1\n   0.2 0.3))\n  ⟨radius 0.1⟩\n  (depth 0.05))\n",
+        "(depth",
+    ),
+    "a quoted list continued left of its '('": (
+        "(base\n"
+        "  (a-kind-of part)\n"
+        '  (draw \'(command "box"\n'
+        "  (0 0 0) (1 1 1)))\n"
+        "  ⟨radius 0.1⟩\n"
+        "  (depth 0.05))\n",
+        "(depth",
+    ),
     "a string whose lines start at column 1": (
         "\n".join(
             [
@@ -121,6 +145,28 @@ def test_a_missing_paren_is_placed_by_the_indentation(marked, returns):
     at = offset(bad, note.pos.line, note.pos.col)
     assert bad[:at] + ")" + bad[at:] == good
     assert read_text(good)
+
+
+def test_two_missing_parens_name_one_still_open_at_the_end():
+    # shape's and base's ')' are both left out: no single ')' fits the rest, so
+    # the error names the innermost '(' still open when the file ends (shape)
+    bad = "(base (a-kind-of link)\n  (shape (box 1 1 1)\n  (mass 2)\n(arm (a-kind-of link))\n"
+    shape, mass = bad.index("(shape"), bad.index("(mass")
+    (line, col), after = where(bad, mass), where(bad, bad.index("\n", shape))
+    d = read_error(bad)
+    message = (
+        f"'(' is never closed; the ')' is probably missing at the end of line {after[0]},"
+        f" before line {line}, where the indentation returns to column {col}"
+    )
+    assert (d.message, (d.pos.line, d.pos.col)) == (message, where(bad, shape))
+    (note,) = d.notes
+    assert (note.message, (note.pos.line, note.pos.col)) == (NOTE, after)
+    # with that ')' the program still lacks base's, at the end of line 3
+    at = offset(bad, *after)
+    fixed = bad[:at] + ")" + bad[at:]
+    again = read_error(fixed)
+    assert (again.pos.line, again.pos.col) == (1, 1)
+    assert (again.notes[0].pos.line, again.notes[0].pos.col) == where(fixed, fixed.index("\n(arm"))
 
 
 def test_check_prints_the_missing_paren_with_its_place(write):

@@ -41,16 +41,19 @@ class _Layout:
     """A walk over the tokens that keeps the open '('s, each with the column its
     body must stay right of, and says which tokens start their line."""
 
-    def __init__(self, tokens: list[Token]) -> None:
-        self.tokens = tokens
-        self.stack: list[tuple[Token, int]] = []  # an open '(' and its body's bound
+    def __init__(
+        self, tokens: list[Token], start: int = 0, stack: list[tuple[Token, int]] | None = None
+    ) -> None:
+        self.tokens, self.start = tokens, start  # start: a token that starts its line
+        self.stack: list[tuple[Token, int]] = stack or []  # an open '(' and its body's bound
         self.closed: tuple[int, Token, int] | None = None  # the last ')': index, '(', bound
 
     def walk(self) -> Iterator[tuple[int, Token, bool]]:
         """(index, token, whether it starts its line), before the token is applied."""
         tokens, line_indent = self.tokens, {}
         spanning = 0  # the last line a multi-line string reaches
-        for k, tok in enumerate(tokens):
+        for k in range(self.start, len(tokens)):
+            tok = tokens[k]
             first = tok.line not in line_indent and tok.line > spanning
             if first:
                 line_indent[tok.line] = tok.col
@@ -67,29 +70,51 @@ class _Layout:
                 self.closed = (k, opened, bound)
 
 
+def _ends_body(tok: Token, first: bool, stack: list[tuple[Token, int]]) -> bool:
+    """Whether `tok` starts a line at or left of the innermost open '(''s bound."""
+    return first and bool(stack) and tok.kind != ")" and tok.col <= stack[-1][1]
+
+
+def _fits(tokens: list[Token], k: int, stack: list[tuple[Token, int]]) -> bool:
+    """Whether the tokens from `k` (which starts its line), read with these '('s
+    open, close every one of them, with no ')' left over and no later line that
+    leaves an open '(' by its indentation."""
+    layout = _Layout(tokens, k, stack)
+    for _, tok, first in layout.walk():
+        if _ends_body(tok, first, layout.stack) or (tok.kind == ")" and not layout.stack):
+            return False
+    return not layout.stack
+
+
 def missing_close(tokens: list[Token]) -> MissingClose | None:
     """The '(' whose ')' is missing, by the indentation, or None when every '('
-    is closed. Only the last top-level form that is never closed can hold the
-    missing ')': a guess before it would leave a later ')' unmatched."""
+    is closed. Each line that starts at or left of the innermost open '(' is a
+    place its ')' may be missing; the first place where a ')' makes the rest of
+    the file fit (every '(' closed, no later line left of an open '(') is the
+    guess. A line can also continue a list left of its '(' (a '(' closed on that
+    line or later), so the first such line is not always the place. When no
+    place fits, the guess is for the innermost '(' still open when the file ends:
+    the first line that returns to it, if any."""
     layout = _Layout(tokens)
     stack = layout.stack
-    guess: MissingClose | None = None
+    places: list[tuple[int, list[tuple[Token, int]]]] = []  # a line start, the '('s open
     for k, tok, first in layout.walk():
-        if first and stack and guess is None and tok.kind != ")" and tok.col <= stack[-1][1]:
-            before = tokens[k - 1]
-            guess = MissingClose(
-                (stack[-1][0].line, stack[-1][0].col),
-                (before.end_line, before.end_col),
-                (tok.line, tok.col),
-            )
-        if tok.kind == ")" and len(stack) == 1:  # the form ends: no guess inside it holds
-            guess = None
+        if _ends_body(tok, first, stack):
+            places.append((k, stack.copy()))
+        if tok.kind == ")" and len(stack) == 1:  # the form ends: no place inside it holds
+            places.clear()
     if not stack:
         return None
-    if guess is not None:
-        return guess
+    fitting = (p for p in places if _fits(tokens, p[0], p[1][:-1]))
     innermost = stack[-1][0]
-    return MissingClose((innermost.line, innermost.col))
+    found = next(fitting, None) or next((p for p in places if p[1][-1][0] == innermost), None)
+    if found is None:
+        return MissingClose((innermost.line, innermost.col))
+    k, open_then = found
+    opened, before, tok = open_then[-1][0], tokens[k - 1], tokens[k]
+    return MissingClose(
+        (opened.line, opened.col), (before.end_line, before.end_col), (tok.line, tok.col)
+    )
 
 
 def last_line(text: str) -> int:
