@@ -385,3 +385,110 @@ def test_extreme_numbers_give_no_false_finding(tmp_path):
     _, result = check(tmp_path, arm(inertial(origin='<origin xyz="0 0 1"/>'), zero))
     assert_exit(result, 0)
     assert "centre of mass" not in result.stderr  # a geometry of no size bounds nothing
+
+
+# -- review fixes: bundled names with a dot, xacro, shapes, rounding noise --------------
+
+
+def test_a_bundled_robot_whose_name_has_a_dot(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # no file of that name here
+    dotted = sorted(name for name in bundled_robots() if "." in name)
+    assert dotted  # alexander_v1.lowerBodyOnly, say
+    name = dotted[0]
+    root = ET.parse(bundled_robots()[name]).getroot()
+    result = run_cli("check", name)
+    assert_exit(result, 0)
+    last = result.stderr.splitlines()[-1]
+    assert last.startswith(f"{name}: ok, {len(root.findall('link'))} links, "), last
+
+
+XACRO = """<?xml version="1.0"?>
+<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro">
+  <xacro:arg name="mass" default="1"/>
+  <xacro:property name="m" value="$(arg mass)"/>
+  <link name="base"/>
+  <link name="arm">
+    <inertial><mass value="${m}"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+  </link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="arm"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>
+"""
+
+
+def test_a_xacro_file_is_checked_as_it_expands(tmp_path):
+    path = tmp_path / "robot.urdf.xacro"
+    path.write_text(XACRO, encoding="utf-8")
+    result = run_cli("check", path)  # its raw ${m} is no number: read unexpanded, an error
+    assert_exit(result, 0)
+    assert result.stderr == f"{path}: ok, 2 links, 1 joint (1 revolute)\n"
+    result = run_cli("check", path, "--arg", "mass:=-2")
+    assert_exit(result, 1)
+    # the expansion's line of <mass>, as xacro (run here directly) writes it
+    import xacro
+
+    doc = xacro.process_file(str(path), mappings={"mass": "-2"})
+    expanded = doc.toprettyxml(indent="  ")
+    line = next(i for i, t in enumerate(expanded.splitlines(), 1) if "<mass" in t)
+    told = f"{path} (as xacro expands it)"
+    assert f"{told}:{line}:" in result.stderr, result.stderr
+    assert "error: link 'arm' has a negative mass, -2 kg" in result.stderr
+    # compile of it says to check it, and that is true
+    result = run_cli("compile", path)
+    assert_exit(result, 1)
+    assert f"`robosim check {path}` checks it" in result.stderr
+
+
+def test_xacro_args_are_usage_errors_where_import_has_them(tmp_path):
+    path = tmp_path / "robot.urdf.xacro"
+    path.write_text(XACRO, encoding="utf-8")
+    result = run_cli("check", path, "--arg", "mass")
+    assert_exit(result, 2)
+    assert "is not NAME:=VALUE" in result.output
+    urdf = tmp_path / "robot.urdf"
+    urdf.write_text(arm(), encoding="utf-8")
+    result = run_cli("check", urdf, "--arg", "mass:=2")
+    assert_exit(result, 2)
+    assert "--arg is a xacro argument" in result.output
+
+
+@pytest.mark.parametrize(
+    "shape, message",
+    [
+        ('<box size="-1 1 1"/>', "<box> attribute 'size' is '-1 1 1': it must be positive"),
+        ('<sphere radius="-0.1"/>', "<sphere> attribute 'radius' is '-0.1': it must be positive"),
+        ("<sphere/>", "<sphere>"),
+    ],
+)
+@pytest.mark.parametrize("kind", ["visual", "collision"])
+def test_a_shape_the_drawing_commands_refuse_is_an_error(tmp_path, shape, message, kind):
+    geometry = f"<{kind}><geometry>{shape}</geometry></{kind}>"
+    text = arm(geometry=geometry)
+    path, result = check(tmp_path, text)
+    assert_exit(result, 1)
+    line, col = at(text, shape)
+    assert f"{path}:{line}:{col}: error: {message}" in result.stderr, result.stderr
+    assert ": ok" not in result.stderr
+
+
+def test_shapes_of_size_0_and_missing_meshes_are_warnings(tmp_path):
+    zero = '<visual><geometry><sphere radius="0"/></geometry></visual>'
+    mesh = '<collision><geometry><mesh filename="nothere.stl"/></geometry></collision>'
+    text = arm(geometry=zero + mesh)
+    path, result = check(tmp_path, text)
+    assert_exit(result, 0)
+    assert "warning: 1 shape of size 0 left out: it draws nothing\n" in result.stderr
+    line, col = at(text, "<sphere")
+    assert f"{path}:{line}:{col}: note:" in result.stderr
+    assert "warning: 1 mesh not found (1 file: nothere.stl)" in result.stderr
+    assert result.stderr.endswith(f"{path}: ok, 2 links, 1 joint (1 revolute); 2 warnings\n")
+
+
+def test_rounding_noise_in_moments_prints_as_0(tmp_path):
+    values = (3e-6, 0, 0, 3e-6, 0, -1e-22)  # a rod along z, its izz noise
+    assert moments(values)[0] == -1e-22  # what numpy says, printed as it was before
+    _, result = check(tmp_path, arm(inertial(inertia=INERTIA.format(*values))))
+    assert_exit(result, 0)
+    assert "principal moments 0, 3e-06, 3e-06 kg m^2, the smallest 0" in result.stderr
+    assert "principal moments -1e-22" not in result.stderr

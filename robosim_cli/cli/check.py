@@ -3,12 +3,19 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
-from .boundary import print_diagnostics
+from .boundary import print_diagnostics, warn
 from .compile import counts_text, output_plan, summary
-from .options import optional_program_argument
+from .options import optional_program_argument, xacro_arg_option
+
+if TYPE_CHECKING:
+    from ..errors import Diagnostic
+    from ..sources.source import RobotSource
+
+GEOMETRY_SECTIONS = 8  # facets of a round shape: its drawing is only read for its problems
 
 
 @click.command()
@@ -16,28 +23,39 @@ from .options import optional_program_argument
 @click.option(
     "--root", default=None, metavar="NAME", help="Object to use as the root link (programs only)."
 )
-def check(file: Path, root: str | None) -> None:
+@xacro_arg_option
+def check(file: Path, root: str | None, xacro_args: dict[str, str]) -> None:
     """Report every diagnostic of FILE; write nothing. Exit 0 without errors.
 
     FILE is a .lsp program or a URDF (FILE.urdf, any file whose first element is
-    <robot>, or the name of a robot of `robosim robots`). Without FILE: the one
-    .lsp program in the current folder, or robot.lsp among several.
+    <robot>, or the name of a robot of `robosim robots`), or a FILE.xacro, whose
+    expansion with each --arg NAME:=VALUE is checked. Without FILE: the one .lsp
+    program in the current folder, or robot.lsp among several.
 
     For a program, check runs every check compile runs, short of writing. For a
     URDF: what every command says when it loads it, and its physical sense:
     inertias (positive definite, triangle inequality), masses of moving links,
     centres of mass far outside boxes, cylinders and spheres, joint limits of
-    velocity or effort 0, continuous joints with limits.
+    velocity or effort 0, continuous joints with limits; and its visual and
+    collision shapes read as the drawing commands read them (negative sizes,
+    shapes of size 0, missing or unreadable meshes).
 
     \b
     Examples:
       robosim check robots/paper_table4.lsp
       robosim check robot.urdf
       robosim check ur5_robot
+      robosim check robot.urdf.xacro --arg reach:=0.7
     """
     from ..model.compile import compile_file
     from ..sources.urdf_check import is_urdf
+    from ..sources.xacro_source import is_xacro
 
+    if is_xacro(str(file)):
+        _check_urdf(file, root, _xacro(file, xacro_args))
+        return
+    if xacro_args:
+        raise click.UsageError("--arg is a xacro argument: the source is no FILE.xacro")
     if is_urdf(file):
         _check_urdf(file, root)
         return
@@ -48,19 +66,52 @@ def check(file: Path, root: str | None) -> None:
     click.echo(f"{file}: ok, {summary(compiled)}", err=True)
 
 
-def _check_urdf(file: Path, root: str | None) -> None:
+def _xacro(file: Path, args: dict[str, str]) -> RobotSource:
+    """A FILE.xacro expanded, as `robosim import` expands it."""
+    from ..sources.packages import ros_package_path
+    from ..sources.xacro_source import xacro_source
+
+    return xacro_source(file, args, ros_package_path())
+
+
+def _check_urdf(file: Path, root: str | None, source: RobotSource | None = None) -> None:
     """A URDF's diagnostics and summary; its errors raised as one CompileError."""
     from ..errors import CompileError
-    from ..sources.urdf_check import check_urdf, urdf_counts, urdf_source
+    from ..sources.urdf_check import check_urdf, in_file_order, urdf_counts, urdf_source
 
     if root is not None:
         raise click.UsageError(f"--root is for .lsp programs; {file} is a URDF, its root is fixed")
-    source = urdf_source(file)
-    diags = check_urdf(source)
+    source = source if source is not None else urdf_source(file)
+    shape_errors, shape_warnings = _geometry_findings(source)
+    diags = in_file_order(check_urdf(source) + shape_errors)
+    for text in shape_warnings:  # said as the drawing commands say them
+        warn(text)
     if any(d.severity == "error" for d in diags):
         raise CompileError(diags)
     print_diagnostics(diags)
     links, types = urdf_counts(source)
-    warned = sum(d.severity == "warning" for d in diags)
+    warned = sum(d.severity == "warning" for d in diags) + len(shape_warnings)
     said = f"; {warned} warning{'s' * (warned != 1)}" if warned else ""
     click.echo(f"{file}: ok, {counts_text(links, types)}{said}", err=True)
+
+
+def _geometry_findings(source: RobotSource) -> tuple[list[Diagnostic], list[str]]:
+    """What the drawing commands say reading the URDF's visual and then its collision
+    shapes: the errors of a shape they refuse, and the text of each warning about
+    shapes left out (missing meshes, size 0), the same one said once."""
+    from ..drawing.geometry import urdf_geometry
+    from ..errors import RobosimError
+
+    said: list[str] = []
+
+    def collect(text: str) -> None:
+        if text not in said:
+            said.append(text)
+
+    errors: list[Diagnostic] = []
+    for collision in (False, True):
+        try:
+            urdf_geometry(source, GEOMETRY_SECTIONS, collect, collision=collision)
+        except RobosimError as exc:
+            errors.extend(d for d in exc.diagnostics() if d not in errors)
+    return errors, said

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 import click
 
 from .boundary import note, print_diagnostics
+from .options import xacro_arg_option
 
 if TYPE_CHECKING:
     from ..sources.source import RobotSource
@@ -45,14 +46,7 @@ Examples:
     metavar="DIR",
     help="Where package://NAME/... meshes and xacro's $(find NAME) are (also ROS_PACKAGE_PATH).",
 )
-@click.option(
-    "--arg",
-    "xacro_args",
-    multiple=True,
-    metavar="NAME:=VALUE",
-    callback=lambda ctx, param, value: _xacro_args(value),
-    help="A xacro argument (repeatable), for a FILE.xacro: <xacro:arg name=...>'s value.",
-)
+@xacro_arg_option
 def import_(
     source: str,
     output: str | None,
@@ -168,16 +162,3 @@ def _same_file(a: Path, b: Path) -> bool:
         return a.resolve() == b.resolve()
     except (OSError, ValueError):
         return False
-
-
-def _xacro_args(values: tuple[str, ...]) -> dict[str, str]:
-    """--arg NAME:=VALUE (xacro's own form) as NAME -> VALUE; the last one of a name wins."""
-    args: dict[str, str] = {}
-    for value in values:
-        name, sep, text = value.partition(":=")
-        if not sep or not name.strip() or name != name.strip():
-            raise click.BadParameter(
-                f"{value!r} is not NAME:=VALUE (e.g. --arg reach:=0.7)", param_hint="--arg"
-            )
-        args[name] = text
-    return args

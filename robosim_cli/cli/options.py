@@ -37,6 +37,31 @@ def optional_program_argument(f):
     )
 
 
+def xacro_args(values: tuple[str, ...]) -> dict[str, str]:
+    """--arg NAME:=VALUE (xacro's own form) as NAME -> VALUE; the last one of a name wins."""
+    args: dict[str, str] = {}
+    for value in values:
+        name, sep, text = value.partition(":=")
+        if not sep or not name.strip() or name != name.strip():
+            raise click.BadParameter(
+                f"{value!r} is not NAME:=VALUE (e.g. --arg reach:=0.7)", param_hint="--arg"
+            )
+        args[name] = text
+    return args
+
+
+def xacro_arg_option(f):
+    """--arg NAME:=VALUE (repeatable), a FILE.xacro's argument, as `xacro_args`: a dict."""
+    return click.option(
+        "--arg",
+        "xacro_args",
+        multiple=True,
+        metavar="NAME:=VALUE",
+        callback=lambda ctx, param, value: xacro_args(value),
+        help="A xacro argument (repeatable), for a FILE.xacro: <xacro:arg name=...>'s value.",
+    )(f)
+
+
 SOURCE_HELP = """SOURCE is a .lsp program (compiled in memory), a .urdf file, or a robot
 name from `robosim robots`; a bare NAME means a local NAME.lsp or NAME.urdf
 first. Without SOURCE: the one .lsp program in the current folder, or

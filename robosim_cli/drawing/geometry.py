@@ -117,7 +117,8 @@ class _Numbers:
     element's line."""
 
     def __init__(self, src: RobotSource, positions: dict[ET.Element, tuple[int, int]]) -> None:
-        self.file = str(src.urdf_file or src.name)
+        # a xacro file's expansion is told under its listing (remembered by its reading)
+        self.file = src.listing or str(src.urdf_file or src.name)
         self.positions = positions
         if src.urdf_file is not None:
             remember_source(self.file, src.urdf_text)

@@ -53,7 +53,8 @@ def is_urdf(path: Path) -> bool:
 def _bundled(path: Path) -> bool:
     from .robot_source import bundled_robots
 
-    return path.suffix == "" and not path.exists() and str(path) in bundled_robots()
+    # as resolve_source: a robot's name (alexander_v1.lowerBodyOnly has a dot) with no such file
+    return not path.exists() and str(path) in bundled_robots()
 
 
 def urdf_source(path: Path) -> RobotSource:
@@ -79,8 +80,15 @@ def check_urdf(source: RobotSource) -> list[Diagnostic]:
         build_model(source, diags)
     except UrdfRefusedError as exc:
         diags.extend(exc.diagnostics())
-    located = UrdfText(source.urdf_text, source.urdf_file, source.name)
+    # a xacro file's expansion is told under its listing, as import tells it
+    told = Path(source.listing) if source.listing is not None else source.urdf_file
+    located = UrdfText(source.urdf_text, told, source.name)
     diags.extend(physics_diagnostics(located))
+    return in_file_order(diags)
+
+
+def in_file_order(diags: list[Diagnostic]) -> list[Diagnostic]:
+    """The diagnostics by their place in the file; those of no place first."""
     return sorted(diags, key=lambda d: (d.pos.line, d.pos.col) if d.pos is not None else (0, 0))
 
 

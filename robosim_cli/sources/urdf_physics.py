@@ -141,7 +141,8 @@ def inertia_problem(values: Sequence[float]) -> tuple[str, str] | None:
     tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
     scaled = [float(v) for v in np.linalg.eigvalsh(tensor)]  # ascending
     tol = max(REL_TOL * sum(abs(v) for v in scaled), ABS_TOL / peak)
-    listed = f"principal moments {_g([v * peak for v in scaled])} kg m^2"
+    shown = [v * peak if abs(v * peak) >= ABS_TOL else 0.0 for v in scaled]  # noise as 0
+    listed = f"principal moments {_g(shown)} kg m^2"
     if scaled[0] < -tol:
         return "error", (
             f"its inertia is not positive definite: {listed}, one negative; no body has a "
