@@ -70,6 +70,9 @@ class _Layout:
                 self.closed = (k, opened, bound)
 
 
+MAX_TRIED = 16  # places tried for a missing ')' at most, the first ones
+
+
 def _ends_body(tok: Token, first: bool, stack: list[tuple[Token, int]]) -> bool:
     """Whether `tok` starts a line at or left of the innermost open '(''s bound."""
     return first and bool(stack) and tok.kind != ")" and tok.col <= stack[-1][1]
@@ -105,7 +108,8 @@ def missing_close(tokens: list[Token]) -> MissingClose | None:
             places.clear()
     if not stack:
         return None
-    fitting = (p for p in places if _fits(tokens, p[0], p[1][:-1]))
+    # each try reads the rest of the file: a bounded number keeps a large file fast
+    fitting = (p for p in places[:MAX_TRIED] if _fits(tokens, p[0], p[1][:-1]))
     innermost = stack[-1][0]
     found = next(fitting, None) or next((p for p in places if p[1][-1][0] == innermost), None)
     if found is None:
