@@ -21,23 +21,11 @@ from ..errors import (
 from ..sources.packages import file_uri_path, package_file, package_search_text
 from ..sources.source import RobotSource
 from ..sources.urdf_xml import element_positions
-from .empty import SIZE_ATTRIBUTES, empty_shape
+from .left_out import SIZE_ATTRIBUTES, empty_shape, left_out_text, unread
 
 Vec = tuple[float, float, float]
 ZERO: Vec = (0.0, 0.0, 0.0)
 SUPPORTED_JOINTS = ("revolute", "continuous", "prismatic", "fixed")
-# The elements the import reads, by parent; any other (<contact>, <collision_checking>,
-# <calibration>, <safety_controller>, a vendor's tag) is left out with a warning, and
-# what is inside it is not looked at.
-READ = {
-    "link": {"visual", "collision", "inertial"},
-    "visual": {"origin", "geometry", "material"},
-    "collision": {"origin", "geometry", "material"},  # URDF readers ignore its material
-    "geometry": {"box", "cylinder", "sphere", "mesh", "capsule"},  # a capsule: an error
-    "material": {"color", "texture"},
-    "inertial": {"origin", "mass", "inertia"},
-    "joint": {"origin", "parent", "child", "axis", "limit", "mimic", "dynamics"},
-}
 BLACK = (0.0, 0.0, 0.0, 1.0)  # urdfdom's colour of a material without <color>
 
 
@@ -334,16 +322,6 @@ class _Reader:
         return j
 
 
-def _unread(el: ET.Element, found: dict[str, list[ET.Element]]) -> None:
-    """The elements below `el` that the import does not read, by tag."""
-    known = READ.get(el.tag, set())
-    for kid in el:
-        if kid.tag in known:
-            _unread(kid, found)
-        else:
-            found.setdefault(kid.tag, []).append(kid)
-
-
 def _refuse_unreached(
     r: _Reader,
     root: str,
@@ -488,13 +466,8 @@ def _warn_left_out(r: _Reader, top: ET.Element) -> None:
             skipped.setdefault(el.tag, []).append(el)
     for el in top:
         if el.tag in ("link", "joint"):
-            _unread(el, skipped)
+            unread(el, skipped)
     if r.textures:
         skipped["texture"] = r.textures
     for tag, els in skipped.items():
-        r.diags.add(
-            warning(
-                f"{len(els)} <{tag}> element(s) left out: the language has no form for them",
-                r.pos(els[0]),
-            )
-        )
+        r.diags.add(warning(left_out_text(tag, len(els)), r.pos(els[0])))
