@@ -221,7 +221,7 @@ def test_an_undefined_property_is_located_in_the_macro_file(tmp_path):
     line, col = _line_col(parts, "widht")
     assert f"{parts}:{line}:{col}: error: xacro: 'widht' is no property" in result.output
     assert "when instantiating macro 'segment'" in result.output
-    assert "Traceback" not in result.output
+    assert isinstance(result.exception, SystemExit)  # a located error, no crash
     assert not (tmp_path / "out.lsp").exists()
 
 
