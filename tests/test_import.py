@@ -435,7 +435,6 @@ def _drawn(geometry: str) -> str:
 @pytest.mark.parametrize(
     ("body", "line", "message"),
     [
-        (_moving("j1", "b", limit='lower="1" upper="-1"'), 5, "(link 'b' and joint 'j1')"),
         (
             _moving("j1", "b")
             + _moving("j2", "c", '<mimic joint="j1" multiplier="2"/>')

@@ -308,6 +308,7 @@ class _Reader:
                 value = self.number(lim, k, None)
                 if value is not None:
                     j.limit[k] = value
+            self.reversed_limits(j, lim)
         mim = el.find("mimic")
         if mim is not None:
             j.mimic = (
@@ -320,6 +321,23 @@ class _Reader:
             j.damping = self.number(dyn, "damping", None)
             j.friction = self.number(dyn, "friction", None)
         return j
+
+    def reversed_limits(self, j: Joint, lim: ET.Element) -> None:
+        """Limits with lower > upper (Pinocchio loads them) are imported as written,
+        as `(rad X)` like any imported limit, with a warning at the <limit> in the
+        file's own units: no value lies within them."""
+        limit = j.limit or {}
+        lower, upper = limit.get("lower", 0.0), limit.get("upper", 0.0)
+        if j.type not in ("revolute", "prismatic") or not lower > upper:
+            return
+        unit = "rad" if j.type == "revolute" else "m"
+        message = (
+            f"joint {j.name!r} has lower {lim.get('lower', '0')} {unit} > upper "
+            f"{lim.get('upper', '0')} {unit}: its limits are reversed; imported as written, "
+            "so no value lies within them (commands refuse every value for it unless "
+            "--no-limits)"
+        )
+        self.diags.add(warning(message, self.pos(lim)))
 
 
 def _refuse_unreached(

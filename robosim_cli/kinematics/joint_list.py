@@ -102,13 +102,14 @@ def multi_dof_rows(kin: Kinematics) -> list[dict]:
 def limit_warnings(kin: Kinematics, src: RobotSource, degrees: bool) -> list[Diagnostic]:
     """A warning for each joint whose limits refuse values (reversed: every value;
     zero width: all but one), at its <limit> element's line in a URDF file.
-    Reversed limits of a URDF were said when it loaded, for every command
-    (`urdf_diagnostics.reversed_limit_warnings`); a program cannot have them."""
+    Reversed limits were said already, for every command: a URDF's when it loaded
+    (`urdf_diagnostics.reversed_limit_warnings`), a program's when it compiled, at
+    its `limits` slot (model.joints)."""
     out = []
     for j in kin.settable:
         if j.limits_problem is None or j.lower is None or j.upper is None:
             continue
-        if j.limits_problem == "reversed" and src.kind != "program":
+        if j.limits_problem == "reversed":
             continue
         unit = j.unit(degrees)
         lo, hi = j.user_value(j.lower, degrees), j.user_value(j.upper, degrees)

@@ -208,8 +208,14 @@ def _limits(obj: str, jtype: str, reader: SlotReader) -> tuple[float, float]:
     lo, hi = lim
     if jtype == "revolute":
         looks_like_radians(obj, "limits", lim, reader)
-    if lo > hi:
-        reader.bad(obj, "limits", f"'limits' of '{obj}' are reversed: {lo:g} > {hi:g}")
+    if lo > hi:  # URDF readers load them: a warning, and no value lies within them
+        unit = "m" if jtype == "prismatic" else "degrees"
+        message = (
+            f"'limits' of '{obj}' are reversed: {lo:g} > {hi:g} {unit}, so no value lies "
+            "within them; every value for it is refused (outside its limits) unless "
+            "--no-limits, which ignores them"
+        )
+        reader.report(warning(message, reader.value_pos(obj, "limits")))
     elif lo == hi:
         message = f"limits ({lo:g} {hi:g}) lock '{obj}'; write (joint fixed)"
         reader.report(warning(message, reader.value_pos(obj, "limits")))
