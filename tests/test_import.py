@@ -60,7 +60,8 @@ def _configuration(model, values):
 
 
 def _geometry(model, geom, urdf: Path):
-    """Per link: sorted (kind, sizes, mesh file, scale, placement) of its objects."""
+    """Per link: sorted (kind, sizes, mesh file, scale, placement) of its objects;
+    shapes of size 0 left out (as the import leaves them out)."""
     out: dict[str, list] = {}
     for g in geom.geometryObjects:
         link = model.frames[g.parentFrame].name
@@ -74,6 +75,8 @@ def _geometry(model, geom, urdf: Path):
             size = (shape.radius,)
         else:
             size = ()
+        if size and 0 in size:
+            continue  # a shape of size 0 draws nothing: the import leaves it out, warned
         mesh = str((urdf.parent / g.meshPath).resolve()) if not size else ""
         place = model.frames[g.parentFrame].placement * g.placement
         colour = tuple(g.meshColor.tolist())  # urdfdom's material resolution, per object
@@ -701,18 +704,21 @@ def _visual_colours(urdf: Path) -> list[tuple[str, list[float]]]:
 def test_colours_round_trip_as_urdfdom_resolves_materials(tmp_path):
     # an inline material reused by name in a later link (b), a robot-level named
     # material winning over an inline colour of the same name (d), a visual without a
-    # material beside a coloured one (c: warned), a texture (e: warned, left out)
+    # material beside a coloured one (c: each visual keeps its own, none for the bare
+    # one), a texture (e: warned, left out)
     original = _write(tmp_path, "colours.urdf", _COLOURS)
     program = tmp_path / "out" / "colours.lsp"
     result = _import(CliRunner(), str(original), program)
-    assert f"{original}:13:5: warning: a visual of link 'c' has no material" in result.output
+    assert "has no material" not in result.output and "several colours" not in result.output
     assert f"{original}:4:" in result.output and "<texture> element(s) left out" in result.output
     compiled = _compile(program)
     expected = _visual_colours(original)
-    got = _visual_colours(compiled)
-    assert [c for c in got if c[0] != "c"] == [c for c in expected if c[0] != "c"]
-    assert dict(got)["b"] == [0, 0, 0, 1] and dict(got)["d"] == list(np.float32([0.2] * 3)) + [1]
-    assert [c for c in got if c[0] == "c"] == [("c", [1, 0, 0, 1])] * 2  # the link's colour
+    assert _visual_colours(compiled) == expected
+    assert dict(expected)["b"] == [0, 0, 0, 1] and dict(expected)["d"] == list(
+        np.float32([0.2] * 3)
+    ) + [1]
+    c = [colour for link, colour in expected if link == "c"]
+    assert c[0] == [1, 0, 0, 1] and c[1] != c[0]  # the bare visual: Pinocchio's default colour
 
 
 _TRIANGLE_STL = b"""solid t

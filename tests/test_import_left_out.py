@@ -30,23 +30,16 @@ def where(text: str, needle: str) -> tuple[int, int]:
     return before.count("\n") + 1, len(before) - before.rfind("\n")
 
 
-def test_names_and_the_dynamics_of_fixed_joints_are_said_left_out(tmp_path):
+def test_the_dynamics_of_fixed_joints_are_said_left_out_and_names_kept(tmp_path):
     path = tmp_path / "f.urdf"
     path.write_text(URDF)
     out = tmp_path / "f.lsp"
     result = run("import", path, "-o", out)
     assert_exit(result, 0)
-    expected = [
-        ('<visual name="shell">', "1 <visual> name(s) left out: the language has no form"),
-        ('<collision name="hull">', "2 <collision> name(s) left out: the language has no form"),
-        (
-            '<dynamics damping="0.5"',
-            "1 <dynamics> of fixed joints left out: a fixed joint does not move",
-        ),
-    ]
-    for needle, message in expected:
-        line, col = where(URDF, needle)
-        assert f"{path}:{line}:{col}: warning: {message}" in result.output
+    line, col = where(URDF, '<dynamics damping="0.5"')
+    message = "1 <dynamics> of fixed joints left out: a fixed joint does not move"
+    assert f"{path}:{line}:{col}: warning: {message}" in result.output
+    assert "name(s) left out" not in result.output
     # the revolute joint's <dynamics> is imported, not said left out
     assert result.output.count("<dynamics>") == 1
     assert "(damping 0.2)" in out.read_text()

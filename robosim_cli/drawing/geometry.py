@@ -93,17 +93,18 @@ def program_geometry(
     robot: RobotSpec, sections: int = DEFAULT_SECTIONS, collision: bool = False
 ) -> list[LinkGeometry]:
     """Each link's primitives in its frame J (drawn in D = J · Trans(-local_point)).
-    The link's colour wins over a mesh file's own."""
+    A primitive's own colour (`(color ...)` around it) wins over the link's, which
+    wins over a mesh file's own."""
     meshes = MeshCache()
     out = []
     for i, link in enumerate(robot.links):
         shift = -np.asarray(link.local_point, float)
         geom = LinkGeometry(link.name)
         for prim in link.collisions if collision else link.primitives:
-            colour = PALETTE[i % len(PALETTE)]
-            visuals = _visuals(prim, sections, meshes, colour, shift=shift)
-            if link.rgba is not None:
-                visuals = [Visual(v.vertices, v.faces, v.segments, link.rgba) for v in visuals]
+            visuals = _visuals(prim, sections, meshes, PALETTE[i % len(PALETTE)], shift=shift)
+            rgba = prim.rgba if prim.rgba is not None else link.rgba
+            if rgba is not None:
+                visuals = [Visual(v.vertices, v.faces, v.segments, rgba) for v in visuals]
             geom.visuals.extend(visuals)
         out.append(geom)
     return out

@@ -1,7 +1,6 @@
 """What the import leaves out, so that it can say so. The elements it does not
 read (a <calibration>, a vendor's tag, the <dynamics> of a fixed joint, which
-no URDF reader uses) and the names of visuals and collisions, which the
-language has no form for yet. Also shapes of size 0 (a <box size="0 0 0">, a
+no URDF reader uses). Also shapes of size 0 (a <box size="0 0 0">, a
 <sphere radius="0">): Pinocchio and URDF readers load them, and they draw
 nothing. A negative size is an error, as for the commands that draw it."""
 
@@ -44,13 +43,10 @@ FIXED_UNREAD = {"dynamics"}
 
 
 def unread(el: ET.Element, found: dict[str, list[ET.Element]]) -> None:
-    """The elements below `el` that the import does not read, by tag; the `name` of
-    a <visual> or <collision> counts as an element 'visual name'."""
+    """The elements below `el` that the import does not read, by tag."""
     known = READ.get(el.tag, set())
     if el.tag == "joint" and el.get("type") == "fixed":
         known = known - FIXED_UNREAD
-    if el.tag in ("visual", "collision") and el.get("name") is not None:
-        found.setdefault(f"{el.tag} name", []).append(el)
     for kid in el:
         if kid.tag in known:
             unread(kid, found)
@@ -67,7 +63,4 @@ def left_out_text(key: str, n: int) -> str:
             f"{n} <{tag}> of fixed joints left out: a fixed joint does not move, so "
             "its damping and friction act on nothing"
         )
-    if key.endswith(" name"):
-        tag = key.split()[0]
-        return f"{n} <{tag}> name(s) left out: the language has no form for them yet"
     return f"{n} <{key}> element(s) left out: the language has no form for them"

@@ -21,7 +21,15 @@ from ..language.provenance import marker_line
 from ..sources.source import RobotSource
 from .factoring import Frame, factor
 from .reading import UrdfRobot, read_urdf
-from .slots import MeshNames, joint_slots, link_slots, name_text, shape_text, string_text
+from .slots import (
+    MeshNames,
+    joint_slots,
+    link_slots,
+    name_text,
+    own_colours,
+    shape_text,
+    string_text,
+)
 
 SLOT_ORDER = (
     "a-kind-of",
@@ -142,7 +150,7 @@ def _at_urdf(
         shapes = link.visuals if slot == "draw" else link.collisions
         col = len(f"  ({slot} ") + 1 + (len("(progn ") if len(shapes) > 1 else 0)
         for shape in shapes:  # the shape whose text holds the column
-            end = col + len(shape_text(shape, meshes))
+            end = col + len(shape_text(shape, meshes, slot == "draw" and own_colours(link)))
             if col <= d.pos.col < end or shape is shapes[-1]:
                 where = shape.pos or link.pos
                 break
@@ -214,8 +222,7 @@ def _objects(
     by_name = {j.name: j for j in robot.joints.values()}
     for name in order:
         link = robot.links[name]
-        slots, notes = link_slots(link, meshes)
-        warnings += [warning(n, where or link.pos) for n, where in notes]
+        slots = link_slots(link, meshes)
         if name in robot.joints:
             slots = {**joint_slots(robot.joints[name], by_name), **slots}
         kids = robot.children.get(name)

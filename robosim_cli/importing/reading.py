@@ -44,6 +44,7 @@ class Shape:
     geometry: Geometry
     rgba: tuple[float, ...] | None = None
     pos: Pos | None = field(default=None, compare=False)
+    name: str | None = None  # the <visual> or <collision> name
 
 
 @dataclass(frozen=True)
@@ -219,7 +220,7 @@ class _Reader:
         if geometry is None:
             return None
         rgba = self.colour(el.find("material")) if with_colour else None
-        return Shape(xyz, rpy, geometry, rgba, self.pos(el))
+        return Shape(xyz, rpy, geometry, rgba, self.pos(el), el.get("name") or None)
 
     def inertial(self, el: ET.Element) -> Inertial:
         from ..kinematics.transforms import rpy_matrix

@@ -14,7 +14,6 @@ import os
 import re
 from pathlib import Path
 
-from ..errors import Pos
 from ..language.evaluator import FUNCTION_NAMES
 from ..numbers import num
 from .reading import Geometry, Joint, Link, Shape
@@ -107,51 +106,41 @@ def primitive_text(g: Geometry, out_dir: MeshNames) -> str:
     return f"(mesh {rel} {scale})"
 
 
-def shape_text(s: Shape, out_dir: MeshNames) -> str:
-    prim = primitive_text(s.geometry, out_dir)
-    if not any(s.xyz) and not any(s.rpy):
-        return prim
-    rpy = "(" + " ".join(degrees_text(a) if a else "0" for a in s.rpy) + ")"
-    return f"(place {vec_text(s.xyz)} {rpy} {prim})"
+def shape_text(s: Shape, out_dir: MeshNames, colour: bool = False) -> str:
+    """A visual or collision: its primitive, placed by its origin, with its own colour
+    (`colour`: when the link has no one colour) and its name."""
+    text = primitive_text(s.geometry, out_dir)
+    if any(s.xyz) or any(s.rpy):
+        rpy = "(" + " ".join(degrees_text(a) if a else "0" for a in s.rpy) + ")"
+        text = f"(place {vec_text(s.xyz)} {rpy} {text})"
+    if colour and s.rgba is not None:
+        text = f"(color {vec_text(s.rgba)} {text})"
+    if s.name is not None:
+        text = f"(named {string_text(s.name)} {text})"
+    return text
 
 
-def drawing_text(shapes: list[Shape], out_dir: MeshNames) -> str:
-    texts = [shape_text(s, out_dir) for s in shapes]
+def drawing_text(shapes: list[Shape], out_dir: MeshNames, colour: bool = False) -> str:
+    texts = [shape_text(s, out_dir, colour) for s in shapes]
     return texts[0] if len(texts) == 1 else "(progn " + " ".join(texts) + ")"
 
 
-def link_slots(
-    link: Link, out_dir: MeshNames
-) -> tuple[dict[str, str], list[tuple[str, Pos | None]]]:
-    """The link's slots (name -> value text) and notes on what could not be kept,
-    each with the place it is about."""
+def own_colours(link: Link) -> bool:
+    """Whether the link's visuals have several colours (or some have none), so that
+    each visual is written with its own."""
+    return len({v.rgba for v in link.visuals}) > 1
+
+
+def link_slots(link: Link, out_dir: MeshNames) -> dict[str, str]:
+    """The link's slots, name -> value text. Visuals of one colour give the link's
+    `color` slot; visuals of several colours (or some with none) each their own
+    `(color ...)`, so every visual keeps its colour."""
     slots: dict[str, str] = {}
-    notes: list[tuple[str, Pos | None]] = []
     if link.visuals:
-        slots["draw"] = drawing_text(link.visuals, out_dir)
-        colours = [v.rgba for v in link.visuals if v.rgba is not None]
-        if colours:
-            slots["color"] = vec_text(colours[0])
-            other = next((v for v in link.visuals if v.rgba not in (None, colours[0])), None)
-            if other is not None:
-                notes.append(
-                    (
-                        f"the visuals of link {link.name!r} have several colours; the "
-                        f"language colours a link with one: the first, {vec_text(colours[0])}, "
-                        "is kept",
-                        other.pos or link.pos,
-                    )
-                )
-            bare = next((v for v in link.visuals if v.rgba is None), None)
-            if bare is not None:
-                notes.append(
-                    (
-                        f"a visual of link {link.name!r} has no material (URDF readers draw "
-                        f"it in their default colour); the language colours a link with one: "
-                        f"it takes the link's colour, {vec_text(colours[0])}",
-                        bare.pos or link.pos,
-                    )
-                )
+        slots["draw"] = drawing_text(link.visuals, out_dir, own_colours(link))
+        one = link.visuals[0].rgba
+        if not own_colours(link) and one is not None:
+            slots["color"] = vec_text(one)
     visual_texts = [shape_text(v, out_dir) for v in link.visuals]
     collision_texts = [shape_text(c, out_dir) for c in link.collisions]
     if collision_texts != visual_texts:
@@ -161,7 +150,7 @@ def link_slots(
         slots["inertial"] = "nil"
     else:
         slots["inertial"] = f"({num(i.mass)} {vec_text(i.com)} {vec_text(i.inertia)})"
-    return slots, notes
+    return slots
 
 
 def joint_slots(j: Joint, joints_by_name: dict[str, Joint]) -> dict[str, str]:

@@ -8,10 +8,11 @@ the file exists (the one place evaluation looks at the filesystem).
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 from ..numbers import LENGTH_LIMIT, MIN_SIZE
-from ..primitives import Box, Cone, Cylinder, Mesh, Placed, Point, Polyline, Primitive, Sphere
+from ..primitives import RGBA, Box, Cone, Cylinder, Mesh, Placed, Point, Polyline, Primitive, Sphere
 from ..primitives.placed import rotation_matrix
 from .printer import kind_of, to_lisp
 from .values import Drawing, LispError, Value, as_point, is_number, radians_of
@@ -179,6 +180,9 @@ def make_place(xyz: Value, rpy: Value, primitives: list[Primitive]) -> Drawing:
     angles = (radians_of(rpy[0]), radians_of(rpy[1]), radians_of(rpy[2]))
     out: list[Primitive] = []
     for p in primitives:
+        # the colour and the name belong to the placed primitive, not to what it places
+        pos, rgba, label = p.pos, p.rgba, p.label
+        p = replace(p, rgba=None, label=None)
         if isinstance(p, Polyline):
             r = rotation_matrix(angles)
             moved = tuple(
@@ -189,7 +193,68 @@ def make_place(xyz: Value, rpy: Value, primitives: list[Primitive]) -> Drawing:
                 )
                 for q in (tuple(x) for x in p.points)
             )
-            out.append(Polyline(moved, p.closed, pos=p.pos))
+            out.append(Polyline(moved, p.closed, pos=pos, rgba=rgba, label=label))
         else:
-            out.append(Placed(p, point, angles, pos=p.pos))
+            out.append(Placed(p, point, angles, pos=pos, rgba=rgba, label=label))
     return Drawing(tuple(out))
+
+
+RGBA_RULE = "r g b are either all in 0..1 or all whole numbers in 0..255, and alpha in 0..1"
+
+
+def rgba_of(c: tuple[float, ...]) -> RGBA:
+    """(r g b [a]) as RGBA in 0..1: r g b in 0..1, or whole numbers 0..255 as colour
+    pickers give them ((1 1 1.5) is a slip in 0..1, not a near-black in 0..255);
+    alpha 0..1. ValueError (RGBA_RULE) otherwise."""
+    rgb, alpha = tuple(float(x) for x in c[:3]), float(c[3]) if len(c) == 4 else 1.0
+    if any(x > 1 for x in rgb):
+        if not all(x.is_integer() and 0 <= x <= 255 for x in rgb):
+            raise ValueError(RGBA_RULE)
+        rgb = tuple(x / 255.0 for x in rgb)
+    if any(not 0 <= x <= 1 for x in (*rgb, alpha)):
+        raise ValueError(RGBA_RULE)
+    return (rgb[0], rgb[1], rgb[2], alpha)
+
+
+COLOR_USAGE = (
+    'color takes a colour (r g b [a]) and what to draw: (color (1 0 0) (command "box" ...))'
+)
+
+
+def make_color(colour: Value, primitives: list[Primitive]) -> Drawing:
+    """`(color (r g b [a]) DRAWING ...)`: what DRAWING draws, in this colour (over the
+    link's `color` slot); a colour given inside it wins."""
+    ok = isinstance(colour, tuple) and len(colour) in (3, 4) and all(map(is_number, colour))
+    if not ok:
+        raise LispError(f"{COLOR_USAGE}; the colour is {to_lisp(colour)}", colour)
+    try:
+        rgba = rgba_of(tuple(float(c) for c in colour))  # type: ignore[union-attr]
+    except ValueError as exc:
+        raise LispError(f"color {to_lisp(colour)}: {exc}", colour) from exc
+    return Drawing(tuple(p if p.rgba is not None else replace(p, rgba=rgba) for p in primitives))
+
+
+NAMED_USAGE = (
+    'named takes a name and one drawing command: (named "gripper_visual" (command "box" ...))'
+)
+
+
+def make_named(name: Value, primitives: list[Primitive]) -> Drawing:
+    """`(named "NAME" DRAWING)`: the name of the URDF <visual> or <collision> that
+    DRAWING's one primitive becomes."""
+    if not isinstance(name, str) or not name:
+        raise LispError(f"{NAMED_USAGE}; the name is {to_lisp(name)}", name)
+    if "\0" in name or not name.isprintable():
+        raise LispError(f"the name {to_lisp(name)} holds a control character", name)
+    if len(primitives) != 1:
+        raise LispError(f"{NAMED_USAGE}; it draws {len(primitives)}: name each one")
+    return Drawing((replace(primitives[0], label=name),))
+
+
+# The forms around drawing commands: name -> (how many values come before what they
+# draw, the usage, the maker of their drawing).
+WRAPPERS: dict[str, tuple[int, str, Callable[..., Drawing]]] = {
+    "place": (2, PLACE_USAGE, make_place),
+    "color": (1, COLOR_USAGE, make_color),
+    "named": (1, NAMED_USAGE, make_named),
+}

@@ -15,7 +15,7 @@ from pathlib import Path
 from ..errors import Diagnostic, Note, Pos, close_matches, did_you_mean, error
 from ..primitives import Primitive
 from . import functions as F
-from .commands import PLACE_USAGE, make_command, make_mesh, make_place
+from .commands import WRAPPERS, make_command, make_mesh
 from .objects import ResolvedObject, SlotDef
 from .printer import MESSAGE_CHARS, to_lisp
 from .reader import Lst, Node, Num, Str, Sym
@@ -24,7 +24,7 @@ from .values import NIL, Drawing, LispError, Symbol, T, Value, check_value
 MAX_DEPTH = 150  # nested evaluations; beyond it a located error, never RecursionError
 
 SPECIAL_FORMS = frozenset(
-    {"quote", "if", "cond", "and", "or", "progn", "the", "command", "mesh", "place"}
+    {"quote", "if", "cond", "and", "or", "progn", "the", "command", "mesh", *WRAPPERS}
 )
 FUNCTION_NAMES = frozenset(F.FUNCTIONS) | SPECIAL_FORMS
 
@@ -336,8 +336,8 @@ class Evaluator:
             return NIL
         if name == "progn":
             return self._progn(args, obj)
-        if name == "place":
-            return self._place(args, node, obj)
+        if name in WRAPPERS:
+            return self._wrapping(name, args, node, obj)
         values = tuple(self._eval(a, obj) for a in args)
         try:
             if name == "command":
@@ -352,15 +352,17 @@ class Evaluator:
             self._frames[-1].drawn.append(drawing)
         return drawing
 
-    def _place(self, args: tuple[Node, ...], node: Lst, obj: str) -> Value:
-        """(place XYZ RPY DRAWING ...): what the drawings draw, moved and turned; the
-        commands run inside it are drawn once, placed (see commands.make_place)."""
-        if len(args) < 3:
-            raise EvalFailure(error(PLACE_USAGE, node.pos))
-        xyz, rpy = self._eval(args[0], obj), self._eval(args[1], obj)
+    def _wrapping(self, name: str, args: tuple[Node, ...], node: Lst, obj: str) -> Value:
+        """(place XYZ RPY DRAWING ...), (color RGBA DRAWING ...), (named NAME DRAWING):
+        what the drawings draw, moved, coloured or named; the commands run inside are
+        drawn once, wrapped (see commands.make_place, make_color, make_named)."""
+        leading, usage, make = WRAPPERS[name]
+        if len(args) <= leading:
+            raise EvalFailure(error(usage, node.pos))
+        heads = [self._eval(a, obj) for a in args[:leading]]
         frame = self._frames[-1] if self._frames else None
         start = len(frame.drawn) if frame is not None else 0
-        values = [self._eval(a, obj) for a in args[2:]]
+        values = [self._eval(a, obj) for a in args[leading:]]
         drawn: list[Drawing] = []
         if frame is not None:
             drawn = frame.drawn[start:]
@@ -369,11 +371,10 @@ class Evaluator:
         for v in values:
             held = _drawings_in(v)
             if held is None:
-                message = f"{PLACE_USAGE}; got {to_lisp(v)}"
-                raise self._failure(LispError(message, v), node, obj)
+                raise self._failure(LispError(f"{usage}; got {to_lisp(v)}", v), node, obj)
             drawn += [d for d in held if id(d) not in own]
         try:
-            made = make_place(xyz, rpy, [p for d in drawn for p in d.primitives])
+            made = make(*heads, [p for d in drawn for p in d.primitives])
         except LispError as exc:
             raise self._failure(exc, node, obj) from exc
         if frame is not None:

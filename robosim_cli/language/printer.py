@@ -74,7 +74,7 @@ def _atom(v: Value) -> str:
     if isinstance(v, float):
         return repr(v)
     if isinstance(v, Drawing):
-        return " ".join(p.describe() for p in v.primitives) or "nil"
+        return " ".join(p.described() for p in v.primitives) or "nil"
     return str(v)
 
 
@@ -92,7 +92,7 @@ def to_json(v: Value) -> object:
         elif isinstance(x, Symbol):
             into.append({"name": x.name})
         elif isinstance(x, Drawing):
-            into.append([p.to_json() for p in x.primitives])
+            into.append([p.json() for p in x.primitives])
         else:
             into.append(x)
     return root[0]

@@ -7,6 +7,7 @@ import difflib
 from dataclasses import dataclass
 
 from ..errors import InputError, Pos, did_you_mean, error, warning
+from ..language.commands import rgba_of
 from ..language.evaluator import FUNCTION_NAMES
 from ..language.objects import STRUCTURAL_SLOTS, ResolvedObject
 from ..language.printer import to_lisp
@@ -90,7 +91,9 @@ def link(obj: str, reader: SlotReader, meshes: MeshLoader) -> LinkSpec:
             if isinstance(node, Lst) and node.items and isinstance(node.items[0], Sym):
                 head = node.items[0].name
                 if head not in FUNCTION_NAMES:
-                    hint = did_you_mean(head, ["command", "mesh", "progn", "place"])
+                    hint = did_you_mean(
+                        head, ["command", "mesh", "progn", "place", "color", "named"]
+                    )
             reader.bad(
                 obj,
                 "draw",
@@ -145,26 +148,9 @@ def _read_mesh_files(
 
 
 def _rgba(obj: str, c: tuple[float, ...], reader: SlotReader) -> RGBA | None:
-    rgb, alpha = c[:3], c[3] if len(c) == 4 else 1.0
-    shown = " ".join(f"{x:g}" for x in c)
-    if any(x > 1 for x in rgb):
-        # 0..255, as colour pickers give them, only when all three are whole numbers:
-        # (1 1 1.5) is a slip in 0..1, not a near-black in 0..255. Alpha stays 0..1.
-        if not all(float(x).is_integer() and 0 <= x <= 255 for x in rgb):
-            reader.bad(
-                obj,
-                "color",
-                f"'color' of '{obj}' is ({shown}): r g b are either all in 0..1 or all "
-                "whole numbers in 0..255",
-            )
-            return None
-        rgb = tuple(x / 255.0 for x in rgb)
-    if any(not 0 <= x <= 1 for x in (*rgb, alpha)):
-        reader.bad(
-            obj,
-            "color",
-            f"'color' of '{obj}' is ({shown}): it needs r g b in 0..1 (or whole numbers "
-            "0..255) and alpha in 0..1",
-        )
+    try:
+        return rgba_of(c)
+    except ValueError as exc:
+        shown = " ".join(f"{x:g}" for x in c)
+        reader.bad(obj, "color", f"'color' of '{obj}' is ({shown}): {exc}")
         return None
-    return (rgb[0], rgb[1], rgb[2], alpha)

@@ -85,22 +85,36 @@ def to_urdf(
 
 def _link(link: LinkSpec, files: _LinkFiles, doc: UrdfDocument) -> list[str]:
     body: list[str] = _inertial(link)
-    material = None
-    if link.rgba is not None:
-        material = (
-            f"      <material name={quoteattr(link.name + '_color')}>"
-            f'<color rgba="{vec(link.rgba)}"/></material>'
-        )
+    materials = _Materials(link)
     for prim in link.primitives:
         if prim.lines_only:
             doc.polylines += 1
             continue
-        body += _shape("visual", prim, link, files, material)
+        body += _shape("visual", prim, link, files, materials.of(prim))
     for prim in link.collisions:
         body += _shape("collision", prim, link, files, None)
     if not body:
         return [f"  <link name={quoteattr(link.name)}/>"]
     return [f"  <link name={quoteattr(link.name)}>", *body, "  </link>"]
+
+
+class _Materials:
+    """A link's <material> elements: its `color` slot's (LINK_color) and, for a visual
+    of its own colour (`(color ...)` around it), LINK_color_2, _3, ... one a colour."""
+
+    def __init__(self, link: LinkSpec) -> None:
+        self.link = link.name
+        self.names: dict[tuple[float, ...], str] = {}
+        if link.rgba is not None:
+            self.names[tuple(link.rgba)] = f"{link.name}_color"
+        self.default = link.rgba
+
+    def of(self, prim: Primitive) -> str | None:
+        rgba = prim.rgba if prim.rgba is not None else self.default
+        if rgba is None:
+            return None
+        name = self.names.setdefault(tuple(rgba), f"{self.link}_color_{len(self.names) + 1}")
+        return f'      <material name={quoteattr(name)}><color rgba="{vec(rgba)}"/></material>'
 
 
 def _shape(
@@ -113,8 +127,9 @@ def _shape(
     center, rpy, element = origin
     lp = link.local_point
     xyz = (center[0] - lp[0], center[1] - lp[1], center[2] - lp[2])
+    named = f" name={quoteattr(prim.label)}" if prim.label is not None else ""
     return [
-        f"    <{tag}>",
+        f"    <{tag}{named}>",
         f'      <origin xyz="{vec(xyz)}" rpy="{vec(rpy)}"/>',
         f"      <geometry>{element}</geometry>",
         *([material] if material else []),

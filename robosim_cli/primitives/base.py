@@ -65,15 +65,38 @@ def fmt_point(x: Point) -> str:
 @dataclass(frozen=True)
 class Primitive:
     """Base of the primitive classes, each a frozen dataclass; `pos` is the call that
-    drew it (keyword-only, so each kind's own fields come first)."""
+    drew it, `rgba` its own colour (`(color (r g b a) ...)`, over the link's) and
+    `label` its URDF <visual>/<collision> name (`(named "n" ...)`); all keyword-only,
+    so each kind's own fields come first."""
 
     kind: ClassVar[str]  # the AutoCAD command, or "mesh"
     lines_only: ClassVar[bool] = False  # no surface: not a collision, no URDF form
     pos: Pos | None = field(default=None, kw_only=True)
+    rgba: RGBA | None = field(default=None, kw_only=True)
+    label: str | None = field(default=None, kw_only=True)
 
     def located(self, pos: Pos) -> Self:
         """The same primitive, drawn at `pos`."""
         return replace(self, pos=pos)
+
+    def described(self) -> str:
+        """The primitive as the language writes it, with its colour and name."""
+        text = self.describe()
+        if self.rgba is not None:
+            text = f"(color ({' '.join(f'{c:g}' for c in self.rgba)}) {text})"
+        if self.label is not None:
+            escaped = self.label.replace("\\", "\\\\").replace('"', '\\"')
+            text = f'(named "{escaped}" {text})'
+        return text
+
+    def json(self) -> dict:
+        """to_json, with "color" and "name" when the primitive has them."""
+        out = self.to_json()
+        if self.rgba is not None:
+            out["color"] = list(self.rgba)
+        if self.label is not None:
+            out["name"] = self.label
+        return out
 
     def describe(self) -> str:
         """The primitive as the language writes it."""
