@@ -690,17 +690,26 @@ def test_joints_that_leave_the_origin_still_or_sit_outside_their_limits_are_erro
     result = run("workspace", path, "--frame", "link2", "--joints", "j2", "--workers", 1)
     assert_exit(result, 1)
     assert "its workspace is one point" in result.stderr
-    limited = planar_urdf().replace(
-        '<joint name="j1" type="continuous">',
-        '<joint name="j1" type="revolute"><limit lower="0.5" upper="1" effort="1" velocity="1"/>',
+    limit = (
+        '<joint name="j1" type="revolute"><limit lower="{}" upper="{}" effort="1" velocity="1"/>'
     )
+    limited = planar_urdf().replace('<joint name="j1" type="continuous">', limit.format(0.5, 1))
     path.write_text(limited)
-    result = run("workspace", path, "--frame", "tip", "--joints", "j2", "--samples", 10)
+    args = ["--frame", "tip", "--joints", "j2", "--samples", 10, "--workers", 1]
+    # j1, not sampled, stays at home: 0 brought within its limits, said once
+    result = run("workspace", path, *args)
+    assert_exit(result, 0)
+    note = "note: j1's home 0 deg is outside its limits [28.64788976, 57.29577951] deg"
+    assert result.stderr.count(note) == 1, result.stderr
+    assert_exit(run("workspace", path, *args, "-j", "j1=40"), 0)
+    # reversed limits: no value is within them, so its home is refused as -j's would be
+    path.write_text(
+        planar_urdf().replace('<joint name="j1" type="continuous">', limit.format(1, 0.5))
+    )
+    result = run("workspace", path, *args)
     assert_exit(result, 1)
-    assert "j1 = 0 deg is outside its limits [28.64788976, 57.29577951] deg" in result.stderr
+    assert "j1 = 0 deg is outside its limits [57.29577951, 28.64788976] deg" in result.stderr
     assert "at home (not sampled; give it with -j)" in result.stderr
-    args = ["--frame", "tip", "--joints", "j2", "-j", "j1=40", "--samples", 10, "--workers", 1]
-    assert_exit(run("workspace", path, *args), 0)
 
 
 def test_samples_that_take_a_mimic_follower_beyond_its_limits_are_dropped(tmp_path):

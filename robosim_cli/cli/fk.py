@@ -117,10 +117,10 @@ def fk(
     degrees = not rad
     values = joint_values(kin, joint_specs)
     warn_if_radians(kin, values, degrees)
-    base_q = kin.configuration(values, degrees, limits=not no_limits)
     if batch is not None:
-        _fk_batch(kin, src, batch, output, frames, base_q, degrees, deg, not no_limits)
+        _fk_batch(kin, src, batch, output, frames, values, degrees, deg, not no_limits)
         return
+    base_q = kin.configuration(values, degrees, limits=not no_limits)
     pose = report.pose_report(kin, base_q, frames, degrees, jacobian, given=values)
     render = {
         "table": fk_report.render_table,
@@ -138,7 +138,7 @@ def fk(
             click.echo(fk_report.TABLE_UNITS, err=True)
 
 
-def _fk_batch(kin, src, batch, output, frames, base_q, degrees, deg, limits):
+def _fk_batch(kin, src, batch, output, frames, held, degrees, deg, limits):
     from ..progress import Progress
     from ..sources.urdf_tree import leaf_links
     from .fk_batch import (
@@ -151,6 +151,8 @@ def _fk_batch(kin, src, batch, output, frames, base_q, degrees, deg, limits):
     )
 
     columns, values, lines = read_batch(batch, kin)
+    # -j's values (the others at home, but the batch's own columns: no note for them)
+    base_q = kin.configuration(held, degrees, limits, elsewhere=[c.name for c in columns])
     # A .npy array is SI (radians, metres) unless --deg; a CSV file follows --joint.
     batch_degrees = deg if batch.suffix.lower() == ".npy" else degrees
     if limits:

@@ -73,7 +73,7 @@ class Slider:
     unit: str  # "deg" or the length unit "m"
     lower: float  # in `unit`: the joint's limits, narrowed by its mimic followers' own
     upper: float
-    home: float  # where it starts: 0 clamped into [lower, upper]
+    home: float  # where it starts: fk's default (Kinematics.home) within [lower, upper]
     why: str = ""  # why the range is narrower than the joint's limits, or why it is fixed
     wraps: bool = False  # no limits: a value past ±180 deg is the same turn within them
 
@@ -239,8 +239,7 @@ class ViewerScene:
                     f"stays within its limits [{flo:g}, {fhi:g}] {f.unit()}"
                 )
                 if hi < lo - LIMIT_TOLERANCE:  # fk refuses every pose
-                    home = min(max(0.0, own[0]), own[1])
-                    value = j.user_value(home)
+                    value = self._home_value(j)
                     why = (
                         f"{j.name} is fixed at {value:g} {unit}: no value keeps {follower} "
                         f"({self.kin.mimic_text(follower)}) within its limits "
@@ -251,9 +250,17 @@ class ViewerScene:
         # the joint's own limits exactly, a bound a follower sets as its short number
         lower = j.user_value(lo) if lo == own[0] else _short(j, lo)
         upper = j.user_value(hi) if hi == own[1] else _short(j, hi)
-        home = min(max(0.0, lower), upper)
+        home = min(max(self._home_value(j), lower), upper)
         wraps = j.angular and (lower, upper) == (-180.0, 180.0) and j.lower is None
         return Slider(j.name, unit, lower, upper, home, why, wraps)
+
+    def _home_value(self, j: JointInfo) -> float:
+        """Where the joint is when fk is given no value for it (`Kinematics.home`:
+        0 or a program's (home V), brought within the limits), in degrees or m."""
+        q = self.kin.home()
+        if j.kind == "continuous":
+            return j.user_value(math.atan2(q[j.idx_q + 1], q[j.idx_q]))
+        return j.user_value(float(q[j.idx_q]))
 
     def _followers(self, driver: str) -> dict[str, tuple[float, float]]:
         """Every joint that follows `driver`, through chains of mimics too, as SI

@@ -9,7 +9,7 @@ count).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,6 +19,7 @@ from ..errors import Diagnostic, JointValueError, UnknownNameError
 from ..sources.source import RobotSource
 from ..sources.urdf_model import build_model
 from ..sources.urdf_tree import Mimic, urdf_mimics
+from . import mimic
 
 LIMIT_TOLERANCE = 1e-9
 
@@ -87,6 +88,20 @@ class JointInfo:
         return x + 0.0
 
 
+@dataclass(frozen=True)
+class HomeClamp:
+    """A joint whose home (0, or a program's `(home V)`) lies outside the values it
+    may take: its own limits, narrowed so that its mimic followers stay within
+    theirs. It is used at the nearest value that fits instead (SI throughout)."""
+
+    joint: str
+    home: float
+    used: float
+    lower: float
+    upper: float
+    follower: str | None = None  # the follower whose limits narrowed the range
+
+
 def _kind(shortname: str) -> str:
     name = shortname.removeprefix("JointModel")
     if name in ("RX", "RY", "RZ", "RevoluteUnaligned"):
@@ -117,9 +132,18 @@ class Kinematics:
     whose mimicked joint comes later in the file (talos_full_v2)."""
 
     def __init__(
-        self, model: pin.Model, name: str = "robot", mimics: Mapping[str, Mimic] | None = None
+        self,
+        model: pin.Model,
+        name: str = "robot",
+        mimics: Mapping[str, Mimic] | None = None,
+        homes: Mapping[str, float] | None = None,
     ) -> None:
         self.model = model
+        self.homes = dict(homes or {})  # SI: a program's (home V), by joint name
+        # Told each note about a home brought within the limits (once per joint).
+        self.notify: Callable[[str], None] | None = None
+        self._home: tuple[np.ndarray, list[HomeClamp]] | None = None
+        self._said: set[str] = set()
         self.data = model.createData()
         self.name = name
         self.warnings: list[Diagnostic] = []  # what loading the robot went on past
@@ -236,10 +260,16 @@ class Kinematics:
             )
 
     def configuration(
-        self, values: Mapping[str, float], degrees: bool = True, limits: bool = True
+        self,
+        values: Mapping[str, float],
+        degrees: bool = True,
+        limits: bool = True,
+        elsewhere: Collection[str] = (),
     ) -> np.ndarray:
-        """q from user values; joints not given stay at Pinocchio's neutral."""
-        q = pin.neutral(self.model)
+        """q from user values; joints not given stay at home (see `home`), each one
+        brought within its limits said once through `notify` (but those in
+        `elsewhere`, which the caller sets itself: a batch's columns)."""
+        q = self.home()
         for name, value in values.items():
             info = self.joint(name)
             si = info.from_user(value, degrees)
@@ -247,9 +277,92 @@ class Kinematics:
                 self.check_value(info, si, degrees)
             set_q(q, info, si)
         self.apply_mimics(q[None, :])
+        self._say_home(set(values) | set(elsewhere), degrees)
         if limits:
             self.check_mimics(q, degrees)
         return q
+
+    # -- home ------------------------------------------------------------------------------
+
+    def home(self) -> np.ndarray:
+        """The pose of every joint no value is given for: Pinocchio's neutral (q = 0)
+        or a program's `(home V)`, each settable joint brought to the nearest value
+        within its limits and its mimic followers' (see `home_clamps`), mimics
+        applied. A new array each call."""
+        if self._home is None:
+            self._home = self._home_pose()
+        return self._home[0].copy()
+
+    def home_clamps(self) -> list[HomeClamp]:
+        """The joints whose home is outside the values they may take, in joint order."""
+        if self._home is None:
+            self._home = self._home_pose()
+        return list(self._home[1])
+
+    def _home_pose(self) -> tuple[np.ndarray, list[HomeClamp]]:
+        q = pin.neutral(self.model)
+        clamps = []
+        for j in self.settable:
+            wanted = self.homes.get(j.name, 0.0)
+            lo, hi, follower = self._home_range(j)
+            used = min(max(wanted, lo), hi)
+            if used != wanted:
+                clamps.append(HomeClamp(j.name, wanted, used, lo, hi, follower))
+            set_q(q, j, used)
+        self.apply_mimics(q[None, :])
+        return q, clamps
+
+    def _home_range(self, j: JointInfo) -> tuple[float, float, str | None]:
+        """The values of `j` within its limits that keep each mimic follower within
+        its own; its own limits when no value does (fk refuses the pose then), and
+        every value for reversed limits (no value is within them: home stays)."""
+        if j.limits_problem == "reversed":
+            return -math.inf, math.inf, None
+        lo, hi = -math.inf, math.inf
+        if j.lower is not None and j.upper is not None:
+            lo, hi = j.lower, j.upper
+        own, by = (lo, hi), None
+        wraps = {n for n, info in self._by_name.items() if info.kind == "continuous"}
+        for name, (factor, offset) in mimic.followers(self.mimics, j.name, wraps).items():
+            f = self._by_name[name]
+            if f.kind == "continuous" or f.lower is None or f.upper is None:
+                continue  # not checked (see check_mimics)
+            a, b = mimic.driver_range(f.lower, f.upper, factor, offset)
+            if a > lo or b < hi:
+                if max(lo, a) > min(hi, b):
+                    return (*own, None)
+                lo, hi, by = max(lo, a), min(hi, b), name
+        return lo, hi, by
+
+    def _say_home(self, given: Collection[str], degrees: bool) -> None:
+        """A note for each joint not given that stands at its clamped home, once."""
+        if self.notify is None:
+            return
+        for c in self.home_clamps():
+            if c.joint in given or c.joint in self._said:
+                continue
+            self._said.add(c.joint)
+            self.notify(self.home_text(c, degrees))
+
+    def home_text(self, c: HomeClamp, degrees: bool = True) -> str:
+        """What the note says of a home brought within the limits, in user units."""
+        j = self._by_name[c.joint]
+        unit = j.unit(degrees)
+
+        def shown(si: float) -> str:
+            return f"{j.user_value(si, degrees):.10g}"
+
+        home = f"{c.joint}'s home {shown(c.home)} {unit}"
+        if c.follower is None:
+            why = f"{home} is outside its limits [{shown(c.lower)}, {shown(c.upper)}] {unit}"
+        else:
+            f = self._by_name[c.follower]
+            flo, fhi = f.user_value(f.lower or 0.0, degrees), f.user_value(f.upper or 0.0, degrees)
+            why = (
+                f"{home} puts {c.follower} ({self.mimic_text(c.follower)}) outside its limits "
+                f"[{flo:.10g}, {fhi:.10g}] {f.unit(degrees)}"
+            )
+        return f"{why}; using {shown(c.used)} {unit} (give -j to choose)"
 
     def check_mimics(self, q: np.ndarray, degrees: bool = True) -> None:
         """A mimic joint driven outside its own limits is refused like a value given
@@ -314,7 +427,7 @@ class Kinematics:
     ) -> np.ndarray:
         """N x nq from N x len(columns) user values (vectorised); other joints from base_q."""
         n = values.shape[0]
-        base = pin.neutral(self.model) if base_q is None else base_q
+        base = self.home() if base_q is None else base_q
         q = np.tile(base, (n, 1))
         for k, info in enumerate(columns):
             si = np.radians(values[:, k]) if info.angular and degrees else values[:, k]
@@ -356,9 +469,13 @@ def set_q(q: np.ndarray, info: JointInfo, si: float) -> None:
 
 
 def kinematics_of(src: RobotSource) -> Kinematics:
-    """The Kinematics of a source, with its URDF's mimic joints; what urdfdom
-    reported on a URDF that still loads is in its `warnings`."""
+    """The Kinematics of a source, with its URDF's mimic joints and a program's
+    homes; what urdfdom reported on a URDF that still loads is in its `warnings`."""
     warnings: list[Diagnostic] = []
-    kin = Kinematics(build_model(src, warnings), src.name, urdf_mimics(src.urdf_text))
+    homes = {}
+    if src.compiled is not None:  # a program's (home V) slots: the URDF has no home
+        homes = {j.name: j.home for j in src.compiled.robot.joints if j.home is not None}
+    model = build_model(src, warnings)
+    kin = Kinematics(model, src.name, urdf_mimics(src.urdf_text), homes)
     kin.warnings = warnings
     return kin

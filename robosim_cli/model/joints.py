@@ -52,6 +52,9 @@ class JointSpec:
     damping: float | None = None  # <dynamics>: N·m·s/rad or N·s/m
     friction: float | None = None  # <dynamics>: N·m or N
     limit: bool = True  # False: a continuous joint without <limit> (velocity and effort nil)
+    # (home V): the value every command uses when none is given (radians or length
+    # units, like lower and upper); no URDF form, so carried beside the URDF.
+    home: float | None = None
 
     @property
     def movable(self) -> bool:
@@ -144,6 +147,7 @@ def joint(obj: str, parent: str, reader: SlotReader) -> JointSpec:
         damping=_dynamics(obj, "damping", reader),
         friction=_dynamics(obj, "friction", reader),
         limit=not unlimited,
+        home=_home(obj, jtype, (lower, upper), reader),
     )
 
 
@@ -186,6 +190,41 @@ def _type(obj: str, reader: SlotReader) -> str:
     hint = did_you_mean(name, JOINT_TYPES) if name else ""
     reader.bad(obj, "joint", f"unknown joint type {to_lisp(v)}{hint}; use one of {choices}")
     return "revolute"
+
+
+def _home(obj: str, jtype: str, limits: tuple[float, float], reader: SlotReader) -> float | None:
+    """`(home V)`: the joint's value when a command is given none, in degrees for a
+    turning joint (or `(rad X)`), in metres for a sliding one, within the limits;
+    None without the slot. A fixed joint or a mimic follower (it follows its
+    driver) has no home of its own: a warning when the slot is its own."""
+    v = reader.raw(obj, "home")
+    if v is None or v == NIL:
+        return None
+    sd = reader.slot_def(obj, "home")
+    own = sd is not None and sd.owner == obj
+    if jtype == "fixed" or reader.has(obj, "mimic"):
+        if own:
+            why = "a fixed joint" if jtype == "fixed" else "a mimic joint, which follows its driver"
+            message = f"'{obj}' is {why}: its home is ignored"
+            reader.report(warning(message, reader.value_pos(obj, "home")))
+        return None
+    value = reader.number(obj, "home", math.nan)
+    if math.isnan(value):  # reported
+        return None
+    turning = jtype in ("revolute", "continuous")
+    si = radians_of(value) if turning else float(value)
+    lo, hi = limits
+    if jtype != "continuous" and lo <= hi and not lo - 1e-9 <= si <= hi + 1e-9:
+        unit = "degrees" if turning else "m"
+        shown = (math.degrees(lo), math.degrees(hi)) if turning else (lo, hi)
+        reader.bad(
+            obj,
+            "home",
+            f"'home' of '{obj}' is {to_lisp(v)}, outside its limits "
+            f"({shown[0]:g} {shown[1]:g}) {unit}",
+        )
+        return None
+    return si
 
 
 def _limits(obj: str, jtype: str, reader: SlotReader) -> tuple[float, float]:

@@ -45,7 +45,8 @@ KNOWN_SLOTS = (
     "damping",
     "friction",
     "inertial",
-    *STRUCTURAL_SLOTS,
+    "home",
+
 )
 
 

@@ -17,8 +17,8 @@ pairs in an SRDF:
 - never two objects on the same moving body (links joined by fixed joints move
   as one: their relative pose never changes), nor on bodies one joint apart
   (parent and child links, which touch at their joint by design);
-- never a pair that already touches at home (Pinocchio's neutral
-  configuration, brought within the joint limits where it lies outside them):
+- never a pair that already touches at home (`Kinematics.home`: Pinocchio's
+  neutral configuration, brought within the joint limits where it lies outside them):
   URDF collision meshes often overlap at rest where two links nest (panda's
   fingers, its link5 and link7), and such a pair would be reported at every
   sample. The pairs left out this way are listed (`home_pairs`) and the command
@@ -113,7 +113,7 @@ class CollisionScene:
         self.home_pairs: list[tuple[str, str]] = []
         if self.self_pairs:
             probe = Sweep(bodies, self.self_pairs, gap)
-            touching = probe.touching(home(kin))
+            touching = probe.touching(kin.home())
             kept = []
             for (a, b), touches in zip(self.self_pairs, touching):
                 pair = (self.links[a], self.links[b])
@@ -173,17 +173,6 @@ class CollisionScene:
             return []
         found = self.checker.sweep(np.asarray(qs, float), self._kind_of, progress)
         return [(self._contact(t.pair), t) for t in found.values()]
-
-
-def home(kin: Kinematics) -> np.ndarray:
-    """Pinocchio's neutral configuration, each joint whose limits exclude it brought
-    to the nearest limit (kinova's home lies outside them), mimics applied."""
-    q = pin.neutral(kin.model)
-    for j in kin.joints:
-        if j.lower is not None and j.upper is not None and j.lower <= j.upper:
-            q[j.idx_q] = min(max(q[j.idx_q], j.lower), j.upper)
-    kin.apply_mimics(q[None, :])
-    return q
 
 
 # -- building the objects --------------------------------------------------------------

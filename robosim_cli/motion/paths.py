@@ -114,8 +114,7 @@ def _count(length: float, step: float) -> int:
 def robot_size(kin: Kinematics) -> float:
     """The diagonal of the box around every frame origin at home (length units); 1
     for a robot whose frames all sit at one point."""
-    q = pin.neutral(kin.model)
-    kin.apply_mimics(q[None, :])
+    q = kin.home()
     data = kin.model.createData()
     pin.framesForwardKinematics(kin.model, data, q)
     points = np.array([m.translation for m in data.oMf])
