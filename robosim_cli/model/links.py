@@ -46,7 +46,7 @@ KNOWN_SLOTS = (
     "friction",
     "inertial",
     "home",
-
+    *STRUCTURAL_SLOTS,
 )
 
 
