@@ -136,7 +136,8 @@ def joint_option(f):
         multiple=True,
         metavar="NAME=VALUE",
         help="Joint value (repeatable, or a=10,b=20): degrees for revolute and continuous "
-        "joints (radians with --rad), metres for prismatic ones. Others stay at home (0).",
+        "joints (radians with --rad), metres for prismatic ones. Others stay at home: 0, or "
+        "the program's (home V), brought within the limits (a note says so).",
     )(f)
 
 
@@ -158,6 +159,7 @@ def load(
     print_diagnostics(src.warnings)
     kin = kinematics_of(src)
     print_diagnostics(kin.warnings)
+    kin.notify = note  # a home brought within the limits, once per joint
     return src, kin
 
 
