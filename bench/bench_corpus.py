@@ -28,10 +28,12 @@ loads does not import without its meshes, or does not round-trip exactly with th
 from __future__ import annotations
 
 import argparse
+import re
 import shutil
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
+from collections import Counter
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -118,8 +120,18 @@ def _round_trip(name: str, source: str, original: Path, tmp: Path) -> str:
     return "yes" if not problems else f"no: {problems[0][:70]}"
 
 
-def _check(source: str) -> tuple[int, int]:
+FINDING_WORDS = re.compile(r"'[^']*'|\"[^\"]*\"|[-+]?\d[\d.e+-]*")
+
+
+def _check(source: str, findings: Counter[str]) -> tuple[int, int]:
+    """`robosim check SOURCE`: its numbers of errors and warnings; each finding is
+    counted in `findings` by its kind (its message with names and numbers masked)."""
     output = _run("check", source).output
+    for line in output.splitlines():
+        for severity in ("error", "warning"):
+            head, sep, message = line.partition(f": {severity}: ")
+            if sep and head:
+                findings[f"{severity}: {FINDING_WORDS.sub('#', message)[:90]}"] += 1
     return output.count(": error: "), output.count(": warning: ")
 
 
@@ -141,6 +153,7 @@ def main() -> int:
     args = parser.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="robosim-corpus-"))
     totals = {"loads": 0, "bare": 0, "exact": 0, "clean": 0, "errors": 0}
+    findings: Counter[str] = Counter()  # example-robot-data's, by kind
     print(f"{'file':<44} {'without meshes':<16} {'warn':>4} {'round trip':<12} check")
     try:
         for name, source, urdf in _corpus(args.only):
@@ -150,7 +163,7 @@ def main() -> int:
             totals["loads"] += 1
             bare, warned = _bare(name, urdf, tmp)
             exact = _round_trip(name, source, urdf, tmp)
-            errors, warnings = _check(source)
+            errors, warnings = _check(source, Counter() if name.startswith("corpus/") else findings)
             totals["bare"] += bare == "yes"
             totals["exact"] += exact == "yes"
             totals["clean"] += errors == warnings == 0
@@ -169,6 +182,9 @@ def main() -> int:
     print(f"  import without their meshes (references kept): {totals['bare']}/{n}")
     print(f"  round trip exact with their meshes:            {totals['exact']}/{n}")
     print(f"  check: {totals['clean']} clean, {totals['errors']} with errors")
+    print("\ncheck's findings on example-robot-data's robots, by kind (names and numbers #):")
+    for kind, count in findings.most_common():
+        print(f"  {count:>4}  {kind}")
     return 0 if totals["bare"] == totals["exact"] == n else 1
 
 
