@@ -16,10 +16,12 @@ from .options import (
     joint_option,
     joint_values,
     load,
+    no_unit_warnings_option,
     parse_numbers,
     source_options,
     text_format,
     text_format_option,
+    warn_if_millimetres,
     warn_if_radians,
 )
 
@@ -118,6 +120,7 @@ Examples:
 @click.option(
     "--strict", is_flag=True, help="With --batch: exit 1 when any target has no solution."
 )
+@no_unit_warnings_option
 def ik(
     source,
     root,
@@ -137,6 +140,7 @@ def ik(
     max_iterations,
     seed,
     strict,
+    no_unit_warnings,
 ):
     """Joint values that put FRAME of SOURCE at a target position (and orientation).
 
@@ -179,13 +183,12 @@ def ik(
 
     refuse_inputs([None if to_stdout else output], source_inputs(src))
     from ..motion.targets import target_pose
-    from .ik_report import read_targets
 
     fid = kin.frame_id(frame)  # an unknown frame is the first error, before -j's
     values = joint_values(kin, joint_specs)
     warn_if_radians(kin, values, degrees)
     q_seed = kin.configuration(values, degrees)
-    targets = read_targets(batch) if batch is not None else None
+    targets = _targets(kin, fid, xyz, batch, no_unit_warnings)
     only = position_only or (rotation is None if targets is None else targets.rotations is None)
     solver = _solver(kin, fid, frame, only, tolerance, atol, max_iterations, seed)
     if only and not position_only:
@@ -198,6 +201,20 @@ def ik(
     assert xyz is not None
     text = _solve_one(kin, solver, frame, target_pose(xyz, rotation), q_seed, degrees, fmt)
     _emit(text, output, fmt)
+
+
+def _targets(kin, fid: int, xyz, batch: Path | None, no_unit_warnings: bool):
+    """The targets of --batch (None without it), with a warning at the first target
+    (or --target) so far beyond the frame's reach that it looks like millimetres."""
+    from .ik_report import read_targets
+
+    if batch is None:
+        warn_if_millimetres(kin, fid, [xyz], lambda i: "--target", no_unit_warnings)
+        return None
+    targets = read_targets(batch)
+    where = targets.where
+    warn_if_millimetres(kin, fid, targets.xyz, lambda i: where(batch, i), no_unit_warnings)
+    return targets
 
 
 def _angle_tolerance(value: float | None, degrees: bool) -> float:

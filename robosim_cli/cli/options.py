@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -197,6 +197,29 @@ def warn_if_radians(
         f"{option} {shown}{more}: robosim reads angles in degrees, and these look like "
         f"radians; add --rad if they are ({value:g} rad is {math.degrees(value):.4g} deg)"
     )
+
+
+no_unit_warnings_option = click.option(
+    "--no-unit-warnings",
+    is_flag=True,
+    help="No warning for a target so far beyond the frame's reach (10 times) that it "
+    "looks like millimetres or centimetres.",
+)
+
+
+def warn_if_millimetres(
+    kin: Kinematics, frame_id: int, targets, label: Callable[[int], str], silenced: bool
+) -> None:
+    """A warning at the first target (N x 3, m) far beyond the frame's reach: it looks
+    like millimetres (motion.reach); `label(i)` says where target i was given."""
+    if silenced:
+        return
+    from ..motion.reach import first_unit_slip
+
+    slip = first_unit_slip(kin, frame_id, targets)
+    if slip is not None:
+        i, message = slip
+        warn(f"{label(i)}: {message} (--no-unit-warnings if it is meant)")
 
 
 def joint_names(joint_specs: Sequence[str]) -> list[str]:

@@ -18,8 +18,10 @@ from .options import (
     joint_option,
     joint_values,
     load,
+    no_unit_warnings_option,
     parse_joint_values,
     source_options,
+    warn_if_millimetres,
     warn_if_radians,
 )
 
@@ -155,6 +157,7 @@ Examples:
     type=click.Path(dir_okay=False, path_type=Path),
     help="A .png: four viewports of the robot at the start and at the end, with the trace.",
 )
+@no_unit_warnings_option
 @click.pass_context
 def path(
     ctx: click.Context,
@@ -174,6 +177,7 @@ def path(
     worlds,
     outputs,
     figure,
+    no_unit_warnings,
 ):
     """Move FRAME of SOURCE through waypoints, from the -j values (default: home),
     and check the motion.
@@ -202,6 +206,14 @@ def path(
     files_out = _file_outputs(outputs, figure)
     written = [*files_out, *([figure] if figure is not None else [])]
     robot = _read(source, root, package_dirs, frame, world, written)
+    vias = [(k, text, values[:3]) for kind, k, text, values in parsed if kind == "vias"]
+    warn_if_millimetres(
+        robot.kin,
+        robot.frame_id,
+        [xyz for _, _, xyz in vias],
+        lambda i: f'--via #{vias[i][0]} "{vias[i][1]}"',
+        no_unit_warnings,
+    )
     degrees = not rad
     limits = (step, speed, tolerance, max_jump)
     motion, settings = _plan(robot.kin, robot.frame_id, joint_specs, parsed, degrees, limits)

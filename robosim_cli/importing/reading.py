@@ -324,21 +324,18 @@ class _Reader:
         return j
 
     def reversed_limits(self, j: Joint, lim: ET.Element) -> None:
-        """Limits with lower > upper (Pinocchio loads them) are imported as written,
-        as `(rad X)` like any imported limit, with a warning at the <limit> in the
-        file's own units: no value lies within them."""
+        """lower > upper, which Pinocchio loads: imported as written (no value lies
+        within them), with a warning at the <limit> in the file's own units."""
         limit = j.limit or {}
-        lower, upper = limit.get("lower", 0.0), limit.get("upper", 0.0)
-        if j.type not in ("revolute", "prismatic") or not lower > upper:
-            return
-        unit = "rad" if j.type == "revolute" else "m"
-        message = (
-            f"joint {j.name!r} has lower {lim.get('lower', '0')} {unit} > upper "
-            f"{lim.get('upper', '0')} {unit}: its limits are reversed; imported as written, "
-            "so no value lies within them (commands refuse every value for it unless "
-            "--no-limits)"
-        )
-        self.diags.add(warning(message, self.pos(lim)))
+        if j.type in ("revolute", "prismatic") and limit.get("lower", 0) > limit.get("upper", 0):
+            unit = "rad" if j.type == "revolute" else "m"
+            lower, upper = lim.get("lower", "0"), lim.get("upper", "0")
+            message = (
+                f"joint {j.name!r} has lower {lower} {unit} > upper {upper} {unit}: its limits "
+                "are reversed; imported as written, so no value lies within them (commands "
+                "refuse every value for it unless --no-limits)"
+            )
+            self.diags.add(warning(message, self.pos(lim)))
 
 
 def _refuse_unreached(

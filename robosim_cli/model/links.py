@@ -46,6 +46,7 @@ KNOWN_SLOTS = (
     "friction",
     "inertial",
     "home",
+    "units_checked",
     *STRUCTURAL_SLOTS,
 )
 

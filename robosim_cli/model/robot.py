@@ -17,6 +17,7 @@ from .links import LinkSpec, evaluate_all, link
 from .mesh_files import MeshCache
 from .slots import SlotReader
 from .structure import structure
+from .units import unit_warnings
 
 
 @dataclass(frozen=True)
@@ -105,6 +106,8 @@ def build_robot(
     for k, j in enumerate(joints):
         if j.child != tree.root and reader.has(j.child, "mimic"):
             joints[k] = replace(j, mimic=mimic(j.child, reader, movable))
+    if not diags.has_errors:
+        unit_warnings(tree.root, links, joints, reader)
     diags.raise_if_errors()
     return RobotSpec(
         name, tree.root, tuple(links), tuple(joints), tuple(diags.warnings()), urdf_name

@@ -1,0 +1,218 @@
+"""Numbers that look like the wrong unit: a program written in millimetres (a robot
+hundreds of metres across, weighing tonnes), a prismatic stroke far beyond the
+robot, a turning joint's velocity in degrees per second. Each is a warning at the
+number, with the fix; `(units_checked (KIND ...))` on that object says the number
+is meant and silences that one warning.
+
+The bounds sit well clear of every robot bundled with robosim and in
+example-robot-data (the largest is 2.9 m across and 257 kg; the fastest joints
+that are not a power-of-ten placeholder turn at 60 rad/s).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..errors import Pos, did_you_mean, warning
+from ..language.printer import to_lisp
+from ..language.values import NIL, Symbol
+from ..primitives.placed import rotation_matrix
+from .joints import JointSpec
+from .links import LinkSpec
+from .slots import SlotReader
+
+UNIT_KINDS = ("size", "mass", "limits", "velocity")
+ROBOT_SIZE_LIMIT = 50.0  # m across at q = 0: a robot in millimetres or centimetres
+MILLIMETRE_SIZE = 500.0  # m: a robot of 0.5 m or more in millimetres; below, centimetres too
+ROBOT_MASS_LIMIT = 1e5  # kg: 100 tonnes (a mm³ volume at 1000 kg/m³ gives 1e9 times more)
+STROKE_LIMIT = 5.0  # m: a prismatic limit beyond this ...
+STROKE_RATIO = 10.0  # ... and this many times the robot's size
+TURN_SPEED_LIMIT = 75.0  # rad/s (716 turns a minute): above any joint motor's
+TURN_SPEED_DEGREES = 1200.0  # up to here, V deg/s is a motor's speed (21 rad/s)
+SLIDE_SPEED_LIMIT = 20.0  # m/s
+SLIDE_SPEED_MM = 20_000.0  # up to here, V mm/s is an actuator's speed (20 m/s)
+
+
+def unit_warnings(
+    root: str, links: Sequence[LinkSpec], joints: Sequence[JointSpec], reader: SlotReader
+) -> None:
+    """Report each number of the robot that looks like the wrong unit (see the module)."""
+    for link in links:
+        if link.name in reader.ev.objects:
+            checked(link.name, "", reader)  # a bad (units_checked ...) is said either way
+    size, where, what = _size(links, joints)
+    mass = sum(link.inertial.mass for link in links if link.inertial is not None)
+    heavy = max(links, key=lambda k: k.inertial.mass if k.inertial else 0.0, default=None)
+    given = heavy is not None and any(reader.has(heavy.name, s) for s in ("mass", "inertial"))
+    too_big = size > ROBOT_SIZE_LIMIT and where is not None
+    if too_big and where is not None and not _silenced(where[0], root, "size", reader):
+        weighs = f", and weighs {mass:.3g} kg" if mass > ROBOT_MASS_LIMIT and not given else ""
+        _say_size(size, where, what, weighs, reader)
+    if mass > ROBOT_MASS_LIMIT and heavy is not None and (given or not too_big):
+        if not _silenced(heavy.name, root, "mass", reader):
+            _say_mass(mass, heavy, given, reader)
+    for j in joints:
+        if j.child not in reader.ev.objects or j.child == root:
+            continue
+        if j.type == "prismatic" and not too_big and not checked(j.child, "limits", reader):
+            _stroke(j, size, reader)
+        if (
+            j.movable
+            and reader.has(j.child, "velocity")
+            and not checked(j.child, "velocity", reader)
+        ):
+            _speed(j, reader)
+
+
+def checked(obj: str, kind: str, reader: SlotReader) -> bool:
+    """Whether `(units_checked (KIND ...))` of `obj` (its own or inherited) names
+    `kind`; an unknown kind is an error at the slot."""
+    v = reader.raw(obj, "units_checked")
+    if v is None or v == NIL:
+        return False
+    items = v if isinstance(v, tuple) else (v,)
+    names = [str(x) for x in items if isinstance(x, (Symbol, str))]
+    bad = [x for x in items if not isinstance(x, (Symbol, str)) or str(x) not in UNIT_KINDS]
+    if bad:
+        first = to_lisp(bad[0])
+        hint = did_you_mean(first, UNIT_KINDS) if isinstance(bad[0], (Symbol, str)) else ""
+        reader.bad(
+            obj,
+            "units_checked",
+            f"'units_checked' of '{obj}' names {first}{hint}: it takes the warnings it "
+            f"silences, of {', '.join(UNIT_KINDS)}",
+        )
+    return kind in names
+
+
+def _silenced(obj: str, root: str, kind: str, reader: SlotReader) -> bool:
+    """The robot's own size and mass: silenced on the object the warning is at, or on
+    the root object (the robot as a whole)."""
+    return checked(obj, kind, reader) or (obj != root and checked(root, kind, reader))
+
+
+CORNERS = [(i, k, m) for i in (0, 1) for k in (0, 1) for m in (0, 1)]
+Where = tuple[str, Pos | None, bool]  # (object, position, a mesh file's)
+
+
+def _size(
+    links: Sequence[LinkSpec], joints: Sequence[JointSpec]
+) -> tuple[float, Where | None, float]:
+    """The robot's size at q = 0 (the diagonal of the box around its joint origins and
+    drawings, m), and where its largest single length is written, and that length."""
+    frames: dict[str, np.ndarray] = {}
+    points: list[np.ndarray] = [np.zeros(3)]
+    where: Where | None = None
+    biggest = 0.0
+    for j in joints:
+        parent = frames.get(j.parent, np.eye(4))
+        step = np.eye(4)
+        step[:3, :3], step[:3, 3] = rotation_matrix(j.rpy), j.xyz
+        frames[j.child] = parent @ step
+        points.append(frames[j.child][:3, 3])
+        length = math.dist(j.xyz, (0.0, 0.0, 0.0))
+        if length > biggest:  # at its model_point (the object, when it has none)
+            biggest, where = length, (j.child, None, False)
+    for link in links:
+        frame = frames.get(link.name, np.eye(4))
+        for p in link.primitives:
+            box = p.bounds()
+            if box is None:
+                continue
+            corners = np.array([[box[i][0], box[k][1], box[m][2]] for i, k, m in CORNERS])
+            corners -= np.asarray(link.local_point, float)
+            points.extend(corners @ frame[:3, :3].T + frame[:3, 3])
+            length = float(np.linalg.norm(box[1] - box[0]))
+            if length > biggest:
+                biggest, where = length, (link.name, p.pos, bool(p.input_files()))
+    cloud = np.array(points)
+    return float(np.linalg.norm(cloud.max(axis=0) - cloud.min(axis=0))), where, biggest
+
+
+def _looks_like(size: float) -> tuple[str, str]:
+    """(the unit it looks like, the fix) for a robot `size` m across."""
+    if size >= MILLIMETRE_SIZE:
+        return "millimetres", "divide the lengths by 1000"
+    return "centimetres (or millimetres)", "divide the lengths by 100 (by 1000 for millimetres)"
+
+
+def _say_size(size: float, where: Where, what: float, weighs: str, reader: SlotReader) -> None:
+    obj, pos, mesh = where
+    unit, fix = _looks_like(size)
+    if mesh:
+        fix += ' (a mesh file in millimetres takes a scale: (mesh "part.stl" 0.001))'
+    message = (
+        f"the robot is {size:.4g} m across at q = 0{weighs}; its largest length, in "
+        f"'{obj}', is {what:.4g} m: looks like {unit}: robosim's lengths are metres; "
+        f"{fix}, or write (units_checked (size)) on '{obj}' if it is meant"
+    )
+    reader.report(warning(message, pos or reader.value_pos(obj, "model_point")))
+
+
+def _say_mass(mass: float, heavy: LinkSpec, given: bool, reader: SlotReader) -> None:
+    obj = heavy.name
+    own = heavy.inertial.mass if heavy.inertial else 0.0
+    if given:
+        slot = "mass" if reader.has(obj, "mass") else "inertial"
+        why = "looks like grams: robosim's masses are kg; divide by 1000"
+        pos = reader.value_pos(obj, slot)
+    else:
+        slot = "density" if reader.has(obj, "density") else "draw"
+        why = (
+            "its volume at its density gives that: looks like lengths in millimetres "
+            "(a volume in mm³ is 1e9 times one in m³) or a density not in kg/m³; "
+            "robosim's lengths are metres and densities kg/m³"
+        )
+        pos = reader.value_pos(obj, slot)
+    message = (
+        f"the robot weighs {mass:.3g} kg ('{obj}' {own:.3g} kg): {why}; or write "
+        f"(units_checked (mass)) on '{obj}' if it is meant"
+    )
+    reader.report(warning(message, pos))
+
+
+def _stroke(j: JointSpec, size: float, reader: SlotReader) -> None:
+    reach = max(abs(j.lower), abs(j.upper))
+    if not (reach > STROKE_LIMIT and reach > STROKE_RATIO * size):
+        return
+    lo, hi = j.lower, j.upper
+    message = (
+        f"the limits ({lo:g} {hi:g}) of prismatic joint '{j.child}' reach {reach:g} m, "
+        f"beyond {STROKE_RATIO:g} times the robot's size of {size:.3g} m: looks like "
+        f"millimetres or centimetres; a prismatic joint's limits are metres: "
+        f"(limits ({lo / 1000:g} {hi / 1000:g})) for millimetres, "
+        f"(limits ({lo / 100:g} {hi / 100:g})) for centimetres; or write "
+        f"(units_checked (limits)) on '{j.child}' if it is meant"
+    )
+    reader.report(warning(message, reader.value_pos(j.child, "limits")))
+
+
+def _power_of_ten(v: float) -> bool:
+    """100, 1000, 10000: URDF's placeholders for "no limit", in any unit."""
+    return v > 0 and 10.0 ** round(math.log10(v)) == v
+
+
+def _speed(j: JointSpec, reader: SlotReader) -> None:
+    v = j.velocity
+    if not math.isfinite(v) or _power_of_ten(v):
+        return
+    if j.type in ("revolute", "continuous") and TURN_SPEED_LIMIT < v <= TURN_SPEED_DEGREES:
+        looks = (
+            f"{v:g} rad/s ({v * 60 / math.tau:.0f} turns a minute): looks like degrees per "
+            f"second; a turning joint's velocity is rad/s: (velocity {math.radians(v):.4g})"
+        )
+    elif j.type == "prismatic" and SLIDE_SPEED_LIMIT < v <= SLIDE_SPEED_MM:
+        looks = (
+            f"{v:g} m/s: looks like millimetres per second; a prismatic joint's velocity is "
+            f"m/s: (velocity {v / 1000:g})"
+        )
+    else:
+        return
+    message = (
+        f"'velocity' of '{j.child}' is {looks}; or write (units_checked (velocity)) on "
+        f"'{j.child}' if it is meant"
+    )
+    reader.report(warning(message, reader.value_pos(j.child, "velocity")))

@@ -1,0 +1,226 @@
+"""Numbers that look like the wrong unit: a program in millimetres (its size and
+mass), a prismatic stroke far beyond the robot, a velocity in degrees per second,
+an ik or path target in millimetres. Each is a warning at the number with the fix;
+(units_checked (KIND)) silences one, --no-unit-warnings the command line's; the
+robots bundled with robosim give none."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from click.testing import CliRunner
+
+from robosim_cli.cli.app import cli
+from robosim_cli.sources.robot_source import bundled_robots
+
+REPO = Path(__file__).resolve().parent.parent
+PROGRAMS = [
+    p
+    for p in sorted((REPO / "robots").glob("*.lsp"))
+    if not (REPO / "tests" / "golden" / f"{p.stem}.err").exists()
+]
+
+# a robot drawn in millimetres: a cylinder r 100 h 200, boxes 100x100x700 and 40x40x100
+MM = """(base
+  (draw (command "cylinder" '(0 0 0) 100 200))
+  (children (arm)))
+(arm
+  (model_point (0 0 200))
+  (draw (command "box" '(-50 -50 0) '(50 50 700)))
+  (children (slide)))
+(slide
+  (joint prismatic)
+  (model_point (0 0 700))
+  (limits (0 100))
+  (draw (command "box" '(-20 -20 0) '(20 20 100))))
+"""
+
+# in metres, but for a stroke in millimetres and velocities in deg/s and mm/s
+METRES = """(base
+  (draw (command "cylinder" '(0 0 0) 0.1 0.2))
+  (children (arm)))
+(arm
+  (model_point (0 0 0.2))
+  (draw (command "box" '(-0.05 -0.05 0) '(0.05 0.05 0.3)))
+  (velocity 180)
+  (children (slide)))
+(slide
+  (joint prismatic)
+  (model_point (0 0 0.3))
+  (limits (0 100))
+  (velocity 250)
+  (draw (command "box" '(-0.02 -0.02 0) '(0.02 0.02 0.1))))
+"""
+
+
+def _check(tmp_path: Path, text: str, name: str = "r.lsp"):
+    path = tmp_path / name
+    path.write_text(text)
+    result = CliRunner().invoke(cli, ["check", str(path)])
+    assert result.exception is None or isinstance(result.exception, SystemExit), result.output
+    return path, result
+
+
+def _at(text: str, needle: str) -> tuple[int, int]:
+    """Line and column (1-based) of `needle` in `text`."""
+    for n, line in enumerate(text.splitlines(), start=1):
+        if needle in line:
+            return n, line.index(needle) + 1
+    raise AssertionError(needle)
+
+
+def test_a_program_in_millimetres_warns_once_at_its_largest_length(tmp_path):
+    path, result = _check(tmp_path, MM)
+    assert result.exit_code == 0
+    line, col = _at(MM, '(command "box" \'(-50')
+    warned = result.stderr
+    assert f"{path}:{line}:{col}: warning: the robot is " in warned
+    assert (
+        "looks like millimetres: robosim's lengths are metres; divide the lengths by 1000" in warned
+    )
+    # the size: the box around the drawing at q = 0; the mass: volumes at 1000 kg/m^3
+    top = 200 + 700 + 100
+    across = math.sqrt(200**2 + 200**2 + top**2)
+    assert f"the robot is {across:.4g} m across at q = 0" in warned
+    volume = math.pi * 100**2 * 200 + 100 * 100 * 700 + 40 * 40 * 100
+    assert f"and weighs {volume * 1000:.3g} kg" in warned
+    assert warned.count("warning:") == 1  # the mass and the stroke follow from the size
+
+
+def test_velocity_and_stroke_warnings_are_at_their_numbers(tmp_path):
+    path, result = _check(tmp_path, METRES)
+    assert result.exit_code == 0
+    warned = result.stderr
+    line, col = _at(METRES, "180)")
+    assert f"{path}:{line}:{col}: warning: 'velocity' of 'arm' is 180 rad/s" in warned
+    assert "looks like degrees per second" in warned
+    assert f"(velocity {math.radians(180):.4g})" in warned
+    line, col = _at(METRES, "(0 100)")
+    assert f"{path}:{line}:{col}: warning: the limits (0 100) of prismatic joint 'slide'" in warned
+    assert "(limits (0 0.1)) for millimetres, (limits (0 1)) for centimetres" in warned
+    line, col = _at(METRES, "250)")
+    assert f"{path}:{line}:{col}: warning: 'velocity' of 'slide' is 250 m/s" in warned
+    assert "looks like millimetres per second" in warned and "(velocity 0.25)" in warned
+    assert "the robot is" not in warned  # 0.66 m across: no size warning
+
+
+def test_units_checked_silences_one_warning(tmp_path):
+    text = METRES.replace("  (velocity 180)\n", "  (velocity 180)\n  (units_checked (velocity))\n")
+    _, result = _check(tmp_path, text)
+    assert result.exit_code == 0
+    assert "'velocity' of 'arm'" not in result.stderr
+    assert "'velocity' of 'slide'" in result.stderr and "prismatic joint 'slide'" in result.stderr
+    # the robot's size: on the object the warning is at, or on the root
+    text = MM.replace("(base\n", "(base\n  (units_checked size)\n", 1)
+    _, result = _check(tmp_path, text)
+    assert result.exit_code == 0
+    assert "warning" not in result.stderr, result.stderr
+
+
+def test_units_checked_names_a_kind(tmp_path):
+    text = METRES.replace("  (velocity 180)\n", "  (velocity 180)\n  (units_checked (velocty))\n")
+    path, result = _check(tmp_path, text)
+    assert result.exit_code == 1
+    line, col = _at(text, "(velocty)")
+    assert f"{path}:{line}:{col}: error: 'units_checked' of 'arm' names velocty" in result.stderr
+    assert "did you mean 'velocity'" in result.stderr
+
+
+def test_a_mass_in_grams(tmp_path):
+    text = METRES.replace("  (velocity 180)\n", "  (mass 250000)\n")
+    path, result = _check(tmp_path, text)
+    assert result.exit_code == 0
+    line, col = _at(text, "250000")
+    assert f"{path}:{line}:{col}: warning: the robot weighs " in result.stderr
+    assert "looks like grams: robosim's masses are kg" in result.stderr
+
+
+@pytest.mark.parametrize("program", PROGRAMS, ids=lambda p: p.stem)
+def test_bundled_programs_give_no_unit_warning(tmp_path, program):
+    result = CliRunner().invoke(cli, ["check", str(program)])
+    assert result.exception is None, result.output
+    assert result.exit_code == 0
+    assert "units_checked" not in result.stderr, result.stderr
+
+
+@pytest.mark.parametrize("robot", ["panda", "ur5_robot", "talos_full_v2", "solo12", "baxter"])
+def test_imported_robots_give_no_unit_warning(tmp_path, robot):
+    program = tmp_path / f"{robot}.lsp"
+    result = CliRunner().invoke(cli, ["import", robot, "-o", str(program)])
+    assert result.exception is None, result.output
+    assert result.exit_code == 0
+    result = CliRunner().invoke(cli, ["check", str(program)])
+    assert result.exception is None, result.output
+    assert result.exit_code == 0
+    assert "units_checked" not in result.stderr, result.stderr
+
+
+def _farthest(robot: str, frame: str, samples: int = 200) -> float:
+    """The farthest the frame comes from the origin at seeded random configurations
+    within the limits, by Pinocchio directly."""
+    model = pin.buildModelFromUrdf(str(bundled_robots()[robot]))
+    data = model.createData()
+    rng = np.random.default_rng(0)
+    fid = model.getFrameId(frame)
+    lo = np.maximum(model.lowerPositionLimit, -np.pi)
+    hi = np.minimum(model.upperPositionLimit, np.pi)
+    best = 0.0
+    for _ in range(samples):
+        q = rng.uniform(lo, hi)
+        pin.framesForwardKinematics(model, data, q)
+        best = max(best, float(np.linalg.norm(data.oMf[fid].translation)))
+    return best
+
+
+def test_an_ik_target_in_millimetres(tmp_path):
+    args = ["ik", "ur5_robot", "--frame", "tool0", "--max-iterations", "5"]
+    result = CliRunner().invoke(cli, [*args, "--target", "300 300 200"])
+    assert isinstance(result.exception, SystemExit) and result.exit_code == 1  # no solution
+    distance = math.dist((300, 300, 200), (0, 0, 0))
+    warned = result.stderr
+    assert f"warning: --target: the target (300 300 200) m is {distance:.4g} m from the base" in (
+        warned
+    )
+    assert "did you give millimetres? robosim's targets are in metres: (0.3 0.3 0.2)" in warned
+    bound = float(warned.split("(at most ")[1].split(" m)")[0])
+    assert _farthest("ur5_robot", "tool0") <= bound < distance / 10
+    result = CliRunner().invoke(cli, [*args, "--target", "300 300 200", "--no-unit-warnings"])
+    assert "did you give" not in result.stderr
+    result = CliRunner().invoke(cli, [*args, "--target", "30 30 20"])
+    assert "did you give centimetres? robosim's targets are in metres: (0.3 0.3 0.2)" in (
+        result.stderr
+    )
+
+
+@pytest.mark.parametrize(
+    "robot, frame, target",
+    [
+        ("ur5_robot", "tool0", "0.4 0.2 0.3"),
+        ("panda", "panda_hand", "0.5 0 0.4"),
+        ("talos_left_arm", "arm_left_7_link", "0.3 0.4 0.2"),
+        ("solo12", "FL_FOOT", "0.2 0.15 -0.25"),
+    ],
+)
+def test_targets_within_reach_give_no_unit_warning(robot, frame, target):
+    args = ["ik", robot, "--frame", frame, "--target", target, "--max-iterations", "5"]
+    result = CliRunner().invoke(cli, args)
+    assert result.exception is None or isinstance(result.exception, SystemExit), result.output
+    assert "did you give" not in result.stderr, result.stderr
+
+
+def test_a_batch_and_a_path_say_the_first_target_in_millimetres(tmp_path):
+    batch = tmp_path / "targets.csv"
+    batch.write_text("x,y,z\n0.4,0.2,0.3\n400,200,300\n")
+    out = tmp_path / "q.csv"
+    args = ["ik", "ur5_robot", "--frame", "tool0", "--batch", str(batch), "-o", str(out)]
+    result = CliRunner().invoke(cli, [*args, "--max-iterations", "5"])
+    assert f"warning: {batch}:3: the target (400 200 300) m" in result.stderr
+    assert "(0.4 0.2 0.3)" in result.stderr
+    args = ["path", "ur5_robot", "--frame", "tool0", "--via", "400 0 500", "--step", "1"]
+    result = CliRunner().invoke(cli, args)
+    assert 'warning: --via #1 "400 0 500": the target (400 0 500) m' in result.stderr
+    assert "(0.4 0 0.5)" in result.stderr
