@@ -87,7 +87,8 @@ def test_a_program_in_millimetres_warns_once_at_its_largest_length(tmp_path):
     across = math.sqrt(200**2 + 200**2 + top**2)
     assert f"the robot is {across:.4g} m across at q = 0" in warned
     volume = math.pi * 100**2 * 200 + 100 * 100 * 700 + 40 * 40 * 100
-    assert f"and weighs {volume * 1000:.3g} kg" in warned
+    mantissa, exponent = f"{volume * 1000:.2e}".split("e")
+    assert f"and weighs {float(mantissa):g}e{int(exponent)} kg" in warned
     assert warned.count("warning:") == 1  # the mass and the stroke follow from the size
 
 
@@ -137,6 +138,28 @@ def test_a_mass_in_grams(tmp_path):
     line, col = _at(text, "250000")
     assert f"{path}:{line}:{col}: warning: the robot weighs " in result.stderr
     assert "looks like grams: robosim's masses are kg" in result.stderr
+
+
+def test_a_mesh_in_millimetres_is_said_at_its_call_with_a_scale(tmp_path):
+    import trimesh
+
+    trimesh.creation.box((100, 100, 300)).export(tmp_path / "part_mm.stl")
+    text = """(base
+  (draw (command "box" '(-0.1 -0.1 0) '(0.1 0.1 0.05)))
+  (children (arm)))
+(arm
+  (model_point (0 0 0.05))
+  (draw (mesh "part_mm.stl")))
+"""
+    path, result = _check(tmp_path, text)
+    assert result.exit_code == 0
+    line, col = _at(text, '(mesh "part_mm')
+    warned = result.stderr
+    assert f"{path}:{line}:{col}: warning: the robot weighs " in warned
+    mass = 100 * 100 * 300 * 1000 + 0.2 * 0.2 * 0.05 * 1000  # kg, at 1000 kg/m^3
+    assert f"the robot weighs {mass:.0e}".replace("e+0", "e") in warned
+    assert "looks like a mesh file in millimetres" in warned
+    assert '(mesh "part_mm.stl" 0.001)' in warned
 
 
 @pytest.mark.parametrize("program", PROGRAMS, ids=lambda p: p.stem)
@@ -209,6 +232,7 @@ def test_targets_within_reach_give_no_unit_warning(robot, frame, target):
     args = ["ik", robot, "--frame", frame, "--target", target, "--max-iterations", "5"]
     result = CliRunner().invoke(cli, args)
     assert result.exception is None or isinstance(result.exception, SystemExit), result.output
+    assert result.exit_code in (0, 1) and "unknown" not in result.stderr, result.output
     assert "did you give" not in result.stderr, result.stderr
 
 

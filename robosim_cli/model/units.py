@@ -49,7 +49,7 @@ def unit_warnings(
     given = heavy is not None and any(reader.has(heavy.name, s) for s in ("mass", "inertial"))
     too_big = size > ROBOT_SIZE_LIMIT and where is not None
     if too_big and where is not None and not _silenced(where[0], root, "size", reader):
-        weighs = f", and weighs {mass:.3g} kg" if mass > ROBOT_MASS_LIMIT and not given else ""
+        weighs = f", and weighs {_kg(mass)} kg" if mass > ROBOT_MASS_LIMIT and not given else ""
         _say_size(size, where, what, weighs, reader)
     if mass > ROBOT_MASS_LIMIT and heavy is not None and (given or not too_big):
         if not _silenced(heavy.name, root, "mass", reader):
@@ -152,13 +152,26 @@ def _say_size(size: float, where: Where, what: float, weighs: str, reader: SlotR
     reader.report(warning(message, pos or reader.value_pos(obj, "model_point")))
 
 
+def _kg(x: float) -> str:
+    """A mass to three digits, 1.34e10 rather than 1.34e+10."""
+    return f"{x:.3g}".replace("e+0", "e").replace("e+", "e")
+
+
 def _say_mass(mass: float, heavy: LinkSpec, given: bool, reader: SlotReader) -> None:
     obj = heavy.name
     own = heavy.inertial.mass if heavy.inertial else 0.0
+    meshes = [p for p in heavy.primitives if p.input_files()]
     if given:
         slot = "mass" if reader.has(obj, "mass") else "inertial"
         why = "looks like grams: robosim's masses are kg; divide by 1000"
         pos = reader.value_pos(obj, slot)
+    elif meshes and not reader.has(obj, "density"):
+        name = meshes[0].input_files()[0].name
+        why = (
+            "its volume at its density gives that: looks like a mesh file in millimetres "
+            f'(a volume in mm³ is 1e9 times one in m³): give it a scale, (mesh "{name}" 0.001)'
+        )
+        pos = meshes[0].pos or reader.value_pos(obj, "draw")
     else:
         slot = "density" if reader.has(obj, "density") else "draw"
         why = (
@@ -168,7 +181,7 @@ def _say_mass(mass: float, heavy: LinkSpec, given: bool, reader: SlotReader) -> 
         )
         pos = reader.value_pos(obj, slot)
     message = (
-        f"the robot weighs {mass:.3g} kg ('{obj}' {own:.3g} kg): {why}; or write "
+        f"the robot weighs {_kg(mass)} kg ('{obj}' {_kg(own)} kg): {why}; or write "
         f"(units_checked (mass)) on '{obj}' if it is meant"
     )
     reader.report(warning(message, pos))
