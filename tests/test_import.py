@@ -395,9 +395,9 @@ def _urdf(tmp_path: Path, body: str) -> Path:
             "joint 'j1' has link 'a' as both parent and child",
         ),
         (
-            '<link name="a">\n<visual><geometry><mesh filename="gone.stl"/></geometry></visual>\n</link>\n',
+            '<link name="a">\n<visual><geometry><mesh filename=""/></geometry></visual>\n</link>\n',
             4,
-            "mesh file 'gone.stl' not found",
+            "a <mesh> without a file name: it cannot be imported",
         ),
     ],
 )

@@ -9,7 +9,8 @@ from __future__ import annotations
 import math
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 import numpy as np
 
@@ -17,7 +18,7 @@ from ..errors import CompileError, Note, Pos, error, remember_source
 from ..kinematics.transforms import rpy_matrix, transform_points
 from ..model.mesh_files import MESH_GREY, MeshCache
 from ..model.robot import RobotSpec
-from ..primitives import RGBA, Box, Cylinder, Mesh, Primitive, Sphere
+from ..primitives import RGBA, Box, Cylinder, Mesh, Placed, Primitive, Sphere
 from ..sources.meshes import MissingMesh, find_mesh, missing_warning, noted_warning
 from ..sources.packages import file_uri_problem
 from ..sources.source import RobotSource
@@ -64,7 +65,7 @@ def link_geometry(
     robosim looked, and recorded in each link's `missing`). `collision`: the
     collision geometry instead."""
     if src.compiled is not None:
-        return program_geometry(src.compiled.robot, sections, collision)
+        return program_geometry(src.compiled.robot, sections, collision, src, warn)
     return urdf_geometry(src, sections, warn, collision)
 
 
@@ -90,7 +91,11 @@ def _visuals(
 
 
 def program_geometry(
-    robot: RobotSpec, sections: int = DEFAULT_SECTIONS, collision: bool = False
+    robot: RobotSpec,
+    sections: int = DEFAULT_SECTIONS,
+    collision: bool = False,
+    src: RobotSource | None = None,
+    warn: Callable[[str], None] | None = None,
 ) -> list[LinkGeometry]:
     """Each link's primitives in its frame J (drawn in D = J · Trans(-local_point)).
     A primitive's own colour (`(color ...)` around it) wins over the link's, which
@@ -101,13 +106,39 @@ def program_geometry(
         shift = -np.asarray(link.local_point, float)
         geom = LinkGeometry(link.name)
         for prim in link.collisions if collision else link.primitives:
+            prim = _referenced(prim, src, geom)
             visuals = _visuals(prim, sections, meshes, PALETTE[i % len(PALETTE)], shift=shift)
             rgba = prim.rgba if prim.rgba is not None else link.rgba
             if rgba is not None:
                 visuals = [Visual(v.vertices, v.faces, v.segments, rgba) for v in visuals]
             geom.visuals.extend(visuals)
         out.append(geom)
+    missing = [m for g in out for m in g.missing]
+    if missing and warn:
+        warn(missing_warning(missing))
     return out
+
+
+def _referenced(prim: Primitive, src: RobotSource | None, geom: LinkGeometry) -> Primitive:
+    """The primitive with the file of its mesh kept as a reference: a package:// name
+    looked up as a URDF's are (--package-dir, ROS_PACKAGE_PATH); one not found is
+    recorded in the link's `missing` and draws nothing."""
+    for ref in prim.missing_meshes():
+        if ref.path is None and src is not None:
+            found = find_mesh(ref.name, src, ref.pos)
+            if isinstance(found, Path):
+                return _with_file(prim, found)
+            geom.missing.append(found)
+        else:
+            looked = f"looked for at {ref.path}" if ref.path is not None else "not looked up"
+            geom.missing.append(MissingMesh(ref.name, looked, ref.pos))
+    return prim
+
+
+def _with_file(prim: Primitive, path: Path) -> Primitive:
+    if isinstance(prim, Placed):
+        return replace(prim, inner=_with_file(prim.inner, path))
+    return replace(prim, path=path, reference="") if isinstance(prim, Mesh) else prim
 
 
 # -- URDF visuals -------------------------------------------------------------------

@@ -18,7 +18,7 @@ from ..errors import (
     has_control,
     warning,
 )
-from ..sources.packages import file_uri_path, package_file, package_search_text
+from ..sources.meshes import URI_SCHEME, MissingMesh, find_mesh, missing_text
 from ..sources.source import RobotSource
 from ..sources.urdf_xml import element_positions
 from .left_out import SIZE_ATTRIBUTES, empty_shape, left_out_text, unread
@@ -33,8 +33,9 @@ BLACK = (0.0, 0.0, 0.0, 1.0)  # urdfdom's colour of a material without <color>
 class Geometry:
     kind: str  # box, cylinder, sphere, mesh
     size: tuple[float, ...] = ()  # box: (x y z); cylinder: (radius, length); sphere: (radius,)
-    path: Path | None = None  # mesh file
+    path: Path | None = None  # mesh file (where it would be, when not found)
     scale: Vec = (1.0, 1.0, 1.0)
+    reference: str = ""  # a mesh not found: its name as the URDF writes it
 
 
 @dataclass(frozen=True)
@@ -99,6 +100,7 @@ class _Reader:
         # a material without <color> (a texture only) is urdfdom's default, 0 0 0 1
         self.materials: dict[str, tuple[float, ...]] = {}
         self.textures: list[ET.Element] = []  # <texture> elements: left out, said once
+        self.missing: list[MissingMesh] = []  # meshes not found: kept as references
 
     def pos(self, el: ET.Element) -> Pos:
         line, col = self.positions.get(el, (0, 0))
@@ -180,9 +182,11 @@ class _Reader:
             return Geometry(shape.tag, tuple(size))
         if shape.tag == "mesh":
             name = shape.get("filename", "")
+            missing = len(self.missing)
             path = self.mesh_path(name, shape)
             s = self.numbers(shape, "scale", 3, (1.0, 1.0, 1.0))
-            return Geometry("mesh", (), path, (s[0], s[1], s[2]))
+            reference = name if len(self.missing) > missing else ""
+            return Geometry("mesh", (), path, (s[0], s[1], s[2]), reference)
         self.bad(f"geometry <{shape.tag}> cannot be imported (box, cylinder, sphere, mesh)", shape)
         return None
 
@@ -199,20 +203,20 @@ class _Reader:
             return None
 
     def _mesh_path(self, name: str, el: ET.Element) -> Path | None:
-        if name.startswith("package://"):
-            found = package_file(name, self.src)
-            if found is None:
-                where = package_search_text(self.src, name)
-                self.bad(f"mesh {name!r} not found; looked in {where}", el)
+        """The mesh file; one not found is kept as a reference (recorded in
+        `missing`, said once): where it would be, None for a package:// name."""
+        found = find_mesh(name, self.src, self.pos(el))
+        if isinstance(found, Path):
             return found
-        if name.startswith("file://"):
-            path = file_uri_path(name)
-        else:
-            path = self.src.base_dir / name
-        if path is None or not path.is_file():
-            self.bad(f"mesh file {name!r} not found", el)
+        # where a file not found would be; None for a package://, file:// or other URI
+        where = None if URI_SCHEME.match(name) else self.src.base_dir / name
+        if found.kind == "not a file" and where is not None:
+            where.stat()  # a name the file system refuses raises OSError: said by mesh_path
+        if found.kind not in ("not found", "unsupported"):  # a folder, no name
+            self.bad(f"{found.note}: it cannot be imported", el)
             return None
-        return path
+        self.missing.append(found)
+        return where
 
     def shape(self, el: ET.Element, with_colour: bool) -> Shape | None:
         xyz, rpy = self.origin(el)
@@ -469,6 +473,12 @@ def read_urdf(src: RobotSource) -> UrdfRobot:
         )
     _refuse_unreached(r, roots[0], links, joints, children)
     _warn_left_out(r, top)
+    if r.missing:  # one warning, at the first
+        message = (
+            f"{missing_text(r.missing)}: kept as references (the program names each as "
+            "the URDF does and compile writes it so; drawing leaves out those still missing)"
+        )
+        r.diags.add(warning(message, r.missing[0].pos))
     name = top.get("name", "") or src.name
     return UrdfRobot(name, roots[0], links, joints, children, r.diags.warnings())
 

@@ -97,8 +97,8 @@ def primitive_text(g: Geometry, out_dir: MeshNames) -> str:
         return f'(command "cylinder" (0 0 {num(-length / 2)}) {num(r)} {num(length)})'
     if g.kind == "sphere":
         return f'(command "sphere" (0 0 0) {num(g.size[0])})'
-    assert g.path is not None
-    rel = out_dir.text(g.path)
+    # a package:// mesh not found: its name as written (a relative one: where it would be)
+    rel = out_dir.text(g.path) if g.path is not None else string_text(g.reference)
     sx, sy, sz = g.scale
     if g.scale == (1.0, 1.0, 1.0):
         return f"(mesh {rel})"

@@ -1,12 +1,14 @@
 """The AutoCAD drawing commands of `draw` slots, and `mesh`: their argument forms.
 
 `(command "box" ...)` and friends check their arguments here and make the
-primitive classes of robosim_cli.primitives; `(mesh "file" scale)` checks that
-the file exists (the one place evaluation looks at the filesystem).
+primitive classes of robosim_cli.primitives; `(mesh "file" scale)` looks whether
+the file exists (the one place evaluation looks at the filesystem): one that does
+not, and a package:// name, are kept as references.
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
@@ -123,6 +125,7 @@ def make_command(args: tuple) -> Drawing:
 
 
 MESH_SUFFIXES = (".stl", ".obj", ".dae", ".glb", ".gltf", ".ply")
+URI = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]+://")  # package://, file://: no file looked for
 
 
 def make_mesh(args: tuple, folder: Path) -> Drawing:
@@ -131,10 +134,9 @@ def make_mesh(args: tuple, folder: Path) -> Drawing:
     name = args[0]
     if "\0" in name or any(len(part) > 255 for part in Path(name).parts):
         raise LispError(f"mesh file name {to_lisp(name)} cannot be a file name")
-    # The format is the name's as written: a symlink link.stl -> a file without suffix
-    # (git-annex, DVC, Bazel) is an STL. Its folder is resolved, not the name itself.
-    if Path(name).suffix.lower() not in MESH_SUFFIXES:
-        raise LispError(f"mesh file {name!r} is not one of {', '.join(MESH_SUFFIXES)}")
+    scale = _mesh_scale(args)
+    if URI.match(name):  # package://...: looked up by the commands that read the URDF
+        return Drawing((Mesh(None, scale, reference=name),))
     try:
         path = (folder / name).parent.resolve() / Path(name).name
         found = path.is_file()
@@ -143,8 +145,16 @@ def make_mesh(args: tuple, folder: Path) -> Drawing:
         raise LispError(f"mesh file {to_lisp(name)}: {exc.strerror}") from exc
     if not found and what is not None:
         raise LispError(f"mesh file {to_lisp(name)} is {what}: {path}")
-    if not found:
-        raise LispError(f"mesh file not found: {path}")
+    # The format is the name's as written: a symlink link.stl -> a file without suffix
+    # (git-annex, DVC, Bazel) is an STL. Its folder is resolved, not the name itself.
+    # A reference is not read: any format (an Ogre .mesh a URDF names) is kept.
+    if found and Path(name).suffix.lower() not in MESH_SUFFIXES:
+        raise LispError(f"mesh file {name!r} is not one of {', '.join(MESH_SUFFIXES)}")
+    # not found: kept as a reference (the model warns, and refuses it for mass)
+    return Drawing((Mesh(path, scale, reference="" if found else name),))
+
+
+def _mesh_scale(args: tuple) -> Point:
     scale: Point = (1.0, 1.0, 1.0)
     if len(args) == 2:
         s = args[1]
@@ -159,7 +169,7 @@ def make_mesh(args: tuple, folder: Path) -> Drawing:
             )
         if not all(MIN_SIZE <= abs(c) <= LENGTH_LIMIT for c in scale):
             raise LispError(f"mesh scale {to_lisp(s)} is outside {MIN_SIZE:g} .. {LENGTH_LIMIT:g}")
-    return Drawing((Mesh(path, scale),))
+    return scale
 
 
 PLACE_USAGE = (

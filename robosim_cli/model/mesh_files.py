@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import CompileError, InputError, Pos, error
-from ..primitives import RGBA, Point, Shape
+from ..errors import CompileError, Diagnostic, InputError, Note, Pos, error, warning
+from ..primitives import RGBA, Point, Primitive, Shape
 
 MESH_GREY: RGBA = (0.72, 0.72, 0.74, 1.0)  # a mesh file that names no colour
 
@@ -37,6 +37,36 @@ class MeshCache:
                 raise CompileError([error(exc.message, pos)]) from exc
         s = np.asarray(scale, float)
         return [Shape(v.vertices * s, v.faces, None, v.rgba) for v in self._cache[path]]
+
+
+MAX_NOTES = 8  # other missing meshes located in the one warning
+
+
+def reference_warning(primitives: list[Primitive]) -> Diagnostic | None:
+    """The one warning of a compile about the mesh files not found (kept as
+    references), at the first's (mesh ...) call, a note at each other one. A
+    package:// name is not looked up by the compiler: no warning (the commands that
+    draw look for it, through --package-dir and ROS_PACKAGE_PATH)."""
+    seen: dict[tuple[str, Pos | None], Path] = {}
+    for p in primitives:
+        for ref in p.missing_meshes():
+            if ref.path is not None:
+                seen.setdefault((ref.name, ref.pos), ref.path)
+    if not seen:
+        return None
+    (first, first_path), *rest = seen.items()
+    files = len(set(seen.values()))
+    more = (
+        f" ({len(seen)} meshes, {files} file{'s' if files > 1 else ''}, not found)" if rest else ""
+    )
+    message = (
+        f"mesh file not found: {first_path}; kept as a reference{more}: the URDF names it, "
+        "the drawing commands leave it out"
+    )
+    notes = [Note(pos, f"mesh file not found: {path}") for (_, pos), path in rest[:MAX_NOTES]]
+    if len(rest) > MAX_NOTES:
+        notes.append(Note(None, f"... and {len(rest) - MAX_NOTES} more (mesh ...) calls"))
+    return warning(message, first[1], *notes)
 
 
 GLB_MAGIC = b"glTF"

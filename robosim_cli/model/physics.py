@@ -44,10 +44,14 @@ def link_inertial(
     if density <= 0:
         reader.bad(obj, "density", f"'density' of '{obj}' must be positive, got {density:g}")
         density = DEFAULT_DENSITY
-    body: MassProperties | None
+    body: MassProperties | None = None
+    # (mass), (inertia) and (com) all given: the geometry is not weighed (a mesh kept
+    # as a reference, with no file, needs none)
+    given = all(reader.has(obj, s) for s in ("mass", "inertia", "com"))
     try:
         with np.errstate(all="ignore"):  # overflow is reported below, not as numpy warnings
-            body = body_properties(primitives, density, meshes)
+            if not given:
+                body = body_properties(primitives, density, meshes)
     except CompileError as exc:  # an unreadable mesh file, located at its (mesh ...) call
         for d in exc.diagnostics():
             reader.report(d)

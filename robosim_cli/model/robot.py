@@ -14,7 +14,7 @@ from ..language.evaluator import Evaluator
 from ..language.objects import ResolvedObject
 from .joints import JointSpec, base_joint, joint, mimic, name_slot
 from .links import LinkSpec, evaluate_all, link
-from .mesh_files import MeshCache
+from .mesh_files import MeshCache, reference_warning
 from .slots import SlotReader
 from .structure import structure
 from .units import unit_warnings
@@ -91,6 +91,9 @@ def build_robot(
         else:
             joints.append(joint(obj, tree.parent_of[obj], reader))
         links.append(this)
+    drawn = [p for lk in links for p in (*lk.primitives, *lk.collisions)]
+    if (missing := reference_warning(drawn)) is not None:
+        reader.report(missing)
     if root is None:  # with --root, the objects outside the chosen subtree are left out on purpose
         _warn_unlinked(objects, set(tree.order), reader)
     # Mimics name other joints of the tree, so they are read once all joints are known.

@@ -38,6 +38,16 @@ class Shape:
     rgba: RGBA | None = None
 
 
+@dataclass(frozen=True)
+class MeshReference:
+    """A mesh drawn whose file is not there: the name as written, where the file
+    would be (None for a package:// name) and the (mesh ...) call."""
+
+    name: str
+    path: Path | None
+    pos: Pos | None
+
+
 class MeshLoader(Protocol):
     """Reads mesh files (the model's `MeshCache`): parts in file units times `scale`."""
 
@@ -134,6 +144,10 @@ class Primitive:
 
     def input_files(self) -> tuple[Path, ...]:
         """The files the primitive reads (a compile must never overwrite them)."""
+        return ()
+
+    def missing_meshes(self) -> tuple[MeshReference, ...]:
+        """The meshes it draws whose file is not there (kept as references)."""
         return ()
 
 

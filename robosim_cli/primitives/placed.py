@@ -115,3 +115,6 @@ class Placed(Primitive):
 
     def input_files(self):
         return self.inner.input_files()
+
+    def missing_meshes(self):
+        return self.inner.missing_meshes()
