@@ -3,8 +3,8 @@ element, `<robot>`), and every diagnostic of one, located at its element.
 
 The diagnostics are those every command says when it loads the URDF
 (urdfdom's and Pinocchio's, robosim's own in `urdf_diagnostics`), or the
-reasons it is refused, plus the physical-sense checks of `urdf_physics`, which
-only `check` runs.
+reasons it is refused, plus the physical-sense checks of `urdf_physics` and the
+mesh sizes of `urdf_mesh_units`, which only `check` runs.
 """
 
 from __future__ import annotations
@@ -72,6 +72,7 @@ def check_urdf(source: RobotSource) -> list[Diagnostic]:
     """Every diagnostic of the source's URDF, in the order of the file: reading it,
     loading it (or why Pinocchio refuses it) and its physical sense."""
     from .urdf_diagnostics import UrdfText
+    from .urdf_mesh_units import mesh_unit_diagnostics
     from .urdf_model import UrdfRefusedError, build_model
     from .urdf_physics import physics_diagnostics
 
@@ -84,6 +85,7 @@ def check_urdf(source: RobotSource) -> list[Diagnostic]:
     told = Path(source.listing) if source.listing is not None else source.urdf_file
     located = UrdfText(source.urdf_text, told, source.name)
     diags.extend(physics_diagnostics(located))
+    diags.extend(mesh_unit_diagnostics(located, source))
     return in_file_order(diags)
 
 

@@ -1,0 +1,119 @@
+"""`robosim check` of a URDF: a mesh whose size says its units are wrong.
+
+A mesh file exported in millimetres and written without `scale="0.001 0.001
+0.001"` draws its link 1000 times too large; URDF readers load it without a
+word. A mesh is taken to be in the wrong unit when it is more than RATIO times
+the robot's other links (the median of their largest extents, boxes, cylinders,
+spheres and meshes alike) and more than MIN_EXTENT across, or more than
+HUGE across while every other link is under SMALL. When the whole robot is in
+millimetres its links agree with each other: its joint origins (the median
+distance of the nonzero ones) are the measure then.
+
+Mesh files that are missing or unreadable are said elsewhere (the drawing
+commands' warnings, `mesh_files`' errors) and skipped here.
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import Diagnostic, InputError
+from .meshes import find_mesh
+from .source import RobotSource
+from .urdf_diagnostics import UrdfText
+from .urdf_physics import NO_MESH, _At, _half_extents, _vector
+from .urdf_xml import element_positions
+
+RATIO = 100.0  # times the other links: a unit 1000 (mm) or 100 (cm) times too small
+MIN_EXTENT = 2.0  # m: a mesh smaller than this is a plausible link whatever its neighbours
+HUGE, SMALL = 20.0, 2.0  # m: a mesh this large among links all smaller is out of scale
+UNITS = ((1000.0, "millimetres", 0.001), (100.0, "centimetres", 0.01))
+
+
+def mesh_unit_diagnostics(located: UrdfText, src: RobotSource) -> list[Diagnostic]:
+    """A warning at each <mesh> whose size says it is in millimetres (or centimetres)."""
+    from ..model.mesh_files import MeshCache
+
+    try:
+        root, positions = element_positions(located.text)
+    except ET.ParseError:
+        return []  # the reading of the file said why
+    at = _At(located, positions)
+    cache = MeshCache()
+    # per link: (the <mesh> element, its size in m) and the link's largest size
+    meshes: dict[str, list[tuple[ET.Element, float]]] = {}
+    sizes: dict[str, float] = {}
+    for link in root.findall("link"):
+        name = link.get("name", "")
+        for shape in [*link.findall("visual"), *link.findall("collision")]:
+            geometry = shape.find("geometry")
+            element = geometry[0] if geometry is not None and len(geometry) else None
+            size = _size(element, src, cache) if element is not None else None
+            if element is None or size is None or not size > 0:
+                continue
+            if element.tag == "mesh":
+                meshes.setdefault(name, []).append((element, size))
+            sizes[name] = max(sizes.get(name, 0.0), size)
+    offsets = [_offset(j) for j in root.findall("joint")]
+    joint_scale = statistics.median([d for d in offsets if d > 0] or [math.nan])
+    out = []
+    for name, found in meshes.items():
+        others = [s for other, s in sizes.items() if other != name]
+        for element, size in found:
+            finding = _finding(element, size, others, joint_scale)
+            if finding is not None:
+                out.append(at("warning", finding, element))
+    return out
+
+
+def _finding(element: ET.Element, size: float, others: list[float], joints: float) -> str | None:
+    """The warning's text for a mesh `size` m across, or None when it fits: measured
+    against the other links, else (a robot drawn all in millimetres) its joints."""
+    links = statistics.median(others) if others else math.nan
+    for measure, what in ((links, "the robot's other links"), (joints, "its joint offsets")):
+        if not measure > 0:  # none to measure by (NaN compares False)
+            continue
+        ratio = size / measure
+        huge = what != "its joint offsets" and size > HUGE and max(others) < SMALL
+        if (ratio > RATIO and size > MIN_EXTENT) or huge:
+            break
+    else:
+        return None
+    _, unit, scale = next((u for u in UNITS if ratio > u[0] / 3), UNITS[-1])
+    written = _vector(element, "scale") if element.get("scale") else [1.0, 1.0, 1.0]
+    fixed = " ".join(f"{scale * s:.6g}" for s in written or [1.0, 1.0, 1.0])
+    return (
+        f"mesh {element.get('filename', '')!r} is {size:.3g} m across, {ratio:.0f} times "
+        f'{what} ({measure:.3g} m): it is probably in {unit}; give it scale="{fixed}"'
+    )
+
+
+def _size(element: ET.Element, src: RobotSource, cache) -> float | None:
+    """The largest extent in m of a box, cylinder, sphere or mesh (scaled); None for
+    what does not read (said by other checks)."""
+    if element.tag in NO_MESH:
+        half = _half_extents(element)
+        return 2 * max(half) if half is not None else None
+    if element.tag != "mesh":
+        return None
+    path = find_mesh(element.get("filename", ""), src)
+    scale = _vector(element, "scale") if element.get("scale") else [1.0, 1.0, 1.0]
+    if not isinstance(path, Path) or scale is None:  # a MissingMesh, or a bad scale
+        return None
+    try:
+        parts = cache.load(path, (abs(scale[0]), abs(scale[1]), abs(scale[2])))
+    except InputError:
+        return None
+    points = np.vstack([p.vertices for p in parts])
+    extent = points.max(axis=0) - points.min(axis=0)
+    return float(extent.max())
+
+
+def _offset(joint: ET.Element) -> float:
+    xyz = _vector(joint.find("origin"), "xyz")
+    return float(np.linalg.norm(xyz)) if xyz is not None else 0.0
