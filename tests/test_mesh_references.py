@@ -182,7 +182,8 @@ def test_with_mass_inertia_and_com_given_it_compiles_with_a_warning(tmp_path):
     out = tmp_path / "robot.urdf"
     result = run("compile", program, "-o", out)
     assert_exit(result, 0)
-    assert f"{program}:5:9: warning: mesh file not found: {tmp_path / 'missing.stl'}" in (
+    # at the name
+    assert f"{program}:5:15: warning: mesh file not found: {tmp_path / 'missing.stl'}" in (
         result.output
     )
     assert "kept as a reference" in result.output

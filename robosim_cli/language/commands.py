@@ -13,6 +13,7 @@ from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
+from ..errors import Pos
 from ..numbers import LENGTH_LIMIT, MIN_SIZE
 from ..primitives import RGBA, Box, Cone, Cylinder, Mesh, Placed, Point, Polyline, Primitive, Sphere
 from ..primitives.placed import rotation_matrix
@@ -128,7 +129,8 @@ MESH_SUFFIXES = (".stl", ".obj", ".dae", ".glb", ".gltf", ".ply")
 URI = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]+://")  # package://, file://: no file looked for
 
 
-def make_mesh(args: tuple, folder: Path) -> Drawing:
+def make_mesh(args: tuple, folder: Path, at: Pos | None = None) -> Drawing:
+    """`(mesh NAME [SCALE])`; `at` is where NAME is written (a reference's warning)."""
     if not 1 <= len(args) <= 2 or not isinstance(args[0], str):
         raise LispError('mesh takes a file name and an optional scale: (mesh "part.stl" 0.001)')
     name = args[0]
@@ -136,7 +138,7 @@ def make_mesh(args: tuple, folder: Path) -> Drawing:
         raise LispError(f"mesh file name {to_lisp(name)} cannot be a file name")
     scale = _mesh_scale(args)
     if URI.match(name):  # package://...: looked up by the commands that read the URDF
-        return Drawing((Mesh(None, scale, reference=name),))
+        return Drawing((Mesh(None, scale, reference=name, name_pos=at),))
     try:
         path = (folder / name).parent.resolve() / Path(name).name
         found = path.is_file()
@@ -151,7 +153,7 @@ def make_mesh(args: tuple, folder: Path) -> Drawing:
     if found and Path(name).suffix.lower() not in MESH_SUFFIXES:
         raise LispError(f"mesh file {name!r} is not one of {', '.join(MESH_SUFFIXES)}")
     # not found: kept as a reference (the model warns, and refuses it for mass)
-    return Drawing((Mesh(path, scale, reference="" if found else name),))
+    return Drawing((Mesh(path, scale, reference="" if found else name, name_pos=at),))
 
 
 def _mesh_scale(args: tuple) -> Point:

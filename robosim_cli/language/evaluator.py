@@ -343,7 +343,7 @@ class Evaluator:
             if name == "command":
                 made = make_command(values)
             else:
-                made = make_mesh(values, Path(node.pos.file).parent)
+                made = make_mesh(values, Path(node.pos.file).parent, args[0].pos if args else None)
         except LispError as exc:
             raise self._failure(exc, node, obj) from exc
         # Remember where each primitive was drawn, for later messages.

@@ -8,13 +8,13 @@ look up, or a file not found), written unchanged to the URDF; what must read it
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from ..errors import CompileError, error
+from ..errors import CompileError, Pos, error
 from ..numbers import vec
 from .base import MeshLoader, MeshReference, Point, Primitive, Shape, UrdfFiles, fmt_point
 from .mass import MassProperties
@@ -25,6 +25,7 @@ class Mesh(Primitive):
     path: Path | None  # the file (where it would be, when not found); None: package://
     scale: Point
     reference: str = ""  # the name as written when no file was found: a reference
+    name_pos: Pos | None = field(default=None, compare=False)  # where the name is written
 
     kind = "mesh"
 
@@ -38,7 +39,8 @@ class Mesh(Primitive):
         return {**out, "scale": list(self.scale)}
 
     def missing_meshes(self) -> tuple[MeshReference, ...]:
-        return (MeshReference(self.reference, self.path, self.pos),) if self.reference else ()
+        at = self.name_pos or self.pos
+        return (MeshReference(self.reference, self.path, at),) if self.reference else ()
 
     def mass_properties(self, density: float, meshes: MeshLoader) -> MassProperties | None:
         """Of the file's triangles as one body; an open mesh (no well-defined volume)
