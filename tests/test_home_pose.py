@@ -12,10 +12,9 @@ import io
 import json
 import math
 
-import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import assert_exit, run_cli
+from conftest import assert_exit, pinocchio_placements, run_cli
 from glb import Glb
 
 INERTIA = '<inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/>'
@@ -57,22 +56,6 @@ def gripper(tmp_path):
     return path
 
 
-def pinocchio_poses(urdf: str, values: dict[str, float]) -> dict[str, np.ndarray]:
-    """Every link's world pose by Pinocchio, each joint (mimics as plain joints) at
-    its SI value in `values`, the others at 0."""
-    model = pin.buildModelFromXML(urdf)
-    data = model.createData()
-    q = pin.neutral(model)
-    for name, value in values.items():
-        q[model.joints[model.getJointId(name)].idx_q] = value
-    pin.framesForwardKinematics(model, data, q)
-    return {
-        f.name: data.oMf[i].homogeneous.copy()
-        for i, f in enumerate(model.frames)
-        if f.type == pin.FrameType.BODY
-    }
-
-
 # The clamped home, built by hand: the finger at its lower limit, its follower at -1 x that.
 CLAMPED = {"shoulder": 0.0, "left_finger": 0.015, "right_finger": -0.015}
 
@@ -84,7 +67,7 @@ def test_fk_without_values_uses_the_home_brought_within_the_limits(gripper):
     assert result.stderr.count("note:") == 1
     data = json.loads(result.stdout)
     assert data["joints"] == pytest.approx(CLAMPED, abs=1e-15)
-    expected = pinocchio_poses(GRIPPER, CLAMPED)
+    expected = pinocchio_placements(GRIPPER, CLAMPED)
     for link in ("base", "arm", "left", "right"):
         assert data["links"][link]["xyz"] == pytest.approx(expected[link][:3, 3], abs=1e-12)
 
@@ -108,7 +91,7 @@ def test_dyn_and_export_run_at_the_same_home(gripper, tmp_path):
     assert_exit(result, 0)
     assert result.stderr.count(NOTE) == 1, result.stderr
     glb = Glb(out)
-    expected = pinocchio_poses(GRIPPER, CLAMPED)
+    expected = pinocchio_placements(GRIPPER, CLAMPED)
     for link in ("left", "right"):
         assert glb.node_matrix(link) == pytest.approx(expected[link], abs=1e-6)
 
@@ -133,7 +116,7 @@ def test_batches_hold_the_joints_they_do_not_give_at_home(gripper, tmp_path):
     assert result.stderr.count(NOTE) == 1, result.stderr
     rows = list(csv.DictReader(io.StringIO(out.read_text())))
     for row, shoulder in zip(rows, (0.0, math.radians(30))):
-        expected = pinocchio_poses(GRIPPER, {**CLAMPED, "shoulder": shoulder})["left"]
+        expected = pinocchio_placements(GRIPPER, {**CLAMPED, "shoulder": shoulder})["left"]
         xyz = [float(row[c]) for c in "xyz"]
         assert xyz == pytest.approx(expected[:3, 3], abs=1e-9)
     # a batch that gives the finger itself: nothing stands at home, no note
@@ -191,7 +174,7 @@ def test_a_follower_narrows_its_drivers_home(tmp_path):
     assert result.stderr.count("note: d's home 0 deg puts f (f = 0.1 * d) outside its limits") == 1
     data = json.loads(result.stdout)
     assert data["joints"]["d"] == pytest.approx(math.degrees(0.5))
-    expected = pinocchio_poses(urdf, {"d": 0.5, "f": 0.05})["b"]
+    expected = pinocchio_placements(urdf, {"d": 0.5, "f": 0.05})["b"]
     assert data["links"]["b"]["xyz"] == pytest.approx(expected[:3, 3], abs=1e-12)
 
 

@@ -678,3 +678,64 @@ def test_a_urdf_mesh_deleted_then_restored_is_drawn_again(watching, tmp_path):
     assert mesh.resolve() in loader.watched.files  # where it would be found
     mesh.write_bytes(data)
     until(lambda: drawn() == 8, "the restored mesh drawn")
+
+
+# -- a start on a program that does not load -------------------------------------------
+
+
+def test_a_broken_program_is_served_with_its_error_and_drawn_once_fixed(monkeypatch, tmp_path):
+    """`robosim view broken.lsp` serves the page with the error `check` prints, says
+    it once on the terminal, and draws the robot when a save fixes the file; -j is
+    read against the robot then."""
+    import robosim_cli.cli.view as view_module
+    import robosim_cli.drawing.viewer_app as app_module
+
+    program = tmp_path / "paper_robot.lsp"
+    good = (ROBOTS / "paper_robot.lsp").read_text()
+    broken = good.replace("(arm1\n", "(arm1 (\n", 1)
+    assert broken != good
+    program.write_text(broken)
+    check = run_cli("check", program)
+    assert_exit(check, 1)
+    diagnostic = check.stderr.strip()
+    assert diagnostic.startswith(f"{program}:") and "error" in diagnostic
+
+    apps = []
+
+    class Captured(app_module.ViewerApp):
+        def __init__(self, *args, **kwargs) -> None:
+            super().__init__(*args, **kwargs)
+            apps.append(self)
+
+    seen = {}
+
+    def fix_then_ctrl_c() -> None:  # in place of waiting for Ctrl+C
+        (app,) = apps
+        seen["scene"], seen["status"], seen["page"] = app.scene, app.status, app.error.content
+        program.write_text(good)
+        watching_now(app, program)  # saved again until the watcher loads it
+        with app.lock:  # the page built (reload holds the lock until then)
+            seen["links"], seen["values"] = app.scene.link_names(), dict(app.values)
+            seen["fixed page"] = app.error.content
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(app_module, "ViewerApp", Captured)
+    monkeypatch.setattr(view_module, "_wait_for_ctrl_c", fix_then_ctrl_c)
+    result = run_cli("view", program, "--port", free_port(), "-j", "arm1=45")
+    assert_exit(result, 0)
+    assert seen["scene"] is None  # served, with nothing to draw yet
+    assert seen["status"].strip() == diagnostic  # the error as check prints it
+    assert "nothing is drawn yet" in seen["page"]
+    assert f"{program}:" in seen["page"] and "never closed" in seen["page"]
+    first_line = diagnostic.splitlines()[0]
+    assert result.stderr.count(first_line) == 1, result.stderr  # said once on the terminal
+    assert f"{program} does not load" in result.stderr
+    assert "robosim view: stopped" in result.stderr
+    assert "arm1" in seen["links"] and seen["fixed page"] == ""
+    assert seen["values"] == {"arm1": 45.0}
+
+
+def test_a_source_that_is_no_file_still_ends_the_command(tmp_path):
+    result = run_cli("view", tmp_path / "missing.lsp", "--port", free_port())
+    assert_exit(result, 1)
+    assert "missing.lsp" in result.stderr and "robosim view:" not in result.stderr

@@ -16,7 +16,7 @@ import click
 
 from ..errors import InputError, RobosimError
 from .boundary import note, print_diagnostics, warn
-from .options import joint_option, joint_values, load, source_options
+from .options import joint_names, joint_option, joint_values, load, source_options
 
 DEBOUNCE_MS = 50  # edits closer than this are one reload
 
@@ -49,8 +49,9 @@ def view(source, root, rad, package_dirs, joint_specs, port, host, open_browser)
     Poses come from the same kinematics as fk, geometry from the same link
     geometry as export. On a save of the program, a file it includes, a mesh it
     references or a URDF source, the page is updated (slider values kept); an
-    error is shown in the page and here, and the last good robot stays. Ctrl+C
-    stops the server.
+    error is shown in the page and here, and the last good robot stays. A
+    program that does not load at start is served too: the page shows its
+    error until a save fixes it. Ctrl+C stops the server.
     """
     try:
         import viser  # noqa: F401
@@ -64,19 +65,32 @@ def view(source, root, rad, package_dirs, joint_specs, port, host, open_browser)
 
     addresses = _addresses(host, port)
     _check_port(host, port, addresses)
-    src, kin = load(source, root, package_dirs)
-    values = joint_values(kin, joint_specs)
-    if values:  # what fk refuses (limits, mimic followers driven outside theirs) too
-        kin.configuration(values, degrees=not rad)
-    if rad:
-        values = {n: kin.joint(n).to_user(v, True) for n, v in values.items()}
-    loader = Reloader(ViewerScene(src, kin, warn=warn), source, root, package_dirs)
+    joint_names(joint_specs)  # NAME=VALUE pairs: a usage error now, loaded or not
+    values: dict[str, float] = {}
+    pending = None
+    first: ViewerScene | RobosimError
+    try:
+        src, kin = load(source, root, package_dirs)
+    except RobosimError as exc:
+        if not Path(source).is_file():  # no such file, an unknown robot: nothing to fix by a save
+            raise
+        # A program (or URDF) file that does not load: the page shows the error and the
+        # robot is drawn once a save fixes it; -j is read against it then.
+        first = exc
+        name = Path(source).stem
+        pending = _later_values(joint_specs, rad)
+    else:
+        values = _start_values(kin, joint_specs, rad)
+        first, name = ViewerScene(src, kin, warn=warn), src.name
+    loader = Reloader(first, source, root, package_dirs)
     server = _server(host, port)
     stop = threading.Event()
     try:  # Ctrl+C at any moment from here on stops cleanly
-        app = ViewerApp(server, loader, values, lambda text: click.echo(text, err=True))
+        app = ViewerApp(server, loader, values, _echo, pending)
         url, everywhere = _url(host, addresses, port)
-        click.echo(f"robosim view: {src.name} at {url} (Ctrl+C to stop)", err=True)
+        click.echo(f"robosim view: {name} at {url} (Ctrl+C to stop)", err=True)
+        if app.scene is None:
+            note(f"{source} does not load: the page shows why, and draws the robot on a save")
         if everywhere:
             note(
                 f"--host {host} listens on every interface: the page (it has no login) is "
@@ -94,6 +108,39 @@ def view(source, root, rad, package_dirs, joint_specs, port, host, open_browser)
     finally:
         stop.set()
         server.stop()
+
+
+def _echo(text: str) -> None:
+    click.echo(text, err=True)
+
+
+def _start_values(kin, joint_specs, rad: bool) -> dict[str, float]:
+    """-j's values in the sliders' units (degrees, length units), refused as fk
+    refuses them (limits, mimic followers driven outside theirs)."""
+    values = joint_values(kin, joint_specs)
+    if values:
+        kin.configuration(values, degrees=not rad)
+    if rad:
+        values = {n: kin.joint(n).to_user(v, True) for n, v in values.items()}
+    return values
+
+
+def _later_values(joint_specs, rad: bool):
+    """For a start on a program that does not load: -j read against the robot
+    when it first loads; a value it refuses is said, and the sliders start at
+    home. None without -j."""
+    if not joint_specs:
+        return None
+
+    def values(scene) -> dict[str, float]:
+        try:
+            return _start_values(scene.kin, joint_specs, rad)
+        except RobosimError as exc:
+            print_diagnostics(exc.diagnostics())
+            note("-j is left out: the sliders start at home")
+            return {}
+
+    return values
 
 
 def _open(url: str) -> None:
@@ -254,16 +301,23 @@ class Reloader:
     again on every later call; `watched` follows each load, good or failed."""
 
     def __init__(self, first, source: str, root, package_dirs) -> None:
+        """`first`: the scene loaded at start, or the error of a file that did not load."""
         self.first, self.source, self.root, self.package_dirs = first, source, root, package_dirs
-        self.path = first.src.path  # the program or URDF file (its folder is watched)
-        self.watched = Watched.of(first)
+        if isinstance(first, RobosimError):
+            self.path = Path(source)
+            self.watched = Watched(frozenset()).after_failure(first, self.path)
+        else:
+            self.path = first.src.path  # the program or URDF file (its folder is watched)
+            self.watched = Watched.of(first)
 
     def __call__(self):
         from ..drawing.viewer import ViewerScene
 
-        if self.first is not None:  # the robot loaded at start, for the first build
-            scene, self.first = self.first, None
-            return scene
+        if self.first is not None:  # what the start loaded, for the first build
+            first, self.first = self.first, None
+            if isinstance(first, RobosimError):
+                raise first
+            return first
         try:
             src, kin = load(self.source, self.root, self.package_dirs)
             scene = ViewerScene(src, kin, warn=warn)

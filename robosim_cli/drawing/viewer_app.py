@@ -37,8 +37,12 @@ class ViewerApp:
         load: Callable[[], ViewerScene],
         values: dict[str, float],
         echo: Callable[[str], None],
+        pending: Callable[[ViewerScene], dict[str, float]] | None = None,
     ) -> None:
+        """`pending`, for a start on a robot that does not load: the slider values,
+        read against the robot when it first loads (`values` until then)."""
         self.server, self.load, self.echo = server, load, echo
+        self.pending = pending
         self.lock = threading.RLock()
         self.scene: ViewerScene | None = None
         self.values: dict[str, float] = dict(values)
@@ -65,14 +69,19 @@ class ViewerApp:
             scene = self.load()
         except RobosimError as exc:
             text = "\n".join(format_diagnostic(d) for d in exc.diagnostics())
-            # the diagnostic quotes the user's source lines: escaped, never markdown
-            self.error.content = "**error** (the last good robot is shown)\n\n" + markdown_block(
-                text
+            shown = (
+                "the last good robot is shown"
+                if self.scene is not None
+                else "nothing is drawn yet: save a fix and the robot appears"
             )
+            # the diagnostic quotes the user's source lines: escaped, never markdown
+            self.error.content = f"**error** ({shown})\n\n" + markdown_block(text)
             self.echo(text)
             self.status = text
             return False
         with self.lock:
+            if self.pending is not None:  # the first robot after a start that did not load
+                self.values, self.pending = self.pending(scene), None
             names = {s.joint for s in scene.sliders()}
             self.values = {n: v for n, v in self.values.items() if n in names}
             self.scene = scene
