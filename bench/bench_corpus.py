@@ -58,7 +58,10 @@ def _first_error(output: str) -> str:
 
 
 def _mesh_names(urdf: Path) -> list[str]:
-    return sorted(m.get("filename", "") for m in ET.parse(urdf).getroot().iter("mesh"))
+    """The meshes a URDF names: package:// and file:// names as written, a relative
+    name as the place it means (the compiled URDF may lie in another folder)."""
+    names = (m.get("filename", "") for m in ET.parse(urdf).getroot().iter("mesh"))
+    return sorted(n if "://" in n else str((urdf.parent / n).resolve()) for n in names)
 
 
 def _shape_names(urdf: Path) -> list[list[str]]:
