@@ -267,3 +267,16 @@ def test_the_viewer_starts_at_the_home_fk_uses(write, gripper):
         src = resolve_source(str(source), None, [])
         scene = ViewerScene(src, kinematics_of(src))
         assert {s.joint: s.home for s in scene.sliders()} == pytest.approx(homes)
+
+
+def test_a_program_whose_limits_exclude_zero_gets_the_note_not_a_warning(write):
+    """As an imported panda's joint 4 (-176 .. -4 deg): every command used to warn at
+    the limits that q = 0 lies outside them; now the home is -4 deg, said once."""
+    path = write(PROGRAM.replace("HOME", "").replace("SLIDE", "").replace("(-90 90)", "(-176 -4)"))
+    for command in ("fk", "dyn", "check"):
+        result = run_cli(command, path)
+        assert_exit(result, 0)
+        assert "warning:" not in result.stderr, result.stderr
+    result = run_cli("fk", path, "--format", "json")
+    assert result.stderr.count("note: arm's home 0 deg is outside its limits [-176, -4] deg") == 1
+    assert json.loads(result.stdout)["joints"]["arm"] == -4.0

@@ -268,12 +268,17 @@ def test_colour_out_of_range_is_an_error(errors_of):
     [
         ("(joint continuous) (limits (-90 90))", "limits are ignored"),
         ("(limits (0 0))", "lock 'b'"),
-        ("(limits (10 90))", "outside the limits"),
     ],
 )
 def test_joint_limit_warnings(compile_text, slots, message):
     compiled = compile_text(f"(a (children (b)))\n(b (parents (a)) {slots})")
     assert any(message in w.message for w in compiled.warnings)
+
+
+def test_limits_that_exclude_zero_are_no_warning(compile_text):
+    # commands use the home brought within them, with a note (tests/test_home_pose.py)
+    compiled = compile_text("(a (children (b)))\n(b (parents (a)) (limits (10 90)))")
+    assert not [w for w in compiled.warnings if "limits" in w.message], compiled.warnings
 
 
 def test_fixed_joint_ignores_axis(compile_text):

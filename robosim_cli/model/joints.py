@@ -258,11 +258,8 @@ def _limits(obj: str, jtype: str, reader: SlotReader) -> tuple[float, float]:
     elif lo == hi:
         message = f"limits ({lo:g} {hi:g}) lock '{obj}'; write (joint fixed)"
         reader.report(warning(message, reader.value_pos(obj, "limits")))
-    elif not lo <= 0 <= hi:
-        message = (
-            f"q = 0 (the pose the file describes) is outside the limits of '{obj}' ({lo:g} {hi:g})"
-        )
-        reader.report(warning(message, reader.value_pos(obj, "limits")))
+    # Limits that merely exclude 0 are no warning: a command given no value for
+    # the joint uses its home brought within them, with a note (Kinematics.home).
     if jtype == "revolute":
         return (radians_of(lo), radians_of(hi))
     return (lo, hi)
