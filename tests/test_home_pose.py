@@ -280,3 +280,18 @@ def test_a_program_whose_limits_exclude_zero_gets_the_note_not_a_warning(write):
     result = run_cli("fk", path, "--format", "json")
     assert result.stderr.count("note: arm's home 0 deg is outside its limits [-176, -4] deg") == 1
     assert json.loads(result.stdout)["joints"]["arm"] == -4.0
+
+
+def test_joints_shows_each_home_that_is_not_zero(gripper, write):
+    result = run_cli("joints", gripper)
+    assert_exit(result, 0)
+    assert "home: left_finger = 0.015 m (0 m is outside its limits)" in result.stdout
+    assert "home: shoulder" not in result.stdout  # 0, within its limits
+    rows = {r["name"]: r for r in json.loads(run_cli("joints", gripper, "--format", "json").stdout)}
+    assert (rows["shoulder"]["home"], rows["left_finger"]["home"]) == (0.0, 0.015)
+    path = program(write, "(home 30)")
+    result = run_cli("joints", path)
+    assert_exit(result, 0)
+    assert "home: arm = 30 deg (its home slot)" in result.stdout
+    rows = json.loads(run_cli("joints", path, "--rad", "--format", "json").stdout)
+    assert rows[0]["home"] == pytest.approx(math.radians(30))

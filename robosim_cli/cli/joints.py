@@ -34,9 +34,11 @@ def joints(source, root, rad, package_dirs, fmt):
     ones). Reversed or zero-width limits are shown as they are, with a
     warning: values outside them are refused unless --no-limits. Joints of
     several coordinates (floating, planar) take no value: they are listed after
-    the table with their coordinates (nq positions, nv velocities). JSON: a list
-    of {"name", "type", "axis", "limits", "unit", "limits_problem"}, the batch
-    columns only.
+    the table with their coordinates (nq positions, nv velocities). A joint
+    whose home (its value where a command is given no -j) is not 0 gets a line
+    too: a program's (home V), or 0 brought within the limits. JSON: a list of
+    {"name", "type", "axis", "limits", "unit", "limits_problem", "home"}, the
+    batch columns only.
     """
     from ..kinematics.joint_list import (
         joints_rows,
@@ -54,6 +56,8 @@ def joints(source, root, rad, package_dirs, fmt):
     click.echo(render_joints(rows))
     for name in kin.mimics:
         click.echo(f"mimic: {kin.mimic_text(name)} (follows, takes no value)")
+    for line in home_lines(kin, rows, degrees):
+        click.echo(line)
     for line in render_multi_dof(multi_dof_rows(kin)):
         click.echo(line)
 
@@ -78,6 +82,28 @@ def render_joints(rows: list[dict]) -> str:
     for name, kind, axis, lim, unit in cells:
         out.append(f"{name:<{w}}  {kind:<10}  {axis:<{aw}}  {lim:<{lw}}  {unit}")
     return "\n".join(out)
+
+
+def home_lines(kin, rows: list[dict], degrees: bool) -> list[str]:
+    """A line for each joint whose home (where a command given no -j puts it) is
+    not 0: a program's (home V), or 0 brought within the limits."""
+    clamps = {c.joint: c for c in kin.home_clamps()}
+    out = []
+    for r in rows:
+        name, unit = r["name"], r["unit"]
+        if name in clamps:
+            c = clamps[name]
+            info = kin.joint(name)
+            was = f"{info.user_value(c.home, degrees):g} {unit}"
+            why = (
+                f"{was} is outside its limits"
+                if c.follower is None
+                else f"{was} would put {c.follower} outside its limits"
+            )
+            out.append(f"home: {name} = {r['home']:g} {unit} ({why})")
+        elif name in kin.homes:
+            out.append(f"home: {name} = {r['home']:g} {unit} (its home slot)")
+    return out
 
 
 def render_multi_dof(rows: list[dict]) -> list[str]:

@@ -257,10 +257,7 @@ class ViewerScene:
     def _home_value(self, j: JointInfo) -> float:
         """Where the joint is when fk is given no value for it (`Kinematics.home`:
         0 or a program's (home V), brought within the limits), in degrees or m."""
-        q = self.kin.home()
-        if j.kind == "continuous":
-            return j.user_value(math.atan2(q[j.idx_q + 1], q[j.idx_q]))
-        return j.user_value(float(q[j.idx_q]))
+        return self.kin.user_values(self.kin.home())[j.name]
 
     def _followers(self, driver: str) -> dict[str, tuple[float, float]]:
         """Every joint that follows `driver`, through chains of mimics too, as SI

@@ -16,8 +16,10 @@ from .layer import Kinematics
 def joints_rows(kin: Kinematics, degrees: bool) -> list[dict]:
     """One row per settable joint, in .npy batch column order. `limits` are in
     `unit` (None for unbounded joints), `axis` a unit vector in the joint's frame;
-    `limits_problem` is "reversed", "zero width" or None."""
+    `limits_problem` is "reversed", "zero width" or None; `home` (in `unit`) the
+    value a command given no -j uses (`Kinematics.home`)."""
     rows = []
+    homes = kin.user_values(kin.home(), degrees)  # where a command given no -j puts them
     for j in kin.settable:
         limits = None
         if j.lower is not None and j.upper is not None:
@@ -30,6 +32,7 @@ def joints_rows(kin: Kinematics, degrees: bool) -> list[dict]:
                 "limits": limits,
                 "unit": j.unit(degrees),
                 "limits_problem": j.limits_problem,
+                "home": homes[j.name],
             }
         )
     return rows
