@@ -226,6 +226,15 @@ def test_a_program_names_its_home_in_a_slot(write):
     assert json.loads(result.stdout)["values"]["arm"] == 0.5
 
 
+def test_the_home_slot_leaves_the_urdf_as_it_is(write, tmp_path):
+    outs = []
+    for home in ("", "(home 30)"):
+        out = tmp_path / f"r{len(outs)}.urdf"
+        assert_exit(run_cli("compile", program(write, home), "-o", out), 0)
+        outs.append(out.read_text())
+    assert outs[0] == outs[1]
+
+
 def test_a_home_outside_the_limits_is_an_error_at_its_value(write):
     path = program(write, "(home 500)")
     result = run_cli("fk", path)
