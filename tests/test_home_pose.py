@@ -94,6 +94,10 @@ def test_dyn_and_export_run_at_the_same_home(gripper, tmp_path):
     expected = pinocchio_placements(GRIPPER, CLAMPED)
     for link in ("left", "right"):
         assert glb.node_matrix(link) == pytest.approx(expected[link], abs=1e-6)
+    # a sweep sets the finger itself: no home to speak of
+    swept = run_cli("export", gripper, "--sweep", "left_finger=0.02:0.03:3", "-o", out)
+    assert_exit(swept, 0)
+    assert "note:" not in swept.stderr, swept.stderr
 
 
 def test_a_value_typed_outside_the_limits_is_still_an_error(gripper):
@@ -304,3 +308,13 @@ def test_joints_shows_each_home_that_is_not_zero(gripper, write):
     assert "home: arm = 30 deg (its home slot)" in result.stdout
     rows = json.loads(run_cli("joints", path, "--rad", "--format", "json").stdout)
     assert rows[0]["home"] == pytest.approx(math.radians(30))
+
+
+def test_workspace_notes_the_home_of_held_joints_only(gripper):
+    args = ["--frame", "left", "--samples", 20, "--workers", 1]
+    sampled = run_cli("workspace", gripper, *args, "--joints", "shoulder,left_finger")
+    assert_exit(sampled, 0)
+    assert "note: left_finger's home" not in sampled.stderr  # sampled: it has no home here
+    held = run_cli("workspace", gripper, *args, "--joints", "shoulder")
+    assert_exit(held, 0)
+    assert held.stderr.count(NOTE) == 1, held.stderr

@@ -98,7 +98,8 @@ def export(
     warn_if_radians(kin, values, degrees)
     ends = [(s.joint, v) for s in parsed for v in (s.start, s.stop)]
     warn_if_radians(kin, ends, degrees, "--sweep")
-    base_q = kin.configuration(values, degrees, limits=not no_limits)
+    swept = [s.joint for s in parsed]  # set by the sweep: no home note for them
+    base_q = kin.configuration(values, degrees, limits=not no_limits, elsewhere=swept)
     meshes = source_inputs(src)  # the program, its includes, its meshes
     if not series:
         refuse_inputs([output], meshes)

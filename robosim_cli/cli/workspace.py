@@ -239,7 +239,9 @@ def _robot_and_joints(source, root, package_dirs, joint_specs, degrees, output, 
     refuse_inputs(outputs, source_inputs(src))
     held = joint_values(kin, joint_specs)
     warn_if_radians(kin, held, degrees)
-    return src, kin, held, kin.configuration(held, degrees)
+    # which joints are sampled is known later: the home notes wait for it (see _spec)
+    every = [j.name for j in kin.settable]
+    return src, kin, held, kin.configuration(held, degrees, elsewhere=every)
 
 
 def _joint_names(joints_text):
@@ -269,6 +271,7 @@ def _spec(src, kin, frame, names, held, base_q, degrees, voxel, samples, seed):
             f"joint '{both[0]}' is sampled and also given with -j; -j holds the joints "
             "that are not sampled (see --joints)"
         )
+    kin.say_home({*held, *spec.joints}, degrees)  # the held joints at home
     sampling.check_held(kin, spec, held, degrees)
     if still:
         names_text = ", ".join(still)

@@ -277,7 +277,7 @@ class Kinematics:
                 self.check_value(info, si, degrees)
             set_q(q, info, si)
         self.apply_mimics(q[None, :])
-        self._say_home(set(values) | set(elsewhere), degrees)
+        self.say_home(set(values) | set(elsewhere), degrees)
         if limits:
             self.check_mimics(q, degrees)
         return q
@@ -334,8 +334,9 @@ class Kinematics:
                 lo, hi, by = max(lo, a), min(hi, b), name
         return lo, hi, by
 
-    def _say_home(self, given: Collection[str], degrees: bool) -> None:
-        """A note for each joint not given that stands at its clamped home, once."""
+    def say_home(self, given: Collection[str], degrees: bool = True) -> None:
+        """A note for each joint not in `given` that stands at its clamped home, once
+        (a caller that learns later which joints it sets calls this itself)."""
         if self.notify is None:
             return
         for c in self.home_clamps():
