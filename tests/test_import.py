@@ -438,14 +438,6 @@ def _drawn(geometry: str) -> str:
 @pytest.mark.parametrize(
     ("body", "line", "message"),
     [
-        (
-            _moving("j1", "b")
-            + _moving("j2", "c", '<mimic joint="j1" multiplier="2"/>')
-            + _moving("j3", "d", '<mimic joint="j2"/>'),
-            9,
-            "which is itself a mimic",
-        ),
-        (_moving("j1", "b", '<mimic joint="nope"/>'), 5, "which is not another movable joint"),
         (_moving("j1", "b", '<origin xyz="2e9 0 0"/>'), 5, "beyond ±1e+09"),
         (_drawn('<mesh filename="m.stl" scale="0 1 1"/>'), 5, "mesh scale must be"),
         (

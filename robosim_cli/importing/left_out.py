@@ -7,6 +7,7 @@ nothing. A negative size is an error, as for the commands that draw it."""
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
+from collections.abc import Callable
 
 from ..errors import Diagnostic, Pos, error, warning
 
@@ -64,3 +65,20 @@ def left_out_text(key: str, n: int) -> str:
             "its damping and friction act on nothing"
         )
     return f"{n} <{key}> element(s) left out: the language has no form for them"
+
+
+def left_out_warnings(
+    top: ET.Element, textures: list[ET.Element], pos: Callable[[ET.Element], Pos]
+) -> list[Diagnostic]:
+    """A warning per tag the import leaves out (elements the language has no form
+    for, and <texture>s), at its first element."""
+    skipped: dict[str, list[ET.Element]] = {}
+    for el in top:
+        if el.tag not in ("link", "joint", "material"):
+            skipped.setdefault(el.tag, []).append(el)
+    for el in top:
+        if el.tag in ("link", "joint"):
+            unread(el, skipped)
+    if textures:
+        skipped["texture"] = textures
+    return [warning(left_out_text(tag, len(els)), pos(els[0])) for tag, els in skipped.items()]

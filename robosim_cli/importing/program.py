@@ -20,6 +20,7 @@ from ..errors import (
 from ..language.provenance import marker_line
 from ..sources.source import RobotSource
 from .factoring import Frame, factor
+from .mimics import dangling_mimics
 from .reading import UrdfRobot, read_urdf
 from .slots import (
     MeshNames,
@@ -162,7 +163,7 @@ def import_urdf(src: RobotSource, out_dir: Path, flat: bool = False) -> ImportRe
     """The frame program of a URDF source; mesh paths relative to `out_dir`."""
     start = time.perf_counter()
     robot = read_urdf(src)
-    warnings = list(robot.warnings)
+    warnings = [*robot.warnings, *dangling_mimics(robot.joints)]
     order: list[str] = []
     stack = [robot.root]
     while stack:

@@ -21,7 +21,7 @@ from ..errors import (
 from ..sources.meshes import URI_SCHEME, MissingMesh, find_mesh, missing_text
 from ..sources.source import RobotSource
 from ..sources.urdf_xml import element_positions
-from .left_out import SIZE_ATTRIBUTES, empty_shape, left_out_text, unread
+from .left_out import SIZE_ATTRIBUTES, empty_shape, left_out_warnings
 
 Vec = tuple[float, float, float]
 ZERO: Vec = (0.0, 0.0, 0.0)
@@ -77,6 +77,7 @@ class Joint:
     axis: Vec = (1.0, 0.0, 0.0)
     limit: dict[str, float] | None = None  # lower upper velocity effort, as written
     mimic: tuple[str, float, float] | None = None
+    mimic_pos: Pos | None = None  # its <mimic>
     damping: float | None = None
     friction: float | None = None
 
@@ -321,6 +322,7 @@ class _Reader:
                 self.number(mim, "multiplier", 1.0) or 0.0,
                 self.number(mim, "offset", 0.0) or 0.0,
             )
+            j.mimic_pos = self.pos(mim)
         dyn = el.find("dynamics")
         if dyn is not None:
             j.damping = self.number(dyn, "damping", None)
@@ -472,7 +474,7 @@ def read_urdf(src: RobotSource) -> UrdfRobot:
             [error(f"the URDF has {what}; a robot is one tree", Pos.of_file(r.file), *notes)]
         )
     _refuse_unreached(r, roots[0], links, joints, children)
-    _warn_left_out(r, top)
+    r.diags.extend(left_out_warnings(top, r.textures, r.pos))
     if r.missing:  # one warning, at the first
         message = (
             f"{missing_text(r.missing)}: kept as references (the program names each as "
@@ -481,19 +483,3 @@ def read_urdf(src: RobotSource) -> UrdfRobot:
         r.diags.add(warning(message, r.missing[0].pos))
     name = top.get("name", "") or src.name
     return UrdfRobot(name, roots[0], links, joints, children, r.diags.warnings())
-
-
-def _warn_left_out(r: _Reader, top: ET.Element) -> None:
-    """A warning per tag the import leaves out (elements the language has no form
-    for), at its first element."""
-    skipped: dict[str, list[ET.Element]] = {}
-    for el in top:
-        if el.tag not in ("link", "joint", "material"):
-            skipped.setdefault(el.tag, []).append(el)
-    for el in top:
-        if el.tag in ("link", "joint"):
-            unread(el, skipped)
-    if r.textures:
-        skipped["texture"] = r.textures
-    for tag, els in skipped.items():
-        r.diags.add(warning(left_out_text(tag, len(els)), r.pos(els[0])))

@@ -227,6 +227,9 @@ def _home(obj: str, jtype: str, limits: tuple[float, float], reader: SlotReader)
     return si
 
 
+LIMITS_BOUND = 1e300  # limits beyond the other slots' +-1e9
+
+
 def _limits(obj: str, jtype: str, reader: SlotReader) -> tuple[float, float]:
     if jtype in ("fixed", "continuous"):
         sd = reader.slot_def(obj, "limits")
@@ -236,7 +239,8 @@ def _limits(obj: str, jtype: str, reader: SlotReader) -> tuple[float, float]:
                 warning(f"'{obj}' is a {jtype} joint: its limits are ignored{hint}", sd.value.pos)
             )
         return (0.0, 0.0)
-    lim = reader.numbers(obj, "limits", (2,))
+    # URDFs write +-1e16 for "no limit" (Gazebo's exports, iris): any finite number
+    lim = reader.numbers(obj, "limits", (2,), limit=LIMITS_BOUND)
     if lim is None:
         if jtype == "prismatic":
             if not reader.has(obj, "limits"):
