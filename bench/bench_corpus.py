@@ -117,7 +117,10 @@ def _round_trip(name: str, source: str, original: Path, tmp: Path) -> str:
     result = _run("compile", program, "-o", back)
     if result.exit_code != 0:
         return f"no: compile fails ({_first_error(result.output)})"
-    problems = roundtrip_problems(original, back)
+    try:
+        problems = roundtrip_problems(original, back)
+    except ValueError as exc:  # Pinocchio cannot load the original's meshes
+        return f"not compared: {str(exc).splitlines()[-2][:60]}"
     if _shape_names(back) != _shape_names(original):
         problems.append("names of visuals or collisions differ")
     return "yes" if not problems else f"no: {problems[0][:70]}"
