@@ -690,3 +690,26 @@ def test_a_driver_of_no_known_type_is_left_to_urdfdom(tmp_path):
     exited(result, 1)
     assert "joint [other] has no type" in result.stderr
     assert "mimics" not in result.stderr
+
+
+def test_a_urdf_is_recognised_by_its_content_whatever_its_name(tmp_path):
+    """robot.xml whose first element is <robot> is a URDF for every command (as
+    `check` takes it); a file of another kind is refused, naming what a source is."""
+    from pathlib import Path
+
+    from conftest import assert_exit
+
+    urdf = tmp_path / "arm.urdf"
+    paper = Path(__file__).parent.parent / "robots" / "paper_robot.lsp"
+    assert_exit(run("compile", paper, "-o", urdf), 0)
+    xml = tmp_path / "arm.xml"
+    xml.write_text(urdf.read_text())
+    by_suffix = run("fk", urdf, "-j", "arm1=45,arm2=-30", "--format", "json")
+    by_content = run("fk", xml, "-j", "arm1=45,arm2=-30", "--format", "json")
+    assert_exit(by_content, 0)
+    assert by_content.stdout == by_suffix.stdout
+    text = tmp_path / "notes.txt"
+    text.write_text("(not a robot)\n")
+    result = run("fk", text)
+    assert_exit(result, 1)
+    assert "a source is a .lsp program, a URDF (FILE.urdf, or a file whose first" in result.output

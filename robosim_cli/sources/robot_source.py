@@ -26,6 +26,7 @@ from ..errors import (
 )
 from .packages import file_source
 from .source import RobotSource
+from .urdf_xml import first_element
 
 if TYPE_CHECKING:
     from ..model.compile import Compiled
@@ -115,9 +116,12 @@ def resolve_source(
             raise SourceError("this is not a regular file", Pos.of_file(spec))
         if suffix == ".lsp":
             return _program(path, root, user_dirs)
-        if suffix == ".urdf":
+        if suffix == ".urdf" or first_element(path) == "robot":  # a URDF by its content
             return _urdf_file(path, user_dirs)
-        raise SourceError(f"{spec}: a source is a .lsp program, a .urdf file or a robot name")
+        raise SourceError(
+            f"{spec}: a source is a .lsp program, a URDF (FILE.urdf, or a file whose first "
+            "element is <robot>) or a robot name"
+        )
     robots = bundled_robots()
     if spec not in robots:
         raise UnknownNameError("robot", spec, robots, hint=" (robosim robots lists them)")

@@ -13,35 +13,7 @@ from pathlib import Path
 
 from ..errors import Diagnostic
 from .source import RobotSource
-
-SNIFF_BYTES = 64 * 1024  # a URDF's first element comes before this (after comments, a DTD)
-
-
-def first_element(path: Path) -> str | None:
-    """The tag of the file's first element when its start reads as XML; None for
-    a file that is not (a program), cannot be read, or is not a regular file."""
-    import pyexpat
-
-    try:
-        if not path.is_file():
-            return None
-        with open(path, "rb") as fh:
-            head = fh.read(SNIFF_BYTES)
-    except OSError:
-        return None
-    found: list[str] = []
-
-    def start(tag: str, attrs: dict[str, str]) -> None:
-        found.append(tag)
-        raise StopIteration  # the first element is all we want
-
-    parser = pyexpat.ParserCreate()
-    parser.StartElementHandler = start
-    try:
-        parser.Parse(head, False)
-    except (pyexpat.ExpatError, StopIteration):
-        pass
-    return found[0] if found else None
+from .urdf_xml import first_element
 
 
 def is_urdf(path: Path) -> bool:
@@ -59,13 +31,9 @@ def _bundled(path: Path) -> bool:
 
 def urdf_source(path: Path) -> RobotSource:
     """The URDF as a source, whatever its suffix (`is_urdf` said it is one)."""
-    from .robot_source import _urdf_file, bundled_source, resolve_source
+    from .robot_source import resolve_source
 
-    if _bundled(path):
-        return bundled_source(str(path))
-    if path.suffix.lower() == ".urdf":
-        return resolve_source(str(path), programs=False)
-    return _urdf_file(path)
+    return resolve_source(str(path), programs=False)
 
 
 def check_urdf(source: RobotSource) -> list[Diagnostic]:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 from functools import lru_cache
+from pathlib import Path
 
 
 def parse_plain(text: str) -> tuple[ET.Element, dict[ET.Element, tuple[int, int]]]:
@@ -76,3 +77,33 @@ def top_element(root: ET.Element, tag: str, name: str) -> ET.Element | None:
         if el.get("name") == name:
             return el
     return None
+
+
+SNIFF_BYTES = 64 * 1024  # a URDF's first element comes before this (after comments, a DTD)
+
+
+def first_element(path: Path) -> str | None:
+    """The tag of the file's first element when its start reads as XML; None for
+    a file that is not (a program), cannot be read, or is not a regular file."""
+    import pyexpat
+
+    try:
+        if not path.is_file():
+            return None
+        with open(path, "rb") as fh:
+            head = fh.read(SNIFF_BYTES)
+    except OSError:
+        return None
+    found: list[str] = []
+
+    def start(tag: str, attrs: dict[str, str]) -> None:
+        found.append(tag)
+        raise StopIteration  # the first element is all we want
+
+    parser = pyexpat.ParserCreate()
+    parser.StartElementHandler = start
+    try:
+        parser.Parse(head, False)
+    except (pyexpat.ExpatError, StopIteration):
+        pass
+    return found[0] if found else None
