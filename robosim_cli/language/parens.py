@@ -78,15 +78,34 @@ def _ends_body(tok: Token, first: bool, stack: list[tuple[Token, int]]) -> bool:
     return first and bool(stack) and tok.kind != ")" and tok.col <= stack[-1][1]
 
 
-def _fits(tokens: list[Token], k: int, stack: list[tuple[Token, int]]) -> bool:
-    """Whether the tokens from `k` (which starts its line), read with these '('s
-    open, close every one of them, with no ')' left over and no later line that
-    leaves an open '(' by its indentation."""
-    layout = _Layout(tokens, k, stack)
-    for _, tok, first in layout.walk():
-        if _ends_body(tok, first, layout.stack) or (tok.kind == ")" and not layout.stack):
-            return False
-    return not layout.stack
+class _Fits:
+    """Whether the tokens from a place, read with some '('s open, close every one of
+    them, with no ')' left over and no later line that leaves an open '(' by its
+    indentation. Two reads that reach the start of the same line with the same '('s
+    open read the same from there: what a line start gives is remembered, so all
+    the places tried read the file about once."""
+
+    def __init__(self, tokens: list[Token]) -> None:
+        self.tokens = tokens
+        self.rest: dict[tuple[int, tuple[int, ...]], bool] = {}  # (line start, open) -> fits
+
+    def __call__(self, k: int, stack: list[tuple[Token, int]]) -> bool:
+        tokens, passed = self.tokens, []  # the line starts read on the way
+        layout, result = _Layout(tokens, k, stack), None
+        for i, tok, first in layout.walk():
+            if first and i > k:
+                key = (i, tuple(id(t) for t, _ in layout.stack))
+                if key in self.rest:
+                    result = self.rest[key]
+                    break
+                passed.append(key)
+            if _ends_body(tok, first, layout.stack) or (tok.kind == ")" and not layout.stack):
+                result = False
+                break
+        if result is None:
+            result = not layout.stack
+        self.rest.update(dict.fromkeys(passed, result))
+        return result
 
 
 def missing_close(tokens: list[Token]) -> MissingClose | None:
@@ -108,8 +127,8 @@ def missing_close(tokens: list[Token]) -> MissingClose | None:
             places.clear()
     if not stack:
         return None
-    # each try reads the rest of the file: a bounded number keeps a large file fast
-    fitting = (p for p in places[:MAX_TRIED] if _fits(tokens, p[0], p[1][:-1]))
+    fits = _Fits(tokens)
+    fitting = (p for p in places[:MAX_TRIED] if fits(p[0], p[1][:-1]))
     innermost = stack[-1][0]
     found = next(fitting, None) or next((p for p in places if p[1][-1][0] == innermost), None)
     if found is None:
