@@ -112,6 +112,12 @@ def test_a_bad_colour_or_name_is_a_located_error(tmp_path):
         "(named nil",
         "named takes a name and one drawing command",
     )
+    _error_at(
+        tmp_path,
+        '(base\n  (draw (named "x" (named "y" (command "sphere" (0 0 0) 1)))))\n',
+        '(named "x"',
+        '"x" names a drawing already named "y"',
+    )
 
 
 MULTI = """<?xml version="1.0"?>

@@ -94,7 +94,8 @@ def import_(
     refuse_inputs([out], [src.path, *result.meshes])  # a mesh the URDF reads, too
     print_diagnostics(result.warnings)
     what = (
-        f"{result.links} links, {result.joints} joints; "
+        f"{result.links} link{'s' * (result.links != 1)}, "
+        f"{result.joints} joint{'s' * (result.joints != 1)}; "
         f"{result.frames} frame(s), {result.inheriting} object(s) inherit"
     )
     if out is None:
