@@ -30,6 +30,7 @@ LAYERS = (
     "motion",
     "workspace",
     "importing",
+    "simulation",
     "drawing",
     "cli",
 )
