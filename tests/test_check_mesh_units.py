@@ -81,7 +81,9 @@ def test_a_robot_all_in_millimetres_is_measured_by_its_joints(tmp_path, part_mm)
     assert_exit(result, 0)
     joints = (0.1 + 0.4) / 2  # the median joint offset, in m
     said = result.output.count("times its joint offsets")
-    assert said == 3, result.output
+    assert said == 1, result.output  # once for the one file, the other links noted
+    assert "note: link 'upper' uses it too" in result.output
+    assert "note: link 'fore' uses it too" in result.output
     assert f"is 250 m across, {250 / joints:.0f} times its joint offsets" in result.output
 
 

@@ -329,10 +329,10 @@ def test_mimic_of_a_missing_joint_is_said_once(tmp_path):
         joint("j2", "revolute", "arm", "hand", mimic),
     )
     path, result = check(tmp_path, text)
-    assert_exit(result, 1)
+    assert_exit(result, 0)  # Pinocchio loads it: a warning, j2 moving on its own
     assert result.stderr.count("'nope'") == 1
     line, col = at(text, "<mimic")
-    assert f"{path}:{line}:{col}: error: joint 'j2' mimics unknown joint 'nope'" in result.stderr
+    assert f"{path}:{line}:{col}: warning: joint 'j2' mimics unknown joint 'nope'" in result.stderr
 
 
 # -- example-robot-data ------------------------------------------------------------------

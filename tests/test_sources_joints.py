@@ -82,14 +82,15 @@ def test_reversed_and_zero_width_limits_are_shown_and_warned(tmp_path):
     lines = LIMITS.splitlines()
     rev_line = next(i for i, ln in enumerate(lines, 1) if 'lower="0.5"' in ln)
     flat_line = next(i for i, ln in enumerate(lines, 1) if '<limit effort="1"' in ln)
-    assert f"{path}:{rev_line}:5: warning: joint 'rev' has limits 28.6479 .. -28.6479 deg" in (
+    assert f"{path}:{rev_line}:5: warning: joint 'rev' has lower 0.5 rad > upper -0.5 rad" in (
         result.stderr
     )
     assert (
         f"{path}:{flat_line}:5: warning: joint 'flat' has limits 0 .. 0 deg (URDF's default: "
         "its <limit> gives no lower and upper)"
     ) in result.stderr
-    assert "'rev' has limits 28.6479 .. -28.6479 deg: its limits are reversed" in result.stderr
+    assert "'rev' has lower 0.5 rad > upper -0.5 rad: its limits are reversed" in result.stderr
+    assert result.stderr.count("are reversed") == 1, result.stderr
     table = run("joints", path, "--rad").stdout
     assert "0.5 .. -0.5 (reversed)" in table and "0 .. 0 (zero width)" in table
     assert "unbounded" not in table

@@ -475,11 +475,11 @@ def test_reversed_limits_are_said_once_where_home_is_used(tmp_path, command):
     exited(result, 0)
     line = line_of(REVERSED, "<limit")
     col = REVERSED.splitlines()[line - 1].index("<limit") + 1
-    head = f"{path}:{line}:{col}: warning: joint 'J' has limits 28.6479 .. -28.6479 deg"
+    head = f"{path}:{line}:{col}: warning: joint 'J' has lower 0.5 rad > upper -0.5 rad"
     assert result.stderr.count(head) == 1, result.stderr
     assert result.stderr.count("warning:") == 1, result.stderr
     (warned,) = [ln for ln in result.stderr.splitlines() if ln.startswith(head)]
-    assert "reversed" in warned and "home" in warned and "0 deg" in warned
+    assert "reversed" in warned and "home" in warned and "0 rad" in warned
     result = run("dyn", path, "-j", "J=0")
     exited(result, 1)
     assert "J = 0 deg is outside its limits [28.64788976, -28.64788976]" in result.stderr
@@ -533,18 +533,6 @@ def mimics(m1="", m2="", m3="", m4="", kind="fixed") -> str:
     "text, at, message",
     [
         (mimics(m2='<mimic joint="j2"/>'), 0, "joint 'j2' mimics itself"),
-        (
-            mimics(m2='<mimic joint="j11"/>'),
-            0,
-            "joint 'j2' mimics unknown joint 'j11' (did you mean 'j1'?); valid joints, "
-            "closest first: j1, j3",
-        ),
-        (
-            mimics(m2='<mimic joint=""/>'),
-            0,
-            "joint 'j2' has a <mimic> with an empty joint name; valid joints",
-        ),
-        (mimics(m2='<mimic joint="other"/>'), 0, "joint 'j2' mimics 'other', a fixed joint"),
         (
             mimics(m2='<mimic joint="other"/>', kind="floating"),
             0,
@@ -646,21 +634,75 @@ def test_a_chain_of_mimics_is_followed(tmp_path):
     assert [r["name"] for r in rows] == ["j1"]
 
 
-def test_a_shipped_robot_goes_past_mimics_it_can_ignore(monkeypatch, tmp_path):
+IGNORED = (
+    "; the <mimic> is ignored, and 'j2' moves on its own, as Pinocchio loads it (by default; "
+    "buildModelFromUrdf(..., mimic=True) refuses the file) and as import takes it"
+)
+
+
+@pytest.mark.parametrize(
+    "mimic, message",
+    [
+        (
+            '<mimic joint="j11" multiplier="2"/>',
+            "joint 'j2' mimics unknown joint 'j11' (did you mean 'j1'?); valid joints, "
+            "closest first: j1, j3",
+        ),
+        ('<mimic joint=""/>', "joint 'j2' has a <mimic> with an empty joint name; valid joints"),
+        ('<mimic joint="other"/>', "joint 'j2' mimics 'other', a fixed joint"),
+    ],
+)
+def test_a_mimic_of_no_moving_joint_is_a_warning_and_the_joint_moves_on_its_own(
+    monkeypatch, tmp_path, mimic, message
+):
+    """One severity for every URDF, a user's file or a bundled robot's: Pinocchio
+    loads it (reading no mimic), so every command runs, j2 taking its own value."""
+    from robosim_cli.sources import robot_source as sources
+
+    text = mimics(m2=mimic)
+    path = tmp_path / "m.urdf"
+    path.write_text(text)
+    monkeypatch.setattr(sources, "bundled_robots", lambda: {"shipped_m": path})
+    line = line_of(text, "<mimic")
+    col = text.splitlines()[line - 1].index("<mimic") + 1
+    head = f"{path}:{line}:{col}: warning: {message}"
+    for source in (path, "shipped_m"):
+        for command in ("joints", "dyn", "check"):
+            result = run(command, source)
+            exited(result, 0)
+            assert result.stderr.count(head) == 1, result.stderr
+            assert ": error: " not in result.stderr
+    assert IGNORED in result.stderr
+    result = run("fk", path, "--rad", "-j", "j1=0.25", "-j", "j2=-0.5", "--format", "json")
+    exited(result, 0)
+    assert result.stderr.count(head) == 1, result.stderr
+    model = pin.buildModelFromUrdf(str(path))  # the premise: Pinocchio loads it
+    data = model.createData()
+    q = pin.neutral(model)
+    for name, value in (("j1", 0.25), ("j2", -0.5)):
+        q[model.joints[model.getJointId(name)].idx_q] = value
+    pin.framesForwardKinematics(model, data, q)
+    links = json.loads(result.stdout)["links"]
+    for frame in ("c", "e"):
+        expected = data.oMf[model.getFrameId(frame, pin.FrameType.BODY)].homogeneous
+        np.testing.assert_allclose(links[frame]["matrix"], expected, atol=1e-12)
+    assert [r["name"] for r in json.loads(run("joints", path, "--format", "json").stdout)] == [
+        "j1",
+        "j2",
+        "j3",
+    ]
+
+
+def test_a_shipped_robot_is_quiet_about_mimics_on_fixed_joints(monkeypatch, tmp_path):
     from robosim_cli.sources import robot_source as sources
 
     path = tmp_path / "m.urdf"
-    path.write_text(mimics(m2='<mimic joint="j11"/>', m4='<mimic joint="j1"/>'))
+    path.write_text(mimics(m4='<mimic joint="j1"/>'))
     monkeypatch.setattr(sources, "bundled_robots", lambda: {"shipped_m": path})
     result = run("joints", "shipped_m", "--format", "json")
     exited(result, 0)
-    line = line_of(path.read_text(), "<mimic")
-    assert (
-        f"{path}:{line}:58: warning: joint 'j2' mimics unknown joint 'j11' (did you mean "
-        "'j1'?); the <mimic> is ignored, and 'j2' takes its own value"
-    ) in result.stderr
-    assert result.stderr.count("warning:") == 1, result.stderr  # the fixed joint's: quiet
-    assert [r["name"] for r in json.loads(result.stdout)] == ["j1", "j2", "j3"]
+    assert "warning" not in result.stderr  # the fixed joint's: quiet for a file not the user's
+    assert "warning: joint 'other' is fixed" in run("joints", path).stderr
     # A cycle cannot be gone past, shipped or not.
     path.write_text(mimics(m1='<mimic joint="j2"/>', m2='<mimic joint="j1"/>'))
     result = run("joints", "shipped_m")

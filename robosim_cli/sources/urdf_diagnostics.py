@@ -20,7 +20,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import Diagnostic, Note, Pos, UnknownNameError, did_you_mean, remember_source
+from ..errors import Diagnostic, Note, Pos, UnknownNameError, remember_source
 from .urdf_xml import element_positions
 
 
@@ -327,15 +327,15 @@ def reversed_limit_warnings(source: UrdfText) -> list[Diagnostic]:
             continue
         if not lower > upper:
             continue
-        # In `robosim joints`' words and units (degrees, metres): see JointInfo.
-        unit, user = ("deg", math.degrees) if kind == "revolute" else ("m", float)
+        # In the file's own words and units (rad or m), as import says it.
+        unit = "rad" if kind == "revolute" else "m"
         found.append(
             (
                 k,
-                f"joint '{joint.get('name', '')}' has limits {user(lower):g} .. "
-                f"{user(upper):g} {unit}: its limits are reversed (lower > upper), so no "
-                "value is within them; values for it are refused unless --no-limits, and "
-                f"where none is given it stays at home, 0 {unit}, outside them",
+                f"joint '{joint.get('name', '')}' has lower {lower:g} {unit} > upper "
+                f"{upper:g} {unit}: its limits are reversed, so no value is within them; "
+                "values for it are refused unless --no-limits, and where none is given it "
+                f"stays at home, 0 {unit}, outside them",
             )
         )
     if not found:
@@ -378,21 +378,18 @@ ONE_VALUE = "a mimic follows a revolute, continuous or prismatic joint"
 
 
 def mimic_diagnostics(source: UrdfText, shipped: bool = False) -> list[Diagnostic]:
-    """What is wrong with the URDF's <mimic> elements, at each one, as programs'
-    mimics are checked. Errors: a mimic on a floating or planar joint; one naming
-    itself, no joint of the robot (with the valid names, closest first) or a
-    fixed, floating or planar joint; a cycle of mimics (j1 mimics j2, j2 mimics
-    j1: no joint drives them), once, at its first <mimic> in the file with notes
-    at the others. A warning: a mimic on a fixed joint, which cannot move anyway
-    (reduced URDFs keep them: talos_reduced's grippers); it is ignored.
-
-    `shipped`: a robot of example-robot-data, which its user cannot edit. The
-    problems robosim can go past are then no errors: a mimic whose driver is no
-    joint, or does not move, is ignored with a warning (the joint takes its own
-    value, as Pinocchio reads it: alex_psyonic_hands' fingers), one on a fixed
-    joint silently. Chains (j3 mimics j2, which mimics j1) are followed. A <mimic>
-    without joint attribute, or with numbers that are not numbers, is urdfdom's
-    to say."""
+    """What is wrong with the URDF's <mimic> elements, at each one. Errors, for
+    what no command can follow: a mimic on a floating or planar joint, of itself,
+    or of a floating or planar joint; a cycle of mimics (j1 mimics j2, j2 mimics
+    j1), once, at its first <mimic> in the file with notes at the others.
+    Warnings, the same for every URDF, for what Pinocchio loads (reading no mimic)
+    and every command goes past: a mimic of no joint of the robot (with the valid
+    names, closest first), of an empty name or of a fixed joint is ignored, the
+    joint moving on its own (alex_psyonic_hands' fingers); a mimic on a fixed
+    joint is ignored, silently for a robot of example-robot-data (`shipped`: its
+    user cannot edit it; talos_reduced's grippers). Chains are followed (check
+    says more: `urdf_physics.mimic_chain_warnings`). A <mimic> without joint
+    attribute, or numbers that are not numbers, are urdfdom's to say."""
     from .urdf_xml import urdf_root
 
     if "<mimic" not in source.text:
@@ -429,41 +426,41 @@ def mimic_diagnostics(source: UrdfText, shipped: bool = False) -> list[Diagnosti
     return out
 
 
+IGNORED = (
+    "; the <mimic> is ignored, and '{name}' moves on its own, as Pinocchio loads it (by "
+    "default; buildModelFromUrdf(..., mimic=True) refuses the file) and as import takes it"
+)
+
+
 def _mimic_problem(
     name: str, kind: str, other: str, kinds: dict[str, str], shipped: bool
 ) -> tuple[str, str] | None:
     """(severity, message) of what is wrong with joint `name` (of type `kind`) mimicking
     `other`; None when nothing is, or nothing is said (see `mimic_diagnostics`)."""
     drivers = [n for n, t in kinds.items() if t in MOVING and n != name]
-    ignored = "error"  # the severity of a mimic robosim could ignore
     if kind == "fixed":
         if shipped:
             return None
-        why = (
+        return "warning", (
             f"joint '{name}' is fixed, and its <mimic> of '{other}' is ignored: "
             f"{ONE_VALUE}; remove the <mimic>, or give the joint its type"
         )
-        ignored = "warning"
-    elif kind in NOT_MOVING:
+    if kind in NOT_MOVING:
         return "error", f"joint '{name}' is {kind} and cannot mimic '{other}': {ONE_VALUE}"
-    elif other == name:
+    if other == name:
         return "error", f"joint '{name}' mimics itself: {ONE_VALUE} other than itself"
-    elif not other:
+    if other in kinds and kinds[other] in ("floating", "planar"):
+        return "error", f"joint '{name}' mimics '{other}', a {kinds[other]} joint: {ONE_VALUE}"
+    if not other:
         listing = UnknownNameError("joint", "", drivers).message.removeprefix("unknown joint ''")
         why = f"joint '{name}' has a <mimic> with an empty joint name{listing}"
     elif other not in kinds:
-        unknown = UnknownNameError("joint", other, drivers).message
-        if shipped:  # the names are no help to someone who cannot edit the file
-            unknown = f"unknown joint '{other}'{did_you_mean(other, drivers)}"
-        why = f"joint '{name}' mimics {unknown}"
-    elif kinds[other] in NOT_MOVING:
-        why = f"joint '{name}' mimics '{other}', a {kinds[other]} joint: {ONE_VALUE}"
+        why = f"joint '{name}' mimics {UnknownNameError('joint', other, drivers).message}"
+    elif kinds[other] == "fixed":
+        why = f"joint '{name}' mimics '{other}', a fixed joint: {ONE_VALUE}"
     else:
         return None  # it follows a moving joint, or a driver of no known type: urdfdom's
-    if shipped and ignored == "error":
-        ignored = "warning"
-        why += f"; the <mimic> is ignored, and '{name}' takes its own value"
-    return ignored, why
+    return "warning", why + IGNORED.format(name=name)
 
 
 def _mimic_cycles(follows: dict[str, tuple[int, str]]):

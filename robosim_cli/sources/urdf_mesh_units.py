@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import Diagnostic, InputError
+from ..errors import Diagnostic, InputError, Note
 from .meshes import find_mesh
 from .source import RobotSource
 from .urdf_diagnostics import UrdfText
@@ -36,7 +36,9 @@ UNITS = ((1000.0, "millimetres", 0.001), (100.0, "centimetres", 0.01))
 
 
 def mesh_unit_diagnostics(located: UrdfText, src: RobotSource) -> list[Diagnostic]:
-    """A warning at each <mesh> whose size says it is in millimetres (or centimetres)."""
+    """A warning at each <mesh> whose size says it is in millimetres (or centimetres),
+    once per file: the other <mesh> elements that use it the same way are notes;
+    and an error at each <mesh> with a zero scale (`zero_scale_errors`)."""
     from ..model.mesh_files import MeshCache
 
     try:
@@ -45,8 +47,8 @@ def mesh_unit_diagnostics(located: UrdfText, src: RobotSource) -> list[Diagnosti
         return []  # the reading of the file said why
     at = _At(located, positions)
     cache = MeshCache()
-    # per link: (the <mesh> element, its size in m) and the link's largest size
-    meshes: dict[str, list[tuple[ET.Element, float]]] = {}
+    # per link: (the <mesh> element, its size in m, visual or collision) and its largest size
+    meshes: dict[str, list[tuple[ET.Element, float, str]]] = {}
     sizes: dict[str, float] = {}
     for link in root.findall("link"):
         name = link.get("name", "")
@@ -57,17 +59,47 @@ def mesh_unit_diagnostics(located: UrdfText, src: RobotSource) -> list[Diagnosti
             if element is None or size is None or not size > 0:
                 continue
             if element.tag == "mesh":
-                meshes.setdefault(name, []).append((element, size))
+                meshes.setdefault(name, []).append((element, size, shape.tag))
             sizes[name] = max(sizes.get(name, 0.0), size)
     offsets = [_offset(j) for j in root.findall("joint")]
     joint_scale = statistics.median([d for d in offsets if d > 0] or [math.nan])
-    out = []
+    # the findings by (file, scale) as written: one warning, the other uses noted
+    said: dict[tuple[str, str], list[Diagnostic]] = {}
     for name, found in meshes.items():
         others = [s for other, s in sizes.items() if other != name]
-        for element, size in found:
+        for element, size, kind in found:
             finding = _finding(element, size, others, joint_scale)
-            if finding is not None:
-                out.append(at("warning", finding, element))
+            if finding is None:
+                continue
+            key = (element.get("filename", ""), element.get("scale", ""))
+            uses = said.setdefault(key, [])
+            where = at("note", f"link '{name}' uses it too (its <{kind}>)", element)
+            uses.append(at("warning", finding, element) if not uses else where)
+    out = []
+    for first, *rest in said.values():
+        notes = tuple(Note(d.pos, d.message) for d in rest)
+        out.append(Diagnostic(first.severity, first.message, first.pos, notes))
+    return out + zero_scale_errors(root, at, src)
+
+
+def zero_scale_errors(root: ET.Element, at: _At, src: RobotSource) -> list[Diagnostic]:
+    """An error at each <mesh> whose scale has a 0 and whose file is not found: a
+    scale of 0 flattens the mesh to nothing. Import refuses it, and so do the
+    drawing commands, but only once they read the file (they leave a missing mesh
+    out first; check says theirs for a file that is found); Pinocchio loads it,
+    its geometry flattened."""
+    out = []
+    for element in root.iter("mesh"):
+        scale = _vector(element, "scale") if element.get("scale") else None
+        filename = element.get("filename", "")
+        if scale is None or all(scale) or isinstance(find_mesh(filename, src), Path):
+            continue
+        message = (
+            f"<mesh> attribute 'scale' is {element.get('scale')!r}: it must not be zero (a "
+            "scale of 0 flattens the mesh to nothing; import refuses it, and the drawing "
+            f"commands refuse it once {filename!r} is found; Pinocchio loads it flattened)"
+        )
+        out.append(at("error", message, element))
     return out
 
 

@@ -33,6 +33,7 @@ from .urdf_xml import element_positions
 REL_TOL = 1e-4  # of the trace: URDFs print inertias rounded (a thin plate is on the edge)
 ABS_TOL = 1e-12  # kg m^2: below it a moment is rounding noise (icub's 1e-20), taken as 0
 NOT_MOVING = ("fixed",)  # a link moves when the joint to it is any other type
+MOVING = ("revolute", "continuous", "prismatic")  # the joints a mimic can follow
 NO_MESH = ("box", "cylinder", "sphere")  # geometry bounded without reading a file
 INERTIA = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 
@@ -64,23 +65,102 @@ def physics_diagnostics(source: UrdfText) -> list[Diagnostic]:
         if child is not None and joint.get("type") not in NOT_MOVING:
             moving[child.get("link", "")] = joint
     out: list[Diagnostic] = []
+    massless = _massless_subtrees(root)
     for link in root.findall("link"):
+        name = link.get("name", "")
         inertial = link.find("inertial")
         if inertial is not None:
-            out += _inertial_findings(link, inertial, link.get("name", "") in moving, at)
+            out += _inertial_findings(link, inertial, name in moving, at)
+        elif name in moving and name in massless:
+            message = (
+                f"link '{name}' moves (joint '{moving[name].get('name', '')}') but has no "
+                "<inertial>, and no link below it has mass: Pinocchio takes it as 0 kg, "
+                "so its joint drives nothing, and dynamics (dyn, path's torques) need a "
+                "mass; give it an <inertial> with its mass in kg"
+            )
+            out.append(at("warning", message, link))
     for joint in root.findall("joint"):
         limit = joint.find("limit")
         if limit is not None:
             out += _limit_findings(joint, limit, at)
+    return out + mimic_chain_warnings(root, at)
+
+
+def _massless_subtrees(root: ET.Element) -> set[str]:
+    """The links whose own mass and every descendant's is 0 (or not given)."""
+    children: dict[str, list[str]] = {}
+    for joint in root.findall("joint"):
+        parent, child = joint.find("parent"), joint.find("child")
+        if parent is not None and child is not None:
+            children.setdefault(parent.get("link", ""), []).append(child.get("link", ""))
+    own = {}
+    for link in root.findall("link"):
+        mass = _numbers(link.find("inertial/mass"), ("value",))
+        own[link.get("name", "")] = mass is not None and mass[0] > 0
+    heavy: dict[str, bool] = {}
+
+    def has_mass(name: str, seen: frozenset[str]) -> bool:
+        if name not in heavy:
+            below = [c for c in children.get(name, []) if c not in seen]
+            heavy[name] = own.get(name, False) or any(has_mass(c, seen | {name}) for c in below)
+        return heavy[name]
+
+    return {name for name in own if not has_mass(name, frozenset())}
+
+
+def mimic_chain_warnings(root: ET.Element, at: _At) -> list[Diagnostic]:
+    """A warning at the <mimic> of each joint that mimics a mimic (j3 mimics j2,
+    itself a mimic of j1). robosim's commands follow the chain, and import writes
+    it as a mimic of the driver, composed; Pinocchio's own mimic reading
+    (buildModelFromUrdf(..., mimic=True)) refuses the file (a mimicked joint must
+    have a configuration). Chains that end in a cycle are `mimic_diagnostics`'
+    error, and mimics it ignores (of no moving joint) end a chain."""
+    joints = root.findall("joint")
+    kinds = {j.get("name", ""): j.get("type", "") for j in joints}
+    follows: dict[str, tuple[str, float, float, ET.Element]] = {}
+    for joint in joints:
+        mimic, name = joint.find("mimic"), joint.get("name", "")
+        other = mimic.get("joint", "") if mimic is not None else ""
+        if mimic is None or other == name or kinds.get(other) not in MOVING:
+            continue
+        m, c = (_numbers(mimic, (a,), d) for a, d in (("multiplier", 1), ("offset", 0)))
+        if kinds.get(name) in MOVING and m is not None and c is not None:
+            follows[name] = (other, m[0], c[0], mimic)
+    out = []
+    for name, (other, _, _, mimic) in follows.items():
+        if other not in follows:
+            continue
+        driver, factor, offset, seen = name, 1.0, 0.0, {name}
+        while driver in follows:
+            up, f, o, _ = follows[driver]
+            driver, factor, offset = up, factor * f, factor * o + offset
+            if driver in seen:
+                break
+            seen.add(driver)
+        if driver in follows:
+            continue  # a cycle: an error already
+        unit = "m" if kinds[name] == "prismatic" else "rad"
+        message = (
+            f"joint '{name}' mimics '{other}', itself a mimic of '{follows[other][0]}': "
+            f"robosim's commands follow the chain ({name} = {factor:.6g} * {driver} + "
+            f"{offset:.6g} {unit}) and import writes it as a mimic of '{driver}', but "
+            "Pinocchio's own mimic reading (buildModelFromUrdf(..., mimic=True)) refuses "
+            f"the file; mimic '{driver}' directly: <mimic joint=\"{driver}\" "
+            f'multiplier="{factor:.17g}" offset="{offset:.17g}"/>'
+        )
+        out.append(at("warning", message, mimic))
     return out
 
 
-def _numbers(element: ET.Element | None, attrs: Sequence[str]) -> list[float] | None:
-    """The attributes as finite numbers; None when one is missing or not a number."""
+def _numbers(
+    element: ET.Element | None, attrs: Sequence[str], default: float | None = None
+) -> list[float] | None:
+    """The attributes as finite numbers (`default` for one left out); None when one
+    is missing (without a default) or not a number."""
     if element is None:
         return None
     try:
-        values = [float(element.get(a, "")) for a in attrs]
+        values = [float(element.get(a, "" if default is None else str(default))) for a in attrs]
     except ValueError:
         return None
     return values if all(math.isfinite(v) for v in values) else None
