@@ -9,8 +9,9 @@ from typing import TYPE_CHECKING
 import click
 
 from ..errors import Pos, SourceError
+from ..simulation import ACTUATOR_KINDS
 from .boundary import print_diagnostics
-from .options import optional_program_argument
+from .options import optional_program_argument, package_dir_option
 
 if TYPE_CHECKING:
     from ..model.compile import Compiled
@@ -48,6 +49,9 @@ Examples:
   robosim compile robots/paper_robot.lsp              -> robots/paper_robot.urdf
   robosim compile robots/scara.lsp -o build/scara.urdf
   robosim compile robot.lsp -o - | check_urdf /dev/stdin
+  robosim compile robots/scara.lsp -o scara.xml       MJCF, position servos
+  robosim compile panda -o panda.xml --scene          then: python -m mujoco.viewer --mjcf panda.xml
+  robosim compile solo12 -o solo12.xml --floating --actuators motor
 """
 )
 @optional_program_argument
@@ -57,19 +61,70 @@ Examples:
     "output",
     default=None,
     metavar="FILE",
-    help="Output URDF file, or - for stdout. Default: FILE with .urdf beside the input.",
+    help="Output file, or - for stdout: URDF, or MJCF when it ends in .xml. Default: "
+    "FILE with .urdf (.xml for MJCF) beside the input.",
 )
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["urdf", "mjcf"]),
+    default=None,
+    help="URDF, or MJCF (MuJoCo's format; any SOURCE: a program, a URDF, a robot's "
+    "name). Default: MJCF when -o ends in .xml, else URDF.",
+)
+@click.option(
+    "--actuators",
+    type=click.Choice(ACTUATOR_KINDS),
+    default=None,
+    help="MJCF: the driven joints' actuators: position servos (the default), motor "
+    "(torque or force), velocity servos, or none.",
+)
+@click.option(
+    "--floating", is_flag=True, help="MJCF: a free base instead of one fixed to the world."
+)
+@click.option("--scene", is_flag=True, help="MJCF: add a floor, a light and a camera.")
+@package_dir_option
 @click.option("--root", default=None, metavar="NAME", help="Object to use as the root link.")
-def compile(file: Path, output: str | None, root: str | None) -> None:
+def compile(
+    file: Path,
+    output: str | None,
+    fmt: str | None,
+    actuators: str | None,
+    floating: bool,
+    scene: bool,
+    package_dirs: tuple[Path, ...],
+    root: str | None,
+) -> None:
     """Compile a frame program FILE to URDF (without FILE: the one .lsp program in
-    the current folder, or robot.lsp among several).
+    the current folder, or robot.lsp among several), or any SOURCE to MJCF.
 
     Writes atomically: after any error nothing is written and an existing
     output file is left untouched; no output may be one of the files the
     program reads (itself, its includes, its meshes). Generated cone meshes go
     to NAME_meshes/ beside the URDF; with -o - (stdout) beside the program,
     named by absolute paths in the URDF. A one-line summary goes to stderr.
+
+    MJCF (-o FILE.xml or --format mjcf) is built with MuJoCo's own MjSpec and
+    checked by MuJoCo's compiler before it is written: every URDF link a body of
+    its name, every joint a joint of its name, mimics as joint equalities, the
+    URDF's inertials as they are, and actuators for the driven joints (see the
+    compile page of the documentation for how the servo gains are chosen).
     """
+    mjcf = fmt == "mjcf" or (fmt is None and output is not None and output.lower().endswith(".xml"))
+    if mjcf:
+        from .compile_mjcf import write_mjcf
+
+        write_mjcf(str(file), output, root, package_dirs, actuators or "position", floating, scene)
+        return
+    given = [f"--{n}" for n, v in (("actuators", actuators), ("floating", floating),
+                                   ("scene", scene)) if v]  # fmt: skip
+    if given or package_dirs:
+        what = ", ".join(given + (["--package-dir"] if package_dirs else []))
+        raise click.UsageError(f"{what}: for MJCF output (-o FILE.xml or --format mjcf)")
+    _urdf(file, output, root)
+
+
+def _urdf(file: Path, output: str | None, root: str | None) -> None:
     from ..language.provenance import refuse_import_source
     from ..model.compile import compile_file
     from ..output import is_special, landing, refuse_inputs

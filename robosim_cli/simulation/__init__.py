@@ -9,3 +9,5 @@ model-editing API, `mujoco.MjSpec`) and its motion under physics.
 
 mujoco is imported inside the functions that need it.
 """
+
+ACTUATOR_KINDS = ("position", "motor", "velocity", "none")  # MJCF's actuators of driven joints

@@ -22,7 +22,6 @@ import numpy as np
 
 from ..importing.reading import Joint, UrdfRobot
 
-ACTUATOR_KINDS = ("position", "motor", "velocity", "none")
 OMEGA_TIMES_STEP = 0.2  # the servo's natural frequency times the timestep
 
 

@@ -23,7 +23,8 @@ from ..errors import CompileError, Diagnostic, Pos, error
 from ..importing.reading import Joint, Link, UrdfRobot, read_urdf
 from ..kinematics.transforms import rpy_matrix
 from ..sources.source import RobotSource
-from .actuators import ACTUATOR_KINDS, add_actuators
+from . import ACTUATOR_KINDS
+from .actuators import add_actuators
 from .mjcf_geoms import Geoms, quat
 
 if TYPE_CHECKING:
@@ -78,7 +79,7 @@ def build_mjcf(src: RobotSource, out_dir: Path, options: MjcfOptions) -> Mjcf:
     geoms = Geoms(spec, src, out_dir, folder)
     file = src.listing or str(src.urdf_file or src.path or src.name)
     bodies = _bodies(spec, robot, geoms, options.floating)
-    _mimics(spec, robot)
+    _mimics(spec, robot, options.timestep)
     geoms.finish()
     spec.assets = dict(geoms.assets)
     gains = add_actuators(spec, robot, options.actuators, options.timestep)
@@ -180,7 +181,7 @@ def _inertial(body: Any, link: Link, movable: bool) -> None:
         body.fullinertia = [ixx, iyy, izz, ixy, ixz, iyz]
 
 
-def _mimics(spec: mujoco.MjSpec, robot: UrdfRobot) -> None:
+def _mimics(spec: mujoco.MjSpec, robot: UrdfRobot, timestep: float) -> None:
     """A mimic as a joint equality: follower = offset + multiplier * driver."""
     import mujoco
 
@@ -190,7 +191,7 @@ def _mimics(spec: mujoco.MjSpec, robot: UrdfRobot) -> None:
         driver, multiplier, offset = j.mimic
         data = np.zeros(12)
         data[0], data[1] = offset, multiplier
-        spec.add_equality(
+        eq = spec.add_equality(
             name=f"{j.name}_mimic",
             type=mujoco.mjtEq.mjEQ_JOINT,
             name1=j.name,
@@ -198,6 +199,10 @@ def _mimics(spec: mujoco.MjSpec, robot: UrdfRobot) -> None:
             objtype=mujoco.mjtObj.mjOBJ_JOINT,
             data=data,
         )
+        # stiff: the constraint's time constant is MuJoCo's smallest stable one, two
+        # timesteps, and its impedance near 1 (the follower keeps to 1e-4 of its driver)
+        eq.solref = [2 * timestep, 1.0]
+        eq.solimp = [0.99, 0.999, 0.001, 0.5, 2.0]
 
 
 def _scene(spec: mujoco.MjSpec) -> None:

@@ -113,7 +113,9 @@ class Geoms:
         key = (str(path) if data is None else g.reference, tuple(g.scale))
         if key in self.meshes:
             return self.meshes[key]
-        name = f"mesh_{len(self.meshes) + 1}"
+        name = self._mesh_name(
+            Path(g.reference).stem if data is not None else path.stem if path else "mesh"
+        )
         mirrored = any(s < 0 for s in g.scale)
         if (
             data is None
@@ -131,6 +133,16 @@ class Geoms:
             scale = [1.0, 1.0, 1.0] if mirrored else list(g.scale)
             self.spec.add_mesh(name=name, file=rel, scale=scale)
         self.meshes[key] = name
+        return name
+
+    def _mesh_name(self, stem: str) -> str:
+        """A mesh asset's name, from its file's name: unique, and a file name too."""
+        from ..model.urdf import file_stem
+
+        base = file_stem(stem)
+        name, k = base, 2
+        while name in self.meshes.values():
+            name, k = f"{base}_{k}", k + 1
         return name
 
     def _generated(self, reference: str) -> bytes | None:
