@@ -253,6 +253,38 @@ def test_a_home_outside_the_limits_is_an_error_at_its_value(write):
     assert "'home' of 'slider' is 0.3, outside its limits (0 0.2) m" in check.stderr
 
 
+def test_a_home_that_drives_a_follower_outside_its_limits_is_an_error_at_its_value(write):
+    """(home 0.03) of a finger within its own limits (0 0.04), whose follower
+    (mimic 0.5 x, limits (0 0.01)) would stand at 0.015 m: an error at 0.03 as the
+    same value typed with -j is, not a note with 0.015 used."""
+    follower = """(finger2
+  (parents (arm))
+  (joint prismatic)
+  (model_point (0 0 0.5))
+  (limits (0 0.01))
+  (mimic (slider 0.5))
+  (draw (command "box" (0 0 0) (0.05 0.05 0.05))))
+"""
+    text = PROGRAM.replace("HOME", "").replace("(children (slider))", "(children (slider finger2))")
+    text = text.replace("(limits (0 0.2))", "(limits (0 0.04))").replace("SLIDE", "(home 0.03)")
+    typed = run_cli("fk", write(text.replace("(home 0.03)", "") + follower), "-j", "slider=0.03")
+    assert_exit(typed, 1)  # the reference: the same value typed
+    assert "finger2 = 0.015 m is outside its limits [0, 0.01] m" in typed.stderr
+    path = write(text + follower)
+    for command in ("fk", "check"):
+        result = run_cli(command, path)
+        assert_exit(result, 1)
+        line = text.splitlines().index("  (home 0.03)") + 1
+        where = (
+            f"{path}:{line}:{len('  (home ') + 1}: error: 'home' of 'slider' is 0.03, which puts "
+            "its mimic follower 'finger2' at 0.015 m, outside its limits (0 0.01) m"
+        )
+        assert where in result.stderr, result.stderr
+        assert "note:" not in result.stderr
+    within = run_cli("fk", write(text.replace("(home 0.03)", "(home 0.02)") + follower))
+    assert_exit(within, 0)  # 0.5 * 0.02 = 0.01 m: at the follower's limit
+
+
 def test_a_home_on_a_fixed_joint_or_a_mimic_is_ignored_with_a_warning(write):
     text = PROGRAM.replace("HOME", "").replace("SLIDE", "(mimic (arm 0.001)) (home 0.1)")
     path = write(text.replace("(limits (0 0.2))", "(limits (-0.2 0.2))"))

@@ -90,9 +90,11 @@ class JointInfo:
 
 @dataclass(frozen=True)
 class HomeClamp:
-    """A joint whose home (0, or a program's `(home V)`) lies outside the values it
-    may take: its own limits, narrowed so that its mimic followers stay within
-    theirs. It is used at the nearest value that fits instead (SI throughout)."""
+    """A joint whose home, 0, lies outside the values it may take: its own limits,
+    narrowed so that its mimic followers stay within theirs. It is used at the
+    nearest value that fits instead (SI throughout). A program's `(home V)` is
+    never moved: V outside those values is the compiler's error at V
+    (model.joints), as the same value typed with -j is."""
 
     joint: str
     home: float

@@ -16,6 +16,7 @@ identity.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from ..errors import Pos, did_you_mean, error, has_control, warning
@@ -225,6 +226,35 @@ def _home(obj: str, jtype: str, limits: tuple[float, float], reader: SlotReader)
         )
         return None
     return si
+
+
+def check_follower_homes(joints: Sequence[JointSpec], reader: SlotReader) -> None:
+    """An error at a driver's `(home V)` that puts a mimic follower outside the
+    follower's own limits (as a value typed with -j is): V is the user's, so it is
+    not moved into the limits as a default home is (Kinematics.home)."""
+    by_name = {j.name: j for j in joints}
+    for f in joints:
+        driver = by_name.get(f.mimic[0]) if f.mimic is not None else None
+        if f.mimic is None or driver is None or driver.home is None:
+            continue
+        if f.type == "continuous" or f.lower > f.upper:
+            continue  # turns without limits; reversed limits are said elsewhere
+        _, factor, offset = f.mimic
+        value = factor * driver.home + offset
+        if f.lower - 1e-9 <= value <= f.upper + 1e-9:
+            continue
+        turning = f.type == "revolute"
+        shown = [math.degrees(x) if turning else x for x in (value, f.lower, f.upper)]
+        unit = "degrees" if turning else "m"
+        v = reader.raw(driver.child, "home")
+        written = to_lisp(v) if v is not None else f"{driver.home:g}"
+        reader.bad(
+            driver.child,
+            "home",
+            f"'home' of '{driver.child}' is {written}, which puts its mimic follower "
+            f"'{f.child}' at {shown[0]:g} {unit}, outside its limits ({shown[1]:g} "
+            f"{shown[2]:g}) {unit}",
+        )
 
 
 LIMITS_BOUND = 1e300  # limits beyond the other slots' +-1e9

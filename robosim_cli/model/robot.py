@@ -12,7 +12,7 @@ from dataclasses import dataclass, field, replace
 from ..errors import Diagnostic, Diagnostics, warning
 from ..language.evaluator import Evaluator
 from ..language.objects import ResolvedObject
-from .joints import JointSpec, base_joint, joint, mimic, name_slot
+from .joints import JointSpec, base_joint, check_follower_homes, joint, mimic, name_slot
 from .links import LinkSpec, evaluate_all, link
 from .mesh_files import MeshCache, reference_warning
 from .slots import SlotReader
@@ -109,6 +109,7 @@ def build_robot(
     for k, j in enumerate(joints):
         if j.child != tree.root and reader.has(j.child, "mimic"):
             joints[k] = replace(j, mimic=mimic(j.child, reader, movable))
+    check_follower_homes(joints, reader)
     if not diags.has_errors:
         unit_warnings(tree.root, links, joints, reader)
     diags.raise_if_errors()
