@@ -109,6 +109,20 @@ def test_velocity_and_stroke_warnings_are_at_their_numbers(tmp_path):
     assert "the robot is" not in warned  # 0.66 m across: no size warning
 
 
+def test_no_limit_placeholders_and_a_robot_of_no_size_give_no_stroke_warning(tmp_path):
+    """Gazebo's "no limit" (+-1e16, kept by import) is not a unit mistake, and a
+    robot of size 0 m is no measure of a stroke."""
+    text = METRES.replace("(limits (0 100))", "(limits (-1e16 1e16))")
+    _, result = _check(tmp_path, text)
+    assert result.exit_code == 0
+    assert "prismatic joint 'slide'" not in result.stderr, result.stderr
+    bare = "(base (children (slide)))\n(slide (joint prismatic) (limits (0 100)))\n"
+    _, result = _check(tmp_path, bare)
+    assert result.exit_code == 0
+    assert "prismatic joint 'slide'" not in result.stderr, result.stderr
+    assert "size of 0 m" not in result.stderr
+
+
 def test_units_checked_silences_one_warning(tmp_path):
     text = METRES.replace("  (velocity 180)\n", "  (velocity 180)\n  (units_checked (velocity))\n")
     _, result = _check(tmp_path, text)

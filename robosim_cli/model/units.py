@@ -47,11 +47,11 @@ def unit_warnings(
     mass = sum(link.inertial.mass for link in links if link.inertial is not None)
     heavy = max(links, key=lambda k: k.inertial.mass if k.inertial else 0.0, default=None)
     given = heavy is not None and any(reader.has(heavy.name, s) for s in ("mass", "inertial"))
-    too_big = size > ROBOT_SIZE_LIMIT and where is not None
+    too_big = size_slip(size) is not None and where is not None
     if too_big and where is not None and not _silenced(where[0], root, "size", reader):
-        weighs = f", and weighs {_kg(mass)} kg" if mass > ROBOT_MASS_LIMIT and not given else ""
+        weighs = f", and weighs {kg(mass)} kg" if mass_slip(mass) and not given else ""
         _say_size(size, where, what, weighs, reader)
-    if mass > ROBOT_MASS_LIMIT and heavy is not None and (given or not too_big):
+    if mass_slip(mass) and heavy is not None and (given or not too_big):
         if not _silenced(heavy.name, root, "mass", reader):
             _say_mass(mass, heavy, given, reader)
     for j in joints:
@@ -132,11 +132,61 @@ def _size(
     return float(np.linalg.norm(cloud.max(axis=0) - cloud.min(axis=0))), where, biggest
 
 
-def _looks_like(size: float) -> tuple[str, str]:
-    """(the unit it looks like, the fix) for a robot `size` m across."""
+# -- the rules, on numbers alone (a program's checks and a URDF's, sources/urdf_units) --
+
+
+def size_slip(size: float) -> tuple[str, str] | None:
+    """For a robot `size` m across at q = 0: (the unit it looks like, the fix in
+    words), or None when the size is a robot's."""
+    if not size > ROBOT_SIZE_LIMIT:
+        return None
     if size >= MILLIMETRE_SIZE:
         return "millimetres", "divide the lengths by 1000"
     return "centimetres (or millimetres)", "divide the lengths by 100 (by 1000 for millimetres)"
+
+
+def mass_slip(mass: float) -> bool:
+    """Whether a robot's total mass (kg) looks like grams, or a volume in mm³."""
+    return mass > ROBOT_MASS_LIMIT
+
+
+NO_LIMIT = 1e6  # m: a prismatic limit this far is a "no limit" placeholder (Gazebo's 1e16)
+
+
+def stroke_slip(lower: float, upper: float, size: float) -> float | None:
+    """A prismatic joint's reach (m) when its limits look like millimetres or
+    centimetres: beyond STROKE_LIMIT and STROKE_RATIO times the robot's `size`;
+    None when they fit, when a limit is a placeholder for none (NO_LIMIT or more:
+    1000 km, even in millimetres no stroke), or when the robot has no size to
+    measure by."""
+    reach = max(abs(lower), abs(upper))
+    if not (size > 0 and math.isfinite(reach) and reach < NO_LIMIT):
+        return None
+    return reach if reach > STROKE_LIMIT and reach > STROKE_RATIO * size else None
+
+
+def speed_slip(jtype: str, v: float) -> tuple[str, float] | None:
+    """A joint's velocity `v` that looks like the wrong unit: (what it looks like,
+    the value in robosim's unit), or None. A power of ten is URDF's placeholder
+    for "no limit", in any unit."""
+    if not math.isfinite(v) or _power_of_ten(v):
+        return None
+    if jtype in ("revolute", "continuous") and TURN_SPEED_LIMIT < v <= TURN_SPEED_DEGREES:
+        looks = (
+            f"{v:g} rad/s ({v * 60 / math.tau:.0f} turns a minute): looks like degrees per "
+            "second; a turning joint's velocity is rad/s"
+        )
+        return looks, math.radians(v)
+    if jtype == "prismatic" and SLIDE_SPEED_LIMIT < v <= SLIDE_SPEED_MM:
+        looks = "{v:g} m/s: looks like millimetres per second; a prismatic joint's velocity is m/s"
+        return looks.format(v=v), v / 1000
+    return None
+
+
+def _looks_like(size: float) -> tuple[str, str]:
+    slip = size_slip(size)
+    assert slip is not None  # only said of a size that slipped
+    return slip
 
 
 def _say_size(size: float, where: Where, what: float, weighs: str, reader: SlotReader) -> None:
@@ -152,7 +202,7 @@ def _say_size(size: float, where: Where, what: float, weighs: str, reader: SlotR
     reader.report(warning(message, pos or reader.value_pos(obj, "model_point")))
 
 
-def _kg(x: float) -> str:
+def kg(x: float) -> str:
     """A mass to three digits, 1.34e10 rather than 1.34e+10."""
     return f"{x:.3g}".replace("e+0", "e").replace("e+", "e")
 
@@ -181,15 +231,15 @@ def _say_mass(mass: float, heavy: LinkSpec, given: bool, reader: SlotReader) -> 
         )
         pos = reader.value_pos(obj, slot)
     message = (
-        f"the robot weighs {_kg(mass)} kg ('{obj}' {_kg(own)} kg): {why}; or write "
+        f"the robot weighs {kg(mass)} kg ('{obj}' {kg(own)} kg): {why}; or write "
         f"(units_checked (mass)) on '{obj}' if it is meant"
     )
     reader.report(warning(message, pos))
 
 
 def _stroke(j: JointSpec, size: float, reader: SlotReader) -> None:
-    reach = max(abs(j.lower), abs(j.upper))
-    if not (reach > STROKE_LIMIT and reach > STROKE_RATIO * size):
+    reach = stroke_slip(j.lower, j.upper, size)
+    if reach is None:
         return
     lo, hi = j.lower, j.upper
     message = (
@@ -209,23 +259,12 @@ def _power_of_ten(v: float) -> bool:
 
 
 def _speed(j: JointSpec, reader: SlotReader) -> None:
-    v = j.velocity
-    if not math.isfinite(v) or _power_of_ten(v):
+    slip = speed_slip(j.type, j.velocity)
+    if slip is None:
         return
-    if j.type in ("revolute", "continuous") and TURN_SPEED_LIMIT < v <= TURN_SPEED_DEGREES:
-        looks = (
-            f"{v:g} rad/s ({v * 60 / math.tau:.0f} turns a minute): looks like degrees per "
-            f"second; a turning joint's velocity is rad/s: (velocity {math.radians(v):.4g})"
-        )
-    elif j.type == "prismatic" and SLIDE_SPEED_LIMIT < v <= SLIDE_SPEED_MM:
-        looks = (
-            f"{v:g} m/s: looks like millimetres per second; a prismatic joint's velocity is "
-            f"m/s: (velocity {v / 1000:g})"
-        )
-    else:
-        return
+    looks, fixed = slip
     message = (
-        f"'velocity' of '{j.child}' is {looks}; or write (units_checked (velocity)) on "
-        f"'{j.child}' if it is meant"
+        f"'velocity' of '{j.child}' is {looks}: (velocity {fixed:.4g}); or write "
+        f"(units_checked (velocity)) on '{j.child}' if it is meant"
     )
     reader.report(warning(message, reader.value_pos(j.child, "velocity")))
