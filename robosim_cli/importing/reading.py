@@ -19,6 +19,7 @@ from ..errors import (
     warning,
 )
 from ..sources.meshes import URI_SCHEME, MissingMesh, find_mesh, missing_text
+from ..sources.packages import file_uri_problem
 from ..sources.source import RobotSource
 from ..sources.urdf_xml import element_positions
 from .left_out import SIZE_ATTRIBUTES, empty_shape, left_out_warnings
@@ -194,6 +195,9 @@ class _Reader:
     def mesh_path(self, name: str, el: ET.Element) -> Path | None:
         if has_control(name):
             self.bad(f"mesh file name '{escaped(name)}' holds a control character", el)
+            return None
+        if (problem := file_uri_problem(name)) is not None:  # as the drawing commands say
+            self.bad(problem, el)
             return None
         try:
             return self._mesh_path(name, el)

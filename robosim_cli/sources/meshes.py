@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import Diagnostic, Note, Pos, format_diagnostic
-from .packages import file_uri_path, package_file, package_search_text
+from .packages import file_uri_path, file_uri_problem, package_file, package_search_text
 from .source import RobotSource
 
 
@@ -121,7 +121,10 @@ def where_looked(filename: str, src: RobotSource) -> str:
     if filename.startswith("package://"):
         return f"package:// names looked for in {package_search_text(src, filename)}"
     if filename.startswith("file://"):
-        return f"{filename} names the path {file_uri_path(filename)}"
+        absolute = file_uri_path(filename)
+        if absolute is None:  # malformed: file_uri_problem says why
+            return file_uri_problem(filename) or f"{filename} is a malformed file:// URI"
+        return f"{filename} names the path {absolute}"
     if Path(filename).is_absolute():
         return "an absolute path"
     return f"relative names looked for in {src.base_dir}"
