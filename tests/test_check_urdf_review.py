@@ -107,9 +107,9 @@ def test_a_mimic_of_a_mimic_is_a_warning_at_its_mimic_with_the_composed_driver(t
     assert (
         f"{path}:{line}:{col}: warning: joint 'index_q3' mimics 'index_q2', itself a mimic of "
         f"'index_q1': robosim's commands follow the chain (index_q3 = {factor:.6g} * index_q1 "
-        f"+ {offset:.6g} rad)"
+        f"- {-offset:.6g} rad)"
     ) in result.stderr
-    assert f'<mimic joint="index_q1" multiplier="{factor:.17g}" offset="{offset:.17g}"/>' in (
+    assert f'<mimic joint="index_q1" multiplier="{factor!r}" offset="{offset!r}"/>' in (
         result.stderr
     )
     assert result.stderr.count("itself a mimic") == 1, result.stderr  # index_q2's is direct

@@ -142,11 +142,12 @@ def mimic_chain_warnings(root: ET.Element, at: _At) -> list[Diagnostic]:
         unit = "m" if kinds[name] == "prismatic" else "rad"
         message = (
             f"joint '{name}' mimics '{other}', itself a mimic of '{follows[other][0]}': "
-            f"robosim's commands follow the chain ({name} = {factor:.6g} * {driver} + "
-            f"{offset:.6g} {unit}) and import writes it as a mimic of '{driver}', but "
+            f"robosim's commands follow the chain ({name} = {factor:.6g} * {driver} "
+            f"{'-' if offset < 0 else '+'} {abs(offset):.6g} {unit}) and import writes it "
+            f"as a mimic of '{driver}', but "
             "Pinocchio's own mimic reading (buildModelFromUrdf(..., mimic=True)) refuses "
             f"the file; mimic '{driver}' directly: <mimic joint=\"{driver}\" "
-            f'multiplier="{factor:.17g}" offset="{offset:.17g}"/>'
+            f'multiplier="{factor!r}" offset="{offset!r}"/>'
         )
         out.append(at("warning", message, mimic))
     return out
