@@ -4,7 +4,8 @@ element, `<robot>`), and every diagnostic of one, located at its element.
 The diagnostics are those every command says when it loads the URDF
 (urdfdom's and Pinocchio's, robosim's own in `urdf_diagnostics`), or the
 reasons it is refused, plus the physical-sense checks of `urdf_physics` and the
-mesh sizes of `urdf_mesh_units`, which only `check` runs.
+mesh sizes of `urdf_mesh_units` and the numbers in the wrong unit of
+`urdf_units`, which only `check` runs.
 """
 
 from __future__ import annotations
@@ -43,6 +44,7 @@ def check_urdf(source: RobotSource) -> list[Diagnostic]:
     from .urdf_mesh_units import mesh_unit_diagnostics
     from .urdf_model import UrdfRefusedError, build_model
     from .urdf_physics import physics_diagnostics
+    from .urdf_units import unit_diagnostics
 
     diags = list(source.warnings)
     try:
@@ -54,6 +56,7 @@ def check_urdf(source: RobotSource) -> list[Diagnostic]:
     located = UrdfText(source.urdf_text, told, source.name)
     diags.extend(physics_diagnostics(located))
     diags.extend(mesh_unit_diagnostics(located, source))
+    diags.extend(unit_diagnostics(located))
     return in_file_order(diags)
 
 
