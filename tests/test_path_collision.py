@@ -492,7 +492,7 @@ def test_a_near_miss_within_the_steps_travel_says_how_close_not_touches(tmp_path
     assert "touches" not in coarse.stderr
     found = re.search(
         r"link 'bar' comes within ([0-9.e+-]+) mm of obstacle 'shelf' \(--world .*\), "
-        r"closer than the check can prove clear at --step 10 \(a smaller --step decides\)",
+        r"closer than the check can prove clear at --step 10 m \(a smaller --step decides\)",
         coarse.stderr,
     )
     assert found, coarse.stderr

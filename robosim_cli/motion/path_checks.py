@@ -244,7 +244,7 @@ def check_collisions(
             time = float(motion.t[k - 1] + touch.fraction * (motion.t[k] - motion.t[k - 1]))
         near = ""  # a contact by the travel rule: how close, and what decides
         if touch.by_travel:
-            at = "" if step is None else f" at --step {step:.4g}"
+            at = "" if step is None else f" at --step {step:.4g} m"
             near = f", closer than the check can prove clear{at} (a smaller --step decides)"
         within = f"within {_length_text(touch.distance)}"
         if c.kind == "self":
