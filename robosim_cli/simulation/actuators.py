@@ -23,6 +23,8 @@ import numpy as np
 from ..importing.reading import Joint, UrdfRobot
 
 OMEGA_TIMES_STEP = 0.2  # the servo's natural frequency times the timestep
+HINGE_UNITS = {"kp": "N m/rad", "kv": "N m s/rad", "i": "kg m^2", "tau": "torque in N m"}
+SLIDE_UNITS = {"kp": "N/m", "kv": "N s/m", "i": "kg", "tau": "force in N"}
 
 
 def driven(robot: UrdfRobot) -> list[Joint]:
@@ -71,6 +73,7 @@ def add_actuators(spec: Any, robot: UrdfRobot, kind: str, timestep: float) -> li
         effort, velocity = lim.get("effort", 0.0), lim.get("velocity", 0.0)
         a = spec.add_actuator(name=j.name, target=j.name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         i = inertia[j.name]
+        u = SLIDE_UNITS if j.type == "prismatic" else HINGE_UNITS
         if kind == "position":
             kp, kv = i * omega**2, 2 * i * omega
             a.set_to_position(kp=kp, kv=kv)
@@ -78,21 +81,22 @@ def add_actuators(spec: Any, robot: UrdfRobot, kind: str, timestep: float) -> li
                 a.ctrlrange = [lim.get("lower", 0.0), lim.get("upper", 0.0)]
                 a.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
             said.append(
-                f"{j.name}: position servo kp={kp:.6g} kv={kv:.6g} (I={i:.6g}, w={omega:g} rad/s)"
+                f"{j.name}: position servo kp={kp:.6g} {u['kp']} kv={kv:.6g} {u['kv']} "
+                f"(I={i:.6g} {u['i']}, w={omega:g} rad/s)"
             )
         elif kind == "motor":
             a.set_to_motor()
             if effort > 0:
                 a.ctrlrange = [-effort, effort]
                 a.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
-            said.append(f"{j.name}: motor, ctrl in N m or N")
+            said.append(f"{j.name}: motor, ctrl the {u['tau']}")
         else:
             kv = i * omega
             a.set_to_velocity(kv=kv)
             if velocity > 0:
                 a.ctrlrange = [-velocity, velocity]
                 a.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
-            said.append(f"{j.name}: velocity servo kv={kv:.6g} (I={i:.6g})")
+            said.append(f"{j.name}: velocity servo kv={kv:.6g} {u['kv']} (I={i:.6g} {u['i']})")
         if effort > 0 and kind != "motor":
             a.forcerange = [-effort, effort]
             a.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE

@@ -126,6 +126,8 @@ def _bodies(spec: mujoco.MjSpec, robot: UrdfRobot, geoms: Geoms, floating: bool)
         _inertial(body, robot.links[child], movable=j.type != "fixed")
         geoms.add(body, robot.links[child])
         made[child] = body
+        if j.parent != WORLD:  # a link touches its parent at its joint: never a contact
+            spec.add_exclude(bodyname1=j.parent, bodyname2=child)
         stack.extend(reversed(robot.children.get(child, [])))
     return len(made)
 

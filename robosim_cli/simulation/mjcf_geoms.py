@@ -150,7 +150,8 @@ class Geoms:
         compiled = self.src.compiled
         if not reference or compiled is None:
             return None
-        return compiled.urdf.files.get(self.src.base_dir / reference)
+        wanted = (self.src.base_dir / reference).resolve()
+        return next((d for p, d in compiled.urdf.files.items() if p.resolve() == wanted), None)
 
 
 def quat(rot: np.ndarray) -> list[float]:
