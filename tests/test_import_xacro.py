@@ -318,16 +318,34 @@ def _xacro_of(tmp_path: Path, body: str) -> Path:
     ("body", "message"),
     [
         ("<xacro:nomacro/>", "xacro: unknown macro name: xacro:nomacro"),
-        ('<link name="$(arg nope)"/>', "xacro: Undefined substitution argument nope"),
         (
             '<xacro:macro name="m"><xacro:m/></xacro:macro><xacro:m/>',
             "xacro: recursion too deep (a macro that instantiates itself without end?)",
         ),
     ],
-    ids=["unknown macro", "undefined arg", "recursion"],
+    ids=["unknown macro", "recursion"],
 )
 def test_other_xacro_errors_are_at_the_file(tmp_path, body, message):
     path = _xacro_of(tmp_path, body)
     result = run_cli("import", path, "-o", "-")
     assert_exit(result, 1)
     assert result.output.splitlines()[0] == f"{path}: error: {message}"
+
+
+def test_an_arg_without_a_value_says_to_give_it_at_its_place(tmp_path):
+    path = _xacro_of(tmp_path, '<link name="$(arg nope)"/>')
+    result = run_cli("import", path, "-o", "-")
+    assert_exit(result, 1)
+    lines = path.read_text().splitlines()
+    line = next(i for i, ln in enumerate(lines, 1) if "$(arg nope)" in ln)
+    col = lines[line - 1].index("$(arg nope)") + 1
+    assert f"{path}:{line}:{col}: error: xacro: $(arg nope) has no value" in result.stderr
+    assert "--arg nope:=VALUE" in result.stderr
+    assert_exit(run_cli("import", path, "-o", "-", "--arg", "nope:=base"), 0)
+
+
+def test_an_arg_declared_without_default_is_an_error_not_a_crash(tmp_path):
+    path = _xacro_of(tmp_path, '<xacro:arg name="reach"/><link name="base"/>')
+    result = run_cli("import", path, "-o", "-")
+    assert_exit(result, 1)
+    assert f"{path}: error: xacro:" in result.stderr and "'default'" in result.stderr

@@ -130,6 +130,8 @@ def expand(path: Path, args: Mapping[str, str], user_dirs: tuple[Path, ...] = ()
         where = _current_file(xacro, path)
         message = "xacro: recursion too deep (a macro that instantiates itself without end?)"
         raise SourceError(message, Pos.of_file(where)) from exc
+    except RuntimeError as exc:  # xacro's check of an element's attributes, say
+        raise CompileError([_xacro_error(xacro, exc, path)]) from exc
     except UnicodeDecodeError as exc:
         where = _current_file(xacro, path)
         raise SourceError("is not UTF-8 text", Pos.of_file(where)) from exc
@@ -150,8 +152,17 @@ def _xacro_error(xacro: Any, exc: Exception, path: Path) -> Diagnostic:
     included it as notes."""
     stack = [str(f) for f in (getattr(xacro, "filestack", None) or []) if f]
     where = stack[-1] if stack else str(path)
+    from xacro.substitution_args import ArgException
+
     inner = getattr(exc, "exc", None)
-    if isinstance(inner, PackageNotFound):
+    if isinstance(inner, ArgException) and inner.args:
+        name = str(inner.args[0])
+        message = (
+            f"xacro: $(arg {name}) has no value: give it with --arg {name}:=VALUE (or "
+            f'declare a default, <xacro:arg name="{name}" default="..."/>)'
+        )
+        needle = rf"\$\(arg\s+{re.escape(name)}\s*\)"
+    elif isinstance(inner, PackageNotFound):
         message, needle = inner.message, re.escape(f"$(find {inner.package}")
     elif isinstance(inner, OSError) and inner.filename:
         message = f"xacro: cannot read {inner.filename}: {inner.strerror}"
