@@ -310,6 +310,7 @@ def test_unreachable_target_exits_1_with_its_best_residual():
     assert "no solution" in message
     error = float(re.search(r"position error (\S+) m", message).group(1))
     spec = re.search(r"at -j (\S+)", message).group(1)
+    assert f"at -j {spec} (joint values in radians)" in message  # --rad: the unit is said
     joints = {k: float(v) for k, v in (p.split("=") for p in spec.split(","))}
     p = frame_pose(model, q_of(model, joints), "tool0").translation
     # The joints given reach that residual, and no arm of the UR5's size gets closer:
@@ -775,7 +776,7 @@ def test_a_scara_given_a_full_orientation_says_what_it_can_match(scara):
         f"and the target asks for a pose it never takes: its roll and pitch are always {r} "
         f"and {p} deg (the "
         f'target\'s: 10 and 20 deg); ask for only what it can match: --rpy "{r} {p} YAW" '
-        "(any yaw) or --position-only for the position alone\n"
+        "(degrees, any yaw) or --position-only for the position alone\n"
     )
     # A quaternion target says the roll and pitch it stands for.
     turned = pin.Quaternion(rpy_of(0, 90, 0)).coeffs()
@@ -890,7 +891,7 @@ def test_a_frame_that_never_turns_keeps_its_whole_orientation(tmp_path):
     assert result.stderr == (
         "error: no solution: tool has 3 degrees of freedom (x, y and z) and the target asks "
         f"for a pose it never takes: its roll, pitch and yaw are always {r} {p} {y} deg (the target's: 0 0 10 "
-        f'deg); ask for only what it can match: --rpy "{r} {p} {y}" or --position-only for '
+        f'deg); ask for only what it can match: --rpy "{r} {p} {y}" (degrees) or --position-only for '
         "the position alone\n"
     )
     report = ik_json(urdf, "--frame", "tool", "--target", "0.5 0.5 0.1", "--rpy", f"{r} {p} {y}")
@@ -961,7 +962,7 @@ def test_an_axis_off_the_world_axes_is_named(tmp_path):
     assert_exit(result, 1)
     assert result.stderr.startswith(
         "error: no solution: tip has 1 degree of freedom and the target asks for a pose it "
-        "never takes: its origin stays on a plane through (0.5 0 0) with normal (0 0.6 0.8), "
+        "never takes: its origin stays on a plane through (0.5 0 0) m with normal (0 0.6 0.8), "
         f"{off:.3g} m from the target; it turns about (0 0.6 0.8) only, and the target's "
         "orientation is "
     )
@@ -983,7 +984,7 @@ def test_batch_rows_beyond_the_frame_are_not_searched_and_said(tmp_path, scara):
         f". Of these, {batch}:3 ask for what tool cannot match and were not searched (their "
         "rows hold the seed's residuals): tool has 4 degrees of freedom (x, y, z and yaw about "
         "z) and its targets ask for poses it never takes: its roll and pitch are always 0 and 0 deg; ask for only "
-        "what it can match: roll,pitch columns of 0,0 (any yaw) or --position-only for the "
+        "what it can match: roll,pitch columns of 0,0 (degrees, any yaw) or --position-only for the "
         "position alone\n"
     )
     assert f"warning: 1 of 3 targets have no solution: {batch}:3 (success 0" in result.stderr
@@ -1048,7 +1049,7 @@ def test_only_the_components_that_do_not_match_are_listed(scara):
     assert result.stderr == (
         "error: no solution: arm1 has 1 degree of freedom (yaw about z) and the target asks "
         f"for a pose it never takes: its z is always {z:.6g} m (the target's: {z + 0.1:.6g} "
-        'm); ask for only what it can match: --rpy "0 0 YAW" (any yaw)\n'
+        'm); ask for only what it can match: --rpy "0 0 YAW" (degrees, any yaw)\n'
     )
 
 
@@ -1098,7 +1099,7 @@ def test_a_line_gives_its_direction_and_a_plane_its_normal_without_noise(tmp_pat
     assert_exit(result, 1)
     assert result.stderr.endswith(
         "error: no solution: the origin of tip has 1 degree of freedom and the target asks "
-        f"for a position it never takes: its origin stays on a line through ({noise_free(point)}) "
+        f"for a position it never takes: its origin stays on a line through ({noise_free(point)}) m "
         f"along ({noise_free(direction)}), {off:.3g} m from the target\n"
     )
     assert "e-1" not in result.stderr  # no rounding noise

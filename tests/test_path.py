@@ -625,7 +625,16 @@ def test_no_solution_at_a_waypoint_names_it_with_its_residual(tmp_path):
     assert "error: waypoint 2 (--via #2 \"3 0 0.5\"): no IK solution for frame 'tool0'" in message
     # the line leaves the reachable space at some sample, and the waypoint itself is
     # far out of reach (3 m away; the UR5 reaches under 1 m from its shoulder)
-    assert re.search(r"at sample [0-9]+ of [0-9]+ of the straight line", message)
+    found = re.search(
+        r"at sample ([0-9]+) of ([0-9]+) of the straight line \(.*?, at (.*?) m\)", message
+    )
+    assert found, message
+    # the sample's position, in metres: k/n of the way from waypoint 1 to waypoint 2
+    k, n = int(found.group(1)), int(found.group(2))
+    first = a + np.array([0, 0.02, 0])
+    expected = first + k / n * (np.array([3.0, 0.0, 0.5]) - first)
+    shown = [float(c) for c in found.group(3).split()]
+    np.testing.assert_allclose(shown, expected, rtol=1e-5, atol=1e-6)
     residual = re.search(
         r"the waypoint itself has no solution either \(best position error ([0-9.e+-]+) m", message
     )
@@ -862,3 +871,18 @@ def test_every_help_example_runs(tmp_path, monkeypatch):
     for args in examples:
         assert_exit(run(*args), 1 if "table.lsp" in args else 0)
     assert (tmp_path / "path.csv").exists() and (tmp_path / "path.glb").exists()
+
+
+def test_every_number_of_the_summary_and_the_step_error_says_its_unit():
+    result = run(
+        "path", UR5, "--frame", "tool0", "-j", UR5_START, "--via", "0.4 0 0.5",
+        "--speed", "0.5", "--step", "0.05",
+    )  # fmt: skip
+    assert_exit(result, 0)
+    summary = result.stdout.strip().splitlines()[-1]
+    assert re.search(
+        r"samples, [0-9.]+ s at 0\.5 times the velocity limits, step 0\.05 m;", summary
+    )
+    many = run("path", UR5, "--frame", "tool0", "--via", "0.4 0 0.5", "--step", "1e-7")
+    assert_exit(many, 1)
+    assert re.search(r"samples at --step 1e-07 m; a path holds at most", many.stderr), many.stderr

@@ -9,7 +9,12 @@ import click
 
 from .boundary import print_diagnostics, warn
 from .compile import counts_text, output_plan, summary
-from .options import optional_program_argument, xacro_arg_option
+from .options import (
+    optional_program_argument,
+    package_dir_option,
+    refuse_stray_args,
+    xacro_arg_option,
+)
 
 if TYPE_CHECKING:
     from ..errors import Diagnostic
@@ -23,14 +28,18 @@ GEOMETRY_SECTIONS = 8  # facets of a round shape: its drawing is only read for i
 @click.option(
     "--root", default=None, metavar="NAME", help="Object to use as the root link (programs only)."
 )
+@package_dir_option
 @xacro_arg_option
-def check(file: Path, root: str | None, xacro_args: dict[str, str]) -> None:
+def check(
+    file: Path, root: str | None, package_dirs: tuple[Path, ...], xacro_args: dict[str, str]
+) -> None:
     """Report every diagnostic of FILE; write nothing. Exit 0 without errors.
 
     FILE is a .lsp program or a URDF (FILE.urdf, any file whose first element is
     <robot>, or the name of a robot of `robosim robots`), or a FILE.xacro, whose
     expansion with each --arg NAME:=VALUE is checked. Without FILE: the one .lsp
-    program in the current folder, or robot.lsp among several.
+    program in the current folder, or robot.lsp among several. --package-dir DIR
+    (and ROS_PACKAGE_PATH) is where package:// meshes and xacro's $(find NAME) are.
 
     For a program, check runs every check compile runs, short of writing. For a
     URDF: what every command says when it loads it, and its physical sense:
@@ -48,16 +57,21 @@ def check(file: Path, root: str | None, xacro_args: dict[str, str]) -> None:
       robosim check robot.urdf.xacro --arg reach:=0.7
     """
     from ..model.compile import compile_file
+    from ..sources.packages import ros_package_path
+    from ..sources.robot_source import resolve_source
     from ..sources.urdf_check import is_urdf
     from ..sources.xacro_source import is_xacro
 
-    if is_xacro(str(file)):
-        _check_urdf(file, root, _xacro(file, xacro_args))
-        return
-    if xacro_args:
-        raise click.UsageError("--arg is a xacro argument: the source is no FILE.xacro")
-    if is_urdf(file):
-        _check_urdf(file, root)
+    refuse_stray_args(str(file), xacro_args)
+    if is_xacro(str(file)) or is_urdf(file):
+        if root is not None:
+            raise click.UsageError(
+                f"--root is for .lsp programs; {file} is a URDF, its root is fixed"
+            )
+        dirs = [*package_dirs, *ros_package_path()]
+        # a URDF whatever its suffix (is_urdf said it is one), or a xacro's expansion
+        source = resolve_source(str(file), None, dirs, programs=False, xacro_args=xacro_args)
+        _check_urdf(file, source)
         return
 
     compiled = compile_file(file, root=root)
@@ -66,22 +80,11 @@ def check(file: Path, root: str | None, xacro_args: dict[str, str]) -> None:
     click.echo(f"{file}: ok, {summary(compiled)}", err=True)
 
 
-def _xacro(file: Path, args: dict[str, str]) -> RobotSource:
-    """A FILE.xacro expanded, as `robosim import` expands it."""
-    from ..sources.packages import ros_package_path
-    from ..sources.xacro_source import xacro_source
-
-    return xacro_source(file, args, ros_package_path())
-
-
-def _check_urdf(file: Path, root: str | None, source: RobotSource | None = None) -> None:
+def _check_urdf(file: Path, source: RobotSource) -> None:
     """A URDF's diagnostics and summary; its errors raised as one CompileError."""
     from ..errors import CompileError
-    from ..sources.urdf_check import check_urdf, in_file_order, urdf_counts, urdf_source
+    from ..sources.urdf_check import check_urdf, in_file_order, urdf_counts
 
-    if root is not None:
-        raise click.UsageError(f"--root is for .lsp programs; {file} is a URDF, its root is fixed")
-    source = source if source is not None else urdf_source(file)
     shape_errors, shape_warnings = _geometry_findings(source)
     diags = in_file_order(check_urdf(source) + shape_errors)
     for text in shape_warnings:  # said as the drawing commands say them

@@ -23,7 +23,7 @@ Examples:
     "--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True
 )
 @click.option("--no-limits", is_flag=True, help="Allow values outside the joint limits.")
-def dyn(source, root, rad, package_dirs, joint_specs, fmt, no_limits):
+def dyn(source, root, rad, package_dirs, xacro_args, joint_specs, fmt, no_limits):
     """Mass, gravity torques and mass matrix of SOURCE at a pose.
 
     Gravity torque: what each movable joint must apply to hold the pose
@@ -40,7 +40,7 @@ def dyn(source, root, rad, package_dirs, joint_specs, fmt, no_limits):
     from ..kinematics import dyn as dynmod
     from . import dyn_report
 
-    _, kin = load(source, root, package_dirs)
+    _, kin = load(source, root, package_dirs, xacro_args)
     degrees = not rad
     values = joint_values(kin, joint_specs)
     warn_if_radians(kin, values, degrees)

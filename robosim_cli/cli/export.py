@@ -63,6 +63,7 @@ def export(
     root,
     rad,
     package_dirs,
+    xacro_args,
     joint_specs,
     output,
     sweeps,
@@ -92,7 +93,7 @@ def export(
     series = _check_output(output, fmt, sweeps, part, from_)
     parsed = sweeps_option_values(sweeps, joint_names(joint_specs))
     refuse_inputs([output], [source])
-    src, kin = load(source, root, package_dirs)
+    src, kin = load(source, root, package_dirs, xacro_args)
     degrees = not rad
     values = joint_values(kin, joint_specs)
     warn_if_radians(kin, values, degrees)

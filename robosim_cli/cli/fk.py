@@ -73,6 +73,7 @@ def fk(
     root,
     rad,
     package_dirs,
+    xacro_args,
     joint_specs,
     frames,
     fmt,
@@ -110,7 +111,7 @@ def fk(
         fmt = text_format(fmt, output, suffix, "fk")
     if jacobian and fmt == "csv":
         raise click.UsageError("--jacobian needs --format table or json")
-    src, kin = load(source, root, package_dirs)
+    src, kin = load(source, root, package_dirs, xacro_args)
     from ..sources.meshes import source_inputs
 
     refuse_inputs([None if to_stdout else output], source_inputs(src))

@@ -126,6 +126,7 @@ def ik(
     root,
     rad,
     package_dirs,
+    xacro_args,
     joint_specs,
     frame,
     target,
@@ -165,6 +166,7 @@ def ik(
     success 0 and its best residuals.
     """
     from ..output import refuse_inputs
+    from ..sources.meshes import source_inputs
 
     degrees = not rad
     to_stdout = is_stdout(output)
@@ -178,9 +180,7 @@ def ik(
     rotation = _orientation(rpy, quat)
     atol = _angle_tolerance(angle_tolerance, degrees)
     refuse_inputs([None if to_stdout else output], [source, batch])
-    src, kin = load(source, root, package_dirs)
-    from ..sources.meshes import source_inputs
-
+    src, kin = load(source, root, package_dirs, xacro_args)
     refuse_inputs([None if to_stdout else output], source_inputs(src))
     from ..motion.targets import target_pose
 
@@ -293,6 +293,7 @@ def _solve_one(kin, solver, frame: str, pose, q_seed, degrees: bool, fmt: str) -
     from .ik_report import (
         batch_csv,
         joint_spec,
+        joint_spec_units,
         render_json,
         render_table,
         report_residuals,
@@ -312,7 +313,8 @@ def _solve_one(kin, solver, frame: str, pose, q_seed, degrees: bool, fmt: str) -
         raise InputError(
             f"no solution: {frame} did not come within {goal} of the target in "
             f"{result.iterations} iterations and {result.restarts} restarts; the best: "
-            f"{report_residuals(report)}, at -j {joint_spec(report, kin)}"
+            f"{report_residuals(report)}, at -j {joint_spec(report, kin)} "
+            f"{joint_spec_units(report, kin)}"
             f"{words.too_few(frame, freedom, only)}"
         )
     if fmt == "json":

@@ -193,6 +193,20 @@ def joint_spec(report: dict, kin: Kinematics) -> str:
     return ",".join(f"{n}={num(report['joints'][n])}" for n in settable)
 
 
+UNIT_WORDS = {"deg": "degrees", "rad": "radians", "m": "metres"}
+
+
+def joint_spec_units(report: dict, kin: Kinematics) -> str:
+    """The unit of `joint_spec`'s bare numbers, for the sentence that shows them:
+    "(joint values in degrees)", or "(joint values in degrees; prismatic ones in metres)"."""
+    units = [report["units"]["joints"][j.name] for j in kin.settable]
+    turning = next((UNIT_WORDS[u] for u in units if u in ("deg", "rad")), None)
+    sliding = "metres" if "m" in units else None
+    if turning is not None and sliding is not None:
+        return f"(joint values in {turning}; prismatic ones in {sliding})"
+    return f"(joint values in {turning or sliding or 'their units'})"
+
+
 def report_residuals(report: dict) -> str:
     """The report's residuals, in its own units."""
     angle_unit = report["units"].get("angle_error", "deg")

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 import click
 
 from .boundary import note, print_diagnostics
-from .options import xacro_arg_option
+from .options import package_dir_option, refuse_stray_args, xacro_arg_option
 
 if TYPE_CHECKING:
     from ..sources.source import RobotSource
@@ -38,14 +38,7 @@ Examples:
     "(in the current folder for a robot of example-robot-data).",
 )
 @click.option("--flat", is_flag=True, help="Write every object in full: no frames.")
-@click.option(
-    "--package-dir",
-    "package_dirs",
-    multiple=True,
-    type=click.Path(exists=True, file_okay=False, path_type=Path),
-    metavar="DIR",
-    help="Where package://NAME/... meshes and xacro's $(find NAME) are (also ROS_PACKAGE_PATH).",
-)
+@package_dir_option
 @xacro_arg_option
 def import_(
     source: str,
@@ -119,16 +112,12 @@ def _read_source(
     """SOURCE read: a FILE.xacro expanded with its args, else a URDF or a robot name."""
     from ..sources.packages import ros_package_path
     from ..sources.robot_source import resolve_source
-    from ..sources.xacro_source import is_xacro, xacro_source
 
+    refuse_stray_args(source, xacro_args)
     dirs = [*package_dirs, *ros_package_path()]
-    if is_xacro(source):
-        return xacro_source(Path(source), xacro_args, dirs)
-    if xacro_args:
-        raise click.UsageError("--arg is a xacro argument: the source is no FILE.xacro")
     # a bare NAME is ./NAME.urdf or the robot of that name, never ./NAME.lsp (an
     # earlier import of it, say)
-    return resolve_source(source, None, dirs, programs=False)
+    return resolve_source(source, None, dirs, programs=False, xacro_args=xacro_args)
 
 
 def _output_path(output: str | None, source: str, src: RobotSource) -> Path | None:

@@ -25,7 +25,7 @@ Examples:
 @click.option(
     "--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True
 )
-def joints(source, root, rad, package_dirs, fmt):
+def joints(source, root, rad, package_dirs, xacro_args, fmt):
     """The movable joints of SOURCE in order: type, axis, limits, units.
 
     This is the column order of a .npy batch for `robosim fk --batch`. The axis
@@ -46,7 +46,7 @@ def joints(source, root, rad, package_dirs, fmt):
         multi_dof_rows,
     )
 
-    src, kin = load(source, root, package_dirs)
+    src, kin = load(source, root, package_dirs, xacro_args)
     degrees = not rad
     print_diagnostics(limit_warnings(kin, src, degrees))
     rows = joints_rows(kin, degrees)

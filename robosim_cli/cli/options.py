@@ -50,6 +50,14 @@ def xacro_args(values: tuple[str, ...]) -> dict[str, str]:
     return args
 
 
+def refuse_stray_args(source: str, xacro_args: Mapping[str, str] | None) -> None:
+    """--arg for a source that is no FILE.xacro is a usage error."""
+    from ..sources.xacro_source import is_xacro
+
+    if xacro_args and not is_xacro(source):
+        raise click.UsageError("--arg is a xacro argument: the source is no FILE.xacro")
+
+
 def xacro_arg_option(f):
     """--arg NAME:=VALUE (repeatable), a FILE.xacro's argument, as `xacro_args`: a dict."""
     return click.option(
@@ -62,10 +70,26 @@ def xacro_arg_option(f):
     )(f)
 
 
-SOURCE_HELP = """SOURCE is a .lsp program (compiled in memory), a .urdf file, or a robot
-name from `robosim robots`; a bare NAME means a local NAME.lsp or NAME.urdf
-first. Without SOURCE: the one .lsp program in the current folder, or
-robot.lsp when there are several."""
+def package_dir_option(f):
+    """--package-dir DIR (repeatable) as `package_dirs`: a tuple of folders."""
+    return click.option(
+        "--package-dir",
+        "package_dirs",
+        multiple=True,
+        type=click.Path(exists=True, file_okay=False, path_type=Path),
+        metavar="DIR",
+        help="Where a URDF's package://NAME/... meshes and xacro's $(find NAME) are: "
+        "DIR/NAME/..., or a package below DIR whose package.xml is named NAME "
+        "(repeatable; searched before ROS_PACKAGE_PATH, colon-separated like ROS's, "
+        "and the URDF's own folders).",
+    )(f)
+
+
+SOURCE_HELP = """SOURCE is a .lsp program (compiled in memory), a .urdf file, a
+FILE.xacro (expanded by xacro, with each --arg NAME:=VALUE), or a robot name
+from `robosim robots`; a bare NAME means a local NAME.lsp or NAME.urdf first.
+Without SOURCE: the one .lsp program in the current folder, or robot.lsp when
+there are several."""
 
 
 def source_options(f):
@@ -74,16 +98,8 @@ def source_options(f):
     import inspect
 
     f.__doc__ = inspect.cleandoc(f.__doc__ or "") + "\n\n" + SOURCE_HELP
-    f = click.option(
-        "--package-dir",
-        "package_dirs",
-        multiple=True,
-        type=click.Path(exists=True, file_okay=False, path_type=Path),
-        metavar="DIR",
-        help="Where a URDF's package://NAME/... meshes are: DIR/NAME/..., or a package "
-        "below DIR whose package.xml is named NAME (repeatable; searched before "
-        "ROS_PACKAGE_PATH, colon-separated like ROS's, and the URDF's own folders).",
-    )(f)
+    f = xacro_arg_option(f)
+    f = package_dir_option(f)
     f = click.option(
         "--root",
         default=None,
@@ -142,20 +158,25 @@ def joint_option(f):
 
 
 def load(
-    source: str, root: str | None, package_dirs: Sequence[Path] = ()
+    source: str,
+    root: str | None,
+    package_dirs: Sequence[Path] = (),
+    xacro_args: Mapping[str, str] | None = None,
 ) -> tuple[RobotSource, Kinematics]:
     """The source and its Kinematics; the warnings of reading it are printed.
-    `package_dirs` (--package-dir) come before ROS_PACKAGE_PATH's."""
+    `package_dirs` (--package-dir) come before ROS_PACKAGE_PATH's; `xacro_args`
+    (--arg) expand a FILE.xacro, and are a usage error for any other source."""
     from ..kinematics.layer import kinematics_of
     from ..sources.packages import ros_package_path
     from ..sources.robot_source import resolve_source
 
+    refuse_stray_args(source, xacro_args)
     dirs = [*package_dirs, *ros_package_path()]
-    src = resolve_source(source, root, dirs)
+    src = resolve_source(source, root, dirs, xacro_args=xacro_args)
     if root is not None and src.kind != "program":
         raise click.UsageError(f"--root chooses the root object of a .lsp program, not of {source}")
     if src.compiled is not None:
-        print_diagnostics(src.compiled.warnings)
+        print_diagnostics(src.compiled.load_warnings)
     print_diagnostics(src.warnings)
     kin = kinematics_of(src)
     print_diagnostics(kin.warnings)
@@ -317,11 +338,15 @@ def output_option(help: str):
 def default_output(source: str, suffix: str) -> Path:
     """Where export and render write without -o: NAME.SUFFIX beside a .lsp
     program, in the current folder for a URDF file or a bundled robot."""
+    from ..sources.xacro_source import is_xacro, robot_stem
+
     path = Path(source)
     if path.suffix.lower() == ".lsp":
         return path.with_suffix(suffix)
     if path.suffix.lower() == ".urdf":
         return Path(path.stem + suffix)
+    if is_xacro(source):  # robot.urdf.xacro -> robot.SUFFIX
+        return Path(robot_stem(path) + suffix)
     return Path(source.replace("/", "_") + suffix)
 
 

@@ -165,6 +165,7 @@ def path(
     root,
     rad,
     package_dirs,
+    xacro_args,
     joint_specs,
     frame,
     vias,
@@ -205,7 +206,7 @@ def path(
     parsed = [_parse_waypoint(kind, k, text) for kind, k, text in texts]
     files_out = _file_outputs(outputs, figure)
     written = [*files_out, *([figure] if figure is not None else [])]
-    robot = _read(source, root, package_dirs, frame, world, written)
+    robot = _read(source, root, package_dirs, xacro_args, frame, world, written)
     vias = [(k, text, values[:3]) for kind, k, text, values in parsed if kind == "vias"]
     warn_if_millimetres(
         robot.kin,
@@ -268,14 +269,14 @@ def _file_outputs(outputs: tuple[Path, ...], figure: Path | None) -> list[Path]:
     return files_out
 
 
-def _read(source, root, package_dirs, frame: str, world: str | None, written) -> _Robot:
+def _read(source, root, package_dirs, xacro_args, frame: str, world: str | None, written) -> _Robot:
     """The robot and the --world obstacles, read before the work (their errors
     first); no output may be one of the files they read."""
     from ..output import refuse_inputs
     from ..sources.meshes import source_inputs
 
     refuse_inputs(written, [source, world])
-    src, kin = load(source, root, package_dirs)
+    src, kin = load(source, root, package_dirs, xacro_args)
     inputs = source_inputs(src)
     refuse_inputs(written, inputs)
     frame_id = kin.frame_id(frame)

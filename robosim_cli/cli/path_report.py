@@ -109,7 +109,8 @@ def summary(motion: Motion, settings: Settings, report: Report, scene: Collision
     )
     lines.append(
         f"(frame {motion.frame}: {len(motion.q)} samples, {float(motion.t[-1]):.4g} s at "
-        f"speed {settings.speed:g}, step {settings.step:.4g} m; {checked}; {verdict})"
+        f"{settings.speed:g} times the velocity limits, step {settings.step:.4g} m; "
+        f"{checked}; {verdict})"
     )
     return "\n".join(lines)
 

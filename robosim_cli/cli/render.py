@@ -50,6 +50,7 @@ def render(
     root,
     rad,
     package_dirs,
+    xacro_args,
     joint_specs,
     pose_specs,
     output,
@@ -80,7 +81,7 @@ def render(
     if part and from_:
         raise click.UsageError("give --part or --from, not both")
     refuse_inputs([output], [source])
-    src, kin = load(source, root, package_dirs)
+    src, kin = load(source, root, package_dirs, xacro_args)
     degrees = not rad
     base = joint_values(kin, joint_specs)
     poses = [(None, joint_values(kin, (spec,), "--pose")) for spec in pose_specs] or [(None, {})]

@@ -42,7 +42,7 @@ Examples:
     "every interface, where other machines reach the page (it has no login).",
 )
 @click.option("--open", "open_browser", is_flag=True, help="Open the page in the default browser.")
-def view(source, root, rad, package_dirs, joint_specs, port, host, open_browser):
+def view(source, root, rad, package_dirs, xacro_args, joint_specs, port, host, open_browser):
     """Serve SOURCE in a browser page: a slider per joint, link frames and names,
     collision geometry, a link's slots and pose, "this part alone", "save pose".
 
@@ -70,7 +70,7 @@ def view(source, root, rad, package_dirs, joint_specs, port, host, open_browser)
     pending = None
     first: ViewerScene | RobosimError
     try:
-        src, kin = load(source, root, package_dirs)
+        src, kin = load(source, root, package_dirs, xacro_args)
     except RobosimError as exc:
         if not Path(source).is_file():  # no such file, an unknown robot: nothing to fix by a save
             raise
@@ -82,7 +82,7 @@ def view(source, root, rad, package_dirs, joint_specs, port, host, open_browser)
     else:
         values = _start_values(kin, joint_specs, rad)
         first, name = ViewerScene(src, kin, warn=warn), src.name
-    loader = Reloader(first, source, root, package_dirs)
+    loader = Reloader(first, source, root, package_dirs, xacro_args)
     server = _server(host, port)
     stop = threading.Event()
     try:  # Ctrl+C at any moment from here on stops cleanly
@@ -300,9 +300,10 @@ class Reloader:
     """The page's `load`: the scene loaded at start the first time, the source read
     again on every later call; `watched` follows each load, good or failed."""
 
-    def __init__(self, first, source: str, root, package_dirs) -> None:
+    def __init__(self, first, source: str, root, package_dirs, xacro_args=None) -> None:
         """`first`: the scene loaded at start, or the error of a file that did not load."""
         self.first, self.source, self.root, self.package_dirs = first, source, root, package_dirs
+        self.xacro_args = xacro_args
         if isinstance(first, RobosimError):
             self.path = Path(source)
             self.watched = Watched(frozenset()).after_failure(first, self.path)
@@ -319,7 +320,7 @@ class Reloader:
                 raise first
             return first
         try:
-            src, kin = load(self.source, self.root, self.package_dirs)
+            src, kin = load(self.source, self.root, self.package_dirs, self.xacro_args)
             scene = ViewerScene(src, kin, warn=warn)
         except RobosimError as exc:
             self.watched = self.watched.after_failure(exc, self.path)
@@ -346,7 +347,7 @@ def _watch(app, watched: Callable[[], Watched], stop: threading.Event) -> None:
                 if app.reload():
                     note("reloaded")
                     print_diagnostics(
-                        app.scene.src.compiled.warnings if app.scene.src.compiled else []
+                        app.scene.src.compiled.load_warnings if app.scene.src.compiled else []
                     )
             if watched().roots() != roots:
                 break  # new includes, meshes or folders: watch them too

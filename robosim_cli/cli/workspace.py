@@ -117,6 +117,7 @@ def workspace(
     root,
     rad,
     package_dirs,
+    xacro_args,
     joint_specs,
     frame,
     samples_text,
@@ -152,7 +153,7 @@ def workspace(
     )
     degrees = not rad
     src, kin, held, base_q = _robot_and_joints(
-        source, root, package_dirs, joint_specs, degrees, output, render
+        source, root, package_dirs, xacro_args, joint_specs, degrees, output, render
     )
     names = _joint_names(joints_text)
     spec = _spec(src, kin, frame, names, held, base_q, degrees, voxel, samples, seed)
@@ -226,14 +227,14 @@ def _check_output_names(output, render) -> None:
         raise click.UsageError("-o and --render name the same file")
 
 
-def _robot_and_joints(source, root, package_dirs, joint_specs, degrees, output, render):
+def _robot_and_joints(source, root, package_dirs, xacro_args, joint_specs, degrees, output, render):
     """The source and its kinematics (no output may overwrite an input), the -j
     values and the held configuration (Pinocchio's q)."""
     from ..output import refuse_inputs
 
     outputs = [output, render]
     refuse_inputs(outputs, [source])
-    src, kin = load(source, root, package_dirs)
+    src, kin = load(source, root, package_dirs, xacro_args)
     from ..sources.meshes import source_inputs
 
     refuse_inputs(outputs, source_inputs(src))

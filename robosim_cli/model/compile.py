@@ -22,7 +22,19 @@ class Compiled:
 
     @property
     def warnings(self) -> list[Diagnostic]:
+        """Every warning of the compile (what compile and check say)."""
         return [*self.loaded.program.warnings, *self.robot.warnings]
+
+    @property
+    def load_warnings(self) -> list[Diagnostic]:
+        """The warnings a command that loads the program says: all but the one about
+        mesh files kept as references (the drawing commands say their own, where
+        they looked; the others read no mesh)."""
+        from .mesh_files import reference_warning
+
+        drawn = [p for lk in self.robot.links for p in (*lk.primitives, *lk.collisions)]
+        references = reference_warning(drawn)
+        return [d for d in self.warnings if d != references]
 
     @property
     def inputs(self) -> list[Path]:

@@ -83,11 +83,11 @@ def _kept_position(freedom, target, distance: float, tolerance: float, noun: str
     along = freedom.moves_along
     if moves is None:  # a line or a plane off the world axes (a point or all: on them)
         if along.shape[1] == 1:
-            shape = f"line through ({_vector(home)}) along ({_vector(along[:, 0])})"
+            shape = f"line through ({_vector(home)}) m along ({_vector(along[:, 0])})"
         else:
             normal = np.cross(along[:, 0], along[:, 1])
             normal *= np.sign(normal[np.abs(normal).argmax()])  # its largest entry positive
-            shape = f"plane through ({_vector(home)}) with normal ({_vector(normal)})"
+            shape = f"plane through ({_vector(home)}) m with normal ({_vector(normal)})"
         off = "" if target is None else f", {distance:.3g} m from the {noun}"
         return [f"its origin stays on a {shape}{off}"]
     fixed = [i for i, name in enumerate(("x", "y", "z")) if name not in moves]
@@ -125,9 +125,10 @@ def instead(freedom, solver, batch: bool) -> str:
     free = freedom.dof + freedom.fixed(False) == 6  # what does change, changes freely
     if free and freedom.turns_about.shape[1] == 0:
         ways.append(f"roll,pitch,yaw columns of {r},{p},{y}" if batch else f'--rpy "{r} {p} {y}"')
+        ways[-1] += " (degrees)"
     elif free and about_z(freedom):
         ways.append(f"roll,pitch columns of {r},{p}" if batch else f'--rpy "{r} {p} YAW"')
-        ways[-1] += " (any yaw)"
+        ways[-1] += " (degrees, any yaw)"
     if position_free(freedom):
         ways.append("--position-only for the position alone")
     return f"; ask for only what it can match: {' or '.join(ways)}" if ways else ""

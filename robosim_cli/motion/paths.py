@@ -308,7 +308,7 @@ class _Planner:
     def _check_count(self, n: int, wp: Waypoint) -> None:
         if len(self.qs) + n > MAX_SAMPLES:
             raise PathError(
-                f"{wp.label}: {n:,} samples at --step {num(self.settings.step)}; a path "
+                f"{wp.label}: {n:,} samples at --step {num(self.settings.step)} m; a path "
                 f"holds at most {MAX_SAMPLES:,}: give a larger --step"
             )
 
@@ -337,7 +337,7 @@ class _Planner:
             why = f"the waypoint itself has no solution either (best {best}){beyond}"
         return PathError(
             f"{wp.label}: no IK solution for frame '{frame}' at sample {k} of {n} of the "
-            f"straight line ({100 * k / n:.0f}% of the way, at {xyz}); best "
+            f"straight line ({100 * k / n:.0f}% of the way, at {xyz} m); best "
             f"{residual}; {why}"
         )
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import importlib.metadata
 import re
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -84,12 +84,20 @@ def local_file(
 
 
 def resolve_source(
-    spec: str, root: str | None = None, package_dirs: Sequence[Path] = (), programs: bool = True
+    spec: str,
+    root: str | None = None,
+    package_dirs: Sequence[Path] = (),
+    programs: bool = True,
+    xacro_args: Mapping[str, str] | None = None,
 ) -> RobotSource:
-    """SOURCE as the commands take it: FILE.lsp, FILE.urdf, a bare NAME of a local
+    """SOURCE as the commands take it: FILE.lsp, FILE.urdf, FILE.xacro (expanded by
+    xacro with `xacro_args`, its defaults for the others), a bare NAME of a local
     NAME.lsp or NAME.urdf, or a bundled robot name. `package_dirs` are the user's
-    folders for package:// names (searched first, and for packages below them).
-    Without `programs` (import reads URDFs) a bare NAME never means ./NAME.lsp."""
+    folders for package:// names and xacro's $(find) (searched first, and for
+    packages below them). Without `programs` (import reads URDFs) a bare NAME never
+    means ./NAME.lsp."""
+    from .xacro_source import is_xacro, xacro_source
+
     local = local_file(spec, suffixes=LOCAL_SUFFIXES if programs else (".urdf",))
     path = local if local is not None else Path(spec)
     suffix = path.suffix.lower()
@@ -107,6 +115,7 @@ def resolve_source(
         or looks_like_path
         or path.is_file()
         or is_folder
+        or is_xacro(spec)
     ):
         if path.is_dir():
             raise SourceError("this is a directory, not a program or URDF file", Pos.of_file(spec))
@@ -116,11 +125,13 @@ def resolve_source(
             raise SourceError("this is not a regular file", Pos.of_file(spec))
         if suffix == ".lsp":
             return _program(path, root, user_dirs)
+        if is_xacro(str(path)):
+            return xacro_source(path, xacro_args or {}, user_dirs)
         if suffix == ".urdf" or first_element(path) == "robot":  # a URDF by its content
             return _urdf_file(path, user_dirs)
         raise SourceError(
             f"{spec}: a source is a .lsp program, a URDF (FILE.urdf, or a file whose first "
-            "element is <robot>) or a robot name"
+            "element is <robot>), a FILE.xacro or a robot name"
         )
     robots = bundled_robots()
     if spec not in robots:
