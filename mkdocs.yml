@@ -39,6 +39,7 @@ nav:
       - dyn: commands/dyn.md
       - ik: commands/ik.md
       - path: commands/path.md
+      - sim: commands/sim.md
       - workspace: commands/workspace.md
       - export: commands/export.md
       - render: commands/render.md

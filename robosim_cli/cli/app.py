@@ -24,6 +24,7 @@ from .path import path
 from .render import render
 from .robots import robots
 from .show import show
+from .sim import sim
 from .view import view
 from .workspace import workspace
 
@@ -43,6 +44,7 @@ Examples:
   robosim dyn robots/scara.lsp               mass, gravity torques, mass matrix
   robosim ik ur5_robot --frame tool0 --target "0.4 0.2 0.3"   joint values for a point
   robosim path ur5_robot --frame tool0 --via "0.4 0 0.5" --check   a checked motion
+  robosim sim ur5_robot --path path.csv      the motion under physics (MuJoCo)
   robosim workspace robots/scara.lsp --frame quill   reach, volume, dexterity
   robosim view robots/paper_robot.lsp        live in a browser
   robosim import solo12                      a URDF as a frame program
@@ -71,6 +73,7 @@ for _command in (
     render,
     view,
     path,
+    sim,
     import_,
     workspace,
 ):

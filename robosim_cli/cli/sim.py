@@ -1,0 +1,163 @@
+"""`robosim sim`: the robot moving under physics (MuJoCo), following a path, holding a
+pose or left to gravity; per joint the tracking error and the torques it took, and
+whether its motors can do it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ..errors import InputError
+from .boundary import print_diagnostics
+from .options import joint_option, joint_values, load, source_options
+
+DEFAULT_STEP = 0.001  # s
+SETTLE = 0.5  # s simulated after a path's end
+
+
+@click.command(
+    epilog="""
+\b
+Examples:
+  robosim path ur5_robot --frame tool0 --via "0.4 0 0.5" --speed 0.1 -o path.csv
+  robosim sim ur5_robot --path path.csv --control computed-torque -o run.csv
+  robosim sim ur5_robot --hold -j shoulder_lift_joint=-90 --duration 2
+  robosim sim robots/paper_robot.lsp --passive -j arm2=60 --integrator rk4 --render run.png
+  robosim sim panda --path path.csv --glb run.glb --format json
+"""
+)
+@source_options
+@joint_option
+@click.option("--path", "path_csv", type=click.Path(path_type=Path), default=None,
+              metavar="FILE.csv",
+              help="Follow this motion (what `robosim path -o` writes).")  # fmt: skip
+@click.option("--hold", is_flag=True, help="Hold the -j pose (the default without --path).")
+@click.option("--passive", is_flag=True, help="No control: the robot moves under gravity.")
+@click.option("--duration", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="Simulated time in s (default: the path's and 0.5 s more; "
+              "2 s otherwise).")  # fmt: skip
+@click.option("--timestep", type=click.FloatRange(1e-6, 0.05), default=DEFAULT_STEP,
+              show_default=True, help="MuJoCo's timestep, s.")  # fmt: skip
+@click.option("--control", type=click.Choice(["servo", "computed-torque"]), default="servo",
+              show_default=True,
+              help="servo: the MJCF's position servos; computed-torque: the inverse dynamics "
+              "torque of the reference plus a PD term, limited by each joint's "
+              "effort.")  # fmt: skip
+@click.option("--integrator", type=click.Choice(["implicitfast", "rk4", "euler", "implicit"]),
+              default="implicitfast", show_default=True, help="MuJoCo's integrator.")  # fmt: skip
+@click.option("-o", "--output", type=click.Path(path_type=Path), default=None,
+              metavar="run.csv|run.npz", help="The trajectory: t, then per joint its position, "
+              "velocity and torque (SI).")  # fmt: skip
+@click.option("--glb", type=click.Path(path_type=Path), default=None, metavar="run.glb",
+              help="An animation of the motion, for any glTF viewer.")  # fmt: skip
+@click.option("--render", type=click.Path(path_type=Path), default=None, metavar="run.png",
+              help="A figure of the joints' errors and torques over time.")  # fmt: skip
+@click.option("--format", "fmt", type=click.Choice(["table", "json"]), default="table",
+              show_default=True)  # fmt: skip
+def sim(source, root, rad, package_dirs, xacro_args, joint_specs, path_csv, hold, passive,
+        duration, timestep, control, integrator, output, glb, render, fmt):  # fmt: skip
+    """Simulate SOURCE in MuJoCo (its MJCF, as `robosim compile -o robot.xml` builds
+    it): follow --path, --hold a pose, or fall --passive.
+
+    Reports per joint the largest and RMS difference from the reference (deg, or
+    mm for a prismatic joint), the peak torque (N m, or N) and whether it reached
+    the joint's effort limit, and when; the contacts that happened (the geoms,
+    first time); for --passive, the energy drift. A joint whose torque reaches its
+    effort makes the command fail (exit 1) after its report and files: its motor
+    cannot do it. -j sets the start (and the held) pose, degrees or metres.
+    """
+    from ..simulation.mjcf import MjcfOptions, build_mjcf
+    from ..simulation.sim import Settings
+    from . import sim_report
+
+    modes = sum((path_csv is not None, hold, passive))
+    if modes > 1:
+        raise click.UsageError("give one of --path, --hold and --passive")
+    _check_outputs(output, glb, render)
+    src, kin = load(source, root, package_dirs, xacro_args)
+    values = joint_values(kin, joint_specs)
+    q = kin.configuration(values, degrees=not rad)
+    start = {j.name: _si(q, j) for j in kin.joints if j.nq in (1, 2)}
+    actuators = "none" if passive else "motor" if control == "computed-torque" else "position"
+    mjcf = build_mjcf(src, Path.cwd(), MjcfOptions(actuators=actuators, timestep=timestep))
+    print_diagnostics(mjcf.warnings)
+    driven = [mjcf.model.actuator(a).name for a in range(mjcf.model.nu)]
+    reference = None
+    if path_csv is not None:
+        from .sim_input import read_reference
+
+        reference = read_reference(path_csv, driven)
+        start.update(zip(reference.joints, reference.q[0]))
+    length = duration or (float(reference.times[-1]) + SETTLE if reference is not None else 2.0)
+    settings = Settings(length, timestep, None if passive else control, integrator)
+    run = _run(mjcf.model, settings, start, reference)
+    rows = sim_report.joint_rows(run)
+    text = (
+        sim_report.report_json(run, rows, passive)
+        if fmt == "json"
+        else sim_report.table(run, rows, passive)
+    )
+    click.echo(text)
+    _write(run, kin, src, output, glb, render)
+    over = [r for r in rows if r["exceeded_at"] is not None]
+    if over and not passive:
+        r, unit = over[0], over[0]["torque_unit"]
+        asked = f" (the computed torque asks for {r['peak_torque']:.4g} {unit})"
+        raise InputError(
+            f"joint {r['joint']!r} reaches its effort limit, {r['effort']:.4g} {unit}, at "
+            f"t = {r['exceeded_at']:.4g} s{asked if control == 'computed-torque' else ''}: "
+            "its motor cannot do it"
+            + (f"; {len(over) - 1} more joint(s) too" if len(over) > 1 else "")
+        )
+
+
+def _si(q, j) -> float:
+    import math
+
+    if j.kind == "continuous":
+        return math.atan2(q[j.idx_q + 1], q[j.idx_q])
+    return float(q[j.idx_q])
+
+
+def _check_outputs(output: Path | None, glb: Path | None, render: Path | None) -> None:
+    for path, suffixes, option in ((output, (".csv", ".npz"), "-o"), (glb, (".glb",), "--glb"),
+                                   (render, (".png",), "--render")):  # fmt: skip
+        if path is not None and path.suffix.lower() not in suffixes:
+            raise click.BadParameter(f"{path} is not {' or '.join(suffixes)}", param_hint=option)
+
+
+def _run(model, settings, start, reference):
+    from ..progress import Progress
+    from ..simulation.sim import simulate
+
+    steps = int(round(settings.duration / settings.timestep))
+    progress = Progress(steps, "simulating", "steps")
+    return simulate(
+        model, settings, start, reference, lambda t: progress(int(round(t / settings.timestep)))
+    )
+
+
+def _write(run, kin, src, output, glb, render) -> None:
+    """The files asked for, written together or not at all."""
+    from ..output import OutputPlan
+    from . import sim_report
+
+    if run.stopped:
+        click.echo("note: stopped (Ctrl+C): no file written", err=True)
+        raise click.exceptions.Exit(130)
+    plan = OutputPlan()
+    if output is not None:
+        plan.add(output, sim_report.trajectory_bytes(run, output.suffix.lower()), anywhere=True)
+    if glb is not None:
+        from .sim_pictures import animation
+
+        plan.add(glb, animation(run, kin, src), anywhere=True)
+    if render is not None:
+        from .sim_pictures import figure
+
+        plan.add(render, figure(run), anywhere=True)
+    plan.commit()
+    for path in (output, glb, render):
+        if path is not None:
+            click.echo(f"wrote {path}", err=True)

@@ -1,0 +1,63 @@
+"""`robosim sim --path FILE.csv`: the motion to follow, as `robosim path -o` writes it
+(`t [s]`, then a column per joint, `NAME [deg]` or `NAME [m]`, or `[rad]`; other
+columns, such as the frame's, are left out), and as `robosim sim -o` writes it
+(its position columns). Errors are located at their line and column."""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import CompileError, Pos, error
+from ..simulation.sim import Reference
+from .csv_rows import cell_column, csv_rows, number_rows
+
+HEADER = re.compile(r"^\s*(?P<name>.+?)\s*\[(?P<unit>[^\]]+)\]\s*$")
+TO_SI = {"deg": math.radians, "rad": float, "m": float}
+
+
+def read_reference(path: Path, driven: list[str]) -> Reference:
+    """The joint positions over time of a path CSV, in SI, for the driven joints (a
+    driven joint the file leaves out is held where it starts: an error says so)."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CompileError([error(f"cannot read the path: {exc}", Pos.of_file(str(path)))]) from exc
+    rows, lines = csv_rows(text)
+    if len(rows) < 2:
+        raise CompileError(
+            [error("the path has no samples (a header and rows)", Pos.of_file(str(path)))]
+        )
+    header = rows[0]
+    at = lambda c: Pos(str(path), lines[0], cell_column(header, c))  # noqa: E731
+    first = HEADER.match(header[0]) if header else None
+    if first is None or first["name"] != "t":
+        raise CompileError([error("the first column must be the time, 't [s]'", at(0))])
+    columns: dict[str, tuple[int, str]] = {}
+    for c, cell in enumerate(header[1:], start=1):
+        m = HEADER.match(cell)
+        if m is not None and m["name"] in driven and m["unit"] in TO_SI:
+            columns[m["name"]] = (c, m["unit"])
+    missing = [n for n in driven if n not in columns]
+    if missing:
+        raise CompileError(
+            [
+                error(
+                    f"the path has no column for {', '.join(missing)} (NAME [deg] or NAME [m])",
+                    at(0),
+                )
+            ]
+        )
+    picks = [0] + [columns[n][0] for n in driven]
+    values = number_rows(path, rows, lines, picks, len(header), "columns")
+    times = values[:, 0]
+    if len(times) > 1 and not np.all(np.diff(times) > 0):
+        k = int(np.argmax(np.diff(times) <= 0)) + 2
+        raise CompileError([error("the times must increase", Pos(str(path), lines[k], 1))])
+    q = np.column_stack(
+        [[TO_SI[columns[n][1]](v) for v in values[:, k + 1]] for k, n in enumerate(driven)]
+    )
+    return Reference(tuple(driven), times - times[0], q)

@@ -1,0 +1,215 @@
+"""`robosim sim`: the robot under physics (issue 21), checked against formulas written out
+here and against Pinocchio run directly: a compound pendulum's period, a frictionless
+double pendulum's energy, a pose held by motors too weak for it, and the UR5 following
+a `robosim path` straight line with computed-torque control."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from conftest import assert_exit
+from conftest import run_cli as run
+
+from robosim_cli.sources.robot_source import resolve_source
+
+PENDULUM = """; a compound pendulum: a bar 0.05 x 0.05 x 0.6 m hanging from a hinge about y
+(base
+  (draw (command "box" (-0.05 -0.05 0) (0.05 0.05 0.02)))
+  (children (bar)))
+
+(bar
+  (joint continuous)
+  (axis (0 1 0))
+  (draw (command "box" (-0.025 -0.025 -0.6) (0.025 0.025 0))))
+"""
+
+DOUBLE = """(base
+  (draw (command "box" (-0.05 -0.05 0) (0.05 0.05 0.02)))
+  (children (upper)))
+
+(upper
+  (joint continuous)
+  (axis (0 1 0))
+  (draw (command "box" (-0.02 -0.02 -0.4) (0.02 0.02 0)))
+  (children (lower)))
+
+(lower
+  (joint continuous)
+  (axis (0 1 0))
+  (model_point (0 0 -0.4))
+  (draw (command "box" (-0.02 -0.02 -0.3) (0.02 0.02 0))))
+"""
+
+
+def _columns(path: Path) -> dict[str, np.ndarray]:
+    rows = list(csv.reader(path.open()))
+    values = np.array([[float(x) for x in r] for r in rows[1:]])
+    return {name: values[:, k] for k, name in enumerate(rows[0])}
+
+
+def test_a_compound_pendulums_small_swing_period_is_the_formulas(tmp_path):
+    program = tmp_path / "pendulum.lsp"
+    program.write_text(PENDULUM)
+    out = tmp_path / "run.csv"
+    result = run(
+        "sim",
+        program,
+        "--passive",
+        "-j",
+        "bar=3",
+        "--duration",
+        "6",
+        "--integrator",
+        "rk4",
+        "-o",
+        out,
+    )
+    assert_exit(result, 0)
+    cols = _columns(out)
+    t, q = cols["t [s]"], cols["bar [rad]"]
+    assert q[0] == pytest.approx(math.radians(3))
+    # the bar, density 1000 kg/m^3: m, its inertia about the hinge, its centre below it
+    a, length = 0.05, 0.6
+    m = 1000 * a * a * length
+    inertia = m * (a * a + length * length) / 12 + m * (length / 2) ** 2
+    period = 2 * math.pi * math.sqrt(inertia / (m * 9.81 * length / 2))
+    # downward zero crossings, found between samples by linear interpolation
+    k = np.nonzero((q[:-1] > 0) & (q[1:] <= 0))[0]
+    crossings = t[k] + (t[k + 1] - t[k]) * q[k] / (q[k] - q[k + 1])
+    measured = float(np.mean(np.diff(crossings)))
+    assert len(crossings) >= 4
+    assert measured == pytest.approx(period, rel=0.005)
+
+
+def test_a_frictionless_double_pendulum_keeps_its_energy_with_rk4(tmp_path):
+    program = tmp_path / "double.lsp"
+    program.write_text(DOUBLE)
+    result = run(
+        "sim", program, "--passive", "-j", "upper=90,lower=30", "--duration", "10",
+        "--integrator", "rk4", "--format", "json",
+    )  # fmt: skip
+    assert_exit(result, 0)
+    doc = json.loads(result.stdout)
+    assert doc["duration"] == pytest.approx(10)
+    assert doc["contacts"] == []  # a link never touches its parent at its joint
+    assert doc["energy_drift"]["relative"] < 1e-4
+
+
+ARM = """(base
+  (draw (command "box" (-0.1 -0.1 0) (0.1 0.1 0.05)))
+  (children (arm)))
+
+(arm
+  (axis (0 1 0))
+  (model_point (0 0 0.05))
+  (effort EFFORT)
+  (velocity 2)
+  (draw (command "box" (0 -0.03 -0.03) (0.5 0.03 0.03))))
+"""
+
+
+def test_holding_a_pose_with_motors_weaker_than_gravity_fails_at_that_joint(tmp_path):
+    program = tmp_path / "arm.lsp"
+    program.write_text(ARM.replace("EFFORT", "100"))
+    dyn = run("dyn", program, "--format", "json")
+    assert_exit(dyn, 0)
+    gravity = abs(json.loads(dyn.stdout)["gravity_torque"]["arm"])
+    assert gravity > 1  # the bar held horizontal
+    held = run("sim", program, "--hold", "--duration", "1")
+    assert_exit(held, 0)
+    program.write_text(ARM.replace("EFFORT", repr(gravity / 2)))
+    weak = run("sim", program, "--hold", "--duration", "1")
+    assert_exit(weak, 1)
+    effort = f"{gravity / 2:.4g} N m"
+    assert f"error: joint 'arm' reaches its effort limit, {effort}, at t = " in weak.output
+    assert "its motor cannot do it" in weak.output
+
+
+def test_the_ur5_follows_a_straight_path_within_a_millimetre_with_computed_torque(tmp_path):
+    pose = "shoulder_lift_joint=-60,elbow_joint=60,wrist_2_joint=45"
+    path = tmp_path / "path.csv"
+    planned = run(
+        "path", "ur5_robot", "--frame", "tool0", "-j", pose, "--via", "0.5 0.3 0.3",
+        "--speed", "0.1", "-o", path,
+    )  # fmt: skip
+    assert_exit(planned, 0)
+    out = tmp_path / "run.csv"
+    result = run("sim", "ur5_robot", "--path", path, "--control", "computed-torque", "-o", out)
+    assert_exit(result, 0)
+    cols = _columns(out)
+    model = pin.buildModelFromXML(resolve_source("ur5_robot").urdf_text)
+    data = model.createData()
+    tool = model.getFrameId("tool0")
+    names = [model.names[j] for j in range(1, model.njoints)]
+    points = []
+    for k in range(len(cols["t [s]"])):
+        q = np.array([cols[f"{n} [rad]"][k] for n in names])
+        pin.framesForwardKinematics(model, data, q)
+        points.append(data.oMf[tool].translation.copy())
+    ref = _columns(path)
+    a = np.array([ref[f"frame {c} [m]"][0] for c in "xyz"])
+    b = np.array([0.5, 0.3, 0.3])  # the straight line from the start to the --via point
+    u = (b - a) / np.linalg.norm(b - a)
+    for p in points:
+        s = min(max(float(np.dot(p - a, u)), 0.0), float(np.linalg.norm(b - a)))
+        assert np.linalg.norm(p - (a + s * u)) < 1e-3
+    assert np.linalg.norm(points[-1] - b) < 1e-3  # and it got there
+
+
+def test_the_trajectory_glb_and_figure_are_written_with_their_units(tmp_path):
+    from glb import Glb
+    from test_export import validate
+
+    program = tmp_path / "pendulum.lsp"
+    program.write_text(PENDULUM)
+    csv_out, npz_out = tmp_path / "run.csv", tmp_path / "run.npz"
+    glb_out, png_out = tmp_path / "run.glb", tmp_path / "run.png"
+    result = run(
+        "sim", program, "--passive", "-j", "bar=20", "--duration", "1",
+        "-o", csv_out, "--glb", glb_out, "--render", png_out,
+    )  # fmt: skip
+    assert_exit(result, 0)
+    header = csv_out.read_text().splitlines()[0].split(",")
+    assert header == ["t [s]", "bar [rad]", "bar velocity [rad/s]", "bar torque [N m]"]
+    cols = _columns(csv_out)
+    assert len(cols["t [s]"]) == 1001 and cols["t [s]"][-1] == pytest.approx(1.0)
+    assert_exit(
+        run("sim", program, "--passive", "-j", "bar=20", "--duration", "1", "-o", npz_out), 0
+    )
+    npz = np.load(npz_out)
+    assert list(npz["header"]) == header
+    np.testing.assert_array_equal(npz["values"][:, 1], cols["bar [rad]"])  # the same run
+    for report in validate(glb_out):
+        assert report["errors"] == 0, report
+    (anim,) = Glb(glb_out).json["animations"]
+    assert anim["channels"]
+    assert png_out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_bad_input_is_refused(tmp_path):
+    program = tmp_path / "pendulum.lsp"
+    program.write_text(PENDULUM)
+    both = run("sim", program, "--hold", "--passive")
+    assert_exit(both, 2)
+    assert "give one of --path, --hold and --passive" in both.output
+    suffix = run("sim", program, "--passive", "-o", tmp_path / "run.txt")
+    assert_exit(suffix, 2)
+    bad = tmp_path / "path.csv"
+    bad.write_text("t [s],arm1 [deg],arm2 [deg],arm3 [deg],arm4 [deg]\n0,0,0,0,0\n0.1,abc,0,0,0\n")
+    result = run("sim", str(Path(__file__).parent.parent / "robots" / "paper_robot.lsp"),
+                 "--path", bad)  # fmt: skip
+    assert_exit(result, 1)
+    assert f"{bad}:3:5: error: 'abc' is not a finite number" in result.output
+    missing = tmp_path / "short.csv"
+    missing.write_text("t [s],arm1 [deg]\n0,0\n0.1,10\n")
+    result = run("sim", str(Path(__file__).parent.parent / "robots" / "paper_robot.lsp"),
+                 "--path", missing)  # fmt: skip
+    assert_exit(result, 1)
+    assert f"{missing}:1:1: error: the path has no column for arm2, arm3, arm4" in result.output
+    assert not (tmp_path / "run.txt").exists()
