@@ -228,3 +228,18 @@ def pinocchio_placements(urdf_text: str, q_by_joint: dict[str, float]) -> dict[s
         for i, f in enumerate(model.frames)
         if f.type == pin.FrameType.BODY
     }
+
+
+def urdf_mimics(text: str) -> dict[str, tuple[str, float, float]]:
+    """The <mimic> of each joint of a URDF's text, read here independently of robosim:
+    joint -> (driver, multiplier, offset)."""
+    out = {}
+    for j in ET.fromstring(text).iter("joint"):
+        m = j.find("mimic")
+        if m is not None:
+            out[j.get("name")] = (
+                m.get("joint"),
+                float(m.get("multiplier", 1)),
+                float(m.get("offset", 0)),
+            )
+    return out

@@ -14,7 +14,15 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import ONE_DOF, ROBOTS, assert_exit, paper_robot_by_hand, rot_axis, urdf_joints
+from conftest import (
+    ONE_DOF,
+    ROBOTS,
+    assert_exit,
+    paper_robot_by_hand,
+    rot_axis,
+    urdf_joints,
+    urdf_mimics,
+)
 from conftest import run_cli as run
 
 from robosim_cli.kinematics.transforms import quaternions
@@ -55,18 +63,7 @@ def random_q(model, rng):
 
 def mimic_tags(robot: str) -> dict:
     """<mimic> of the URDF, read here independently: joint -> (driver, multiplier, offset)."""
-    import xml.etree.ElementTree as ET
-
-    out = {}
-    for j in ET.parse(bundled_robots()[robot]).getroot().iter("joint"):
-        m = j.find("mimic")
-        if m is not None:
-            out[j.get("name")] = (
-                m.get("joint"),
-                float(m.get("multiplier", 1)),
-                float(m.get("offset", 0)),
-            )
-    return out
+    return urdf_mimics(bundled_robots()[robot].read_text())
 
 
 @pytest.mark.parametrize("robot", ["ur5_robot", "panda", "tiago_no_hand", "kinova"])

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import ROBOTS, assert_exit
+from conftest import ROBOTS, assert_exit, urdf_mimics
 from conftest import run_cli as run
 
 from robosim_cli.kinematics.layer import kinematics_of
@@ -117,19 +117,6 @@ def urdf_limits(text: str) -> dict[str, tuple[str, float | None, float | None]]:
         if kind in ("revolute", "prismatic") and lim is not None:
             lo, hi = float(lim.get("lower", 0)), float(lim.get("upper", 0))
         out[j.get("name")] = (kind, lo, hi)
-    return out
-
-
-def urdf_mimics(text: str) -> dict[str, tuple[str, float, float]]:
-    out = {}
-    for j in ET.fromstring(text).findall("joint"):
-        m = j.find("mimic")
-        if m is not None:
-            out[j.get("name")] = (
-                m.get("joint"),
-                float(m.get("multiplier", 1)),
-                float(m.get("offset", 0)),
-            )
     return out
 
 

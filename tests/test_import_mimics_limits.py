@@ -8,11 +8,10 @@ multiplier and offset."""
 from __future__ import annotations
 
 import math
-import xml.etree.ElementTree as ET
 
 import numpy as np
 import pinocchio as pin
-from conftest import assert_exit
+from conftest import assert_exit, urdf_mimics
 from conftest import run_cli as run
 
 INERTIAL = (
@@ -61,16 +60,7 @@ def _import_and_compile(tmp_path, text: str):
 
 
 def _mimics(urdf) -> dict[str, tuple[str, float, float]]:
-    out = {}
-    for j in ET.parse(urdf).getroot().iter("joint"):
-        m = j.find("mimic")
-        if m is not None:
-            out[j.get("name")] = (
-                m.get("joint"),
-                float(m.get("multiplier", 1)),
-                float(m.get("offset", 0)),
-            )
-    return out
+    return urdf_mimics(urdf.read_text())
 
 
 def _poses(urdf, q_by_name: dict[str, float]) -> list[np.ndarray]:

@@ -52,13 +52,22 @@ class _At:
         return Diagnostic(severity, message, Pos(str(file), line, col))
 
 
-def physics_diagnostics(source: UrdfText) -> list[Diagnostic]:
-    """Every finding of the module's checks, links first, then joints, in file order."""
+def located_tree(source: UrdfText) -> tuple[ET.Element, _At] | None:
+    """The URDF's tree and what locates its elements; None for a text that is not XML
+    (the reading of the file said why)."""
     try:
         root, positions = element_positions(source.text)
     except ET.ParseError:
-        return []  # the reading of the file said why
-    at = _At(source, positions)
+        return None
+    return root, _At(source, positions)
+
+
+def physics_diagnostics(source: UrdfText) -> list[Diagnostic]:
+    """Every finding of the module's checks, links first, then joints, in file order."""
+    tree = located_tree(source)
+    if tree is None:
+        return []
+    root, at = tree
     moving = {}
     for joint in root.findall("joint"):
         child = joint.find("child")

@@ -29,8 +29,7 @@ from ..model.units import (
 )
 from ..primitives.placed import rotation_matrix
 from .urdf_diagnostics import UrdfText
-from .urdf_physics import NO_MESH, _At, _half_extents, _numbers, _vector
-from .urdf_xml import element_positions
+from .urdf_physics import NO_MESH, _At, _half_extents, _numbers, _vector, located_tree
 
 MOVING = ("revolute", "continuous", "prismatic")
 CORNERS = np.array([(i, k, m) for i in (-1, 1) for k in (-1, 1) for m in (-1, 1)], float)
@@ -57,11 +56,10 @@ class _Size:
 
 def unit_diagnostics(located: UrdfText) -> list[Diagnostic]:
     """A warning at each number of the URDF that looks like the wrong unit."""
-    try:
-        root, positions = element_positions(located.text)
-    except ET.ParseError:
-        return []  # the reading of the file said why
-    at = _At(located, positions)
+    tree = located_tree(located)
+    if tree is None:
+        return []
+    root, at = tree
     size = _robot_size(root)
     out = []
     across = size.across
