@@ -5,6 +5,7 @@ at the `limits` slot, and commands refuse every value unless --no-limits."""
 
 from __future__ import annotations
 
+import json
 import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -138,3 +139,45 @@ def test_commands_refuse_values_unless_no_limits(tmp_path):
     assert result.exit_code == 0, result.output
     assert result.stderr.count("reversed") == 1
     assert "(reversed)" in result.stdout
+
+
+ONE_SIDED = """<?xml version="1.0"?>
+<robot name="g3">
+  <link name="base"/>
+  <link name="slide"/>
+  <link name="slide2"/>
+  <joint name="lin" type="prismatic">
+    <parent link="base"/><child link="slide"/><axis xyz="1 0 0"/>
+    <limit lower="-1e16" upper="0.5" effort="10" velocity="1"/>
+  </joint>
+  <joint name="lin2" type="prismatic">
+    <parent link="slide"/><child link="slide2"/><axis xyz="0 1 0"/>
+    <limit lower="0" upper="1e16" effort="10" velocity="1"/>
+  </joint>
+</robot>
+"""
+
+
+def test_a_one_sided_gazebo_no_limit_keeps_the_other_side(tmp_path):
+    """lower="-1e16" upper="0.5": the 1e16 is Gazebo's "no limit", 0.5 m still limits."""
+    urdf = tmp_path / "g3.urdf"
+    urdf.write_text(ONE_SIDED)
+    model = pin.buildModelFromUrdf(str(urdf))
+    bounds = {}
+    for jid in range(1, model.njoints):
+        q = model.joints[jid].idx_q
+        bounds[model.names[jid]] = (model.lowerPositionLimit[q], model.upperPositionLimit[q])
+    assert bounds == {"lin": (-1e16, 0.5), "lin2": (0.0, 1e16)}
+    result = _run("joints", str(urdf), "--format", "json")
+    assert result.exception is None and result.exit_code == 0, result.output
+    rows = {r["name"]: r["limits"] for r in json.loads(result.stdout)}
+    assert rows == {n: list(b) for n, b in bounds.items()}
+    for value in ("lin=1", "lin2=-1"):  # beyond the limited side
+        result = _run("fk", str(urdf), "-j", value)
+        assert isinstance(result.exception, SystemExit) and result.exit_code == 1
+        assert "is outside its limits" in result.stderr
+        result = _run("path", str(urdf), "--frame", "slide2", "--via-joints", value, "--check")
+        assert isinstance(result.exception, SystemExit) and result.exit_code == 1
+        assert "path check failed: joint limit" in result.stderr
+    result = _run("fk", str(urdf), "-j", "lin=-3,lin2=2")  # far on the unlimited sides
+    assert result.exception is None and result.exit_code == 0, result.output

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..kinematics import mimic
-from ..kinematics.layer import LIMIT_TOLERANCE, JointInfo, Kinematics
+from ..kinematics.layer import HUGE_LIMIT, LIMIT_TOLERANCE, JointInfo, Kinematics
 from ..kinematics.transforms import pose_fields
 from ..numbers import num
 from ..sources.source import RobotSource
@@ -218,6 +218,9 @@ class ViewerScene:
             return Slider(j.name, unit, 0.0, 0.0, 0.0, why)
         if j.lower is not None and j.upper is not None:
             lo, hi = j.lower, j.upper
+            if max(abs(lo), abs(hi)) >= HUGE_LIMIT:  # one side a "no limit" placeholder
+                far = math.pi if j.angular else UNBOUNDED_PRISMATIC
+                lo, hi = max(lo, min(hi, 0.0) - far), min(hi, max(lo, 0.0) + far)
         elif j.angular:
             lo, hi = -math.pi, math.pi
         else:

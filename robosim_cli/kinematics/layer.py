@@ -22,6 +22,7 @@ from ..sources.urdf_tree import Mimic, urdf_mimics
 from . import mimic
 
 LIMIT_TOLERANCE = 1e-9
+HUGE_LIMIT = 1e10  # SI: a limit this far is a placeholder for none (Gazebo writes 1e16)
 
 
 @dataclass(frozen=True)
@@ -158,8 +159,10 @@ class Kinematics:
             if kind in ("revolute", "prismatic"):
                 lo, hi = model.lowerPositionLimit[j.idx_q], model.upperPositionLimit[j.idx_q]
                 # Reversed and zero-width limits are kept as given: `joints` shows
-                # them and values are checked against them (see limits_problem).
-                if np.isfinite(lo) and np.isfinite(hi) and abs(hi - lo) < 1e10:
+                # them and values are checked against them (see limits_problem). A
+                # Gazebo "no limit" (+-1e16) on both sides is none; on one side only,
+                # the limits stay as Pinocchio has them: the other side still limits.
+                if np.isfinite(lo) and np.isfinite(hi) and min(abs(lo), abs(hi)) < HUGE_LIMIT:
                     lower, upper = float(lo), float(hi)
             self.joints.append(
                 JointInfo(

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import InputError, JointValueError
 from ..kinematics import mimic
-from ..kinematics.layer import JointInfo, Kinematics
+from ..kinematics.layer import HUGE_LIMIT, JointInfo, Kinematics
 from ..numbers import num
 from . import measures as wm
 from .chain import Chain, driver
@@ -76,6 +76,15 @@ def sampling_range(info: JointInfo) -> tuple[float, float]:
     if info.lower > info.upper:
         raise JointValueError(
             f"joint '{info.name}': {info.limits_text()}; nothing to sample", info.name
+        )
+    if max(abs(info.lower), abs(info.upper)) >= HUGE_LIMIT:  # one side "no limit"
+        if info.angular:  # a full turn on the unlimited side
+            turn = 2 * math.pi
+            return max(info.lower, info.upper - turn), min(info.upper, info.lower + turn)
+        raise JointValueError(
+            f"joint '{info.name}' is prismatic with a limit on one side only: there is no "
+            "range to sample it in; give it both limits or leave it out of --joints",
+            info.name,
         )
     return info.lower, info.upper
 
