@@ -245,12 +245,18 @@ def test_a_home_outside_the_limits_is_an_error_at_its_value(write):
     assert_exit(result, 1)
     line = PROGRAM.splitlines().index("  HOME") + 1
     col = len("  (home ") + 1
-    where = f"{path}:{line}:{col}: error: 'home' of 'arm' is 500, outside its limits (-90 90)"
+    where = (
+        f"{path}:{line}:{col}: error: 'home' of 'arm' is 500 degrees, outside its limits "
+        "(-90 90) degrees"
+    )
     assert where in result.stderr, result.stderr
     assert "(home 500)" in result.stderr and "^" in result.stderr
     check = run_cli("check", program(write, "", "(home 0.3)"))
     assert_exit(check, 1)
-    assert "'home' of 'slider' is 0.3, outside its limits (0 0.2) m" in check.stderr
+    assert "'home' of 'slider' is 0.3 m, outside its limits (0 0.2) m" in check.stderr
+    radians = run_cli("check", program(write, "(home (rad 3))"))  # 3 rad: 171.9 degrees
+    assert_exit(radians, 1)
+    assert "'home' of 'arm' is (rad 3.0), outside its limits (-90 90) degrees" in radians.stderr
 
 
 def test_a_home_that_drives_a_follower_outside_its_limits_is_an_error_at_its_value(write):
@@ -276,7 +282,7 @@ def test_a_home_that_drives_a_follower_outside_its_limits_is_an_error_at_its_val
         assert_exit(result, 1)
         line = text.splitlines().index("  (home 0.03)") + 1
         where = (
-            f"{path}:{line}:{len('  (home ') + 1}: error: 'home' of 'slider' is 0.03, which puts "
+            f"{path}:{line}:{len('  (home ') + 1}: error: 'home' of 'slider' is 0.03 m, which puts "
             "its mimic follower 'finger2' at 0.015 m, outside its limits (0 0.01) m"
         )
         assert where in result.stderr, result.stderr

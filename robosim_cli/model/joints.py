@@ -221,11 +221,18 @@ def _home(obj: str, jtype: str, limits: tuple[float, float], reader: SlotReader)
         reader.bad(
             obj,
             "home",
-            f"'home' of '{obj}' is {to_lisp(v)}, outside its limits "
+            f"'home' of '{obj}' is {_home_text(v, unit)}, outside its limits "
             f"({shown[0]:g} {shown[1]:g}) {unit}",
         )
         return None
     return si
+
+
+def _home_text(v: object, unit: str) -> str:
+    """A home as written, with its unit: '60 degrees', '0.03 m', '(rad 1.2)'."""
+    if isinstance(v, Radians) or not is_number(v):
+        return to_lisp(v)
+    return f"{to_lisp(v)} {unit}"
 
 
 def check_follower_homes(joints: Sequence[JointSpec], reader: SlotReader) -> None:
@@ -247,7 +254,7 @@ def check_follower_homes(joints: Sequence[JointSpec], reader: SlotReader) -> Non
         shown = [math.degrees(x) if turning else x for x in (value, f.lower, f.upper)]
         unit = "degrees" if turning else "m"
         v = reader.raw(driver.child, "home")
-        written = to_lisp(v) if v is not None else f"{driver.home:g}"
+        written = _home_text(v if v is not None else driver.home, unit)
         reader.bad(
             driver.child,
             "home",
