@@ -44,6 +44,8 @@ class Diagnostic:
     message: str
     pos: Pos | None = None
     notes: tuple[Note, ...] = ()
+    # "units" for a number that looks like the wrong unit (check --no-unit-warnings)
+    kind: str = ""
 
 
 def error(message: str, pos: Pos | None, *notes: Note) -> Diagnostic:

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from test_unit_warnings import MM as MM_PROGRAM
 from test_unit_warnings import _at
 from test_unit_warnings import _check as check
 
@@ -136,3 +137,24 @@ def test_a_stroke_in_millimetres_and_a_placeholder_for_none(tmp_path):
 def test_bundled_robots_give_no_unit_warning(robot):
     src = resolve_source(robot, programs=False)
     assert unit_diagnostics(UrdfText(src.urdf_text, src.urdf_file, src.name)) == []
+
+
+def test_no_unit_warnings_leaves_out_the_unit_findings_only(tmp_path):
+    """check --no-unit-warnings: a URDF's and a program's unit findings left out,
+    the other findings kept (a continuous joint with limits, a reversed limit)."""
+    other = _joint("j2", "continuous", "arm2", 200, 'lower="-1" upper="1" effort="10" velocity="1"')
+    text = MM.replace("</robot>", f"{_link('arm2', 1)}\n{other}\n</robot>")
+    path = tmp_path / "r.urdf"
+    path.write_text(text)
+    program = tmp_path / "mm.lsp"
+    program.write_text(MM_PROGRAM.replace("(limits (0 100))", "(limits (100 0))"))
+    for source in (path, program):
+        loud = CliRunner().invoke(cli, ["check", str(source)])
+        quiet = CliRunner().invoke(cli, ["check", str(source), "--no-unit-warnings"])
+        for result in (loud, quiet):
+            assert result.exception is None and result.exit_code == 0, result.output
+        assert "looks like" in loud.stderr
+        assert "looks like" not in quiet.stderr and "the robot is" not in quiet.stderr
+        kept = [line for line in loud.stderr.splitlines() if "warning:" in line]
+        kept = [line for line in kept if "looks like" not in line and "across" not in line]
+        assert kept and all(line in quiet.stderr for line in kept)

@@ -30,8 +30,19 @@ GEOMETRY_SECTIONS = 8  # facets of a round shape: its drawing is only read for i
 )
 @package_dir_option
 @xacro_arg_option
+@click.option(
+    "--no-unit-warnings",
+    "no_units",
+    is_flag=True,
+    help="Leave out the warnings about numbers that look like the wrong unit (sizes, "
+    "masses, densities, prismatic limits, velocities, mesh scales).",
+)
 def check(
-    file: Path, root: str | None, package_dirs: tuple[Path, ...], xacro_args: dict[str, str]
+    file: Path,
+    root: str | None,
+    package_dirs: tuple[Path, ...],
+    xacro_args: dict[str, str],
+    no_units: bool,
 ) -> None:
     """Report every diagnostic of FILE; write nothing. Exit 0 without errors.
 
@@ -40,6 +51,8 @@ def check(
     expansion with each --arg NAME:=VALUE is checked. Without FILE: the one .lsp
     program in the current folder, or robot.lsp among several. --package-dir DIR
     (and ROS_PACKAGE_PATH) is where package:// meshes and xacro's $(find NAME) are.
+    --no-unit-warnings leaves out the findings of numbers that look like the wrong
+    unit, a program's and a URDF's (a program silences one by (units_checked ...)).
 
     For a program, check runs every check compile runs, short of writing. For a
     URDF: what every command says when it loads it, and its physical sense:
@@ -71,22 +84,27 @@ def check(
         dirs = [*package_dirs, *ros_package_path()]
         # a URDF whatever its suffix (is_urdf said it is one), or a xacro's expansion
         source = resolve_source(str(file), None, dirs, programs=False, xacro_args=xacro_args)
-        _check_urdf(file, source)
+        _check_urdf(file, source, no_units)
         return
 
     compiled = compile_file(file, root=root)
-    print_diagnostics(compiled.warnings)
+    print_diagnostics(_kept(compiled.warnings, no_units))
     output_plan(compiled, file.parent)  # every check compile runs, short of writing
     click.echo(f"{file}: ok, {summary(compiled)}", err=True)
 
 
-def _check_urdf(file: Path, source: RobotSource) -> None:
+def _kept(diags: list[Diagnostic], no_units: bool) -> list[Diagnostic]:
+    """The diagnostics, without the unit findings under --no-unit-warnings."""
+    return [d for d in diags if not (no_units and d.kind == "units")]
+
+
+def _check_urdf(file: Path, source: RobotSource, no_units: bool) -> None:
     """A URDF's diagnostics and summary; its errors raised as one CompileError."""
     from ..errors import CompileError
     from ..sources.urdf_check import check_urdf, in_file_order, urdf_counts
 
     shape_errors, shape_warnings = _geometry_findings(source)
-    diags = in_file_order(check_urdf(source) + shape_errors)
+    diags = in_file_order(_kept(check_urdf(source), no_units) + shape_errors)
     for text in shape_warnings:  # said as the drawing commands say them
         warn(text)
     if any(d.severity == "error" for d in diags):

@@ -111,7 +111,11 @@ def build_robot(
             joints[k] = replace(j, mimic=mimic(j.child, reader, movable))
     check_follower_homes(joints, reader)
     if not diags.has_errors:
+        before = len(diags.items)
         unit_warnings(tree.root, links, joints, reader)
+        diags.items[before:] = [
+            replace(d, kind="units") if d.severity == "warning" else d for d in diags.items[before:]
+        ]
     diags.raise_if_errors()
     return RobotSpec(
         name, tree.root, tuple(links), tuple(joints), tuple(diags.warnings()), urdf_name

@@ -10,6 +10,7 @@ mesh sizes of `urdf_mesh_units` and the numbers in the wrong unit of
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 from ..errors import Diagnostic
@@ -55,8 +56,8 @@ def check_urdf(source: RobotSource) -> list[Diagnostic]:
     told = Path(source.listing) if source.listing is not None else source.urdf_file
     located = UrdfText(source.urdf_text, told, source.name)
     diags.extend(physics_diagnostics(located))
-    diags.extend(mesh_unit_diagnostics(located, source))
-    diags.extend(unit_diagnostics(located))
+    units = mesh_unit_diagnostics(located, source) + unit_diagnostics(located)
+    diags.extend(replace(d, kind="units") if d.severity == "warning" else d for d in units)
     return in_file_order(diags)
 
 
