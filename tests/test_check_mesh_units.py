@@ -97,3 +97,119 @@ def test_missing_and_unreadable_meshes_are_said(tmp_path):
     assert f"error: cannot read mesh {tmp_path / 'broken.stl'}: not a valid STL file" in (
         result.output
     )
+
+
+def _chain(base: str, mesh: str, offset: str) -> str:
+    """base -> l1 -> l2 -> l3, each of l1..l3 drawn by `mesh`, each joint's origin
+    at `offset`."""
+    links = "".join(
+        f'  <link name="l{k}"><visual><geometry>{mesh}</geometry></visual></link>\n'
+        for k in (1, 2, 3)
+    )
+    joints = "".join(
+        f'  <joint name="j{k}" type="fixed"><parent link="{parent}"/><child link="l{k}"/>'
+        f'<origin xyz="{offset}"/></joint>\n'
+        for k, parent in ((1, "base"), (2, "l1"), (3, "l2"))
+    )
+    return (
+        f'<?xml version="1.0"?>\n<robot name="r">\n'
+        f'  <link name="base"><visual><geometry>{base}</geometry></visual></link>\n'
+        f"{links}{joints}</robot>\n"
+    )
+
+
+@pytest.fixture
+def part_100mm(tmp_path):
+    """A 100 x 60 x 40 mm part written in millimetres: 100 m across, read as metres."""
+    import trimesh
+
+    path = tmp_path / "mm.stl"
+    trimesh.creation.box((100.0, 60.0, 40.0)).export(path)
+    return path
+
+
+def _located(path, text: str, mesh: str, k: int = 0) -> str:
+    """FILE:LINE:COL of the k-th `mesh` in `text`."""
+    index = -1
+    for _ in range(k + 1):
+        index = text.index(mesh, index + 1)
+    line = text[:index].count("\n") + 1
+    return f"{path}:{line}:{index - text.rfind(chr(10), 0, index)}"
+
+
+def test_millimetre_meshes_that_are_most_of_the_links_are_measured_by_the_reach(
+    tmp_path, part_100mm
+):
+    """A 0.1 m box and three links of one 100 m mesh: the median of the other links is
+    the mesh itself, the joints 1 m apart (100 times, not more): the robot reaches
+    3 m (three 1 m offsets), and a 100 m link is 33 times the whole robot."""
+    mesh = '<mesh filename="mm.stl"/>'
+    text = _chain('<box size="0.1 0.1 0.1"/>', mesh, "0 0 1")
+    path = tmp_path / "robot.urdf"
+    path.write_text(text)
+    result = run_cli("check", path)
+    assert_exit(result, 0)
+    reach = 1.0 + 1.0 + 1.0
+    assert (
+        f"{_located(path, text, mesh)}: warning: mesh 'mm.stl' is 100 m across, "
+        f"{100 / reach:.0f} times the robot's reach ({reach:.3g} m, its longest chain of "
+        "joint offsets): it is probably in centimetres"
+    ) in result.output
+    assert result.output.count("warning: mesh 'mm.stl'") == 1  # once for the file
+    assert f"{_located(path, text, mesh, 2)}: note: link 'l3' uses it too" in result.output
+
+
+def test_every_link_a_millimetre_mesh_is_warned_by_the_reach(tmp_path, part_100mm):
+    mesh = '<mesh filename="mm.stl"/>'
+    text = _chain(mesh, mesh, "0 0 1")
+    path = tmp_path / "robot.urdf"
+    path.write_text(text)
+    result = run_cli("check", path)
+    assert_exit(result, 0)
+    assert f"{_located(path, text, mesh)}: warning: mesh 'mm.stl' is 100 m across, 33 times " in (
+        result.output
+    )
+    assert result.output.count("warning: mesh 'mm.stl'") == 1
+    assert result.output.count("uses it too") == 3
+
+
+def test_joints_all_at_the_root_measure_nothing_but_a_huge_mesh_is_said(tmp_path, part_100mm):
+    mesh = '<mesh filename="mm.stl"/>'
+    path = tmp_path / "robot.urdf"
+    path.write_text(_chain(mesh, mesh, "0 0 0"))
+    result = run_cli("check", path)
+    assert_exit(result, 0)
+    assert (
+        "warning: mesh 'mm.stl' is 100 m across, while every joint offset of the robot is "
+        '0 m: it is probably in millimetres; give it scale="0.001 0.001 0.001"'
+    ) in result.output
+
+
+def test_a_large_mesh_on_a_large_robot_and_a_file_without_joints_pass(tmp_path, part_100mm):
+    """100 m links 30 m apart (a 90 m reach) fit; a lone link has nothing to be
+    measured by (a building, a terrain)."""
+    mesh = '<mesh filename="mm.stl"/>'
+    path = tmp_path / "robot.urdf"
+    path.write_text(_chain('<box size="0.1 0.1 0.1"/>', mesh, "0 0 30"))
+    result = run_cli("check", path)
+    assert_exit(result, 0)
+    assert "probably in" not in result.output
+    path.write_text(
+        f'<robot name="r"><link name="hall"><visual><geometry>{mesh}</geometry></visual>'
+        "</link></robot>\n"
+    )
+    result = run_cli("check", path)
+    assert_exit(result, 0)
+    assert "probably in" not in result.output
+
+
+@pytest.mark.parametrize(
+    "robot", ["talos_full_v2", "tiago_dual", "ur10_robot", "romeo", "go2", "allegro_left_hand"]
+)
+def test_bundled_robots_have_no_mesh_in_the_wrong_unit(robot):
+    """Robots of every size with meshes in metres (a hand, an arm, humanoids, a
+    mobile manipulator): none is said to be in millimetres."""
+    result = run_cli("check", robot)
+    assert result.exception is None or isinstance(result.exception, SystemExit)
+    assert "no such file" not in result.output and "cannot" not in result.output
+    assert "probably in" not in result.output

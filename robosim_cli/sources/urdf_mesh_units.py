@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 import statistics
 import xml.etree.ElementTree as ET
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +33,7 @@ from .urdf_xml import element_positions
 RATIO = 100.0  # times the other links: a unit 1000 (mm) or 100 (cm) times too small
 MIN_EXTENT = 2.0  # m: a mesh smaller than this is a plausible link whatever its neighbours
 HUGE, SMALL = 20.0, 2.0  # m: a mesh this large among links all smaller is out of scale
+REACH_RATIO = 10.0  # a mesh over HUGE and this many times the robot's reach is out of scale
 UNITS = ((1000.0, "millimetres", 0.001), (100.0, "centimetres", 0.01))
 
 
@@ -63,12 +65,13 @@ def mesh_unit_diagnostics(located: UrdfText, src: RobotSource) -> list[Diagnosti
             sizes[name] = max(sizes.get(name, 0.0), size)
     offsets = [_offset(j) for j in root.findall("joint")]
     joint_scale = statistics.median([d for d in offsets if d > 0] or [math.nan])
+    robot = _Measures(joint_scale, _reach(root))
     # the findings by (file, scale) as written: one warning, the other uses noted
     said: dict[tuple[str, str], list[Diagnostic]] = {}
     for name, found in meshes.items():
         others = [s for other, s in sizes.items() if other != name]
         for element, size, kind in found:
-            finding = _finding(element, size, others, joint_scale)
+            finding = _finding(element, size, others, robot)
             if finding is None:
                 continue
             key = (element.get("filename", ""), element.get("scale", ""))
@@ -103,26 +106,70 @@ def zero_scale_errors(root: ET.Element, at: _At, src: RobotSource) -> list[Diagn
     return out
 
 
-def _finding(element: ET.Element, size: float, others: list[float], joints: float) -> str | None:
+@dataclass(frozen=True)
+class _Measures:
+    """What a mesh is measured by besides the other links, in m."""
+
+    joints: float  # the median of the nonzero joint offsets (NaN without one)
+    reach: float | None  # the longest chain of joint offsets from a root (None: no joint)
+
+
+def _finding(element: ET.Element, size: float, others: list[float], robot: _Measures):
     """The warning's text for a mesh `size` m across, or None when it fits: measured
-    against the other links, else (a robot drawn all in millimetres) its joints."""
+    against the other links, else (a robot drawn all in millimetres) its joints, else
+    (millimetre meshes most of the links) the robot's reach."""
     links = statistics.median(others) if others else math.nan
-    for measure, what in ((links, "the robot's other links"), (joints, "its joint offsets")):
+    for measure, what in ((links, "the robot's other links"), (robot.joints, "its joint offsets")):
         if not measure > 0:  # none to measure by (NaN compares False)
             continue
         ratio = size / measure
         huge = what != "its joint offsets" and size > HUGE and max(others) < SMALL
         if (ratio > RATIO and size > MIN_EXTENT) or huge:
-            break
-    else:
+            return _say(element, size, ratio, f"{ratio:.0f} times {what} ({measure:.3g} m)")
+    reach = robot.reach
+    if reach is None or not size > max(HUGE, REACH_RATIO * reach):
         return None
+    # the unit: the one that brings the mesh nearest a typical joint offset
+    ratio = size / robot.joints if robot.joints > 0 else math.inf
+    if reach > 0:
+        measured = f"{size / reach:.0f} times the robot's reach ({reach:.3g} m"
+        return _say(element, size, ratio, measured + ", its longest chain of joint offsets)")
+    return _say(element, size, ratio, "while every joint offset of the robot is 0 m")
+
+
+def _say(element: ET.Element, size: float, ratio: float, measured: str) -> str:
+    """The warning: `measured` says against what; `ratio` (to a typical link) picks the unit."""
     _, unit, scale = next((u for u in UNITS if ratio > u[0] / 3), UNITS[-1])
     written = _vector(element, "scale") if element.get("scale") else [1.0, 1.0, 1.0]
     fixed = " ".join(f"{scale * s:.6g}" for s in written or [1.0, 1.0, 1.0])
     return (
-        f"mesh {element.get('filename', '')!r} is {size:.3g} m across, {ratio:.0f} times "
-        f'{what} ({measure:.3g} m): it is probably in {unit}; give it scale="{fixed}"'
+        f"mesh {element.get('filename', '')!r} is {size:.3g} m across, {measured}: it is "
+        f'probably in {unit}; give it scale="{fixed}"'
     )
+
+
+def _reach(root: ET.Element) -> float | None:
+    """The longest chain of joint offsets from a root of the tree, in m: the sum of
+    the lengths of their <origin> xyz (no link is farther from the root); None for
+    a file without joints."""
+    joints = root.findall("joint")
+    if not joints:
+        return None
+    below: dict[str, list[tuple[str, float]]] = {}
+    for joint in joints:
+        parent, child = joint.find("parent"), joint.find("child")
+        if parent is not None and child is not None:
+            hop = (child.get("link", ""), _offset(joint))
+            below.setdefault(parent.get("link", ""), []).append(hop)
+    longest: dict[str, float] = {}
+
+    def down(link: str, seen: frozenset[str]) -> float:
+        if link not in longest:
+            hops = [(child, d) for child, d in below.get(link, []) if child not in seen]
+            longest[link] = max((d + down(c, seen | {c}) for c, d in hops), default=0.0)
+        return longest[link]
+
+    return max(down(link, frozenset({link})) for link in below)
 
 
 def _size(element: ET.Element, src: RobotSource, cache) -> float | None:
