@@ -217,6 +217,36 @@ def test_check_takes_package_dir_for_find_and_package_meshes(tmp_path, monkeypat
     assert "not found" not in found.stderr
 
 
+@pytest.mark.parametrize("how", ["--package-dir", "ROS_PACKAGE_PATH"])
+def test_a_relative_package_folder_is_read_from_the_current_folder(tmp_path, monkeypatch, how):
+    """`check other/find.urdf.xacro --package-dir ws` run from the folder that holds
+    ws/: ws is that folder's, not other/'s, for $(find my_pkg) and package:// alike;
+    import's program names the mesh where it is."""
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    package = tmp_path / "ws" / "my_pkg"
+    (package / "meshes").mkdir(parents=True)
+    (package / "parts.xacro").write_text(PARTS)
+    (package / "meshes" / "part.stl").write_text(STL)
+    (tmp_path / "other").mkdir()
+    _written(tmp_path / "other", FINDS, "find.urdf.xacro")
+    monkeypatch.chdir(tmp_path)
+    given = ["--package-dir", "ws"]
+    if how == "ROS_PACKAGE_PATH":
+        monkeypatch.setenv("ROS_PACKAGE_PATH", "ws")
+        given = []
+    result = run_cli("check", "other/find.urdf.xacro", *given)
+    assert_exit(result, 0)
+    assert "not found" not in result.stderr and "warning" not in result.stderr
+    assert "other/find.urdf.xacro: ok, 2 links, 1 joint (1 revolute)" in result.stderr
+    imported = run_cli("import", "other/find.urdf.xacro", *given, "-o", "out/arm.lsp")
+    assert_exit(imported, 0)
+    named = re.findall(r'\(mesh "([^"]+)"', (tmp_path / "out" / "arm.lsp").read_text())
+    assert named and all(
+        (tmp_path / "out" / n).resolve() == (package / "meshes" / "part.stl").resolve()
+        for n in named
+    ), named
+
+
 def _expanded(path: Path, packages: Path) -> str:
     """xacro's own expansion, its $(find my_pkg) answered with the package's folder."""
     text = path.read_text().replace("$(find my_pkg)", str(packages / "my_pkg"))

@@ -77,12 +77,20 @@ def package_dir_option(f):
         "package_dirs",
         multiple=True,
         type=click.Path(exists=True, file_okay=False, path_type=Path),
+        callback=_from_the_current_folder,
         metavar="DIR",
         help="Where a URDF's package://NAME/... meshes and xacro's $(find NAME) are: "
         "DIR/NAME/..., or a package below DIR whose package.xml is named NAME "
         "(repeatable; searched before ROS_PACKAGE_PATH, colon-separated like ROS's, "
         "and the URDF's own folders).",
     )(f)
+
+
+def _from_the_current_folder(ctx, param, dirs: tuple[Path, ...]) -> tuple[Path, ...]:
+    """--package-dir folders made absolute from the current folder, where the user
+    typed them: a relative one would be read from the URDF's folder later (xacro's
+    $(find NAME) text, package:// names resolved beside the file)."""
+    return tuple(Path.cwd() / d for d in dirs)
 
 
 SOURCE_HELP = """SOURCE is a .lsp program (compiled in memory), a .urdf file, a

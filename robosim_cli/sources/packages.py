@@ -192,9 +192,10 @@ def file_uri_path(uri: str) -> Path | None:
 
 def ros_package_path() -> list[Path]:
     """ROS_PACKAGE_PATH's folders (colon-separated, as ROS tools read it; empty
-    entries and folders that do not exist are skipped)."""
+    entries and folders that do not exist are skipped), a relative one made absolute
+    from the current folder (xacro's $(find NAME) text is read from the URDF's)."""
     value = os.environ.get("ROS_PACKAGE_PATH", "")
-    return [Path(p) for p in value.split(os.pathsep) if p and Path(p).is_dir()]
+    return [Path.cwd() / p for p in value.split(os.pathsep) if p and Path(p).is_dir()]
 
 
 def file_source(
