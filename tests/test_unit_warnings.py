@@ -184,7 +184,9 @@ def test_bundled_programs_give_no_unit_warning(tmp_path, program):
     assert "units_checked" not in result.stderr, result.stderr
 
 
-@pytest.mark.parametrize("robot", ["panda", "ur5_robot", "talos_full_v2", "solo12", "baxter"])
+@pytest.mark.parametrize(
+    "robot", ["panda", "ur5_robot", "talos_full_v2", "solo12", "baxter", "tiago", "pr2", "go1"]
+)
 def test_imported_robots_give_no_unit_warning(tmp_path, robot):
     program = tmp_path / f"{robot}.lsp"
     result = CliRunner().invoke(cli, ["import", robot, "-o", str(program)])
@@ -262,3 +264,40 @@ def test_a_batch_and_a_path_say_the_first_target_in_millimetres(tmp_path):
     result = CliRunner().invoke(cli, args)
     assert 'warning: --via #1 "400 0 500": the target (400 0 500) m' in result.stderr
     assert "(0.4 0 0.5)" in result.stderr
+
+
+# 5000 g and 3000 g written as kg, in a 0.3 x 0.3 x 0.1 box and a cylinder r 0.05 h 0.5
+HEAVY = """(base
+  (draw (command "box" '(-0.15 -0.15 0) '(0.15 0.15 0.1)))
+  (mass 5000)
+  (children (arm tip)))
+(arm
+  (model_point (0 0 0.3))
+  (draw (command "cylinder" '(0 0 0) 0.05 0.5))
+  (inertial (3000 (0 0 0) (1 0 0 1 0 1))))
+(tip
+  (model_point (0 0 0.1))
+  (draw (command "box" '(0 0 0) '(0.001 0.001 0.001)))
+  (mass 0.4))
+"""
+
+
+def test_a_link_denser_than_any_material_looks_like_grams(tmp_path):
+    path, result = _check(tmp_path, HEAVY)
+    assert result.exit_code == 0
+    warned = result.stderr
+    for name, slot, mass, volume in (
+        ("base", "(mass 5000)", 5000, 0.3 * 0.3 * 0.1),
+        ("arm", "(inertial (3000", 3000, math.pi * 0.05**2 * 0.5),
+    ):
+        line, col = _at(HEAVY, slot)
+        col += slot.index(str(mass)) - slot.startswith("(inertial")  # at the slot's value
+        assert (
+            f"{path}:{line}:{col}: warning: '{name}': mass {mass} kg in {volume:.3g} m³ is "
+            f"{mass / volume:,.0f} kg/m³, denser than any material"
+        ) in warned, warned
+        assert f"mass {mass / 1000:g} kg?" in warned
+    assert warned.count("warning:") == 2  # not tip: 0.4 kg in a 1 mm cube is a placeholder
+    silenced = HEAVY.replace("(mass 5000)", "(mass 5000) (units_checked (mass))")
+    _, quiet = _check(tmp_path, silenced)
+    assert quiet.exit_code == 0 and quiet.stderr.count("warning:") == 1

@@ -132,6 +132,13 @@ def test_a_stroke_in_millimetres_and_a_placeholder_for_none(tmp_path):
         "pr2",
         "tiago_pro",
         "centauro",
+        "tiago_dual",
+        "tiago_no_hand",
+        "g1_29dof_rev_1_0",
+        "go1",
+        "b1",
+        "laikago",
+        "talos_left_arm",
     ],
 )
 def test_bundled_robots_give_no_unit_warning(robot):
@@ -158,3 +165,43 @@ def test_no_unit_warnings_leaves_out_the_unit_findings_only(tmp_path):
         kept = [line for line in loud.stderr.splitlines() if "warning:" in line]
         kept = [line for line in kept if "looks like" not in line and "across" not in line]
         assert kept and all(line in quiet.stderr for line in kept)
+
+
+# the review's robot: 1.2 m tall, 10 tonnes in all (under the 1e5 kg of the total's
+# rule), each link's mass in grams; a 0.4 kg link in a 1 mm cube is a placeholder
+HEAVY = f"""<robot name="heavy">
+{_link("base", 5000, "0.3 0.3 0.1")}
+<link name="arm"><visual><geometry><cylinder radius="0.05" length="0.5"/></geometry></visual>
+<inertial><mass value="3000"/>{INERTIA}</inertial></link>
+<link name="hand"><visual><geometry><sphere radius="0.05"/></geometry></visual>
+<collision><geometry><sphere radius="0.1"/></geometry></collision>
+<inertial><mass value="2000"/>{INERTIA}</inertial></link>
+{_link("marker", 0.4, "0.001 0.001 0.001")}
+{_joint("j1", "revolute", "arm", 0.3, 'lower="-1" upper="1" effort="10" velocity="1"')}
+<joint name="j2" type="revolute"><parent link="arm"/><child link="hand"/>
+<origin xyz="0 0 0.6"/><axis xyz="0 1 0"/>
+<limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
+{_joint("j3", "fixed", "marker", 0.1, 'effort="1" velocity="1"')}
+</robot>
+"""
+
+
+def test_a_link_denser_than_any_material_looks_like_grams(tmp_path):
+    path, result = _check(tmp_path, HEAVY)
+    assert result.exit_code == 0
+    warned = result.stderr
+    volumes = {  # each link's own geometry (the larger of visual and collision)
+        "base": 0.3 * 0.3 * 0.1,
+        "arm": math.pi * 0.05**2 * 0.5,
+        "hand": 4 / 3 * math.pi * 0.1**3,
+    }
+    for name, mass in (("base", 5000), ("arm", 3000), ("hand", 2000)):
+        line, col = _at(HEAVY, f'<mass value="{mass}"/>')
+        density = mass / volumes[name]
+        assert (
+            f"{path}:{line}:{col}: warning: link '{name}': mass {mass} kg in "
+            f"{volumes[name]:.3g} m³ is {density:,.0f} kg/m³, denser than any material"
+        ) in warned
+        assert f"looks like grams; mass {mass / 1000:g} kg?" in warned
+    assert warned.count("warning:") == 3  # not the marker: 0.4 kg is a real mass
+    assert "the robot weighs" not in warned

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 from ..errors import Pos, did_you_mean, error, has_control, warning
 from ..language.printer import to_lisp
-from ..language.values import NIL, Radians, Symbol, is_number, radians_of
+from ..language.values import NIL, Radians, Symbol, Value, is_number, radians_of
 from ..numbers import LENGTH_LIMIT
 from ..primitives import Point
 from .slots import SlotReader
@@ -228,7 +228,7 @@ def _home(obj: str, jtype: str, limits: tuple[float, float], reader: SlotReader)
     return si
 
 
-def _home_text(v: object, unit: str) -> str:
+def _home_text(v: Value, unit: str) -> str:
     """A home as written, with its unit: '60 degrees', '0.03 m', '(rad 1.2)'."""
     if isinstance(v, Radians) or not is_number(v):
         return to_lisp(v)

@@ -54,6 +54,9 @@ def unit_warnings(
     if mass_slip(mass) and heavy is not None and (given or not too_big):
         if not _silenced(heavy.name, root, "mass", reader):
             _say_mass(mass, heavy, given, reader)
+    if not too_big and not mass_slip(mass):  # else said of the robot
+        for link in links:
+            _density(link, reader)
     for j in joints:
         if j.child not in reader.ev.objects or j.child == root:
             continue
@@ -150,6 +153,25 @@ def mass_slip(mass: float) -> bool:
     return mass > ROBOT_MASS_LIMIT
 
 
+DENSITY_LIMIT = 50_000.0  # kg/m³: denser than any material (osmium is 22,600)
+# kg: a lighter link denser than that is a small placeholder shape with a real mass
+# (baxter's 0.55 kg head in a 1 mm sphere, pr2's 0.1 kg in a 1 mm cube), not grams;
+# the bundled robots' links over 10 kg are at most 1,400 kg/m³ in their boxes
+DENSE_MASS = 10.0
+
+
+def density_slip(mass: float, volume: float) -> str | None:
+    """For a link's `mass` (kg) given in the `volume` (m³) of its own geometry: the
+    words for a mass that looks like grams (denser than DENSITY_LIMIT, over
+    DENSE_MASS), or None."""
+    if not (volume > 0 and mass > DENSE_MASS and mass / volume > DENSITY_LIMIT):
+        return None
+    return (
+        f"mass {mass:.6g} kg in {volume:.3g} m³ is {mass / volume:,.0f} kg/m³, denser than "
+        f"any material (osmium is 22,600): looks like grams; mass {mass / 1000:.6g} kg?"
+    )
+
+
 NO_LIMIT = 1e6  # m: a prismatic limit this far is a "no limit" placeholder (Gazebo's 1e16)
 
 
@@ -235,6 +257,28 @@ def _say_mass(mass: float, heavy: LinkSpec, given: bool, reader: SlotReader) -> 
         f"(units_checked (mass)) on '{obj}' if it is meant"
     )
     reader.report(warning(message, pos))
+
+
+def _density(link: LinkSpec, reader: SlotReader) -> None:
+    """A warning at a link's (mass M) that is denser in its drawing than any material."""
+    obj = link.name
+    if link.inertial is None or obj not in reader.ev.objects:
+        return
+    slot = next((s for s in ("mass", "inertial") if reader.has(obj, s)), None)
+    if slot is None:
+        return  # a mass from a density is the robot's mass rule's
+    if not link.primitives or any(p.input_files() for p in link.primitives):
+        return  # no drawing, or a mesh's volume: not read for this
+    solids = [p.mass_properties(1.0, None) for p in link.primitives]  # type: ignore[arg-type]
+    volume = sum(m.mass for m in solids if m is not None)
+    slip = density_slip(link.inertial.mass, volume)
+    if slip is None or checked(obj, "mass", reader):  # the link's own, not the root's
+        return
+    message = (
+        f"'{obj}': {slip} robosim's masses are kg; or write (units_checked (mass)) on "
+        f"'{obj}' if it is meant"
+    )
+    reader.report(warning(message, reader.value_pos(obj, slot)))
 
 
 def _stroke(j: JointSpec, size: float, reader: SlotReader) -> None:

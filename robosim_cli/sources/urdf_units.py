@@ -21,6 +21,7 @@ import numpy as np
 from ..errors import Diagnostic
 from ..model.units import (
     STROKE_RATIO,
+    density_slip,
     kg,
     mass_slip,
     size_slip,
@@ -160,7 +161,9 @@ def _mass(root: ET.Element, at: _At) -> list[Diagnostic]:
         if element is not None and value is not None:
             masses.append((value[0], link.get("name", ""), element))
     total = sum(m for m, _, _ in masses)
-    if not masses or not mass_slip(total):
+    if masses and not mass_slip(total):
+        return _densities(root, at)
+    if not masses:
         return []
     own, name, element = max(masses, key=lambda m: m[0])
     message = (
@@ -168,6 +171,42 @@ def _mass(root: ET.Element, at: _At) -> list[Diagnostic]:
         f'URDF\'s masses are kg; divide by 1000 (value="{own / 1000:.6g}")'
     )
     return [at("warning", message, element)]
+
+
+def _densities(root: ET.Element, at: _At) -> list[Diagnostic]:
+    """A warning at each <mass> denser in its link's boxes, cylinders and spheres
+    (the visual's or the collision's, the larger) than any material; a link with a
+    mesh is left out (its volume needs the file)."""
+    out = []
+    for link in root.findall("link"):
+        element = link.find("inertial/mass")
+        value = _numbers(element, ("value",))
+        groups = [link.findall(kind) for kind in ("visual", "collision")]
+        volumes = [_volume(shapes) for shapes in groups if shapes]
+        sized = [v for v in volumes if v is not None]
+        if value is None or element is None or not sized or len(sized) < len(volumes):
+            continue  # no mass, no geometry, or a mesh
+        slip = density_slip(value[0], max(sized))
+        if slip is not None:
+            message = f"link '{link.get('name')}': {slip} URDF's masses are kg"
+            out.append(at("warning", message, element))
+    return out
+
+
+def _volume(shapes: list[ET.Element]) -> float | None:
+    """The summed volume (m³) of boxes, cylinders and spheres; None with a mesh."""
+    total = 0.0
+    for shape in shapes:
+        geometry = shape.find("geometry")
+        element = geometry[0] if geometry is not None and len(geometry) else None
+        half = _half_extents(element) if element is not None and element.tag in NO_MESH else None
+        if element is None or half is None:
+            return None
+        a, b, c = half
+        total += 4 / 3 * math.pi * a**3 if element.tag == "sphere" else 0.0
+        total += 8 * a * b * c if element.tag == "box" else 0.0
+        total += math.tau * a * a * c if element.tag == "cylinder" else 0.0
+    return total
 
 
 def _stroke(joint: ET.Element, limit: ET.Element, across: float, at: _At) -> list[Diagnostic]:
