@@ -270,10 +270,10 @@ def test_a_file_uri_that_names_no_file_gets_no_empty_fix(tmp_path, monkeypatch):
     text = URDF.replace("package://mypkg/meshes/part.stl", "file://")
     path.write_text(text)
     result = run("export", path, "-o", tmp_path / "m.glb")
-    exited(result, 1)
+    exited(result, 1)  # nothing else to draw
     line = mesh_line(text)
-    assert f"{path}:{line}:" in result.stderr and "names no file" in result.stderr
-    assert 'filename=""' not in result.stderr
+    assert f"{path}:{line}:" in result.stderr and "has no file name" in result.stderr
+    assert 'filename=""' not in result.stderr and "--package-dir" not in result.stderr
 
 
 def mesh_line(text: str, nth: int = 0) -> int:

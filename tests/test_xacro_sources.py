@@ -2,8 +2,9 @@
 commands read xacro's expansion, not the xacro text (fk compared with Pinocchio
 on the URDF xacro's own API makes of the file, dyn's mass with the sum of that
 URDF's masses); --arg NAME:=VALUE on every command; an arg without a value is a
-located error that says to give it; `check --package-dir`; a `file://` mesh that
-names no file is an error at the <mesh> for import as for check; the warning of
+located error that says to give it; `check --package-dir`; a mesh that names no
+file (filename="", file:///, package://) is an error at the <mesh> for import as
+for check, left out with a warning by the drawing commands; the warning of
 a program's missing mesh is said by compile and check, not by fk or dyn."""
 
 from __future__ import annotations
@@ -255,24 +256,60 @@ def _expanded(path: Path, packages: Path) -> str:
     return xacro_urdf(written, {})
 
 
-EMPTY_FILE_URI = """<?xml version="1.0"?>
+NO_FILE_NAME = """<?xml version="1.0"?>
 <robot name="r">
-  <link name="base"><visual><geometry><mesh filename="file://"/></geometry></visual></link>
+  <link name="base"><visual><geometry><mesh filename="{name}"/></geometry></visual></link>
+  <link name="tip"><visual><geometry><box size="0.1 0.1 0.1"/></geometry></visual></link>
+  <joint name="j" type="fixed"><parent link="base"/><child link="tip"/></joint>
 </robot>
 """
 
+# a name that names no file, and what is said of it
+NO_FILE_NAMES = [
+    ("", "a <mesh> without a file name"),
+    ("file://", "mesh 'file://' has no file name (file:///ABSOLUTE/PATH names one)"),
+    ("file:///", "mesh 'file:///' has no file name (file:///ABSOLUTE/PATH names one)"),
+    ("file://localhost/", "mesh 'file://localhost/' has no file name"),
+    ("package://", "mesh 'package://' has no file name (package://NAME/PATH names one)"),
+]
 
-@pytest.mark.parametrize("command", ["import", "check"])
-def test_a_file_uri_naming_no_file_is_an_error_at_the_mesh(tmp_path, command):
+
+@pytest.mark.parametrize("name, said", NO_FILE_NAMES)
+def test_a_mesh_naming_no_file_is_one_finding_everywhere(tmp_path, monkeypatch, name, said):
+    """check and import: an error at the <mesh>; the drawing commands: left out with
+    a warning that it has no file name, without advice about --package-dir."""
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    text = NO_FILE_NAME.format(name=name)
     path = tmp_path / "r.urdf"
-    path.write_text(EMPTY_FILE_URI)
-    result = run_cli(command, path)
-    assert_exit(result, 1)
-    col = EMPTY_FILE_URI.splitlines()[2].index("<mesh") + 1
-    assert f"{path}:3:{col}: error: mesh 'file://' is a malformed file:// URI" in result.stderr
-    assert "names no file" in result.stderr
-    assert "None" not in result.output
+    path.write_text(text)
+    at = f"{path}:3:{text.splitlines()[2].index('<mesh') + 1}"
+    checked = run_cli("check", path)
+    assert_exit(checked, 1)
+    assert f"{at}: error: {said}" in checked.stderr
+    assert "import refuses it, and the drawing commands leave it out" in checked.stderr
+    imported = run_cli("import", path, "-o", tmp_path / "r.lsp")
+    assert_exit(imported, 1)
+    assert f"{at}: error: {said}" in imported.stderr and "cannot be imported" in imported.stderr
     assert not (tmp_path / "r.lsp").exists()
+    drawn = run_cli("export", path, "-o", tmp_path / "r.glb")
+    assert_exit(drawn, 0)
+    assert "warning: 1 mesh without a file name; left out" in drawn.stderr
+    assert f"{at}: note: {said}" in drawn.stderr
+    assert "--package-dir" not in drawn.stderr and "None" not in drawn.stderr
+
+
+def test_a_mesh_naming_no_file_alone_gets_no_package_dir_advice(tmp_path):
+    """Nothing else to draw: the error says there is no file name, and gives no
+    --package-dir advice (no folder finds a file of no name)."""
+    path = tmp_path / "r.urdf"
+    path.write_text(
+        '<robot name="r"><link name="base"><visual><geometry><mesh filename="file:///"/>'
+        "</geometry></visual></link></robot>\n"
+    )
+    drawn = run_cli("export", path, "-o", tmp_path / "r.glb")
+    assert_exit(drawn, 1)
+    assert "error: nothing to draw: 1 mesh without a file name" in drawn.stderr
+    assert "--package-dir" not in drawn.stderr
 
 
 MISSING_MESH = """(base

@@ -53,8 +53,12 @@ def check_not_empty(links: list[LinkGeometry], sel: Selection) -> None:
     if not any(g.visuals for g in links if g.name in chosen):
         missing = [m for g in links if g.name in chosen for m in g.missing]
         if missing:
-            raise InputError(
-                f"nothing to draw: {missing_text(missing)}. Point robosim at the packages "
-                "with --package-dir DIR (repeatable) or ROS_PACKAGE_PATH"
+            found_elsewhere = any(m.kind == "not found" for m in missing)
+            advice = (
+                ". Point robosim at the packages with --package-dir DIR (repeatable) or "
+                "ROS_PACKAGE_PATH"
+                if found_elsewhere  # not for a mesh without a file name, a folder, a URL
+                else ""
             )
+            raise InputError(f"nothing to draw: {missing_text(missing)}{advice}")
         raise InputError("nothing to draw: the selected links have no visual geometry")

@@ -11,7 +11,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import Diagnostic, Note, Pos, format_diagnostic
-from .packages import file_uri_path, file_uri_problem, package_file, package_search_text
+from .packages import (
+    FILE_URI,
+    PACKAGE_URI,
+    file_uri_path,
+    file_uri_problem,
+    package_file,
+    package_search_text,
+)
 from .source import RobotSource
 
 
@@ -31,7 +38,7 @@ class MissingMesh:
     def note(self) -> str:
         """What is wrong with this one <mesh>, for a note at its line."""
         if self.kind == "unnamed":
-            return "a <mesh> without a file name"
+            return self.looked or "a <mesh> without a file name"
         if self.kind == "unsupported":
             return f"{SCHEMES_READ}; {self.filename!r} is left out"
         if self.kind == "not a file":
@@ -88,9 +95,9 @@ def find_mesh(filename: str, src: RobotSource, pos: Pos | None = None) -> Path |
     """The file a URDF mesh filename names, or why there is none (at `pos`, the
     <mesh> element). The path is kept as written, not resolved: a symlink
     link.stl -> a file without suffix is read as the .stl its name says."""
-    if not filename.strip():
-        return MissingMesh(filename, "", pos, "unnamed")
-    if filename.startswith("package://"):
+    if (unnamed := no_file_name(filename)) is not None:
+        return MissingMesh(filename, unnamed, pos, "unnamed")
+    if filename.startswith(PACKAGE_URI):
         found = package_file(filename, src)
         return (
             found if found is not None else MissingMesh(filename, where_looked(filename, src), pos)
@@ -115,6 +122,22 @@ def find_mesh(filename: str, src: RobotSource, pos: Pos | None = None) -> Path |
     if what is not None:
         return MissingMesh(filename, f"{p} is {what}", pos, "not a file")
     return MissingMesh(filename, where_looked(filename, src), pos)
+
+
+def no_file_name(filename: str) -> str | None:
+    """What is wrong with a mesh name that names no file, or None for one that
+    does: an empty name, a file:// URI without a path (file://, file:///,
+    file://localhost/) or a package:// name without a package (package://).
+    One finding everywhere: check and import refuse it at the <mesh>, the
+    drawing commands leave it out (no folder to point them at finds it)."""
+    name = filename.strip()
+    if not name:
+        return "a <mesh> without a file name"
+    if name.startswith(FILE_URI) and not name[len(FILE_URI) :].removeprefix("localhost").strip("/"):
+        return f"mesh {filename!r} has no file name (file:///ABSOLUTE/PATH names one)"
+    if name.startswith(PACKAGE_URI) and not name[len(PACKAGE_URI) :].strip("/"):
+        return f"mesh {filename!r} has no file name (package://NAME/PATH names one)"
+    return None
 
 
 def where_looked(filename: str, src: RobotSource) -> str:

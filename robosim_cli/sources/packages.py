@@ -158,25 +158,24 @@ def package_search_text(src: RobotSource, uri: str = "package://NAME") -> str:
 
 
 FILE_URI = "file://"
+PACKAGE_URI = "package://"
 
 
 def file_uri_problem(uri: str) -> str | None:
     """Why a file:// mesh name is malformed, with the fix, or None. A file:// URI
     names an absolute path (file:///PATH, or file://localhost/PATH), as ROS tools
-    read it; file://meshes/a.stl is not a path relative to anything."""
+    read it; file://meshes/a.stl is not a path relative to anything. One that
+    names no path at all (file://, file:///) is no file name (`no_file_name` of
+    meshes), not malformed."""
     if not uri.startswith(FILE_URI):
         return None
     rest = uri[len(FILE_URI) :]
-    if rest.startswith("/") or rest.startswith("localhost/"):
+    if rest.startswith("/") or rest.startswith("localhost/") or rest in ("", "localhost"):
         return None
-    head = (
-        f"mesh '{uri}' is a malformed file:// URI: file:// names an absolute path "
-        "(file:///ABSOLUTE/PATH, as ROS tools read it)"
-    )
-    if rest in ("", "localhost"):
-        return f"{head}, and this one names no file: write the mesh file's path after file://"
     return (
-        f"{head}, not one relative to the URDF; for a name relative to the URDF's "
+        f"mesh '{uri}' is a malformed file:// URI: file:// names an absolute path "
+        "(file:///ABSOLUTE/PATH, as ROS tools read it), not one relative to the URDF; "
+        "for a name relative to the URDF's "
         f'folder, write filename="{unquote(rest)}"'
     )
 
@@ -186,8 +185,8 @@ def file_uri_path(uri: str) -> Path | None:
     resource retriever reads it (file:///a%20b.stl is "/a b.stl"); None for others."""
     if file_uri_problem(uri) is not None or not uri.startswith(FILE_URI):
         return None
-    rest = uri[len(FILE_URI) :]
-    return Path(unquote(rest.removeprefix("localhost")))
+    path = unquote(uri[len(FILE_URI) :].removeprefix("localhost"))
+    return Path(path) if path.strip("/") else None  # file:/// names no file
 
 
 def ros_package_path() -> list[Path]:

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import Diagnostic, InputError, Note
-from .meshes import find_mesh
+from .meshes import find_mesh, no_file_name
 from .source import RobotSource
 from .urdf_diagnostics import UrdfText
 from .urdf_physics import NO_MESH, _At, _half_extents, _vector
@@ -82,7 +82,18 @@ def mesh_unit_diagnostics(located: UrdfText, src: RobotSource) -> list[Diagnosti
     for first, *rest in said.values():
         notes = tuple(Note(d.pos, d.message) for d in rest)
         out.append(Diagnostic(first.severity, first.message, first.pos, notes))
-    return out + zero_scale_errors(root, at, src)
+    return out + zero_scale_errors(root, at, src) + unnamed_mesh_errors(root, at)
+
+
+def unnamed_mesh_errors(root: ET.Element, at: _At) -> list[Diagnostic]:
+    """An error at each <mesh> that names no file (`no_file_name`): import refuses
+    it the same way; the drawing commands leave it out with their warning."""
+    out = []
+    for element in root.iter("mesh"):
+        if (unnamed := no_file_name(element.get("filename", ""))) is not None:
+            message = f"{unnamed}: import refuses it, and the drawing commands leave it out"
+            out.append(at("error", message, element))
+    return out
 
 
 def zero_scale_errors(root: ET.Element, at: _At, src: RobotSource) -> list[Diagnostic]:
