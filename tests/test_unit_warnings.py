@@ -301,3 +301,27 @@ def test_a_link_denser_than_any_material_looks_like_grams(tmp_path):
     silenced = HEAVY.replace("(mass 5000)", "(mass 5000) (units_checked (mass))")
     _, quiet = _check(tmp_path, silenced)
     assert quiet.exit_code == 0 and quiet.stderr.count("warning:") == 1
+
+
+# a plate that inherits the prelude's box0 with its height in millimetres
+TEMPLATE = """(base
+  (draw (command "cylinder" '(0 0 0) 0.1 0.2))
+  (children (plate)))
+(plate
+  (a-kind-of (box0))
+  (width 0.5) (length 0.5)
+  (height 1000)
+  (model_point (0 0 0.2)))
+"""
+
+
+def test_a_size_drawn_by_a_prelude_template_is_said_at_the_users_slot(tmp_path):
+    path, result = _check(tmp_path, TEMPLATE)
+    assert result.exception is None and result.exit_code == 0, result.output
+    line, col = _at(TEMPLATE, "(height 1000)")
+    warned = result.stderr
+    # the box from (0 0 0.2) to (0.5 0.5 1000.2) and the cylinder r 0.1 from z = 0
+    across = math.sqrt(0.6**2 + 0.6**2 + 1000.2**2)
+    assert f"{path}:{line}:{col + len('(height ')}: warning: the robot is {across:.4g} m" in warned
+    assert "prelude.lsp" in warned and "note: in 'draw' of 'plate', inherited from 'box0'" in warned
+    assert "prelude.lsp:" not in warned.split("warning:")[0]  # the warning is at the user's line

@@ -112,6 +112,12 @@ class Evaluator:
             return default
         return self._slot(obj, slot, None)
 
+    def user_reads(self, obj: str, slot: str) -> list[tuple[str, str, Value]]:
+        """The user's slots (object, slot, value) behind `slot` of `obj`: those it read,
+        and those the prelude's slots it read read, and so on."""
+        reads = self._behind(self._reads.get((obj, slot), []))
+        return [r for r in reads if not self._from_prelude(self.objects[r[0]].slots[r[1]])]
+
     def drawing(self, obj: str, slot: str) -> list[Primitive] | None:
         """The primitives a draw-like slot makes: every `command` and `mesh` call its
         evaluation ran, in order (as AutoCAD runs them), and the drawings its value

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..errors import Pos, did_you_mean, warning
+from ..errors import Note, Pos, did_you_mean, warning
 from ..language.printer import to_lisp
 from ..language.values import NIL, Symbol
 from ..primitives.placed import rotation_matrix
@@ -221,7 +221,26 @@ def _say_size(size: float, where: Where, what: float, weighs: str, reader: SlotR
         f"'{obj}', is {what:.4g} m: looks like {unit}: robosim's lengths are metres; "
         f"{fix}, or write (units_checked (size)) on '{obj}' if it is meant"
     )
+    sd = reader.slot_def(obj, "draw")
+    if pos is not None and sd is not None and reader.object(sd.owner).definition.from_prelude:
+        # drawn by a template of the prelude: at the user's slot that gave its largest number
+        reads = reader.ev.user_reads(obj, "draw")
+        note = Note(pos, f"in 'draw' of '{obj}', inherited from '{sd.owner}' (the prelude)")
+        if reads:
+            o, s, _ = max(reads, key=lambda r: _largest(r[2]))
+            pos = reader.value_pos(o, s)
+        else:
+            pos = reader.where(obj)
+        reader.report(warning(message, pos, note))
+        return
     reader.report(warning(message, pos or reader.value_pos(obj, "model_point")))
+
+
+def _largest(v: object) -> float:
+    """The largest magnitude among the numbers of a value (0 with none)."""
+    if isinstance(v, tuple):
+        return max((_largest(x) for x in v), default=0.0)
+    return abs(float(v)) if isinstance(v, (int, float)) and not isinstance(v, bool) else 0.0
 
 
 def kg(x: float) -> str:
