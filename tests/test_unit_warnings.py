@@ -325,3 +325,18 @@ def test_a_size_drawn_by_a_prelude_template_is_said_at_the_users_slot(tmp_path):
     assert f"{path}:{line}:{col + len('(height ')}: warning: the robot is {across:.4g} m" in warned
     assert "prelude.lsp" in warned and "note: in 'draw' of 'plate', inherited from 'box0'" in warned
     assert "prelude.lsp:" not in warned.split("warning:")[0]  # the warning is at the user's line
+
+
+def test_a_mass_drawn_by_a_prelude_template_is_said_at_the_users_slot(tmp_path):
+    text = "(base\n  (a-kind-of (box0))\n  (width 5) (length 5) (height 6))\n"
+    path, result = _check(tmp_path, text)  # 5 x 5 x 6 m at 1000 kg/m³: 1.5e5 kg
+    assert result.exception is None and result.exit_code == 0, result.output
+    line, col = _at(text, "(height 6)")
+    where = f"{path}:{line}:{col + len('(height ')}: warning: the robot weighs 1.5e5 kg"
+    assert where in result.stderr, result.stderr
+    assert "note: in 'draw' of 'base', inherited from 'box0'" in result.stderr
+    given = text.replace("(height 6))", "(height 0.1) (mass 2e5))")  # the user's own slot
+    path, result = _check(tmp_path, given)
+    line, col = _at(given, "(mass 2e5)")
+    assert f"{path}:{line}:{col + len('(mass ')}: warning: the robot weighs 2e5 kg" in result.stderr
+    assert "note:" not in result.stderr

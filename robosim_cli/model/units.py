@@ -221,19 +221,28 @@ def _say_size(size: float, where: Where, what: float, weighs: str, reader: SlotR
         f"'{obj}', is {what:.4g} m: looks like {unit}: robosim's lengths are metres; "
         f"{fix}, or write (units_checked (size)) on '{obj}' if it is meant"
     )
-    sd = reader.slot_def(obj, "draw")
-    if pos is not None and sd is not None and reader.object(sd.owner).definition.from_prelude:
-        # drawn by a template of the prelude: at the user's slot that gave its largest number
-        reads = reader.ev.user_reads(obj, "draw")
-        note = Note(pos, f"in 'draw' of '{obj}', inherited from '{sd.owner}' (the prelude)")
-        if reads:
-            o, s, _ = max(reads, key=lambda r: _largest(r[2]))
-            pos = reader.value_pos(o, s)
-        else:
-            pos = reader.where(obj)
-        reader.report(warning(message, pos, note))
+    if pos is None:
+        reader.report(warning(message, reader.value_pos(obj, "model_point")))
         return
-    reader.report(warning(message, pos or reader.value_pos(obj, "model_point")))
+    reader.report(warning(message, *_at_user(obj, pos, reader)))
+
+
+def _at_user(obj: str, pos: Pos, reader: SlotReader) -> tuple[Pos, Note] | tuple[Pos]:
+    """Where to say a finding about `pos` in `obj`'s drawing: there, or, when a template
+    of the prelude draws it, at the user's slot that gave its largest number (the
+    object's definition when none), with a note at the template's drawing."""
+    sd = reader.slot_def(obj, "draw")
+    template = reader.object(sd.owner).definition if sd is not None else None
+    if sd is None or template is None or not template.from_prelude:
+        return (pos,)
+    if pos.file != template.pos.file:
+        return (pos,)  # a place of the user's own (a (mass M), a (density D))
+    note = Note(pos, f"in 'draw' of '{obj}', inherited from '{sd.owner}' (the prelude)")
+    reads = reader.ev.user_reads(obj, "draw")
+    if not reads:
+        return reader.where(obj), note
+    o, s, _ = max(reads, key=lambda r: _largest(r[2]))
+    return reader.value_pos(o, s), note
 
 
 def _largest(v: object) -> float:
@@ -275,7 +284,7 @@ def _say_mass(mass: float, heavy: LinkSpec, given: bool, reader: SlotReader) -> 
         f"the robot weighs {kg(mass)} kg ('{obj}' {kg(own)} kg): {why}; or write "
         f"(units_checked (mass)) on '{obj}' if it is meant"
     )
-    reader.report(warning(message, pos))
+    reader.report(warning(message, *_at_user(obj, pos, reader)))
 
 
 def _density(link: LinkSpec, reader: SlotReader) -> None:
