@@ -335,6 +335,32 @@ def test_mimic_of_a_missing_joint_is_said_once(tmp_path):
     assert f"{path}:{line}:{col}: warning: joint 'j2' mimics unknown joint 'nope'" in result.stderr
 
 
+def test_a_missing_drivers_valid_joints_are_those_that_can_drive(tmp_path):
+    """jb mimics 'jx', which is no joint: the joints offered are the moving ones
+    with no <mimic> of their own (ja, je), not the followers jc and jd, nor the
+    fixed jf."""
+    text = robot(
+        *(link(n, inertial()) for n in ("base", "a", "b", "c", "d", "e", "f")),
+        joint("ja", "revolute", "base", "a"),
+        joint("jb", "revolute", "a", "b", LIMIT + '<mimic joint="jx"/>'),
+        joint("jc", "revolute", "b", "c", LIMIT + '<mimic joint="ja"/>'),
+        joint("jd", "prismatic", "c", "d", LIMIT + '<mimic joint="ja"/>'),
+        joint("je", "prismatic", "d", "e"),
+        joint("jf", "fixed", "e", "f", ""),
+    )
+    path, result = check(tmp_path, text)
+    assert_exit(result, 0)
+    root = ET.fromstring(text)
+    can_drive = {
+        j.get("name")
+        for j in root.iter("joint")
+        if j.get("type") in ("revolute", "continuous", "prismatic") and j.find("mimic") is None
+    }
+    (line,) = [x for x in result.stderr.splitlines() if "mimics unknown joint 'jx'" in x]
+    listed = line.split("valid joints, closest first: ", 1)[1].split(";", 1)[0]
+    assert set(listed.split(", ")) == can_drive == {"ja", "je"}, line
+
+
 # -- example-robot-data ------------------------------------------------------------------
 
 

@@ -383,13 +383,13 @@ def mimic_diagnostics(source: UrdfText, shipped: bool = False) -> list[Diagnosti
     or of a floating or planar joint; a cycle of mimics (j1 mimics j2, j2 mimics
     j1), once, at its first <mimic> in the file with notes at the others.
     Warnings, the same for every URDF, for what Pinocchio loads (reading no mimic)
-    and every command goes past: a mimic of no joint of the robot (with the valid
-    names, closest first), of an empty name or of a fixed joint is ignored, the
-    joint moving on its own (alex_psyonic_hands' fingers); a mimic on a fixed
-    joint is ignored, silently for a robot of example-robot-data (`shipped`: its
-    user cannot edit it; talos_reduced's grippers). Chains are followed (check
-    says more: `urdf_physics.mimic_chain_warnings`). A <mimic> without joint
-    attribute, or numbers that are not numbers, are urdfdom's to say."""
+    and every command goes past: a mimic of no joint of the robot (with the joints
+    that can drive, moving and no mimics, closest first), of an empty name or of a
+    fixed joint is ignored, the joint moving on its own (alex_psyonic_hands'
+    fingers); a mimic on a fixed joint is ignored, silently for a robot of
+    example-robot-data (`shipped`: its user cannot edit it; talos_reduced's
+    grippers). Chains are followed (check says more, in `urdf_physics`). A <mimic>
+    without joint attribute, or numbers that are not numbers, are urdfdom's."""
     from .urdf_xml import urdf_root
 
     if "<mimic" not in source.text:
@@ -401,6 +401,8 @@ def mimic_diagnostics(source: UrdfText, shipped: bool = False) -> list[Diagnosti
     kinds: dict[str, str] = {}
     for joint in joints:
         kinds.setdefault(joint.get("name", ""), joint.get("type", ""))
+    mimicking = {j.get("name", "") for j in joints if j.find("mimic") is not None}
+    drivers = [n for n, t in kinds.items() if t in MOVING and n not in mimicking]
     found: list[tuple[int, str, str, tuple[tuple[int, str], ...]]] = []
     follows: dict[str, tuple[int, str]] = {}  # follower -> (its joint's index, driver)
     for k, joint in enumerate(joints):
@@ -409,7 +411,8 @@ def mimic_diagnostics(source: UrdfText, shipped: bool = False) -> list[Diagnosti
         name, kind = joint.get("name", ""), joint.get("type", "")
         if other is None or (kind not in MOVING and kind not in NOT_MOVING):
             continue  # urdfdom's message (no joint attribute, an unknown type)
-        problem = _mimic_problem(name, kind, other, kinds, shipped)
+        others = [d for d in drivers if d != name]
+        problem = _mimic_problem(name, kind, other, kinds, others, shipped)
         if problem is not None:
             found.append((k, *problem, ()))
         elif kind in MOVING and kinds.get(other) in MOVING:
@@ -433,11 +436,11 @@ IGNORED = (
 
 
 def _mimic_problem(
-    name: str, kind: str, other: str, kinds: dict[str, str], shipped: bool
+    name: str, kind: str, other: str, kinds: dict[str, str], drivers: list[str], shipped: bool
 ) -> tuple[str, str] | None:
     """(severity, message) of what is wrong with joint `name` (of type `kind`) mimicking
-    `other`; None when nothing is, or nothing is said (see `mimic_diagnostics`)."""
-    drivers = [n for n, t in kinds.items() if t in MOVING and n != name]
+    `other`; None when nothing is, or nothing is said (see `mimic_diagnostics`).
+    `drivers`: the joints a mimic can follow, offered for a name that is none."""
     if kind == "fixed":
         if shipped:
             return None
