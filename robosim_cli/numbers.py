@@ -53,3 +53,8 @@ def fixed_decimals(x: float, decimals: int) -> str:
 def clean(x: float) -> float:
     """0.0 for rounding noise, so no "-0.000000" is printed."""
     return 0.0 if abs(x) < 5e-13 else x
+
+
+def counted(n: int, noun: str, many: str | None = None) -> str:
+    """'1 link', '2 links' ('1 body', '3 bodies' with `many`)."""
+    return f"{n} {noun if n == 1 else many or noun + 's'}"

@@ -118,6 +118,12 @@ def test_a_bad_colour_or_name_is_a_located_error(tmp_path):
         '(named "x"',
         '"x" names a drawing already named "y"',
     )
+    _error_at(
+        tmp_path,
+        '(base\n  (draw (named "edge" (command "line" (0 0 0) (1 0 0) ""))))\n',
+        '(named "edge"',
+        '"edge" names a line, which has no URDF form (no <visual> to name)',
+    )
 
 
 MULTI = """<?xml version="1.0"?>

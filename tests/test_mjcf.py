@@ -190,3 +190,60 @@ def test_a_mimic_follower_stays_at_multiplier_times_driver_plus_offset(tmp_path)
         widest = max(widest, d.qpos[d_adr])
     assert widest > 0.025  # it moved
     assert worst < 1e-4
+
+
+FIXED_UP = """<?xml version="1.0"?>
+<robot name="fixups">
+  <link name="base"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <link name="point"><inertial><origin xyz="0.1 0 0"/><mass value="0.5"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
+  <link name="empty"/>
+  <link name="odd"><inertial><mass value="0.2"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.01"/></inertial></link>
+  <link name="locked"><inertial><mass value="0.1"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>
+  <joint name="j_point" type="revolute"><parent link="base"/><child link="point"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="5" velocity="1"/></joint>
+  <joint name="j_empty" type="revolute"><parent link="point"/><child link="empty"/><origin xyz="0.2 0 0"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="5" velocity="1"/></joint>
+  <joint name="j_odd" type="revolute"><parent link="base"/><child link="odd"/><origin xyz="0 0.2 0"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="5" velocity="1"/></joint>
+  <joint name="j_locked" type="revolute"><parent link="base"/><child link="locked"/><origin xyz="0 -0.2 0"/><axis xyz="1 0 0"/><limit lower="0.5" upper="0.5" effort="5" velocity="1"/></joint>
+</robot>
+"""
+
+
+def test_what_mujoco_refuses_is_fixed_with_a_warning_at_its_element(tmp_path):
+    """A point mass that moves, a moving link of no mass, a tensor against the
+    triangle inequality, a joint of no range: Pinocchio loads them, MuJoCo refuses
+    them; the MJCF gets the nearest thing MuJoCo takes, each warned at its element."""
+    urdf = tmp_path / "fixups.urdf"
+    urdf.write_text(FIXED_UP)
+    out = tmp_path / "fixups.xml"
+    result = run("compile", urdf, "-o", out)
+    assert_exit(result, 0)
+    lines = FIXED_UP.splitlines()
+
+    def at(needle: str) -> str:
+        k = next(n for n, line in enumerate(lines) if needle in line)
+        return f"{urdf}:{k + 1}:"
+
+    assert at('<link name="point">') in result.output and "is a point mass" in result.output
+    assert "link 'empty' moves but has no mass" in result.output
+    assert "link 'odd': its inertia is no body's" in result.output
+    assert at('name="j_locked"') in result.output and "has no range" in result.output
+    m = mujoco.MjModel.from_xml_path(str(out))
+    odd = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "odd")
+    a, b, c = sorted(m.body_inertia[odd])
+    assert c <= a + b * (1 + 1e-9)  # a body's moments now
+    assert m.body_mass[odd] == pytest.approx(0.2)
+
+
+def test_every_listed_robot_compiles_to_an_mjcf_mujoco_loads(tmp_path):
+    from robosim_cli.sources.catalog import catalog
+
+    names = [e.name for e in catalog() if e.problem is None]
+    assert len(names) >= 60
+    failed = []
+    for name in names:
+        out = tmp_path / f"{name.replace('/', '_')}.xml"
+        result = run("compile", name, "-o", out)
+        if result.exit_code != 0:
+            failed.append((name, result.output[-300:]))
+            continue
+        mujoco.MjModel.from_xml_path(str(out))
+    assert failed == []

@@ -11,7 +11,7 @@ import click
 from ..errors import Pos, SourceError
 from ..simulation import ACTUATOR_KINDS
 from .boundary import print_diagnostics
-from .options import optional_program_argument, package_dir_option
+from .options import optional_program_argument, package_dir_option, xacro_arg_option
 
 if TYPE_CHECKING:
     from ..model.compile import Compiled
@@ -84,6 +84,7 @@ Examples:
 )
 @click.option("--scene", is_flag=True, help="MJCF: add a floor, a light and a camera.")
 @package_dir_option
+@xacro_arg_option
 @click.option("--root", default=None, metavar="NAME", help="Object to use as the root link.")
 def compile(
     file: Path,
@@ -93,6 +94,7 @@ def compile(
     floating: bool,
     scene: bool,
     package_dirs: tuple[Path, ...],
+    xacro_args: dict[str, str],
     root: str | None,
 ) -> None:
     """Compile a frame program FILE to URDF (without FILE: the one .lsp program in
@@ -114,12 +116,14 @@ def compile(
     if mjcf:
         from .compile_mjcf import write_mjcf
 
-        write_mjcf(str(file), output, root, package_dirs, actuators or "position", floating, scene)
+        options = (actuators or "position", floating, scene)
+        write_mjcf(str(file), output, root, package_dirs, xacro_args, *options)
         return
     given = [f"--{n}" for n, v in (("actuators", actuators), ("floating", floating),
                                    ("scene", scene)) if v]  # fmt: skip
-    if given or package_dirs:
-        what = ", ".join(given + (["--package-dir"] if package_dirs else []))
+    if given or package_dirs or xacro_args:
+        given += ["--package-dir"] * bool(package_dirs) + ["--arg"] * bool(xacro_args)
+        what = ", ".join(given)
         raise click.UsageError(f"{what}: for MJCF output (-o FILE.xml or --format mjcf)")
     _urdf(file, output, root)
 
@@ -129,7 +133,14 @@ def _urdf(file: Path, output: str | None, root: str | None) -> None:
     from ..model.compile import compile_file
     from ..output import is_special, landing, refuse_inputs
     from ..sources.urdf_check import is_urdf
+    from ..sources.xacro_source import is_xacro
 
+    if is_xacro(str(file)):
+        raise SourceError(
+            f"this is a xacro file: `robosim import {file}` makes a program of it, `robosim "
+            f"compile {file} -o robot.xml` its MJCF (each with --arg NAME:=VALUE)",
+            Pos.of_file(str(file)),
+        )
     if is_urdf(file):  # before its output is found to be itself
         raise SourceError(
             f"this is already a URDF: `robosim import {file}` makes a program of it, "

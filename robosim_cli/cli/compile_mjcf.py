@@ -8,6 +8,7 @@ from pathlib import Path
 
 import click
 
+from ..numbers import counted
 from ..output import OutputPlan, is_special, landing
 from .boundary import print_diagnostics
 from .options import load
@@ -28,6 +29,7 @@ def write_mjcf(
     output: str | None,
     root: str | None,
     package_dirs: Sequence[Path],
+    xacro_args: dict[str, str],
     actuators: str,
     floating: bool,
     scene: bool,
@@ -37,7 +39,7 @@ def write_mjcf(
     from ..simulation.mjcf import MjcfOptions, build_mjcf
     from ..sources.meshes import source_inputs
 
-    src, _ = load(source, root, package_dirs)
+    src, _ = load(source, root, package_dirs, xacro_args)
     to_stdout = output == "-"
     out = None if to_stdout else Path(output) if output else default_output(source)
     no_folder = out is None or is_special(out)
@@ -45,7 +47,7 @@ def write_mjcf(
     options = MjcfOptions(actuators=actuators, floating=floating, scene=scene)
     mjcf = build_mjcf(src, out_dir, options)
     print_diagnostics(mjcf.warnings)
-    plan = OutputPlan(root=out_dir, inputs=source_inputs(src))
+    plan = OutputPlan(root=out_dir, inputs=[*source_inputs(src), *mjcf.read])
     for path, data in mjcf.files.items():
         plan.add(path, data)
     text = mjcf.xml()
@@ -53,7 +55,8 @@ def write_mjcf(
         plan.add(out, text.encode("utf-8"), anywhere=True)
     plan.commit()
     what = (
-        f"{mjcf.bodies} bodies, {mjcf.joints} joints, {mjcf.actuators} actuators"
+        f"{counted(mjcf.bodies, 'body', 'bodies')}, {counted(mjcf.joints, 'joint')}, "
+        f"{counted(mjcf.actuators, 'actuator')}"
         f" ({actuators if mjcf.actuators else 'none'})"
         + (f"; {len(mjcf.files)} mesh(es) converted for MuJoCo" if mjcf.files else "")
     )

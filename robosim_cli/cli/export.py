@@ -6,6 +6,7 @@ from pathlib import Path
 
 import click
 
+from ..numbers import counted
 from .boundary import note, warn
 from .options import (
     default_output,
@@ -109,7 +110,7 @@ def export(
     check_not_empty(links, sel)
     if not parsed:
         write_atomic({output: scene_bytes(fmt, links, link_poses(kin, base_q, sel), note)})
-        click.echo(f"wrote {output}: {len(sel.links)} links", err=True)
+        click.echo(f"wrote {output}: {counted(len(sel.links), 'link')}", err=True)
         return
     steps = sweep_steps(parsed)
     qs = [
@@ -187,7 +188,7 @@ def _write_animation(output: Path, fmt: str, links, kin, sel, qs, fps: float) ->
     anim = Animation(np.arange(steps) / fps, poses)
     write_atomic({output: scene_bytes(fmt, links, keyframes[0], note, anim)})
     click.echo(
-        f"wrote {output}: {len(sel.links)} links, {steps} keyframes at {fps:g} fps "
+        f"wrote {output}: {counted(len(sel.links), 'link')}, {steps} keyframes at {fps:g} fps "
         f"({steps / fps:.2f} s)",
         err=True,
     )

@@ -9,7 +9,7 @@ import json
 
 import numpy as np
 
-from ..numbers import num, parse_number
+from ..numbers import counted, num, parse_number
 from ..workspace.voxels import VoxelMap
 
 
@@ -44,7 +44,7 @@ def render_table(rep: dict) -> str:
     n = rep["samples"]
     lines = [
         f"workspace of {rep['frame']} ({rep['source']}): {n} samples of "
-        f"{len(rep['joints'])} joints, seed {rep['seed']}, voxel {num(rep['voxel'])} m",
+        f"{counted(len(rep['joints']), 'joint')}, seed {rep['seed']}, voxel {num(rep['voxel'])} m",
     ]
     for name, (lo, hi) in rep["joints"].items():
         lines.append(f"  {name:<22} {_g(lo)} .. {_g(hi)} {rep['units']['joints'][name]}")

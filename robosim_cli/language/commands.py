@@ -260,6 +260,10 @@ def make_named(name: Value, primitives: list[Primitive]) -> Drawing:
         raise LispError(f"the name {to_lisp(name)} holds a control character", name)
     if len(primitives) != 1:
         raise LispError(f"{NAMED_USAGE}; it draws {len(primitives)}: name each one")
+    if primitives[0].lines_only:
+        raise LispError(
+            f"{to_lisp(name)} names a line, which has no URDF form (no <visual> to name)"
+        )
     if primitives[0].label is not None:
         raise LispError(
             f"{to_lisp(name)} names a drawing already named {to_lisp(primitives[0].label)}"

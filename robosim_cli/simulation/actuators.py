@@ -77,8 +77,9 @@ def add_actuators(spec: Any, robot: UrdfRobot, kind: str, timestep: float) -> li
         if kind == "position":
             kp, kv = i * omega**2, 2 * i * omega
             a.set_to_position(kp=kp, kv=kv)
-            if j.type != "continuous":
-                a.ctrlrange = [lim.get("lower", 0.0), lim.get("upper", 0.0)]
+            lo, hi = lim.get("lower", 0.0), lim.get("upper", 0.0)
+            if j.type != "continuous" and lo < hi:  # a joint of no range has no limits
+                a.ctrlrange = [lo, hi]
                 a.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
             said.append(
                 f"{j.name}: position servo kp={kp:.6g} {u['kp']} kv={kv:.6g} {u['kv']} "

@@ -13,13 +13,16 @@ at its element.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..errors import CompileError, Diagnostic, Pos, error
+from ..errors import CompileError, Diagnostic, Pos, error, warning
+from ..importing.mimics import dangling_mimics
 from ..importing.reading import Joint, Link, UrdfRobot, read_urdf
 from ..kinematics.transforms import rpy_matrix
 from ..sources.source import RobotSource
@@ -52,6 +55,7 @@ class Mjcf:
     bodies: int = 0
     joints: int = 0
     actuators: int = 0
+    read: list[Path] = field(default_factory=list)  # the mesh files it names (inputs)
 
     def xml(self) -> str:
         """The MJCF, every number as the spec holds it (see mjcf_xml)."""
@@ -68,29 +72,45 @@ def build_mjcf(src: RobotSource, out_dir: Path, options: MjcfOptions) -> Mjcf:
     if options.actuators not in ACTUATOR_KINDS:
         raise ValueError(options.actuators)
     robot = read_urdf(src)
+    warnings = dangling_mimics(robot.joints)  # a mimic of no moving joint, or of a mimic
     spec = mujoco.MjSpec()
     spec.modelname = robot.name
     spec.compiler.degree = False
     spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
     spec.compiler.autolimits = True
+    spec.compiler.balanceinertia = True  # rounding-level A + B < C (a larger one is warned)
     spec.option.timestep = options.timestep
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.modelfiledir = str(out_dir.resolve())
     folder = options.mesh_folder or f"{_stem(robot.name)}_meshes"
     geoms = Geoms(spec, src, out_dir, folder)
     file = src.listing or str(src.urdf_file or src.path or src.name)
-    bodies = _bodies(spec, robot, geoms, options.floating)
+    bodies = _bodies(spec, robot, geoms, options.floating, warnings)
     _mimics(spec, robot, options.timestep)
     geoms.finish()
     spec.assets = dict(geoms.assets)
-    gains = add_actuators(spec, robot, options.actuators, options.timestep)
+    with _refused(file):
+        gains = add_actuators(spec, robot, options.actuators, options.timestep)
     if options.scene:
         _scene(spec)
     spec.comment = _comment(robot, options, gains)
-    try:
+    with _refused(file):
         model = spec.compile()
-    except ValueError as exc:  # MuJoCo's compiler refuses the model: say why, here
-        raise CompileError([error(f"MuJoCo cannot load the MJCF: {exc}", _file_pos(file))]) from exc
-    return Mjcf(spec, model, geoms.files, geoms.warnings, bodies, model.njnt, len(gains))
+    warnings += geoms.warnings
+    return Mjcf(spec, model, geoms.files, warnings, bodies, model.njnt, len(gains), geoms.read)
+
+
+@contextmanager
+def _refused(file: str) -> Iterator[None]:
+    """MuJoCo's compiler refusing the model, said as an error (what robosim did not
+    foresee: the checks above make what they can say located errors or warnings)."""
+    try:
+        yield
+    except ValueError as exc:
+        reason = " ".join(str(exc).split())
+        raise CompileError(
+            [error(f"MuJoCo cannot load the MJCF: {reason}", _file_pos(file))]
+        ) from exc
 
 
 def _file_pos(file: str) -> Pos:
@@ -103,7 +123,9 @@ def _stem(name: str) -> str:
     return file_stem(name)
 
 
-def _bodies(spec: mujoco.MjSpec, robot: UrdfRobot, geoms: Geoms, floating: bool) -> int:
+def _bodies(
+    spec: mujoco.MjSpec, robot: UrdfRobot, geoms: Geoms, floating: bool, warnings: list
+) -> int:
     """Every link a body, depth first from the root, in the file's joint order."""
     if robot.root == WORLD:  # the URDF's own world link is MuJoCo's world body
         root = spec.worldbody
@@ -114,7 +136,7 @@ def _bodies(spec: mujoco.MjSpec, robot: UrdfRobot, geoms: Geoms, floating: bool)
         root = spec.worldbody.add_body(name=robot.root)
         if floating:
             root.add_freejoint(name=f"{robot.root}_free")
-        _inertial(root, robot.links[robot.root], movable=floating)
+        _inertial(root, robot.links[robot.root], floating, _weld_mass(robot, robot.root), warnings)
     geoms.add(root, robot.links[robot.root])
     made = {robot.root: root}
     stack = list(reversed(robot.children.get(robot.root, [])))
@@ -122,8 +144,8 @@ def _bodies(spec: mujoco.MjSpec, robot: UrdfRobot, geoms: Geoms, floating: bool)
         child = stack.pop()
         j = robot.joints[child]
         body = made[j.parent].add_body(name=child, pos=list(j.xyz), quat=quat(rpy_matrix(*j.rpy)))
-        _joint(body, j)
-        _inertial(body, robot.links[child], movable=j.type != "fixed")
+        _joint(body, j, warnings)
+        _inertial(body, robot.links[child], j.type != "fixed", _weld_mass(robot, child), warnings)
         geoms.add(body, robot.links[child])
         made[child] = body
         if j.parent != WORLD:  # a link touches its parent at its joint: never a contact
@@ -132,7 +154,7 @@ def _bodies(spec: mujoco.MjSpec, robot: UrdfRobot, geoms: Geoms, floating: bool)
     return len(made)
 
 
-def _joint(body: Any, j: Joint) -> None:
+def _joint(body: Any, j: Joint, warnings: list) -> None:
     import mujoco
 
     if j.type == "fixed":
@@ -140,47 +162,114 @@ def _joint(body: Any, j: Joint) -> None:
     kind = mujoco.mjtJoint.mjJNT_SLIDE if j.type == "prismatic" else mujoco.mjtJoint.mjJNT_HINGE
     joint = body.add_joint(name=j.name, type=kind, axis=list(j.axis))
     lim = j.limit or {}
+    joint.limited = mujoco.mjtLimited.mjLIMITED_FALSE
     if j.type in ("revolute", "prismatic"):
         lo, hi = lim.get("lower", 0.0), lim.get("upper", 0.0)
         if lo > hi:
             raise CompileError(
                 [error(f"joint {j.name!r}: MJCF needs lower <= upper, got {lo:g} > {hi:g}", j.pos)]
             )
-        joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
-        joint.range = [lo, hi]
-    else:
-        joint.limited = mujoco.mjtLimited.mjLIMITED_FALSE
+        if lo == hi:
+            unit = "m" if j.type == "prismatic" else "rad"
+            message = (
+                f"joint {j.name!r} has no range (lower = upper = {lo:g} {unit}), which MJCF "
+                "cannot say: it is left without limits"
+            )
+            warnings.append(warning(message, j.pos))
+        else:
+            joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
+            joint.range = [lo, hi]
     if j.damping:
         joint.damping = np.array([j.damping, 0.0, 0.0])
     if j.friction:
         joint.frictionloss = j.friction
 
 
-def _inertial(body: Any, link: Link, movable: bool) -> None:
+def _weld_mass(robot: UrdfRobot, link: str) -> float:
+    """The mass of a link and of the links welded below it (by fixed joints): what
+    MuJoCo weighs a moving body by."""
+    total, stack = 0.0, [link]
+    while stack:
+        name = stack.pop()
+        inertial = robot.links[name].inertial
+        total += inertial.mass if inertial is not None and inertial.mass > 0 else 0.0
+        stack += [c for c in robot.children.get(name, []) if robot.joints[c].type == "fixed"]
+    return total
+
+
+TINY_MASS, TINY_INERTIA = 1e-6, 1e-12  # kg, kg m^2: for a moving link of no mass
+
+
+def _inertial(body: Any, link: Link, jointed: bool, weld_mass: float, warnings: list) -> None:
     """The link's inertial as URDF gives it: the tensor, given about the centre of mass
-    in the link frame, is MuJoCo's fullinertia in the body frame. A link without one
-    has no mass (MuJoCo accepts that only where nothing moves it on its own)."""
+    in the link frame, is MuJoCo's fullinertia in the body frame. MuJoCo refuses a
+    moving body (`jointed`) of no mass (unless a link welded below it has one:
+    `weld_mass`) or of no inertia, and a tensor no body has: they get the smallest
+    valid ones, with a warning."""
     i = link.inertial
-    if i is None:
-        if movable:
-            raise CompileError(
-                [
-                    error(
-                        f"link {link.name!r} moves but has no <inertial>: MuJoCo needs a mass "
-                        "and an inertia for every moving body",
-                        link.pos,
-                    )
-                ]
-            )
-        return
-    ixx, ixy, ixz, iyy, iyz, izz = i.inertia
+    at = link.inertial_pos or link.pos
     body.explicitinertial = True
+    if i is None or i.mass <= 0:
+        if jointed and weld_mass <= 0:
+            message = (
+                f"link {link.name!r} moves but has no mass, which MuJoCo refuses: given "
+                f"{TINY_MASS:g} kg and {TINY_INERTIA:g} kg m^2 in the MJCF"
+            )
+            warnings.append(warning(message, at))
+            body.mass, body.ipos, body.inertia = TINY_MASS, [0.0, 0.0, 0.0], [TINY_INERTIA] * 3
+        elif i is not None:
+            body.mass, body.ipos, body.inertia = 0.0, list(i.com), [0.0, 0.0, 0.0]
+        return
+    if jointed and not any(i.inertia):
+        message = (
+            f"link {link.name!r} moves and is a point mass (an inertia of 0), which MuJoCo "
+            f"refuses: given {TINY_INERTIA:g} kg m^2 about each axis in the MJCF"
+        )
+        warnings.append(warning(message, at))
+        i = replace(i, inertia=(TINY_INERTIA, 0.0, 0.0, TINY_INERTIA, 0.0, TINY_INERTIA))
+    ixx, ixy, ixz, iyy, iyz, izz = i.inertia
     body.mass = i.mass
     body.ipos = list(i.com)
-    if ixy == ixz == iyz == 0:  # diagonal: as it is (a point mass's zeros included)
-        body.inertia = [ixx, iyy, izz]
+    tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    fixed = physical_inertia(tensor)
+    if fixed is not None:
+        moments = ", ".join(f"{x:.6g}" for x in np.linalg.eigvalsh(fixed))
+        message = (
+            f"link {link.name!r}: its inertia is no body's (not positive definite, or "
+            f"against the triangle inequality), which MuJoCo refuses: written as the nearest "
+            f"one that is, principal moments {moments} kg m^2"
+        )
+        warnings.append(warning(message, at))
+        tensor = fixed
+    if not (tensor[0, 1] or tensor[0, 2] or tensor[1, 2]):  # diagonal: as it is
+        body.inertia = [tensor[0, 0], tensor[1, 1], tensor[2, 2]]
     else:
-        body.fullinertia = [ixx, iyy, izz, ixy, ixz, iyz]
+        body.fullinertia = [
+            tensor[0, 0],
+            tensor[1, 1],
+            tensor[2, 2],
+            tensor[0, 1],
+            tensor[0, 2],
+            tensor[1, 2],
+        ]
+
+
+def physical_inertia(tensor: np.ndarray) -> np.ndarray | None:
+    """None for a tensor a body can have (principal moments positive, or all zero, and
+    each at most the sum of the other two); else the nearest such tensor: the same
+    axes, each moment at least 1e-9 of the largest (and 1e-12 kg m^2) and at most the
+    sum of the others."""
+    moments, axes = np.linalg.eigh(tensor)
+    if not moments.any():
+        return None
+    scale = max(abs(moments).max(), 1e-300)
+    floor = max(1e-9 * scale, 1e-12)  # MuJoCo diagonalises it again, and wants > 1e-15
+    ok = moments.min() > floor and moments[2] <= moments[0] + moments[1] + floor
+    if ok:
+        return None
+    m = np.maximum(moments, floor)
+    m[2] = min(m[2], m[0] + m[1])  # eigh sorts them: only the largest can be too large
+    return axes @ np.diag(m) @ axes.T
 
 
 def _mimics(spec: mujoco.MjSpec, robot: UrdfRobot, timestep: float) -> None:
@@ -188,7 +277,7 @@ def _mimics(spec: mujoco.MjSpec, robot: UrdfRobot, timestep: float) -> None:
     import mujoco
 
     for j in robot.joints.values():
-        if j.mimic is None:
+        if j.mimic is None or j.type == "fixed":  # a fixed joint follows nothing: it is welded
             continue
         driver, multiplier, offset = j.mimic
         data = np.zeros(12)

@@ -14,12 +14,38 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import Diagnostic, Note, warning
+from ..errors import Diagnostic, Note, Pos, warning
 from ..importing.reading import Link, Shape
 from ..kinematics.transforms import rpy_matrix
 from ..sources.source import RobotSource
 
 READ_BY_MUJOCO = (".stl", ".obj")
+MAX_FACES = 200_000  # MuJoCo's STL reader refuses more
+
+
+def _SHELL():  # noqa: N802
+    import mujoco
+
+    return mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL
+
+
+def _read_by_mujoco(path: Path) -> bool:
+    """An OBJ, or a binary STL of at most MAX_FACES faces (MuJoCo reads no ASCII STL)."""
+    suffix = path.suffix.lower()
+    if suffix == ".obj":
+        return True
+    if suffix != ".stl":
+        return False
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(84)
+        size = path.stat().st_size
+    except OSError:
+        return False
+    faces = int.from_bytes(head[80:84], "little") if len(head) == 84 else -1
+    return 0 < faces <= MAX_FACES and size == 84 + 50 * faces
+
+
 VISUAL_GROUP, COLLISION_GROUP = 2, 3
 
 
@@ -33,6 +59,7 @@ class Geoms:
         self.materials: dict[tuple[float, ...], str] = {}
         self.meshes: dict[tuple[str, tuple[float, ...]], str] = {}
         self.names: set[str] = set()
+        self.read: list[Path] = []  # the mesh files the MJCF names or converts (inputs)
 
     def add(self, body: Any, link: Link) -> None:
         for k, shape in enumerate(link.visuals):
@@ -41,17 +68,33 @@ class Geoms:
             self._geom(body, shape, shape.name or f"{link.name}_collision_{k}", visual=False)
 
     def finish(self) -> None:
-        """One warning for the meshes not found, which are left out."""
-        if self.missing:
-            first, *rest = self.missing
-            self.warnings.append(
-                warning(
-                    f"{len(self.missing)} mesh(es) not found are left out of the MJCF (MuJoCo "
-                    f"needs the file): {first.geometry.reference or first.geometry.path}",
-                    first.pos,
-                    *(Note(s.pos, "and this one") for s in rest[:9]),
-                )
+        """One warning for the mesh files not found, which are left out: at the
+        program's (mesh ...) calls for a program, else at the URDF's <mesh>."""
+        if not self.missing:
+            return
+        names = list(dict.fromkeys(s.geometry.reference for s in self.missing))
+        places = self._program_places() if self.src.compiled is not None else {}
+        at = [places.get(n) for n in names] if places else [s.pos for s in self.missing]
+        shown = ", ".join(names[:3]) + (f" and {len(names) - 3} more" if len(names) > 3 else "")
+        self.warnings.append(
+            warning(
+                f"{len(names)} mesh file(s) not found, left out of the MJCF (MuJoCo needs the "
+                f"file): {shown}",
+                at[0],
+                *(Note(p, "and this one") for p in at[1:10] if p is not None),
             )
+        )
+
+    def _program_places(self) -> dict[str, Pos | None]:
+        """The (mesh ...) call of each mesh reference a program draws, by its name."""
+        compiled = self.src.compiled
+        assert compiled is not None
+        out: dict[str, Pos | None] = {}
+        for link in compiled.robot.links:
+            for prim in (*link.primitives, *link.collisions):
+                for ref in prim.missing_meshes():
+                    out.setdefault(ref.name, ref.pos)
+        return out
 
     def _unique(self, name: str) -> str:
         out, k = name, 2
@@ -103,7 +146,8 @@ class Geoms:
         return self.materials[rgba]
 
     def _mesh(self, shape: Shape) -> str | None:
-        """The mesh asset of a shape's mesh; None (and remembered) when not found."""
+        """The mesh asset of a shape's mesh; None (and remembered, or warned) when it
+        cannot be one: not found, or more faces than MuJoCo reads."""
         g = shape.geometry
         data = self._generated(g.reference)
         if g.reference and data is None:
@@ -113,25 +157,33 @@ class Geoms:
         key = (str(path) if data is None else g.reference, tuple(g.scale))
         if key in self.meshes:
             return self.meshes[key]
-        name = self._mesh_name(
-            Path(g.reference).stem if data is not None else path.stem if path else "mesh"
-        )
+        stem = Path(g.reference).stem if data is not None else path.stem if path else "mesh"
+        name = self._mesh_name(stem)
         mirrored = any(s < 0 for s in g.scale)
-        if (
-            data is None
-            and path is not None
-            and path.suffix.lower() in READ_BY_MUJOCO
-            and not mirrored
-        ):
+        if data is None and path is not None and _read_by_mujoco(path) and not mirrored:
+            self.read.append(path)
             rel = Path(os.path.relpath(path.parent.resolve() / path.name, self.out_dir)).as_posix()
-            self.spec.add_mesh(name=name, file=rel, scale=list(g.scale))
+            scale = list(g.scale)
         else:
-            stl = _converted(path, data, g.scale if mirrored else (1.0, 1.0, 1.0))
-            rel = f"{self.folder}/{name}.stl"
+            if path is not None and data is None:
+                self.read.append(path)
+            stl, faces = _converted(path, data, g.scale if mirrored else (1.0, 1.0, 1.0))
+            if not 0 < faces <= MAX_FACES:
+                why = (
+                    f"has {faces:,} faces, more than the {MAX_FACES:,} MuJoCo reads"
+                    if faces
+                    else "has no faces as robosim reads it (trimesh)"
+                )
+                message = f"mesh {stem!r} {why}: left out of the MJCF"
+                self.warnings.append(warning(message, shape.pos))
+                return None
+            # a name of its own: MuJoCo finds in-memory files by their name alone
+            rel = f"{self.folder}/{name}.mjcf.stl"
             self.files[self.out_dir / rel] = stl
             self.assets[rel] = stl
             scale = [1.0, 1.0, 1.0] if mirrored else list(g.scale)
-            self.spec.add_mesh(name=name, file=rel, scale=scale)
+        mesh = self.spec.add_mesh(name=name, file=rel, scale=scale)
+        mesh.inertia = _SHELL()  # a flat or open mesh is one too (no mass from it anyway)
         self.meshes[key] = name
         return name
 
@@ -163,9 +215,11 @@ def quat(rot: np.ndarray) -> list[float]:
     return [float(x) for x in out]
 
 
-def _converted(path: Path | None, data: bytes | None, scale: tuple[float, ...]) -> bytes:
+def _converted(
+    path: Path | None, data: bytes | None, scale: tuple[float, ...]
+) -> tuple[bytes, int]:
     """A mesh file (or STL bytes) as binary STL, scaled by `scale` (a mirror keeps its
-    faces outward)."""
+    faces outward), and its number of faces."""
     import io
 
     import trimesh
@@ -180,4 +234,4 @@ def _converted(path: Path | None, data: bytes | None, scale: tuple[float, ...]) 
         mesh.apply_transform(np.diag([*scale, 1.0]))
         if np.prod(scale) < 0:
             mesh.invert()
-    return bytes(mesh.export(file_type="stl"))
+    return bytes(mesh.export(file_type="stl")), len(mesh.faces)

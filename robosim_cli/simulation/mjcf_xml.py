@@ -106,6 +106,14 @@ def exact_xml(spec: Any) -> str:
         m = next((x for x in spec.materials if x.name == material.get("name")), None)
         if m is not None and "rgba" in material.attrib:
             _set(material, "rgba", m.rgba)
+    for camera in root.iter("camera"):
+        c = next((x for x in spec.cameras if x.name == camera.get("name")), None)
+        if c is not None:
+            _set(camera, "pos", c.pos, (0.0, 0.0, 0.0))
+            _set(camera, "quat", c.quat, IDENTITY)
+    compiler = root.find("compiler")
+    if compiler is not None and spec.compiler.balanceinertia:  # to_xml leaves it out
+        compiler.set("balanceinertia", "true")
     option = root.find("option")
     if option is not None and "timestep" in option.attrib:
         _set(option, "timestep", [spec.option.timestep])
