@@ -16,6 +16,15 @@ DEFAULT_STEP = 0.001  # s
 SETTLE = 0.5  # s simulated after a path's end
 
 
+def _finite(ctx, param, value):
+    """A duration or timestep that is a number (FloatRange lets nan and inf by)."""
+    import math
+
+    if value is not None and not math.isfinite(value):
+        raise click.BadParameter(f"{value} is not a finite number of seconds")
+    return value
+
+
 @click.command(
     epilog="""
 \b
@@ -24,7 +33,7 @@ Examples:
   robosim sim ur5_robot --path path.csv --control computed-torque -o run.csv
   robosim sim ur5_robot --hold -j shoulder_lift_joint=-90 --duration 2
   robosim sim robots/paper_robot.lsp --passive -j arm2=60 --integrator rk4 --render run.png
-  robosim sim panda --path path.csv --glb run.glb --format json
+  robosim sim panda --hold -j panda_joint4=-90,panda_joint6=90 --glb run.glb --format json
 """
 )
 @source_options
@@ -35,9 +44,11 @@ Examples:
 @click.option("--hold", is_flag=True, help="Hold the -j pose (the default without --path).")
 @click.option("--passive", is_flag=True, help="No control: the robot moves under gravity.")
 @click.option("--duration", type=click.FloatRange(min=0, min_open=True), default=None,
+              callback=_finite,
               help="Simulated time in s (default: the path's and 0.5 s more; "
               "2 s otherwise).")  # fmt: skip
 @click.option("--timestep", type=click.FloatRange(1e-6, 0.05), default=DEFAULT_STEP,
+              callback=_finite,
               show_default=True, help="MuJoCo's timestep, s.")  # fmt: skip
 @click.option("--control", type=click.Choice(["servo", "computed-torque"]), default="servo",
               show_default=True,
@@ -74,7 +85,11 @@ def sim(source, root, rad, package_dirs, xacro_args, joint_specs, path_csv, hold
     modes = sum((path_csv is not None, hold, passive))
     if modes > 1:
         raise click.UsageError("give one of --path, --hold and --passive")
-    _check_outputs(output, glb, render)
+    if duration is not None and duration < timestep:
+        raise click.UsageError(
+            f"--duration {duration:g} s is shorter than one --timestep {timestep:g} s"
+        )
+    plan = _plan(path_csv, output, glb, render)
     src, kin = load(source, root, package_dirs, xacro_args)
     values = joint_values(kin, joint_specs)
     q = kin.configuration(values, degrees=not rad)
@@ -87,7 +102,8 @@ def sim(source, root, rad, package_dirs, xacro_args, joint_specs, path_csv, hold
     if path_csv is not None:
         from .sim_input import read_reference
 
-        reference = read_reference(path_csv, driven)
+        limits = {n: (kin.joint(n).lower, kin.joint(n).upper) for n in driven}
+        reference = read_reference(path_csv, driven, limits)
         start.update(zip(reference.joints, reference.q[0]))
     length = duration or (float(reference.times[-1]) + SETTLE if reference is not None else 2.0)
     settings = Settings(length, timestep, None if passive else control, integrator)
@@ -99,17 +115,24 @@ def sim(source, root, rad, package_dirs, xacro_args, joint_specs, path_csv, hold
         else sim_report.table(run, rows, passive)
     )
     click.echo(text)
-    _write(run, kin, src, output, glb, render)
+    _write(run, kin, src, plan, (output, glb, render))
+    _judge(rows, passive)
+
+
+def _judge(rows: list[dict], passive: bool) -> None:
+    """Fail (exit 1) if a joint's torque demand reached its effort: its motor cannot."""
     over = [r for r in rows if r["exceeded_at"] is not None]
-    if over and not passive:
-        r, unit = over[0], over[0]["torque_unit"]
-        asked = f" (the computed torque asks for {r['peak_torque']:.4g} {unit})"
-        raise InputError(
-            f"joint {r['joint']!r} reaches its effort limit, {r['effort']:.4g} {unit}, at "
-            f"t = {r['exceeded_at']:.4g} s{asked if control == 'computed-torque' else ''}: "
-            "its motor cannot do it"
-            + (f"; {len(over) - 1} more joint(s) too" if len(over) > 1 else "")
-        )
+    if not over or passive:
+        return
+    r, unit = over[0], over[0]["torque_unit"]
+    asked = ""
+    if r.get("peak_demand") is not None:
+        asked = f" (the computed torque asks for up to {r['peak_demand']:.4g} {unit})"
+    raise InputError(
+        f"joint {r['joint']!r} reaches its effort limit, {r['effort']:.4g} {unit}, at "
+        f"t = {r['exceeded_at']:.4g} s{asked}: its motor cannot do it"
+        + (f"; {len(over) - 1} more joint(s) too" if len(over) > 1 else "")
+    )
 
 
 def _si(q, j) -> float:
@@ -120,33 +143,50 @@ def _si(q, j) -> float:
     return float(q[j.idx_q])
 
 
-def _check_outputs(output: Path | None, glb: Path | None, render: Path | None) -> None:
+def _plan(path_csv, output: Path | None, glb: Path | None, render: Path | None):
+    """The files to write, checked before the run: their suffixes, and none of them
+    the --path it reads."""
+    from ..output import OutputPlan
+
+    plan = OutputPlan(inputs=[path_csv])
     for path, suffixes, option in ((output, (".csv", ".npz"), "-o"), (glb, (".glb",), "--glb"),
                                    (render, (".png",), "--render")):  # fmt: skip
         if path is not None and path.suffix.lower() not in suffixes:
             raise click.BadParameter(f"{path} is not {' or '.join(suffixes)}", param_hint=option)
+        if path is not None:
+            plan.check(path, anywhere=True)
+    return plan
 
 
 def _run(model, settings, start, reference):
     from ..progress import Progress
-    from ..simulation.sim import simulate
+    from ..simulation.sim import Unstable, simulate
 
     steps = int(round(settings.duration / settings.timestep))
     progress = Progress(steps, "simulating", "steps")
-    return simulate(
-        model, settings, start, reference, lambda t: progress(int(round(t / settings.timestep)))
-    )
+    try:
+        return simulate(
+            model, settings, start, reference, lambda t: progress(int(round(t / settings.timestep)))
+        )
+    except Unstable as exc:
+        raise InputError(
+            f"the simulation is unstable at t = {exc.t:.4g} s (MuJoCo's accelerations are not "
+            "finite): nothing is reported or written; likely causes: a reference far from "
+            "the start (a path whose columns' units are wrong, such as degrees marked [rad]), "
+            f"or a timestep too large for the model (--timestep {settings.timestep:g} s: try "
+            "a smaller one)"
+        ) from exc
 
 
-def _write(run, kin, src, output, glb, render) -> None:
-    """The files asked for, written together or not at all."""
-    from ..output import OutputPlan
+def _write(run, kin, src, plan, paths) -> None:
+    """The files asked for (`paths`: -o, --glb, --render), written together or not at
+    all."""
     from . import sim_report
 
+    output, glb, render = paths
     if run.stopped:
         click.echo("note: stopped (Ctrl+C): no file written", err=True)
         raise click.exceptions.Exit(130)
-    plan = OutputPlan()
     if output is not None:
         plan.add(output, sim_report.trajectory_bytes(run, output.suffix.lower()), anywhere=True)
     if glb is not None:
@@ -158,6 +198,6 @@ def _write(run, kin, src, output, glb, render) -> None:
 
         plan.add(render, figure(run), anywhere=True)
     plan.commit()
-    for path in (output, glb, render):
+    for path in paths:
         if path is not None:
             click.echo(f"wrote {path}", err=True)

@@ -19,9 +19,14 @@ HEADER = re.compile(r"^\s*(?P<name>.+?)\s*\[(?P<unit>[^\]]+)\]\s*$")
 TO_SI = {"deg": math.radians, "rad": float, "m": float}
 
 
-def read_reference(path: Path, driven: list[str]) -> Reference:
+Limits = dict[str, tuple[float | None, float | None]]
+
+
+def read_reference(path: Path, driven: list[str], limits: Limits | None = None) -> Reference:
     """The joint positions over time of a path CSV, in SI, for the driven joints (a
-    driven joint the file leaves out is held where it starts: an error says so)."""
+    driven joint the file leaves out: an error says so). `limits`: each driven
+    joint's (lower, upper), SI (None: unbounded); a value outside them is an error at
+    its cell."""
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
@@ -60,4 +65,28 @@ def read_reference(path: Path, driven: list[str]) -> Reference:
     q = np.column_stack(
         [[TO_SI[columns[n][1]](v) for v in values[:, k + 1]] for k, n in enumerate(driven)]
     )
+    for k, name in enumerate(driven):
+        lower, upper = (limits or {}).get(name, (None, None))
+        c, unit = columns[name]
+        outside = (q[:, k] < lower - SLACK if lower is not None else False) | (
+            q[:, k] > upper + SLACK if upper is not None else False
+        )
+        if np.any(outside):
+            r = int(np.argmax(outside))
+            lo, hi = (_from_si(x, unit) for x in (lower, upper))
+            bounds = (
+                f"{'-inf' if lo is None else f'{lo:.6g}'} .. {'inf' if hi is None else f'{hi:.6g}'}"
+            )
+            message = (
+                f"{name} is {values[r, k + 1]:.6g} {unit} here, outside its limits {bounds} {unit}"
+            )
+            where = Pos(str(path), lines[r + 1], cell_column(rows[r + 1], c))
+            raise CompileError([error(message, where)])
     return Reference(tuple(driven), times - times[0], q)
+
+
+SLACK = 1e-9  # rad or m: a value written at its limit, rounded, is within it
+
+
+def _from_si(x: float | None, unit: str) -> float | None:
+    return None if x is None else math.degrees(x) if unit == "deg" else x

@@ -4,7 +4,9 @@ touched.
 
 Control of the driven joints (the others follow by their mimic equality):
 - servo: the MJCF's position servos, ctrl the reference position (their gains are
-  the MJCF's, see actuators.py), torque limited by each joint's effort;
+  the MJCF's, see actuators.py; with an explicit integrator, Euler or RK4, their
+  natural frequency is halved, see _slow_servos), torque limited by each joint's
+  effort;
 - computed-torque: tau = M(q) (qdd_ref + kp e + kd e') + bias(q, q'), from MuJoCo's
   own inverse dynamics, with kp = w^2, kd = 2 w (w = 0.2 / timestep), limited by
   each joint's effort (a demand beyond it is said, with the time);
@@ -23,6 +25,8 @@ from .actuators import OMEGA_TIMES_STEP
 
 CONTROLS = ("servo", "computed-torque")
 INTEGRATORS = ("implicitfast", "rk4", "euler", "implicit")
+EXPLICIT = ("rk4", "euler")  # integrators that treat the servos' damping explicitly
+EXPLICIT_OMEGA_TIMES_STEP = 0.1  # the servos' w dt with them (see _slow_servos)
 
 
 @dataclass(frozen=True)
@@ -78,10 +82,20 @@ class Run:
     tau: np.ndarray  # the actuator's torque or force on each joint (0 for followers)
     q_ref: np.ndarray | None = None  # (T, n), NaN for the joints not driven
     efforts: dict[str, float] = field(default_factory=dict)  # the driven joints' limits
-    demanded: np.ndarray | None = None  # computed torque before its limit
+    demanded: np.ndarray | None = None  # computed torque before its limit (None: no such)
     contacts: dict[tuple[str, str], float] = field(default_factory=dict)  # pair -> first t
     energy: np.ndarray | None = None  # (T, 2) potential and kinetic energy, J
     stopped: bool = False  # Ctrl+C
+    damped: bool = False  # the model's joints have damping or frictionloss
+
+
+class Unstable(Exception):
+    """MuJoCo found accelerations that are not finite (and reset itself) in the step
+    that starts at time `t` (s)."""
+
+    def __init__(self, t: float) -> None:
+        super().__init__(f"unstable at t = {t:g} s")
+        self.t = t
 
 
 def _setup(model: Any, settings: Settings) -> None:
@@ -96,6 +110,24 @@ def _setup(model: Any, settings: Settings) -> None:
     }[settings.integrator]
     if settings.control is None:  # the energy drift is a passive run's figure (it costs)
         model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+    if settings.integrator in EXPLICIT:
+        _slow_servos(model, EXPLICIT_OMEGA_TIMES_STEP / OMEGA_TIMES_STEP)
+
+
+def _slow_servos(model: Any, s: float) -> None:
+    """The position servos' natural frequency times `s`: kp times s^2, kv times s.
+    Their gains (w dt = 0.2) are stable when the integrator treats their damping
+    implicitly (implicitfast, implicit); Euler and RK4 do not, and at w dt = 0.2 the
+    UR5 and the Panda holding a pose reach their effort within milliseconds; at
+    w dt = 0.1 both hold (measured)."""
+    import mujoco
+
+    affine = int(mujoco.mjtBias.mjBIAS_AFFINE)
+    for a in range(model.nu):
+        if model.actuator_biastype[a] == affine and model.actuator_biasprm[a, 1] != 0:
+            model.actuator_gainprm[a, 0] *= s * s
+            model.actuator_biasprm[a, 1] *= s * s
+            model.actuator_biasprm[a, 2] *= s
 
 
 class _Joints:
@@ -150,10 +182,13 @@ def simulate(
     control.apply(0)
     mujoco.mj_forward(model, data)  # the actuators' forces at the start, controlled
     rec.take(data, 0, control)
+    bad = data.warning[int(mujoco.mjtWarning.mjWARN_BADQACC)]  # a view: it counts live
     try:
         for k in range(1, steps + 1):
             control.apply(k - 1)
             mujoco.mj_step(model, data)
+            if bad.number:  # MuJoCo reset the state: nothing after it is the motion
+                raise Unstable(float(times[k - 1]))
             rec.take(data, k, control)
             if progress is not None and k % 100 == 0:
                 progress(data.time)
@@ -285,7 +320,8 @@ class _Recorder:
         if planned_q is not None:
             q_ref = np.full_like(self.q[:n], np.nan)
             q_ref[:, self.cols] = planned_q[:n]
-        demanded = self.demanded[:n] if self.demanded is not None else self.tau[:n]
+        demanded = self.demanded[:n] if self.demanded is not None else None
+        damped = bool(np.any(self.model.dof_damping > 0) or np.any(self.model.dof_frictionloss > 0))
         return Run(
             js.names,
             js.kinds,
@@ -299,4 +335,5 @@ class _Recorder:
             self.contacts,
             self.energy[:n] if self.passive else None,
             self.stopped,
+            damped,
         )
