@@ -138,7 +138,8 @@ def _urdf(file: Path, output: str | None, root: str | None) -> None:
     if is_xacro(str(file)):
         raise SourceError(
             f"this is a xacro file: `robosim import {file}` makes a program of it, `robosim "
-            f"compile {file} -o robot.xml` its MJCF (each with --arg NAME:=VALUE)",
+            f"check {file}` checks it, `robosim compile {file} -o robot.xml` makes its MJCF "
+            "(each with --arg NAME:=VALUE)",
             Pos.of_file(str(file)),
         )
     if is_urdf(file):  # before its output is found to be itself
