@@ -271,11 +271,15 @@ def _followers(model: Any, js: _Joints, index: dict[str, int]) -> dict[int, tupl
 
 
 class _Recorder:
+    """Each step's state as MuJoCo has it (qpos, qvel, actuator_force copied whole,
+    the cheapest copy there is); sorted into joints once, at the end."""
+
     def __init__(self, model, js: _Joints, steps: int, ref, index) -> None:
-        n = len(js.names)
         self.model, self.js, self.ref, self.n = model, js, ref, 0
         self.t = np.zeros(steps + 1)
-        self.q, self.qd, self.tau = (np.zeros((steps + 1, n)) for _ in range(3))
+        self.qpos = np.zeros((steps + 1, model.nq))
+        self.qvel = np.zeros((steps + 1, model.nv))
+        self.force = np.zeros((steps + 1, model.nu))
         self.demanded: np.ndarray | None = None
         self.energy = np.zeros((steps + 1, 2))
         self.cols = [index[name] for name in ref.joints] if ref is not None else []
@@ -286,16 +290,15 @@ class _Recorder:
         self.passive = False
 
     def take(self, data, k: int, control: _Control) -> None:
-        js = self.js
         self.t[k] = data.time
-        self.q[k] = data.qpos[js.qadr]
-        self.qd[k] = data.qvel[js.dadr]
-        self.tau[k, self.acted] = data.actuator_force[self.act]
+        self.qpos[k] = data.qpos
+        self.qvel[k] = data.qvel
+        self.force[k] = data.actuator_force
         if self.passive:
             self.energy[k] = data.energy[:2]
-        if control.kind == "computed-torque":
+        elif control.kind == "computed-torque":
             if self.demanded is None:
-                self.demanded = np.zeros_like(self.tau)
+                self.demanded = np.zeros((len(self.t), len(self.js.names)))
             self.demanded[k] = control.demanded
         if data.ncon:
             self._contacts(data)
@@ -316,9 +319,12 @@ class _Recorder:
     def run(self, planned_q: np.ndarray | None) -> Run:
         n, js = self.n, self.js
         efforts = {js.names[c]: _effort(self.model, js.act[c]) for c in self.acted}
+        q, qd = self.qpos[:n][:, js.qadr], self.qvel[:n][:, js.dadr]
+        tau = np.zeros_like(q)
+        tau[:, self.acted] = self.force[:n][:, self.act]
         q_ref = None
         if planned_q is not None:
-            q_ref = np.full_like(self.q[:n], np.nan)
+            q_ref = np.full_like(q, np.nan)
             q_ref[:, self.cols] = planned_q[:n]
         demanded = self.demanded[:n] if self.demanded is not None else None
         damped = bool(np.any(self.model.dof_damping > 0) or np.any(self.model.dof_frictionloss > 0))
@@ -326,9 +332,9 @@ class _Recorder:
             js.names,
             js.kinds,
             self.t[:n],
-            self.q[:n],
-            self.qd[:n],
-            self.tau[:n],
+            q,
+            qd,
+            tau,
             q_ref,
             efforts,
             demanded,
