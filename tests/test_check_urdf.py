@@ -361,6 +361,23 @@ def test_a_missing_drivers_valid_joints_are_those_that_can_drive(tmp_path):
     assert set(listed.split(", ")) == can_drive == {"ja", "je"}, line
 
 
+@pytest.mark.parametrize("command", ["check", "fk", "import", "export", "dyn"])
+def test_a_urdf_without_links_is_an_error_at_its_robot(tmp_path, command):
+    """urdfdom's "No link elements found" names no element: every command says
+    robosim's error at the <robot>, as import does."""
+    text = '<?xml version="1.0"?>\n<!-- nothing yet -->\n<robot name="r">\n</robot>\n'
+    path = tmp_path / "nolink.urdf"
+    path.write_text(text)
+    out = {"import": ["-o", tmp_path / "n.lsp"], "export": ["-o", tmp_path / "n.glb"]}
+    result = run_cli(command, path, *out.get(command, []))
+    assert_exit(result, 1)
+    line, col = at(text, "<robot")
+    assert result.stderr.startswith(
+        f"{path}:{line}:{col}: error: the URDF has no <link>: a robot needs at least one\n"
+    ), result.stderr
+    assert result.stderr.count("error") == 1 and "Pinocchio" not in result.stderr
+
+
 # -- example-robot-data ------------------------------------------------------------------
 
 

@@ -21,6 +21,7 @@ from ..errors import (
 from ..sources.meshes import URI_SCHEME, MissingMesh, find_mesh, missing_text
 from ..sources.packages import file_uri_problem
 from ..sources.source import RobotSource
+from ..sources.urdf_model import NO_LINK
 from ..sources.urdf_xml import element_positions
 from .left_out import SIZE_ATTRIBUTES, empty_shape, left_out_warnings
 
@@ -467,7 +468,7 @@ def read_urdf(src: RobotSource) -> UrdfRobot:
         joints[j.child] = j
         children.setdefault(j.parent, []).append(j.child)
     if not links:
-        r.bad("the URDF has no <link>: a robot needs at least one", top)
+        r.bad(NO_LINK, top)
     r.diags.raise_if_errors()
     roots = [n for n in links if n not in joints]
     if len(roots) != 1:

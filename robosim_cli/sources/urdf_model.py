@@ -15,6 +15,8 @@ from .source import RobotSource
 if TYPE_CHECKING:
     import pinocchio as pin
 
+    from .urdf_diagnostics import UrdfText
+
 
 @contextmanager
 def captured_stderr():
@@ -76,6 +78,8 @@ def build_model(source: RobotSource, warnings: list[Diagnostic] | None = None) -
         from .urdf_diagnostics import refusal_diagnostics
 
         diags = refusal_diagnostics(located, sentences, str(failure))
+        if all(d.pos is None for d in diags):  # urdfdom named no element: robosim's own
+            diags = no_link_errors(located) or diags
         reason = "; ".join(s for _, s in sentences) or str(failure)
         raise UrdfRefusedError(source.name, reason, diags) from failure
     if warnings is not None:
@@ -87,6 +91,22 @@ def build_model(source: RobotSource, warnings: list[Diagnostic] | None = None) -
             warnings.extend(mimics)
             warnings.extend(load_warnings(located))
     return model
+
+
+NO_LINK = "the URDF has no <link>: a robot needs at least one"
+
+
+def no_link_errors(located: UrdfText) -> list[Diagnostic]:
+    """An error at the <robot> element of a URDF without a <link>, for a refusal
+    whose reasons name no element (urdfdom's "No link elements found" names none;
+    import says the same there)."""
+    from .urdf_physics import located_tree
+
+    found = located_tree(located)
+    if found is None or found[0].tag != "robot" or found[0].find("link") is not None:
+        return []  # not XML, or not a robot: said by the reading of the file
+    root, at = found
+    return [at("error", NO_LINK, root)]
 
 
 def urdfdom_sentences(stderr: str) -> list[tuple[str, str]]:
