@@ -295,8 +295,8 @@ def _density(link: LinkSpec, reader: SlotReader) -> None:
     slot = next((s for s in ("mass", "inertial") if reader.has(obj, s)), None)
     if slot is None:
         return  # a mass from a density is the robot's mass rule's
-    if not link.primitives or any(p.input_files() for p in link.primitives):
-        return  # no drawing, or a mesh's volume: not read for this
+    if not link.primitives or any(p.input_files() or p.missing_meshes() for p in link.primitives):
+        return  # no drawing, or a mesh's volume (or a mesh not there): not read for this
     solids = [p.mass_properties(1.0, None) for p in link.primitives]  # type: ignore[arg-type]
     volume = sum(m.mass for m in solids if m is not None)
     slip = density_slip(link.inertial.mass, volume)
