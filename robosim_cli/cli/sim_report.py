@@ -23,8 +23,10 @@ def units(kind: str) -> tuple[str, str, str, float]:
 
 
 def joint_rows(run: Run) -> list[dict]:
-    """Per joint: its tracking error (largest, RMS), its peak torque, its effort and
-    the first time its demand reached the effort (None: never)."""
+    """Per joint: its tracking error (largest, RMS; None without a reference), its
+    peak applied torque, the peak demand of computed-torque control (None for the
+    others), its effort and the first time the demand reached the effort (None:
+    never)."""
     rows = []
     for k, (name, kind) in enumerate(zip(run.joints, run.kinds)):
         _, _, torque_unit, to_err = units(kind)
@@ -32,13 +34,16 @@ def joint_rows(run: Run) -> list[dict]:
             "joint": name,
             "error_unit": "mm" if kind == "slide" else "deg",
             "torque_unit": torque_unit,
+            "max_error": None,
+            "rms_error": None,
         }
         if run.q_ref is not None and not np.all(np.isnan(run.q_ref[:, k])):
             e = run.q[:, k] - run.q_ref[:, k]
             row["max_error"] = float(np.max(np.abs(e)) * to_err)
             row["rms_error"] = float(np.sqrt(np.mean(e * e)) * to_err)
+        row["peak_torque"] = _peak(run.tau[:, k])
         demand = run.demanded[:, k] if run.demanded is not None else run.tau[:, k]
-        row["peak_torque"] = float(np.max(np.abs(demand))) if len(demand) else 0.0
+        row["peak_demand"] = _peak(demand) if run.demanded is not None else None
         effort = run.efforts.get(name)
         row["effort"] = effort
         row["exceeded_at"] = None
@@ -50,15 +55,34 @@ def joint_rows(run: Run) -> list[dict]:
     return rows
 
 
+def _peak(x: np.ndarray) -> float:
+    return float(np.max(np.abs(x))) if len(x) else 0.0
+
+
 def energy_drift(run: Run) -> tuple[float, float] | None:
     """(the largest change of the total energy from the start, J; that change over the
-    motion's size, its largest kinetic energy), for a run without control."""
-    if run.energy is None or len(run.energy) < 2:
+    motion's size, its largest kinetic energy), for a run without control whose model
+    keeps its energy (see `energy_loss`)."""
+    if run.energy is None or len(run.energy) < 2 or energy_loss(run) is not None:
         return None
     total = run.energy.sum(axis=1)
     drift = float(np.max(np.abs(total - total[0])))
     size = float(np.max(run.energy[:, 1]))
     return drift, drift / size if size > 0 else 0.0
+
+
+def energy_loss(run: Run) -> tuple[str, float] | None:
+    """(why the energy is not conserved, the energy lost from the start to the end, J)
+    for a run without control whose model loses energy by design: joint damping or
+    friction, or contacts; None otherwise."""
+    if run.energy is None or len(run.energy) < 2:
+        return None
+    reasons = [("the model has damping/friction", run.damped), ("contacts happened", run.contacts)]
+    why = " and ".join(r for r, present in reasons if present)
+    if not why:
+        return None
+    total = run.energy.sum(axis=1)
+    return why, float(total[0] - total[-1])
 
 
 def _cell(x: float | None, digits: int = 4) -> str:
@@ -95,11 +119,15 @@ def table(run: Run, rows: list[dict], passive: bool) -> str:
         lines.append(
             f"energy drift: {drift[0]:.3g} J ({drift[1]:.3g} of the largest kinetic energy)"
         )
+    loss = energy_loss(run) if passive else None
+    if loss is not None:
+        lines.append(f"energy: not conserved ({loss[0]}): lost {loss[1]:.4g} J")
     return "\n".join(lines)
 
 
 def report_json(run: Run, rows: list[dict], passive: bool) -> str:
     drift = energy_drift(run) if passive else None
+    loss = energy_loss(run) if passive else None
     doc = {
         "units": {
             "time": "s",
@@ -115,6 +143,7 @@ def report_json(run: Run, rows: list[dict], passive: bool) -> str:
             for p, t in sorted(run.contacts.items(), key=lambda x: x[1])
         ],
         "energy_drift": None if drift is None else {"joules": drift[0], "relative": drift[1]},
+        "energy_lost": None if loss is None else {"joules": loss[1], "because": loss[0]},
         "stopped": run.stopped,
     }
     return json.dumps(doc, indent=2)
@@ -139,5 +168,11 @@ def trajectory_bytes(run: Run, suffix: str) -> bytes:
         buf = io.BytesIO()
         np.savez(buf, header=np.array(header), values=values)
         return buf.getvalue()
-    lines = [",".join(header)] + [",".join(num(x) for x in row) for row in values]
-    return ("\n".join(lines) + "\n").encode("utf-8")
+    import csv
+    import io
+
+    text = io.StringIO()
+    writer = csv.writer(text, lineterminator="\n")  # quotes a name with a comma
+    writer.writerow(header)
+    writer.writerows([num(x) for x in row] for row in values)
+    return text.getvalue().encode("utf-8")
