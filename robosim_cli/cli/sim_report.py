@@ -86,27 +86,31 @@ def energy_loss(run: Run) -> tuple[str, float] | None:
 
 
 def _cell(x: float | None, digits: int = 4) -> str:
-    return "-" if x is None else f"{x:.{digits}g}"
+    if x is None:
+        return "-"
+    return "0" if abs(x) < 1e-12 else f"{x:.{digits}g}"  # below it: rounding, not motion
 
 
 def table(run: Run, rows: list[dict], passive: bool) -> str:
-    head = f"{'joint':<24} {'max error':>12} {'RMS error':>12} {'peak torque':>14} {'effort':>10}"
-    lines = [head + "  limit"]
+    """The report as aligned columns, each as wide as its widest cell."""
+    cells = [["joint", "max error", "RMS error", "peak torque", "effort", "limit"]]
     for r in rows:
         err_u, tau_u = r["error_unit"], r["torque_unit"]
         limit = (
-            "reached at t = " + f"{r['exceeded_at']:.4g} s"
-            if r["exceeded_at"] is not None
-            else "within"
+            f"reached at t = {r['exceeded_at']:.4g} s" if r["exceeded_at"] is not None else "within"
         )
         if r["effort"] is None:
             limit = "no actuator"
         errors = [_cell(r.get(k)) + " " + err_u for k in ("max_error", "rms_error")]
-        peak = _cell(r["peak_torque"]) + " " + tau_u
         effort = _cell(r["effort"]) + " " + tau_u if r["effort"] is not None else "-"
-        lines.append(
-            f"{r['joint']:<24} {errors[0]:>12} {errors[1]:>12} {peak:>14} {effort:>10}  {limit}"
+        cells.append([r["joint"], *errors, _cell(r["peak_torque"]) + " " + tau_u, effort, limit])
+    widths = [max(len(row[c]) for row in cells) for c in range(6)]
+    lines = [
+        "  ".join(
+            [row[0].ljust(widths[0]), *(row[c].rjust(widths[c]) for c in range(1, 5)), row[5]]
         )
+        for row in cells
+    ]
     lines.append(f"({len(run.t) - 1} steps, {run.t[-1]:.6g} s simulated)")
     if run.contacts:
         lines.append("contacts (first time):")
