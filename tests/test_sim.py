@@ -235,6 +235,7 @@ def test_a_simulation_that_blows_up_is_an_error_and_writes_nothing(tmp_path, mon
         model.opt.gravity[:] = (0, 0, -1e12)
 
     monkeypatch.setattr(simulation, "_setup", huge_gravity)
+    monkeypatch.chdir(tmp_path)  # where MuJoCo would write its MUJOCO_LOG.TXT
     program = tmp_path / "pendulum.lsp"
     program.write_text(PENDULUM)
     out = tmp_path / "run.csv"
@@ -248,6 +249,7 @@ def test_a_simulation_that_blows_up_is_an_error_and_writes_nothing(tmp_path, mon
     assert "a timestep too large for the model" in result.output
     assert "joint" not in result.stdout  # no report
     assert not out.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["pendulum.lsp"]  # no MuJoCo log
 
 
 def test_a_path_value_outside_its_joints_limits_is_an_error_at_its_cell(tmp_path):

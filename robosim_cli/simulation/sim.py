@@ -183,6 +183,10 @@ def simulate(
     mujoco.mj_forward(model, data)  # the actuators' forces at the start, controlled
     rec.take(data, 0, control)
     bad = data.warning[int(mujoco.mjtWarning.mjWARN_BADQACC)]  # a view: it counts live
+    said = mujoco.get_mju_user_warning()
+    # MuJoCo's own warnings would go to stderr and to a MUJOCO_LOG.TXT in the user's
+    # folder; robosim says what they mean (Unstable), from the counts above
+    mujoco.set_mju_user_warning(lambda message: None)
     try:
         for k in range(1, steps + 1):
             control.apply(k - 1)
@@ -194,6 +198,8 @@ def simulate(
                 progress(data.time)
     except KeyboardInterrupt:
         rec.stopped = True
+    finally:
+        mujoco.set_mju_user_warning(said)
     return rec.run(planned[0] if planned is not None else None)
 
 
