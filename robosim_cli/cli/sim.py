@@ -78,6 +78,7 @@ def sim(source, root, rad, package_dirs, xacro_args, joint_specs, path_csv, hold
     effort makes the command fail (exit 1) after its report and files: its motor
     cannot do it. -j sets the start (and the held) pose, degrees or metres.
     """
+    from ..kinematics.layer import get_q
     from ..simulation.mjcf import MjcfOptions, build_mjcf
     from ..simulation.sim import Settings
     from . import sim_report
@@ -93,7 +94,7 @@ def sim(source, root, rad, package_dirs, xacro_args, joint_specs, path_csv, hold
     src, kin = load(source, root, package_dirs, xacro_args)
     values = joint_values(kin, joint_specs)
     q = kin.configuration(values, degrees=not rad)
-    start = {j.name: _si(q, j) for j in kin.joints if j.nq in (1, 2)}
+    start = {j.name: get_q(q, j) for j in kin.joints if j.kind != "other"}
     actuators = "none" if passive else "motor" if control == "computed-torque" else "position"
     mjcf = build_mjcf(src, Path.cwd(), MjcfOptions(actuators=actuators, timestep=timestep))
     print_diagnostics(mjcf.warnings)
@@ -133,14 +134,6 @@ def _judge(rows: list[dict], passive: bool) -> None:
         f"t = {r['exceeded_at']:.4g} s{asked}: its motor cannot do it"
         + (f"; {len(over) - 1} more joint(s) too" if len(over) > 1 else "")
     )
-
-
-def _si(q, j) -> float:
-    import math
-
-    if j.kind == "continuous":
-        return math.atan2(q[j.idx_q + 1], q[j.idx_q])
-    return float(q[j.idx_q])
 
 
 def _plan(path_csv, output: Path | None, glb: Path | None, render: Path | None):

@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from ..kinematics.layer import Kinematics
+from ..kinematics.layer import Kinematics, set_q
 from ..simulation.sim import Run
 from ..sources.source import RobotSource
 from .sim_report import units
@@ -25,13 +25,8 @@ def _configurations(run: Run, kin: Kinematics, rows: np.ndarray) -> list[np.ndar
         q = kin.home().copy()
         for j in kin.joints:
             k = index.get(j.name)
-            if k is None:
-                continue
-            v = run.q[r, k]
-            if j.kind == "continuous":
-                q[j.idx_q], q[j.idx_q + 1] = math.cos(v), math.sin(v)
-            elif j.nq == 1:
-                q[j.idx_q] = v
+            if k is not None and j.kind != "other":
+                set_q(q, j, run.q[r, k])
         out.append(q)
     return out
 

@@ -407,8 +407,7 @@ class Kinematics:
             if j.name in given:
                 out[j.name] = float(given[j.name])
                 continue
-            si = math.atan2(q[j.idx_q + 1], q[j.idx_q]) if j.kind == "continuous" else q[j.idx_q]
-            out[j.name] = j.user_value(float(si), degrees)
+            out[j.name] = j.user_value(get_q(q, j), degrees)
         return out
 
     # -- kinematics --------------------------------------------------------------------
@@ -465,6 +464,13 @@ class Kinematics:
             if progress is not None:
                 progress(min(n, start + chunk))
         return out
+
+
+def get_q(q: np.ndarray, info: JointInfo) -> float:
+    """A 1-dof joint's value in q, SI (a continuous joint's angle from its cos, sin)."""
+    if info.kind == "continuous":
+        return math.atan2(q[info.idx_q + 1], q[info.idx_q])
+    return float(q[info.idx_q])
 
 
 def set_q(q: np.ndarray, info: JointInfo, si: float) -> None:

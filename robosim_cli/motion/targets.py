@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from ..kinematics.layer import JointInfo, Kinematics
+from ..kinematics.layer import JointInfo, Kinematics, get_q
 from .freedom import Freedom
 from .ik import TURN, IkResult, IkSolver
 
@@ -69,8 +69,7 @@ def joint_si(kin: Kinematics, q: np.ndarray) -> dict[str, float]:
     for j in kin.joints:
         if j.kind == "other":
             continue
-        si = math.atan2(q[j.idx_q + 1], q[j.idx_q]) if j.kind == "continuous" else q[j.idx_q]
-        out[j.name] = angle_si(j, float(si)) + 0.0
+        out[j.name] = angle_si(j, get_q(q, j)) + 0.0
     return out
 
 
