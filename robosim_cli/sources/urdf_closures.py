@@ -1,0 +1,127 @@
+"""Closed loops carried in a URDF: robosim's extension elements.
+
+URDF describes a tree. robosim writes a mechanism's spanning tree as ordinary
+links and joints, and each joint that closes a loop as an element in its own XML
+namespace, which URDF parsers (urdfdom, yourdfpy, MuJoCo, PyBullet) pass over:
+
+    <robot name="fourbar" xmlns:robosim="urn:robosim:urdf:1">
+      ...
+      <robosim:closure name="rocker_closes_ground" type="revolute">
+        <robosim:parent link="ground" xyz="0.4 0 0"/>
+        <robosim:child link="rocker" xyz="0.3 0 0"/>
+        <robosim:axis xyz="0 0 1"/>
+      </robosim:closure>
+      <robosim:driven joint="crank"/>
+    </robot>
+
+A closure joins the point `xyz` of the parent link's frame to the point `xyz` of
+the child link's frame (metres). `revolute` also keeps the child's `axis` (its
+link frame) aligned with the same axis on the parent, `weld` keeps the two frames'
+orientation; both take the orientation the two links have at q = 0 (every joint
+value 0: the pose the program is drawn in) as the one to keep. `ball` joins the
+points only. Inside a loop a joint is passive (solved for) unless a
+`<robosim:driven>` names it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from .urdf_xml import urdf_root
+
+NAMESPACE = "urn:robosim:urdf:1"
+PREFIX = "robosim"
+CLOSURE_TYPES = ("revolute", "ball", "weld")
+
+Vec = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Closure:
+    name: str
+    type: str  # one of CLOSURE_TYPES
+    parent: str  # link
+    parent_xyz: Vec  # in the parent link's frame, metres
+    child: str  # link
+    child_xyz: Vec  # in the child link's frame, metres
+    axis: Vec = (0.0, 0.0, 1.0)  # revolute: unit, in the child link's frame
+
+
+@dataclass(frozen=True)
+class Closures:
+    loops: tuple[Closure, ...] = ()
+    driven: frozenset[str] = frozenset()  # joints inside loops that are driven
+
+    def __bool__(self) -> bool:
+        return bool(self.loops)
+
+
+class ClosureFormatError(ValueError):
+    """A robosim extension element that cannot be read (its message says which)."""
+
+
+def tag(name: str) -> str:
+    """The namespaced tag ElementTree gives `robosim:NAME`."""
+    return f"{{{NAMESPACE}}}{name}"
+
+
+def _children(element, name: str) -> list:
+    """`robosim:NAME` children, with the namespace resolved or not (see urdf_xml)."""
+    return [*element.findall(tag(name)), *element.findall(f"{PREFIX}:{name}")]
+
+
+def _vec(element, attribute: str, default: Vec | None = None) -> Vec:
+    text = element.get(attribute)
+    if text is None:
+        if default is None:
+            raise ClosureFormatError(f"<{element.tag}> has no '{attribute}'")
+        return default
+    parts = text.split()
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        values = ()
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
+        raise ClosureFormatError(f"'{attribute}' must be three finite numbers, not '{text}'")
+    return values  # type: ignore[return-value]
+
+
+def _end(closure, which: str) -> tuple[str, Vec]:
+    found = _children(closure, which)
+    if len(found) != 1 or not found[0].get("link"):
+        raise ClosureFormatError(
+            f"closure '{closure.get('name', '')}' needs one <{PREFIX}:{which} link=...>"
+        )
+    return found[0].get("link"), _vec(found[0], "xyz", (0.0, 0.0, 0.0))
+
+
+def _closure(element) -> Closure:
+    name = element.get("name") or ""
+    kind = element.get("type", "revolute")
+    if kind not in CLOSURE_TYPES:
+        raise ClosureFormatError(
+            f"closure '{name}' has type '{kind}'; the types are {', '.join(CLOSURE_TYPES)}"
+        )
+    parent, parent_xyz = _end(element, "parent")
+    child, child_xyz = _end(element, "child")
+    axis = (0.0, 0.0, 1.0)
+    axes = _children(element, "axis")
+    if axes:
+        axis = _vec(axes[0], "xyz")
+        norm = math.sqrt(sum(a * a for a in axis))
+        if norm < 1e-12:
+            raise ClosureFormatError(f"closure '{name}' has a zero axis")
+        axis = (axis[0] / norm, axis[1] / norm, axis[2] / norm)
+    return Closure(name, kind, parent, parent_xyz, child, child_xyz, axis)
+
+
+def read_closures(urdf_text: str) -> Closures:
+    """The closures and driven joints a URDF carries (none for a plain URDF).
+    Raises ClosureFormatError for an element that cannot be read."""
+    if "closure" not in urdf_text:
+        return Closures()
+    root = urdf_root(urdf_text)
+    loops = tuple(_closure(c) for c in _children(root, "closure"))
+    driven = frozenset(d.get("joint", "") for d in _children(root, "driven")) - {""}
+    return Closures(loops, driven)
