@@ -15,6 +15,7 @@ from ..language.reader import Lst, Sym
 from ..language.values import NIL
 from ..primitives import RGBA, MeshLoader, Point, Primitive
 from ..primitives.mass import MassProperties
+from .closures import CLOSURE_SLOTS
 from .physics import link_collisions, link_inertial
 from .slots import SlotReader
 
@@ -47,6 +48,7 @@ KNOWN_SLOTS = (
     "inertial",
     "home",
     "units_checked",
+    *CLOSURE_SLOTS,
     *STRUCTURAL_SLOTS,
 )
 

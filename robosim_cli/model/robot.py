@@ -12,6 +12,7 @@ from dataclasses import dataclass, field, replace
 from ..errors import Diagnostic, Diagnostics, warning
 from ..language.evaluator import Evaluator
 from ..language.objects import ResolvedObject
+from .closures import ClosureSpec, closures, driven
 from .joints import JointSpec, base_joint, check_follower_homes, joint, mimic, name_slot
 from .links import LinkSpec, evaluate_all, link
 from .mesh_files import MeshCache, reference_warning
@@ -28,6 +29,7 @@ class RobotSpec:
     joints: tuple[JointSpec, ...]  # one per non-root link, same order; base first if any
     warnings: tuple[Diagnostic, ...] = field(default=())
     urdf_name: str = ""  # <robot name>: the root's (robot_name NAME), else `name`
+    closures: tuple[ClosureSpec, ...] = ()  # the loops the tree leaves open (closures.py)
 
     def joint(self, name: str) -> JointSpec:
         return next(j for j in self.joints if j.name == name)
@@ -84,6 +86,7 @@ def build_robot(
         evaluate_all(objects[obj], reader)
         this = link(obj, reader, meshes)
         if obj == tree.root:
+            driven(obj, None, reader)  # the root has no joint to drive: a warning
             base = base_joint(obj, reader, {*objects})
             if base is not None:
                 joints.append(base)
@@ -110,6 +113,9 @@ def build_robot(
         if j.child != tree.root and reader.has(j.child, "mimic"):
             joints[k] = replace(j, mimic=mimic(j.child, reader, movable))
     check_follower_homes(joints, reader)
+    axes = {j.child: j.axis for j in joints if j.movable}
+    taken = {*(lk.name for lk in links), *(j.name for j in joints)}
+    loops = closures(tree.order, axes, taken, reader)
     if not diags.has_errors:
         before = len(diags.items)
         unit_warnings(tree.root, links, joints, reader)
@@ -118,5 +124,5 @@ def build_robot(
         ]
     diags.raise_if_errors()
     return RobotSpec(
-        name, tree.root, tuple(links), tuple(joints), tuple(diags.warnings()), urdf_name
+        name, tree.root, tuple(links), tuple(joints), tuple(diags.warnings()), urdf_name, loops
     )
