@@ -290,6 +290,22 @@ class JointValueError(InputError):
         self.joint, self.value, self.limits = joint, value, limits
 
 
+class LoopError(InputError):
+    """A closed loop that cannot close (at home, or at the driven values asked for),
+    or whose driven joints do not match its degrees of freedom."""
+
+    def __init__(
+        self,
+        message: str,
+        closure: str,
+        gap: float | None = None,
+        driven: dict[str, float] | None = None,
+        pos: Pos | None = None,
+    ) -> None:
+        super().__init__(message, pos)
+        self.closure, self.gap, self.driven = closure, gap, dict(driven or {})
+
+
 class SourceError(InputError):
     """A robot source (program, URDF file, bundled name) that cannot be loaded."""
 

@@ -15,78 +15,17 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ..errors import Diagnostic, JointValueError, UnknownNameError
+from ..errors import Diagnostic, JointValueError, Pos, UnknownNameError
 from ..sources.source import RobotSource
+from ..sources.urdf_closures import Closures, read_closures
 from ..sources.urdf_model import build_model
 from ..sources.urdf_tree import Mimic, urdf_mimics
 from . import mimic
+from .closing import Closing
+from .values import JointInfo, get_q, set_q
 
 LIMIT_TOLERANCE = 1e-9
 HUGE_LIMIT = 1e10  # SI: a limit this far is a placeholder for none (Gazebo writes 1e16)
-
-
-@dataclass(frozen=True)
-class JointInfo:
-    name: str
-    kind: str  # revolute, continuous, prismatic, or other (floating, planar...)
-    axis: tuple[float, float, float] | None
-    # SI: radians or length units, as the URDF gives them (reversed or zero-width
-    # ones too: see `limits_problem`); None when unbounded (continuous joints).
-    lower: float | None
-    upper: float | None
-    idx_q: int
-    nq: int
-    idx_v: int
-    nv: int
-
-    @property
-    def angular(self) -> bool:
-        return self.kind in ("revolute", "continuous")
-
-    @property
-    def limits_problem(self) -> str | None:
-        """'reversed' (lower > upper: no value is within them), 'zero width' (lower ==
-        upper: only that value), or None."""
-        if self.lower is None or self.upper is None:
-            return None
-        if self.lower > self.upper:
-            return "reversed"
-        return "zero width" if self.lower == self.upper else None
-
-    def limits_text(self, degrees: bool = True) -> str:
-        """Why the limits refuse values, for messages ('' for ordinary limits)."""
-        problem = self.limits_problem
-        if problem == "reversed":
-            return "its limits are reversed (lower > upper), so no value is within them"
-        if problem == "zero width":
-            value = self.user_value(self.lower or 0.0, degrees)
-            return f"its limits have zero width, so only {value:g} is within them"
-        return ""
-
-    def unit(self, degrees: bool = True) -> str:
-        if self.angular:
-            return "deg" if degrees else "rad"
-        return "m" if self.kind == "prismatic" else "-"
-
-    def to_user(self, si: float, degrees: bool = True) -> float:
-        return math.degrees(si) if self.angular and degrees else si
-
-    def from_user(self, value: float, degrees: bool = True) -> float:
-        return math.radians(value) if self.angular and degrees else value
-
-    def user_value(self, si: float, degrees: bool = True) -> float:
-        """`si` in user units without conversion noise: the shortest decimal whose
-        conversion back is exactly `si`. degrees(radians(30)) is
-        29.999999999999996, but 30 converts to the same radians, so 30.0 here; a
-        value with no short form keeps every digit (it reads back the same)."""
-        x = self.to_user(si, degrees)
-        if not (self.angular and degrees) or not math.isfinite(x):
-            return x + 0.0
-        for digits in range(1, 18):
-            short = float(f"{x:.{digits}g}")
-            if math.radians(short) == si:
-                return short + 0.0
-        return x + 0.0
 
 
 @dataclass(frozen=True)
@@ -140,6 +79,8 @@ class Kinematics:
         name: str = "robot",
         mimics: Mapping[str, Mimic] | None = None,
         homes: Mapping[str, float] | None = None,
+        closures: Closures | None = None,
+        closure_positions: Mapping[str, Pos] | None = None,
     ) -> None:
         self.model = model
         self.homes = dict(homes or {})  # SI: a program's (home V), by joint name
@@ -184,13 +125,23 @@ class Kinematics:
         self.fixed_joints = {
             f.name for f in model.frames if f.type == pin.FrameType.FIXED_JOINT
         } - {"universe"}
+        # Closed loops (None without): their passive joints are solved, not set.
+        self.loops: Closing | None = None
+        if closures:
+            self.loops = Closing(self, closures, closure_positions or {})
 
     # -- names ---------------------------------------------------------------------
 
     @property
     def settable(self) -> list[JointInfo]:
-        """Joints a user sets by one number: revolute, continuous, prismatic, not mimics."""
-        return [j for j in self.joints if j.kind != "other" and j.name not in self.mimics]
+        """Joints a user sets by one number: revolute, continuous, prismatic, not
+        mimics, not the passive joints of closed loops."""
+        passive = self.loops.passive if self.loops is not None else ()
+        return [
+            j
+            for j in self.joints
+            if j.kind != "other" and j.name not in self.mimics and j.name not in passive
+        ]
 
     def mimic_text(self, name: str) -> str:
         other, factor, offset = self.mimics[name]
@@ -208,6 +159,8 @@ class Kinematics:
             raise JointValueError(
                 f"joint '{name}' is a multi-dof joint; only 1-dof joints take values", name
             )
+        if self.loops is not None and name in self.loops.passive:
+            raise JointValueError(self.loops.passive_text(name), name)
         if name in self.mimics:
             raise JointValueError(
                 f"joint '{name}' mimics '{self.mimics[name][0]}' ({self.mimic_text(name)}); "
@@ -283,8 +236,12 @@ class Kinematics:
             set_q(q, info, si)
         self.apply_mimics(q[None, :])
         self.say_home(set(values) | set(elsewhere), degrees)
+        if self.loops is not None:
+            q = self.loops.close(q, degrees)
         if limits:
             self.check_mimics(q, degrees)
+            if self.loops is not None:
+                self.loops.check_limits(q, degrees)
         return q
 
     # -- home ------------------------------------------------------------------------------
@@ -315,6 +272,8 @@ class Kinematics:
                 clamps.append(HomeClamp(j.name, wanted, used, lo, hi, follower))
             set_q(q, j, used)
         self.apply_mimics(q[None, :])
+        if self.loops is not None:
+            q = self.loops.assemble_home(q)
         return q, clamps
 
     def _home_range(self, j: JointInfo) -> tuple[float, float, str | None]:
@@ -442,6 +401,8 @@ class Kinematics:
             else:
                 q[:, info.idx_q] = si
         self.apply_mimics(q)
+        if self.loops is not None:
+            q = self.loops.close_many(q, degrees)
         return q
 
     def batch_poses(
@@ -466,20 +427,6 @@ class Kinematics:
         return out
 
 
-def get_q(q: np.ndarray, info: JointInfo) -> float:
-    """A 1-dof joint's value in q, SI (a continuous joint's angle from its cos, sin)."""
-    if info.kind == "continuous":
-        return math.atan2(q[info.idx_q + 1], q[info.idx_q])
-    return float(q[info.idx_q])
-
-
-def set_q(q: np.ndarray, info: JointInfo, si: float) -> None:
-    if info.kind == "continuous":
-        q[info.idx_q], q[info.idx_q + 1] = math.cos(si), math.sin(si)
-    else:
-        q[info.idx_q] = si
-
-
 def kinematics_of(src: RobotSource) -> Kinematics:
     """The Kinematics of a source, with its URDF's mimic joints and a program's
     homes; what urdfdom reported on a URDF that still loads is in its `warnings`."""
@@ -488,6 +435,9 @@ def kinematics_of(src: RobotSource) -> Kinematics:
     if src.compiled is not None:  # a program's (home V) slots: the URDF has no home
         homes = {j.name: j.home for j in src.compiled.robot.joints if j.home is not None}
     model = build_model(src, warnings)
-    kin = Kinematics(model, src.name, urdf_mimics(src.urdf_text), homes)
+    closures, positions = read_closures(src.urdf_text), {}
+    if src.compiled is not None:  # a program's closes slots locate its loops' errors
+        positions = {c.name: c.pos for c in getattr(src.compiled.robot, "closures", ())}
+    kin = Kinematics(model, src.name, urdf_mimics(src.urdf_text), homes, closures, positions)
     kin.warnings = warnings
     return kin

@@ -1,0 +1,182 @@
+"""Kinematics with closed loops: the home assembly, poses reached by continuation,
+and what a user is told (in user units) when a loop cannot close.
+
+`Kinematics.loops` is a `Closing` when the robot has closures; `loops.py` does
+the solving. The home assembly is the home pose (every driven joint at home)
+with the passive joints solved from their drawn values; a pose is reached from
+it by continuation (see loops.py), so every command sees the same assembly mode.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from ..errors import LoopError, Pos
+from ..numbers import counted
+from ..sources.urdf_closures import Closures
+from .loops import CLOSED, STEP_ANGLE, Loops
+from .values import get_q
+
+
+class Closing:
+    """The loops of `kin` (a Kinematics, which owns this: its model, joints, mimics,
+    home and notes)."""
+
+    def __init__(self, kin: Any, closures: Closures, positions: Mapping[str, Pos]) -> None:
+        self.kin = kin
+        self.positions = dict(positions)
+        self.loops = Loops(
+            kin.model, kin.joints, kin.mimics, closures, kin.frame_id, kin.apply_mimics, positions
+        )
+        self.passive = frozenset(self.loops.passive)
+        self.opened = 0.0  # metres: how far open the drawn home pose was
+        self._driven_names = [n for n in self.loops.driven]
+
+    # -- text -------------------------------------------------------------------------
+
+    def loop_of(self, joint: str) -> str:
+        """The first closure whose loop the joint is in."""
+        j = next(j for j in self.loops.joints if j.name == joint)
+        return self.loops.closures_of(min(j.groups))[0].name
+
+    def passive_text(self, name: str) -> str:
+        driven = [j.name for j in self.loops.joints if not j.passive]
+        told = ", ".join(driven) if driven else "none"
+        return (
+            f"joint '{name}' is passive: loop '{self.loop_of(name)}' solves it from the "
+            f"driven joints ({told}); set those instead"
+        )
+
+    def driven_text(self, q: np.ndarray, degrees: bool = True) -> str:
+        """The driven joints' values in q, as `-j` takes them."""
+        parts = []
+        for name in self._driven_names:
+            info = self.kin.joint_info(name)
+            if info.kind == "other":
+                continue
+            value = info.user_value(get_q(q, info), degrees)
+            parts.append(f"{name} = {value:.10g} {info.unit(degrees)}")
+        return ", ".join(parts)
+
+    def _widest(self, q: np.ndarray) -> tuple[str, float]:
+        """The closure whose points are farthest apart at q, and that distance (m)."""
+        r, _ = self.loops.evaluate(q, jacobian=False)
+        count = len(self.loops.closures)
+        gaps = [float(np.linalg.norm(r[6 * k : 6 * k + 3])) for k in range(count)]
+        k = int(np.argmax(gaps))
+        return self.loops.closures[k].name, gaps[k]
+
+    # -- home ---------------------------------------------------------------------------
+
+    def assemble_home(self, q: np.ndarray) -> np.ndarray:
+        """The home pose q (mimics applied) with the loops closed from the drawn pose;
+        checks each loop's driven joints against its degrees of freedom."""
+        name, opened = self._widest(q)
+        solved, size = self.loops.newton(q)
+        if size >= CLOSED:
+            name, gap = self._widest(solved)
+            raise LoopError(
+                f"loop '{name}' cannot close at home: its points stay {gap:.6g} m apart "
+                f"(the closest the passive joints bring them); check the link lengths",
+                name,
+                gap,
+                pos=self.positions.get(name),
+            )
+        self._check_freedom(solved)
+        if opened > CLOSED:
+            self.opened = opened
+            if self.kin.notify is not None:
+                self.kin.notify(
+                    f"loop '{name}' is drawn open at home (its points {opened:.6g} m apart); "
+                    "assembled there by solving its passive joints"
+                )
+        return solved
+
+    def _check_freedom(self, q: np.ndarray) -> None:
+        loops = self.loops
+        for group, dof in loops.degrees_of_freedom(q).items():
+            members = [j for j in loops.joints if group in j.groups]
+            driven = [j for j in members if not j.passive]
+            have = sum(j.nv for j in driven)
+            if have == dof:
+                continue
+            first = loops.closures_of(group)[0]
+            listing = ", ".join(j.name for j in driven) or "none"
+            joints = ", ".join(j.name for j in members)
+            raise LoopError(
+                f"loop '{first.name}' has {counted(dof, 'degree')} of freedom but "
+                f"{counted(have, 'driven joint')} ({listing}); mark {dof} of its joints "
+                f"({joints}) with (driven t)",
+                first.name,
+                pos=self.positions.get(first.name),
+            )
+
+    # -- poses --------------------------------------------------------------------------
+
+    def close(
+        self, q: np.ndarray, degrees: bool = True, start: np.ndarray | None = None
+    ) -> np.ndarray:
+        """q with its passive joints solved by continuation from the home assembly
+        (or from `start`, a closed configuration near q). Raises LoopError when
+        the loop cannot close at q's driven values."""
+        reach = self.loops.reach(self.kin.home() if start is None else start, q)
+        if reach.open is None:
+            return reach.q
+        name, gap = self._widest(reach.open)
+        asked = self.driven_text(q, degrees)
+        got = self.driven_text(reach.q, degrees)
+        raise LoopError(
+            f"loop '{name}' cannot close at {asked}: its points stay {gap:.6g} m apart "
+            f"there (it closes as far as {got})",
+            name,
+            gap,
+            pos=self.positions.get(name),
+        )
+
+    def close_rows(self, qs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """N x nq configurations closed (continuation from the row before when it is
+        within a step, else from home), and which rows closed; rows that did not
+        keep the values continuation reached."""
+        out, ok = qs.copy(), np.ones(len(qs), dtype=bool)
+        home = self.kin.home()
+        last: np.ndarray | None = None
+        for i in range(len(qs)):
+            start = home
+            if last is not None and self._near(last, qs[i]):
+                start = last
+            reach = self.loops.reach(start, qs[i])
+            out[i] = reach.q
+            ok[i] = reach.open is None
+            last = reach.q if ok[i] else None
+        return out, ok
+
+    def close_many(self, qs: np.ndarray, degrees: bool = True) -> np.ndarray:
+        """N x nq configurations closed; LoopError at the first row that cannot be."""
+        out, ok = self.close_rows(qs)
+        if not ok.all():
+            row = int(np.argmin(ok))
+            self.close(qs[row], degrees)  # raises with the row's values
+        return out
+
+    def _near(self, a: np.ndarray, b: np.ndarray) -> bool:
+        import pinocchio as pin
+
+        dv = pin.difference(self.kin.model, a, b)
+        driven = [dv[j.idx_v : j.idx_v + j.nv] for j in self.loops.joints if not j.passive and j.nv]
+        return not driven or max(float(np.abs(d).max()) for d in driven) <= STEP_ANGLE
+
+    def check_limits(self, q: np.ndarray, degrees: bool = True) -> None:
+        """A passive joint solved outside its limits is refused, with the driven
+        values that ask for it."""
+        for name in sorted(self.passive):
+            info = self.kin.joint_info(name)
+            if info.kind == "other":
+                continue
+            where = (
+                f"{name} is passive (loop '{self.loop_of(name)}'), and at "
+                f"{self.driven_text(q, degrees)} "
+            )
+            self.kin.check_value(info, get_q(q, info), degrees, where)
