@@ -26,6 +26,7 @@ from .slots import (
     MeshNames,
     joint_slots,
     link_slots,
+    loop_slots,
     name_text,
     own_colours,
     shape_text,
@@ -48,6 +49,10 @@ SLOT_ORDER = (
     "damping",
     "friction",
     "mimic",
+    "driven",
+    "closes",
+    "close_joint",
+    "close_axis",
     "draw",
     "collision",
     "color",
@@ -230,6 +235,10 @@ def _objects(
         if kids:
             slots["children"] = "(" + " ".join(name_text(k) for k in kids) + ")"
         objects[name] = slots
+    axes = {j.child: j.axis for j in robot.joints.values() if j.type != "fixed"}
+    joint_child = {j.name: j.child for j in robot.joints.values()}
+    for name, slots in loop_slots(robot.loops, axes, joint_child).items():
+        objects[name].update(slots)
     if not has_control(robot.name):  # <robot name>: the compiled URDF's, whatever the file
         objects[robot.root]["robot_name"] = name_text(robot.name)
     else:

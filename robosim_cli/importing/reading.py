@@ -21,8 +21,10 @@ from ..errors import (
 from ..sources.meshes import URI_SCHEME, MissingMesh, find_mesh, missing_text
 from ..sources.packages import file_uri_problem
 from ..sources.source import RobotSource
+from ..sources.urdf_closures import Closures
 from ..sources.urdf_model import NO_LINK
 from ..sources.urdf_xml import element_positions
+from .closures import read_loops
 from .left_out import SIZE_ATTRIBUTES, empty_shape, left_out_warnings
 
 Vec = tuple[float, float, float]
@@ -92,6 +94,7 @@ class UrdfRobot:
     joints: dict[str, Joint]  # by child link
     children: dict[str, list[str]]  # link -> child links, in the file's joint order
     warnings: list[Diagnostic]
+    loops: Closures = field(default_factory=Closures)  # robosim's closures and driven marks
 
 
 class _Reader:
@@ -479,6 +482,8 @@ def read_urdf(src: RobotSource) -> UrdfRobot:
             [error(f"the URDF has {what}; a robot is one tree", Pos.of_file(r.file), *notes)]
         )
     _refuse_unreached(r, roots[0], links, joints, children)
+    loops = read_loops(src.urdf_text, top, set(links), set(named), r.pos, r.diags)
+    r.diags.raise_if_errors()
     r.diags.extend(left_out_warnings(top, r.textures, r.pos))
     if r.missing:  # one warning, at the first
         message = (
@@ -487,4 +492,4 @@ def read_urdf(src: RobotSource) -> UrdfRobot:
         )
         r.diags.add(warning(message, r.missing[0].pos))
     name = top.get("name", "") or src.name
-    return UrdfRobot(name, roots[0], links, joints, children, r.diags.warnings())
+    return UrdfRobot(name, roots[0], links, joints, children, r.diags.warnings(), loops)

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from ..language.evaluator import FUNCTION_NAMES
 from ..numbers import num
+from ..sources.urdf_closures import Closures
 from .reading import Geometry, Joint, Link, Shape
 
 SYMBOL = re.compile(r"""[^\s()'";]+""")
@@ -198,3 +199,29 @@ def joint_slots(j: Joint, joints_by_name: dict[str, Joint]) -> dict[str, str]:
     if j.friction is not None:
         slots["friction"] = num(j.friction)
     return slots
+
+
+def loop_slots(
+    found: Closures, axes: dict[str, tuple[float, float, float]], joint_child: dict[str, str]
+) -> dict[str, dict[str, str]]:
+    """The slots of each object the loops give: `closes` (and its close_joint,
+    close_axis when not the default) on each closing object, `(driven t)` on the
+    object each driven joint moves. `axes`: each link's own movable joint's axis;
+    `joint_child`: the link each joint moves."""
+    out: dict[str, dict[str, str]] = {}
+    entries: dict[str, list[str]] = {}
+    for c in found.loops:
+        slots = out.setdefault(c.child, {})
+        entries.setdefault(c.child, []).append(
+            f"({name_text(c.parent)} {vec_text(c.parent_xyz)} {vec_text(c.child_xyz)})"
+        )
+        if c.type != "revolute":
+            slots["close_joint"] = c.type
+        elif tuple(c.axis) != tuple(axes.get(c.child, (0.0, 0.0, 1.0))):
+            slots["close_axis"] = vec_text(c.axis)
+    for child, items in entries.items():
+        out[child]["closes"] = "(" + " ".join(items) + ")"
+    for joint in found.driven:
+        if joint in joint_child:
+            out.setdefault(joint_child[joint], {})["driven"] = "t"
+    return out
