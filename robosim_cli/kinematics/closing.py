@@ -17,6 +17,7 @@ import numpy as np
 from ..errors import LoopError, Pos
 from ..numbers import counted
 from ..sources.urdf_closures import Closures
+from . import mimic
 from .loops import CLOSED, STEP_ANGLE, Loops
 from .values import get_q
 
@@ -125,7 +126,7 @@ class Closing:
         reach = self.loops.reach(self.kin.home() if start is None else start, q)
         if reach.open is None:
             return reach.q
-        name, gap = self._widest(reach.open)
+        name, gap = self._widest(self.loops.nearest(q, reach.q))
         asked = self.driven_text(q, degrees)
         got = self.driven_text(reach.q, degrees)
         raise LoopError(
@@ -167,6 +168,37 @@ class Closing:
         dv = pin.difference(self.kin.model, a, b)
         driven = [dv[j.idx_v : j.idx_v + j.nv] for j in self.loops.joints if not j.passive and j.nv]
         return not driven or max(float(np.abs(d).max()) for d in driven) <= STEP_ANGLE
+
+    def velocity_map(self, q: np.ndarray) -> tuple[np.ndarray, list[str]]:
+        """S (nv x d) and the names of its d columns: the velocity of every joint when
+        the independent coordinates (every joint that is neither passive nor a mimic;
+        a multi-dof one has NAME[k] columns) move, the loops kept closed:
+        v = S v_d, with the passive joints' rows -pinv(C_p) C_d from the closure
+        Jacobian C at the closed configuration q."""
+        kin, loops = self.kin, self.loops
+        passive = self.passive
+        columns = [j for j in kin.joints if j.name not in kin.mimics]
+        expansion = np.zeros((kin.model.nv, sum(j.nv for j in columns)))
+        names, start, k = [], {}, 0
+        free, tied = [], []
+        for j in columns:
+            start[j.name] = k
+            for i in range(j.nv):
+                expansion[j.idx_v + i, k] = 1.0
+                (tied if j.name in passive else free).append(k)
+                if j.name not in passive:
+                    names.append(j.name if j.nv == 1 else f"{j.name}[{i}]")
+                k += 1
+        for name in kin.mimics:
+            driver, factor, _ = mimic.chain(kin.mimics, name)
+            if driver in start and kin.joint_info(driver).nv == 1:
+                expansion[kin.joint_info(name).idx_v, start[driver]] += factor
+        _, jac = loops.evaluate(q)
+        c = jac @ expansion
+        inner = np.zeros((expansion.shape[1], len(free)))
+        inner[free, range(len(free))] = 1.0
+        inner[tied] = -np.linalg.pinv(c[:, tied]) @ c[:, free]
+        return expansion @ inner, names
 
     def check_limits(self, q: np.ndarray, degrees: bool = True) -> None:
         """A passive joint solved outside its limits is refused, with the driven

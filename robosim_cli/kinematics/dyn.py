@@ -20,7 +20,11 @@ def dynamics_report(
 ) -> dict:
     """Pinocchio's generalized gravity g(q) (the torque that holds the pose, gravity
     -9.81 along world z) and joint-space mass matrix M(q), with the pose's joint
-    values (`given` ones as given) and the units of everything."""
+    values (`given` ones as given) and the units of everything. With closed loops,
+    of the independent coordinates only (passive joints and mimics left out):
+    S^T g and S^T M S, S the velocity map that keeps the loops closed (the
+    null-space projection, Closing.velocity_map), so each torque is what that
+    driven joint alone must apply to hold the pose."""
     model, data = kin.model, kin.data
     model.gravity.linear = GRAVITY
     tau = pin.computeGeneralizedGravity(model, data, q)
@@ -28,6 +32,9 @@ def dynamics_report(
     mass_matrix = np.triu(mass_matrix) + np.triu(mass_matrix, 1).T  # crba fills the upper half
     mass, com = total_mass_and_com(kin, q)
     names = kin.velocity_names()
+    if kin.loops is not None:  # the driven coordinates' dynamics, the loops kept closed
+        s, names = kin.loops.velocity_map(q)
+        tau, mass_matrix = s.T @ tau, s.T @ mass_matrix @ s
     return {
         "units": report_units(kin, degrees),
         "values": kin.user_values(q, degrees, given),

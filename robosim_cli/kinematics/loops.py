@@ -14,8 +14,9 @@ Constraints, in the world at configuration q (P, C: the two link frames):
 Their Jacobian is Pinocchio's frame Jacobians (LOCAL_WORLD_ALIGNED), shifted to
 the points.
 
-Solving: Gauss-Newton on the passive columns (least squares by SVD, halving a
-step that does not lower the residual) until every row is below TOLERANCE. A
+Solving: Levenberg-Marquardt on the passive columns (damping that vanishes
+as the loop closes, so the last steps are Newton's; a step that does not lower
+the sum of squares is halved) until every row is below TOLERANCE. A
 pose is reached by continuation: from the home assembly, the driven joints move
 in steps of at most STEP_ANGLE (STEP_LENGTH for prismatic ones), each step
 solved from the last, so the mechanism stays in the assembly mode it is drawn
@@ -41,6 +42,7 @@ STEP_ANGLE = math.radians(5.0)  # continuation: a driven joint turns at most thi
 STEP_LENGTH = 0.05  # ...or slides at most this fraction of the loop's size
 NEWTON_ITERATIONS = 40
 HALVINGS = 12  # a step the solver cannot follow is halved this many times at most
+DAMPING = 1e-3  # Levenberg-Marquardt: lambda = DAMPING x the sum of squares (0 when closed)
 RANK_TOLERANCE = 1e-9  # singular values below this times the largest are zero
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -248,35 +250,35 @@ class Loops:
 
     # -- solving -----------------------------------------------------------------------
 
-    def newton(self, q: np.ndarray) -> tuple[np.ndarray, float]:
+    def newton(
+        self, q: np.ndarray, damping: float = DAMPING, iterations: int = NEWTON_ITERATIONS
+    ) -> tuple[np.ndarray, float]:
         """q with the passive joints solved from their values in q (the others kept),
-        and the largest residual row left."""
+        and the largest residual row left. A step is taken when it lowers the sum
+        of squares, halved until it does."""
         q = q.copy()
         r, jac = self.evaluate(q)
-        size = float(np.abs(r).max())
         if not self._passive_cols:
-            return q, size
-        for _ in range(NEWTON_ITERATIONS):
-            if size < TOLERANCE:
+            return q, float(np.abs(r).max())
+        for _ in range(iterations):
+            if float(np.abs(r).max()) < TOLERANCE:
                 break
+            squares = float(r.dot(r))
             cp = jac @ self._passive_e
-            dx = np.linalg.lstsq(cp, -r, rcond=None)[0]
-            step = self._passive_e @ dx
-            for _ in range(HALVINGS):  # a step that does not lower the residual is halved
+            normal = cp.T @ cp
+            normal.ravel()[:: normal.shape[0] + 1] += damping * squares + 1e-300
+            step = self._passive_e @ np.linalg.solve(normal, -(cp.T @ r))
+            for _ in range(HALVINGS):
                 trial = pin.integrate(self.model, q, step)
                 self._apply_mimics(trial[None, :])
                 r_new, jac_new = self.evaluate(trial)
-                new = float(np.abs(r_new).max())
-                if new < size:
+                if float(r_new.dot(r_new)) < squares:
                     break
                 step = step / 2
             else:
-                break
-            if new > 0.5 * size and size < 1e3 * TOLERANCE:
-                q, r, jac, size = trial, r_new, jac_new, new
-                break  # rounding: no better
-            q, r, jac, size = trial, r_new, jac_new, new
-        return q, size
+                break  # no step lowers it: a minimum (closed, or as near as it comes)
+            q, r, jac = trial, r_new, jac_new
+        return q, float(np.abs(r).max())
 
     def reach(self, start: np.ndarray, target: np.ndarray) -> Reach:
         """Continuation from the closed configuration `start` to `target`'s driven
@@ -304,6 +306,16 @@ class Loops:
             if step < first / 2**HALVINGS:
                 return Reach(q, done, solved)
         return Reach(q, 1.0, None)
+
+    def nearest(self, target: np.ndarray, passive_from: np.ndarray) -> np.ndarray:
+        """target's driven values with the passive joints solved from passive_from's
+        values: closed if it can be, else as near to closed as they come."""
+        trial = target.copy()
+        for a, b in self._passive_q:
+            trial[a:b] = passive_from[a:b]
+        self._apply_mimics(trial[None, :])
+        # heavier damping: the least gap is a minimum where the Jacobian is singular
+        return self.newton(trial, damping=1.0, iterations=20 * NEWTON_ITERATIONS)[0]
 
     def _mimic_v(self, dv: np.ndarray) -> np.ndarray:
         """Velocity indices that are mimic followers (set from their drivers)."""
