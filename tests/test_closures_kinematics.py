@@ -134,7 +134,7 @@ def _potential_and_inertia(theta, masses, izz, psi0, phi0):
         return centres, [t, phi, psi]
 
     h = 1e-5
-    (c0, a0), (cp, ap), (cm, am) = state(theta), state(theta + h), state(theta - h)
+    (cp, ap), (cm, am) = state(theta + h), state(theta - h)
     potential = lambda cs: sum(m * 9.81 * cc[1] for m, cc in zip(masses, cs))  # noqa: E731
     torque = (potential(cp) - potential(cm)) / (2 * h)
     inertia = 0.0
