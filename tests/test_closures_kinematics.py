@@ -155,3 +155,24 @@ def test_dyn_projects_through_the_loop_as_the_lagrangian_says(tmp_path):
         torque, inertia = _potential_and_inertia(math.radians(deg), masses, izz, psi0, phi0)
         assert report["gravity_torque"]["crank_j"] == pytest.approx(torque, rel=1e-6, abs=1e-9)
         assert report["mass_matrix"][0][0] == pytest.approx(inertia, rel=1e-6)
+
+
+def test_ik_moves_the_crank_and_keeps_the_loop_closed(tmp_path):
+    from robosim_cli.motion.ik import IkSolver
+
+    kin = _kin(tmp_path)[0]
+    fid = kin.frame_id("rocker")
+    solver = IkSolver(kin, fid, seed=3)
+    assert solver.names == ["crank_j"]  # the rocker's chain is passive: the crank drives it
+    rng = np.random.default_rng(7)
+    for theta in rng.uniform(-math.pi, math.pi, 8):
+        psi = freudenstein(theta, A, B, C, D)[0]
+        # the rocker link's frame (turned by psi0 at home) turned to psi at its pivot
+        target = pin.SE3(pin.utils.rotate("z", psi), np.array([D, 0.0, 0.0]))
+        result = solver.solve(target, kin.home())
+        assert result.success
+        assert kin.loops.loops.residual(result.q) < 1e-10
+        crank = float(result.q[kin.joint_info("crank_j").idx_q])
+        # Freudenstein: the crank found puts the rocker at psi (one of two crank angles)
+        got = freudenstein(crank, A, B, C, D)[0]
+        assert abs(math.remainder(got - psi, 2 * math.pi)) <= solver.angle_tolerance

@@ -216,11 +216,14 @@ def report_residuals(report: dict) -> str:
 def render_table(report: dict, kin: Kinematics) -> str:
     joints, units = report["joints"], report["units"]["joints"]
     solved = set(report["solved"])
+    passive = kin.loops.passive if kin.loops is not None else ()
     w = max([5, *(len(n) for n in joints)])
     lines = [f"{'joint':<{w}}  {'value':>12}  unit"]
     for name, value in joints.items():
         if name in report["mimics"]:
             why = f"  (follows {report['mimics'][name]})"
+        elif name in passive:
+            why = f"  (passive: loop '{kin.loops.loop_of(name)}' closed)"
         else:
             why = "" if name in solved else "  (seed: does not move the frame)"
         lines.append(f"{name:<{w}}  {fixed_decimals(value, 6):>12}  {units[name]:<4}{why}".rstrip())

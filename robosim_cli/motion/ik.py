@@ -54,6 +54,7 @@ import pinocchio as pin
 from ..kinematics import mimic
 from ..kinematics.layer import Kinematics
 from .freedom import Freedom, measure_freedom
+from .ik_loops import LoopSteps
 from .unknowns import unknowns
 
 DAMPING_WEIGHT = 0.05  # lambda = DAMPING_WEIGHT * |e|^2 + DAMPING_FLOOR
@@ -164,6 +165,10 @@ class IkSolver:
         self.unknowns = unknowns(kin, frame_id)
         self._weigh(frame_id, tolerance, angle_tolerance)
         self._index(kin, frame_id)
+        self._loops = LoopSteps(kin, self.names) if kin.loops is not None else None
+        if self._loops is not None:  # q is closed after every step: no fast paths
+            self._q_run = self._v_run = None
+            self._fast_put = False
 
     def _weigh(self, frame_id: int, tolerance: float, angle_tolerance: float) -> None:
         # The angular error's weight against the linear one, in length units per
@@ -252,8 +257,10 @@ class IkSolver:
         q[self._lin_q] = x[self._lin_x]
         c = x[self._cont_x]
         q[self._cont_q], q[self._cont_q1] = np.cos(c), np.sin(c)
-        if self._mimic_cols:
+        if self._mimic_cols or self._loops is not None:
             self.kin.apply_mimics(q[None, :])
+        if self._loops is not None:
+            return self._loops.close(q)
         return q
 
     def _restart_box(self, x_seed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -320,6 +327,8 @@ class IkSolver:
         added to its driver's times the multiplier."""
         if self._v_run is not None:
             return jac[:, self._v_run]
+        if self._loops is not None:
+            return jac @ self._loops.columns
         red = jac[:, self._v]
         for k, v, factor in self._mimic_cols:
             red[:, k] += factor * jac[:, v]

@@ -1,5 +1,6 @@
-"""The unknowns of inverse kinematics: the settable joints that move a frame, with
-the limits the mimic joints they drive add to their own."""
+"""The unknowns of inverse kinematics: the settable joints that move a frame (on
+its chain, driving a mimic on it, or driving a loop a passive joint of the chain
+is in), with the limits the mimic joints they drive add to their own."""
 
 from __future__ import annotations
 
@@ -29,6 +30,14 @@ def unknowns(kin: Kinematics, frame_id: int) -> list[Unknown]:
             driver, _, _ = mimic.chain(kin.mimics, name)
             if driver in settable:
                 wanted.add(driver)
+    if kin.loops is not None:  # a passive joint on the chain moves with its loops' driven ones
+        loops = kin.loops.loops.joints
+        groups = {
+            g for j in loops if j.passive and model.getJointId(j.name) in support for g in j.groups
+        }
+        wanted.update(
+            j.name for j in loops if not j.passive and j.groups & groups and j.name in settable
+        )
     out = []
     for j in kin.settable:
         if j.name not in wanted:
