@@ -239,15 +239,15 @@ def test_floating_and_planar_joints_are_listed_with_their_coordinates(tmp_path):
     (slide_line,) = [ln for ln in out.splitlines() if ln.startswith("slide")]
     assert "floating" in free_line and "nq 7" in free_line and "nv 6" in free_line
     assert "planar" in slide_line and "nq 4" in slide_line and "nv 3" in slide_line
-    for line in (free_line, slide_line):
-        assert "takes no -j value" in line
+    assert 'fk takes -j free="x y z roll pitch yaw"' in free_line
+    assert 'fk takes -j slide="x y theta"' in slide_line
     # The table itself stays the .npy batch columns: only j.
     assert [ln.split()[0] for ln in out.splitlines()[1:2]] == ["j"]
     rows = json.loads(run("joints", path, "--format", "json").stdout)
     assert [r["name"] for r in rows] == ["j"]
-    result = run("fk", path, "-j", "free=1")
+    result = run("fk", path, "-j", "free=1")  # a floating joint takes six numbers
     exited(result, 1)
-    assert "free" in result.stderr and "1-dof" in result.stderr
+    assert "free=1: a floating joint takes 6 numbers" in result.stderr
 
 
 def test_dyn_labels_forces_in_n_and_torques_in_n_m(tmp_path):

@@ -91,6 +91,7 @@ def fk(
     row-major)}}}; "units" names the unit of each.
     """
     from ..kinematics import fk as report
+    from ..kinematics import multidof
     from ..output import refuse_inputs, write_atomic
     from . import fk_report
 
@@ -116,12 +117,12 @@ def fk(
 
     refuse_inputs([None if to_stdout else output], source_inputs(src))
     degrees = not rad
-    values = joint_values(kin, joint_specs)
+    values = joint_values(kin, joint_specs, multi_dof=batch is None, degrees=degrees)
     warn_if_radians(kin, values, degrees)
     if batch is not None:
         _fk_batch(kin, src, batch, output, frames, values, degrees, deg, not no_limits)
         return
-    base_q = kin.configuration(values, degrees, limits=not no_limits)
+    base_q = multidof.configuration(kin, values, degrees, limits=not no_limits)
     pose = report.pose_report(kin, base_q, frames, degrees, jacobian, given=values)
     render = {
         "table": fk_report.render_table,

@@ -111,8 +111,13 @@ def render_multi_dof(rows: list[dict]) -> list[str]:
     out = []
     for r in rows:
         q = f"nq {r['nq']}" + (f" ({r['position']})" if r["position"] else "")
-        out.append(
-            f"{r['name']}: {r['type']} joint, {q}, nv {r['nv']} ({r['velocity']}); "
-            "takes no -j value, stays at home"
-        )
+        if r["value"]:
+            words = " ".join(w for w in r["value"].split() if not w.startswith("("))
+            takes = (
+                f'fk takes -j {r["name"]}="{words}": {r["value"]}; every command but fk '
+                "keeps it at home"
+            )
+        else:
+            takes = "takes no -j value, stays at home"
+        out.append(f"{r['name']}: {r['type']} joint, {q}, nv {r['nv']} ({r['velocity']}); {takes}")
     return out

@@ -160,7 +160,9 @@ def joint_option(f):
         multiple=True,
         metavar="NAME=VALUE",
         help="Joint value (repeatable, or a=10,b=20): degrees for revolute and continuous "
-        "joints (radians with --rad), metres for prismatic ones. Others stay at home: 0, or "
+        "joints (radians with --rad), metres for prismatic ones; fk takes a planar joint's "
+        'x y theta as -j base="0.1 0.2 30" and a floating one\'s x y z roll pitch yaw. '
+        "Others stay at home: 0, or "
         "the program's (home V), brought within the limits (a note says so).",
     )(f)
 
@@ -193,15 +195,30 @@ def load(
 
 
 def joint_values(
-    kin: Kinematics, joint_specs: Sequence[str], option: str = "--joint"
+    kin: Kinematics,
+    joint_specs: Sequence[str],
+    option: str = "--joint",
+    multi_dof: bool = False,
+    degrees: bool = True,
 ) -> dict[str, float]:
     """--joint (or `option`'s) values as numbers in user units, checked against the
-    robot's joints."""
+    robot's joints; with `multi_dof`, a planar or floating joint's value is a tuple
+    of its numbers (`-j base="0.1 0.2 30"`, kinematics.multidof)."""
     try:
         raw = parse_joint_values(joint_specs)
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint=f"'{option}'") from exc
-    return numeric_values(raw, kin, option)
+    if not multi_dof:
+        return numeric_values(raw, kin, option)
+    from ..kinematics import multidof
+
+    found = {name: multidof.find(kin, name) for name in raw}
+    numbers = numeric_values({n: t for n, t in raw.items() if found[n] is None}, kin, option)
+    out: dict = {
+        name: numbers[name] if md is None else multidof.parse(md, raw[name], option, degrees)
+        for name, md in found.items()
+    }
+    return out
 
 
 def warn_if_radians(
@@ -216,6 +233,7 @@ def warn_if_radians(
     if not degrees:
         return
     pairs = list(values.items()) if isinstance(values, Mapping) else list(values)
+    pairs = [(n, v) for n, v in pairs if not isinstance(v, tuple)]  # multi-dof ones: m and deg
     angles = [(n, v) for n, v in pairs if v != 0 and kin.joint(n).angular]
     if not angles or not all(v != int(v) and abs(v) <= 2 * math.pi for _, v in angles):
         return
@@ -284,8 +302,16 @@ def numeric_values(
 ) -> dict[str, float]:
     out: dict[str, float] = {}
     for name, text in raw.items():
-        kin.joint(name)  # unknown or fixed joints first: the clearer message
+        info = kin.joint(name)  # unknown or fixed joints first: the clearer message
         value = parse_number(text)
+        if value is None and len(text.split()) > 1:
+            raise JointValueError(
+                f"{option} {name}={text}: joint '{name}' is {info.kind} and takes one "
+                f"number ({'an angle' if info.angular else 'a length, m'}), got "
+                f"{len(text.split())}",
+                name,
+                text,
+            )
         if value is None:
             raise JointValueError(
                 f"{option} {name}={text}: {text!r} is not a finite number", name, text

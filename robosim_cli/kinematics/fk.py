@@ -7,6 +7,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from . import multidof
 from .layer import Kinematics
 from .transforms import pose_fields
 
@@ -26,7 +27,10 @@ def pose_report(
     poses = kin.poses(q, ids)
     report: dict = {
         "units": units(kin, degrees, jacobian is not None),
-        "joints": kin.user_values(q, degrees, given),
+        "joints": {
+            **kin.user_values(q, degrees, given),
+            **multidof.user_values(kin, q, degrees, given),
+        },
         "links": {n: pose_fields(m) for n, m in zip(names, poses)},
     }
     if jacobian is not None:
@@ -43,7 +47,10 @@ def pose_report(
 def units(kin: Kinematics, degrees: bool, jacobian: bool = False) -> dict:
     """The units of a pose report, as its JSON carries them."""
     out = {
-        "joints": {j.name: j.unit(degrees) for j in kin.joints if j.kind != "other"},
+        "joints": {
+            **{j.name: j.unit(degrees) for j in kin.joints if j.kind != "other"},
+            **{m.name: " ".join(m.units(degrees)) for m in multidof.joints(kin)},
+        },
         "xyz": "m",
         "rpy": "deg (roll, pitch, yaw about fixed x, y, z: URDF's convention)",
         "quat": "x y z w, unit quaternion with w >= 0",

@@ -10,6 +10,7 @@ import pinocchio as pin
 
 from ..errors import Diagnostic, Pos
 from ..sources.source import RobotSource
+from . import multidof
 from .layer import Kinematics
 
 
@@ -97,9 +98,17 @@ def multi_dof_rows(kin: Kinematics) -> list[dict]:
                 "nv": j.nv,
                 "position": POSITION_COORDINATES.get(kind),
                 "velocity": ", ".join(moves),
+                "value": _value_form(kin, j.name),
             }
         )
     return rows
+
+
+def _value_form(kin: Kinematics, name: str) -> str | None:
+    """What `fk -j NAME="..."` takes for a planar or floating joint: 'x y (m) theta
+    (deg)'; None for the joints no -j value sets."""
+    md = multidof.find(kin, name)
+    return None if md is None else md.form()
 
 
 def limit_warnings(kin: Kinematics, src: RobotSource, degrees: bool) -> list[Diagnostic]:
