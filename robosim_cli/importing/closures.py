@@ -7,7 +7,7 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from collections.abc import Callable
 
-from ..errors import Diagnostics, Pos, error
+from ..errors import Diagnostics, Pos, error, warning
 from ..sources.urdf_closures import PREFIX, ClosureFormatError, Closures, read_closures, tag
 
 # The extension's elements at the top of <robot>, resolved or not (the importer's
@@ -42,6 +42,14 @@ def read_loops(
                         f"closure {c.name!r} names link {end!r}, which the URDF does not define", at
                     )
                 )
+    for k, c in enumerate(found.loops):
+        if not c.name.startswith(f"{c.child}_closes_{c.parent}"):
+            at = pos(closures[k]) if k < len(closures) else first
+            message = (
+                f"closure {c.name!r} is named {c.child}_closes_{c.parent} by the program: "
+                "a closure's name is its objects'"
+            )
+            diags.add(warning(message, at))
     kept: dict[str, tuple[str, tuple[float, ...]]] = {}
     for k, c in enumerate(found.loops):
         shape = (c.type, tuple(c.axis) if c.type == "revolute" else ())
