@@ -86,6 +86,9 @@ def sim(source, root, rad, package_dirs, xacro_args, joint_specs, path_csv, hold
     modes = sum((path_csv is not None, hold, passive))
     if modes > 1:
         raise click.UsageError("give one of --path, --hold and --passive")
+    explicit = click.get_current_context().get_parameter_source("control")
+    if passive and explicit == click.core.ParameterSource.COMMANDLINE:
+        raise click.UsageError(f"--control {control}: a --passive run has no control")
     if duration is not None and duration < timestep:
         raise click.UsageError(
             f"--duration {duration:g} s is shorter than one --timestep {timestep:g} s"
@@ -104,7 +107,8 @@ def sim(source, root, rad, package_dirs, xacro_args, joint_specs, path_csv, hold
         from .sim_input import read_reference
 
         limits = {n: (kin.joint(n).lower, kin.joint(n).upper) for n in driven}
-        reference = read_reference(path_csv, driven, limits)
+        slides = frozenset(n for n in driven if kin.joint(n).kind == "prismatic")
+        reference = read_reference(path_csv, driven, limits, slides)
         start.update(zip(reference.joints, reference.q[0]))
     length = duration or (float(reference.times[-1]) + SETTLE if reference is not None else 2.0)
     settings = Settings(length, timestep, None if passive else control, integrator)

@@ -22,15 +22,22 @@ TO_SI = {"deg": math.radians, "rad": float, "m": float}
 Limits = dict[str, tuple[float | None, float | None]]
 
 
-def read_reference(path: Path, driven: list[str], limits: Limits | None = None) -> Reference:
+def read_reference(
+    path: Path, driven: list[str], limits: Limits | None = None, slides: frozenset = frozenset()
+) -> Reference:
     """The joint positions over time of a path CSV, in SI, for the driven joints (a
     driven joint the file leaves out: an error says so). `limits`: each driven
     joint's (lower, upper), SI (None: unbounded); a value outside them is an error at
-    its cell."""
+    its cell. `slides`: the prismatic joints, whose columns are in m (the others' in
+    deg or rad): a column in the other kind's unit is an error at its header."""
     try:
         text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CompileError([error(f"cannot read the path: {exc}", Pos.of_file(str(path)))]) from exc
+    except OSError as exc:  # its reason, not Python's "[Errno 2] ...: 'FILE'"
+        why = (exc.strerror or str(exc)).lower()
+        raise CompileError([error(f"cannot read the path: {why}", Pos.of_file(str(path)))]) from exc
+    except UnicodeDecodeError as exc:
+        message = f"cannot read the path: not UTF-8 text (byte {exc.start})"
+        raise CompileError([error(message, Pos.of_file(str(path)))]) from exc
     rows, lines = csv_rows(text)
     if len(rows) < 2:
         raise CompileError(
@@ -48,14 +55,15 @@ def read_reference(path: Path, driven: list[str], limits: Limits | None = None) 
             columns[m["name"]] = (c, m["unit"])
     missing = [n for n in driven if n not in columns]
     if missing:
-        raise CompileError(
-            [
-                error(
-                    f"the path has no column for {', '.join(missing)} (NAME [deg] or NAME [m])",
-                    at(0),
-                )
-            ]
-        )
+        units = "NAME [deg], NAME [rad] or NAME [m]"
+        message = f"the path has no column for {', '.join(missing)} ({units})"
+        raise CompileError([error(message, at(0))])
+    for name, (c, unit) in columns.items():
+        if (unit == "m") != (name in slides):
+            want = "m" if name in slides else "deg or rad"
+            what = "slides" if name in slides else "turns"
+            message = f"joint {name!r} {what}: its column is in {unit}, not {want}"
+            raise CompileError([error(message, at(c))])
     picks = [0] + [columns[n][0] for n in driven]
     values = number_rows(path, rows, lines, picks, len(header), "columns")
     times = values[:, 0]

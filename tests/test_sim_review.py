@@ -1,0 +1,44 @@
+"""`robosim sim` and MJCF, reviewed as a hostile user (issue 21's leftovers): each test
+is a case that was wrong, checked against MuJoCo or Pinocchio run directly."""
+
+from __future__ import annotations
+
+from conftest import assert_exit
+from conftest import run_cli as run
+
+HEADER = (  # the UR5's joints, as `robosim path -o` names its columns
+    "t [s],shoulder_pan_joint [deg],shoulder_lift_joint [deg],elbow_joint [deg],"
+    "wrist_1_joint [deg],wrist_2_joint [deg],wrist_3_joint [deg]"
+)
+
+
+def test_a_path_column_in_the_other_kinds_unit_is_an_error_at_its_header(tmp_path):
+    """A revolute joint's column in [m] was read as radians, silently."""
+    path = tmp_path / "p.csv"
+    header = HEADER.replace("shoulder_pan_joint [deg]", "shoulder_pan_joint [m]")
+    path.write_text(f"{header}\n0,0,-90,0,0,0,0\n1,0,-80,0,0,0,0\n")
+    result = run("sim", "ur5_robot", "--path", path)
+    assert_exit(result, 1)
+    column = header.index("shoulder_pan_joint [m]") + 1
+    assert f"p.csv:1:{column}: error: joint 'shoulder_pan_joint' turns: its column is in m" in (
+        result.output
+    )
+
+
+def test_a_path_that_cannot_be_read_says_why_in_words(tmp_path):
+    result = run("sim", "ur5_robot", "--path", tmp_path / "nope.csv")
+    assert_exit(result, 1)
+    assert "nope.csv: error: cannot read the path: no such file or directory" in result.output
+    assert "Errno" not in result.output
+    binary = tmp_path / "bin.csv"
+    binary.write_bytes(b"t [s]\xff\xfe\n")
+    result = run("sim", "ur5_robot", "--path", binary)
+    assert_exit(result, 1)
+    assert "cannot read the path: not UTF-8 text" in result.output
+
+
+def test_control_with_passive_is_a_usage_error(tmp_path):
+    """--passive --control computed-torque ran a passive run, the option ignored."""
+    result = run("sim", "ur5_robot", "--passive", "--control", "computed-torque")
+    assert_exit(result, 2)
+    assert "a --passive run has no control" in result.output
