@@ -42,3 +42,11 @@ def test_control_with_passive_is_a_usage_error(tmp_path):
     result = run("sim", "ur5_robot", "--passive", "--control", "computed-torque")
     assert_exit(result, 2)
     assert "a --passive run has no control" in result.output
+
+
+def test_a_run_too_long_to_record_is_a_usage_error_before_it_starts(tmp_path):
+    """--duration 1e9 s was a MemoryError (an internal error, exit 3)."""
+    result = run("sim", "ur5_robot", "--duration", "1e9")
+    assert_exit(result, 2)
+    assert "is 1e+12 steps, whose record" in result.output
+    assert "does not fit in memory" in result.output

@@ -111,6 +111,7 @@ def sim(source, root, rad, package_dirs, xacro_args, joint_specs, path_csv, hold
         reference = read_reference(path_csv, driven, limits, slides)
         start.update(zip(reference.joints, reference.q[0]))
     length = duration or (float(reference.times[-1]) + SETTLE if reference is not None else 2.0)
+    _fits(mjcf.model, length, timestep)
     settings = Settings(length, timestep, None if passive else control, integrator)
     run = _run(mjcf.model, settings, start, reference)
     rows = sim_report.joint_rows(run)
@@ -122,6 +123,29 @@ def sim(source, root, rad, package_dirs, xacro_args, joint_specs, path_csv, hold
     click.echo(text)
     _write(run, kin, src, plan, (output, glb, render))
     _judge(rows, passive)
+
+
+def _memory() -> float:
+    """Half the machine's memory, bytes (8 GiB where it cannot be asked)."""
+    import os
+
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2
+    except (ValueError, OSError, AttributeError):
+        return 8 * 2.0**30
+
+
+def _fits(model, duration: float, timestep: float) -> None:
+    """A usage error (before the run) for a run whose record, every step's state, does
+    not fit in memory: it was a MemoryError."""
+    steps = round(duration / timestep)
+    need = 8.0 * (steps + 1) * (6 + model.nq + model.nv + 4 * model.nu)  # float64s per step
+    if need > _memory():
+        raise click.UsageError(
+            f"--duration {duration:g} s at --timestep {timestep:g} s is {steps:.4g} steps, "
+            f"whose record ({need / 2**30:.3g} GiB) does not fit in memory (at most "
+            f"{_memory() / 2**30:.3g} GiB): give a shorter --duration or a larger --timestep"
+        )
 
 
 def _judge(rows: list[dict], passive: bool) -> None:
