@@ -50,3 +50,38 @@ def test_a_run_too_long_to_record_is_a_usage_error_before_it_starts(tmp_path):
     assert_exit(result, 2)
     assert "is 1e+12 steps, whose record" in result.output
     assert "does not fit in memory" in result.output
+
+
+def test_mjcf_is_not_written_into_a_urdf_file(tmp_path):
+    """--format mjcf -o robot.urdf wrote MuJoCo's XML under URDF's name."""
+    out = tmp_path / "robot.urdf"
+    result = run("compile", "panda", "--format", "mjcf", "-o", out)
+    assert_exit(result, 2)
+    assert "an MJCF file ends in .xml, not .urdf" in result.output
+    assert not out.exists()
+
+
+def test_ctrl_c_stops_the_run_and_writes_nothing(tmp_path, monkeypatch):
+    """Ctrl+C during the run (a KeyboardInterrupt at MuJoCo's 50th step): exit 130, the
+    report of what was simulated, a note, and none of the files asked for."""
+    import mujoco
+
+    step, calls = mujoco.mj_step, []
+
+    def interrupted(model, data):
+        calls.append(1)
+        if len(calls) == 50:
+            raise KeyboardInterrupt
+        step(model, data)
+
+    monkeypatch.setattr(mujoco, "mj_step", interrupted)
+    monkeypatch.chdir(tmp_path)
+    files = ["run.csv", "run.glb", "run.png"]
+    result = run(
+        "sim", "ur5_robot", "--duration", "10", "-o", files[0], "--glb", files[1],
+        "--render", files[2],
+    )  # fmt: skip
+    assert_exit(result, 130)
+    assert "(49 steps, 0.049 s simulated)" in result.output
+    assert "note: stopped (Ctrl+C): no file written" in result.output
+    assert list(tmp_path.iterdir()) == []

@@ -113,6 +113,8 @@ def compile(
     compile page of the documentation for how the servo gains are chosen).
     """
     mjcf = fmt == "mjcf" or (fmt is None and output is not None and output.lower().endswith(".xml"))
+    if mjcf and output is not None and output.lower().endswith(".urdf"):
+        raise click.UsageError(f"--format mjcf -o {output}: an MJCF file ends in .xml, not .urdf")
     if mjcf:
         from .compile_mjcf import write_mjcf
 
