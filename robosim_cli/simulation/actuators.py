@@ -1,5 +1,6 @@
-"""The actuators of an MJCF: one per driven joint (a joint that moves and is no mimic
-follower), named after the joint.
+"""The actuators of an MJCF: one per driven joint (a joint that moves, is no mimic
+follower and is not passive: inside a closed loop, a joint no `<robosim:driven>`
+names), named after the joint.
 
 - position (the default): a servo, ctrl the joint's target in rad or m, ctrlrange the
   joint's limits, forcerange its effort. Its gains make each joint a critically
@@ -27,13 +28,16 @@ HINGE_UNITS = {"kp": "N m/rad", "kv": "N m s/rad", "i": "kg m^2", "tau": "torque
 SLIDE_UNITS = {"kp": "N/m", "kv": "N s/m", "i": "kg", "tau": "force in N"}
 
 
-def driven(robot: UrdfRobot) -> list[Joint]:
-    """The joints an actuator drives: moving, and no mimic follower, in tree order."""
+def driven(robot: UrdfRobot, passive: frozenset[str] = frozenset()) -> list[Joint]:
+    """The joints an actuator drives: moving (not fixed, nor planar, floating or
+    ball: no motor moves one), no mimic follower and not `passive` (a
+    joint inside a closed loop that no `<robosim:driven>` names), in tree order."""
     order, stack = [], list(reversed(robot.children.get(robot.root, [])))
     while stack:
         child = stack.pop()
         j = robot.joints[child]
-        if j.type != "fixed" and j.mimic is None:
+        moving = j.type not in ("fixed", "planar", "floating", "ball")  # no motor for these
+        if moving and j.mimic is None and j.name not in passive:
             order.append(j)
         stack.extend(reversed(robot.children.get(child, [])))
     return order
@@ -56,12 +60,14 @@ def joint_inertias(spec: Any, joints: list[Joint]) -> dict[str, float]:
     return out
 
 
-def add_actuators(spec: Any, robot: UrdfRobot, kind: str, timestep: float) -> list[str]:
-    """The actuators of `kind` for the driven joints; a line per actuator for the
-    file's comment, saying its gains."""
+def add_actuators(
+    spec: Any, robot: UrdfRobot, kind: str, timestep: float, passive: frozenset[str] = frozenset()
+) -> list[str]:
+    """The actuators of `kind` for the driven joints (none for a `passive` one); a line
+    per actuator for the file's comment, saying its gains."""
     import mujoco
 
-    joints = driven(robot)
+    joints = driven(robot, passive)
     if kind == "none" or not joints:
         return []
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST

@@ -6,7 +6,7 @@ not read back to the model robosim built. Here the spec's own XML is kept, eleme
 for element, and each number that robosim set is written again from the spec, in
 the shortest text that reads back to the same double; a full inertia is written as
 `fullinertia`, as it was given. Elements are matched by name (robosim names every
-body, joint, geom, mesh, material, actuator and equality)."""
+body, joint, geom, mesh, material, actuator, equality, site and keyframe)."""
 
 from __future__ import annotations
 
@@ -76,6 +76,16 @@ def _actuator(el: ET.Element, a: Any) -> None:
         _set(el, "biasprm", list(a.biasprm)[:3])
 
 
+def _site(el: ET.Element, s: Any) -> None:
+    _set(el, "pos", s.pos, (0.0, 0.0, 0.0))
+    _set(el, "quat", s.quat, IDENTITY)
+
+
+def _key(el: ET.Element, k: Any) -> None:
+    if "qpos" in el.attrib:
+        _set(el, "qpos", k.qpos)
+
+
 def _equality(el: ET.Element, e: Any) -> None:
     if "polycoef" in el.attrib:
         _set(el, "polycoef", list(e.data)[:5])
@@ -90,6 +100,8 @@ def exact_xml(spec: Any) -> str:
         "geom": ({g.name: g for g in spec.geoms}, _geom),
         "general": ({a.name: a for a in spec.actuators}, _actuator),
         "joint_equality": ({e.name: e for e in spec.equalities}, _equality),
+        "site": ({s.name: s for s in spec.sites}, _site),  # closures' (mjcf_closures)
+        "key": ({k.name: k for k in spec.keys}, _key),
     }
     for el in root.iter():
         known = fixes.get(
