@@ -85,3 +85,23 @@ def test_ctrl_c_stops_the_run_and_writes_nothing(tmp_path, monkeypatch):
     assert "(49 steps, 0.049 s simulated)" in result.output
     assert "note: stopped (Ctrl+C): no file written" in result.output
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_spreadsheets_bom_is_read_and_a_second_column_for_a_joint_refused(tmp_path):
+    """A path saved with a byte-order mark (as spreadsheets save CSV) was refused as
+    having no time column; a joint's second column silently replaced the first."""
+    rows = "0,0,-90,0,0,0,0\n1,0,-80,0,0,0,0\n"
+    bom = tmp_path / "bom.csv"
+    bom.write_bytes(b"\xef\xbb\xbf" + f"{HEADER}\n{rows}".encode())
+    result = run("sim", "ur5_robot", "--path", bom, "--duration", "0.01", "--format", "json")
+    assert_exit(result, 0)
+    twice = tmp_path / "twice.csv"
+    header = HEADER.replace("elbow_joint [deg]", "elbow_joint [deg],elbow_joint [deg]")
+    twice.write_text(f"{header}\n" + rows.replace(",0,0,0,0\n", ",0,0,0,0,0\n"))
+    result = run("sim", "ur5_robot", "--path", twice)
+    assert_exit(result, 1)
+    column = header.index("elbow_joint [deg],elbow") + len("elbow_joint [deg],") + 1
+    assert (
+        f"twice.csv:1:{column}: error: a second column for elbow_joint (the first is column 4)"
+        in (result.output)
+    )

@@ -31,7 +31,7 @@ def read_reference(
     its cell. `slides`: the prismatic joints, whose columns are in m (the others' in
     deg or rad): a column in the other kind's unit is an error at its header."""
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")  # a spreadsheet's BOM left out
     except OSError as exc:  # its reason, not Python's "[Errno 2] ...: 'FILE'"
         why = (exc.strerror or str(exc)).lower()
         raise CompileError([error(f"cannot read the path: {why}", Pos.of_file(str(path)))]) from exc
@@ -52,6 +52,10 @@ def read_reference(
     for c, cell in enumerate(header[1:], start=1):
         m = HEADER.match(cell)
         if m is not None and m["name"] in driven and m["unit"] in TO_SI:
+            if m["name"] in columns:
+                first = columns[m["name"]][0] + 1
+                message = f"a second column for {m['name']} (the first is column {first})"
+                raise CompileError([error(message, at(c))])
             columns[m["name"]] = (c, m["unit"])
     missing = [n for n in driven if n not in columns]
     if missing:
