@@ -105,3 +105,20 @@ def test_a_spreadsheets_bom_is_read_and_a_second_column_for_a_joint_refused(tmp_
         f"twice.csv:1:{column}: error: a second column for elbow_joint (the first is column 4)"
         in (result.output)
     )
+
+
+def test_a_j_value_the_path_overrides_is_warned_about(tmp_path):
+    """-j for a joint the path drives was silently replaced by the path's first sample."""
+    path = tmp_path / "p.csv"
+    path.write_text(f"{HEADER}\n0,0,-90,0,0,0,0\n1,0,-80,0,0,0,0\n")
+    out = tmp_path / "run.csv"
+    result = run(
+        "sim", "ur5_robot", "--path", path, "-j", "shoulder_pan_joint=30", "--duration",
+        "0.01", "-o", out,
+    )  # fmt: skip
+    assert_exit(result, 0)
+    assert "warning: -j shoulder_pan_joint: the path starts these joints at its first" in (
+        result.output
+    )
+    rows = out.read_text().splitlines()
+    assert float(rows[1].split(",")[1]) == 0.0  # the path's first sample, not 30 deg

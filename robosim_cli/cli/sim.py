@@ -9,7 +9,7 @@ from pathlib import Path
 import click
 
 from ..errors import InputError
-from .boundary import print_diagnostics
+from .boundary import print_diagnostics, warn
 from .options import joint_option, joint_values, load, source_options
 
 DEFAULT_STEP = 0.001  # s
@@ -110,6 +110,12 @@ def sim(source, root, rad, package_dirs, xacro_args, joint_specs, path_csv, hold
         slides = frozenset(n for n in driven if kin.joint(n).kind == "prismatic")
         reference = read_reference(path_csv, driven, limits, slides)
         start.update(zip(reference.joints, reference.q[0]))
+        overridden = [n for n in values if n in reference.joints]
+        if overridden:
+            warn(
+                f"-j {', '.join(overridden)}: the path starts these joints at its first "
+                "sample; -j sets only the joints the path does not drive"
+            )
     length = duration or (float(reference.times[-1]) + SETTLE if reference is not None else 2.0)
     _fits(mjcf.model, length, timestep)
     settings = Settings(length, timestep, None if passive else control, integrator)
