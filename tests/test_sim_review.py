@@ -122,3 +122,12 @@ def test_a_j_value_the_path_overrides_is_warned_about(tmp_path):
     )
     rows = out.read_text().splitlines()
     assert float(rows[1].split(",")[1]) == 0.0  # the path's first sample, not 30 deg
+
+
+def test_an_npz_path_is_a_usage_error_naming_csv(tmp_path):
+    """sim -o run.npz, then --path run.npz, said 'not UTF-8 text'."""
+    npz = tmp_path / "run.npz"
+    assert_exit(run("sim", "ur5_robot", "--duration", "0.01", "-o", npz), 0)
+    result = run("sim", "ur5_robot", "--path", npz)
+    assert_exit(result, 2)
+    assert "--path reads CSV" in result.output

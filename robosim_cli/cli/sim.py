@@ -93,6 +93,12 @@ def sim(source, root, rad, package_dirs, xacro_args, joint_specs, path_csv, hold
         raise click.UsageError(
             f"--duration {duration:g} s is shorter than one --timestep {timestep:g} s"
         )
+    if path_csv is not None and path_csv.suffix.lower() == ".npz":
+        raise click.BadParameter(
+            f"{path_csv}: --path reads CSV (as `robosim path -o` and `sim -o run.csv` "
+            "write it), not NPZ",
+            param_hint="--path",
+        )
     plan = _plan(path_csv, output, glb, render)
     src, kin = load(source, root, package_dirs, xacro_args)
     values = joint_values(kin, joint_specs)
