@@ -10,6 +10,7 @@ import xml.etree.ElementTree as ET
 from collections.abc import Callable
 
 from ..errors import Diagnostic, Pos, error, warning
+from ..sources.urdf_balls import BALL_TAGS
 from .closures import EXTENSION_TAGS
 
 SIZE_ATTRIBUTES = {"box": ("size",), "cylinder": ("radius", "length"), "sphere": ("radius",)}
@@ -75,7 +76,7 @@ def left_out_warnings(
     for, and <texture>s), at its first element."""
     skipped: dict[str, list[ET.Element]] = {}
     for el in top:
-        if el.tag not in ("link", "joint", "material", *EXTENSION_TAGS):  # closures: read
+        if el.tag not in ("link", "joint", "material", *EXTENSION_TAGS, *BALL_TAGS):  # read
             skipped.setdefault(el.tag, []).append(el)
     for el in top:
         if el.tag in ("link", "joint"):

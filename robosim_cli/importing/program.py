@@ -19,6 +19,7 @@ from ..errors import (
 )
 from ..language.provenance import marker_line
 from ..sources.source import RobotSource
+from .balls import merge_balls
 from .factoring import Frame, factor
 from .mimics import dangling_mimics
 from .reading import UrdfRobot, read_urdf
@@ -167,7 +168,7 @@ def _at_urdf(
 def import_urdf(src: RobotSource, out_dir: Path, flat: bool = False) -> ImportResult:
     """The frame program of a URDF source; mesh paths relative to `out_dir`."""
     start = time.perf_counter()
-    robot = read_urdf(src)
+    robot = merge_balls(src, robot=read_urdf(src))  # a <robosim:ball>: (joint ball)
     warnings = [*robot.warnings, *dangling_mimics(robot.joints)]
     order: list[str] = []
     stack = [robot.root]

@@ -167,9 +167,22 @@ def joint_slots(j: Joint, joints_by_name: dict[str, Joint]) -> dict[str, str]:
             slots[slot] = degrees_text(angle)
     if j.type == "fixed":
         return slots
+    if j.type not in ("floating", "ball"):  # these have no axis, no limits, no mimic
+        _axis_limits_mimic(j, slots, joints_by_name)
+    if j.damping is not None:
+        slots["damping"] = num(j.damping)
+    if j.friction is not None:
+        slots["friction"] = num(j.friction)
+    return slots
+
+
+def _axis_limits_mimic(j: Joint, slots: dict[str, str], joints_by_name: dict[str, Joint]) -> None:
+    """The axis, limit and mimic slots of a 1-dof or planar joint, into `slots`."""
     slots["axis"] = vec_text(j.axis)
     lim = j.limit
-    if lim is None:
+    if lim is None and j.type == "planar":
+        pass  # the language's default velocity and effort
+    elif lim is None:
         slots["velocity"] = slots["effort"] = "nil"  # continuous without <limit>
     else:
         if j.type in ("revolute", "prismatic"):
@@ -194,11 +207,6 @@ def joint_slots(j: Joint, joints_by_name: dict[str, Joint]) -> dict[str, str]:
         else:
             off = num(offset)
         slots["mimic"] = f"({name_text(other)} {num(factor)} {off})"
-    if j.damping is not None:
-        slots["damping"] = num(j.damping)
-    if j.friction is not None:
-        slots["friction"] = num(j.friction)
-    return slots
 
 
 def loop_slots(

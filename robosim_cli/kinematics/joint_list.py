@@ -101,6 +101,20 @@ def multi_dof_rows(kin: Kinematics) -> list[dict]:
                 "value": _value_form(kin, j.name),
             }
         )
+    for md in multidof.joints(kin):  # a ball: three continuous joints in the URDF
+        if md.kind == "ball":
+            x, y, z = (f"{md.name}_ball_{a}" for a in "xyz")
+            rows.append(
+                {
+                    "name": md.name,
+                    "type": "ball",
+                    "nq": 6,
+                    "nv": 3,
+                    "position": f"the continuous joints {x} {y} {z}, each as cos sin",
+                    "velocity": "3 rotations",
+                    "value": md.form(),
+                }
+            )
     return rows
 
 

@@ -5,6 +5,9 @@ A planar joint (Pinocchio's JointModelPlanar, nq 4: x, y, cos, sin; nv 3) takes
 degrees (radians with --rad). A floating joint (FreeFlyer, nq 7: x y z and a unit
 quaternion qx qy qz qw; nv 6) takes "x y z roll pitch yaw": metres, then degrees
 about the fixed x, y and z axes as URDF's rpy (R = Rz(yaw) Ry(pitch) Rx(roll)).
+A ball joint NAME, which the URDF has as continuous joints NAME_ball_z, NAME_ball_y
+and NAME_ball_x (model/balls.py), takes "roll pitch yaw" in degrees: the values of
+NAME_ball_x, NAME_ball_y and NAME_ball_z, so the same rotation.
 """
 
 from __future__ import annotations
@@ -28,9 +31,11 @@ class MultiDof:
     """A multi-dof joint's value: its kind, coordinates and their units."""
 
     name: str
-    kind: str  # planar or floating
+    kind: str  # planar, floating or ball
     idx_q: int
     nq: int
+    # ball: the idx_q of its three continuous joints about x, y, z (model/balls.py)
+    parts: tuple[int, ...] = ()
 
     @property
     def coordinates(self) -> tuple[str, ...]:
@@ -45,31 +50,63 @@ class MultiDof:
         units = self.units(degrees)
         lengths = " ".join(c for c, u in zip(self.coordinates, units) if u == "m")
         angles = " ".join(c for c, u in zip(self.coordinates, units) if u != "m")
-        return f"{lengths} (m) {angles} ({units[-1]})"
+        return (f"{lengths} (m) " if lengths else "") + f"{angles} ({units[-1]})"
 
 
-COORDINATES = {"planar": ("x", "y", "theta"), "floating": ("x", "y", "z", "roll", "pitch", "yaw")}
+COORDINATES = {
+    "planar": ("x", "y", "theta"),
+    "floating": ("x", "y", "z", "roll", "pitch", "yaw"),
+    "ball": ("roll", "pitch", "yaw"),
+}
 SHORTNAMES = {"JointModelPlanar": "planar", "JointModelFreeFlyer": "floating"}
 
 
 def find(kin: Kinematics, name: str) -> MultiDof | None:
     """The planar or floating joint called `name`, or None (any other joint, or none)."""
     if not kin.model.existJointName(name):
-        return None
+        return _ball(kin, name)
     j = kin.model.joints[kin.model.getJointId(name)]
     kind = SHORTNAMES.get(j.shortname())
     return None if kind is None else MultiDof(name, kind, j.idx_q, j.nq)
 
 
+def _ball(kin: Kinematics, name: str) -> MultiDof | None:
+    """Ball joint `name` as robosim writes it (model/balls.py): continuous joints
+    NAME_ball_z, NAME_ball_y, NAME_ball_x about z, y, x, each the child of the one
+    before; None when the robot has no such chain."""
+    model, ids = kin.model, list[int]()
+    for axis, unit in (("z", (0, 0, 1)), ("y", (0, 1, 0)), ("x", (1, 0, 0))):
+        part = f"{name}_ball_{axis}"
+        if not model.existJointName(part):
+            return None
+        jid = model.getJointId(part)
+        info = kin.joints[jid - 1]
+        if info.kind != "continuous" or info.axis is None:
+            return None
+        if any(abs(a - b) > 1e-12 for a, b in zip(info.axis, unit)):
+            return None
+        if ids and model.parents[jid] != ids[-1]:
+            return None
+        ids.append(jid)
+    x, y, z = (model.joints[i].idx_q for i in reversed(ids))
+    return MultiDof(name, "ball", z, 6, (x, y, z))
+
+
 def joints(kin: Kinematics) -> list[MultiDof]:
-    """Every planar and floating joint of the robot, in joint order."""
-    found = (find(kin, j.name) for j in kin.joints if j.kind == "other")
-    return [m for m in found if m is not None]
+    """Every planar, floating and ball joint of the robot, in joint order."""
+    names = [j.name for j in kin.joints if j.kind == "other"]
+    names += [j.name.removesuffix("_ball_z") for j in kin.joints if j.name.endswith("_ball_z")]
+    found = (find(kin, n) for n in names)
+    return sorted((m for m in found if m is not None), key=lambda m: m.idx_q)
 
 
 def to_q(kind: str, values: Sequence[float], degrees: bool = True) -> np.ndarray:
-    """Pinocchio's q of a joint of `kind` from its user values."""
+    """Pinocchio's q of a joint of `kind` from its user values (a ball's: the cos
+    and sin of each of its joints about x, y, z)."""
     v = [float(x) for x in values]
+    if kind == "ball":
+        angles = np.radians(v) if degrees else np.array(v)
+        return np.array([f(a) for a in angles for f in (math.cos, math.sin)])
     if kind == "planar":
         theta = math.radians(v[2]) if degrees else v[2]
         return np.array([v[0], v[1], math.cos(theta), math.sin(theta)])
@@ -82,6 +119,9 @@ def to_q(kind: str, values: Sequence[float], degrees: bool = True) -> np.ndarray
 def from_q(kind: str, q: np.ndarray, degrees: bool = True) -> tuple[float, ...]:
     """A joint's user values from its part of q (the inverse of `to_q`)."""
     q = np.asarray(q, float)
+    if kind == "ball":
+        angles = [math.atan2(q[2 * k + 1], q[2 * k]) for k in range(3)]
+        return tuple(math.degrees(a) if degrees else a for a in angles)
     if kind == "planar":
         theta = math.atan2(q[3], q[2])
         return (float(q[0]), float(q[1]), math.degrees(theta) if degrees else theta)
@@ -125,7 +165,22 @@ def set_value(
         raise JointValueError(
             f"a {md.kind} joint takes {len(md.coordinates)} numbers, {md.form(degrees)}", name
         )
-    q[md.idx_q : md.idx_q + md.nq] = to_q(md.kind, values, degrees)
+    _put(q, md, to_q(md.kind, values, degrees))
+
+
+def _part(q: np.ndarray, md: MultiDof) -> np.ndarray:
+    """The joint's coordinates in q (a ball's: its three joints' cos and sin)."""
+    if md.kind == "ball":
+        return np.concatenate([q[i : i + 2] for i in md.parts])
+    return q[md.idx_q : md.idx_q + md.nq]
+
+
+def _put(q: np.ndarray, md: MultiDof, part: np.ndarray) -> None:
+    if md.kind == "ball":
+        for k, i in enumerate(md.parts):
+            q[i : i + 2] = part[2 * k : 2 * k + 2]
+    else:
+        q[md.idx_q : md.idx_q + md.nq] = part
 
 
 def configuration(
@@ -149,7 +204,7 @@ def user_values(
     out = {}
     given = given or {}
     for md in joints(kin):
-        values = from_q(md.kind, q[md.idx_q : md.idx_q + md.nq], degrees)
+        values = from_q(md.kind, _part(q, md), degrees)
         if isinstance(given.get(md.name), tuple):
             values = given[md.name]
         out[md.name] = [v + 0.0 for v in values]

@@ -16,17 +16,14 @@ three joints' values.
 
 from __future__ import annotations
 
-from dataclasses import replace
 from typing import Any
 
 from ..errors import CompileError, error
 from ..importing.reading import Joint, UrdfRobot
 from ..sources.source import RobotSource
-from ..sources.urdf_balls import read_balls
 
 WORLD = "world"  # the URDF root link that is MuJoCo's world body
 MULTI_DOF = ("planar", "floating", "ball")
-ZERO = (0.0, 0.0, 0.0)
 PLANAR_PARTS = (("x", (1.0, 0.0, 0.0)), ("y", (0.0, 1.0, 0.0)), ("theta", (0.0, 0.0, 1.0)))
 
 
@@ -78,44 +75,3 @@ def add_multi_dof(body: Any, j: Joint) -> None:
             joint.damping = [j.damping, 0.0, 0.0]
         if j.friction:
             joint.frictionloss = j.friction
-
-
-def merge_balls(src: RobotSource, robot: UrdfRobot) -> UrdfRobot:
-    """`robot` with each ball joint a `<robosim:ball>` names as one joint of type
-    "ball" from its parent to its child, placed at its first joint's origin, and its
-    two massless links left out. A ball whose joints are not robosim's chain (about
-    z, y, x from the parent, the last two at the origin, through links of nothing)
-    stays three hinges."""
-    joints, links, children = dict(robot.joints), dict(robot.links), dict(robot.children)
-    by_name = {j.name: j for j in robot.joints.values()}
-    for ball in read_balls(src.urdf_text):
-        chain = [by_name.get(n) for n in reversed(ball.joints)]  # yaw (z) first
-        if not _is_ball_chain(chain, links, children):
-            continue
-        first, second, last = chain  # type: ignore[misc]
-        for middle in (first.child, second.child):
-            del links[middle], children[middle], joints[middle]
-        joints[last.child] = replace(
-            last, name=ball.name, type="ball", parent=first.parent, xyz=first.xyz, rpy=first.rpy
-        )
-        parent_children = list(children.get(first.parent, []))
-        parent_children[parent_children.index(first.child)] = last.child
-        children[first.parent] = parent_children
-    return replace(robot, joints=joints, links=links, children=children)
-
-
-def _is_ball_chain(chain: list, links: dict, children: dict) -> bool:
-    if any(j is None or j.type != "continuous" or j.mimic is not None for j in chain):
-        return False
-    axes = [(0.0, 0.0, 1.0), (0.0, 1.0, 0.0), (1.0, 0.0, 0.0)]
-    if any(tuple(j.axis) != a for j, a in zip(chain, axes)):
-        return False
-    if any(j.xyz != ZERO or j.rpy != ZERO for j in chain[1:]):
-        return False
-    for j, after in zip(chain, chain[1:]):
-        link = links.get(j.child)
-        if after.parent != j.child or children.get(j.child) != [after.child] or link is None:
-            return False
-        if link.visuals or link.collisions or (link.inertial and link.inertial.mass > 0):
-            return False
-    return True

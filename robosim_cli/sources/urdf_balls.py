@@ -18,8 +18,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .urdf_closures import ClosureFormatError, _children
+from .urdf_closures import PREFIX, ClosureFormatError, _children, tag
 from .urdf_xml import urdf_root
+
+BALL_TAGS = frozenset((tag("ball"), f"{PREFIX}:ball"))  # as ElementTree names them
 
 
 @dataclass(frozen=True)
