@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from ..errors import Pos, did_you_mean, error, warning
 from ..language.printer import to_lisp
 from ..language.reader import Lst, Node
-from ..language.values import NIL, T, Symbol, Value, is_number
+from ..language.values import NIL, Symbol, T, Value, is_number
 from ..numbers import LENGTH_LIMIT
 from ..primitives import Point
 from .slots import SlotReader
@@ -63,7 +63,11 @@ def driven(obj: str, jtype: str | None, reader: SlotReader) -> bool:
         reader.bad(obj, "driven", f"'driven' of '{obj}' is t or nil, got {to_lisp(v)}")
         return False
     if jtype is None or jtype == "fixed":
-        why = "the root, which has no joint" if jtype is None else "a fixed joint, which does not move"
+        why = (
+            "the root, which has no joint"
+            if jtype is None
+            else "a fixed joint, which does not move"
+        )
         message = f"'{obj}' is {why}: its (driven t) is ignored"
         reader.report(warning(message, reader.value_pos(obj, "driven")))
         return False
@@ -130,7 +134,9 @@ class _Closer:
     def axis(self, obj: str, kind: str) -> Point:
         reader = self.reader
         if reader.has(obj, "close_axis") and kind != "revolute":
-            message = f"'{obj}' closes with a {kind} joint, which has no axis: its close_axis is ignored"
+            message = (
+                f"'{obj}' closes with a {kind} joint, which has no axis: its close_axis is ignored"
+            )
             reader.report(warning(message, reader.value_pos(obj, "close_axis")))
         a = reader.numbers(obj, "close_axis", (3,), math.inf)
         if a is None:
@@ -138,7 +144,9 @@ class _Closer:
         biggest = max(abs(x) for x in a)
         norm = math.sqrt(sum((x / biggest) ** 2 for x in a)) * biggest if biggest else 0.0
         if norm < 1e-12:
-            reader.bad(obj, "close_axis", f"'close_axis' of '{obj}' is zero; a closure needs a direction")
+            reader.bad(
+                obj, "close_axis", f"'close_axis' of '{obj}' is zero; a closure needs a direction"
+            )
             return (0.0, 0.0, 1.0)
         return (a[0] / norm, a[1] / norm, a[2] / norm)
 
@@ -231,3 +239,28 @@ def closures(
         closer.read(obj)
     _stray_slots(reader)
     return tuple(closer.found)
+
+
+# The URDF extension (sources/urdf_closures.py reads it back): robosim's namespace
+# on <robot>, and after the joints a <robosim:closure> per closure and a
+# <robosim:driven> per driven joint.
+URDF_NAMESPACE = "urn:robosim:urdf:1"
+
+
+def urdf_elements(loops: Sequence[ClosureSpec], driven_joints: Sequence[str]) -> list[str]:
+    """The extension elements' lines (none for a robot without loops or driven marks)."""
+    from xml.sax.saxutils import quoteattr
+
+    from ..numbers import vec
+
+    out: list[str] = []
+    for c in loops:
+        out += [
+            f"  <robosim:closure name={quoteattr(c.name)} type={quoteattr(c.type)}>",
+            f'    <robosim:parent link={quoteattr(c.parent)} xyz="{vec(c.parent_xyz)}"/>',
+            f'    <robosim:child link={quoteattr(c.child)} xyz="{vec(c.child_xyz)}"/>',
+            *([f'    <robosim:axis xyz="{vec(c.axis)}"/>'] if c.type == "revolute" else []),
+            "  </robosim:closure>",
+        ]
+    out += [f"  <robosim:driven joint={quoteattr(j)}/>" for j in driven_joints]
+    return out
