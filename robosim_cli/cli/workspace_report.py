@@ -51,7 +51,10 @@ def render_table(rep: dict) -> str:
     for name, value in rep["held"].items():
         lines.append(f"  {name:<22} held at {_g(value)} {rep['units']['joints'][name]}")
     if rep["rejected"]:
-        lines.append(f"{rep['rejected']} samples rejected: a mimic follower left its limits")
+        why = "a mimic follower left its limits"
+        if rep.get("loops"):
+            why = "a closed loop did not assemble, or a mimic follower left its limits"
+        lines.append(f"{rep['rejected']} samples rejected: {why}")
     lines += _measure_lines(rep)
     lo, hi = rep["bbox"]["min"], rep["bbox"]["max"]
     lines.append(

@@ -18,8 +18,10 @@ from ..errors import LoopError, Pos
 from ..numbers import counted
 from ..sources.urdf_closures import Closures
 from . import mimic
-from .loops import CLOSED, STEP_ANGLE, Loops
+from .loops import CLOSED, Loops
 from .values import get_q
+
+BATCH_HALVINGS = 3  # close_rows: a row that does not close is given up on sooner
 
 
 class Closing:
@@ -62,7 +64,7 @@ class Closing:
             parts.append(f"{name} = {value:.10g} {info.unit(degrees)}")
         return ", ".join(parts)
 
-    def _widest(self, q: np.ndarray) -> tuple[str, float]:
+    def widest(self, q: np.ndarray) -> tuple[str, float]:
         """The closure whose points are farthest apart at q, and that distance (m)."""
         r, _ = self.loops.evaluate(q, jacobian=False)
         count = len(self.loops.closures)
@@ -75,10 +77,10 @@ class Closing:
     def assemble_home(self, q: np.ndarray) -> np.ndarray:
         """The home pose q (mimics applied) with the loops closed from the drawn pose;
         checks each loop's driven joints against its degrees of freedom."""
-        name, opened = self._widest(q)
+        name, opened = self.widest(q)
         solved, size = self.loops.newton(q)
         if size >= CLOSED:
-            name, gap = self._widest(solved)
+            name, gap = self.widest(solved)
             raise LoopError(
                 f"loop '{name}' cannot close at home: its points stay {gap:.6g} m apart "
                 f"(the closest the passive joints bring them); check the link lengths",
@@ -126,7 +128,7 @@ class Closing:
         reach = self.loops.reach(self.kin.home() if start is None else start, q)
         if reach.open is None:
             return reach.q
-        name, gap = self._widest(self.loops.nearest(q, reach.q))
+        name, gap = self.widest(self.loops.nearest(q, reach.q))
         asked = self.driven_text(q, degrees)
         got = self.driven_text(reach.q, degrees)
         raise LoopError(
@@ -138,20 +140,18 @@ class Closing:
         )
 
     def close_rows(self, qs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """N x nq configurations closed (continuation from the row before when it is
-        within a step, else from home), and which rows closed; rows that did not
-        keep the values continuation reached."""
+        """N x nq configurations closed, and which rows closed; rows that did not
+        keep the values continuation reached. Each row is reached by continuation
+        from the last row that closed (from the home assembly at first): rows in
+        an order where each is near the one before (sorted) start near."""
         out, ok = qs.copy(), np.ones(len(qs), dtype=bool)
-        home = self.kin.home()
-        last: np.ndarray | None = None
+        last = self.kin.home()
         for i in range(len(qs)):
-            start = home
-            if last is not None and self._near(last, qs[i]):
-                start = last
-            reach = self.loops.reach(start, qs[i])
+            reach = self.loops.reach(last, qs[i], BATCH_HALVINGS)
             out[i] = reach.q
             ok[i] = reach.open is None
-            last = reach.q if ok[i] else None
+            if ok[i]:
+                last = reach.q
         return out, ok
 
     def close_many(self, qs: np.ndarray, degrees: bool = True) -> np.ndarray:
@@ -161,13 +161,6 @@ class Closing:
             row = int(np.argmin(ok))
             self.close(qs[row], degrees)  # raises with the row's values
         return out
-
-    def _near(self, a: np.ndarray, b: np.ndarray) -> bool:
-        import pinocchio as pin
-
-        dv = pin.difference(self.kin.model, a, b)
-        driven = [dv[j.idx_v : j.idx_v + j.nv] for j in self.loops.joints if not j.passive and j.nv]
-        return not driven or max(float(np.abs(d).max()) for d in driven) <= STEP_ANGLE
 
     def velocity_map(self, q: np.ndarray) -> tuple[np.ndarray, list[str]]:
         """S (nv x d) and the names of its d columns: the velocity of every joint when

@@ -40,8 +40,9 @@ TOLERANCE = 1e-12  # a loop is closed when every residual row is below this (m, 
 CLOSED = 1e-10  # what commands promise of a closed loop (fk refuses a pose above it)
 STEP_ANGLE = math.radians(5.0)  # continuation: a driven joint turns at most this per step
 STEP_LENGTH = 0.05  # ...or slides at most this fraction of the loop's size
-NEWTON_ITERATIONS = 40
-HALVINGS = 12  # a step the solver cannot follow is halved this many times at most
+NEWTON_ITERATIONS = 12  # per continuation step: it starts near the solution
+LINE_HALVINGS = 6  # a Newton step that does not lower the residual is halved so often
+HALVINGS = 10  # a continuation step the solver cannot follow is halved so often
 DAMPING = 1e-3  # Levenberg-Marquardt: lambda = DAMPING x the sum of squares (0 when closed)
 RANK_TOLERANCE = 1e-9  # singular values below this times the largest are zero
 
@@ -266,9 +267,10 @@ class Loops:
             squares = float(r.dot(r))
             cp = jac @ self._passive_e
             normal = cp.T @ cp
-            normal.ravel()[:: normal.shape[0] + 1] += damping * squares + 1e-300
+            floor = 1e-14 * (1.0 + float(np.trace(normal)))  # singular configurations
+            normal.ravel()[:: normal.shape[0] + 1] += damping * squares + floor
             step = self._passive_e @ np.linalg.solve(normal, -(cp.T @ r))
-            for _ in range(HALVINGS):
+            for _ in range(LINE_HALVINGS):
                 trial = pin.integrate(self.model, q, step)
                 self._apply_mimics(trial[None, :])
                 r_new, jac_new = self.evaluate(trial)
@@ -280,9 +282,11 @@ class Loops:
             q, r, jac = trial, r_new, jac_new
         return q, float(np.abs(r).max())
 
-    def reach(self, start: np.ndarray, target: np.ndarray) -> Reach:
+    def reach(self, start: np.ndarray, target: np.ndarray, halvings: int = HALVINGS) -> Reach:
         """Continuation from the closed configuration `start` to `target`'s driven
-        values (see the module). Joints outside the loops take target's values."""
+        values (see the module). Joints outside the loops take target's values. A
+        step that does not close is halved, `halvings` times at most: how close
+        to where the loop opens a failed continuation stops."""
         model = self.model
         dv = pin.difference(model, start, target)
         for j in self.joints:
@@ -303,7 +307,7 @@ class Loops:
                 q, done, step = solved, s, min(step * 2, first)
                 continue
             step /= 2
-            if step < first / 2**HALVINGS:
+            if step < first / 2**halvings:
                 return Reach(q, done, solved)
         return Reach(q, 1.0, None)
 
@@ -315,7 +319,7 @@ class Loops:
             trial[a:b] = passive_from[a:b]
         self._apply_mimics(trial[None, :])
         # heavier damping: the least gap is a minimum where the Jacobian is singular
-        return self.newton(trial, damping=1.0, iterations=20 * NEWTON_ITERATIONS)[0]
+        return self.newton(trial, damping=1.0, iterations=50 * NEWTON_ITERATIONS)[0]
 
     def _mimic_v(self, dv: np.ndarray) -> np.ndarray:
         """Velocity indices that are mimic followers (set from their drivers)."""

@@ -364,6 +364,8 @@ class IkSolver:
                 self.position_only or (angle * self.rotation_weight) ** 2 <= self._atol2
             )
             return IkResult(q_seed.copy(), ok, position, angle, 0, 0)
+        if self._loops is not None:  # continuation starts from the (closed) seed
+            self._loops.last = q_seed
         clock, limit = self.clock, self.time_limit
         deadline = None if limit is None else clock() + limit
         x_seed = self.values(q_seed).clip(self.lower, self.upper)

@@ -1,6 +1,6 @@
 """The checks of a planned motion (`robosim path --check`): joint limits, velocity
 limits, jumps between samples, the tool's deviation from a straight line,
-self-collision and collision with a world; each finding located at its sample
+closed loops closed at every sample, self-collision and collision with a world; each finding located at its sample
 and time, the earliest first (see paths.py for the motion itself)."""
 
 from __future__ import annotations
@@ -167,6 +167,23 @@ def check_jumps(motion: Motion, settings: Settings, degrees: bool) -> Finding | 
     return first, int(rows.size)
 
 
+def check_closure(kin: Kinematics, motion: Motion) -> Finding | None:
+    """Every closed loop closed at every sample (its largest residual row within
+    CLOSED, metres or radians)."""
+    if kin.loops is None:
+        return None
+    from ..kinematics.loops import CLOSED
+
+    residuals = np.array([kin.loops.loops.residual(q) for q in motion.q])
+    bad = np.flatnonzero(residuals > CLOSED)
+    if not bad.size:
+        return None
+    k = int(bad[0])
+    name, gap = kin.loops.widest(motion.q[k])
+    message = f"loop '{name}' is open by {gap:.6g} m (residual {residuals[k]:.3g})"
+    return Violation(float(motion.t[k]), k, "closure", message), int(bad.size)
+
+
 def _distance_to_line(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """(M,) distances of the points p (M, 3) from the segment a-b."""
     d = b - a
@@ -326,6 +343,7 @@ def check_path(
         check_velocities(kin, motion, degrees),
         check_jumps(motion, settings, degrees),
         check_deviation(kin, motion, frame_id, settings),
+        check_closure(kin, motion),
     ]
     if sweep is not None:
         found += check_collisions(motion, sweep, world_name, progress, settings.step)

@@ -23,7 +23,10 @@ joints of |dq_i| / (v_i * speed). A joint whose limit is 0, or that has none
 or length unit) per second and flagged by the velocity check.
 
 Checks (each gives the time and sample of every violation; `first_violation`
-orders them by time): joint limits at every sample; velocity limits over every
+orders them by time): joint limits at every sample (the passive joints of
+closed loops too); closure (every loop closed, within CLOSED, at every sample:
+joint-space segments close each sample by continuation from the one before,
+Cartesian ones by IK, which keeps the loops closed); velocity limits over every
 interval (finite differences); jumps (a joint moving more than `max_jump` rad,
 or a prismatic joint more than `max_slide`, between two samples: an IK branch
 flip); deviation of the frame from the straight line, at every sample of a
@@ -66,7 +69,15 @@ IK_STEP_SHARE = 0.1  # each sample is solved to within this share of the step
 MIN_STEP_OF_SIZE = 1e-12  # doubles resolve a pose to about 1e-15 of the robot's size
 MAX_SAMPLES = 1_000_000  # a path longer than this is a mistake (a tiny --step)
 
-KINDS = ("joint limit", "velocity limit", "jump", "deviation", "self-collision", "collision")
+KINDS = (
+    "joint limit",
+    "velocity limit",
+    "jump",
+    "deviation",
+    "closure",
+    "self-collision",
+    "collision",
+)
 
 
 class PathError(InputError):
@@ -267,6 +278,8 @@ class _Planner:
             for c in settable:
                 set_q(q, self.joints[c], float(v[c]))
             self.kin.apply_mimics(q[None, :])
+            if self.kin.loops is not None:  # continuation from the sample before
+                q = self.kin.loops.close(q, self.degrees, start=self.qs[-1])
             self.add(q)
         self.segments.append(Segment(wp, start, len(self.qs) - 1, None))
 

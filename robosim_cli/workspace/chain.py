@@ -25,6 +25,8 @@ import numpy as np
 from ..kinematics import mimic
 from ..kinematics.layer import Kinematics
 from . import measures as wm
+from .loop_chain import LoopChain
+from .measures import manipulability
 from .spec import WorkspaceSpec
 
 
@@ -147,22 +149,6 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     )
 
 
-def manipulability(J: np.ndarray, rank: int) -> np.ndarray:
-    """The product of the `rank` largest singular values of each 3 x k J (given as
-    (3, k, m)): sqrt of the sum of J J^T's principal minors of size `rank` (its
-    determinant for rank 3)."""
-    x, y, z = J[0], J[1], J[2]  # the rows of each J, (k, m)
-    a, b, c = (x * x).sum(axis=0), (y * y).sum(axis=0), (z * z).sum(axis=0)  # J J^T
-    d, e, f = (x * y).sum(axis=0), (x * z).sum(axis=0), (y * z).sum(axis=0)
-    if rank >= 3:
-        s = a * (b * c - f * f) - d * (d * c - f * e) + e * (d * f - b * e)
-    elif rank == 2:
-        s = (a * b - d * d) + (a * c - e * e) + (b * c - f * f)
-    else:
-        s = a + b + c
-    return np.sqrt(np.maximum(s, 0.0))
-
-
 def driver(
     mimics: mimic.Mimics, name: str, columns: Mapping[str, int]
 ) -> tuple[int, float, float] | None:
@@ -179,23 +165,33 @@ _CHAINS: dict[str, Chain] = {}  # per process: model key -> chain
 MAX_CACHED = 4
 
 
-def chain_of(spec: WorkspaceSpec) -> Chain:
-    """The spec's chain, built once per process (per worker)."""
+def chain_of(spec: WorkspaceSpec):
+    """The spec's chain, built once per process (per worker): a LoopChain for a
+    robot with closed loops."""
     chain = _CHAINS.get(spec.model_key)
     if chain is None:
         if len(_CHAINS) >= MAX_CACHED:
             _CHAINS.pop(next(iter(_CHAINS)))
-        chain = _CHAINS[spec.model_key] = Chain(kinematics_of_text(spec), spec)
+        chain = _CHAINS[spec.model_key] = make_chain(kinematics_of_text(spec), spec)
     return chain
+
+
+def make_chain(kin: Kinematics, spec: WorkspaceSpec):
+    """The numpy Chain, or a LoopChain when the robot has closed loops."""
+    if kin.loops is not None:
+        return LoopChain(kin, spec)
+    return Chain(kin, spec)
 
 
 def kinematics_of_text(spec: WorkspaceSpec) -> Kinematics:
     """Kinematics from the URDF text a task carries (checked before, by the client)."""
     import pinocchio as pin
 
+    from ..sources.urdf_closures import read_closures
     from ..sources.urdf_model import captured_stderr
 
+    text = zlib.decompress(spec.urdf_z).decode("utf-8")
     with captured_stderr():  # urdfdom's warnings were said once, by the client
-        model = pin.buildModelFromXML(zlib.decompress(spec.urdf_z).decode("utf-8"))
+        model = pin.buildModelFromXML(text)
     mimics = {n: (d, f, o) for n, d, f, o in spec.mimics}
-    return Kinematics(model, "workspace", mimics)
+    return Kinematics(model, "workspace", mimics, closures=read_closures(text))

@@ -244,3 +244,19 @@ def _in_plane_axis(normal: np.ndarray) -> np.ndarray:
     e[k] = 1.0
     u = e - normal * float(normal @ e)
     return u / math.sqrt(float(u @ u))
+
+
+def manipulability(J: np.ndarray, rank: int) -> np.ndarray:
+    """The product of the `rank` largest singular values of each 3 x k J (given as
+    (3, k, m)): sqrt of the sum of J J^T's principal minors of size `rank` (its
+    determinant for rank 3)."""
+    x, y, z = J[0], J[1], J[2]  # the rows of each J, (k, m)
+    a, b, c = (x * x).sum(axis=0), (y * y).sum(axis=0), (z * z).sum(axis=0)  # J J^T
+    d, e, f = (x * y).sum(axis=0), (x * z).sum(axis=0), (y * z).sum(axis=0)
+    if rank >= 3:
+        s = a * (b * c - f * f) - d * (d * c - f * e) + e * (d * f - b * e)
+    elif rank == 2:
+        s = (a * b - d * d) + (a * c - e * e) + (b * c - f * f)
+    else:
+        s = a + b + c
+    return np.sqrt(np.maximum(s, 0.0))

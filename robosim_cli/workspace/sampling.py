@@ -19,7 +19,7 @@ from ..kinematics import mimic
 from ..kinematics.layer import HUGE_LIMIT, JointInfo, Kinematics
 from ..numbers import num
 from . import measures as wm
-from .chain import Chain, driver
+from .chain import Chain, driver, make_chain
 from .measures import MAX_INDEX
 from .spec import WorkspaceSpec, sample_values
 
@@ -45,6 +45,10 @@ def sampled_joints(kin: Kinematics, frame: str, names: Sequence[str] | None) -> 
     for follower in kin.mimics:
         if follower in on_chain:
             moving.add(mimic.chain(kin.mimics, follower)[0])
+    if kin.loops is not None:  # a passive joint on the chain moves with its loops' driven ones
+        loops = kin.loops.loops.joints
+        groups = {g for j in loops if j.passive and j.name in on_chain for g in j.groups}
+        moving.update(j.name for j in loops if not j.passive and j.groups & groups)
     if names is None:
         chosen = [j for j in kin.settable if j.name in moving]
         if not chosen:
@@ -91,7 +95,10 @@ def sampling_range(info: JointInfo) -> tuple[float, float]:
 
 def reach_bound(chain: Chain, spec: WorkspaceSpec) -> float:
     """An upper bound of the frame's distance from the origin: every offset of the
-    chain at full length, and prismatic strokes at their far ends."""
+    chain at full length, and prismatic strokes at their far ends (a LoopChain
+    knows its own)."""
+    if not isinstance(chain, Chain):
+        return chain.bound
     total = float(np.linalg.norm(chain.t_end))
     for s in chain.steps:
         total += float(np.linalg.norm(s.t0))
@@ -105,6 +112,7 @@ SAMPLES_PER_CELL = 30  # --voxel auto: at least about this many samples per cell
 
 
 EXTENT_SAMPLES = 4096  # --voxel auto: samples that size the set
+LOOP_EXTENT_SAMPLES = 256  # ...with closed loops, each closed by continuation
 
 
 def nice_voxel(bound: float, samples: int | None = None, rank: int = 3, extent=None) -> float:
@@ -127,7 +135,8 @@ def _set_size(chain: Chain, spec: WorkspaceSpec, rank: int) -> tuple[float, floa
     their box (m), and the measure (m^rank) of the voxels of a 30th of that
     diagonal they reach (an overestimate for a tilted plane). Where the set lies
     does not matter: a robot far from the origin gets the voxel of one at it."""
-    probe = dataclasses.replace(spec, samples=EXTENT_SAMPLES, seed=0)
+    extent = EXTENT_SAMPLES if isinstance(chain, Chain) else LOOP_EXTENT_SAMPLES
+    probe = dataclasses.replace(spec, samples=extent, seed=0)
     points, _, _ = chain.evaluate(sample_values(probe, 0), rank)
     half = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0))) / 2
     if not half > 0:
@@ -190,13 +199,13 @@ def make_spec(
     infos = sampled_joints(kin, frame, joints)
     spec = _spec(kin, urdf_text, frame, infos, base_q, voxel, samples, seed)
     still: list[str] = []
-    if joints is not None and not any(moving_columns(Chain(kin, spec), spec)):
+    if joints is not None and not any(moving_columns(make_chain(kin, spec), spec)):
         raise InputError(
             f"no joint of --joints moves the origin of frame '{frame}' (they turn it about "
             "itself): its workspace is one point"
         )
     if joints is None:  # leave out what turns the frame about its own origin only
-        moving = moving_columns(Chain(kin, spec), spec)
+        moving = moving_columns(make_chain(kin, spec), spec)
         still = [j.name for j, m in zip(infos, moving) if not m]
         if len(still) == len(infos):
             raise InputError(
@@ -205,7 +214,7 @@ def make_spec(
         if still:
             infos = [j for j, m in zip(infos, moving) if m]
             spec = _spec(kin, urdf_text, frame, infos, base_q, voxel, samples, seed)
-    chain = Chain(kin, spec)
+    chain = make_chain(kin, spec)
     bound = reach_bound(chain, spec)
     spec = motion_shape(chain, spec, bound)
     if voxel is None:

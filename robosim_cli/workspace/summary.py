@@ -131,6 +131,7 @@ def report(
         "joints": ranges,
         "held": dict(held or {}),
         "rejected": vmap.rejected,
+        "loops": kin.loops is not None,
         "voxels": len(vmap),
         "volume_estimate": measure["estimate"] if measure["kind"] == "volume" else 0.0,
         "volume": sig(len(vmap) * v3),

@@ -22,7 +22,7 @@ from ..errors import InputError
 from ..kinematics.layer import LIMIT_TOLERANCE
 from ..numbers import num
 from . import measures as wm
-from .chain import chain_of, manipulability
+from .chain import Chain, chain_of, manipulability
 from .measures import MAX_INDEX
 from .spec import WorkspaceSpec, sample_values
 
@@ -280,6 +280,8 @@ def chunk_map(spec: WorkspaceSpec, c: int) -> VoxelMap:
         index = start + np.flatnonzero(keep).astype(np.int64)
         values = values[keep]
     chain = chain_of(spec)
+    if not isinstance(chain, Chain):  # closed loops: samples that do not assemble are dropped
+        return _loop_chunk(chain, spec, values, start, index, rejected)
     points, w, wn = np.empty((len(values), 3)), np.empty(len(values)), np.empty(len(values))
     edge = np.zeros(len(values), bool) if spec.rank == 2 else None
     for b in range(0, len(values), BLOCK):
@@ -289,6 +291,18 @@ def chunk_map(spec: WorkspaceSpec, c: int) -> VoxelMap:
         wn[block] = wm.orientation_weights(J, spec.rank)
         if edge is not None:
             edge[block] = _near_an_edge(J, spec, values[block])
+    return accumulate(points, w, spec.voxel, start, index, rejected, wn, spec.flat, edge)
+
+
+def _loop_chunk(chain, spec: WorkspaceSpec, values, start, index, rejected) -> VoxelMap:
+    """chunk_map's reduction for a LoopChain (workspace/loop_chain.py)."""
+    ok, points, J = chain.solve(values)
+    if index is None:
+        index = start + np.arange(len(values), dtype=np.int64)
+    rejected += int(np.count_nonzero(~ok))
+    points, J, index, values = points[ok], J[:, :, ok], index[ok], values[ok]
+    w, wn = manipulability(J, spec.rank), wm.orientation_weights(J, spec.rank)
+    edge = _near_an_edge(J, spec, values) if spec.rank == 2 else None
     return accumulate(points, w, spec.voxel, start, index, rejected, wn, spec.flat, edge)
 
 
