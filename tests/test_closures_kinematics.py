@@ -176,3 +176,55 @@ def test_ik_moves_the_crank_and_keeps_the_loop_closed(tmp_path):
         # Freudenstein: the crank found puts the rocker at psi (one of two crank angles)
         got = freudenstein(crank, A, B, C, D)[0]
         assert abs(math.remainder(got - psi, 2 * math.pi)) <= solver.angle_tolerance
+
+
+def test_joints_lists_passive_joints_and_the_loop(tmp_path):
+    path = _kin(tmp_path)[3]
+    result = run("joints", str(path))
+    assert_exit(result, 0)
+    assert "passive: coupler_j (solved by loop 'loop', takes no value)" in result.output
+    assert "passive: rocker_j" in result.output
+    assert "joints crank_j (driven), coupler_j (passive), rocker_j (passive)" in result.output
+    assert "1 degree of freedom" in result.output
+    rows = json.loads(run("joints", str(path), "--format", "json").output)
+    assert [(r["name"], r.get("driven"), r.get("passive")) for r in rows] == [
+        ("crank_j", True, None),
+        ("coupler_j", None, True),
+        ("rocker_j", None, True),
+    ]
+
+
+def test_fk_reports_each_closure_closed(tmp_path):
+    path = _kin(tmp_path)[3]
+    result = run("fk", str(path), "-j", "crank_j=77", "--format", "json")
+    assert_exit(result, 0)
+    loops = json.loads(result.output)["loops"]
+    assert loops["passive"] == ["coupler_j", "rocker_j"]
+    assert loops["closures"]["loop"]["gap"] < 1e-10
+    table = run("fk", str(path), "-j", "crank_j=77")
+    assert_exit(table, 0)
+    assert "(loops closed: loop (gap" in table.output
+
+
+def test_path_keeps_the_loop_closed_in_joint_space(tmp_path):
+    path = _kin(tmp_path)[3]
+    out = tmp_path / "p.csv"
+    result = run(
+        "path",
+        str(path),
+        "--frame",
+        "rocker",
+        "--via-joints",
+        "crank_j=200",
+        "--check",
+        "-o",
+        str(out),
+    )
+    assert_exit(result, 0)
+    rows = np.loadtxt(out, delimiter=",", skiprows=1)
+    kin, _, psi0, _ = _kin(tmp_path)
+    for row in rows[:: max(1, len(rows) // 20)]:
+        theta, qz, qw = math.radians(row[1]), row[7], row[8]
+        rocker = 2 * math.atan2(qz, qw)  # the rocker frame turns about z only
+        expected = freudenstein(theta, A, B, C, D)[0]
+        assert abs(math.remainder(rocker - expected, 2 * math.pi)) < 1e-9

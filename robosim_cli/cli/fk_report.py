@@ -22,6 +22,14 @@ def render_table(report: dict) -> str:
             f"{name:<{w}}  {x:>10.6f} {y:>10.6f} {z:>10.6f}  {r:>8.3f} {pi:>8.3f} {ya:>8.3f}"
         )
     lines.append(TABLE_UNITS)
+    loops = report.get("loops")
+    if loops:
+        closed = ", ".join(
+            f"{name} (gap {c['gap']:.2g} m)" for name, c in loops["closures"].items()
+        )
+        lines.append(
+            f"(loops closed: {closed}; passive joints solved: {', '.join(loops['passive'])})"
+        )
     jac = report.get("jacobian")
     if jac:
         cols = jac["columns"]

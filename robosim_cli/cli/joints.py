@@ -6,7 +6,7 @@ import json
 
 import click
 
-from ..numbers import clean
+from ..numbers import clean, counted
 from .boundary import print_diagnostics
 from .options import load, source_options
 
@@ -38,7 +38,13 @@ def joints(source, root, rad, package_dirs, xacro_args, fmt):
     whose home (its value where a command is given no -j) is not 0 gets a line
     too: a program's (home V), or 0 brought within the limits. JSON: a list of
     {"name", "type", "axis", "limits", "unit", "limits_problem", "home"}, the
-    batch columns only.
+    batch columns, then the passive joints of closed loops (with "passive":
+    true and their "loop"; they are no batch column: each loop solves its
+    own from its driven joints, which have "driven": true).
+
+    A robot with closed loops: a joint inside a loop is passive unless its
+    object says (driven t); each loop is listed with its joints and degrees of
+    freedom.
     """
     from ..kinematics.joint_list import (
         joints_rows,
@@ -51,15 +57,65 @@ def joints(source, root, rad, package_dirs, xacro_args, fmt):
     print_diagnostics(limit_warnings(kin, src, degrees))
     rows = joints_rows(kin, degrees)
     if fmt == "json":
-        click.echo(json.dumps(rows, indent=2))
+        click.echo(json.dumps([*rows, *passive_rows(kin, degrees)], indent=2))
         return
     click.echo(render_joints(rows))
     for name in kin.mimics:
         click.echo(f"mimic: {kin.mimic_text(name)} (follows, takes no value)")
+    for line in loop_lines(kin):
+        click.echo(line)
     for line in home_lines(kin, rows, degrees):
         click.echo(line)
     for line in render_multi_dof(multi_dof_rows(kin)):
         click.echo(line)
+
+
+def loop_lines(kin) -> list[str]:
+    """A line per passive joint and per loop (closure), after the table."""
+    if kin.loops is None:
+        return []
+    loops = kin.loops.loops
+    out = [
+        f"passive: {name} (solved by loop '{kin.loops.loop_of(name)}', takes no value)"
+        for name in loops.passive
+    ]
+    dof = loops.degrees_of_freedom(kin.home())
+    for group in loops.groups:
+        members = [j for j in loops.joints if group in j.groups]
+        listing = ", ".join(f"{j.name} ({'passive' if j.passive else 'driven'})" for j in members)
+        for c in loops.closures_of(group):
+            out.append(
+                f"loop: {c.name}: {c.type} joint of {c.child} onto {c.parent}; joints {listing}; "
+                f"{counted(dof[group], 'degree')} of freedom"
+            )
+    return out
+
+
+def passive_rows(kin, degrees: bool) -> list[dict]:
+    """The JSON rows of the passive joints (after the batch columns)."""
+    if kin.loops is None:
+        return []
+    home = kin.user_values(kin.home(), degrees)
+    out = []
+    for name in kin.loops.loops.passive:
+        j = kin.joint_info(name)
+        limits = None
+        if j.lower is not None and j.upper is not None:
+            limits = [j.user_value(j.lower, degrees), j.user_value(j.upper, degrees)]
+        out.append(
+            {
+                "name": name,
+                "type": j.kind,
+                "axis": list(j.axis) if j.axis else None,
+                "limits": limits,
+                "unit": j.unit(degrees),
+                "limits_problem": j.limits_problem,
+                "home": home.get(name),
+                "passive": True,
+                "loop": kin.loops.loop_of(name),
+            }
+        )
+    return out
 
 
 def render_joints(rows: list[dict]) -> str:

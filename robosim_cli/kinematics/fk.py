@@ -33,6 +33,8 @@ def pose_report(
         },
         "links": {n: pose_fields(m) for n, m in zip(names, poses)},
     }
+    if kin.loops is not None:
+        report["loops"] = loop_report(kin, q)
     if jacobian is not None:
         jac = kin.jacobian(q, kin.frame_id(jacobian))
         report["jacobian"] = {
@@ -42,6 +44,23 @@ def pose_report(
             "matrix": [[float(c) for c in row] for row in jac],
         }
     return report
+
+
+def loop_report(kin: Kinematics, q: np.ndarray) -> dict:
+    """Each closure's residual at q: the distance between the points it joins (m)
+    and its largest residual row (m or rad), with the passive joints solved."""
+    assert kin.loops is not None
+    loops = kin.loops.loops
+    r, _ = loops.evaluate(q, jacobian=False)
+    out = {}
+    for k, c in enumerate(loops.closures):
+        rows = r[6 * k : 6 * k + 6]
+        out[c.name] = {
+            "type": c.type,
+            "gap": float(np.linalg.norm(rows[:3])),
+            "residual": float(np.abs(rows).max()),
+        }
+    return {"closures": out, "passive": loops.passive}
 
 
 def units(kin: Kinematics, degrees: bool, jacobian: bool = False) -> dict:
@@ -56,6 +75,8 @@ def units(kin: Kinematics, degrees: bool, jacobian: bool = False) -> dict:
         "quat": "x y z w, unit quaternion with w >= 0",
         "matrix": "4x4 row-major, translation in m",
     }
+    if kin.loops is not None:
+        out["loops"] = "gap in m (between the points a closure joins); residual in m or rad"
     if jacobian:
         out["jacobian"] = (
             "rows vx vy vz in m and wx wy wz in rad, per rad (revolute, continuous) "

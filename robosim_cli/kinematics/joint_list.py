@@ -36,6 +36,8 @@ def joints_rows(kin: Kinematics, degrees: bool) -> list[dict]:
                 "home": homes[j.name],
             }
         )
+        if kin.loops is not None and j.name in kin.loops.loops.driven:
+            rows[-1]["driven"] = True
     return rows
 
 
