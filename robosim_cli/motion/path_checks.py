@@ -1,7 +1,8 @@
 """The checks of a planned motion (`robosim path --check`): joint limits, velocity
-limits, jumps between samples, the tool's deviation from a straight line,
-closed loops closed at every sample, self-collision and collision with a world; each finding located at its sample
-and time, the earliest first (see paths.py for the motion itself)."""
+limits, jumps between samples, the tool's deviation from a straight line, closed
+loops closed at every sample, self-collision and collision with a world; each
+finding located at its sample and time, the earliest first (see paths.py for the
+motion itself)."""
 
 from __future__ import annotations
 
