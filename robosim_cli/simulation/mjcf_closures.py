@@ -171,8 +171,10 @@ def assemble(spec: Any, model: Any, loops: Loops) -> bool:
     names = {n for c in loops.closures.loops for n in (c.name, f"{c.name}_axis")}
     eqs = [i for i in range(model.neq) if model.eq(i).name in names]
     joints = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in sorted(loops.passive)]
-    dofs = [int(model.jnt_dofadr[j]) for j in joints]
-    adrs = [int(model.jnt_qposadr[j]) for j in joints]
+    width = {mujoco.mjtJoint.mjJNT_BALL: 3, mujoco.mjtJoint.mjJNT_FREE: 6}
+    dofs = [
+        int(model.jnt_dofadr[j]) + k for j in joints for k in range(width.get(model.jnt_type[j], 1))
+    ]
     data = mujoco.MjData(model)
     residual = np.inf
     for _ in range(100):
@@ -187,8 +189,9 @@ def assemble(spec: Any, model: Any, loops: Loops) -> bool:
         if residual < 1e-13 or not dofs:
             break
         jac = _efc_jacobian(model, data)[np.ix_(rows, dofs)]
-        step = np.linalg.lstsq(jac, -r, rcond=None)[0]
-        data.qpos[adrs] += step
+        step = np.zeros(model.nv)
+        step[dofs] = np.linalg.lstsq(jac, -r, rcond=None)[0]
+        mujoco.mj_integratePos(model, data.qpos, step, 1.0)  # a ball joint's quaternion too
     loops.home, loops.residual = [float(x) for x in data.qpos], residual
     spec.add_key(name="home", qpos=loops.home)
     return True
