@@ -19,7 +19,8 @@ as the loop closes, so the last steps are Newton's; a step that does not lower
 the sum of squares is halved) until every row is below TOLERANCE. A
 pose is reached by continuation: from the home assembly, the driven joints move
 in steps of at most STEP_ANGLE (STEP_LENGTH for prismatic ones), each step
-solved from the last, so the mechanism stays in the assembly mode it is drawn
+predicted along the loops' tangent (the passive joints' first-order change) and
+solved from there, so the mechanism stays in the assembly mode it is drawn
 in and never jumps to the other.
 """
 
@@ -38,7 +39,7 @@ from . import mimic
 
 TOLERANCE = 1e-12  # a loop is closed when every residual row is below this (m, rad)
 CLOSED = 1e-10  # what commands promise of a closed loop (fk refuses a pose above it)
-STEP_ANGLE = math.radians(5.0)  # continuation: a driven joint turns at most this per step
+STEP_ANGLE = math.radians(10.0)  # continuation: a driven joint turns at most this per step
 STEP_LENGTH = 0.05  # ...or slides at most this fraction of the loop's size
 NEWTON_ITERATIONS = 12  # per continuation step: it starts near the solution
 LINE_HALVINGS = 6  # a Newton step that does not lower the residual is halved so often
@@ -50,7 +51,21 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
 def _skew(v: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+    x, y, z = float(v[0]), float(v[1]), float(v[2])
+    return np.array(((0.0, -z, y), (z, 0.0, -x), (-y, x, 0.0)))
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b of two 3-vectors (numpy's cross costs ten times as much on these)."""
+    a0, a1, a2, b0, b1, b2 = (
+        float(a[0]),
+        float(a[1]),
+        float(a[2]),
+        float(b[0]),
+        float(b[1]),
+        float(b[2]),
+    )
+    return np.array((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0))
 
 
 @dataclass(frozen=True)
@@ -228,7 +243,7 @@ class Loops:
             rows = slice(6 * k + 3, 6 * k + 6)
             if c.type == "revolute":
                 ap, ac = mp.rotation @ self.axis_parent[k], mc.rotation @ np.array(c.axis)
-                r[rows] = np.cross(ap, ac)
+                r[rows] = _cross(ap, ac)
                 if jacobian:
                     sp, sc = _skew(ap), _skew(ac)
                     jac[rows] = sc @ sp @ jp[3:] - sp @ sc @ jc[3:]
@@ -257,10 +272,17 @@ class Loops:
         """q with the passive joints solved from their values in q (the others kept),
         and the largest residual row left. A step is taken when it lowers the sum
         of squares, halved until it does."""
+        q, size, _ = self._newton(q, damping, iterations)
+        return q, size
+
+    def _newton(
+        self, q: np.ndarray, damping: float, iterations: int
+    ) -> tuple[np.ndarray, float, np.ndarray]:
+        """newton's, with the Jacobian at the configuration returned."""
         q = q.copy()
         r, jac = self.evaluate(q)
         if not self._passive_cols:
-            return q, float(np.abs(r).max())
+            return q, float(np.abs(r).max()), jac
         for _ in range(iterations):
             if float(np.abs(r).max()) < TOLERANCE:
                 break
@@ -280,7 +302,7 @@ class Loops:
             else:
                 break  # no step lowers it: a minimum (closed, or as near as it comes)
             q, r, jac = trial, r_new, jac_new
-        return q, float(np.abs(r).max())
+        return q, float(np.abs(r).max()), jac
 
     def reach(self, start: np.ndarray, target: np.ndarray, halvings: int = HALVINGS) -> Reach:
         """Continuation from the closed configuration `start` to `target`'s driven
@@ -296,20 +318,34 @@ class Loops:
         steps = max(1, math.ceil(self._step_size(dv)))
         done, q = 0.0, start.copy()
         step = first = 1.0 / steps
+        jac = self.evaluate(q)[1]
         while done < 1.0:
             s = min(1.0, done + step)
             trial = pin.integrate(model, start, s * dv)
             for a, b in self._passive_q:
                 trial[a:b] = q[a:b]
             self._apply_mimics(trial[None, :])
-            solved, size = self.newton(trial)
+            trial = self._predict(q, trial, jac)
+            solved, size, solved_jac = self._newton(trial, DAMPING, NEWTON_ITERATIONS)
             if size < CLOSED:
-                q, done, step = solved, s, min(step * 2, first)
+                q, done, step, jac = solved, s, min(step * 2, first), solved_jac
                 continue
             step /= 2
             if step < first / 2**halvings:
                 return Reach(q, done, solved)
         return Reach(q, 1.0, None)
+
+    def _predict(self, q: np.ndarray, trial: np.ndarray, jac: np.ndarray) -> np.ndarray:
+        """trial with its passive joints moved along the loops' tangent at q (their
+        first-order change for trial's driven change): Newton starts near."""
+        if not self._passive_cols:
+            return trial
+        change = jac @ pin.difference(self.model, q, trial)
+        cp = jac @ self._passive_e
+        dx = np.linalg.lstsq(cp, -change, rcond=None)[0]
+        predicted = pin.integrate(self.model, trial, self._passive_e @ dx)
+        self._apply_mimics(predicted[None, :])
+        return predicted
 
     def nearest(self, target: np.ndarray, passive_from: np.ndarray) -> np.ndarray:
         """target's driven values with the passive joints solved from passive_from's
