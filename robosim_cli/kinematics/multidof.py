@@ -62,7 +62,8 @@ SHORTNAMES = {"JointModelPlanar": "planar", "JointModelFreeFlyer": "floating"}
 
 
 def find(kin: Kinematics, name: str) -> MultiDof | None:
-    """The planar or floating joint called `name`, or None (any other joint, or none)."""
+    """The planar, floating or ball joint called `name`, or None (any other joint, or
+    none)."""
     if not kin.model.existJointName(name):
         return _ball(kin, name)
     j = kin.model.joints[kin.model.getJointId(name)]
