@@ -222,7 +222,7 @@ def render_table(report: dict, kin: Kinematics) -> str:
     for name, value in joints.items():
         if name in report["mimics"]:
             why = f"  (follows {report['mimics'][name]})"
-        elif name in passive:
+        elif kin.loops is not None and name in passive:
             why = f"  (passive: loop '{kin.loops.loop_of(name)}' closed)"
         else:
             why = "" if name in solved else "  (seed: does not move the frame)"

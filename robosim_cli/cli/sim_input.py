@@ -53,8 +53,8 @@ def read_reference(
         m = HEADER.match(cell)
         if m is not None and m["name"] in driven and m["unit"] in TO_SI:
             if m["name"] in columns:
-                first = columns[m["name"]][0] + 1
-                message = f"a second column for {m['name']} (the first is column {first})"
+                earlier = columns[m["name"]][0] + 1
+                message = f"a second column for {m['name']} (the first is column {earlier})"
                 raise CompileError([error(message, at(c))])
             columns[m["name"]] = (c, m["unit"])
     missing = [n for n in driven if n not in columns]

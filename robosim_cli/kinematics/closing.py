@@ -172,8 +172,11 @@ class Closing:
         passive = self.passive
         columns = [j for j in kin.joints if j.name not in kin.mimics]
         expansion = np.zeros((kin.model.nv, sum(j.nv for j in columns)))
-        names, start, k = [], {}, 0
-        free, tied = [], []
+        names: list[str] = []
+        start: dict[str, int] = {}
+        free: list[int] = []
+        tied: list[int] = []
+        k = 0
         for j in columns:
             start[j.name] = k
             for i in range(j.nv):
@@ -190,7 +193,8 @@ class Closing:
         c = jac @ expansion
         inner = np.zeros((expansion.shape[1], len(free)))
         inner[free, range(len(free))] = 1.0
-        inner[tied] = -np.linalg.pinv(c[:, tied]) @ c[:, free]
+        cols_t, cols_f = np.array(tied, dtype=int), np.array(free, dtype=int)
+        inner[cols_t] = -np.linalg.pinv(c[:, cols_t]) @ c[:, cols_f]
         return expansion @ inner, names
 
     def check_limits(self, q: np.ndarray, degrees: bool = True) -> None:

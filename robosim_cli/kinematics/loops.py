@@ -27,7 +27,7 @@ in and never jumps to the other.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -233,7 +233,7 @@ class Loops:
             xp, xc = self.points[k]
             rp, rc = mp.rotation @ xp, mc.rotation @ xc
             r[6 * k : 6 * k + 3] = (mc.translation + rc) - (mp.translation + rp)
-            jp = jc = None
+            jp = jc = np.zeros((6, model.nv))
             if jacobian:
                 jp = pin.getFrameJacobian(model, data, fp, _LWA).reshape(6, model.nv)
                 jc = pin.getFrameJacobian(model, data, fc, _LWA).reshape(6, model.nv)
@@ -403,7 +403,7 @@ def _rank(m: np.ndarray) -> int:
     return int((s > RANK_TOLERANCE * max(float(s[0]), 1.0)).sum())
 
 
-def _groups(n: int, memberships: Sequence[set[int]] | object) -> list[int]:
+def _groups(n: int, memberships: Iterable[set[int]]) -> list[int]:
     """Closures that share a joint form one group: the group of each closure (the
     smallest closure index in it)."""
     parent = list(range(n))
@@ -414,7 +414,7 @@ def _groups(n: int, memberships: Sequence[set[int]] | object) -> list[int]:
             i = parent[i]
         return i
 
-    for members in memberships:  # type: ignore[attr-defined]
+    for members in memberships:
         first, *rest = sorted(members)
         for k in rest:
             a, b = find(first), find(k)

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Protocol
 
 import numpy as np
 
@@ -74,19 +73,14 @@ class JointInfo:
         return x + 0.0
 
 
-class OneDof(Protocol):
-    kind: str
-    idx_q: int
-
-
-def get_q(q: np.ndarray, info: OneDof) -> float:
+def get_q(q: np.ndarray, info: JointInfo) -> float:
     """A 1-dof joint's value in q, SI (a continuous joint's angle from its cos, sin)."""
     if info.kind == "continuous":
         return math.atan2(q[info.idx_q + 1], q[info.idx_q])
     return float(q[info.idx_q])
 
 
-def set_q(q: np.ndarray, info: OneDof, si: float) -> None:
+def set_q(q: np.ndarray, info: JointInfo, si: float) -> None:
     if info.kind == "continuous":
         q[info.idx_q], q[info.idx_q + 1] = math.cos(si), math.sin(si)
     else:

@@ -130,6 +130,9 @@ class IkResult:
 class IkSolver:
     """Solves for the settable joints that move frame `frame_id` (see the module)."""
 
+    _q_run: slice | None  # the unknowns as one run of q (see _index), or None
+    _v_run: slice | None
+
     def __init__(
         self,
         kin: Kinematics,
