@@ -13,6 +13,7 @@ and a mimic follower stays at multiplier x driver + offset while MuJoCo simulate
 
 from __future__ import annotations
 
+import csv
 import json
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -180,6 +181,11 @@ def test_a_mimic_follower_stays_at_multiplier_times_driver_plus_offset(tmp_path)
     actuator = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, driver)
     f_adr = m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, follower)]
     d_adr = m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, driver)]
+    # the arm held at the panda's ready pose: at qpos0 (joint6 at 0) the hand folds
+    # against link5, which the opening fingers would touch
+    for name, value in (("panda_joint4", -2.356), ("panda_joint6", 1.571)):
+        d.qpos[m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)]] = value
+        d.ctrl[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, name)] = value
     worst = 0.0
     widest = 0.0
     for step in range(2000):  # 4 s: the fingers open to 3 cm and close, twice, smoothly
@@ -247,3 +253,70 @@ def test_every_listed_robot_compiles_to_an_mjcf_mujoco_loads(tmp_path):
             continue
         mujoco.MjModel.from_xml_path(str(out))
     assert failed == []
+
+
+def _floor_contacts(m: mujoco.MjModel, d: mujoco.MjData) -> list[float]:
+    floor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+    return [c.dist for c in d.contact[: d.ncon] if floor in (c.geom1, c.geom2)]
+
+
+@pytest.mark.parametrize("source", ["solo12", "talos_reduced"])
+def test_a_floating_robot_in_a_scene_starts_resting_on_the_floor(tmp_path, source):
+    """With --floating --scene the free base starts lifted so that, at qpos0 (every joint
+    at 0), MuJoCo's own collision finds the robot touching the floor but not in it: no
+    floor contact deeper than 1e-6 m, and lowered by 1 mm it is in the floor."""
+    m, _ = _compiled(tmp_path, source, "--floating", "--scene")
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    assert m.qpos0[2] > 0.1  # lifted: both stand more than 10 cm tall
+    assert all(dist > -1e-6 for dist in _floor_contacts(m, d))
+    d.qpos[2] -= 1e-3
+    mujoco.mj_forward(m, d)
+    assert min(_floor_contacts(m, d)) < -0.9e-3
+    text = (tmp_path / "robot.xml").read_text()
+    assert f"The free base starts {m.qpos0[2]:.6g} m up" in text
+
+
+@pytest.mark.parametrize("source", ["panda", "solo12"])
+def test_no_two_links_collide_at_home(tmp_path, source):
+    """Pairs whose collision meshes overlap at home (panda's link5/link7 and hand, solo12's
+    base and upper legs) are excluded, as `robosim path` leaves them out: MuJoCo run on
+    the file finds no contact at home (every joint at 0 within its range)."""
+    m, _ = _compiled(tmp_path, source)
+    d = mujoco.MjData(m)
+    for j in range(m.njnt):
+        if m.jnt_limited[j]:
+            d.qpos[m.jnt_qposadr[j]] = np.clip(0.0, *m.jnt_range[j])
+    mujoco.mj_forward(m, d)
+    assert d.ncon == 0
+    assert (
+        "Not colliding (their collision geometries touch at home"
+        in (tmp_path / "robot.xml").read_text()
+    )
+
+
+def test_the_panda_holds_its_home_pose_with_its_gravity_torque(tmp_path):
+    """At home the panda's link5 and link7 (and its hand) overlap in their collision
+    meshes; MuJoCo pushed them apart against joint6's motor, which reached its effort
+    at 3 ms. Excluded (as `path` leaves them out), the servos hold the pose, and the
+    torque they end with is Pinocchio's gravity torque at the simulated pose (a joint
+    off its limits)."""
+    out = tmp_path / "run.csv"
+    result = run("sim", "panda", "--hold", "--format", "json", "-o", out)
+    assert_exit(result, 0)
+    doc = json.loads(result.stdout)
+    assert doc["contacts"] == []
+    assert all(r["exceeded_at"] is None for r in doc["joints"])
+    rows = list(csv.reader(out.open()))
+    last = dict(zip(rows[0], (float(x) for x in rows[-1]), strict=True))
+    model = pin.buildModelFromXML(resolve_source("panda").urdf_text)
+    q = pin.neutral(model)
+    for j in range(1, model.njoints):
+        unit = "m" if "finger" in model.names[j] else "rad"
+        q[model.joints[j].idx_q] = last[f"{model.names[j]} [{unit}]"]
+    gravity = pin.computeGeneralizedGravity(model, model.createData(), q)
+    for j in range(1, 8):  # joint4 rests on its upper limit (home clamped): the limit helps
+        name, at = model.names[j], model.joints[j].idx_q
+        if min(q[at] - model.lowerPositionLimit[at], model.upperPositionLimit[at] - q[at]) < 0.01:
+            continue
+        assert abs(last[f"{name} torque [N m]"] - gravity[model.joints[j].idx_v]) < 1e-3, name

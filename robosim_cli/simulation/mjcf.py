@@ -5,10 +5,10 @@ body: a fixed joint is a body without a joint (welded, as MuJoCo welds it), so n
 link is merged away, and the root stays a body of its own, fixed to the world (or
 free, `floating`). Revolute and continuous joints are hinges, prismatic ones slides,
 with the URDF's axis, range (a continuous joint has none), damping and friction
-(frictionloss). Each body has the URDF's inertial as it is (mass, centre, the full
-tensor, turned into the body frame); MuJoCo computes none from geometry. A mimic is
-a joint equality (polycoef: offset, multiplier). What MJCF cannot say is an error
-at its element.
+(frictionloss); planar and floating joints are in mjcf_joints. Each body has the
+URDF's inertial as it is (mass, centre, the full tensor, turned into the body
+frame); MuJoCo computes none from geometry. A mimic is a joint equality (polycoef:
+offset, multiplier). What MJCF cannot say is an error at its element.
 """
 
 from __future__ import annotations
@@ -22,13 +22,17 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import CompileError, Diagnostic, Pos, error, warning
+from ..importing.balls import merge_balls
 from ..importing.mimics import dangling_mimics
 from ..importing.reading import Joint, Link, UrdfRobot, read_urdf
 from ..kinematics.transforms import rpy_matrix
 from ..sources.source import RobotSource
 from . import ACTUATOR_KINDS
 from .actuators import add_actuators
+from .mjcf_closures import add_closures, assemble
 from .mjcf_geoms import Geoms, quat
+from .mjcf_joints import MULTI_DOF, add_multi_dof, check_free_joints
+from .mjcf_rest import exclude_home_contacts, on_floor
 
 if TYPE_CHECKING:
     import mujoco
@@ -72,6 +76,8 @@ def build_mjcf(src: RobotSource, out_dir: Path, options: MjcfOptions) -> Mjcf:
     if options.actuators not in ACTUATOR_KINDS:
         raise ValueError(options.actuators)
     robot = read_urdf(src)
+    check_free_joints(src, robot)  # MuJoCo frees only the world's children
+    robot = merge_balls(src, robot)  # a <robosim:ball>'s three joints: one ball joint
     warnings = dangling_mimics(robot.joints)  # a mimic of no moving joint, or of a mimic
     spec = mujoco.MjSpec()
     spec.modelname = robot.name
@@ -87,15 +93,25 @@ def build_mjcf(src: RobotSource, out_dir: Path, options: MjcfOptions) -> Mjcf:
     file = src.listing or str(src.urdf_file or src.path or src.name)
     bodies = _bodies(spec, robot, geoms, options.floating, warnings)
     _mimics(spec, robot, options.timestep)
+    loops = add_closures(spec, robot, robot.loops, options.timestep)
     geoms.finish()
     spec.assets = dict(geoms.assets)
     with _refused(file):
-        gains = add_actuators(spec, robot, options.actuators, options.timestep)
+        gains = add_actuators(spec, robot, options.actuators, options.timestep, loops.passive)
     if options.scene:
         _scene(spec)
-    spec.comment = _comment(robot, options, gains)
     with _refused(file):
         model = spec.compile()
+    home_pairs = exclude_home_contacts(spec, model)
+    if home_pairs:
+        model = spec.compile()
+    lift = 0.0
+    if options.scene and options.floating and robot.root != WORLD:
+        lift = on_floor(spec, model, robot.root)
+        model = spec.compile()
+    if assemble(spec, model, loops):  # the drawn pose leaves a loop open: keyframe home
+        model = spec.compile()
+    spec.comment = _comment(robot, options, gains, lift, home_pairs, loops.comment())
     warnings += geoms.warnings
     return Mjcf(spec, model, geoms.files, warnings, bodies, model.njnt, len(gains), geoms.read)
 
@@ -144,7 +160,10 @@ def _bodies(
         child = stack.pop()
         j = robot.joints[child]
         body = made[j.parent].add_body(name=child, pos=list(j.xyz), quat=quat(rpy_matrix(*j.rpy)))
-        _joint(body, j, warnings)
+        if j.type in MULTI_DOF:  # planar: two slides and a hinge; floating: free
+            add_multi_dof(body, j)
+        else:
+            _joint(body, j, warnings)
         _inertial(body, robot.links[child], j.type != "fixed", _weld_mass(robot, child), warnings)
         geoms.add(body, robot.links[child])
         made[child] = body
@@ -311,7 +330,9 @@ def _scene(spec: mujoco.MjSpec) -> None:
     )
 
 
-def _comment(robot: UrdfRobot, options: MjcfOptions, gains: list[str]) -> str:
+def _comment(
+    robot: UrdfRobot, options: MjcfOptions, gains: list[str], lift: float, home: list, loops: list
+) -> str:
     fixed = [j.child for j in robot.joints.values() if j.type == "fixed"]
     lines = [
         f" MJCF of {robot.name!r}, made by robosim with MuJoCo's MjSpec. Each URDF link is a",
@@ -321,6 +342,17 @@ def _comment(robot: UrdfRobot, options: MjcfOptions, gains: list[str]) -> str:
         lines.append(
             f" Welded to their parents (URDF fixed joints, no MuJoCo joint): {', '.join(fixed)}."
         )
+    if home:
+        lines.append(
+            " Not colliding (their collision geometries touch at home, every joint at 0 within"
+            f" its range): {', '.join(f'{a}-{b}' for a, b in home)}."
+        )
+    if lift:
+        lines.append(
+            f" The free base starts {lift:.6g} m up: its lowest collision geometry, every joint"
+            " at 0, rests on the floor (z = 0)."
+        )
+    lines += loops
     if gains:
         lines.append(f" Actuators ({options.actuators}), gains as robosim chose them:")
         lines += [f"   {g}" for g in gains]
