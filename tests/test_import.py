@@ -340,18 +340,6 @@ def _urdf(tmp_path: Path, body: str) -> Path:
 @pytest.mark.parametrize(
     ("body", "line", "message"),
     [
-        (
-            '<link name="a"/>\n<link name="b"/>\n'
-            '<joint name="free" type="floating"><parent link="a"/><child link="b"/></joint>\n',
-            5,
-            "joint 'free' is a floating joint",
-        ),
-        (
-            '<link name="a"/>\n<link name="b"/>\n'
-            '<joint name="p" type="planar"><parent link="a"/><child link="b"/></joint>\n',
-            5,
-            "joint 'p' is a planar joint",
-        ),
         ('<link name="a"/>\n<link name="b"/>\n', None, "several root links: a, b"),
         (  # an island hanging in a cycle c <-> d: at the first of its links
             '<link name="a"/>\n<link name="b"/>\n<link name="c"/>\n<link name="d"/>\n'

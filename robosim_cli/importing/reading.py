@@ -29,7 +29,7 @@ from .left_out import SIZE_ATTRIBUTES, empty_shape, left_out_warnings
 
 Vec = tuple[float, float, float]
 ZERO: Vec = (0.0, 0.0, 0.0)
-SUPPORTED_JOINTS = ("revolute", "continuous", "prismatic", "fixed")
+SUPPORTED_JOINTS = ("revolute", "continuous", "prismatic", "fixed", "planar", "floating")
 BLACK = (0.0, 0.0, 0.0, 1.0)  # urdfdom's colour of a material without <color>
 
 
