@@ -167,6 +167,8 @@ def test_example_robots_agree_in_pinocchio_and_yourdfpy(path, tmp_path):
         q = pin.neutral(model)
         cfg = {}
         for j in movable:
+            if j.mimic:  # set below from its driver, as yourdfpy does
+                continue
             lo, hi = (j.lower, j.upper) if j.type != "continuous" else (-np.pi, np.pi)
             value = rng.uniform(lo, hi)
             cfg[j.name] = value
@@ -175,6 +177,10 @@ def test_example_robots_agree_in_pinocchio_and_yourdfpy(path, tmp_path):
                 q[idx : idx + 2] = np.cos(value), np.sin(value)
             else:
                 q[idx] = value
+        for j in movable:
+            if j.mimic:  # Pinocchio's model keeps a follower as a joint of its own
+                driver, factor, offset = j.mimic
+                q[model.joints[model.getJointId(j.name)].idx_q] = factor * cfg[driver] + offset
         urdf.update_cfg(cfg)
         pin.framesForwardKinematics(model, data, q)
         for link in compiled.robot.links:
