@@ -24,9 +24,13 @@ from ..language.printer import to_lisp
 from ..language.values import NIL, Radians, Symbol, Value, is_number, radians_of
 from ..numbers import LENGTH_LIMIT
 from ..primitives import Point
+from .closures import driven
 from .slots import SlotReader
 
-JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed")
+JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "planar", "floating", "ball")
+# Joints of several degrees of freedom: no limits (URDF has none for them; a planar
+# joint's <limit> carries velocity and effort only), no home, no mimic.
+MULTI_DOF = ("planar", "floating", "ball")
 DEFAULT_LIMITS_DEG = (-180.0, 180.0)
 DEFAULT_VELOCITY = 2.0  # rad/s or length units/s
 DEFAULT_EFFORT = 100.0  # N·m or N
@@ -56,6 +60,7 @@ class JointSpec:
     # (home V): the value every command uses when none is given (radians or length
     # units, like lower and upper); no URDF form, so carried beside the URDF.
     home: float | None = None
+    driven: bool = False  # (driven t): driven inside a loop (closures.py)
 
     @property
     def movable(self) -> bool:
@@ -96,24 +101,30 @@ def base_joint(root: str, reader: SlotReader, names: set[str]) -> JointSpec | No
     Its link and joint names are ones no object of the program has."""
     xyz = reader.point(root, "model_point")
     rpy = rotation(root, reader)
-    if not any(xyz) and not any(rpy):
+    v = reader.raw(root, "joint")
+    moving = isinstance(v, (Symbol, str)) and str(v) in MULTI_DOF  # a mobile base
+    if not any(xyz) and not any(rpy) and not moving:
         return None
     world = WORLD_LINK
     while world in names or f"{world}_to_{root}" in names:
         world += "_"
+    if moving:  # the root moves on a planar, floating or ball joint from the world
+        return joint(root, world, reader, world_parent=True)
     return JointSpec(
         name=f"{world}_to_{root}", type="fixed", parent=world, child=root, xyz=xyz, rpy=rpy
     )
 
 
-def joint(obj: str, parent: str, reader: SlotReader) -> JointSpec:
-    """The joint of object `obj`, whose parent in the tree is `parent`."""
+def joint(obj: str, parent: str, reader: SlotReader, world_parent: bool = False) -> JointSpec:
+    """The joint of object `obj`, whose parent in the tree is `parent` (the world link,
+    which has no local_point, with `world_parent`)."""
     mp = reader.point(obj, "model_point")
-    lp_parent = reader.point(parent, "local_point")
+    lp_parent = (0.0, 0.0, 0.0) if world_parent else reader.point(parent, "local_point")
     xyz = (mp[0] - lp_parent[0], mp[1] - lp_parent[1], mp[2] - lp_parent[2])
     jtype = _type(obj, reader)
     axis = (0.0, 0.0, 1.0)
-    a = reader.numbers(obj, "axis", (3,), math.inf) if jtype != "fixed" else None  # a direction
+    has_axis = jtype not in ("fixed", "floating", "ball")
+    a = reader.numbers(obj, "axis", (3,), math.inf) if has_axis else None  # a direction
     if a is not None:
         biggest = max(abs(x) for x in a)  # scaled first: (1e200 0 0) has a norm too
         norm = math.sqrt(sum((x / biggest) ** 2 for x in a)) * biggest if biggest else 0.0
@@ -121,6 +132,8 @@ def joint(obj: str, parent: str, reader: SlotReader) -> JointSpec:
             reader.bad(obj, "axis", f"'axis' of '{obj}' is zero; a joint needs a direction")
         else:
             axis = (a[0] / norm, a[1] / norm, a[2] / norm)
+    if jtype == "planar":
+        axis = _planar_axis(obj, axis, reader)
     lower, upper = _limits(obj, jtype, reader)
     velocity = reader.number(obj, "velocity", DEFAULT_VELOCITY)
     effort = reader.number(obj, "effort", DEFAULT_EFFORT)
@@ -128,8 +141,10 @@ def joint(obj: str, parent: str, reader: SlotReader) -> JointSpec:
         if value < 0:  # URDF allows 0
             reader.bad(obj, slot, f"'{slot}' of '{obj}' must not be negative, got {value:g}")
     # A continuous joint with (velocity nil) and (effort nil) has no <limit> at all.
-    unlimited = jtype == "continuous" and all(
-        reader.raw(obj, slot) == NIL for slot in ("velocity", "effort")
+    unlimited = (
+        jtype in ("floating", "ball")
+        or jtype == "continuous"
+        and all(reader.raw(obj, slot) == NIL for slot in ("velocity", "effort"))
     )
     sd = reader.slot_def(obj, "joint")
     return JointSpec(
@@ -149,6 +164,7 @@ def joint(obj: str, parent: str, reader: SlotReader) -> JointSpec:
         friction=_dynamics(obj, "friction", reader),
         limit=not unlimited,
         home=_home(obj, jtype, (lower, upper), reader),
+        driven=driven(obj, jtype, reader),
     )
 
 
@@ -167,6 +183,19 @@ def name_slot(obj: str, slot: str, reader: SlotReader, default: str) -> str:
         return str(v)
     reader.bad(obj, slot, f"'{slot}' of '{obj}' must be a name, got {to_lisp(v)}")
     return default
+
+
+def _planar_axis(obj: str, axis: Point, reader: SlotReader) -> Point:
+    """A planar joint moves in its own x-y plane (Pinocchio's JointModelPlanar reads no
+    axis): its axis is z; another axis is an error (tilt the plane with rotatex/y)."""
+    if max(abs(axis[0]), abs(axis[1])) > 1e-12 or axis[2] < 0:
+        reader.bad(
+            obj,
+            "axis",
+            f"a planar joint moves in the x-y plane of '{obj}', so its axis is (0 0 1); "
+            "tilt the plane with rotatex and rotatey instead",
+        )
+    return (0.0, 0.0, 1.0)
 
 
 def _dynamics(obj: str, slot: str, reader: SlotReader) -> float | None:
@@ -203,9 +232,11 @@ def _home(obj: str, jtype: str, limits: tuple[float, float], reader: SlotReader)
         return None
     sd = reader.slot_def(obj, "home")
     own = sd is not None and sd.owner == obj
-    if jtype == "fixed" or reader.has(obj, "mimic"):
+    if jtype == "fixed" or jtype in MULTI_DOF or reader.has(obj, "mimic"):
         if own:
-            why = "a fixed joint" if jtype == "fixed" else "a mimic joint, which follows its driver"
+            why = {"fixed": "a fixed joint"}.get(jtype, f"a {jtype} joint (no home: every value 0)")
+            if reader.has(obj, "mimic"):
+                why = "a mimic joint, which follows its driver"
             message = f"'{obj}' is {why}: its home is ignored"
             reader.report(warning(message, reader.value_pos(obj, "home")))
         return None
@@ -268,7 +299,7 @@ LIMITS_BOUND = 1e300  # limits beyond the other slots' +-1e9
 
 
 def _limits(obj: str, jtype: str, reader: SlotReader) -> tuple[float, float]:
-    if jtype in ("fixed", "continuous"):
+    if jtype in ("fixed", "continuous", *MULTI_DOF):
         sd = reader.slot_def(obj, "limits")
         if sd is not None and sd.owner == obj:  # inherited limits are a template's business
             hint = " (use (joint revolute) for a limited rotation)" if jtype == "continuous" else ""

@@ -16,6 +16,8 @@ from xml.sax.saxutils import quoteattr
 
 from ..numbers import num, vec
 from ..primitives import Primitive
+from .balls import expand_balls
+from .closures import URDF_NAMESPACE, urdf_elements
 from .joints import JointSpec
 from .links import LinkSpec
 from .robot import RobotSpec
@@ -72,12 +74,19 @@ def to_urdf(
     folder = mesh_folder or f"{file_stem(robot.name)}_meshes"
     # XML has no control characters
     name = "".join(c if c.isprintable() else "_" for c in robot.urdf_name or robot.name)
-    lines = ['<?xml version="1.0"?>', f"<robot name={quoteattr(name)}>"]
+    driven = [j.name for j in robot.joints if j.driven]
+    taken = {*(lk.name for lk in robot.links), *(j.name for j in robot.joints)}
+    joints, ball_links, balls = expand_balls(robot.joints, taken)  # URDF has no ball joint
+    extension = urdf_elements(robot.closures, driven) + balls
+    xmlns = f" xmlns:robosim={quoteattr(URDF_NAMESPACE)}" if extension else ""
+    lines = ['<?xml version="1.0"?>', f"<robot name={quoteattr(name)}{xmlns}>"]
     for link in robot.links:
         files = _LinkFiles(doc, out_dir, folder, link.name, absolute)
         lines.extend(_link(link, files, doc))
-    for joint in robot.joints:
+    lines += [f"  <link name={quoteattr(n)}/>" for n in ball_links]  # massless
+    for joint in joints:
         lines.extend(_joint(joint))
+    lines.extend(extension)
     lines.append("</robot>")
     doc.text = "\n".join(lines) + "\n"
     return doc
@@ -163,7 +172,7 @@ def _joint(j: JointSpec) -> list[str]:
         other, factor, offset = j.mimic
         attrs = f'multiplier="{num(factor)}" offset="{num(offset)}"'
         out.append(f"    <mimic joint={quoteattr(other)} {attrs}/>")
-    if j.type != "fixed":
+    if j.type not in ("fixed", "floating"):  # a floating joint has no axis and no limits
         out.append(f'    <axis xyz="{vec(j.axis)}"/>')
         limit = f'effort="{num(j.effort)}" velocity="{num(j.velocity)}"'
         if j.type in ("revolute", "prismatic"):
