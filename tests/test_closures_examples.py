@@ -65,7 +65,9 @@ def test_gripper_joints_lists_its_loops_with_one_driven_crank():
     assert "mimic: crank_r = -1 * crank_l" in result.output
     for name in ("finger_l", "finger_r", "link_l", "link_r"):
         assert f"passive: {name}" in result.output
-    assert result.output.count("1 degree of freedom") == 2
+    # the mimic ties the two loops into one group: one line, one degree of freedom
+    assert result.output.count("1 degree of freedom") == 1
+    assert "passive: finger_r (solved by loop 'finger_r_closes_link_r'" in result.output
 
 
 # -- the delta robot --------------------------------------------------------------------

@@ -80,14 +80,16 @@ def loop_lines(kin) -> list[str]:
         for name in loops.passive
     ]
     dof = loops.degrees_of_freedom(kin.home())
-    for group in loops.groups:
+    for group in loops.groups:  # closures that share joints move together: one line
         members = [j for j in loops.joints if group in j.groups]
         listing = ", ".join(f"{j.name} ({'passive' if j.passive else 'driven'})" for j in members)
-        for c in loops.closures_of(group):
-            out.append(
-                f"loop: {c.name}: {c.type} joint of {c.child} onto {c.parent}; joints {listing}; "
-                f"{counted(dof[group], 'degree')} of freedom"
-            )
+        closures = ", ".join(
+            f"{c.name} ({c.type} joint of {c.child} onto {c.parent})"
+            for c in loops.closures_of(group)
+        )
+        out.append(
+            f"loop: {closures}; joints {listing}; {counted(dof[group], 'degree')} of freedom"
+        )
     return out
 
 

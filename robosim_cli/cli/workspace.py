@@ -42,10 +42,10 @@ Examples:
 @click.option(
     "--samples",
     "samples_text",
-    default="1e6",
-    show_default=True,
+    default=None,
     metavar="N",
-    help="Joint samples, uniform within the limits (a full turn for continuous joints).",
+    help="Joint samples, uniform within the limits (a full turn for continuous joints). "
+    "[default: 1e6; 5000 for a robot with closed loops, whose samples are each solved]",
 )
 @click.option(
     "--seed",
@@ -156,6 +156,13 @@ def workspace(
         source, root, package_dirs, xacro_args, joint_specs, degrees, output, render
     )
     names = _joint_names(joints_text)
+    if samples is None:  # closed loops: each sample is solved by continuation, ~200/s
+        samples = DEFAULT_SAMPLES if kin.loops is None else LOOP_SAMPLES
+        if kin.loops is not None:
+            note(
+                f"{samples:,} samples (the default for a robot with closed loops: each "
+                "sample's loops are solved); give --samples for more"
+            )
     spec = _spec(src, kin, frame, names, held, base_q, degrees, voxel, samples, seed)
     for path in (output, render):
         if path is not None:
@@ -185,7 +192,7 @@ def _options(samples_text, voxel_text, workers, scheduler, dexterous_text, outpu
         why = check_scheduler_address(scheduler)
         if why is not None:
             raise click.BadParameter(why, param_hint="'--scheduler'")
-    samples = _samples(samples_text)
+    samples = None if samples_text is None else _samples(samples_text)
     voxel = None
     if voxel_text is not None and voxel_text.strip().lower() != "auto":
         voxel = parse_number(voxel_text)
@@ -193,7 +200,7 @@ def _options(samples_text, voxel_text, workers, scheduler, dexterous_text, outpu
             raise click.BadParameter(
                 f"{voxel_text!r} is not a finite number (metres)", param_hint="'--voxel'"
             )
-    if samples < 1:
+    if samples is not None and samples < 1:
         raise InputError(f"--samples {samples_text}: give at least one sample")
     if voxel is not None and not voxel > 0:
         raise InputError(f"--voxel {voxel_text}: the voxel size must be a positive length (m)")
@@ -325,6 +332,8 @@ def _print(rep: dict, fmt: str, elapsed: float, engine: str, started: float | No
     )
 
 
+DEFAULT_SAMPLES = 1_000_000
+LOOP_SAMPLES = 5_000
 MAX_SAMPLES = 1e15  # --samples: beyond this, no run ends
 UNSETTLED = 0.01  # an estimate that moved more over the last doubling is said to be unsettled
 

@@ -41,9 +41,9 @@ class Closing:
     # -- text -------------------------------------------------------------------------
 
     def loop_of(self, joint: str) -> str:
-        """The first closure whose loop the joint is in."""
-        j = next(j for j in self.loops.joints if j.name == joint)
-        return self.loops.closures_of(min(j.groups))[0].name
+        """The first closure whose loop (tree path) the joint is on, else the first
+        of the group it is in (a joint that drives a mimic on a loop)."""
+        return self.loops.closure_of(joint)
 
     def passive_text(self, name: str) -> str:
         driven = [j.name for j in self.loops.joints if not j.passive]

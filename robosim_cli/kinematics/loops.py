@@ -209,6 +209,16 @@ class Loops:
         """The joints of the loops that are given (marked driven, or outside the paths)."""
         return [j.name for j in self.joints if not j.passive]
 
+    def closure_of(self, joint: str) -> str:
+        """The first closure whose tree path the joint is on, else the first of its
+        group (a joint that drives a mimic on a loop)."""
+        jid = self.model.getJointId(joint)
+        for c, frames in zip(self.closures, self.frames, strict=True):
+            if jid in self._path(*frames):
+                return c.name
+        j = next(j for j in self.joints if j.name == joint)
+        return self.closures_of(min(j.groups))[0].name
+
     def closures_of(self, group: int) -> list[Closure]:
         return [c for c, g in zip(self.closures, self._group_of, strict=True) if g == group]
 
