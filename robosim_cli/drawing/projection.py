@@ -1,7 +1,7 @@
 """Orthographic views in numpy: the four viewports' view matrices, the ground
 grid, flat (Lambert) shading with two lights fixed to the viewer, and the
-projection of a row's geometry into depth-sorted 2D polygons (the painter's
-algorithm). No matplotlib here: render.py composes the picture.
+projection of a row's geometry into view-space triangles for the depth
+buffer (raster.py). No matplotlib here: render.py composes the picture.
 """
 
 from __future__ import annotations
@@ -97,11 +97,13 @@ def shade(rgba: np.ndarray, normals_view: np.ndarray) -> np.ndarray:
 
 
 def project_view(soup: Soup, R: np.ndarray, bias: float, px: float):
-    """2D polygons (n, 4, 2) and their colours, farthest first.
+    """The row's geometry in view coordinates (x right, y up, z toward the viewer):
+    triangles (n, 3, 3) and their shaded colours (n, 4), for the depth buffer.
 
-    Triangles repeat their last corner; segments become quads LINE_PX wide (`px`
-    is the size of an output pixel in data units). One (n, 4, 2) array lets
-    segments sort among the faces and keeps matplotlib on its fast path.
+    Back faces of closed meshes are culled, faces seen exactly edge-on dropped;
+    each segment becomes two triangles LINE_PX wide (`px` is the size of an
+    output pixel in data units), `bias` nearer the viewer than the surface it
+    lies on.
     """
     nz = soup.normals @ R[2]
     vis = np.where(soup.closed, nz > 1e-9, np.abs(nz) > 1e-9)
@@ -109,14 +111,15 @@ def project_view(soup: Soup, R: np.ndarray, bias: float, px: float):
     sign = np.where(nz[vis] < 0, -1.0, 1.0)
     colours = shade(soup.tri_rgba[vis], (soup.normals[vis] @ R.T) * sign[:, None])
     segs = soup.segs @ R.T
-    depth = np.concatenate([tris[:, :, 2].mean(axis=1), segs[:, :, 2].mean(axis=1) + bias])
-    a, b = segs[:, 0, :2], segs[:, 1, :2]
-    d = b - a
+    segs[:, :, 2] += bias
+    a, b = segs[:, 0], segs[:, 1]
+    d = b[:, :2] - a[:, :2]
     length = np.linalg.norm(d, axis=1, keepdims=True)
     d = np.where(length > 0, d / np.where(length > 0, length, 1), [1.0, 0.0])
-    off = d[:, ::-1] * [-1.0, 1.0] * (LINE_PX / 2 * px)
-    quads = np.stack([a - off, b - off, b + off, a + off], axis=1)
-    polys = np.concatenate([tris[:, [0, 1, 2, 2], :2], quads])
-    colour = np.concatenate([colours, soup.seg_rgba])
-    order = np.argsort(depth, kind="stable")
-    return polys[order], colour[order]
+    off = np.zeros_like(a)
+    off[:, :2] = d[:, ::-1] * [-1.0, 1.0] * (LINE_PX / 2 * px)
+    quads = np.concatenate(
+        [np.stack([a - off, b - off, b + off], 1), np.stack([a - off, b + off, a + off], 1)]
+    )
+    seg_colour = np.concatenate([soup.seg_rgba, soup.seg_rgba])
+    return np.concatenate([tris, quads]), np.concatenate([colours, seg_colour])
