@@ -40,6 +40,7 @@
 (coupler
   (a-kind-of (bar))
   (parents (crank))
+  (joint continuous)                    ; turns a full turn against the crank
   (length (the 'coupler_length 'ground))
   (model_point (list (the 'length 'crank) 0 0.01))
   (rotatez (rad (atan (the 'across 'ground) (the 'along 'ground)))))

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -19,7 +20,10 @@ from robosim_cli.kinematics.dyn import dynamics_report
 from robosim_cli.kinematics.layer import kinematics_of
 from robosim_cli.sources.robot_source import resolve_source
 
-A, B, C, D = 0.1, 0.35, 0.3, 0.4  # Grashof crank-rocker: the crank turns fully
+A, B, C, D = 0.1, 0.35, 0.3, 0.4
+ROBOTS = (
+    Path(__file__).resolve().parent.parent / "robots"
+)  # Grashof crank-rocker: the crank turns fully
 
 
 def _kin(tmp_path, **kw):
@@ -228,3 +232,42 @@ def test_path_keeps_the_loop_closed_in_joint_space(tmp_path):
         rocker = 2 * math.atan2(qz, qw)  # the rocker frame turns about z only
         expected = freudenstein(theta, A, B, C, D)[0]
         assert abs(math.remainder(rocker - expected, 2 * math.pi)) < 1e-9
+
+
+def test_check_and_compile_refuse_a_loop_without_its_driven_joint(tmp_path):
+    text = (ROBOTS / "fourbar.lsp").read_text().replace("(driven t)", "")
+    program = tmp_path / "loose.lsp"
+    program.write_text(text)
+    line = next(i for i, t in enumerate(text.splitlines(), 1) if "(closes" in t)
+    for args in (
+        ["check", str(program)],
+        ["compile", str(program), "-o", str(tmp_path / "x.urdf")],
+    ):
+        result = run(*args)
+        assert_exit(result, 1)
+        assert f"loose.lsp:{line}:" in result.output
+        assert "1 degree of freedom but 0 driven joints" in result.output
+    assert not (tmp_path / "x.urdf").exists()
+
+
+def test_check_locates_a_urdf_loop_that_cannot_close_and_gives_the_gap(tmp_path):
+    text, _, _ = four_bar_urdf(A, B, C, D)
+    # the rocker's point 0.1 from its pivot, the coupler's 0.05 from the crank's end:
+    # 0.15 m of reach for the 0.3 m from the crank's end to the rocker's pivot
+    text = text.replace(
+        f'<robosim:parent link="rocker" xyz="{C!r} 0 0"/>',
+        '<robosim:parent link="rocker" xyz="0.1 0 0"/>',
+    )
+    text = text.replace(
+        f'<robosim:child link="coupler" xyz="{B!r} 0 0"/>',
+        '<robosim:child link="coupler" xyz="0.05 0 0"/>',
+    )
+    text = text.replace("<robosim:closure", "\n<robosim:closure")
+    path = tmp_path / "short.urdf"
+    path.write_text(text)
+    line = next(i for i, t in enumerate(text.splitlines(), 1) if "<robosim:closure" in t)
+    result = run("check", str(path))
+    assert_exit(result, 1)
+    assert f"short.urdf:{line}:1: error: loop 'loop' cannot close at home" in result.output
+    gap = (D - A) - (0.1 + 0.05)  # the crank's end to the pivot, less both reaches
+    assert f"stay {gap:.6g} m apart" in result.output

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 import click
 
 from .boundary import print_diagnostics, warn
-from .compile import counts_text, output_plan, summary
+from .compile import check_loops, counts_text, output_plan, summary
 from .options import (
     optional_program_argument,
     package_dir_option,
@@ -71,7 +71,7 @@ def check(
     """
     from ..model.compile import compile_file
     from ..sources.packages import ros_package_path
-    from ..sources.robot_source import resolve_source
+    from ..sources.robot_source import program_source, resolve_source
     from ..sources.urdf_check import is_urdf
     from ..sources.xacro_source import is_xacro
 
@@ -90,6 +90,7 @@ def check(
     compiled = compile_file(file, root=root)
     print_diagnostics(_kept(compiled.warnings, no_units))
     output_plan(compiled, file.parent)  # every check compile runs, short of writing
+    check_loops(program_source(compiled, file.stem, file.parent))  # closed loops assemble
     click.echo(f"{file}: ok, {summary(compiled)}", err=True)
 
 
@@ -110,6 +111,7 @@ def _check_urdf(file: Path, source: RobotSource, no_units: bool) -> None:
     if any(d.severity == "error" for d in diags):
         raise CompileError(diags)
     print_diagnostics(diags)
+    check_loops(source)  # closed loops (robosim's extension elements) assemble at home
     links, types = urdf_counts(source)
     warned = sum(d.severity == "warning" for d in diags) + len(shape_warnings)
     said = f"; {warned} warning{'s' * (warned != 1)}" if warned else ""

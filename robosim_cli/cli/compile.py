@@ -134,6 +134,7 @@ def _urdf(file: Path, output: str | None, root: str | None) -> None:
     from ..language.provenance import refuse_import_source
     from ..model.compile import compile_file
     from ..output import is_special, landing, refuse_inputs
+    from ..sources.robot_source import program_source
     from ..sources.urdf_check import is_urdf
     from ..sources.xacro_source import is_xacro
 
@@ -161,6 +162,7 @@ def _urdf(file: Path, output: str | None, root: str | None) -> None:
     out_dir = file.parent if no_folder or out is None else landing(out).parent
     compiled = compile_file(file, out_dir=out_dir, root=root, absolute=no_folder)
     print_diagnostics(compiled.warnings)
+    check_loops(program_source(compiled, file.stem, file.parent))
     plan = output_plan(compiled, out_dir)
     if out is not None:
         plan.add(out, compiled.urdf.text.encode("utf-8"), anywhere=True)
@@ -170,6 +172,23 @@ def _urdf(file: Path, output: str | None, root: str | None) -> None:
         click.echo(f"{file}: {summary(compiled, wrote_meshes=True)}", err=True)
         return
     click.echo(f"wrote {out}: {summary(compiled, wrote_meshes=True)}", err=True)
+
+
+def check_loops(src) -> None:
+    """A robot's closed loops assembled at home, as every command will: a loop that
+    cannot close there, or whose driven joints do not match its degrees of freedom,
+    is the error at its `closes` slot (a note says a loop drawn open). Nothing for a
+    robot without loops (Pinocchio is not even loaded)."""
+    from ..sources.urdf_closures import read_closures
+
+    if not read_closures(src.urdf_text):
+        return
+    from ..kinematics.layer import kinematics_of
+    from .boundary import note
+
+    kin = kinematics_of(src)
+    kin.notify = note
+    kin.home()
 
 
 def output_plan(compiled: Compiled, out_dir: Path) -> OutputPlan:

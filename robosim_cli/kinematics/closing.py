@@ -80,7 +80,7 @@ class Closing:
         name, opened = self.widest(q)
         solved, size = self.loops.newton(q)
         if size >= CLOSED:
-            name, gap = self.widest(solved)
+            name, gap = self.widest(self.loops.nearest(q, solved))
             raise LoopError(
                 f"loop '{name}' cannot close at home: its points stay {gap:.6g} m apart "
                 f"(the closest the passive joints bring them); check the link lengths",

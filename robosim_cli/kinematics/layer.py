@@ -17,7 +17,7 @@ import pinocchio as pin
 
 from ..errors import Diagnostic, JointValueError, Pos, UnknownNameError
 from ..sources.source import RobotSource
-from ..sources.urdf_closures import Closures, read_closures
+from ..sources.urdf_closures import Closures, closure_positions, read_closures
 from ..sources.urdf_model import build_model
 from ..sources.urdf_tree import Mimic, urdf_mimics
 from . import mimic
@@ -435,9 +435,12 @@ def kinematics_of(src: RobotSource) -> Kinematics:
     if src.compiled is not None:  # a program's (home V) slots: the URDF has no home
         homes = {j.name: j.home for j in src.compiled.robot.joints if j.home is not None}
     model = build_model(src, warnings)
-    closures, positions = read_closures(src.urdf_text), {}
+    closures = read_closures(src.urdf_text)
     if src.compiled is not None:  # a program's closes slots locate its loops' errors
-        positions = {c.name: c.pos for c in getattr(src.compiled.robot, "closures", ())}
+        positions = {c.name: c.pos for c in src.compiled.robot.closures}
+    else:  # a URDF file's closure elements
+        urdf_file = src.urdf_file
+        positions = closure_positions(src.urdf_text, None if urdf_file is None else str(urdf_file))
     kin = Kinematics(model, src.name, urdf_mimics(src.urdf_text), homes, closures, positions)
     kin.warnings = warnings
     return kin

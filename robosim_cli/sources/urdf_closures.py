@@ -116,6 +116,24 @@ def _closure(element) -> Closure:
     return Closure(name, kind, parent, parent_xyz, child, child_xyz, axis)
 
 
+def closure_positions(urdf_text: str, file: str | None) -> dict:
+    """Where each closure element starts in a URDF file (name -> Pos), for errors
+    about its loop; {} for a text that is no file of its own."""
+    if file is None or "closure" not in urdf_text:
+        return {}
+    from ..errors import Pos, remember_source
+    from .urdf_xml import element_positions
+
+    root, positions = element_positions(urdf_text)
+    remember_source(file, urdf_text)
+    out = {}
+    for element in _children(root, "closure"):
+        if element in positions:
+            line, col = positions[element]
+            out[element.get("name") or ""] = Pos(file, line, col)
+    return out
+
+
 def read_closures(urdf_text: str) -> Closures:
     """The closures and driven joints a URDF carries (none for a plain URDF).
     Raises ClosureFormatError for an element that cannot be read."""
