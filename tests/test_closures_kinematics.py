@@ -271,3 +271,22 @@ def test_check_locates_a_urdf_loop_that_cannot_close_and_gives_the_gap(tmp_path)
     assert f"short.urdf:{line}:1: error: loop 'loop' cannot close at home" in result.output
     gap = (D - A) - (0.1 + 0.05)  # the crank's end to the pivot, less both reaches
     assert f"stay {gap:.6g} m apart" in result.output
+
+
+def test_the_viewer_keeps_the_loop_closed_and_says_where_it_cannot(tmp_path):
+    from robosim_cli.drawing.viewer import ViewerScene
+
+    text, _, psi0 = four_bar_urdf(0.3, B, C, D)  # non-Grashof: the crank stops near 136 deg
+    path = tmp_path / "triple.urdf"
+    path.write_text(text)
+    src = resolve_source(str(path))
+    kin = kinematics_of(src)
+    scene = ViewerScene(src, kin)
+    assert [s.joint for s in scene.sliders()] == ["crank_j"]  # passive joints get none
+    q = scene.configuration({"crank_j": 60.0})
+    assert scene.loop_note is None and kin.loops.loops.residual(q) < 1e-10
+    expected = freudenstein(math.radians(60.0), 0.3, B, C, D)[0]
+    assert abs(psi0 + _angle(kin, q, "rocker_j") - expected) < 1e-9
+    q = scene.configuration({"crank_j": 170.0})
+    assert "cannot close at crank_j = 170 deg" in scene.loop_note
+    assert kin.loops.loops.residual(q) < 1e-10  # drawn where it last closed, not open

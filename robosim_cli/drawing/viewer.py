@@ -124,6 +124,7 @@ class ViewerScene:
         self._collision: list[LinkGeometry] | None = None
         self._sliders: list[Slider] | None = None
         self._info = {j.name: j for j in kin.joints}  # mimic joints too
+        self.loop_note: str | None = None  # why the drawn pose is not the sliders' (loops)
 
     # -- what is drawn -----------------------------------------------------------------
 
@@ -278,8 +279,15 @@ class ViewerScene:
         }
 
     def configuration(self, values: Mapping[str, float]) -> np.ndarray:
-        """q at slider values (user units), the others at home (see `pose_values`)."""
-        return self.kin.configuration(self.pose_values(values), degrees=True, limits=False)
+        """q at slider values (user units), the others at home (see `pose_values`).
+        Closed loops are closed; driven values where one cannot close leave the
+        robot where it last closed on the way there, and `loop_note` says why."""
+        kin = self.kin
+        q = kin.configuration(self.pose_values(values), degrees=True, limits=False, close=False)
+        if kin.loops is None:
+            return q
+        q, self.loop_note = kin.loops.close_as_far(q)
+        return q
 
     def poses(
         self, values: dict[str, float], sel: Selection | None = None

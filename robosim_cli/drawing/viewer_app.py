@@ -323,7 +323,9 @@ class ViewerApp:
                 frame.wxyz = (w, x, y, z)
                 frame.position = matrices[k, :3, 3]
         self.joint_text.value = self.scene.joint_text(self.values)  # type: ignore[misc]
+        note = self.scene.loop_note
+        said = f"**the loop does not close** — {markdown_text(note)}\n\n" if note else ""
         if self.selected is not None:
-            self.panel.content = self.scene.link_panel(self.selected, self.values)
+            self.panel.content = said + self.scene.link_panel(self.selected, self.values)
         else:
-            self.panel.content = "Click a link, or pick it above, to see its slots."
+            self.panel.content = said + "Click a link, or pick it above, to see its slots."

@@ -139,6 +139,15 @@ class Closing:
             pos=self.positions.get(name),
         )
 
+    def close_as_far(self, q: np.ndarray, degrees: bool = True) -> tuple[np.ndarray, str | None]:
+        """q closed, or where it cannot be, the closed configuration continuation
+        reached on the way and the LoopError's message (the viewer stays there and
+        says so)."""
+        try:
+            return self.close(q, degrees), None
+        except LoopError as exc:
+            return self.loops.reach(self.kin.home(), q).q, exc.message
+
     def close_rows(self, qs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """N x nq configurations closed, and which rows closed; rows that did not
         keep the values continuation reached. Each row is reached by continuation

@@ -223,10 +223,12 @@ class Kinematics:
         degrees: bool = True,
         limits: bool = True,
         elsewhere: Collection[str] = (),
+        close: bool = True,
     ) -> np.ndarray:
         """q from user values; joints not given stay at home (see `home`), each one
         brought within its limits said once through `notify` (but those in
-        `elsewhere`, which the caller sets itself: a batch's columns)."""
+        `elsewhere`, which the caller sets itself: a batch's columns). Closed loops
+        are closed (see closing.py) unless `close` is False."""
         q = self.home()
         for name, value in values.items():
             info = self.joint(name)
@@ -236,7 +238,7 @@ class Kinematics:
             set_q(q, info, si)
         self.apply_mimics(q[None, :])
         self.say_home(set(values) | set(elsewhere), degrees)
-        if self.loops is not None:
+        if self.loops is not None and close:
             q = self.loops.close(q, degrees)
         if limits:
             self.check_mimics(q, degrees)
@@ -437,7 +439,7 @@ def kinematics_of(src: RobotSource) -> Kinematics:
     model = build_model(src, warnings)
     closures = read_closures(src.urdf_text)
     if src.compiled is not None:  # a program's closes slots locate its loops' errors
-        positions = {c.name: c.pos for c in src.compiled.robot.closures}
+        positions = {c.name: c.pos for c in src.compiled.robot.closures if c.pos is not None}
     else:  # a URDF file's closure elements
         urdf_file = src.urdf_file
         positions = closure_positions(src.urdf_text, None if urdf_file is None else str(urdf_file))
