@@ -58,6 +58,11 @@ class ViewerApp:
         self.error = server.gui.add_markdown("", order=0)
         self.status = ""
         self._quiet = False
+        # Called at the end of every build of the page (each reload), to add what the
+        # page shows beside the robot (a motion to play, a workspace map, the drag
+        # gizmo): each adds its nodes and widgets and appends the widgets to
+        # `self.widgets`, so the next build removes them.
+        self.extensions: list[Callable[[ViewerApp], None]] = []
         self.reload()
 
     # -- loading -----------------------------------------------------------------------
@@ -157,6 +162,8 @@ class ViewerApp:
             self.panel = gui.add_markdown("")
             save = gui.add_button("Save pose (GLB)")
             save.on_click(lambda event: self._save(event.client))
+        for extend in self.extensions:
+            extend(self)
         self._update()
 
     def _build_nodes(self, collision: bool) -> None:
