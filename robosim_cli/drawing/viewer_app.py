@@ -97,6 +97,13 @@ class ViewerApp:
             self._build()
         return True
 
+    def extend(self, extension: Callable[[ViewerApp], None]) -> None:
+        """Add an extension (see `extensions`) and build the page again with it."""
+        with self.lock:
+            self.extensions.append(extension)
+            if self.scene is not None:
+                self._build()
+
     # -- building the page ---------------------------------------------------------------
 
     def _build(self) -> None:
