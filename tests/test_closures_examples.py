@@ -208,3 +208,35 @@ def test_delta_dyn_and_fk_run_on_the_closed_loops():
     assert report["joints"] == ["arm1", "arm2", "arm3"]
     matrix = np.array(report["mass_matrix"])
     assert np.allclose(matrix, matrix.T) and np.all(np.linalg.eigvalsh(matrix) > 0)
+
+
+# -- the four-bar and the slider-crank --------------------------------------------------
+
+
+def test_fourbar_rocker_follows_freudenstein_at_36_crank_angles():
+    from closed_forms import freudenstein
+
+    a, b, c, d = 0.1, 0.35, 0.3, 0.4  # robots/fourbar.lsp's bars
+    kin = kinematics_of(resolve_source(str(ROBOTS / "fourbar.lsp")))
+    assert [j.name for j in kin.settable] == ["crank"]
+    for k in range(36):
+        theta = math.radians(10.0 * k)
+        q = kin.configuration({"crank": 10.0 * k})
+        (rocker,) = _frames(kin, q, "rocker")
+        psi = math.atan2(rocker.rotation[1, 0], rocker.rotation[0, 0])  # it turns about z
+        expected = freudenstein(theta, a, b, c, d)[0]  # drawn on this branch at home
+        assert abs(math.remainder(psi - expected, 2 * math.pi)) < 1e-9, k
+        assert np.allclose(rocker.translation, [d, 0.0, 0.0], atol=1e-12)
+
+
+def test_slider_crank_slides_as_its_closed_form_says():
+    r, rod = 0.1, 0.3  # robots/slider_crank.lsp's crank and rod
+    kin = kinematics_of(resolve_source(str(ROBOTS / "slider_crank.lsp")))
+    assert [j.name for j in kin.settable] == ["crank"]
+    for k in range(36):
+        t = math.radians(10.0 * k)
+        q = kin.configuration({"crank": 10.0 * k})
+        (slider,) = _frames(kin, q, "slider")
+        x = r * math.cos(t) + math.sqrt(rod * rod - r * r * math.sin(t) ** 2)
+        assert abs(slider.translation[0] - x) < 1e-9, k
+        assert kin.loops.loops.residual(q) < 1e-10
