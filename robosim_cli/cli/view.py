@@ -18,7 +18,10 @@ from ..errors import InputError, RobosimError
 from .boundary import note, print_diagnostics, warn
 from .options import joint_names, joint_option, joint_values, load, source_options
 
-DEBOUNCE_MS = 50  # edits closer than this are one reload
+# A save is reloaded once its files have been quiet this long: an editor (or a script)
+# that saves in several writes is not reported half-written. SETTLE_MS caps the wait.
+QUIET_MS = 200
+SETTLE_MS = 2000
 
 
 @click.command(
@@ -340,14 +343,11 @@ def _watch(app, watched: Callable[[], Watched], stop: threading.Event) -> None:
             stop.wait(0.5)
             continue
         for changes in watchfiles.watch(
-            *roots, stop_event=stop, debounce=DEBOUNCE_MS, step=20, rust_timeout=500
+            *roots, stop_event=stop, debounce=SETTLE_MS, step=QUIET_MS, rust_timeout=500
         ):
             now = watched()
             if any(now.wants(Path(p).resolve()) for _, p in changes):
-                if app.reload():
+                if app.reload():  # its warnings are printed by the load, once
                     note("reloaded")
-                    print_diagnostics(
-                        app.scene.src.compiled.load_warnings if app.scene.src.compiled else []
-                    )
             if watched().roots() != roots:
                 break  # new includes, meshes or folders: watch them too
