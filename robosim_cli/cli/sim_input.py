@@ -30,19 +30,7 @@ def read_reference(
     joint's (lower, upper), SI (None: unbounded); a value outside them is an error at
     its cell. `slides`: the prismatic joints, whose columns are in m (the others' in
     deg or rad): a column in the other kind's unit is an error at its header."""
-    try:
-        text = path.read_text(encoding="utf-8-sig")  # a spreadsheet's BOM left out
-    except OSError as exc:  # its reason, not Python's "[Errno 2] ...: 'FILE'"
-        why = (exc.strerror or str(exc)).lower()
-        raise CompileError([error(f"cannot read the path: {why}", Pos.of_file(str(path)))]) from exc
-    except UnicodeDecodeError as exc:
-        message = f"cannot read the path: not UTF-8 text (byte {exc.start})"
-        raise CompileError([error(message, Pos.of_file(str(path)))]) from exc
-    rows, lines = csv_rows(text)
-    if len(rows) < 2:
-        raise CompileError(
-            [error("the path has no samples (a header and rows)", Pos.of_file(str(path)))]
-        )
+    rows, lines = _table(path)
     header = rows[0]
     at = lambda c: Pos(str(path), lines[0], cell_column(header, c))  # noqa: E731
     first = HEADER.match(header[0]) if header else None
@@ -95,6 +83,39 @@ def read_reference(
             where = Pos(str(path), lines[r + 1], cell_column(rows[r + 1], c))
             raise CompileError([error(message, where)])
     return Reference(tuple(driven), times - times[0], q)
+
+
+def _table(path: Path) -> tuple[list[list[str]], list[int]]:
+    """The path's non-blank rows and their line numbers: a header and samples."""
+    try:
+        text = path.read_text(encoding="utf-8-sig")  # a spreadsheet's BOM left out
+    except OSError as exc:  # its reason, not Python's "[Errno 2] ...: 'FILE'"
+        why = (exc.strerror or str(exc)).lower()
+        raise CompileError([error(f"cannot read the path: {why}", Pos.of_file(str(path)))]) from exc
+    except UnicodeDecodeError as exc:
+        message = f"cannot read the path: not UTF-8 text (byte {exc.start})"
+        raise CompileError([error(message, Pos.of_file(str(path)))]) from exc
+    rows, lines = csv_rows(text)
+    if len(rows) < 2:
+        raise CompileError(
+            [error("the path has no samples (a header and rows)", Pos.of_file(str(path)))]
+        )
+    return rows, lines
+
+
+FRAME_COLUMNS = ("frame x [m]", "frame y [m]", "frame z [m]")
+
+
+def frame_positions(path: Path) -> np.ndarray | None:
+    """The frame's positions (N, 3), m, of a path `robosim path -o` wrote (its
+    `frame x [m]`, `frame y [m]`, `frame z [m]` columns); None for a file without
+    them (`robosim sim -o`'s). A cell that is not a number is an error at it."""
+    rows, lines = _table(path)
+    header = [cell.strip() for cell in rows[0]]
+    if not all(name in header for name in FRAME_COLUMNS):
+        return None
+    picks = [header.index(name) for name in FRAME_COLUMNS]
+    return number_rows(path, rows, lines, picks, len(header), "columns")
 
 
 SLACK = 1e-9  # rad or m: a value written at its limit, rounded, is within it

@@ -32,6 +32,21 @@ Examples:
   robosim view ur5_robot -j shoulder_lift_joint=-90 --port 8090
   robosim view robot.urdf --open                 open the default browser too
   ssh -L 8080:127.0.0.1:8080 HOST                from a laptop, for a view on HOST
+
+\b
+Drag the tool: pick a link under "Drag the tool" (the last link of the longest
+chain at start) and drag the gizmo; the arm follows by inverse kinematics.
+
+\b
+Play a motion, its trace, the obstacles and what collides at each sample:
+  robosim path robots/paper_robot.lsp --frame arm4 --via-joints arm1=90 -o path.csv
+  robosim view robots/paper_robot.lsp --play path.csv
+  robosim view robot.lsp --play path.csv --world table.lsp
+  robosim view robot.lsp --play run.csv          what robosim sim -o writes
+\b
+A workspace map, coloured by manipulability:
+  robosim workspace robots/paper_robot.lsp --frame arm4 -o ws.ply
+  robosim view robots/paper_robot.lsp --workspace ws.ply
 """
 )
 @source_options
@@ -45,7 +60,38 @@ Examples:
     "every interface, where other machines reach the page (it has no login).",
 )
 @click.option("--open", "open_browser", is_flag=True, help="Open the page in the default browser.")
-def view(source, root, rad, package_dirs, xacro_args, joint_specs, port, host, open_browser):
+@click.option(
+    "--play",
+    type=click.Path(path_type=Path, dir_okay=False),
+    help="A motion to play: the CSV of `robosim path -o` or `robosim sim -o` (t [s], "
+    "then a column per joint); its frame's trace is drawn, and the link pairs that "
+    "collide at each sample are highlighted.",
+)
+@click.option(
+    "--world",
+    help="Obstacles (a program or URDF, at its home pose), drawn, and checked against "
+    "the robot at each sample of --play, as `robosim path --world` does.",
+)
+@click.option(
+    "--workspace",
+    type=click.Path(path_type=Path, dir_okay=False),
+    help="A workspace map (the .ply of `robosim workspace -o`), shown as a point cloud "
+    "coloured by manipulability.",
+)
+def view(
+    source,
+    root,
+    rad,
+    package_dirs,
+    xacro_args,
+    joint_specs,
+    port,
+    host,
+    open_browser,
+    play,
+    world,
+    workspace,
+):
     """Serve SOURCE in a browser page: a slider per joint, link frames and names,
     collision geometry, a link's slots and pose, "this part alone", "save pose".
 
@@ -56,13 +102,7 @@ def view(source, root, rad, package_dirs, xacro_args, joint_specs, port, host, o
     program that does not load at start is served too: the page shows its
     error until a save fixes it. Ctrl+C stops the server.
     """
-    try:
-        import viser  # noqa: F401
-        import watchfiles  # noqa: F401
-    except ImportError as exc:
-        raise InputError(
-            "robosim view needs viser and watchfiles (pip install viser watchfiles)"
-        ) from exc
+    _check_imports()
     from ..drawing.viewer import ViewerScene
     from ..drawing.viewer_app import ViewerApp
 
@@ -85,11 +125,14 @@ def view(source, root, rad, package_dirs, xacro_args, joint_specs, port, host, o
     else:
         values = _start_values(kin, joint_specs, rad)
         first, name = ViewerScene(src, kin, warn=warn), src.name
+    extensions = _extensions(first, play, world, workspace, package_dirs)
     loader = Reloader(first, source, root, package_dirs, xacro_args)
     server = _server(host, port)
     stop = threading.Event()
     try:  # Ctrl+C at any moment from here on stops cleanly
         app = ViewerApp(server, loader, values, _echo, pending)
+        app.extensions += extensions[:-1]
+        app.extend(extensions[-1])  # one build of the page with every extension
         url, everywhere = _url(host, addresses, port)
         click.echo(f"robosim view: {name} at {url} (Ctrl+C to stop)", err=True)
         if app.scene is None:
@@ -111,6 +154,51 @@ def view(source, root, rad, package_dirs, xacro_args, joint_specs, port, host, o
     finally:
         stop.set()
         server.stop()
+
+
+def _check_imports() -> None:
+    try:
+        import viser  # noqa: F401
+        import watchfiles  # noqa: F401
+    except ImportError as exc:
+        raise InputError(
+            "robosim view needs viser and watchfiles (pip install viser watchfiles)"
+        ) from exc
+
+
+def _extensions(first, play: Path | None, world: str | None, workspace: Path | None, package_dirs):
+    """What the page shows beside the robot: the drag gizmo, a motion to play, the
+    obstacles, a workspace map; the files read now, so that their errors stop the
+    command before it serves (a --play that does not fit a robot loaded later, or
+    after a save, is said in the page)."""
+    from ..drawing.viewer import ViewerScene
+    from ..drawing.viewer_drag import DragExtension
+    from . import view_inputs
+
+    out: list = [DragExtension()]
+    world_scene = view_inputs.load_world(world, package_dirs) if world is not None else None
+    world_view = None if world_scene is None else ViewerScene(world_scene[1], world_scene[0])
+    if play is not None:
+        from ..drawing.viewer_play import PlayExtension
+
+        recording = view_inputs.recording_reader(play, world_scene)
+        if isinstance(first, ViewerScene):
+            rec = recording(first)  # a bad file: its error, now
+            hits = sum(1 for pairs in rec.contacts if pairs)
+            note(
+                f"--play {play}: {len(rec.times)} samples over {rec.duration:g} s; "
+                f"{hits} with a collision"
+            )
+        out.append(PlayExtension(recording, world_view))
+    elif world_view is not None:
+        from ..drawing.viewer_play import draw_world
+
+        out.append(lambda app: draw_world(app.server, world_view))
+    if workspace is not None:
+        from ..drawing.viewer_cloud import CloudExtension
+
+        out.append(CloudExtension(view_inputs.read_cloud(workspace)))
+    return out
 
 
 def _echo(text: str) -> None:
