@@ -92,9 +92,33 @@ def test_the_pose_string_reads_back_in_fk():
 def test_part_and_from_select_as_export_does():
     scene = scene_of(str(ROBOTS / "paper_robot.lsp"))
     assert set(scene.poses({}, scene.selection("from", "arm3"))) == {"arm3", "arm4"}
+    # "this part alone": the link alone, where fk puts it at the pose (as the page shows it)
     alone = scene.poses({"arm1": 30.0}, scene.selection("part", "arm3"))
     assert list(alone) == ["arm3"]
-    np.testing.assert_array_equal(alone["arm3"], np.eye(4))
+    np.testing.assert_allclose(
+        alone["arm3"], fk_poses(str(ROBOTS / "paper_robot.lsp"), {"arm1": 30.0})["arm3"], atol=1e-9
+    )
+
+
+def test_saving_the_part_alone_saves_it_posed_as_drawn_named_after_it(tmp_path):
+    import trimesh
+
+    spec = ROBOTS / "paper_robot.lsp"
+    scene = scene_of(str(spec))
+    out = tmp_path / "part.stl"
+    assert_exit(run_cli("export", spec, "--part", "arm3", "-o", out), 0)  # in its own frame
+    own = trimesh.load(out).vertices
+    pose = fk_poses(str(spec), {"arm1": 30.0, "arm2": -20.0})["arm3"]
+    expected = own @ pose[:3, :3].T + pose[:3, 3]
+    data = scene.glb({"arm1": 30.0, "arm2": -20.0}, scene.selection("part", "arm3"))
+    saved = trimesh.load(trimesh.util.wrap_as_stream(data), file_type="glb").to_geometry()
+    np.testing.assert_allclose(
+        saved.bounds, [expected.min(axis=0), expected.max(axis=0)], atol=1e-6
+    )
+    assert scene.download_name("part", "arm3") == "arm3.glb"
+    assert scene.download_name("from", "arm3") == "arm3_and_descendants.glb"
+    assert scene.download_name("all", "arm3") == "paper_robot_pose.glb"
+    assert scene.download_name("part", "a/b c") == "a_b_c.glb"
 
 
 def test_the_link_panel_shows_its_slots_and_pose():
@@ -739,3 +763,159 @@ def test_a_source_that_is_no_file_still_ends_the_command(tmp_path):
     result = run_cli("view", tmp_path / "missing.lsp", "--port", free_port())
     assert_exit(result, 1)
     assert "missing.lsp" in result.stderr and "robosim view:" not in result.stderr
+
+
+# -- what the page shows and the editing loop (issue 23) --------------------------------
+
+ODD_LIMITS = f"(r {BOX} (children (a)))\n(a (parents (r)) {BOX} (limits (-166.003062 30.00007)))\n"
+
+
+def test_sliders_show_rounded_ends_and_values_the_pose_text_stays_exact(server, tmp_path):
+    from robosim_cli.drawing.viewer_app import ViewerApp
+
+    program = tmp_path / "odd.lsp"
+    program.write_text(ODD_LIMITS)
+    app = ViewerApp(server, lambda: scene_of(str(program)), {}, lambda text: None)
+    slider = app.sliders["a"]
+    # rounded inwards to the 0.1 deg step: every value shown is one fk accepts
+    assert (slider.min, slider.max, slider.step) == (-166.0, 30.0, 0.1)
+    app.set_values({"a": -166.003062})
+    assert slider.value == -166.0
+    assert app.joint_text.value == "-j a=-166.003062"  # what -j is given back: exact
+    assert fk_accepts(program, {"a": -166.003062})
+    for seed in range(20):  # Random pose: on the step, within the limits, accepted by fk
+        values = app.scene.random_values(np.random.default_rng(seed))
+        assert values["a"] * 10 == pytest.approx(round(values["a"] * 10), abs=1e-9)
+        assert -166.003062 <= values["a"] <= 30.00007 and fk_accepts(program, values)
+    app.set_values(values)
+    assert app.joint_text.value == f"-j a={values['a']!r}" and slider.value == values["a"]
+
+
+def test_view_options_names_and_sizes_are_kept_across_a_reload(server, tmp_path):
+    from robosim_cli.drawing.viewer_app import AXES_FRACTION, ViewerApp
+
+    program = tmp_path / "six_axis.lsp"  # its fingers' origins meet, and the flange's and palm's
+    shutil.copy(ROBOTS / "six_axis.lsp", program)
+    app = ViewerApp(server, lambda: scene_of(str(program)), {}, lambda text: None)
+    assert app.labels == []  # no names, no link picked
+    frames, names, collision = app.toggles
+    frames.value, names.value = True, True  # as a user ticks them
+    poses = fk_poses(str(program), {})
+    near = 0.02 * app.size
+    distinct: list[np.ndarray] = []  # the places where link origins are, computed here
+    for m in poses.values():
+        if not any(np.linalg.norm(m[:3, 3] - d) <= near for d in distinct):
+            distinct.append(m[:3, 3])
+    assert len(app.labels) == len(distinct) < len(poses)  # the fingers share a label
+    assert sorted(", ".join(sorted(t.split(", "))) for t in app._label_texts) == sorted(
+        ", ".join(sorted(n for n, m in poses.items() if np.linalg.norm(m[:3, 3] - d) <= near))
+        for d in distinct
+    )
+    app.select("finger1")
+    program.write_text(program.read_text().replace("(width 0.09)", "(width 0.1)"))
+    assert app.reload()
+    assert [t.value for t in app.toggles] == [True, True, False]
+    assert all(a.visible for a in app.axes) and len(app.labels) == len(distinct)
+    assert app.selected == "finger1" and app.pick.value == "finger1"
+    app.toggles[1].value = False  # the rebuilt page's checkbox
+    assert app._label_texts == ["finger1"]  # the picked link's name alone
+    size = app.size
+    app._rescale(2.0)
+    assert app.axes[0].axes_length == pytest.approx(2 * AXES_FRACTION * size)
+    assert app.labels[0].font_screen_scale == 2.0
+
+
+def test_the_ground_grid_is_under_the_robot_and_sized_to_it(server, tmp_path):
+    import trimesh
+
+    from robosim_cli.drawing.viewer_app import ViewerApp
+
+    for spec in ("ur5_robot", str(ROBOTS / "paper_robot.lsp")):
+        out = tmp_path / "pose.stl"
+        assert_exit(run_cli("export", spec, "-o", out), 0)
+        lo, hi = trimesh.load(out).bounds
+        app = ViewerApp(server, lambda spec=spec: scene_of(spec), {}, lambda text: None)
+        grid = app.ground
+        assert grid.position[2] == pytest.approx(lo[2], abs=1e-6)  # the robot stands on it
+        footprint = max(hi[:2] - lo[:2])
+        assert 2 * footprint <= grid.width <= 10 * max(footprint, np.linalg.norm(hi - lo))
+        for k in range(2):  # the robot's footprint within the grid
+            assert (
+                grid.position[k] - grid.width / 2 <= lo[k]
+                and hi[k] <= grid.position[k] + grid.width / 2
+            )
+        assert grid.section_size in (0.1, 1.0, 10.0) and grid.cell_size == pytest.approx(
+            grid.section_size / 10
+        )
+
+
+def test_a_reloads_warning_shows_in_the_page_and_goes_when_fixed(server, tmp_path):
+    from robosim_cli.drawing.viewer_app import ViewerApp
+
+    program = tmp_path / "paper_robot.lsp"
+    good = (ROBOTS / "paper_robot.lsp").read_text()
+    program.write_text(good)
+    app = ViewerApp(server, lambda: scene_of(str(program)), {}, lambda text: None)
+    assert app.error.content == ""
+    program.write_text(good.replace("(arm2\n", "(arm2 (rotatx 5)\n", 1))
+    check = run_cli("check", program)
+    assert_exit(check, 0)
+    warning = [line for line in check.stderr.splitlines() if ": warning:" in line]
+    assert warning and "rotatx" in warning[0]
+    assert app.reload()
+    assert "**warning**" in app.error.content
+    _, text = rendered(app.error.content)
+    assert warning[0] in text  # located as check prints it
+    program.write_text(good)
+    assert app.reload() and app.error.content == ""
+
+
+def test_a_warning_is_printed_once_per_save(monkeypatch, tmp_path):
+    import robosim_cli.cli.view as view_module
+    import robosim_cli.drawing.viewer_app as app_module
+
+    program = tmp_path / "paper_robot.lsp"
+    good = (ROBOTS / "paper_robot.lsp").read_text().replace("(arm2\n", "(arm2 (rotatx 5)\n", 1)
+    program.write_text(good)
+    apps, loads = [], []
+
+    class Captured(app_module.ViewerApp):
+        def __init__(self, server, load, *args, **kwargs) -> None:
+            def counted():
+                loads.append(1)  # the first is the start's load, each later one a save's
+                return load()
+
+            super().__init__(server, counted, *args, **kwargs)
+            apps.append(self)
+
+    def save_then_ctrl_c() -> None:
+        (app,) = apps
+        watching_now(app, program)  # saved, and reloaded
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(app_module, "ViewerApp", Captured)
+    monkeypatch.setattr(view_module, "_wait_for_ctrl_c", save_then_ctrl_c)
+    result = run_cli("view", program, "--port", free_port())
+    assert_exit(result, 0)
+    assert len(loads) >= 2
+    assert result.stderr.count("warning: slot 'rotatx'") == len(loads), result.stderr
+
+
+def test_a_file_saved_in_two_writes_is_reloaded_once_settled_without_an_error(watching, tmp_path):
+    main = tmp_path / "main.lsp"
+    box = "(a-kind-of (box0)) (width 1) (length 1) (height 1)"
+    main.write_text(f"(base (children (arm)) (a-kind-of (marker)))\n(arm (parents (base)) {box})\n")
+    app, _ = watching(main)
+    shown: list[str] = []
+    app.echo = shown.append  # every error the page would report
+    before = app.scene
+    wider = box.replace("(width 1)", "(width 4)")
+    with main.open("w") as f:  # an editor's save in two writes, 100 ms apart
+        f.write(f"(base (children (arm)) (a-kind-of (marker)))\n(arm (parents (base)) {wider[:20]}")
+        f.flush()
+        time.sleep(0.1)
+        f.write(f"{wider[20:]})\n")
+    until(lambda: app.scene is not before, "the reload of the settled file")
+    (prim,) = app.scene.src.compiled.robot.link("arm").primitives
+    assert abs(prim.corner2[0] - prim.corner1[0]) == 4
+    assert shown == [] and app.error.content == ""  # the half-written file was never reported

@@ -30,6 +30,8 @@ from .geometry import DEFAULT_SECTIONS, LinkGeometry, link_geometry
 from .selection import Selection, link_poses, select
 
 UNBOUNDED_PRISMATIC = 1.0  # length units either side, for a prismatic joint without limits
+ANGLE_STEP = 0.1  # deg: what a slider shows and moves by
+LENGTH_STEP = 1e-4  # length units: 0.1 mm when they are metres
 
 # Markdown that viser's page renders is trusted by it: raw HTML in it runs
 # unsanitised. Every text robosim puts into markdown that comes from the user's
@@ -62,7 +64,11 @@ def markdown_block(text: str) -> str:
     tag; a markdown code fence would show entities as written and can be closed
     by a run of backticks in the text)."""
     lines = text.replace("\r\n", "\n").replace("\r", "\n")
-    return "<pre><code>" + html.escape(lines, quote=False) + "</code></pre>\n"
+    # wrapped within the panel: no explanation cut off, no sideways scrolling
+    return f'<pre style="{WRAP}"><code>' + html.escape(lines, quote=False) + "</code></pre>\n"
+
+
+WRAP = "white-space: pre-wrap; overflow-wrap: anywhere; overflow-x: hidden"
 
 
 @dataclass(frozen=True)
@@ -85,8 +91,29 @@ class Slider:
 
     @property
     def step(self) -> float:
-        span = self.upper - self.lower
-        return 0.1 if self.unit == "deg" else max(span / 1000, 1e-6)
+        """What the slider moves by: 0.1 deg, or 0.1 mm (1e-4 length units)."""
+        return ANGLE_STEP if self.unit == "deg" else LENGTH_STEP
+
+    @property
+    def ends(self) -> tuple[float, float]:
+        """The slider's ends as shown: the limits rounded inwards to the step
+        (-166.0, not -166.003062), so every value shown is one fk accepts; the
+        exact limits when no step fits between them (or the slider is fixed)."""
+        lo = self._on_step(math.ceil(round(self.lower / self.step, 6)) * self.step)
+        hi = self._on_step(math.floor(round(self.upper / self.step, 6)) * self.step)
+        if self.fixed or lo > hi:
+            return self.lower, self.upper
+        return lo, hi
+
+    def rounded(self, value: float) -> float:
+        """`value` on the slider's step, within its ends: what the slider shows of
+        it (the robot and the Pose text keep the exact value)."""
+        lo, hi = self.ends
+        return min(max(self._on_step(value), lo), hi)
+
+    def _on_step(self, value: float) -> float:
+        digits = 1 if self.unit == "deg" else 4
+        return round(round(value / self.step) * self.step, digits) + 0.0
 
     def clamp(self, value: float) -> float:
         """The value the robot is drawn at for `value`: a turn past ±180 deg of a
@@ -119,7 +146,14 @@ class ViewerScene:
         sections: int = DEFAULT_SECTIONS,
         warn: Callable[[str], None] = lambda message: None,
     ) -> None:
-        self.src, self.kin, self.sections, self.warn = src, kin, sections, warn
+        self.src, self.kin, self.sections = src, kin, sections
+        self.warnings: list[str] = []  # the geometry's warnings, for the page too
+
+        def _warn(message: str) -> None:
+            self.warnings.append(message)
+            warn(message)
+
+        self.warn = _warn
         self.visual = link_geometry(src, sections, warn)
         self._collision: list[LinkGeometry] | None = None
         self._sliders: list[Slider] | None = None
@@ -160,6 +194,45 @@ class ViewerScene:
     def link_names(self) -> list[str]:
         return self.kin.link_names()
 
+    def download_name(self, mode: str, link: str | None) -> str:
+        """The file name "Save pose" downloads: the robot's, or the picked part's
+        (with "_and_descendants" for "from"), letters, digits, . - _ only."""
+        name = f"{self.src.name}_pose"
+        if mode in ("part", "from") and link is not None:
+            name = f"{link}_and_descendants" if mode == "from" else link
+        return "".join(c if c.isalnum() or c in "._-" else "_" for c in name) + ".glb"
+
+    def warning_text(self) -> str:
+        """Every warning of loading this robot, as the terminal shows them: the
+        program's (`FILE:LINE:COL: warning: ...`, source line, caret), the source's
+        and the kinematics', then the geometry's."""
+        from ..errors import format_diagnostic
+
+        compiled = self.src.compiled
+        diags = [*(compiled.load_warnings if compiled else []), *self.src.warnings]
+        diags += self.kin.warnings
+        lines = [format_diagnostic(d) for d in diags]
+        return "\n".join([*lines, *(f"warning: {m}" for m in self.warnings)])
+
+    def name_groups(
+        self, poses: Mapping[str, np.ndarray], links: list[str], near: float
+    ) -> list[tuple[np.ndarray, str]]:
+        """One label per place: the links of `links` whose origins lie within `near`
+        of a group's first are named together ("panda_link7, panda_link8") at its
+        origin, so that names do not pile up where frames meet."""
+        groups: list[tuple[np.ndarray, list[str]]] = []
+        for name in links:
+            if name not in poses:
+                continue
+            origin = poses[name][:3, 3]
+            for anchor, names in groups:
+                if np.linalg.norm(origin - anchor) <= near:
+                    names.append(name)
+                    break
+            else:
+                groups.append((origin, [name]))
+        return [(anchor, ", ".join(names)) for anchor, names in groups]
+
     def bounds(self, values: dict[str, float]) -> tuple[np.ndarray, np.ndarray]:
         """World-space corners (lo, hi) of the visual geometry at the slider values;
         the link origins when nothing has vertices."""
@@ -192,10 +265,10 @@ class ViewerScene:
         return centre + 1.4 * size * direction, centre, size
 
     def selection(self, mode: str = "all", link: str | None = None) -> Selection:
-        """ "all", "part" (the link alone, in its own frame: --part) or "from" (the link
-        and its descendants: --from)."""
+        """ "all", "part" (the link alone, where it is at the pose: the page's "this
+        part alone") or "from" (the link and its descendants: --from)."""
         if mode == "part" and link is not None:
-            return select(self.src, self.kin, link, None)
+            return Selection(select(self.src, self.kin, link, None).links)
         if mode == "from" and link is not None:
             return select(self.src, self.kin, None, link)
         return select(self.src, self.kin, None, None)
@@ -296,8 +369,9 @@ class ViewerScene:
         return link_poses(self.kin, self.configuration(values), sel or self.selection())
 
     def random_values(self, rng: np.random.Generator) -> dict[str, float]:
-        """A pose fk accepts, drawn uniformly within every slider's range."""
-        return {s.joint: float(rng.uniform(s.lower, s.upper)) for s in self.sliders()}
+        """A pose fk accepts, drawn uniformly within every slider's range and put on
+        its step (-29.0 deg, not -29.04854026038845)."""
+        return {s.joint: s.rounded(float(rng.uniform(*s.ends))) for s in self.sliders()}
 
     def joint_text(self, values: Mapping[str, float]) -> str:
         """The drawn pose as fk and export take it: -j a=10,b=0.2 (shortest exact

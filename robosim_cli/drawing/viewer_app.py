@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 import viser
@@ -17,10 +18,37 @@ import viser
 from ..errors import RobosimError, format_diagnostic
 from ..kinematics.transforms import quaternions
 from .viewer import ViewerScene, markdown_block, markdown_text
+from .viewer_look import stage
 
 HIGHLIGHT = (255, 220, 40)
-AXES_FRACTION = 0.05  # link-frame axes, as a fraction of the robot's size
+AXES_FRACTION = (
+    0.08  # link-frame axes at "Frame and name size" 1, as a fraction of the robot's size
+)
+NAMES_MEET = 0.02  # link origins closer than this fraction of the robot's size share a label
+PANEL_WIDTHS = ("medium", "large")  # viser's control panel widths
+NAMES_HINT = (
+    "Every link's name; links whose origins meet share one label. Off: only the picked link's name."
+)
 MODES = {"whole robot": "all", "this part alone": "part", "with its descendants": "from"}
+
+
+@dataclass
+class ViewOptions:
+    """The View folder's state, kept across reloads."""
+
+    frames: bool = False  # link frames
+    names: bool = False  # every link's name (else the picked link's alone)
+    collision: bool = False  # collision geometry instead of visual
+    scale: float = 1.0  # "Frame and name size"
+    width: str = PANEL_WIDTHS[0]  # the control panel's
+
+
+def warnings_markdown(text: str) -> str:
+    """The page's note of a load's warnings (empty without any), as the terminal
+    prints them: a misspelt slot's location, source line and caret."""
+    if not text:
+        return ""
+    return "**warning** (the robot is drawn as loaded)\n\n" + markdown_block(text)
 
 
 def _rgb(rgba) -> tuple[int, int, int]:
@@ -50,7 +78,10 @@ class ViewerApp:
         self.mode = "all"
         self.frames: dict[str, viser.FrameHandle] = {}  # link -> its frame node
         self.axes: list[viser.FrameHandle] = []
-        self.labels: list[viser.LabelHandle] = []
+        self.labels: list[viser.LabelHandle] = []  # one per place where names are shown
+        self._label_texts: list[str] = []
+        # The View folder's state: kept across reloads as the sliders and the picked link are
+        self.view = ViewOptions()
         self.mesh_nodes: dict[str, list] = {}
         self.size = 1.0  # the robot's size (bounding diagonal), for the axes and the camera
         self.widgets: list = []
@@ -92,7 +123,7 @@ class ViewerApp:
             self.scene = scene
             if self.selected not in scene.link_names():
                 self.selected = None
-            self.error.content = ""
+            self.error.content = warnings_markdown(scene.warning_text())
             self.status = ""
             self._build()
         return True
@@ -112,25 +143,37 @@ class ViewerApp:
             w.remove()
         self.widgets.clear()
         self.server.scene.reset()
-        gui = self.server.gui
         position, look_at, self.size = self.scene.framing(self.values)
         # the camera a new page starts from, and where "Reset view" goes back to
         self.server.initial_camera.position = tuple(position)
         self.server.initial_camera.look_at = tuple(look_at)
-        self._build_nodes(collision=False)
+        self.server.initial_camera.up = (0.0, 0.0, 1.0)
+        self.ground = stage(self.server, *self.scene.bounds(self.values), self.size)
+        self.labels, self._label_texts = [], []
+        self._build_nodes(collision=self.view.collision)
+        self._show(self.axes, self.view.frames)
+        self._joints_folder()
+        self._view_folder()
+        self._link_folder()
+        for extend in self.extensions:
+            extend(self)
+        self._update()
 
+    def _joints_folder(self) -> None:
+        assert self.scene is not None
+        gui = self.server.gui
         joints = gui.add_folder("Joints", order=1)
         self.widgets.append(joints)
         self.sliders = {}
         with joints:
             for s in self.scene.sliders():
-                value = s.clamp(self.values.get(s.joint, s.home))
+                lower, upper = s.ends  # rounded for reading: -166.0, not -166.003062
                 slider = gui.add_slider(
                     f"{s.joint} ({s.unit})",
-                    s.lower,
-                    s.upper,
+                    lower,
+                    upper,
                     s.step,
-                    value,
+                    s.rounded(s.clamp(self.values.get(s.joint, s.home))),
                     disabled=s.fixed,  # no value but this one is within the limits
                     hint=s.why or None,
                     marks=((s.home, "fixed"),) if s.fixed else None,  # one mark, not two
@@ -144,19 +187,31 @@ class ViewerApp:
             home.on_click(lambda _: self._home())
             rand = gui.add_button("Random pose")
             rand.on_click(lambda _: self._random())
+            # exact (it is pasted back into -j), where the sliders show rounded values
             self.joint_text = gui.add_text("Pose", "", disabled=True)
 
-        view = gui.add_folder("View", order=2)
-        self.widgets.append(view)
-        with view:
-            frames = gui.add_checkbox("Link frames", False)
-            frames.on_update(lambda _: self._show(self.axes, frames.value))
-            names = gui.add_checkbox("Link names", False)
-            names.on_update(lambda _: self._show(self.labels, names.value))
-            collision = gui.add_checkbox("Collision geometry", False)
-            collision.on_update(lambda _: self._rebuild_nodes(collision.value))
+    def _view_folder(self) -> None:
+        gui, view = self.server.gui, self.view
+        folder = gui.add_folder("View", order=2)
+        self.widgets.append(folder)
+        with folder:
+            fit = gui.add_button("Fit view")
+            fit.on_click(lambda event: self.fit(event.client))
+            frames = gui.add_checkbox("Link frames", view.frames)
+            frames.on_update(lambda _: self._toggle("frames", frames.value))
+            names = gui.add_checkbox("Link names", view.names, hint=NAMES_HINT)
+            names.on_update(lambda _: self._toggle("names", names.value))
+            collision = gui.add_checkbox("Collision geometry", view.collision)
+            collision.on_update(lambda _: self._toggle("collision", collision.value))
+            scale = gui.add_slider("Frame and name size", 0.25, 4.0, 0.25, view.scale)
+            scale.on_update(lambda _: self._rescale(scale.value))
+            width = gui.add_dropdown("Panel width", PANEL_WIDTHS, initial_value=view.width)
+            width.on_update(lambda _: self._widen(width.value))
             self.toggles = (frames, names, collision)
 
+    def _link_folder(self) -> None:
+        assert self.scene is not None
+        gui = self.server.gui
         links = gui.add_folder("Link", order=3)
         self.widgets.append(links)
         with links:
@@ -164,38 +219,37 @@ class ViewerApp:
             pick = gui.add_dropdown("Link", options, initial_value=self.selected or "(none)")
             pick.on_update(lambda _: self.select(None if pick.value == "(none)" else pick.value))
             self.pick = pick
-            mode = gui.add_dropdown("Draw", list(MODES))
+            shown = next(k for k, v in MODES.items() if v == self.mode)
+            mode = gui.add_dropdown("Draw", list(MODES), initial_value=shown)
             mode.on_update(lambda _: self._mode(MODES[mode.value]))
             self.panel = gui.add_markdown("")
             save = gui.add_button("Save pose (GLB)")
             save.on_click(lambda event: self._save(event.client))
-        for extend in self.extensions:
-            extend(self)
-        self._update()
 
     def _build_nodes(self, collision: bool) -> None:
         assert self.scene is not None
-        self.frames, self.axes, self.labels, self.mesh_nodes = {}, [], [], {}
+        self.frames, self.axes, self.mesh_nodes = {}, [], {}
         self._sent: dict[str, np.ndarray] = {}  # the pose each frame node has now
         scene = self.server.scene
+        length = self._axes_length()
         for i, geom in enumerate(self.scene.geometry(collision)):
             frame = scene.add_frame(f"/robot/{i}", show_axes=False)
             self.frames[geom.name] = frame
-            # axes a twentieth of the robot's size: visible on a 0.1 m gripper and a 10 m crane
-            length = AXES_FRACTION * self.size
             axes = scene.add_frame(
                 f"/robot/{i}/axes",
                 show_axes=True,
                 axes_length=length,
-                axes_radius=length / 20,
-                origin_radius=length / 10,
+                axes_radius=length / 16,
+                origin_radius=length / 8,
             )
             axes.visible = False
             self.axes.append(axes)
-            label = scene.add_label(f"/robot/{i}/name", geom.name)
-            label.visible = False
-            self.labels.append(label)
             self.mesh_nodes[geom.name] = self._meshes(i, geom, geom.name == self.selected)
+
+    def _axes_length(self) -> float:
+        """Link-frame axes a fraction of the robot's size (visible on a 0.1 m gripper
+        and a 10 m crane), times the "Frame and name size" slider."""
+        return AXES_FRACTION * self.size * self.view.scale
 
     def _meshes(self, i: int, geom, highlight: bool) -> list:
         nodes: list[viser.MeshHandle | viser.LineSegmentsHandle] = []
@@ -225,10 +279,49 @@ class ViewerApp:
             for i in range(len(self.frames)):
                 self.server.scene.remove_by_name(f"/robot/{i}")
             self._build_nodes(collision)
-            frames, names, _ = self.toggles
-            self._show(self.axes, frames.value)
-            self._show(self.labels, names.value)
+            self._show(self.axes, self.view.frames)
             self._update()
+
+    def _toggle(self, option: str, on: bool) -> None:
+        """A View checkbox: its state is kept for the next build (a reload)."""
+        with self.lock:
+            was = getattr(self.view, option)
+            setattr(self.view, option, on)
+            if option == "frames":
+                self._show(self.axes, on)
+            elif option == "names":
+                self._update()
+            elif option == "collision" and was != on:
+                self._rebuild_nodes(on)
+
+    def _rescale(self, scale: float) -> None:
+        """The "Frame and name size" slider: axes and labels `scale` times their size."""
+        with self.lock:
+            self.view.scale = float(scale)
+            length = self._axes_length()
+            for axes in self.axes:
+                axes.axes_length = length
+                axes.axes_radius = length / 16
+                axes.origin_radius = length / 8
+            for label in self.labels:
+                label.font_screen_scale = self.view.scale
+
+    def _widen(self, width: str) -> None:
+        """The "Panel width" dropdown: viser's control panel, medium or large."""
+        self.view.width = width
+        self.server.gui.configure_theme(control_width=width)  # type: ignore[arg-type]
+
+    def fit(self, client=None) -> None:
+        """ "Fit view": the camera of `client` (every client's without one) frames the
+        whole robot at its pose now, as the page starts."""
+        assert self.scene is not None
+        position, look_at, _ = self.scene.framing(self.values)
+        clients = [client] if client is not None else list(self.server.get_clients().values())
+        for c in clients:
+            with c.atomic():
+                c.camera.up_direction = (0.0, 0.0, 1.0)
+                c.camera.look_at = tuple(look_at)
+                c.camera.position = tuple(position)
 
     # -- interaction ---------------------------------------------------------------------
 
@@ -240,7 +333,8 @@ class ViewerApp:
     def set_values(self, values: dict[str, float]) -> None:
         """Move sliders (as a user would) and the robot with them. A value outside a
         slider's range (typed into a fixed slider's number field, or sent by a
-        client) is clamped, and the slider shows the value drawn."""
+        client) is clamped, and the slider shows the value drawn, rounded to its
+        step (the Pose text keeps it exact)."""
         with self.lock:
             assert self.scene is not None
             ranges = {s.joint: s for s in self.scene.sliders()}
@@ -250,10 +344,11 @@ class ViewerApp:
                     if name not in ranges:
                         continue
                     drawn = ranges[name].clamp(float(value))
-                    self.values[name] = drawn
+                    self.values[name] = drawn  # exact: the Pose text reads it back
+                    shown = ranges[name].rounded(drawn)  # on the slider's step
                     slider = self.sliders.get(name)
-                    if slider is not None and slider.value != drawn:
-                        slider.value = drawn  # type: ignore[misc]
+                    if slider is not None and slider.value != shown:
+                        slider.value = shown  # type: ignore[misc]
             finally:
                 self._quiet = False
             self._update()
@@ -283,7 +378,7 @@ class ViewerApp:
 
     def _recolour(self, name: str) -> None:
         assert self.scene is not None
-        geometry = self.scene.geometry(self.toggles[2].value)
+        geometry = self.scene.geometry(self.view.collision)
         for i, geom in enumerate(geometry):
             if geom.name == name:
                 for node in self.mesh_nodes.get(name, []):
@@ -294,7 +389,8 @@ class ViewerApp:
         assert self.scene is not None
         data = self.scene.glb(self.values, self._selection())
         target = client if client is not None else self.server
-        target.send_file_download(f"{self.scene.src.name}_pose.glb", data)
+        name = self.scene.download_name(self.mode, self.selected)  # the part's, when alone
+        target.send_file_download(name, data)
 
     @staticmethod
     def _show(nodes: list, on: bool) -> None:
@@ -336,6 +432,7 @@ class ViewerApp:
                 frame = self.frames[name]
                 frame.wxyz = (w, x, y, z)
                 frame.position = matrices[k, :3, 3]
+        self._place_names(poses)
         self.joint_text.value = self.scene.joint_text(self.values)  # type: ignore[misc]
         note = self.scene.loop_note
         said = f"**the loop does not close** — {markdown_text(note)}\n\n" if note else ""
@@ -343,3 +440,30 @@ class ViewerApp:
             self.panel.content = said + self.scene.link_panel(self.selected, self.values)
         else:
             self.panel.content = said + "Click a link, or pick it above, to see its slots."
+
+    def _place_names(self, poses: dict[str, np.ndarray]) -> None:
+        """The link names: every drawn link's with "Link names" (one label where
+        origins meet), else the picked link's alone; a label's corner at the origin,
+        so that it does not hide the frame."""
+        assert self.scene is not None
+        links = list(poses) if self.view.names else [self.selected] if self.selected else []
+        groups = self.scene.name_groups(poses, links, NAMES_MEET * self.size)
+        texts = [text for _, text in groups]
+        if texts != self._label_texts:
+            for label in self.labels:
+                label.remove()
+            self.labels = [
+                self.server.scene.add_label(
+                    f"/names/{k}",
+                    text,
+                    position=tuple(origin),
+                    font_screen_scale=self.view.scale,
+                    anchor="bottom-left",
+                )
+                for k, (origin, text) in enumerate(groups)
+            ]
+            self._label_texts = texts
+            return
+        for label, (origin, _) in zip(self.labels, groups, strict=True):
+            if not np.array_equal(label.position, origin):
+                label.position = origin
