@@ -289,7 +289,11 @@ def test_what_the_language_cannot_say_is_located_in_the_expanded_text(tmp_path):
     # the line of the joint in the text xacro's API makes (xacro's command prints it)
     expanded = _xacro_urdf(path, {}, tmp_path / "expanded.urdf")
     line, col = _line_col(expanded, '<joint name="upper_joint"')
-    where = f"{path} (as xacro expands it):{line}:{col}: error: joint 'upper_joint' is a planar"
+    # a planar joint about another axis than z (Pinocchio's planar joints ignore the axis)
+    where = (
+        f"{path} (as xacro expands it):{line}:{col}: error: cannot be imported (link 'upper' "
+        "and joint 'upper_joint'): a planar joint moves in the x-y plane"
+    )
     assert where in result.output
 
 
