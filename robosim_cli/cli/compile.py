@@ -179,9 +179,9 @@ def check_loops(src) -> None:
     cannot close there, or whose driven joints do not match its degrees of freedom,
     is the error at its `closes` slot (a note says a loop drawn open). Nothing for a
     robot without loops (Pinocchio is not even loaded)."""
-    from ..sources.urdf_closures import read_closures
+    from ..sources.urdf_closures import located_closures
 
-    if not read_closures(src.urdf_text):
+    if not located_closures(src.urdf_text, None if src.urdf_file is None else str(src.urdf_file)):
         return
     from ..kinematics.layer import kinematics_of
     from .boundary import note

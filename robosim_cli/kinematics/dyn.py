@@ -35,8 +35,10 @@ def dynamics_report(
     if kin.loops is not None:  # the driven coordinates' dynamics, the loops kept closed
         s, names = kin.loops.velocity_map(q)
         tau, mass_matrix = s.T @ tau, s.T @ mass_matrix @ s
+    report = report_units(kin, degrees)  # a torque's unit for each joint reported
+    report["gravity_torque"] = {n: report["gravity_torque"][n] for n in names}
     return {
-        "units": report_units(kin, degrees),
+        "units": report,
         "values": kin.user_values(q, degrees, given),
         "gravity": [float(g) for g in GRAVITY],
         "mass": mass,

@@ -36,11 +36,14 @@ def pose_report(
     if kin.loops is not None:
         report["loops"] = loop_report(kin, q)
     if jacobian is not None:
-        jac = kin.jacobian(q, kin.frame_id(jacobian))
+        jac, columns = kin.jacobian(q, kin.frame_id(jacobian)), kin.velocity_names()
+        if kin.loops is not None:  # the driven joints' columns, the loops kept closed
+            s, columns = kin.loops.velocity_map(q)
+            jac = jac @ s
         report["jacobian"] = {
             "frame": jacobian,
             "reference": "LOCAL_WORLD_ALIGNED",
-            "columns": kin.velocity_names(),
+            "columns": columns,
             "matrix": [[float(c) for c in row] for row in jac],
         }
     return report

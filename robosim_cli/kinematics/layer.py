@@ -17,7 +17,7 @@ import pinocchio as pin
 
 from ..errors import Diagnostic, JointValueError, Pos, UnknownNameError
 from ..sources.source import RobotSource
-from ..sources.urdf_closures import Closures, closure_positions, read_closures
+from ..sources.urdf_closures import Closures, closure_positions, located_closures
 from ..sources.urdf_model import build_model
 from ..sources.urdf_tree import Mimic, urdf_mimics
 from . import mimic
@@ -437,12 +437,12 @@ def kinematics_of(src: RobotSource) -> Kinematics:
     if src.compiled is not None:  # a program's (home V) slots: the URDF has no home
         homes = {j.name: j.home for j in src.compiled.robot.joints if j.home is not None}
     model = build_model(src, warnings)
-    closures = read_closures(src.urdf_text)
+    urdf_file = None if src.urdf_file is None else str(src.urdf_file)
+    closures = located_closures(src.urdf_text, urdf_file)
     if src.compiled is not None:  # a program's closes slots locate its loops' errors
         positions = {c.name: c.pos for c in src.compiled.robot.closures if c.pos is not None}
     else:  # a URDF file's closure elements
-        urdf_file = src.urdf_file
-        positions = closure_positions(src.urdf_text, None if urdf_file is None else str(urdf_file))
+        positions = closure_positions(src.urdf_text, urdf_file)
     kin = Kinematics(model, src.name, urdf_mimics(src.urdf_text), homes, closures, positions)
     kin.warnings = warnings
     return kin

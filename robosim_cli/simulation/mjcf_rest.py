@@ -11,13 +11,17 @@ import numpy as np
 if TYPE_CHECKING:
     import mujoco
 
+TOUCH = 1e-4  # geoms closer than this fraction of the model's extent touch (as in path)
+
 
 def exclude_home_contacts(spec: mujoco.MjSpec, model: Any) -> list[tuple[str, str]]:
     """Excluded: the pairs of bodies whose collision geoms touch at home (every joint at
     0, brought within its range), as `robosim path` leaves such pairs out (and MoveIt
     an SRDF's): URDF collision meshes often overlap where two links nest (panda's link5
     and link7, its hand and link5), and MuJoCo would push them apart at every step,
-    against the motors. The pairs, by body name."""
+    against the motors. Geoms closer than TOUCH of the model's extent count as touching
+    (flat faces at distance 0, a closed loop's two bars stacked at their pin, make no
+    contact at home but do one step later). The pairs, by body name."""
     import mujoco
 
     data = mujoco.MjData(model)
@@ -25,7 +29,12 @@ def exclude_home_contacts(spec: mujoco.MjSpec, model: Any) -> list[tuple[str, st
         if model.jnt_limited[j]:
             a = model.jnt_qposadr[j]
             data.qpos[a] = np.clip(data.qpos[a], *model.jnt_range[j])
-    mujoco.mj_forward(model, data)
+    margins = model.geom_margin.copy()
+    model.geom_margin[:] = np.maximum(margins, TOUCH * model.stat.extent)
+    try:
+        mujoco.mj_forward(model, data)
+    finally:
+        model.geom_margin[:] = margins
     pairs: list[tuple[str, str]] = []
     for c in data.contact[: data.ncon]:
         b1, b2 = (int(model.geom_bodyid[g]) for g in (c.geom1, c.geom2))

@@ -58,7 +58,10 @@ class Closures:
 
 
 class ClosureFormatError(ValueError):
-    """A robosim extension element that cannot be read (its message says which)."""
+    """A robosim extension element that cannot be read (its message says which);
+    `index`: which closure element, in document order, when it is one."""
+
+    index: int | None = None
 
 
 def tag(name: str) -> str:
@@ -119,19 +122,37 @@ def _closure(element) -> Closure:
 def closure_positions(urdf_text: str, file: str | None) -> dict:
     """Where each closure element starts in a URDF file (name -> Pos), for errors
     about its loop; {} for a text that is no file of its own."""
+    return {name: pos for name, pos in _closure_places(urdf_text, file) if pos is not None}
+
+
+def _closure_places(urdf_text: str, file: str | None) -> list:
+    """Each closure element's name and where it starts (None when not known), in
+    document order; [] for a text that is no file of its own."""
     if file is None or "closure" not in urdf_text:
-        return {}
+        return []
     from ..errors import Pos, remember_source
     from .urdf_xml import element_positions
 
     root, positions = element_positions(urdf_text)
     remember_source(file, urdf_text)
-    out = {}
+    out = []
     for element in _children(root, "closure"):
-        if element in positions:
-            line, col = positions[element]
-            out[element.get("name") or ""] = Pos(file, line, col)
+        at = positions.get(element)
+        out.append((element.get("name") or "", None if at is None else Pos(file, *at)))
     return out
+
+
+def located_closures(urdf_text: str, file: str | None) -> Closures:
+    """read_closures, an element it cannot read being the error at that element of
+    `file` (SourceError: bad input, not a bug)."""
+    from ..errors import SourceError
+
+    try:
+        return read_closures(urdf_text)
+    except ClosureFormatError as exc:
+        places = _closure_places(urdf_text, file)
+        at = places[exc.index][1] if exc.index is not None and exc.index < len(places) else None
+        raise SourceError(str(exc), at) from exc
 
 
 def read_closures(urdf_text: str) -> Closures:
@@ -140,6 +161,12 @@ def read_closures(urdf_text: str) -> Closures:
     if "closure" not in urdf_text:
         return Closures()
     root = urdf_root(urdf_text)
-    loops = tuple(_closure(c) for c in _children(root, "closure"))
+    loops = []
+    for k, element in enumerate(_children(root, "closure")):
+        try:
+            loops.append(_closure(element))
+        except ClosureFormatError as exc:
+            exc.index = k
+            raise
     driven = frozenset(d.get("joint", "") for d in _children(root, "driven")) - {""}
-    return Closures(loops, driven)
+    return Closures(tuple(loops), driven)
