@@ -104,3 +104,47 @@ def test_fk_jacobian_of_a_closed_chain_is_the_mechanisms(deg):
     assert matrix.shape == (6, 1)
     assert abs(matrix[0, 0] - dx) < 1e-9
     assert np.abs(matrix[1:, 0]).max() < 1e-9
+
+
+DYAD = """
+(d1
+  (a-kind-of (bar))
+  (parents (ground))
+  (children (d2))
+  (length 0.2)
+  (model_point (0.2 0.4 0))
+  (rotatez -90))
+(d2
+  (a-kind-of (bar))
+  (parents (d1))
+  (length 0.2)
+  (model_point (list (the 'length 'd1) 0 0.02))
+  (closes ((coupler (list (/ (the 'length 'coupler) 2) 0 0.01) (list (the 'length) 0 0)))))
+"""
+
+
+def test_a_passive_revolute_assembled_a_turn_away_is_brought_within_its_limits(tmp_path):
+    """A second loop on the four-bar: a dyad d1-d2 from the ground pivot (0.2, 0.4)
+    closing onto the coupler's middle, drawn open. The home assembly left d1 at
+    -309.68 deg, the same pose as 50.32 deg, and every fk then refused it as outside
+    d1's limits [-180, 180] while check said ok. At home and after a crank turn the
+    dyad's end meets the coupler's middle (from the link poses fk gives), d1 within
+    its limits, and the four-bar still closes (the rocker's end 0.35 m from the crank's)."""
+    text = (ROBOTS / "fourbar.lsp").read_text()
+    text = text.replace("(children (crank rocker))", "(children (crank rocker d1))")
+    program = tmp_path / "nested.lsp"
+    program.write_text(text + DYAD)
+    for deg in (0.0, 90.0, 360.0):
+        result = run("fk", str(program), "-j", f"crank={deg}", "--format", "json")
+        assert_exit(result, 0)
+        doc = json.loads(result.stdout)
+        assert -180.0 <= doc["joints"]["d1"] <= 180.0
+        links = {n: np.array(v["matrix"]) for n, v in doc["links"].items()}
+        end = links["d2"] @ [0.2, 0, 0, 1]
+        middle = links["coupler"] @ [0.175, 0, 0.01, 1]
+        assert np.linalg.norm(end - middle) < 1e-9
+        t = math.radians(deg)  # the rocker's end, 0.35 m from the crank's, 0.3 from (0.4, 0)
+        crank_end = np.array([0.1 * math.cos(t), 0.1 * math.sin(t)])
+        yaw = math.atan2(links["rocker"][1, 0], links["rocker"][0, 0])
+        rocker_end = np.array([0.4, 0]) + 0.3 * np.array([math.cos(yaw), math.sin(yaw)])
+        assert abs(np.linalg.norm(rocker_end - crank_end) - 0.35) < 1e-9

@@ -89,6 +89,7 @@ class Closing:
                 pos=self.positions.get(name),
             )
         self._check_freedom(solved)
+        self._wrap_turns(solved)
         if opened > CLOSED:
             self.opened = opened
             if self.kin.notify is not None:
@@ -97,6 +98,21 @@ class Closing:
                     "assembled there by solving its passive joints"
                 )
         return solved
+
+    def _wrap_turns(self, q: np.ndarray) -> None:
+        """Each passive revolute joint's home angle, solved, moved by whole turns (the
+        same pose) to the one within its limits nearest the drawn 0: the solver may
+        stop at -309.68 deg where 50.32 deg is the same assembly."""
+        for name in self.passive:
+            info = self.kin.joint_info(name)
+            if info.kind != "revolute" or info.lower is None or info.upper is None:
+                continue
+            angle = float(q[info.idx_q])
+            near = angle - 2 * np.pi * round(angle / (2 * np.pi))  # in [-pi, pi]
+            turns = [near + 2 * np.pi * k for k in (-1, 0, 1)]
+            within = [a for a in turns if info.lower <= a <= info.upper]
+            if within and not info.lower <= angle <= info.upper:
+                q[info.idx_q] = min(within, key=abs)
 
     def _check_freedom(self, q: np.ndarray) -> None:
         loops = self.loops
