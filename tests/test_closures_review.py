@@ -148,3 +148,34 @@ def test_a_passive_revolute_assembled_a_turn_away_is_brought_within_its_limits(t
         yaw = math.atan2(links["rocker"][1, 0], links["rocker"][0, 0])
         rocker_end = np.array([0.4, 0]) + 0.3 * np.array([math.cos(yaw), math.sin(yaw)])
         assert abs(np.linalg.norm(rocker_end - crank_end) - 0.35) < 1e-9
+
+
+def test_check_refuses_a_home_assembly_that_leaves_a_passive_joint_outside_its_limits(
+    tmp_path,
+):
+    """The four-bar's coupler drawn 0.05 deg past the closed pose, on a revolute joint
+    limited to [0, 10] deg: assembling home turns it back to -0.05 deg. check and
+    compile said ok while every command refused the home pose; now check, compile
+    and fk say it at the closes slot (exit 1, nothing written), and fk --no-limits
+    shows the pose."""
+    text = (ROBOTS / "fourbar.lsp").read_text()
+    for old, new in (
+        ("  (joint continuous)                    ; turns a full turn against the crank\n",
+         "  (joint revolute) (limits (0 10))\n"),
+        ("(rotatez (rad (atan (the 'across 'ground) (the 'along 'ground)))))",
+         "(rotatez (+ 0.05 (rad (atan (the 'across 'ground) (the 'along 'ground))))))"),
+    ):  # fmt: skip
+        assert old in text
+        text = text.replace(old, new)
+    program = tmp_path / "fourbar.lsp"
+    program.write_text(text)
+    line = next(i for i, s in enumerate(text.splitlines(), 1) if "(closes (" in s)
+    for args in (["check"], ["compile", "-o", str(tmp_path / "out.urdf")], ["fk"]):
+        result = run(args[0], str(program), *args[1:])
+        assert_exit(result, 1)
+        assert f"fourbar.lsp:{line}:12: error: coupler is passive" in result.stderr
+        assert "outside its limits [0, 10] deg" in result.stderr
+    assert not (tmp_path / "out.urdf").exists()
+    result = run("fk", str(program), "--no-limits", "--format", "json")
+    assert_exit(result, 0)
+    assert abs(json.loads(result.stdout)["joints"]["coupler"] + 0.05) < 1e-6

@@ -176,9 +176,10 @@ def _urdf(file: Path, output: str | None, root: str | None) -> None:
 
 def check_loops(src) -> None:
     """A robot's closed loops assembled at home, as every command will: a loop that
-    cannot close there, or whose driven joints do not match its degrees of freedom,
-    is the error at its `closes` slot (a note says a loop drawn open). Nothing for a
-    robot without loops (Pinocchio is not even loaded)."""
+    cannot close there, whose driven joints do not match its degrees of freedom, or
+    whose passive joints it leaves outside their limits, is the error at its `closes`
+    slot (a note says a loop drawn open). Nothing for a robot without loops
+    (Pinocchio is not even loaded)."""
     from ..sources.urdf_closures import located_closures
 
     if not located_closures(src.urdf_text, None if src.urdf_file is None else str(src.urdf_file)):
@@ -188,7 +189,8 @@ def check_loops(src) -> None:
 
     kin = kinematics_of(src)
     kin.notify = note
-    kin.home()
+    assert kin.loops is not None
+    kin.loops.check_limits(kin.home())
 
 
 def output_plan(compiled: Compiled, out_dir: Path) -> OutputPlan:

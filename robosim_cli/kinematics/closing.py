@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import LoopError, Pos
+from ..errors import JointValueError, LoopError, Pos
 from ..numbers import counted
 from ..sources.urdf_closures import Closures
 from . import mimic
@@ -224,13 +224,15 @@ class Closing:
 
     def check_limits(self, q: np.ndarray, degrees: bool = True) -> None:
         """A passive joint solved outside its limits is refused, with the driven
-        values that ask for it."""
+        values that ask for it, at the loop's closes slot."""
         for name in sorted(self.passive):
             info = self.kin.joint_info(name)
             if info.kind == "other":
                 continue
-            where = (
-                f"{name} is passive (loop '{self.loop_of(name)}'), and at "
-                f"{self.driven_text(q, degrees)} "
-            )
-            self.kin.check_value(info, get_q(q, info), degrees, where)
+            loop = self.loop_of(name)
+            where = f"{name} is passive (loop '{loop}'), and at {self.driven_text(q, degrees)} "
+            try:
+                self.kin.check_value(info, get_q(q, info), degrees, where)
+            except JointValueError as exc:
+                exc.pos = self.positions.get(loop)
+                raise
