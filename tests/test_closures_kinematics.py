@@ -290,3 +290,32 @@ def test_the_viewer_keeps_the_loop_closed_and_says_where_it_cannot(tmp_path):
     q = scene.configuration({"crank_j": 170.0})
     assert "cannot close at crank_j = 170 deg" in scene.loop_note
     assert kin.loops.loops.residual(q) < 1e-10  # drawn where it last closed, not open
+
+
+def test_a_welded_four_bar_is_rigid_even_drawn_at_a_singular_pose(tmp_path):
+    # drawn with the crank's end, the coupler and the rocker's pivot on one line, a
+    # four-bar's Jacobian loses a rank there: counted at home alone, a weld (rigid)
+    # would look like it moves
+    text = (
+        (ROBOTS / "fourbar.lsp")
+        .read_text()
+        .replace("(close_joint revolute))", "(close_joint weld))")
+    )
+    program = tmp_path / "weld.lsp"
+    program.write_text(text)
+    result = run("check", str(program))
+    assert_exit(result, 1)
+    assert "has 0 degrees of freedom but 1 driven joint (crank); remove (driven t)" in (
+        result.output
+    )
+
+
+def test_a_driven_mark_naming_no_joint_says_so(tmp_path):
+    text, _, _ = four_bar_urdf(A, B, C, D)
+    path = tmp_path / "typo.urdf"
+    path.write_text(
+        text.replace('<robosim:driven joint="crank_j"/>', '<robosim:driven joint="crnk_j"/>')
+    )
+    result = run("fk", str(path))
+    assert_exit(result, 1)
+    assert "driven joint 'crnk_j' is no moving joint of the robot" in result.output

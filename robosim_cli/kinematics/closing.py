@@ -125,10 +125,13 @@ class Closing:
             first = loops.closures_of(group)[0]
             listing = ", ".join(j.name for j in driven) or "none"
             joints = ", ".join(j.name for j in members)
+            if dof == 0:
+                what = "remove (driven t): its closures hold it rigid, nothing can drive it"
+            else:
+                what = f"mark {dof} of its joints ({joints}) with (driven t)"
             raise LoopError(
                 f"loop '{first.name}' has {counted(dof, 'degree')} of freedom but "
-                f"{counted(have, 'driven joint')} ({listing}); mark {dof} of its joints "
-                f"({joints}) with (driven t)",
+                f"{counted(have, 'driven joint')} ({listing}); {what}",
                 first.name,
                 pos=self.positions.get(first.name),
             )

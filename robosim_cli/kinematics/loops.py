@@ -45,7 +45,9 @@ NEWTON_ITERATIONS = 12  # per continuation step: it starts near the solution
 LINE_HALVINGS = 6  # a Newton step that does not lower the residual is halved so often
 HALVINGS = 10  # a continuation step the solver cannot follow is halved so often
 DAMPING = 1e-3  # Levenberg-Marquardt: lambda = DAMPING x the sum of squares (0 when closed)
-RANK_TOLERANCE = 1e-9  # singular values below this times the largest are zero
+RANK_TOLERANCE = 1e-9
+FREEDOM_PROBES = 3  # closed configurations near home where the rank is counted too
+PROBE_STEP = 0.05  # rad (or m): how far each loop column is moved for a probe  # singular values below this times the largest are zero
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -149,6 +151,15 @@ class Loops:
 
     def _columns(self, joints: Sequence, mimics: Mapping, driven: frozenset[str]) -> None:
         by_id = {self.model.getJointId(j.name): j for j in joints}
+        unknown = sorted(driven - {j.name for j in joints})
+        if unknown:
+            first = self.closures[0].name
+            raise LoopError(
+                f"driven joint '{unknown[0]}' is no moving joint of the robot "
+                f"(its moving joints: {', '.join(j.name for j in joints)})",
+                first,
+                pos=self.positions.get(first),
+            )
         on_path: dict[str, set[int]] = {}
         for k, (fp, fc) in enumerate(self.frames):
             for jid in self._path(fp, fc):
@@ -286,22 +297,24 @@ class Loops:
         return q, size
 
     def _newton(
-        self, q: np.ndarray, damping: float, iterations: int
+        self, q: np.ndarray, damping: float, iterations: int, columns: np.ndarray | None = None
     ) -> tuple[np.ndarray, float, np.ndarray]:
-        """newton's, with the Jacobian at the configuration returned."""
+        """newton's, with the Jacobian at the configuration returned; `columns` (nv x
+        k) the velocities it may move along (the passive joints' by default)."""
         q = q.copy()
         r, jac = self.evaluate(q)
-        if not self._passive_cols:
+        moves = self._passive_e if columns is None else columns
+        if not moves.shape[1]:
             return q, float(np.abs(r).max()), jac
         for _ in range(iterations):
             if float(np.abs(r).max()) < TOLERANCE:
                 break
             squares = float(r.dot(r))
-            cp = jac @ self._passive_e
+            cp = jac @ moves
             normal = cp.T @ cp
             floor = 1e-14 * (1.0 + float(np.trace(normal)))  # singular configurations
             normal.ravel()[:: normal.shape[0] + 1] += damping * squares + floor
-            step = self._passive_e @ np.linalg.solve(normal, -(cp.T @ r))
+            step = moves @ np.linalg.solve(normal, -(cp.T @ r))
             for _ in range(LINE_HALVINGS):
                 trial = pin.integrate(self.model, q, step)
                 self._apply_mimics(trial[None, :])
@@ -387,8 +400,27 @@ class Loops:
         return worst
 
     def degrees_of_freedom(self, q: np.ndarray) -> dict[int, int]:
-        """Each loop group's degrees of freedom at the closed configuration q: its
-        columns less the rank of its constraints' Jacobian."""
+        """Each loop group's degrees of freedom near the closed configuration q: its
+        columns less the rank of its constraints' Jacobian, the largest rank at q
+        and at FREEDOM_PROBES closed configurations near it (every loop column moved
+        a little at random, seeded, then closed): a mechanism drawn at a singular
+        pose (a four-bar's pivots and crank end on one line) has a lower rank there
+        than anywhere it moves, and would count a freedom it does not have."""
+        ranks = self._ranks(q)
+        rng = np.random.default_rng(0)
+        for _ in range(FREEDOM_PROBES):
+            moved = pin.integrate(
+                self.model, q, self.expansion @ rng.normal(0.0, PROBE_STEP, self.expansion.shape[1])
+            )
+            self._apply_mimics(moved[None, :])
+            closed, size, _ = self._newton(moved, DAMPING, NEWTON_ITERATIONS, self.expansion)
+            if size < CLOSED:
+                ranks = {g: max(r, ranks[g]) for g, r in self._ranks(closed).items()}
+        counts = {g: len(self._group_columns(g)) for g in self.groups}
+        return {g: counts[g] - ranks[g] for g in self.groups}
+
+    def _ranks(self, q: np.ndarray) -> dict[int, int]:
+        """The rank of each group's constraint Jacobian (in its columns) at q."""
         _, jac = self.evaluate(q)
         full = jac @ self.expansion
         out = {}
@@ -396,10 +428,11 @@ class Loops:
             rows = [
                 i for k, gk in enumerate(self._group_of) if gk == g for i in range(6 * k, 6 * k + 6)
             ]
-            cols = [i for i, j in enumerate(self._column_joints()) if g in j.groups]
-            sub = full[np.ix_(rows, cols)]
-            out[g] = len(cols) - _rank(sub)
+            out[g] = _rank(full[np.ix_(rows, self._group_columns(g))])
         return out
+
+    def _group_columns(self, group: int) -> list[int]:
+        return [i for i, j in enumerate(self._column_joints()) if group in j.groups]
 
     def _column_joints(self) -> list[LoopJoint]:
         """The loop joint of each column (a multi-dof joint has several)."""
