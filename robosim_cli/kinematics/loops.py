@@ -45,9 +45,9 @@ NEWTON_ITERATIONS = 12  # per continuation step: it starts near the solution
 LINE_HALVINGS = 6  # a Newton step that does not lower the residual is halved so often
 HALVINGS = 10  # a continuation step the solver cannot follow is halved so often
 DAMPING = 1e-3  # Levenberg-Marquardt: lambda = DAMPING x the sum of squares (0 when closed)
-RANK_TOLERANCE = 1e-9
+RANK_TOLERANCE = 1e-9  # singular values below this times the largest are zero
 FREEDOM_PROBES = 3  # closed configurations near home where the rank is counted too
-PROBE_STEP = 0.05  # rad (or m): how far each loop column is moved for a probe  # singular values below this times the largest are zero
+PROBE_STEP = 0.05  # rad (or m): how far each loop column is moved for a probe
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
