@@ -148,7 +148,10 @@ def test_joints_lists_planar_with_its_value():
     result = run("joints", ROBOTS / "mobile_base.lsp")
     assert_exit(result, 0)
     (line,) = [ln for ln in result.stdout.splitlines() if ln.startswith("base:")]
-    assert "planar joint" in line and 'fk takes -j base="x y theta": x y (m) theta (deg)' in line
+    assert (
+        "planar joint" in line
+        and 'fk, dyn, render and export take -j base="x y theta": x y (m) theta (deg)' in line
+    )
 
 
 def test_mobile_base_fk_by_hand():
@@ -370,3 +373,28 @@ def test_planar_and_floating_import_round_trip(write, tmp_path):
         back = urdf_of(again)
         assert joint_element(back, "base").get("type") == kind
         assert pin.buildModelFromXML(back).nq == pin.buildModelFromXML(first.read_text()).nq
+
+
+def test_dyn_render_and_export_take_a_planar_base_value(tmp_path):
+    from conftest import ROBOTS, assert_exit, run_cli
+
+    base = ROBOTS / "mobile_base.lsp"
+    moved = run_cli("dyn", base, "-j", "base=1 2 90", "--format", "json")
+    assert_exit(moved, 0)
+    still = run_cli("dyn", base, "--format", "json")
+    assert_exit(still, 0)
+    import json
+
+    a, b = json.loads(moved.output), json.loads(still.output)
+    # the base moved the centre of mass by (1, 2) in the plane; its mass is the same
+    assert a["mass"] == b["mass"]
+    assert abs(a["com"][0] - 1.0 - (-b["com"][1])) < 1e-9  # turned 90 deg: x' = -y
+    assert abs(a["com"][1] - 2.0 - b["com"][0]) < 1e-9  # y' = x
+    out = tmp_path / "p.png"
+    assert_exit(run_cli("render", base, "-j", "base=1 2 90", "-o", out), 0)
+    assert out.stat().st_size > 0
+    glb = tmp_path / "p.glb"
+    assert_exit(run_cli("export", base, "-j", "base=0.5 0 30", "-o", glb), 0)
+    bad = run_cli("dyn", base, "-j", "base=1 2")
+    assert_exit(bad, 1)
+    assert "a planar joint takes 3 numbers" in bad.output

@@ -239,8 +239,8 @@ def test_floating_and_planar_joints_are_listed_with_their_coordinates(tmp_path):
     (slide_line,) = [ln for ln in out.splitlines() if ln.startswith("slide")]
     assert "floating" in free_line and "nq 7" in free_line and "nv 6" in free_line
     assert "planar" in slide_line and "nq 4" in slide_line and "nv 3" in slide_line
-    assert 'fk takes -j free="x y z roll pitch yaw"' in free_line
-    assert 'fk takes -j slide="x y theta"' in slide_line
+    assert 'fk, dyn, render and export take -j free="x y z roll pitch yaw"' in free_line
+    assert 'fk, dyn, render and export take -j slide="x y theta"' in slide_line
     # The table itself stays the .npy batch columns: only j.
     assert [ln.split()[0] for ln in out.splitlines()[1:2]] == ["j"]
     rows = json.loads(run("joints", path, "--format", "json").stdout)

@@ -42,7 +42,7 @@ def dyn(source, root, rad, package_dirs, xacro_args, joint_specs, fmt, no_limits
 
     _, kin = load(source, root, package_dirs, xacro_args)
     degrees = not rad
-    values = joint_values(kin, joint_specs)
+    values = joint_values(kin, joint_specs, multi_dof=True, degrees=degrees)
     warn_if_radians(kin, values, degrees)
     q = kin.configuration(values, degrees, limits=not no_limits)
     report = dynmod.dynamics_report(kin, q, degrees, values)

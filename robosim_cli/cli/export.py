@@ -96,7 +96,7 @@ def export(
     refuse_inputs([output], [source])
     src, kin = load(source, root, package_dirs, xacro_args)
     degrees = not rad
-    values = joint_values(kin, joint_specs)
+    values = joint_values(kin, joint_specs, multi_dof=True, degrees=degrees)
     warn_if_radians(kin, values, degrees)
     ends = [(s.joint, v) for s in parsed for v in (s.start, s.stop)]
     warn_if_radians(kin, ends, degrees, "--sweep")

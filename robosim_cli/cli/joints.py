@@ -171,10 +171,12 @@ def render_multi_dof(rows: list[dict]) -> list[str]:
         q = f"nq {r['nq']}" + (f" ({r['position']})" if r["position"] else "")
         if r["value"]:
             words = " ".join(w for w in r["value"].split() if not w.startswith("("))
-            rest = "every command but fk keeps it at home"
+            rest = "ik, path, workspace, view and sim keep it at home"
             if r["type"] == "ball":
-                rest = "every command takes its three joints by name"
-            takes = f'fk takes -j {r["name"]}="{words}": {r["value"]}; {rest}'
+                rest = "the others take its three joints by name"
+            takes = (
+                f'fk, dyn, render and export take -j {r["name"]}="{words}": {r["value"]}; {rest}'
+            )
         else:
             takes = "takes no -j value, stays at home"
         out.append(f"{r['name']}: {r['type']} joint, {q}, nv {r['nv']} ({r['velocity']}); {takes}")

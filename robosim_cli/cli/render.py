@@ -83,8 +83,11 @@ def render(
     refuse_inputs([output], [source])
     src, kin = load(source, root, package_dirs, xacro_args)
     degrees = not rad
-    base = joint_values(kin, joint_specs)
-    poses = [(None, joint_values(kin, (spec,), "--pose")) for spec in pose_specs] or [(None, {})]
+    base = joint_values(kin, joint_specs, multi_dof=True, degrees=degrees)
+    poses = [
+        (None, joint_values(kin, (spec,), "--pose", multi_dof=True, degrees=degrees))
+        for spec in pose_specs
+    ] or [(None, {})]
     warn_if_radians(kin, base, degrees)
     warn_if_radians(kin, [kv for _, p in poses for kv in p.items()], degrees, "--pose")
     refuse_inputs([output], source_inputs(src))

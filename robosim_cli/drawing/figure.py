@@ -18,7 +18,12 @@ def pose_label(kin: Kinematics, values: dict[str, float], degrees: bool) -> str:
     if not values:
         return "home"
     marks = {"deg": "°", "rad": " rad", "m": " m"}
-    items = [f"{k}={v:g}{marks.get(kin.joint(k).unit(degrees), '')}" for k, v in values.items()]
+    items = [
+        f'{k}="{" ".join(f"{x:g}" for x in v)}"'  # a planar, floating or ball joint's numbers
+        if isinstance(v, tuple)
+        else f"{k}={v:g}{marks.get(kin.joint(k).unit(degrees), '')}"
+        for k, v in values.items()
+    ]
     label = ", ".join(items)
     for shown in range(len(items) - 1, 0, -1):
         if len(label) <= MAX_LABEL:

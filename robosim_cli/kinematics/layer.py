@@ -219,7 +219,7 @@ class Kinematics:
 
     def configuration(
         self,
-        values: Mapping[str, float],
+        values: Mapping[str, float | tuple],
         degrees: bool = True,
         limits: bool = True,
         elsewhere: Collection[str] = (),
@@ -227,16 +227,25 @@ class Kinematics:
     ) -> np.ndarray:
         """q from user values; joints not given stay at home (see `home`), each one
         brought within its limits said once through `notify` (but those in
-        `elsewhere`, which the caller sets itself: a batch's columns). Closed loops
-        are closed (see closing.py) unless `close` is False."""
+        `elsewhere`, which the caller sets itself: a batch's columns). A planar,
+        floating or ball joint's value is a tuple of its numbers (multidof.py).
+        Closed loops are closed (see closing.py) unless `close` is False."""
         q = self.home()
+        several = {n: v for n, v in values.items() if isinstance(v, tuple)}
         for name, value in values.items():
+            if isinstance(value, tuple):
+                continue
             info = self.joint(name)
             si = info.from_user(value, degrees)
             if limits:
                 self.check_value(info, si, degrees)
             set_q(q, info, si)
         self.apply_mimics(q[None, :])
+        if several:  # planar, floating and ball joints: a tuple of numbers each
+            from . import multidof
+
+            for name, numbers in several.items():
+                multidof.set_value(self, q, name, numbers, degrees)
         self.say_home(set(values) | set(elsewhere), degrees)
         if self.loops is not None and close:
             q = self.loops.close(q, degrees)

@@ -15,15 +15,14 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
 from ..errors import JointValueError
 
-if TYPE_CHECKING:
-    from .layer import Kinematics
+Kinematics = Any  # layer.Kinematics, which imports this module (no cycle)
 
 
 @dataclass(frozen=True)
@@ -187,14 +186,9 @@ def _put(q: np.ndarray, md: MultiDof, part: np.ndarray) -> None:
 def configuration(
     kin: Kinematics, values: Mapping[str, float | tuple], degrees: bool = True, limits: bool = True
 ) -> np.ndarray:
-    """`Kinematics.configuration` of the 1-dof values, then each planar or floating
-    joint's part of q from its numbers (a tuple): they have no limits and no mimics."""
-    single = {n: v for n, v in values.items() if not isinstance(v, tuple)}
-    q = kin.configuration(single, degrees, limits=limits)  # type: ignore[arg-type]
-    for name, value in values.items():
-        if isinstance(value, tuple):
-            set_value(kin, q, name, value, degrees)
-    return q
+    """`Kinematics.configuration`, which takes each planar, floating or ball joint's
+    numbers (a tuple) too: they have no limits and no mimics."""
+    return kin.configuration(values, degrees, limits=limits)
 
 
 def user_values(
