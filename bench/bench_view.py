@@ -19,6 +19,17 @@ Figures:
      a generous ceiling, so that a busy machine passes it; this is the figure.
      Needs Chromium (ROBOSIM_CHROMIUM, `chromium` on PATH or /usr/bin/chromium)
      and the playwright package; without them the row says SKIP.
+  5. From command start to the robot drawn in Chromium (the first picture with
+     the robot in it), paper_robot.lsp and talos_full_v2: target < 3 s; beside it,
+     in the same run, viser's own URDF example doing the same (bench/
+     viser_urdf_example.py: yourdfpy and viser.extras.ViserUrdf, offline). On a
+     machine without a GPU, Chromium's first WebGL frame on its CPU rasterizer
+     (SwiftShader) takes most of it, for both.
+  6. A drag of the tool's gizmo to the arm at its new pose on the server (IK,
+     sliders, link transforms; in-process, median of 20 moves of 2 % of the
+     robot's size): target < 0.1 s per move. Beside it, viser's example's update of
+     its robot for one slider move (ViserUrdf.update_cfg, median of 20), which
+     has no IK to run.
 """
 
 from __future__ import annotations
@@ -248,6 +259,156 @@ def slider_latency(moves: int) -> float:
         server.stop()
 
 
+def talos_urdf() -> tuple[Path, list[Path]]:
+    """talos_full_v2's URDF and the folder its package:// meshes are under."""
+    from robosim_cli.sources.robot_source import resolve_source
+
+    src = resolve_source("talos_full_v2")
+    return Path(src.path), [Path(d) for d in src.package_dirs]
+
+
+def paper_urdf(folder: Path) -> Path:
+    out = folder / "paper_robot.urdf"
+    subprocess.run([*robosim_command(), "compile", str(PAPER), "-o", str(out)], check=True)
+    return out
+
+
+def _drawn(pic, blank) -> bool:
+    """The robot is in the picture: over 1 % of the canvas differs from the page's
+    first picture (before the scene arrived) by more than shading noise. A faint
+    difference counts: viser's example draws a white robot on white."""
+    return float((abs(pic - blank).max(axis=2) > 8).mean()) > 0.01
+
+
+def start_to_drawn(command: list[str], port: int, browser) -> float:
+    """Seconds from starting `command` (a server on `port`) to the first picture
+    of the page with the robot drawn, in a browser already running."""
+    url = f"http://127.0.0.1:{port}/"
+    page = browser.new_page(viewport={"width": 1280, "height": 800})
+    page.set_default_timeout(BROWSER_CEILING * 1000)
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(
+        command, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
+    try:
+        _wait_served(url, proc)
+        page.goto(url + "?fixedDpr=1&hideViserLogo")
+        blank = _picture(page)
+        while not _drawn(_picture(page), blank):
+            if time.perf_counter() - t0 > BROWSER_CEILING:
+                raise RuntimeError(f"{command[:3]}: nothing drawn in {BROWSER_CEILING} s")
+        return time.perf_counter() - t0
+    finally:
+        page.close()
+        proc.terminate()
+        proc.wait(timeout=60)
+
+
+def drawn_rows(runs: int, browser_path: str) -> list:
+    """Figure 5: robosim view and viser's example, start to robot drawn (best of runs)."""
+    from playwright.sync_api import sync_playwright
+
+    folder = Path(tempfile.mkdtemp(prefix="bench_view_drawn_"))
+    example = [sys.executable, str(Path(__file__).resolve().parent / "viser_urdf_example.py")]
+    urdf, packages = talos_urdf()
+    cases = [
+        ("paper_robot.lsp", [str(PAPER)], [str(paper_urdf(folder))]),
+        (
+            "talos_full_v2",
+            ["talos_full_v2"],
+            [str(urdf), *(f"--package-dir={d}" for d in packages)],
+        ),
+    ]
+    rows = []
+    try:
+        with sync_playwright() as playwright:
+            browser = playwright.chromium.launch(
+                executable_path=browser_path, args=CHROMIUM_FLAGS, headless=True
+            )
+            for name, ours, theirs in cases:
+                mine, viser_s = [], []
+                for _ in range(runs):
+                    port = free_port()
+                    mine.append(
+                        start_to_drawn(
+                            [*robosim_command(), "view", *ours, "--port", str(port)], port, browser
+                        )
+                    )
+                    port = free_port()
+                    viser_s.append(
+                        start_to_drawn([*example, *theirs, "--port", str(port)], port, browser)
+                    )
+                best, anchor = min(mine), min(viser_s)
+                print(f"{name}: start to drawn {best:.2f} s (viser's example {anchor:.2f} s)")
+                rows.append(
+                    row(f"view {name}: start to robot drawn", f"{best:.2f} s", "< 3 s", best < 3.0)
+                )
+                rows.append(row(f"viser's URDF example, {name} (anchor)", f"{anchor:.2f} s"))
+            browser.close()
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+    return rows
+
+
+def drag_latency(source: str, moves: int) -> list[float]:
+    """Seconds per drag of the gizmo (a move of 2 % of the robot's size around a
+    circle) to the arm drawn at the pose IK finds, on the server."""
+    import numpy as np
+    import viser
+
+    from robosim_cli.drawing.viewer import ViewerScene
+    from robosim_cli.drawing.viewer_app import ViewerApp
+    from robosim_cli.drawing.viewer_drag import DragExtension
+    from robosim_cli.kinematics.layer import kinematics_of
+    from robosim_cli.sources.robot_source import resolve_source
+
+    src = resolve_source(source)
+    scene = ViewerScene(src, kinematics_of(src))
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    try:
+        app = ViewerApp(server, lambda: scene, {}, lambda t: None)
+        drag = DragExtension()
+        app.extend(drag)
+        start = np.array(drag.gizmo.position)
+        event = type("Drag", (), {"target": drag.gizmo, "phase": "update"})()
+        times = []
+        for k in range(moves):
+            angle = 2 * np.pi * (k + 1) / moves
+            offset = 0.02 * app.size * np.array([np.cos(angle) - 1, np.sin(angle), 0.0])
+            drag.gizmo.position = tuple(start + offset)
+            t0 = time.perf_counter()
+            drag._dragged(app, event)
+            times.append(time.perf_counter() - t0)
+        return times
+    finally:
+        server.stop()
+
+
+def drag_rows(moves: int = 20) -> list:
+    rows = []
+    for source in (str(PAPER), "talos_full_v2"):
+        median = statistics.median(drag_latency(source, moves))
+        name = Path(source).name
+        print(f"{name}: drag to new pose, median {median * 1000:.1f} ms")
+        rows.append(
+            row(
+                f"view {name}: drag to new pose (median)",
+                f"{median * 1000:.1f} ms",
+                "< 100 ms",
+                median < 0.1,
+            )
+        )
+    urdf, packages = talos_urdf()
+    from viser_urdf_example import update_latency
+
+    anchor = statistics.median(update_latency(urdf, packages, moves, free_port()))
+    print(f"viser's example, talos_full_v2: one slider's update, median {anchor * 1000:.1f} ms")
+    rows.append(
+        row("viser's example, talos_full_v2: slider update (anchor)", f"{anchor * 1000:.1f} ms")
+    )
+    return rows
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--runs", type=int, default=3)
@@ -290,6 +451,12 @@ def main() -> int:
         )
     )
     rows.append(browser_row(max(5, args.runs)))
+    rows += drag_rows()
+    path = chromium()
+    if path is not None:
+        rows += drawn_rows(args.runs, path)
+    else:
+        rows.append(row("start to robot drawn in Chromium", "-", "< 3 s", "SKIP"))
     return print_summary(f"best of {args.runs} for start-up", rows)
 
 
