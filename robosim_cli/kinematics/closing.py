@@ -53,14 +53,20 @@ class Closing:
             f"driven joints ({told}); set those instead"
         )
 
-    def driven_text(self, q: np.ndarray, degrees: bool = True) -> str:
-        """The driven joints' values in q, as `-j` takes them."""
+    def driven_text(
+        self, q: np.ndarray, degrees: bool = True, given: Mapping[str, object] | None = None
+    ) -> str:
+        """The driven joints' values in q, as `-j` takes them (those in `given` as
+        given: a continuous joint's 300 deg is not said as -60)."""
         parts = []
         for name in self._driven_names:
             info = self.kin.joint_info(name)
             if info.kind == "other":
                 continue
-            value = info.user_value(get_q(q, info), degrees)
+            told = (given or {}).get(name)
+            value = (
+                told if isinstance(told, float | int) else info.user_value(get_q(q, info), degrees)
+            )
             parts.append(f"{name} = {value:.10g} {info.unit(degrees)}")
         return ", ".join(parts)
 
@@ -139,7 +145,11 @@ class Closing:
     # -- poses --------------------------------------------------------------------------
 
     def close(
-        self, q: np.ndarray, degrees: bool = True, start: np.ndarray | None = None
+        self,
+        q: np.ndarray,
+        degrees: bool = True,
+        start: np.ndarray | None = None,
+        given: Mapping[str, object] | None = None,
     ) -> np.ndarray:
         """q with its passive joints solved by continuation from the home assembly
         (or from `start`, a closed configuration near q). Raises LoopError when
@@ -148,7 +158,7 @@ class Closing:
         if reach.open is None:
             return reach.q
         name, gap = self.widest(self.loops.nearest(q, reach.q))
-        asked = self.driven_text(q, degrees)
+        asked = self.driven_text(q, degrees, given)
         got = self.driven_text(reach.q, degrees)
         raise LoopError(
             f"loop '{name}' cannot close at {asked}: its points stay {gap:.6g} m apart "

@@ -248,7 +248,7 @@ class Kinematics:
                 multidof.set_value(self, q, name, numbers, degrees)
         self.say_home(set(values) | set(elsewhere), degrees)
         if self.loops is not None and close:
-            q = self.loops.close(q, degrees)
+            q = self.loops.close(q, degrees, given=values)
         if limits:
             self.check_mimics(q, degrees)
             if self.loops is not None:
