@@ -211,7 +211,9 @@ def test_the_camera_frames_the_robot_and_axes_scale_with_it(server, tmp_path):
         look_at = np.asarray(server.initial_camera.look_at)
         np.testing.assert_allclose(look_at, (lo + hi) / 2, atol=1e-5 * size)
         distance = np.linalg.norm(np.asarray(server.initial_camera.position) - look_at)
-        assert distance == pytest.approx(1.4 * size)  # the robot fills most of a 75 deg view
+        # just far enough for the bounding sphere to fill a 75 deg high view (5 % margin)
+        assert distance == pytest.approx(1.05 * (size / 2) / math.sin(math.radians(75) / 2))
+        assert server.initial_camera.fov == pytest.approx(math.radians(75))
         assert app.axes[0].axes_length == pytest.approx(AXES_FRACTION * size)
 
 

@@ -32,6 +32,7 @@ from .selection import Selection, link_poses, select
 UNBOUNDED_PRISMATIC = 1.0  # length units either side, for a prismatic joint without limits
 ANGLE_STEP = 0.1  # deg: what a slider shows and moves by
 LENGTH_STEP = 1e-4  # length units: 0.1 mm when they are metres
+FRAME_MARGIN = 1.05  # the camera's distance over the least that shows the whole robot
 
 # Markdown that viser's page renders is trusted by it: raw HTML in it runs
 # unsanitised. Every text robosim puts into markdown that comes from the user's
@@ -254,15 +255,20 @@ class ViewerScene:
             return np.zeros(3), np.zeros(3)
         return pts.min(axis=0), pts.max(axis=0)
 
-    def framing(self, values: dict[str, float]) -> tuple[np.ndarray, np.ndarray, float]:
+    def framing(
+        self, values: dict[str, float], fov: float = math.radians(75)
+    ) -> tuple[np.ndarray, np.ndarray, float]:
         """(camera position, look-at point, robot size): the whole robot in view,
         from the front-right and above as the paper's isometric viewport, and its
-        size (the bounding box's diagonal; 1 length unit for a robot without one)."""
+        size (the bounding box's diagonal; 1 length unit for a robot without one).
+        The camera is just far enough for the box's bounding sphere to fit in a
+        view `fov` (radians) high, with a 5 % margin."""
         lo, hi = self.bounds(values)
         size = float(np.linalg.norm(hi - lo)) or 1.0
         centre = (lo + hi) / 2
         direction = np.array([1.0, -1.0, 0.8]) / np.linalg.norm([1.0, -1.0, 0.8])
-        return centre + 1.4 * size * direction, centre, size
+        distance = FRAME_MARGIN * (size / 2) / math.sin(fov / 2)
+        return centre + distance * direction, centre, size
 
     def selection(self, mode: str = "all", link: str | None = None) -> Selection:
         """ "all", "part" (the link alone, where it is at the pose: the page's "this

@@ -143,7 +143,8 @@ class ViewerApp:
             w.remove()
         self.widgets.clear()
         self.server.scene.reset()
-        position, look_at, self.size = self.scene.framing(self.values)
+        fov = self.server.initial_camera.fov
+        position, look_at, self.size = self.scene.framing(self.values, fov)
         # the camera a new page starts from, and where "Reset view" goes back to
         self.server.initial_camera.position = tuple(position)
         self.server.initial_camera.look_at = tuple(look_at)
@@ -315,7 +316,8 @@ class ViewerApp:
         """ "Fit view": the camera of `client` (every client's without one) frames the
         whole robot at its pose now, as the page starts."""
         assert self.scene is not None
-        position, look_at, _ = self.scene.framing(self.values)
+        fov = self.server.initial_camera.fov
+        position, look_at, _ = self.scene.framing(self.values, fov)
         clients = [client] if client is not None else list(self.server.get_clients().values())
         for c in clients:
             with c.atomic():
