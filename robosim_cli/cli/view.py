@@ -43,6 +43,7 @@ Play a motion, its trace, the obstacles and what collides at each sample:
   robosim view robots/paper_robot.lsp --play path.csv
   robosim view robot.lsp --play path.csv --world table.lsp
   robosim view robot.lsp --play run.csv          what robosim sim -o writes
+
 \b
 A workspace map, coloured by manipulability:
   robosim workspace robots/paper_robot.lsp --frame arm4 -o ws.ply
@@ -69,6 +70,7 @@ A workspace map, coloured by manipulability:
 )
 @click.option(
     "--world",
+    metavar="FILE",
     help="Obstacles (a program or URDF, at its home pose), drawn, and checked against "
     "the robot at each sample of --play, as `robosim path --world` does.",
 )
@@ -101,6 +103,10 @@ def view(
     error is shown in the page and here, and the last good robot stays. A
     program that does not load at start is served too: the page shows its
     error until a save fixes it. Ctrl+C stops the server.
+
+    Beside the robot: a gizmo that drags a link (the tool) by the inverse
+    kinematics of `robosim ik`, and with --play, --world and --workspace a
+    motion to play, obstacles and a workspace map.
     """
     _check_imports()
     from ..drawing.viewer import ViewerScene
@@ -184,11 +190,7 @@ def _extensions(first, play: Path | None, world: str | None, workspace: Path | N
         recording = view_inputs.recording_reader(play, world_scene)
         if isinstance(first, ViewerScene):
             rec = recording(first)  # a bad file: its error, now
-            hits = sum(1 for pairs in rec.contacts if pairs)
-            note(
-                f"--play {play}: {len(rec.times)} samples over {rec.duration:g} s; "
-                f"{hits} with a collision"
-            )
+            note(f"--play {play}: {_play_text(rec)}")
         out.append(PlayExtension(recording, world_view))
     elif world_view is not None:
         from ..drawing.viewer_play import draw_world
@@ -199,6 +201,17 @@ def _extensions(first, play: Path | None, world: str | None, workspace: Path | N
 
         out.append(CloudExtension(view_inputs.read_cloud(workspace)))
     return out
+
+
+def _play_text(rec) -> str:
+    """The samples, the duration and the collisions found at the samples."""
+    hits = [k for k, pairs in enumerate(rec.contacts) if pairs]
+    text = f"{len(rec.times)} samples over {rec.duration:g} s; {len(hits)} with a collision"
+    if hits:
+        kind, a, b = rec.contacts[hits[0]][0]
+        what = f"link '{a}' touches {'obstacle' if kind == 'world' else 'link'} '{b}'"
+        text += f", the first at sample {hits[0]} (t={rec.times[hits[0]]:.4g} s): {what}"
+    return text
 
 
 def _echo(text: str) -> None:
