@@ -13,6 +13,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from conftest import assert_exit, run_cli
+from test_path import ARM_URDF, WORLD_PROGRAM
 
 from robosim_cli.drawing.viewer import ViewerScene
 from robosim_cli.kinematics.layer import kinematics_of
@@ -233,29 +234,11 @@ def test_a_bad_cell_in_the_play_file_is_located_and_nothing_is_served(tmp_path):
     assert f"{out}:4:{column}: error: 'abc' is not a finite number" in result.output
 
 
-ARM_URDF = """<?xml version="1.0"?>
-<robot name="arm">
-  <link name="base"><collision><geometry><sphere radius="0.1"/></geometry></collision></link>
-  <link name="link1"/>
-  <link name="link2">
-    <collision><origin xyz="0.9 0 0"/><geometry><sphere radius="0.1"/></geometry></collision>
-  </link>
-  <joint name="j1" type="revolute">
-    <parent link="base"/><child link="link1"/><axis xyz="0 0 1"/>
-    <limit lower="-3.2" upper="3.2" effort="1" velocity="1"/>
-  </joint>
-  <joint name="j2" type="revolute">
-    <parent link="link1"/><child link="link2"/><origin xyz="1 0 0"/><axis xyz="0 0 1"/>
-    <limit lower="-3.2" upper="3.2" effort="1" velocity="1"/>
-  </joint>
-</robot>
-"""
-# A box from x = -0.1 to 0.1 and y = 1.8 to 2.0: link2's ball (radius 0.1, its
-# centre 1.9 from the origin) touches it from j1 = acos(0.2 / 1.9) until it has
-# passed through, at j1 = acos(-0.2 / 1.9).
-WORLD = (
-    "(box (a-kind-of (box0)) (width 0.2) (length 0.2) (height 0.2) (model_point (-0.1 1.8 -0.1)))"
-)
+# The arm and the obstacle of tests/test_path.py: a box from x = -0.1 to 0.1 and
+# y = 1.8 to 2.0; link2's ball (radius 0.1, its centre 1.9 from the origin)
+# touches it from j1 = acos(0.2 / 1.9) until it has passed through, at
+# j1 = acos(-0.2 / 1.9).
+WORLD = WORLD_PROGRAM
 
 
 def test_the_samples_where_the_arm_hits_an_obstacle_name_the_pair(tmp_path):

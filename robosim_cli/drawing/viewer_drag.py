@@ -26,6 +26,7 @@ through `ViewerApp.extend`.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -153,8 +154,8 @@ class DragExtension:
         self.link: str | None = None  # the link picked; None: the default tool
         self.off = False
         self.drag: ToolDrag | None = None
-        self.gizmo = None
-        self.status = None
+        self.gizmo: Any = None  # viser's TransformControlsHandle, once built
+        self.status: Any = None  # the folder's markdown
         self._busy = False  # solving: the slider callbacks leave the gizmo where it is
 
     def __call__(self, app) -> None:

@@ -140,15 +140,14 @@ class PlayExtension:
                     "; ".join(d.message for d in exc.diagnostics())
                 )
                 return
-            self._widgets(app, gui)
-        self._draw(app)
+            self._widgets(app, gui, self.rec)
+        self._draw(app, self.rec)
         if self._thread is None:
             self._thread = threading.Thread(target=self._run, args=(app,), daemon=True)
             self._thread.start()
         self._show(app)
 
-    def _widgets(self, app, gui) -> None:
-        rec = self.rec
+    def _widgets(self, app, gui, rec: Recording) -> None:
         step = max(rec.duration / 1000, 1e-3)
         self.button = gui.add_button("Pause" if self.playing else "Play")
         self.button.on_click(lambda _: self._toggle())
@@ -160,8 +159,7 @@ class PlayExtension:
         loop.on_update(lambda _: setattr(self, "loop", loop.value))
         self.collisions = gui.add_markdown("")
 
-    def _draw(self, app) -> None:
-        rec = self.rec
+    def _draw(self, app, rec: Recording) -> None:
         if rec.trace is not None and len(rec.trace) > 1:
             points = np.stack([rec.trace[:-1], rec.trace[1:]], axis=1).astype(np.float32)
             app.server.scene.add_line_segments(
