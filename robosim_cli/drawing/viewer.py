@@ -65,8 +65,9 @@ def markdown_block(text: str) -> str:
     tag; a markdown code fence would show entities as written and can be closed
     by a run of backticks in the text)."""
     lines = text.replace("\r\n", "\n").replace("\r", "\n")
-    # wrapped within the panel: no explanation cut off, no sideways scrolling
-    return f'<pre style="{WRAP}"><code>' + html.escape(lines, quote=False) + "</code></pre>\n"
+    # wrapped within the panel: no explanation cut off, no sideways scrolling (on the
+    # code element: viser's page draws a <pre><code> block as one element, the code's)
+    return f'<pre><code style="{WRAP}">' + html.escape(lines, quote=False) + "</code></pre>\n"
 
 
 WRAP = "white-space: pre-wrap; overflow-wrap: anywhere; overflow-x: hidden"
