@@ -18,7 +18,7 @@ import viser
 from ..errors import RobosimError, format_diagnostic
 from ..kinematics.transforms import quaternions
 from .viewer import ViewerScene, markdown_block, markdown_text
-from .viewer_look import stage
+from .viewer_look import NUMBER_FIELDS, stage
 
 HIGHLIGHT = (255, 220, 40)
 AXES_FRACTION = (
@@ -87,6 +87,7 @@ class ViewerApp:
         self.widgets: list = []
         self.sliders: dict[str, viser.GuiSliderHandle] = {}
         self.error = server.gui.add_markdown("", order=0)
+        server.gui.add_html(NUMBER_FIELDS, order=0)  # "abc" in a number field refused, said
         self.status = ""
         self._quiet = False
         # Called at the end of every build of the page (each reload), to add what the

@@ -63,3 +63,39 @@ def stage(server, lo: np.ndarray, hi: np.ndarray, size: float):
         shadow_opacity=SHADOW_OPACITY,
         position=tuple(centre),
     )
+
+
+# viser's number fields (beside each slider) drop a letter silently and can be left
+# empty: this script of the page's own refuses what is not part of a number before
+# the field takes it (the value stays) and says so in a message; a field left empty
+# or unreadable gets its last value back, with the same message. It is robosim's
+# own text (nothing from the user's files), run by the image's error handler in
+# viser's HTML element.
+_NUMBER_FIELDS_JS = (
+    "if(!window.robosimNumbers){window.robosimNumbers=1;"
+    "const ok=/^[0-9.eE+-]$/;"
+    "const setv=Object.getOwnPropertyDescriptor(HTMLInputElement.prototype,'value').set;"
+    "const say=t=>{let m=document.getElementById('robosim-refused');if(!m){"
+    "m=document.createElement('div');m.id='robosim-refused';m.setAttribute('role','alert');"
+    "m.style.cssText='position:fixed;left:50%;bottom:1em;transform:translateX(-50%);"
+    "z-index:10000;background:#c92a2a;color:#fff;padding:.4em .8em;border-radius:4px;"
+    "font:14px sans-serif';document.body.appendChild(m);}m.textContent=t;};"
+    "const clear=()=>{const m=document.getElementById('robosim-refused');if(m)m.remove();};"
+    "const isNum=e=>e.target instanceof HTMLInputElement"
+    "&&e.target.classList.contains('mantine-NumberInput-input');"
+    "document.addEventListener('focusin',e=>{if(isNum(e))e.target.dataset.last=e.target.value;},"
+    "true);"
+    "document.addEventListener('keydown',e=>{if(!isNum(e)||e.ctrlKey||e.metaKey||e.altKey"
+    "||e.key.length!==1)return;if(ok.test(e.key)){clear();return;}"
+    "e.preventDefault();e.stopPropagation();"
+    "say('\u201c'+e.key+'\u201d is not part of a number: the value stays '+e.target.value);},true);"
+    "document.addEventListener('focusout',e=>{if(!isNum(e))return;const v=e.target.value.trim();"
+    "if(v!==''&&isFinite(Number(v)))return;const last=e.target.dataset.last||'';"
+    "setv.call(e.target,last);e.target.dispatchEvent(new Event('input',{bubbles:true}));"
+    "say((v===''?'an empty field':'\u201c'+v+'\u201d')+' is not a number: the value stays '"
+    "+last);},true);}"
+)
+NUMBER_FIELDS = (
+    '<img alt="" style="display:none" src="data:image/png;base64,AA==" '
+    f'onerror="{_NUMBER_FIELDS_JS}">'
+)
