@@ -121,6 +121,32 @@ def test_saving_the_part_alone_saves_it_posed_as_drawn_named_after_it(tmp_path):
     assert scene.download_name("part", "a/b c") == "a_b_c.glb"
 
 
+def test_the_pages_save_sends_what_it_shows_under_the_parts_name(server, monkeypatch):
+    import trimesh
+
+    from robosim_cli.drawing.viewer_app import ViewerApp
+
+    spec = str(ROBOTS / "paper_robot.lsp")
+    app = ViewerApp(server, lambda: scene_of(spec), {"arm1": 30.0}, lambda text: None)
+    sent = []
+    monkeypatch.setattr(server, "send_file_download", lambda name, data: sent.append((name, data)))
+    app.select("arm3")
+    app._mode("part")
+    app._save(None)
+    ((name, data),) = sent
+    assert name == "arm3.glb"
+    saved = trimesh.load(trimesh.util.wrap_as_stream(data), file_type="glb").to_geometry()
+    drawn = app.link_poses()  # what the page shows: arm3 alone, where fk puts it
+    assert list(drawn) == ["arm3"]
+    np.testing.assert_allclose(drawn["arm3"], fk_poses(spec, {"arm1": 30.0})["arm3"], atol=1e-9)
+    (geom,) = (g for g in app.scene.visual if g.name == "arm3")
+    points = np.concatenate([v.vertices for v in geom.visuals])
+    expected = points @ drawn["arm3"][:3, :3].T + drawn["arm3"][:3, 3]
+    np.testing.assert_allclose(
+        saved.bounds, [expected.min(axis=0), expected.max(axis=0)], atol=1e-6
+    )
+
+
 def test_the_link_panel_shows_its_slots_and_pose():
     spec = ROBOTS / "paper_robot.lsp"
     panel = scene_of(str(spec)).link_panel("arm4", {"arm1": 45.0})

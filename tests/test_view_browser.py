@@ -473,7 +473,8 @@ def test_names_values_and_source_lines_are_shown_as_text_never_run(serve, page, 
     table.wait_for()
     assert table.inner_text().strip("\n").splitlines() == show.stdout.strip("\n").splitlines()
     no_injected_html(page)
-    page.locator("strong").get_by_text(HOSTILE_LINK, exact=True).wait_for()  # the panel's title
+    # the panel's title (and wherever else the page names the link, as text too)
+    page.locator("strong").get_by_text(HOSTILE_LINK, exact=True).first.wait_for()
 
     # A line of backticks, then an HTML line: the diagnostics quote both.
     program.write_text(HOSTILE_PROGRAM + f"```\n{HOSTILE_IMAGE}\n", encoding="utf-8")
@@ -497,3 +498,134 @@ def expect_value(field, wanted) -> None:
             raise AssertionError(f"the field shows {value!r}, not {wanted!r}")
         time.sleep(0.05)
         value = field.input_value()
+
+
+# -- what the page shows and the editing loop (issue 23) --------------------------------
+
+NO_CAMERA = "?fixedDpr=1&hideViserLogo"  # the page's own camera, as a user opens it
+FAR_CAMERA = (
+    "?initialCameraPosition=60,-45,60&initialCameraLookAt=0,0,0&initialCameraUp=0,0,1"
+    "&fixedDpr=1&hideViserLogo"
+)
+
+
+def test_the_robot_stands_on_a_ground_before_a_grey_sky_and_fit_view_frames_it(serve, page):
+    from robosim_cli.drawing.viewer_look import BACKGROUND_BOTTOM, BACKGROUND_TOP
+
+    viewer = serve(PAPER_ROBOT)
+    viewer.wait_until_served()
+    page.goto(viewer.url + NO_CAMERA)
+    row(page, "arm1 (deg)").wait_for()
+    framed = settled(page, drawn)  # the camera the page starts with frames the robot
+    # the background is neither white nor black: white and black parts both stand out
+    top, bottom = np.median(framed[2], axis=0), np.median(framed[-2], axis=0)  # lines aside
+    for shown, wanted in ((top, BACKGROUND_TOP), (bottom, BACKGROUND_BOTTOM)):
+        assert np.abs(shown - np.array(wanted)).max() <= 24, (shown, wanted)
+    # the ground: its lines (and the robot's shadow on it) darker than the sky, in the
+    # lower half of the picture beside the robot
+    lower = framed[framed.shape[0] // 2 :, : framed.shape[1] // 4]
+    assert (lower.max(axis=2) < min(BACKGROUND_BOTTOM) - 20).mean() > 0.0005  # thin lines
+    # from far away the robot is small; "Fit view" frames it again, as large as at the start
+    page.goto(viewer.url + FAR_CAMERA)
+    row(page, "arm1 (deg)").wait_for()
+    far = settled(page, lambda now: changed(now, framed) > 0.01)
+    covered = len(robot_pixels(framed))  # how much of the picture the robot (and grid) take
+    assert len(robot_pixels(far)) < 0.5 * covered
+    page.get_by_role("button", name="Fit view").click()
+    picture_changes(page, far)
+    settled(page, lambda now: drawn(now) and len(robot_pixels(now)) > 0.7 * covered)
+
+
+ODD_LIMITS = """(r (a-kind-of (box0)) (width 1) (length 1) (height 0.2) (children (a)))
+(a (parents (r)) (a-kind-of (box0)) (width 0.2) (length 0.2) (height 2)
+  (translation (0 0 0.2)) (limits (-166.003062 30.00007)))
+"""
+
+
+def test_slider_ends_and_values_read_rounded_where_the_pose_text_is_exact(serve, page, tmp_path):
+    program = tmp_path / "odd.lsp"
+    program.write_text(ODD_LIMITS, encoding="utf-8")
+    viewer = serve(program)
+    viewer.wait_until_served()
+    page.goto(viewer.url + NO_CAMERA)
+    slider = row(page, "a (deg)")
+    thumb = slider.get_by_role("slider")
+    thumb.wait_for()
+    assert (thumb.get_attribute("aria-valuemin"), thumb.get_attribute("aria-valuemax")) == (
+        "-166",
+        "30",
+    )
+    ends = slider.locator(".mantine-Slider-markLabel").all_inner_texts()
+    assert ends == ["-166", "30"]  # not -166.003062, 30.00007
+    for _ in range(3):  # Random pose: on the slider's 0.1 deg step, as the slider shows it
+        before = pose_field(page).input_value()
+        page.get_by_role("button", name="Random pose").click()
+        expect_value(pose_field(page), lambda text, before=before: text != before)
+        value = pose_values(pose_field(page).input_value())["a"]
+        assert len(value.partition(".")[2]) <= 1 and -166.003062 <= float(value) <= 30.00007
+        assert float(slider.get_by_role("textbox").input_value()) == float(value)
+    robosim("fk", str(program), "-j", f"a={value}")  # the Pose text reads back in fk
+    # Letters typed into the number field are refused where they are typed, and said.
+    field = slider.get_by_role("textbox")
+    shown = field.input_value()
+    field.click()
+    field.press("End")
+    field.press_sequentially("abc")
+    page.get_by_role("alert").filter(has_text="is not part of a number").wait_for()
+    assert field.input_value() == shown
+    # A field emptied and left gets its value back, and says so.
+    field.press("Control+a")
+    field.press("Backspace")
+    page.get_by_role("button", name="Home pose").focus()
+    page.get_by_role("alert").filter(has_text="an empty field is not a number").wait_for()
+    expect_value(field, shown)
+    assert pose_values(pose_field(page).input_value())["a"] == value  # the pose unchanged
+
+
+def test_warnings_reach_the_page_view_options_stay_and_messages_wrap(serve, page, tmp_path):
+    program = tmp_path / "paper_robot.lsp"
+    shutil.copy(ROOT / PAPER_ROBOT, program)
+    text = program.read_text(encoding="utf-8")
+    viewer = serve(program)
+    original = open_viewer(page, viewer)
+    frames = row(page, "Link frames").locator("input")
+    frames.check()
+    with_frames = settled(page, lambda now: changed(now, original) > 0.0002)
+
+    # A misspelt slot: the warning as check prints it shows in the page, and the
+    # view options stay as they were (the frames are still drawn).
+    misspelt = text.replace("(arm2\n", "(arm2 (rotatx 5)\n", 1)
+    program.write_text(misspelt, encoding="utf-8")
+    check = robosim("check", str(program))
+    warning = [line for line in check.stderr.splitlines() if ": warning:" in line]
+    assert "rotatx" in warning[0]
+    message = page.locator("pre").filter(has_text=warning[0])
+    message.wait_for()
+    assert page.locator("strong").get_by_text("warning", exact=True).count() == 1
+    assert frames.is_checked()
+    settled(page, lambda now: changed(now, with_frames) < 0.001)
+
+    # A long error: wrapped in the panel, no explanation cut off, no sideways scroll
+    long_line = "(arm2 (" + " ".join(["width"] * 30) + "\n"
+    program.write_text(misspelt.replace("(arm2 (rotatx 5)\n", long_line, 1), encoding="utf-8")
+    error = page.locator("pre").filter(has_text=f"{program}:")
+    error.wait_for()
+    assert error.evaluate("e => e.scrollWidth <= e.clientWidth + 1")
+    program.write_text(text, encoding="utf-8")
+    error.wait_for(state="detached")
+    page.locator("pre").filter(has_text="rotatx").wait_for(state="detached")  # warning gone
+
+    # The slot table of a picked link wraps too; a wider panel is a choice away.
+    row(page, "Link").get_by_role("combobox").click()
+    page.get_by_role("option", name="arm3", exact=True).click()
+    table = page.locator("pre").filter(has_text="arm3  (")
+    table.wait_for()
+    assert table.evaluate("e => e.scrollWidth <= e.clientWidth + 1")
+    button = page.get_by_role("button", name="Home pose")
+    narrow = button.bounding_box()["width"]
+    row(page, "Panel width").get_by_role("combobox").click()
+    page.get_by_role("option", name="large", exact=True).click()
+    deadline = time.monotonic() + CEILING
+    while button.bounding_box()["width"] <= narrow * 1.1:
+        assert time.monotonic() < deadline, "the panel did not widen"
+        time.sleep(0.1)
