@@ -206,7 +206,8 @@ def _extensions(first, play: Path | None, world: str | None, workspace: Path | N
 def _play_text(rec) -> str:
     """The samples, the duration and the collisions found at the samples."""
     hits = [k for k, pairs in enumerate(rec.contacts) if pairs]
-    text = f"{len(rec.times)} samples over {rec.duration:g} s; {len(hits)} with a collision"
+    n = len(rec.times)
+    text = f"{n} sample{'s' * (n != 1)} over {rec.duration:g} s; {len(hits)} with a collision"
     if hits:
         kind, a, b = rec.contacts[hits[0]][0]
         what = f"link '{a}' touches {'obstacle' if kind == 'world' else 'link'} '{b}'"
