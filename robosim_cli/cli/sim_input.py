@@ -48,6 +48,13 @@ def read_reference(
     missing = [n for n in driven if n not in columns]
     if missing:
         units = "NAME [deg], NAME [rad] or NAME [m]"
+        for c, cell in enumerate(header[1:], start=1):  # the joint's column, unit wrong
+            m = HEADER.match(cell)
+            name = m["name"] if m is not None else cell.strip()
+            if name in missing:
+                unit = f"its unit is {m['unit']!r}" if m is not None else "it has no unit"
+                message = f"{name}'s column: {unit}; write {name} [deg], [rad] or [m]"
+                raise CompileError([error(message, at(c))])
         message = f"the path has no column for {', '.join(missing)} ({units})"
         raise CompileError([error(message, at(0))])
     for name, (c, unit) in columns.items():
