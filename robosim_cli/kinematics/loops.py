@@ -36,6 +36,7 @@ import pinocchio as pin
 from ..errors import LoopError, Pos, UnknownNameError
 from ..sources.urdf_closures import Closure, Closures
 from . import mimic
+from .transforms import skew
 
 TOLERANCE = 1e-12  # a loop is closed when every residual row is below this (m, rad)
 CLOSED = 1e-10  # what commands promise of a closed loop (fk refuses a pose above it)
@@ -50,11 +51,6 @@ FREEDOM_PROBES = 3  # closed configurations near home where the rank is counted 
 PROBE_STEP = 0.05  # rad (or m): how far each loop column is moved for a probe
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-
-
-def _skew(v: np.ndarray) -> np.ndarray:
-    x, y, z = float(v[0]), float(v[1]), float(v[2])
-    return np.array(((0.0, -z, y), (z, 0.0, -x), (-y, x, 0.0)))
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -258,15 +254,13 @@ class Loops:
             if jacobian:
                 jp = pin.getFrameJacobian(model, data, fp, _LWA).reshape(6, model.nv)
                 jc = pin.getFrameJacobian(model, data, fc, _LWA).reshape(6, model.nv)
-                jac[6 * k : 6 * k + 3] = (jc[:3] - _skew(rc) @ jc[3:]) - (
-                    jp[:3] - _skew(rp) @ jp[3:]
-                )
+                jac[6 * k : 6 * k + 3] = (jc[:3] - skew(rc) @ jc[3:]) - (jp[:3] - skew(rp) @ jp[3:])
             rows = slice(6 * k + 3, 6 * k + 6)
             if c.type == "revolute":
                 ap, ac = mp.rotation @ self.axis_parent[k], mc.rotation @ np.array(c.axis)
                 r[rows] = _cross(ap, ac)
                 if jacobian:
-                    sp, sc = _skew(ap), _skew(ac)
+                    sp, sc = skew(ap), skew(ac)
                     jac[rows] = sc @ sp @ jp[3:] - sp @ sc @ jc[3:]
             elif c.type == "weld":
                 wanted = mp.rotation @ self.rotation_ref[k]

@@ -95,3 +95,9 @@ def pose_fields(m: np.ndarray) -> dict:
         "quat": [float(c) + 0.0 for c in quaternions(rot)],
         "matrix": [[float(c) + 0.0 for c in row] for row in m],
     }
+
+
+def skew(v) -> np.ndarray:
+    """The cross-product matrix of a 3-vector: skew(a) @ b == a x b."""
+    x, y, z = float(v[0]), float(v[1]), float(v[2])
+    return np.array(((0.0, -z, y), (z, 0.0, -x), (-y, x, 0.0)))

@@ -24,14 +24,11 @@ import numpy as np
 
 from ..kinematics import mimic
 from ..kinematics.layer import Kinematics
+from ..kinematics.transforms import skew
 from . import measures as wm
 from .loop_chain import LoopChain
 from .measures import manipulability
 from .spec import WorkspaceSpec
-
-
-def _skew(a: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
 
 
 @dataclass
@@ -47,7 +44,7 @@ class _Step:
     K2: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
-        self.K = _skew(self.axis)
+        self.K = skew(self.axis)
         self.K2 = self.K @ self.K
 
 

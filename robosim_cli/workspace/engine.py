@@ -179,6 +179,7 @@ TASK_MODULES = (
     "robosim_cli.kinematics.closing",
     "robosim_cli.kinematics.loops",
     "robosim_cli.kinematics.values",
+    "robosim_cli.kinematics.transforms",
     "robosim_cli.sources.source",
     "robosim_cli.sources.urdf_closures",
     "robosim_cli.sources.urdf_model",
