@@ -243,3 +243,15 @@ def urdf_mimics(text: str) -> dict[str, tuple[str, float, float]]:
                 float(m.get("offset", 0)),
             )
     return out
+
+
+def wait_until(condition, what: str, ceiling: float) -> None:
+    """Wait until `condition()` holds, polling; fail after `ceiling` seconds (a
+    generous bound for a busy machine, never a measure of speed)."""
+    import time
+
+    deadline = time.monotonic() + ceiling
+    while not condition():
+        if time.monotonic() > deadline:
+            pytest.fail(f"not within {ceiling} s: {what}")
+        time.sleep(0.05)

@@ -101,7 +101,8 @@ def test_a_non_grashof_crank_cannot_turn_fully_and_says_the_gap(tmp_path):
     assert info.value.gap == pytest.approx(0.3 + D - (B + C), abs=1e-6)
     result = run("fk", str(path), "-j", "crank_j=180")
     assert_exit(result, 1)
-    assert "cannot close" in result.output and "Traceback" not in result.output
+    assert "cannot close" in result.output
+    assert isinstance(result.exception, SystemExit)  # robosim's error, not a crash
 
 
 def test_two_driven_joints_in_a_one_dof_loop_are_an_error(tmp_path):

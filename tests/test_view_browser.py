@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import assert_exit, run_cli
+from conftest import assert_exit, run_cli, wait_until
 from PIL import Image
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -85,14 +85,14 @@ def free_port() -> int:
 
 
 class Viewer:
-    """One `robosim view` subprocess and its log (stdout and stderr)."""
+    """One `robosim view SOURCE ARGS...` subprocess and its log (stdout and stderr)."""
 
-    def __init__(self, source: Path, log: Path) -> None:
+    def __init__(self, source: Path, log: Path, *args: str) -> None:
         self.port = free_port()
         self.url = f"http://127.0.0.1:{self.port}/"
         self.log_path = log
         self._log = open(log, "w", encoding="utf-8")  # noqa: SIM115 (closed in stop)
-        command = [sys.executable, "-m", "robosim_cli.cli", "view", str(source)]
+        command = [sys.executable, "-m", "robosim_cli.cli", "view", str(source), *args]
         self.proc = subprocess.Popen(
             [*command, "--port", str(self.port)],
             cwd=ROOT,
@@ -625,7 +625,4 @@ def test_warnings_reach_the_page_view_options_stay_and_messages_wrap(serve, page
     narrow = button.bounding_box()["width"]
     row(page, "Panel width").get_by_role("combobox").click()
     page.get_by_role("option", name="large", exact=True).click()
-    deadline = time.monotonic() + CEILING
-    while button.bounding_box()["width"] <= narrow * 1.1:
-        assert time.monotonic() < deadline, "the panel did not widen"
-        time.sleep(0.1)
+    wait_until(lambda: button.bounding_box()["width"] > narrow * 1.1, "the panel widening", CEILING)

@@ -6,14 +6,11 @@ one generous ceiling; no test asserts on elapsed time."""
 
 from __future__ import annotations
 
-import os
 import re
-import subprocess
-import sys
 import time
-from pathlib import Path
 
 import pytest
+from conftest import wait_until
 from test_view_browser import (  # noqa: F401 (browser, page: its fixtures, used by name)
     CEILING,
     PAGE_OPTIONS,
@@ -33,31 +30,12 @@ from test_view_browser import (  # noqa: F401 (browser, page: its fixtures, used
 )
 
 
-class ViewerWith(Viewer):
-    """A Viewer of `robosim view SOURCE ARGS...`."""
-
-    def __init__(self, source: Path, log: Path, *args: str) -> None:
-        self.port = free_port()
-        self.url = f"http://127.0.0.1:{self.port}/"
-        self.log_path = log
-        self._log = open(log, "w", encoding="utf-8")  # noqa: SIM115 (closed in stop)
-        command = [sys.executable, "-m", "robosim_cli.cli", "view", str(source), *args]
-        self.proc = subprocess.Popen(
-            [*command, "--port", str(self.port)],
-            cwd=ROOT,
-            stdin=subprocess.DEVNULL,
-            stdout=self._log,
-            stderr=subprocess.STDOUT,
-            env={**os.environ, "PYTHONUNBUFFERED": "1"},
-        )
-
-
 @pytest.fixture
 def serve_with(tmp_path):
     viewers: list[Viewer] = []
 
     def _serve(*args: str) -> Viewer:
-        viewer = ViewerWith(PAPER_ROBOT, tmp_path / f"view-{len(viewers)}.log", *args)
+        viewer = Viewer(PAPER_ROBOT, tmp_path / f"view-{len(viewers)}.log", *args)
         viewers.append(viewer)
         return viewer
 
@@ -92,10 +70,7 @@ def test_playing_a_path_moves_the_robot_and_its_sliders(serve_with, page, tmp_pa
     home = settled(page, drawn)
     page.get_by_role("button", name="Play", exact=True).click()
     # playing: the time and arm1's slider move on, and so does the picture
-    deadline = time.monotonic() + CEILING
-    while slider_value(page, "arm1 (deg)") <= 0:
-        assert time.monotonic() < deadline, "arm1's slider did not move"
-        time.sleep(0.05)
+    wait_until(lambda: slider_value(page, "arm1 (deg)") > 0, "arm1's slider moving", CEILING)
     picture_changes(page, home)
     page.get_by_role("button", name="Pause", exact=True).click()
     paused = wait_text(page, r"t = [0-9.]+ s of 0\.785 s").inner_text()

@@ -35,4 +35,4 @@ def test_a_joint_column_with_a_wrong_or_no_unit_is_located_at_its_header(tmp_pat
         assert_exit(result, 1)
         message = f"{bad}:1:7: error: arm1's column: {why}; write arm1 [deg], [rad] or [m]"
         assert message in result.output
-        assert "Traceback" not in result.output
+        assert isinstance(result.exception, SystemExit)  # robosim's error, not a crash
