@@ -18,8 +18,9 @@ import pytest
 PACKAGE = "robosim_cli"
 ROOT = Path(__file__).resolve().parent.parent / PACKAGE
 
-# Pipeline order. The shared modules at the top of the package (errors, numbers,
-# output, progress) are the base every layer may use.
+# Pipeline order. The shared modules at the top of the package (BASE) are the
+# base every layer may use.
+BASE = ("errors", "numbers", "output", "parallel", "progress")
 LAYERS = (
     "<base>",
     "primitives",
@@ -158,7 +159,7 @@ def test_no_import_cycle():
 
 def test_base_modules_import_only_the_base():
     base = [m for m in GRAPH if layer_of(m) == "<base>" and m != PACKAGE]
-    assert base, "errors, numbers, output, progress"
+    assert sorted(m.rpartition(".")[2] for m in base) == sorted(BASE), "the base is BASE"
     for m in base:
         assert all(layer_of(t) == "<base>" for t in GRAPH[m]), (m, GRAPH[m])
 
