@@ -7,7 +7,6 @@ the only place that prints them (see `cli.main`). Exit codes follow click:
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -119,6 +118,8 @@ def close_matches(name: str, candidates: Iterable[str], n: int = 1) -> list[str]
     """The candidates most like `name`, best first: names that extend it or that it
     extends (`cyl` for `cylinder`), then difflib's closest. Bounded work: at most
     MAX_CANDIDATES compared, and a budget of suggestions per process."""
+    import difflib  # here: only a misspelt name pays for it
+
     if not name or _HINT_BUDGET[0] <= 0:
         return []
     _HINT_BUDGET[0] -= 1
@@ -141,6 +142,8 @@ def did_you_mean(name: str, candidates: Iterable[str]) -> str:
 
 def by_closeness(name: str, candidates: Iterable[str]) -> list[str]:
     """Candidates with the closest matches to `name` first, the rest in order."""
+    import difflib
+
     candidates = list(candidates)
     if not candidates:  # difflib refuses n=0
         return []

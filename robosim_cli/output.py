@@ -7,9 +7,6 @@ if anything fails, everything is rolled back and old files are untouched.
 from __future__ import annotations
 
 import os
-import secrets
-import shutil
-import tempfile
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -107,6 +104,9 @@ class OutputPlan:
         made_dirs: list[Path] = []
         done: list[tuple[Path, str | None]] = []  # (target, backup of the old file)
         current: Path | str = "output"
+        import shutil  # here, not above: start-up pays only for what a command writes
+        import tempfile
+
         try:
             for path, data in regular.items():
                 current = path
@@ -122,7 +122,7 @@ class OutputPlan:
                 current = path
                 backup = None
                 if path.exists():
-                    backup = str(path.with_name(f".{path.name[:80]}.{secrets.token_hex(4)}.bak"))
+                    backup = str(path.with_name(f".{path.name[:80]}.{os.urandom(4).hex()}.bak"))
                     try:
                         os.link(path, backup)
                     except OSError:  # no hard links here: a copy does
@@ -238,6 +238,8 @@ def atomic_file(path: Path) -> Iterator[BinaryIO]:
         except OSError as exc:
             raise _cannot_write(path, exc) from exc
         return
+    import tempfile
+
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name[:80]}.", suffix=".tmp", dir=path.parent)

@@ -10,15 +10,18 @@ from __future__ import annotations
 
 import os
 import sys
-import traceback
 from collections.abc import Iterable
+from typing import TYPE_CHECKING
 
 import click
 
-from ..errors import Diagnostic, RobosimError, format_diagnostic
+if TYPE_CHECKING:
+    from ..errors import Diagnostic
 
 
 def print_diagnostics(diags: Iterable[Diagnostic]) -> None:
+    from ..errors import format_diagnostic
+
     for d in diags:
         click.echo(format_diagnostic(d), err=True)
 
@@ -36,6 +39,10 @@ INTERNAL_ERROR = 3  # a bug of robosim's, not the user's input
 
 class RobosimGroup(click.Group):
     def invoke(self, ctx: click.Context):
+        # Imported here, not above: `robosim --help` is over before invoke (and every
+        # command imports the errors module anyway).
+        from ..errors import RobosimError
+
         try:
             return super().invoke(ctx)
         except RobosimError as exc:
@@ -57,6 +64,8 @@ class RobosimGroup(click.Group):
             ctx.exit(1)
         except Exception as exc:  # the last net: whatever escaped is a bug, said plainly
             if os.environ.get("ROBOSIM_DEBUG") == "1":
+                import traceback
+
                 traceback.print_exc()
             click.echo(f"internal error: {type(exc).__name__}: {exc}", err=True)
             click.echo(

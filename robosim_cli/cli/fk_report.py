@@ -2,10 +2,6 @@
 
 from __future__ import annotations
 
-import csv
-import io
-import json
-
 from ..numbers import clean, fixed_decimals
 
 TABLE_UNITS = "(x y z in m; roll pitch yaw in degrees, about fixed x, y, z as URDF's rpy)"
@@ -45,6 +41,9 @@ def render_table(report: dict) -> str:
 
 
 def render_csv(report: dict) -> str:
+    import csv  # here, not above: the table, the usual output, needs neither module
+    import io
+
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(["link", "x", "y", "z", "roll", "pitch", "yaw", "qx", "qy", "qz", "qw"])
@@ -54,4 +53,6 @@ def render_csv(report: dict) -> str:
 
 
 def render_json(report: dict) -> str:
+    import json
+
     return json.dumps(report, indent=2)

@@ -6,7 +6,6 @@ resolve. Programs are compiled in memory; nothing is written.
 
 from __future__ import annotations
 
-import importlib.metadata
 import re
 from collections.abc import Mapping, Sequence
 from functools import lru_cache
@@ -34,6 +33,8 @@ if TYPE_CHECKING:
 
 def robots_folder() -> Path:
     """example-robot-data's robots/ folder (the wheel ships data, no module)."""
+    import importlib.metadata  # here: a program or URDF file never pays for it
+
     try:
         dist = importlib.metadata.distribution("example-robot-data")
     except importlib.metadata.PackageNotFoundError as exc:
