@@ -15,11 +15,12 @@ from pathlib import Path
 from ..errors import Diagnostic, Note, Pos, close_matches, did_you_mean, error
 from ..primitives import Primitive
 from . import functions as F
+from .blame import blame as _blame
 from .commands import WRAPPERS, make_command, make_mesh
 from .objects import ResolvedObject, SlotDef
 from .printer import MESSAGE_CHARS, to_lisp
 from .reader import Lst, Node, Num, Str, Sym
-from .values import NIL, Drawing, LispError, Symbol, T, Value, check_value
+from .values import NIL, Drawing, LispError, Symbol, T, Value, check_value, drawings_in
 
 MAX_DEPTH = 150  # nested evaluations; beyond it a located error, never RecursionError
 
@@ -81,6 +82,25 @@ class _Frame:
     sd: SlotDef
     reads: list[tuple[str, str, Value]] = field(default_factory=list)
     drawn: list[Drawing] = field(default_factory=list)
+    own_only: bool = True  # read no other object's slot (no (the 'slot 'object))
+
+
+# What a slot's value depends on: (slot, SlotDef) of the object evaluated, for every
+# slot it read, directly or through the slots it read.
+Deps = tuple[tuple[str, SlotDef], ...]
+SHARED_PER_SLOT = 4  # evaluations kept for reuse per inherited SlotDef (the latest)
+
+
+@dataclass(frozen=True)
+class _Shared:
+    """One successful evaluation of a SlotDef, for another object that sees the same
+    SlotDefs for every slot it depends on (its value is then the same)."""
+
+    deps: Deps
+    value: Value
+    drawn: list[Drawing]
+    reads: tuple[str, ...]  # the slots it read directly, in order
+    values: tuple[Value, ...]  # their values
 
 
 class Evaluator:
@@ -89,8 +109,10 @@ class Evaluator:
         self._memo: dict[tuple[str, str], Value | _Failed] = {}
         self._drawn: dict[tuple[str, str], list[Drawing]] = {}  # what each slot drew
         self._active: dict[tuple[str, str], Pos | None] = {}  # insertion-ordered chain
-        # id(SlotDef) -> (value, drawn), for slot-free values
-        self._shared: dict[int, tuple[Value, list[Drawing]]] = {}
+        # id(SlotDef) -> its latest evaluations, for objects that inherit it (a
+        # 10,000-object chain of one template evaluates its expressions once)
+        self._shared: dict[int, list[_Shared]] = {}
+        self._deps: dict[tuple[str, str], Deps | None] = {}  # None: not to be shared
         self._frames: list[_Frame] = []
         self._sizes: dict[int, tuple[tuple, int]] = {}  # big lists measured, kept alive
         self._depth = 0
@@ -125,7 +147,7 @@ class Evaluator:
         value is no drawing."""
         value = self.value(obj, slot)
         drawn = self._drawn.get((obj, slot), [])
-        held = _drawings_in(value)
+        held = drawings_in(value)
         if held is None and not drawn:
             return None
         out = [p for d in drawn for p in d.primitives]
@@ -147,12 +169,10 @@ class Evaluator:
         sd = self.objects[obj].slots.get(slot)
         if sd is None:
             raise EvalFailure(self._missing_slot(obj, slot, at), missing=(obj, slot))
-        # A value that reads no slot is the same for every object that inherits it:
-        # evaluate it once (a 10,000-object chain shares its template's constants).
-        shared = self._shared.get(id(sd)) if sd.owner != obj else None
-        if shared is not None:
-            self._memo[key], self._drawn[key] = shared
-            return shared[0]
+        if sd.owner != obj and id(sd) in self._shared:
+            reused = self._reuse(obj, key, sd)
+            if reused is not None:
+                return reused.value
         self._active[key] = at
         frame = _Frame(obj, sd)
         self._frames.append(frame)
@@ -174,9 +194,53 @@ class Evaluator:
             self._drawn[key] = frame.drawn
         if frame.reads and self._from_prelude(sd):
             self._reads[key] = frame.reads
-        if not reads_slots(sd.value):
-            self._shared[id(sd)] = (v, frame.drawn)
+        self._keep(obj, key, sd, frame, v)
         return v
+
+    def _keep(self, obj: str, key: tuple[str, str], sd: SlotDef, frame: _Frame, v: Value) -> None:
+        """Record what the value of `key` depends on, and keep it for reuse."""
+        deps: dict[str, SlotDef] = {}
+        if frame.own_only:
+            slots = self.objects[obj].slots
+            for _, name, _ in frame.reads:
+                below = self._deps.get((obj, name))
+                if below is None:
+                    self._deps[key] = None
+                    return
+                deps[name] = slots[name]
+                deps.update(below)
+        elif frame.reads:
+            self._deps[key] = None
+            return
+        kept = tuple(deps.items())
+        self._deps[key] = kept
+        names = tuple(name for _, name, _ in frame.reads)
+        values = tuple(value for _, _, value in frame.reads)
+        entry = _Shared(kept, v, frame.drawn, names, values)
+        entries = self._shared.setdefault(id(sd), [])
+        entries.insert(0, entry)
+        del entries[SHARED_PER_SLOT:]
+
+    def _reuse(self, obj: str, key: tuple[str, str], sd: SlotDef) -> _Shared | None:
+        """An evaluation of `sd` for another object whose every dependency is the same
+        SlotDef for `obj`: taken over as `obj`'s own (what it read is evaluated for
+        `obj` too, as an evaluation would)."""
+        slots = self.objects[obj].slots
+        for entry in self._shared[id(sd)]:
+            if all(slots.get(name) is d for name, d in entry.deps):
+                break
+        else:
+            return None
+        for name in entry.reads:
+            if (obj, name) not in self._memo:
+                self._slot(obj, name, None)
+        self._memo[key] = entry.value
+        self._deps[key] = entry.deps
+        if entry.drawn:
+            self._drawn[key] = entry.drawn
+        if entry.reads and self._from_prelude(sd):
+            self._reads[key] = [(obj, s, v) for s, v in zip(entry.reads, entry.values)]
+        return entry
 
     def _failure(self, exc: LispError, node: Lst, obj: str) -> EvalFailure:
         """A located error for a failed call. In an inherited expression, the user's
@@ -375,7 +439,7 @@ class Evaluator:
             del frame.drawn[start:]
         own = {id(d) for d in drawn}
         for v in values:
-            held = _drawings_in(v)
+            held = drawings_in(v)
             if held is None:
                 raise self._failure(LispError(f"{usage}; got {to_lisp(v)}", v), node, obj)
             drawn += [d for d in held if id(d) not in own]
@@ -403,6 +467,8 @@ class Evaluator:
         slot = self._name(self._eval(args[0], obj), "slot", node)
         target = obj
         if len(args) == 2:
+            if self._frames:
+                self._frames[-1].own_only = False
             target = self._name(self._eval(args[1], obj), "object", node)
             if target not in self.objects:
                 hint = did_you_mean(target, self.objects)
@@ -419,81 +485,3 @@ class Evaluator:
         if isinstance(v, str):
             return v
         raise EvalFailure(error(f"the expects a {what} name such as 'width", node.pos))
-
-
-def reads_slots(node: Node) -> bool:
-    """Whether evaluating `node` may depend on the object: it calls `the`."""
-    stack = [node]
-    while stack:
-        n = stack.pop()
-        if isinstance(n, Lst):
-            if n.items and isinstance(n.items[0], Sym) and n.items[0].name == "the":
-                return True
-            stack.extend(n.items)
-    return False
-
-
-def _drawings_in(v: Value) -> list[Drawing] | None:
-    """The drawings in a value (a drawing, or lists of drawings), else None. Iterative."""
-    out: list[Drawing] = []
-    stack = [v]
-    while stack:
-        x = stack.pop()
-        if isinstance(x, Drawing):
-            out.append(x)
-        elif isinstance(x, tuple) and x:
-            stack.extend(reversed(x))
-        else:
-            return None
-    return out
-
-
-def _blame(
-    reads: list[tuple[str, str, Value]], bad: Value | None, objects: dict[str, ResolvedObject]
-) -> tuple[str, str, Value] | None:
-    """The slot read by a failing expression that supplied `bad`: one whose value is
-    `bad`, else one whose value is part of it; a user's slot, not the prelude's."""
-    user = [
-        r for r in reads if not objects[objects[r[0]].slots[r[1]].owner].definition.from_prelude
-    ]
-    if bad is None:  # no value to match: the first of the user's slots read
-        return user[0] if user else None
-    for o, s, v in user:
-        if type(v) is type(bad) and v == bad:
-            return o, s, v
-    for o, s, v in user:
-        if _contains(bad, v):
-            return o, s, v
-    for o, s, v in user:  # a number of the user's in the bad value: (0 1 1e20) -> 1e20
-        if _shares_number(bad, v):
-            return o, s, v
-    return None
-
-
-def _numbers(value: Value, budget: int = 1000) -> set[float]:
-    out, stack = set(), [value]
-    while stack and budget > 0:
-        budget -= 1
-        x = stack.pop()
-        if isinstance(x, tuple):
-            stack.extend(x)
-        elif isinstance(x, (int, float)) and not isinstance(x, bool):
-            out.add(float(x))
-    return out
-
-
-def _shares_number(bad: Value, v: Value) -> bool:
-    """A number other than 0 and ±1 (which any template writes) in both."""
-    return bool((_numbers(bad) & _numbers(v)) - {0.0, 1.0, -1.0})
-
-
-def _contains(container: Value, part: Value, budget: int = 10_000) -> bool:
-    stack = [container]
-    while stack and budget > 0:
-        budget -= 1
-        x = stack.pop()
-        if type(x) is type(part) and x == part:
-            return True
-        if isinstance(x, tuple):
-            stack.extend(x)
-    return False

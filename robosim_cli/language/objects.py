@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 
 from ..errors import (
@@ -89,7 +88,8 @@ class ResolvedObject:
 
 
 def prelude_path() -> Path:
-    return Path(str(resources.files("robosim_cli.language").joinpath("prelude.lsp")))
+    """The prelude, beside this module (importlib.resources costs a start-up import)."""
+    return Path(__file__).with_name("prelude.lsp")
 
 
 def load_program(path: Path, with_prelude: bool = True, text: str | None = None) -> Program:

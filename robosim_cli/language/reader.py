@@ -11,7 +11,6 @@ import re
 import sys
 from dataclasses import dataclass
 from functools import lru_cache
-from importlib import resources
 from pathlib import Path
 from typing import Union
 
@@ -70,6 +69,8 @@ def number_node(text: str, pos: Pos) -> Num:
 
 
 def grammar_text() -> str:
+    from importlib import resources
+
     return resources.files("robosim_cli.grammar").joinpath("robosim.lark").read_text("utf-8")
 
 
@@ -126,7 +127,9 @@ def read_text(text: str, file: str = "<input>") -> list[Node]:
     every syntax error is the grammar's (tests check both agree).
     """
     remember_source(file, text)
-    forms = _fast_read(text, file)
+    forms = _read_lines(text, file)
+    if forms is None:  # a string over several lines, or text the grammar refuses
+        forms = _fast_read(text, file)
     if forms is None:
         forms = read_text_lalr(text, file)
     return forms
@@ -144,9 +147,29 @@ def read_text_lalr(text: str, file: str = "<input>") -> list[Node]:
         raise CompileError([_syntax_error(exc, text, file)]) from exc
 
 
+# The grammar's terminals as one pattern, a group per terminal in lark's lexer order
+# (priority, then width): what `_scanner_from_grammar` builds from grammar/robosim.lark,
+# written out so that reading a program never builds lark's parser (about a tenth of a
+# second); tests/test_compile_speed.py checks the two are the same.
+TERMINALS = (
+    r"""(?P<NUMBER>[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?(?![^\s()'";]))"""
+    r"""|(?P<STRING>"(\\.|[^"\\])*")"""
+    "|(?P<WS>(?:[ \t\x0c\r\n])+)"  # lark writes the characters themselves
+    r"""|(?P<SYMBOL>[^\s()'";]+)"""
+    "|(?P<COMMENT>;[^\n]*)"
+    r"""|(?P<LPAR>\()|(?P<QUOTE>')|(?P<RPAR>\))|(?P<_BAD>.)"""
+)
+IGNORED = frozenset({"WS", "COMMENT"})
+
+
 @lru_cache(maxsize=1)
 def _scanner() -> tuple[re.Pattern, frozenset[str]]:
     """One regular expression with a group per terminal, in lark's lexer order."""
+    return re.compile(TERMINALS), IGNORED
+
+
+def _scanner_from_grammar() -> tuple[str, frozenset[str]]:
+    """The scanner's pattern as lark's terminals of the grammar give it."""
     parser, _ = _parser()
     terminals = sorted(
         parser.terminals,
@@ -154,7 +177,7 @@ def _scanner() -> tuple[re.Pattern, frozenset[str]]:
     )
     groups = [f"(?P<{t.name}>{t.pattern.to_regexp()})" for t in terminals]
     groups.append("(?P<_BAD>.)")
-    return re.compile("|".join(groups)), frozenset(parser.ignore_tokens)
+    return "|".join(groups), frozenset(parser.ignore_tokens)
 
 
 def layout_tokens(text: str) -> list[Token]:
@@ -173,6 +196,66 @@ def layout_tokens(text: str) -> list[Token]:
             shown = {"LPAR": "(", "RPAR": ")"}.get(kind or "", "atom")
             out.append(Token(shown, *first, line, m.end() - line_start + 1))
     return out
+
+
+# A token of one line (no newline in it), after the white space before it (taken
+# possessively: never given back to `.`). Groups: 1 (, 2 ), 3 NUMBER, 4 SYMBOL, 5 ',
+# 6 STRING, 7 a comment (the rest of the line), 8 anything else. The same terminals as
+# TERMINALS, NUMBER before SYMBOL; a string that goes on to the next line is no STRING
+# here, so it is group 8 and the text is read whole by `_fast_read`.
+_LINE_TOKEN = re.compile(
+    "[ \t\x0c\r]*+(?:(\\()|(\\))"
+    r"""|([+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?(?![^\s()'";]))"""
+    r"""|([^\s()'";]+)|(')|("(?:\\.|[^"\\])*")|(;)|(.))"""
+)
+
+
+def _read_lines(text: str, file: str) -> list[Node] | None:
+    """`_fast_read` line by line (the hot path: a 10,000-object program is read in a
+    few hundredths of a second); None where `_fast_read` is needed instead."""
+    stack: list[list] = [[]]
+    opened: list[Pos] = []
+    quotes: list[int] = []  # stack depth at which a quote waits for its datum
+    top = stack[0]
+    for line, chars in enumerate(text.split("\n"), 1):
+        for m in _LINE_TOKEN.finditer(chars):
+            kind = m.lastindex
+            if kind == 1:
+                top = []
+                stack.append(top)
+                opened.append(Pos(file, line, m.start(1) + 1))
+                continue
+            if kind == 2:
+                if len(stack) == 1 or (quotes and quotes[-1] == len(stack)):
+                    return None
+                node: Node = Lst(tuple(stack.pop()), opened.pop())
+            elif kind == 3:
+                node = number_node(m.group(3), Pos(file, line, m.start(3) + 1))
+            elif kind == 4:
+                node = Sym(m.group(4), Pos(file, line, m.start(4) + 1))
+            elif kind == 5:
+                pos = Pos(file, line, m.start(5) + 1)
+                top = [Sym("quote", pos)]
+                stack.append(top)
+                opened.append(pos)
+                quotes.append(len(stack))
+                continue
+            elif kind == 6:
+                node = Str(_unescape(m.group(6)[1:-1]), Pos(file, line, m.start(6) + 1))
+            elif kind == 7:
+                break
+            else:
+                return None
+            # A completed datum closes every quote waiting directly on it.
+            while quotes and quotes[-1] == len(stack):
+                quotes.pop()
+                stack[-1].append(node)
+                node = Lst(tuple(stack.pop()), opened.pop())
+            top = stack[-1]
+            top.append(node)
+    if len(stack) != 1:
+        return None
+    return stack[0]
 
 
 def _fast_read(text: str, file: str) -> list[Node] | None:

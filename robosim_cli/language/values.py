@@ -153,3 +153,18 @@ def as_point(v: Value) -> Point | None:
     if isinstance(v, tuple) and len(v) in (2, 3) and all(is_number(c) for c in v):
         return (float(v[0]), float(v[1]), float(v[2]) if len(v) == 3 else 0.0)
     return None
+
+
+def drawings_in(v: Value) -> list[Drawing] | None:
+    """The drawings in a value (a drawing, or lists of drawings), else None. Iterative."""
+    out: list[Drawing] = []
+    stack = [v]
+    while stack:
+        x = stack.pop()
+        if isinstance(x, Drawing):
+            out.append(x)
+        elif isinstance(x, tuple) and x:
+            stack.extend(reversed(x))
+        else:
+            return None
+    return out
