@@ -1,40 +1,46 @@
-"""Inverse-kinematics benchmark: robosim's IkSolver on TRAC-IK's protocol, side by side
-with a plain damped-least-squares CLIK loop over Pinocchio.
+"""Inverse-kinematics benchmark: robosim's IkSolver beside roboticstoolbox-python's
+`ik_LM` (C++) and TRAC-IK (pytracik), on TRAC-IK's protocol, in one run.
 
 Run from anywhere:
 
-    python bench/bench_ik.py [--n 10000] [--seed 0] [--cap-ms 5] [--max-iterations 1000]
-                             [--wall] [--startup-runs 5] [--robots panda,ur5_robot,kinova]
+    python bench/bench_ik.py [--n 1000] [--seed 0] [--robots panda,ur5_robot,kinova]
+                             [--unreachable 200] [--batch 2000] [--batch-big 10000]
+                             [--runs 3] [--wall] [--keep]
 
-The protocol (TRAC-IK's, v1.4.6): N random reachable targets per robot, each the
+Part 1, in process, per robot (issue 24's table). N random reachable targets: the
 pose of the arm's end frame, by Pinocchio's framesForwardKinematics on the URDF
-directly, at a random configuration uniform within the joint limits (continuous
-joints in [-pi, pi)), seeded; the full 6-D pose is asked for; every solve starts
-from the middle of the joint ranges (0 for continuous joints) and gets at most
---cap-ms per target. A solve succeeds when the frame is within 1e-6 m and 1e-5
-rad of the target, checked here by Pinocchio run directly on the returned
-configuration, and every joint is within its limits.
+directly, at a configuration uniform within the joint limits (continuous joints in
+[-pi, pi)), seeded. Every solver starts from the middle of the joint ranges, target
+by target in turn (so drift in the machine's speed hits all alike), and a result
+counts as solved when Pinocchio, run here on the returned joint values, puts the
+frame within 1e-5 m and 1e-4 rad of the target and every joint is within its
+limits. A solver that says it succeeded where Pinocchio disagrees makes a "wrong
+success claim".
+  (a) robosim: `IkSolver(kin, frame)` with the library's defaults (tolerances
+      1e-6 m and 1e-5 rad, at most 1000 iterations and 100 restarts);
+  (b) roboticstoolbox-python's `Robot.ik_LM` (C++), on the same URDF without its
+      meshes: Tep the target, q0 the mid-range seed, tol 5e-11 (its tolerance is on
+      E = 0.5 e^T e, so 5e-11 is |e| <= 1e-5; its default 1e-6 misses by up to mm),
+      30 iterations x 100 searches, joint limits on;
+  (c) TRAC-IK (pytracik), Speed mode, 5 ms timeout, eps 1e-5/sqrt(3) per axis.
+Times are the CPU time of this thread (time.thread_time) unless --wall.
+Targets: robosim's mean time per target <= ik_LM's on each robot, robosim's
+success >= 99.9 % and no wrong success claim.
 
-Three solvers, target by target in turn (so that drift in the machine's speed
-hits all alike), each under the same caps (the time cap and --max-iterations):
-  (a) robosim: `IkSolver(kin, frame)`, its defaults but the caps; beside it the
-      same solver bounded by --max-iterations only (no clock: the same figure on
-      any machine), with the 99.9th percentile of its iterations and the time
-      per iteration measured here, which say what the time cap takes;
-  (b) CLIK as Pinocchio's documentation writes it (examples/inverse-kinematics.py,
-      for a frame): fixed damping 1e-12, step dt 0.1, no limits, no restarts;
-  (c) the same loop with dt 1 and damping 1e-6 (Gauss-Newton steps), for
-      comparison.
-Times are CPU time of this thread (time.thread_time) unless --wall: on a shared
-machine the other jobs then slow neither the figures nor the 5 ms cap. The
-anchor beside them is TRAC-IK's published table (its C++, wall time).
+Part 2, unreachable targets, per robot: --unreachable targets outside the arm's
+workspace, half far away (twice robosim's reach bound from the first joint) and
+half just beyond the farthest of 20,000 sampled poses (the reach bound is loose
+there, so only the search can say). Target: every failure said within 5 ms,
+each with a reason (IkResult.stop: "beyond reach" or "stopped improving"), none
+by a time limit.
 
-Targets: robosim's success >= 99.9 % on each robot, every success accurate when
-checked by Pinocchio, and robosim's mean time per target <= 0.5 x the
-documentation CLIK's. Then one whole process: `robosim ik ur5_robot --frame tool0
---target ... --rpy ...` beside `robosim fk ur5_robot --frame tool0`, start-up
-included, and a check with `python -X importtime` that it imports none of
-trimesh, yourdfpy, matplotlib, viser.
+Part 3, whole processes on panda (panda_hand): `robosim ik panda --frame
+panda_hand --batch T.csv -o q.npy` on --batch targets and on one; the cost of
+each extra target, (t_batch - t_one) / (batch - 1), beside ik_LM's in-process
+time per target on the same targets (mid seed, tol 5e-11, 30 x 100). Then
+--batch-big targets with `--workers 1` and with every core. Targets: the extra
+target's cost <= ik_LM's; every core in <= 0.5 x one core's time; the rows of
+both identical.
 
 Exit status: 0 when every target passes, 1 otherwise (2 when a command fails).
 """
@@ -43,9 +49,10 @@ from __future__ import annotations
 
 import argparse
 import math
-import re
+import os
 import sys
 import time
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
@@ -54,53 +61,54 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import Timing, print_summary, robosim_command, row, run, workdir
 
 SUCCESS_MIN = 99.9  # percent, each robot
-TIME_RATIO_MAX = 0.5  # robosim's mean time / the documentation CLIK's
-POSITION_TOL = 1e-6  # m
-ANGLE_TOL = 1e-5  # rad
+FAIL_MAX_MS = 5.0  # an unreachable target's failure, each
+POSITION_TOL = 1e-5  # m, the protocol's check
+ANGLE_TOL = 1e-4  # rad
 LIMIT_SLACK = 1e-9
-HEAVY_MODULES = ("trimesh", "yourdfpy", "matplotlib", "viser")
+RTB_TOL = 5e-11
+PARALLEL_MAX = 0.5  # every core / one core, 2 cores
 
-# example-robot-data names and the arm's end frame.
-ROBOTS = {
+ROBOTS = {  # example-robot-data names and the arm's end frame
     "panda": "panda_link8",  # TRAC-IK's Panda chain ends at panda_link8
     "ur5_robot": "tool0",
     "kinova": "j2s6s200_end_effector",
 }
-ANCHOR = {  # TRAC-IK v1.4.6's published table as the issue quotes it (C++, 5 ms timeout)
-    "panda": "TRAC-IK Panda 99.70% at 0.38 ms; KDL 27-92% over the table's robots",
-    "ur5_robot": "no UR5 figure quoted; TRAC-IK iiwa 99.84%, KDL 27-92%",
-    "kinova": "TRAC-IK Jaco2 99.78%; KDL 27-92%",
-}
-STARTUP_ARGS = ["ur5_robot", "--frame", "tool0", "--target", "0.4 0.2 0.3", "--rpy", "180 0 90"]
 
 
-def clik(model, data, fid, target, q0, dt, damping, max_iterations, deadline, clock):
-    """Pinocchio's documented CLIK loop for a frame: the error log6(oMf^-1 target)
-    in the frame, J = -Jlog6(err^-1) J_local, v = -J^T (J J^T + damping I)^-1 err,
-    q <- integrate(q, v dt). Returns (q, converged, iterations)."""
-    import pinocchio as pin
+class Peers:
+    """The solvers beside robosim that this machine has (None for each missing)."""
 
-    q = q0.copy()
-    eye = np.eye(6)
-    tol2, atol2 = POSITION_TOL**2, ANGLE_TOL**2
-    for i in range(max_iterations + 1):
-        pin.framesForwardKinematics(model, data, q)
-        i_m_d = data.oMf[fid].actInv(target)
-        err = pin.log6(i_m_d).vector
-        p = i_m_d.translation
-        if p @ p <= tol2 and err[3:] @ err[3:] <= atol2:
-            return q, True, i
-        if i == max_iterations or clock() > deadline:
-            return q, False, i
-        jac = pin.computeFrameJacobian(model, data, q, fid)
-        jac = -pin.Jlog6(i_m_d.inverse()) @ jac
-        v = -jac.T @ np.linalg.solve(jac @ jac.T + damping * eye, err)
-        q = pin.integrate(model, q, v * dt)
-    return q, False, max_iterations
+    def __init__(self) -> None:
+        try:
+            import roboticstoolbox as rtb
+        except ImportError:
+            rtb = None
+        try:
+            import pytracik
+        except ImportError:
+            pytracik = None
+        self.rtb, self.tracik = rtb, pytracik
+
+
+def bare_urdf(urdf: Path, out: Path) -> Path:
+    """The URDF without visual and collision elements (no mesh to find), for the peers."""
+    tree = ET.parse(urdf)
+    for link in tree.getroot().iter("link"):
+        for tag in ("visual", "collision"):
+            for el in link.findall(tag):
+                link.remove(el)
+    tree.write(out)
+    return out
+
+
+def root_link(urdf: Path) -> str:
+    root = ET.parse(urdf).getroot()
+    children = {j.find("child").get("link") for j in root.findall("joint")}
+    return next(ln.get("name") for ln in root.findall("link") if ln.get("name") not in children)
 
 
 def joint_ranges(model):
-    """Per 1-dof joint: (idx_q, nq, lower, upper); continuous joints (nq 2) unbounded."""
+    """Per 1-dof joint: (idx_q, nq, lower, upper); continuous joints (nq 2) in [-pi, pi)."""
     out = []
     for jid in range(1, model.njoints):
         j = model.joints[jid]
@@ -125,14 +133,13 @@ def configuration(model, ranges, values):
 
 
 def within_limits(ranges, q) -> bool:
-    for iq, nq, lo, hi in ranges:
-        if nq == 1 and not lo - LIMIT_SLACK <= q[iq] <= hi + LIMIT_SLACK:
-            return False
-    return True
+    return all(
+        nq != 1 or lo - LIMIT_SLACK <= q[iq] <= hi + LIMIT_SLACK for iq, nq, lo, hi in ranges
+    )
 
 
 def accurate(model, data, fid, q, target) -> bool:
-    """The frame within 1e-6 m and 1e-5 rad of the target: Pinocchio, directly."""
+    """The frame within the protocol's tolerances of the target: Pinocchio, directly."""
     import pinocchio as pin
 
     pin.framesForwardKinematics(model, data, q)
@@ -144,12 +151,14 @@ def accurate(model, data, fid, q, target) -> bool:
 
 
 class Tally:
-    def __init__(self) -> None:
-        self.ok = 0
+    def __init__(self, name: str) -> None:
+        self.name = name
+        self.ok = self.wrong = 0
         self.times: list[float] = []
 
-    def add(self, ok: bool, seconds: float) -> None:
-        self.ok += ok
+    def add(self, claimed: bool, good: bool, seconds: float) -> None:
+        self.ok += claimed and good
+        self.wrong += claimed and not good
         self.times.append(seconds)
 
     def percent(self) -> float:
@@ -161,207 +170,337 @@ class Tally:
     def text(self) -> str:
         t = np.array(self.times) * 1e3
         return (
-            f"{self.percent():6.2f}% solved, mean {self.mean_ms():.3f} ms, median "
-            f"{np.median(t):.3f} ms, p99 {np.percentile(t, 99):.3f} ms"
+            f"{self.name:28s} {self.percent():6.2f}% solved, mean {self.mean_ms():.3f} ms, "
+            f"median {np.median(t):.3f} ms, p99 {np.percentile(t, 99):.3f} ms, "
+            f"wrong claims {self.wrong}"
         )
 
 
-def bench_robot(name, frame, args, clock):
+class Setup:
+    """One robot as each solver loads it."""
+
+    def __init__(self, name: str, frame: str, peers: Peers, tmp: Path) -> None:
+        import pinocchio as pin
+
+        from robosim_cli.kinematics.layer import kinematics_of
+        from robosim_cli.sources.robot_source import bundled_robots, resolve_source
+
+        self.name, self.frame = name, frame
+        self.urdf = bundled_robots()[name]
+        self.model = pin.buildModelFromUrdf(str(self.urdf))
+        self.data = self.model.createData()
+        self.fid = self.model.getFrameId(frame)
+        self.kin = kinematics_of(resolve_source(name, None, []))
+        if self.kin.model.nq != self.model.nq:
+            raise SystemExit(f"{name}: robosim's model is not Pinocchio's (nq)")
+        self.ranges = joint_ranges(self.model)
+        self.lo = np.array([r[2] for r in self.ranges])
+        self.hi = np.array([r[3] for r in self.ranges])
+        self.mid_values = (self.lo + self.hi) / 2
+        self.mid = configuration(self.model, self.ranges, self.mid_values)
+        # The chain's joints (the peers solve for those only), as indices into ranges.
+        chain = set(self.model.supports[self.model.frames[self.fid].parentJoint])
+        iq = {self.model.joints[j].idx_q for j in chain if j > 0}
+        self.chain = [k for k, r in enumerate(self.ranges) if r[0] in iq]
+        bare = bare_urdf(self.urdf, tmp / f"{name}.urdf")
+        self.rtb = None
+        if peers.rtb:
+            import warnings
+
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", DeprecationWarning)
+                self.rtb = peers.rtb.Robot.URDF(str(bare)).ets(end=frame)  # ETS: the chain
+        self.tracik = None
+        self._ik = peers.tracik.ik if peers.tracik else None
+        if peers.tracik:
+            t = peers.tracik
+            text = bare.read_text()
+            self.tracik = t.TRAC_IK(
+                root_link(bare), frame, text, 0.005, 1e-5 / math.sqrt(3), t.SolveType.Speed
+            )
+            # pytracik reads no limits from the URDF (all 0): give it Pinocchio's
+            t.set_joint_limits(self.tracik, self.lo[self.chain], self.hi[self.chain])
+
+    def targets(self, n: int, seed: int) -> list:
+        import pinocchio as pin
+
+        rng = np.random.default_rng(seed)
+        out = []
+        for _ in range(n):
+            q = configuration(self.model, self.ranges, rng.uniform(self.lo, self.hi))
+            pin.framesForwardKinematics(self.model, self.data, q)
+            out.append(self.data.oMf[self.fid].copy())
+        return out
+
+    def rtb_solve(self, target):
+        """ik_LM's (claimed success, q as Pinocchio's configuration)."""
+        sol = self.rtb.ik_LM(
+            target.homogeneous, q0=self.mid_values[self.chain], ilimit=30, slimit=100,
+            tol=RTB_TOL, joint_limits=True,
+        )  # fmt: skip
+        return bool(sol.success), self.on_chain(sol.q)
+
+    def on_chain(self, values) -> np.ndarray:
+        """Pinocchio's configuration with the chain's joints at `values`, the rest mid-range."""
+        full = self.mid_values.copy()
+        full[self.chain] = values
+        return configuration(self.model, self.ranges, full)
+
+    def tracik_solve(self, target):
+        import pinocchio as pin
+
+        quat = pin.Quaternion(target.rotation)
+        x, y, z = target.translation
+        seed = self.mid_values[self.chain]
+        out = np.asarray(self._ik(self.tracik, seed, x, y, z, quat.x, quat.y, quat.z, quat.w))
+        ok = out[0] >= 0  # [status, q...]: TRAC-IK's return code first, negative on failure
+        return bool(ok), self.on_chain(out[1:] if ok else seed)
+
+
+def bench_reachable(setup: Setup, args, clock) -> dict[str, Tally]:
+    from robosim_cli.motion.ik import IkSolver
+
+    solver = IkSolver(setup.kin, setup.kin.frame_id(setup.frame))
+    tallies = {"robosim": Tally("(a) robosim IkSolver")}
+    if setup.rtb is not None:
+        tallies["rtb"] = Tally("(b) roboticstoolbox ik_LM")
+    if setup.tracik is not None:
+        tallies["tracik"] = Tally("(c) TRAC-IK (pytracik)")
+    model, data, fid = setup.model, setup.data, setup.fid
+    for target in setup.targets(args.n, args.seed):
+        t0 = clock()
+        result = solver.solve(target, setup.mid)
+        seconds = clock() - t0
+        good = accurate(model, data, fid, result.q, target) and within_limits(
+            setup.ranges, result.q
+        )
+        tallies["robosim"].add(result.success, good, seconds)
+        for key, solve in (("rtb", setup.rtb_solve), ("tracik", setup.tracik_solve)):
+            if key not in tallies:
+                continue
+            t0 = clock()
+            claimed, q = solve(target)
+            seconds = clock() - t0
+            good = accurate(model, data, fid, q, target) and within_limits(setup.ranges, q)
+            tallies[key].add(claimed, good, seconds)
+    return tallies
+
+
+def unreachable_targets(setup: Setup, n: int, seed: int) -> list:
+    """Half at twice the reach bound from the first joint, half just beyond the farthest
+    sampled pose, each in a random direction with a random orientation."""
     import pinocchio as pin
 
-    from robosim_cli.kinematics.layer import kinematics_of
     from robosim_cli.motion.ik import IkSolver
-    from robosim_cli.sources.robot_source import bundled_robots, resolve_source
 
-    urdf = bundled_robots()[name]
-    model = pin.buildModelFromUrdf(str(urdf))  # the checks' and the CLIK's, directly
-    data, clik_data = model.createData(), model.createData()
-    fid = model.getFrameId(frame)
-    kin = kinematics_of(resolve_source(name, None, []))
-    if kin.model.nq != model.nq or [kin.model.names[i] for i in range(kin.model.njoints)] != [
-        model.names[i] for i in range(model.njoints)
-    ]:
-        raise SystemExit(f"{name}: robosim's model is not Pinocchio's (joint order, nq)")
-    cap = args.cap_ms / 1e3
-    solver = IkSolver(
-        kin,
-        kin.frame_id(frame),
-        max_iterations=args.max_iterations,
-        max_restarts=10**9,  # the caps bound the work
-        time_limit=cap,
-        clock=clock,
-    )
-    uncapped = IkSolver(  # the same, bounded by iterations only: independent of the machine
-        kin, kin.frame_id(frame), max_iterations=args.max_iterations, max_restarts=10**9
-    )
-    ranges = joint_ranges(model)
-    rng = np.random.default_rng(args.seed)
-    lo = np.array([r[2] for r in ranges])
-    hi = np.array([r[3] for r in ranges])
-    mid = configuration(model, ranges, [(a + b) / 2 for a, b in zip(lo, hi)])
-    ours, doc, gauss, free = Tally(), Tally(), Tally(), Tally()
-    inaccurate = out_of_limits = 0
-    iterations, restarts, free_iterations = [], [], []
-    for _ in range(args.n):
-        q_true = configuration(model, ranges, rng.uniform(lo, hi))
-        pin.framesForwardKinematics(model, data, q_true)
-        target = data.oMf[fid].copy()
+    solver = IkSolver(setup.kin, setup.kin.frame_id(setup.frame))
+    reach = solver._reach
+    origin = reach.origin if reach.origin is not None else np.zeros(3)
+    sampled = setup.targets(20_000, seed + 1)
+    farthest = max(float(np.linalg.norm(t.translation - origin)) for t in sampled)
+    rng = np.random.default_rng(seed + 2)
+    out = []
+    for k in range(n):
+        d = rng.normal(size=3)
+        d /= np.linalg.norm(d)
+        radius = 2 * reach.bound if k % 2 == 0 else farthest * 1.02
+        rot = pin.exp3(rng.normal(size=3))
+        out.append(pin.SE3(rot, origin + radius * d))
+    return out, farthest, reach.bound
 
+
+def bench_unreachable(setup: Setup, args, clock):
+    from robosim_cli.motion.ik import IkSolver
+
+    solver = IkSolver(setup.kin, setup.kin.frame_id(setup.frame))
+    targets, farthest, bound = unreachable_targets(setup, args.unreachable, args.seed)
+    times, reasons, rtb_times = [], {}, []
+    wrong = 0
+    for target in targets:
         t0 = clock()
-        result = solver.solve(target, mid)
-        seconds = clock() - t0
-        good = accurate(model, data, fid, result.q, target)
-        limits = within_limits(ranges, result.q)
-        if result.success and not good:
-            inaccurate += 1
-        if result.success and not limits:
-            out_of_limits += 1
-        ours.add(result.success and good and limits, seconds)
-        iterations.append(result.iterations)
-        restarts.append(result.restarts)
-        t0 = clock()
-        other = uncapped.solve(target, mid)
-        seconds = clock() - t0
-        free.add(other.success and accurate(model, data, fid, other.q, target), seconds)
-        free_iterations.append(other.iterations)
-
-        for tally, dt, damping in ((doc, 0.1, 1e-12), (gauss, 1.0, 1e-6)):
+        result = solver.solve(target, setup.mid)
+        times.append(clock() - t0)
+        wrong += result.success
+        reasons[result.stop] = reasons.get(result.stop, 0) + 1
+        if setup.rtb is not None:
             t0 = clock()
-            q, converged, _ = clik(
-                model, clik_data, fid, target, mid, dt, damping, args.max_iterations,
-                t0 + cap, clock,
-            )  # fmt: skip
-            seconds = clock() - t0
-            tally.add(converged and within_limits(ranges, q), seconds)
-    per_iteration = sum(ours.times) / max(1, sum(iterations))
-    return (
-        ours,
-        doc,
-        gauss,
-        free,
-        free_iterations,
-        per_iteration,
-        inaccurate,
-        out_of_limits,
-        iterations,
-        restarts,
-    )
+            setup.rtb_solve(target)
+            rtb_times.append(clock() - t0)
+    return np.array(times), reasons, wrong, np.array(rtb_times), farthest, bound
 
 
-IMPORT_LINE = re.compile(r"^import time:\s+\d+\s+\|\s+\d+\s+\|\s*(\S+)\s*$")
+def write_targets(path: Path, targets) -> None:
+    import pinocchio as pin
+
+    lines = ["x,y,z,roll,pitch,yaw"]
+    for t in targets:
+        rpy = np.degrees(pin.rpy.matrixToRpy(t.rotation))
+        lines.append(",".join(repr(float(v)) for v in (*t.translation, *rpy)))
+    path.write_text("\n".join(lines) + "\n")
 
 
-def heavy_imports(cwd: Path) -> tuple[list[str], int]:
-    code = (
-        "import sys; from robosim_cli.cli import main; "
-        f"sys.argv = ['robosim', 'ik', *{STARTUP_ARGS!r}]; main()"
-    )
-    _, proc = run([sys.executable, "-X", "importtime", "-c", code], cwd)
-    modules = [m.group(1) for m in map(IMPORT_LINE.match, proc.stderr.splitlines()) if m]
-    return sorted({m for m in modules if m.split(".")[0] in HEAVY_MODULES}), len(modules)
+def bench_batch(args, peers: Peers, tmp: Path, clock) -> list:
+    """Part 3 (see the module); the summary's rows."""
+    setup = Setup("panda", "panda_hand", peers, tmp)
+    robosim = robosim_command()
+    targets = setup.targets(max(args.batch, args.batch_big), args.seed + 3)
+    many, one, big = tmp / "many.csv", tmp / "one.csv", tmp / "big.csv"
+    write_targets(many, targets[: args.batch])
+    write_targets(one, targets[:1])
+    write_targets(big, targets[: args.batch_big])
+    base = [*robosim, "ik", "panda", "--frame", "panda_hand", "--batch"]
+    t_many, t_one = [], []
+    for _ in range(args.runs):  # alternate
+        t_many.append(run([*base, str(many), "-o", str(tmp / "many.npy")], tmp)[0])
+        t_one.append(run([*base, str(one), "-o", str(tmp / "one.npy")], tmp)[0])
+    extra = (Timing(t_many).best - Timing(t_one).best) / (args.batch - 1)
+    rows = [
+        row(f"ik --batch {args.batch:,} panda, whole process", f"{Timing(t_many).best:.3f} s"),
+        row("ik --batch 1 panda, whole process", f"{Timing(t_one).best:.3f} s"),
+    ]
+    print(f"  robosim ik --batch, {args.batch:,} targets: {Timing(t_many)}")
+    print(f"  robosim ik --batch, 1 target: {Timing(t_one)}")
+    if setup.rtb is not None:
+        seconds = []
+        for target in targets[: args.batch]:
+            t0 = clock()
+            setup.rtb_solve(target)
+            seconds.append(clock() - t0)
+        rtb_ms = 1e3 * float(np.mean(seconds))
+        print(f"  ik_LM in process on the same targets: {rtb_ms:.3f} ms per target")
+        rows.append(
+            row(
+                "ik --batch: each extra target vs ik_LM",
+                f"{extra * 1e3:.3f} ms vs {rtb_ms:.3f} ms",
+                "<= ik_LM",
+                extra * 1e3 <= rtb_ms,
+            )
+        )
+    print(f"  each extra target: {extra * 1e3:.3f} ms")
+    t_single, t_all = [], []
+    for _ in range(args.runs):
+        t_single.append(
+            run([*base, str(big), "--workers", "1", "-o", str(tmp / "big1.npy")], tmp)[0]
+        )
+        t_all.append(run([*base, str(big), "-o", str(tmp / "big.npy")], tmp)[0])
+    same = np.array_equal(np.load(tmp / "big1.npy"), np.load(tmp / "big.npy"))
+    ratio = Timing(t_all).best / Timing(t_single).best
+    print(f"  {args.batch_big:,} targets, one worker: {Timing(t_single)}")
+    print(f"  {args.batch_big:,} targets, {os.cpu_count()} workers: {Timing(t_all)}")
+    rows += [
+        row(
+            f"ik --batch {args.batch_big:,}: every core / one",
+            f"{ratio:.3f} ({Timing(t_all).best:.2f} / {Timing(t_single).best:.2f} s)",
+            f"<= {PARALLEL_MAX}",
+            ratio <= PARALLEL_MAX,
+        ),
+        row(
+            "ik --batch rows, one worker vs every core",
+            "identical" if same else "DIFFER",
+            "identical",
+            same,
+        ),  # fmt: skip
+    ]
+    return rows
+
+
+def robot_rows(name: str, tallies: dict[str, Tally], unreachable) -> list:
+    ours = tallies["robosim"]
+    rows = [
+        row(
+            f"{name} robosim success",
+            f"{ours.percent():.2f}%",
+            f">= {SUCCESS_MIN}%",
+            ours.percent() >= SUCCESS_MIN,
+        ),  # fmt: skip
+        row(f"{name} wrong success claims", str(ours.wrong), "0", ours.wrong == 0),
+    ]
+    if "rtb" in tallies:
+        rtb = tallies["rtb"]
+        rows.append(
+            row(
+                f"{name} time: robosim vs ik_LM",
+                f"{ours.mean_ms():.3f} vs {rtb.mean_ms():.3f} ms ({rtb.percent():.1f}%)",
+                "<= ik_LM",
+                ours.mean_ms() <= rtb.mean_ms(),
+            )
+        )
+    if "tracik" in tallies:
+        t = tallies["tracik"]
+        rows.append(row(f"{name} TRAC-IK", f"{t.percent():.2f}%, {t.mean_ms():.3f} ms"))
+    times, reasons, wrong, _, _, _ = unreachable
+    worst = 1e3 * float(times.max())
+    said = all(r in ("beyond reach", "stopped improving") for r in reasons)
+    rows += [
+        row(
+            f"{name} unreachable: slowest failure",
+            f"{worst:.2f} ms",
+            f"<= {FAIL_MAX_MS} ms",
+            worst <= FAIL_MAX_MS and wrong == 0,
+        ),  # fmt: skip
+        row(
+            f"{name} unreachable: reasons",
+            ", ".join(f"{k} {v}" for k, v in reasons.items()),
+            "a reason each",
+            said,
+        ),  # fmt: skip
+    ]
+    return rows
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--n", type=int, default=10_000, help="targets per robot (default 10000)")
+    ap.add_argument("--n", type=int, default=1000, help="reachable targets per robot (1000)")
     ap.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    ap.add_argument("--cap-ms", type=float, default=5.0, help="time cap per target (default 5)")
-    ap.add_argument(
-        "--max-iterations", type=int, default=1000, help="iteration cap, all solvers (1000)"
-    )
-    ap.add_argument("--wall", action="store_true", help="wall time instead of CPU time")
-    ap.add_argument("--startup-runs", type=int, default=5, help="whole-process runs (5)")
     ap.add_argument("--robots", default=",".join(ROBOTS), help="comma-separated names")
+    ap.add_argument("--unreachable", type=int, default=200, help="unreachable targets (200)")
+    ap.add_argument("--batch", type=int, default=2000, help="part 3's batch (2000)")
+    ap.add_argument("--batch-big", type=int, default=10_000, help="part 3's big batch (10000)")
+    ap.add_argument("--runs", type=int, default=3, help="whole-process runs (3)")
+    ap.add_argument("--wall", action="store_true", help="wall time instead of CPU time")
     ap.add_argument("--keep", action="store_true", help="keep the temporary directory")
+    ap.add_argument("--no-batch", action="store_true", help="leave part 3 out")
     args = ap.parse_args()
     clock = time.perf_counter if args.wall else time.thread_time
     clock_name = "wall time" if args.wall else "CPU time of the solving thread"
-    repo = Path(__file__).resolve().parent.parent
-
+    peers = Peers()
     print(f"python: {sys.executable} ({sys.version.split()[0]})")
     print(
+        "peers: "
+        + ", ".join(
+            f"{n} {'yes' if p else 'not installed'}"
+            for n, p in (("roboticstoolbox-python", peers.rtb), ("pytracik", peers.tracik))
+        )
+    )
+    print(
         f"protocol: {args.n:,} random reachable 6-D targets per robot (seed {args.seed}), "
-        f"seeded from mid-range, cap {args.cap_ms:g} ms ({clock_name}) and "
-        f"{args.max_iterations} iterations per target, success = within {POSITION_TOL:g} m "
-        f"and {ANGLE_TOL:g} rad by Pinocchio, within limits"
+        f"seeded from mid-range, solved = within {POSITION_TOL:g} m and {ANGLE_TOL:g} rad by "
+        f"Pinocchio and within the limits; {clock_name}"
     )
     print()
     rows = []
-    for name in args.robots.split(","):
-        frame = ROBOTS[name]
-        print(f"== {name}, frame {frame} ==")
-        t0 = time.perf_counter()
-        out = bench_robot(name, frame, args, clock)
-        ours, doc, gauss, free, free_its, per_it, inaccurate, outside, its, rs = out
-        print(f"  (a) robosim IkSolver:            {ours.text()}")
-        print(
-            f"      iterations mean {np.mean(its):.1f} (p99 {np.percentile(its, 99):.0f}), "
-            f"restarts mean {np.mean(rs):.2f}; reported successes that Pinocchio finds "
-            f"inaccurate: {inaccurate}, outside the limits: {outside}"
-        )
-        need = np.percentile(free_its, 99.9)
-        print(
-            f"      {per_it * 1e6:.1f} us per iteration here; without the time cap (at most "
-            f"{args.max_iterations} iterations): {free.percent():.2f}% solved, 99.9th "
-            f"percentile {need:.0f} iterations (within {args.cap_ms:g} ms at "
-            f"{args.cap_ms * 1e3 / max(need, 1):.0f} us per iteration)"
-        )
-        print(f"  (b) CLIK, Pinocchio's docs:      {doc.text()}")
-        print(f"  (c) CLIK, dt 1, damping 1e-6:    {gauss.text()}")
-        ratio = ours.mean_ms() / doc.mean_ms()
-        print(f"  mean time robosim / CLIK (docs): {ratio:.3f}; anchor: {ANCHOR[name]}")
-        print(f"  ({time.perf_counter() - t0:.0f} s)")
-        print()
-        rows += [
-            row(
-                f"{name} robosim success",
-                f"{ours.percent():.2f}%",
-                f">= {SUCCESS_MIN}%",
-                ours.percent() >= SUCCESS_MIN,
-            ),
-            row(
-                f"{name} successes accurate (Pinocchio)",
-                f"{inaccurate + outside} wrong",
-                "0 wrong",
-                inaccurate + outside == 0,
-            ),
-            row(f"{name} robosim mean", f"{ours.mean_ms():.3f} ms"),
-            row(f"{name} robosim per iteration", f"{per_it * 1e6:.1f} us"),
-            row(
-                f"{name} robosim, no time cap",
-                f"{free.percent():.2f}%, p99.9 {need:.0f} iterations",
-            ),
-            row(f"{name} CLIK (docs)", f"{doc.percent():.2f}%, {doc.mean_ms():.3f} ms"),
-            row(f"{name} CLIK (dt 1)", f"{gauss.percent():.2f}%, {gauss.mean_ms():.3f} ms"),
-            row(
-                f"{name} mean time / CLIK (docs)",
-                f"{ratio:.3f}",
-                f"<= {TIME_RATIO_MAX}",
-                ratio <= TIME_RATIO_MAX,
-            ),
-            row(f"{name} anchor", ANCHOR[name]),
-        ]
-
-    robosim = robosim_command()
     with workdir("robosim-bench-ik-", args.keep) as tmp:
-        print(f"== whole process: robosim ik {' '.join(STARTUP_ARGS)} ==")
-        ik_times, fk_times = [], []
-        for _ in range(args.startup_runs):  # alternate the two
-            ik_times.append(run([*robosim, "ik", *STARTUP_ARGS], tmp)[0])
-            fk_times.append(run([*robosim, "fk", "ur5_robot", "--frame", "tool0"], tmp)[0])
-        t_ik, t_fk = Timing(ik_times), Timing(fk_times)
-        print(f"  robosim ik: {t_ik}")
-        print(f"  robosim fk ur5_robot --frame tool0 (the same start-up, one pose): {t_fk}")
-        heavy, count = heavy_imports(repo)
-        print(
-            f"  python -X importtime: {count} modules; {', '.join(HEAVY_MODULES)}: "
-            + (", ".join(heavy) if heavy else "none")
-        )
-        rows += [
-            row("robosim ik ur5_robot, whole process", f"{t_ik.best:.3f} s"),
-            row("robosim fk ur5_robot, whole process", f"{t_fk.best:.3f} s"),
-            row("heavy imports in robosim ik", ", ".join(heavy) or "none", "none", not heavy),
-        ]
+        for name in args.robots.split(","):
+            frame = ROBOTS[name]
+            print(f"== {name}, frame {frame} ==")
+            setup = Setup(name, frame, peers, tmp)
+            tallies = bench_reachable(setup, args, clock)
+            for t in tallies.values():
+                print("  " + t.text())
+            unreachable = bench_unreachable(setup, args, clock)
+            times, reasons, wrong, rtb_times, farthest, bound = unreachable
+            print(
+                f"  unreachable ({args.unreachable}: half at 2 x the reach bound {bound:.3f} m, "
+                f"half at 1.02 x the farthest sampled {farthest:.3f} m): robosim fails in "
+                f"mean {1e3 * times.mean():.3f} ms, slowest {1e3 * times.max():.3f} ms; "
+                f"reasons {reasons}; wrong claims {wrong}"
+                + (f"; ik_LM mean {1e3 * rtb_times.mean():.3f} ms" if len(rtb_times) else "")
+            )
+            print()
+            rows += robot_rows(name, tallies, unreachable)
+        if not args.no_batch:
+            print("== whole processes: robosim ik panda --frame panda_hand --batch ==")
+            rows += bench_batch(args, peers, tmp, clock)
     print()
     return print_summary(f"{args.n:,} targets per robot, {clock_name}", rows)
 

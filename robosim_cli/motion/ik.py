@@ -54,18 +54,24 @@ import pinocchio as pin
 from ..kinematics import mimic
 from ..kinematics.layer import Kinematics
 from .freedom import Freedom, measure_freedom
+from .ik_kernel import Chain
 from .ik_loops import LoopSteps
+from .ik_search import (
+    DAMPING_FLOOR,
+    DAMPING_WEIGHT,
+    ROTATION_WEIGHT,
+    STALL_GAIN,
+    STALL_WINDOW,
+    START_ITERATIONS,
+    STEP_MAX,
+    TURN,
+    UNBOUNDED_SPAN,
+    Stop,
+    compiled_search,
+    python_search,
+)
+from .reach import ChainReach
 from .unknowns import unknowns
-
-DAMPING_WEIGHT = 0.05  # lambda = DAMPING_WEIGHT * |e|^2 + DAMPING_FLOOR
-DAMPING_FLOOR = 1e-9
-STEP_MAX = 1.5  # the longest step (norm over the unknowns, radians and length units)
-STALL_WINDOW = 3  # steps over which the error must fall...
-STALL_GAIN = 0.1  # ...by at least this fraction, or the loop restarts
-START_ITERATIONS = 50  # steps of one start at most
-UNBOUNDED_SPAN = math.pi  # restarts of a joint without limits: seed +- this
-TURN = 2 * math.pi
-ROTATION_WEIGHT = 0.25  # per unit of the chain's length (see IkSolver)
 
 _joint_jacobians = pin.computeJointJacobians
 _frame_placement = pin.updateFramePlacement
@@ -81,42 +87,6 @@ _log6 = pin.log6
 _LOCAL, _WORLD_ALIGNED = pin.ReferenceFrame.LOCAL, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
-def _lapack_solve():
-    """numpy's LAPACK solve without np.linalg.solve's checks, which cost five times
-    the 6 x 6 solve itself (a damped system is never singular); np.linalg.solve
-    where the private gufunc is missing."""
-    try:
-        from numpy.linalg import _umath_linalg  # type: ignore[attr-defined]
-    except ImportError:
-        return np.linalg.solve
-    return getattr(_umath_linalg, "solve1", np.linalg.solve)
-
-
-_solve = _lapack_solve()
-STEP_MAX_2 = STEP_MAX**2
-
-
-def damped_step(jac: np.ndarray, e: np.ndarray, lam: float) -> np.ndarray:
-    """The damped least-squares step dx = J^T (J J^T + lam I)^-1 e, solved as the
-    smaller of that system and (J^T J + lam I) dx = J^T e, and cut to STEP_MAX (no
-    step when it is not a number)."""
-    jt = jac.T
-    if jac.shape[1] <= jac.shape[0]:
-        a = jt.dot(jac)
-        a.ravel()[:: a.shape[0] + 1] += lam
-        dx = _solve(a, jt.dot(e))
-    else:
-        a = jac.dot(jt)
-        a.ravel()[:: a.shape[0] + 1] += lam
-        dx = jt.dot(_solve(a, e))
-    length2 = dx.dot(dx)
-    if length2 <= STEP_MAX_2:
-        return dx
-    if not math.isfinite(length2):  # not a number: no step
-        return np.zeros(jac.shape[1])
-    return dx * (STEP_MAX / math.sqrt(length2))
-
-
 @dataclass(frozen=True)
 class IkResult:
     q: np.ndarray  # (nq,) Pinocchio configuration, within limits, mimics applied
@@ -125,6 +95,7 @@ class IkResult:
     angle_error: float  # radians, |log3(R(q)^T R_target)|; 0.0 when position_only
     iterations: int
     restarts: int
+    stop: str  # why the search ended: one of ik_search.Stop's
 
 
 class IkSolver:
@@ -146,6 +117,7 @@ class IkSolver:
         time_limit: float | None = None,
         seed: int = 0,
         clock: Callable[[], float] = time.perf_counter,
+        compiled: bool = True,
     ) -> None:
         if not 0 <= frame_id < kin.model.nframes:
             raise ValueError(f"frame id {frame_id} is not a frame of {kin.name}")
@@ -172,6 +144,12 @@ class IkSolver:
         if self._loops is not None:  # q is closed after every step: no fast paths
             self._q_run = self._v_run = None
             self._fast_put = False
+        self._reach = ChainReach.of(kin, frame_id, {x.info.name for x in self.unknowns})
+        # The compiled loop (ik_kernel.py) where it can run the chain: tree robots.
+        constants = (DAMPING_WEIGHT, DAMPING_FLOOR, STEP_MAX, (1 - STALL_GAIN) ** 2, TURN)
+        self._chain = (
+            Chain.of(self, constants, STALL_WINDOW, START_ITERATIONS) if compiled else None
+        )
 
     def _weigh(self, frame_id: int, tolerance: float, angle_tolerance: float) -> None:
         # The angular error's weight against the linear one, in length units per
@@ -366,82 +344,43 @@ class IkSolver:
             ok = position**2 <= self._tol2 and (
                 self.position_only or (angle * self.rotation_weight) ** 2 <= self._atol2
             )
-            return IkResult(q_seed.copy(), ok, position, angle, 0, 0)
+            stop = Stop.SOLVED if ok else Stop.CANNOT_MATCH
+            return IkResult(q_seed.copy(), ok, position, angle, 0, 0, stop)
+        if self.beyond_reach(target, q_seed) is not None:  # no search can succeed
+            position, angle = self.residuals(q_seed, target)
+            return IkResult(q_seed.copy(), False, position, angle, 0, 0, Stop.BEYOND_REACH)
         if self._loops is not None:  # continuation starts from the (closed) seed
             self._loops.last = q_seed
         clock, limit = self.clock, self.time_limit
         deadline = None if limit is None else clock() + limit
         x_seed = self.values(q_seed).clip(self.lower, self.upper)
-        x = x_seed
-        e, jac, e2, done = self._evaluate(self._put(q_seed, x), target)
-        best_x, best_e2 = x, e2
-        iterations = restarts = started = 0
-        rng: np.random.Generator | None = None
-        box_lo = box_span = x_seed
-        history = [e2]
-        n = len(x)
-        put, evaluate = self._put, self._evaluate
-        lower, upper = self.lower, self.upper
-        window, keep = STALL_WINDOW, (1 - STALL_GAIN) ** 2
-        # (ndarray.dot and tobytes: numpy's @ and == .all() cost twice and ten times as
-        # much on these small arrays, and the loop is mostly such calls.)
-        while not done and iterations < self.max_iterations:
-            if deadline is not None and clock() > deadline:
-                break
-            iterations += 1
-            lam = DAMPING_WEIGHT * e2 + DAMPING_FLOOR
-            x_new = x + damped_step(jac, e, lam)
-            clamped = x_new.clip(lower, upper)
-            if clamped.tobytes() != x_new.tobytes():
-                x_new = self._into_limits(x, x_new, clamped, jac, e, lam)
-            e, jac, e2, done = evaluate(put(q_seed, x_new), target)
-            x = x_new
-            history.append(e2)
-            if e2 < best_e2 or done:
-                best_x, best_e2 = x, e2
-            if done:
-                break
-            since = iterations - started
-            if (since >= window and e2 > keep * history[-1 - window]) or since >= START_ITERATIONS:
-                if restarts >= self.max_restarts:
-                    break
-                restarts += 1
-                if rng is None:
-                    rng, (box_lo, box_span) = self._rng(target, q_seed), self._restart_box(x_seed)
-                x = rng.random(n) * box_span + box_lo
-                e, jac, e2, done = evaluate(put(q_seed, x), target)
-                if e2 < best_e2 or done:
-                    best_x, best_e2 = x, e2
-                history, started = [e2], iterations
+        if self._chain is not None:
+            best_x, iterations, restarts, stop = compiled_search(
+                self, target, q_seed, x_seed, deadline
+            )
+        else:
+            best_x, iterations, restarts, stop = python_search(
+                self, target, q_seed, x_seed, deadline
+            )
         q_best = self.configuration(q_seed, best_x)
         position, angle = self.residuals(q_best, target)
         success = position <= self.tolerance and (
             self.position_only or angle <= self.angle_tolerance
         )
-        return IkResult(q_best, success, position, angle, iterations, restarts)
+        if stop == Stop.SOLVED and not success:  # the compiled loop's rounding at the edge
+            stop = Stop.ITERATIONS
+        return IkResult(q_best, success, position, angle, iterations, restarts, stop)
 
-    def _into_limits(
-        self,
-        x: np.ndarray,
-        x_new: np.ndarray,
-        clamped: np.ndarray,
-        jac: np.ndarray,
-        e: np.ndarray,
-        lam: float,
-    ) -> np.ndarray:
-        """The step x -> x_new, which `clamped` cuts, put back within the limits (see
-        the module)."""
-        lower, upper = self.lower, self.upper
-        if self._wide is not None:
-            x_new = x_new + TURN * self._wide * np.sign(clamped - x_new)
-            clamped = x_new.clip(lower, upper)
-            if clamped.tobytes() == x_new.tobytes():
-                return clamped
-        # Held: a joint the step pushes out of a limit it is at.
-        free = (clamped != x) | (clamped == x_new)
-        if free.all():
-            return clamped
-        return (x + damped_step(jac * free, e, lam)).clip(lower, upper)
+    def beyond_reach(self, target: pin.SE3, q_seed: np.ndarray) -> tuple[float, float] | None:
+        """(the target's distance from the chain's first moving joint, the most the frame
+        can be from it) when the target is farther than that bound plus the tolerance
+        (see reach.ChainReach), else None; lengths in the robot's unit."""
+        if self._reach is None:
+            return None
+        distance = self._reach.distance(target.translation, q_seed)
+        if distance <= self._reach.bound + self.tolerance:
+            return None
+        return distance, self._reach.bound
 
     # -- what the frame can match ------------------------------------------------------
 

@@ -4,8 +4,10 @@ millimetres or centimetres (robosim's targets are metres)."""
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from ..kinematics.layer import Kinematics
 
@@ -33,6 +35,63 @@ def reach_bound(kin: Kinematics, frame_id: int) -> float | None:
             total += max(abs(float(lo)), abs(float(hi)))
         jid = model.parents[jid]
     return total
+
+
+@dataclass(frozen=True)
+class ChainReach:
+    """How far a frame can be from the first joint of its chain that moves: `bound`,
+    every offset after that joint at full length plus the strokes of the prismatic
+    joints at their far ends (a triangle inequality, so a target farther away than
+    that cannot be reached). That joint's origin is fixed in the world, or moves only
+    with the joints before it, which stay at the seed's values."""
+
+    joint: int  # Pinocchio's id of the first moving joint
+    bound: float  # length units
+    origin: np.ndarray | None  # the joint's origin in the world, when no joint before it moves
+    model: pin.Model  # for the origin at a seed, when joints before it move
+
+    @staticmethod
+    def of(kin: Kinematics, frame_id: int, moving: set[str]) -> ChainReach | None:
+        """The reach of `frame_id` whose chain's joints named in `moving` move (the others
+        stay at the seed), or None when no bound is known: a multi-dof joint or an
+        unbounded stroke after the first moving joint, or none moves."""
+        model = kin.model
+        frame = model.frames[frame_id]
+        chain = list(model.supports[frame.parentJoint])[1:]
+        first = next((k for k, j in enumerate(chain) if model.names[j] in moving), None)
+        if first is None:
+            return None
+        total = float(np.linalg.norm(frame.placement.translation))
+        for k, jid in enumerate(chain[first:]):
+            info = kin.joints[jid - 1]
+            if info.kind == "other":
+                return None
+            if k > 0:
+                total += float(np.linalg.norm(model.jointPlacements[jid].translation))
+            if info.kind == "prismatic":
+                if info.lower is None or info.upper is None:
+                    return None
+                stroke = max(abs(info.lower), abs(info.upper))
+                if not math.isfinite(stroke):
+                    return None
+                total += stroke
+        jid = chain[first]
+        origin = None
+        if model.parents[jid] == 0:
+            origin = np.array(model.jointPlacements[jid].translation)
+        return ChainReach(jid, total, origin, model)
+
+    def distance(self, point: np.ndarray, q_seed: np.ndarray) -> float:
+        """The distance from the first moving joint's origin to `point` (the joints
+        before it at q_seed's values)."""
+        origin = self.origin
+        if origin is None:
+            data = self.model.createData()
+            pin.forwardKinematics(self.model, data, q_seed)
+            parent = self.model.parents[self.joint]
+            origin = data.oMi[parent].act(self.model.jointPlacements[self.joint].translation)
+        d = point - origin
+        return math.sqrt(d.dot(d))
 
 
 def first_unit_slip(kin: Kinematics, frame_id: int, targets: np.ndarray) -> tuple[int, str] | None:

@@ -15,6 +15,7 @@ import pinocchio as pin
 from ..kinematics.layer import JointInfo, Kinematics, get_q
 from .freedom import Freedom
 from .ik import TURN, IkResult, IkSolver
+from .ik_search import Stop
 
 
 def quaternion_matrix(quat: Sequence[float]) -> np.ndarray:
@@ -105,7 +106,7 @@ def solve_batch(
         target = targets.pose(i)
         if freedom is not None and solver.out_of_reach(freedom, target):
             position, angle = solver.residuals(seed, target)
-            result = IkResult(seed.copy(), False, position, angle, 0, 0)
+            result = IkResult(seed.copy(), False, position, angle, 0, 0, Stop.CANNOT_MATCH)
         else:
             result = solver.solve(target, seed)
         results.append(result)
