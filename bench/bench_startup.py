@@ -1,21 +1,34 @@
-"""Start-up: how long the commands a user types most take, whole processes.
+"""Start-up: the commands a user types most, whole processes, against the imports they
+cannot do without.
 
-    python bench/bench_startup.py [--runs 10]
+    python bench/bench_startup.py [--runs 15]
 
-Figures (best of --runs, median shown too):
-  1. `robosim --help`                                      target < 0.15 s
-  2. `robosim fk robots/paper_robot.lsp --joint arm1=45`   target < 0.5 s
-  3. `robosim compile robots/paper_robot.lsp -o -`         shown, and that it imports
-     neither Pinocchio nor trimesh (checked in a separate run, not timed)
-Beside them, as the anchor of the same run: `python -c pass` (the interpreter alone).
+Targets (issue 24), each a ratio of two best-of-N times of the same run, the runs of a
+pair interleaved (anchor, robosim, anchor, robosim...) so a busy machine slows both alike:
+  1. `robosim fk robots/paper_robot.lsp --joint arm1=45`  <= 1.3x `python -c "import
+     pinocchio, numpy"` (fk has to compile the program and build the Pinocchio model);
+  2. `robosim --help`                                     <= 1.5x `python -c "import click"`.
+robosim is the installed console script, as a user runs it (bench/common.py
+robosim_command). Shown beside them, with no target:
+  - `python -c pass`, the interpreter alone;
+  - the console script's own cost: `robosim --help` against `python -m robosim_cli.cli
+    --help`, and whether the script looks its entry point up in the installed packages'
+    metadata (importlib.metadata, as older pip-generated scripts do);
+  - `robosim compile robots/paper_robot.lsp -o -`, and that it imports neither Pinocchio
+    nor trimesh (checked in a separate run, not timed).
+
+Every command runs once untimed first, with byte-code writing allowed (the environment's
+PYTHONDONTWRITEBYTECODE is dropped for the runs): a user's installed copy has its .pyc
+files, and a checkout whose sources changed since their .pyc would otherwise compile
+them on every run.
 
     python bench/bench_startup.py --against REV
 
 times `--help` and the fk command of this checkout and of git revision REV (a
-temporary worktree) side by side, runs interleaved (old, new, old, new...) so a
-busy machine slows both alike; both as `python -m robosim_cli.cli` with
-PYTHONPATH at the code. Target: the checkout no slower than REV (best of runs,
-within 5 % for the noise of a shared machine).
+temporary worktree) side by side, runs interleaved (old, new, old, new...); both as
+`python -m robosim_cli.cli` with PYTHONPATH at the code, run from a temporary folder (the
+working folder comes first on the path of `python -m`). Target: the checkout no slower
+than REV (best of runs, within 5 % for the noise of a shared machine).
 """
 
 from __future__ import annotations
@@ -30,11 +43,17 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from common import Timing, print_summary, robosim_command, row, time_runs  # noqa: E402
+from common import Timing, print_summary, robosim_command, row  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
-HELP_MAX_S = 0.15
-FK_MAX_S = 0.5
+PROGRAM = str(ROOT / "robots" / "paper_robot.lsp")
+FK_ARGS = ["fk", PROGRAM, "--joint", "arm1=45"]
+FK_MAX = 1.3  # x `python -c "import pinocchio, numpy"`
+HELP_MAX = 1.5  # x `python -c "import click"`
+SLACK = 1.05  # a shared machine's noise between two best-of-N figures (--against)
+
+# Byte-code is written (see the docstring); everything else as the caller has it.
+ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
 
 IMPORT_CHECK = """
 import sys
@@ -46,82 +65,116 @@ finally:
 """
 
 
+def _timed(cmd: list[str], env: dict[str, str] | None = None, cwd: Path = ROOT) -> float:
+    """Wall time of one whole run of `cmd` (stdin /dev/null, output discarded)."""
+    t0 = time.perf_counter()
+    proc = subprocess.run(
+        cmd, env=env or ENV, cwd=cwd, stdin=subprocess.DEVNULL, capture_output=True
+    )
+    elapsed = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise SystemExit(f"{' '.join(cmd)} failed: {proc.stderr.decode()[-2000:]}")
+    return elapsed
+
+
+def interleaved(
+    commands: dict[str, list[str]],
+    runs: int,
+    envs: dict[str, dict[str, str]] | None = None,
+    cwd: Path = ROOT,
+) -> dict[str, Timing]:
+    """Each command once untimed (byte-code caches), then `runs` rounds of all of them."""
+    envs = envs or {}
+    times: dict[str, list[float]] = {name: [] for name in commands}
+    for name, cmd in commands.items():
+        _timed(cmd, envs.get(name), cwd)
+    for _ in range(runs):
+        for name, cmd in commands.items():
+            times[name].append(_timed(cmd, envs.get(name), cwd))
+    return {name: Timing(t) for name, t in times.items()}
+
+
+def script_lookup(robosim: list[str]) -> str:
+    """How the console script finds robosim's main: 'metadata' when it goes through the
+    installed packages' metadata, 'import' when it imports robosim_cli.cli directly."""
+    if len(robosim) != 1:
+        return "no console script (python -m robosim_cli.cli)"
+    text = Path(robosim[0]).read_text("utf-8", "replace")
+    if "importlib.metadata" in text or "load_entry_point" in text or "pkg_resources" in text:
+        return "metadata"
+    return "import" if "robosim_cli.cli" in text else "unknown"
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    ap.add_argument("--runs", type=int, default=10, help="timed runs per figure (default 10)")
+    ap.add_argument("--runs", type=int, default=15, help="timed runs per figure (default 15)")
     ap.add_argument("--against", metavar="REV", help="compare with git revision REV, side by side")
     args = ap.parse_args()
     if args.against:
         return against(args.against, args.runs)
     robosim = robosim_command()
-    program = str(ROOT / "robots" / "paper_robot.lsp")
-
-    python = time_runs([sys.executable, "-c", "pass"], args.runs)
-    print(f"python -c pass: {python}")
-    helps = time_runs([*robosim, "--help"], args.runs)
-    print(f"robosim --help: {helps}")
-    fk = time_runs([*robosim, "fk", program, "--joint", "arm1=45"], args.runs)
-    print(f"robosim fk robots/paper_robot.lsp --joint arm1=45: {fk}")
-    comp = time_runs([*robosim, "compile", program, "-o", "-"], args.runs)
-    print(f"robosim compile robots/paper_robot.lsp -o -: {comp}")
+    py = sys.executable
+    t = interleaved(
+        {
+            "pass": [py, "-c", "pass"],
+            "pinocchio": [py, "-c", "import pinocchio, numpy"],
+            "fk": [*robosim, *FK_ARGS],
+            "click": [py, "-c", "import click"],
+            "help": [*robosim, "--help"],
+            "help -m": [py, "-m", "robosim_cli.cli", "--help"],
+            "compile": [*robosim, "compile", PROGRAM, "-o", "-"],
+        },
+        args.runs,
+    )
+    for name, timing in t.items():
+        print(f"{name}: {timing}")
     proc = subprocess.run(
-        [sys.executable, "-c", IMPORT_CHECK, program], capture_output=True, text=True, check=True
+        [py, "-c", IMPORT_CHECK, PROGRAM], capture_output=True, text=True, check=True, env=ENV
     )
     heavy = proc.stderr.strip().splitlines()[-1]
     print(f"heavy libraries loaded by compile: {heavy}")
 
-    rows = [
-        row("python -c pass (anchor)", f"{python.best:.3f} s"),
-        row("robosim --help", f"{helps.best:.3f} s", f"< {HELP_MAX_S} s", helps.best < HELP_MAX_S),
-        row(
-            "robosim fk robots/paper_robot.lsp --joint arm1=45",
-            f"{fk.best:.3f} s",
-            f"< {FK_MAX_S} s",
-            fk.best < FK_MAX_S,
-        ),
-        row("robosim compile robots/paper_robot.lsp -o -", f"{comp.best:.3f} s"),
-        row("compile imports pinocchio/trimesh", heavy, "[]", heavy == "[]"),
-    ]
-    return print_summary(f"best of {args.runs} whole runs", rows)
-
-
-SLACK = 1.05  # a shared machine's noise between two best-of-N figures
-
-
-def _timed(code: Path, argv: list[str]) -> float:
-    env = {**os.environ, "PYTHONPATH": str(code)}
-    cmd = [sys.executable, "-m", "robosim_cli.cli", *argv]
-    t0 = time.perf_counter()
-    proc = subprocess.run(cmd, env=env, cwd=ROOT, stdin=subprocess.DEVNULL, capture_output=True)
-    elapsed = time.perf_counter() - t0
-    if proc.returncode != 0:
-        raise SystemExit(f"{' '.join(cmd)} (code {code}) failed: {proc.stderr.decode()[-2000:]}")
-    return elapsed
+    fk_ratio = t["fk"].best / t["pinocchio"].best
+    help_ratio = t["help"].best / t["click"].best
+    script = (t["help"].best - t["help -m"].best) * 1000
+    return print_summary(
+        f"best of {args.runs} whole runs, interleaved",
+        [
+            row("python -c pass (the interpreter)", f"{t['pass'].best:.3f} s"),
+            row('python -c "import pinocchio, numpy" (anchor)', f"{t['pinocchio'].best:.3f} s"),
+            row("robosim fk robots/paper_robot.lsp --joint arm1=45", f"{t['fk'].best:.3f} s"),
+            row("  fk / anchor", f"{fk_ratio:.2f}x", f"<= {FK_MAX}x", fk_ratio <= FK_MAX),
+            row('python -c "import click" (anchor)', f"{t['click'].best:.3f} s"),
+            row("robosim --help", f"{t['help'].best:.3f} s"),
+            row(
+                "  --help / anchor", f"{help_ratio:.2f}x", f"<= {HELP_MAX}x", help_ratio <= HELP_MAX
+            ),
+            row("python -m robosim_cli.cli --help", f"{t['help -m'].best:.3f} s"),
+            row("  the console script's own cost", f"{script:+.0f} ms"),
+            row("  the script finds main by", script_lookup(robosim)),
+            row("robosim compile robots/paper_robot.lsp -o -", f"{t['compile'].best:.3f} s"),
+            row("compile imports pinocchio/trimesh", heavy, "[]", heavy == "[]"),
+        ],
+    )
 
 
 def against(rev: str, runs: int) -> int:
     """--help and fk of this checkout and of `rev`, interleaved, best of `runs`."""
-    program = str(ROOT / "robots" / "paper_robot.lsp")
-    commands = {
-        "robosim --help": ["--help"],
-        "robosim fk robots/paper_robot.lsp --joint arm1=45": ["fk", program, "--joint", "arm1=45"],
-    }
+    commands = {"robosim --help": ["--help"], "robosim fk robots/paper_robot.lsp": FK_ARGS}
     with tempfile.TemporaryDirectory() as tmp:
         old = Path(tmp) / "old"
         subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(old), rev],
                        check=True, capture_output=True)  # fmt: skip
         try:
             rows = []
+            envs = {"old": {**ENV, "PYTHONPATH": str(old)}, "new": {**ENV, "PYTHONPATH": str(ROOT)}}
             for name, argv in commands.items():
-                times: dict[str, list[float]] = {"old": [], "new": []}
-                for code in (old, ROOT):  # once each, untimed: the byte-code caches
-                    _timed(code, argv)
-                for _ in range(runs):
-                    times["old"].append(_timed(old, argv))
-                    times["new"].append(_timed(ROOT, argv))
-                a, b = Timing(times["old"]), Timing(times["new"])
-                print(f"{name}: {rev} {a}; this checkout {b}")
-                ratio = b.best / a.best
+                cmd = [sys.executable, "-m", "robosim_cli.cli", *argv]
+                # Run from the temporary folder: `python -m` puts the working folder
+                # first on sys.path, where ROOT's robosim_cli would shadow PYTHONPATH's.
+                t = interleaved({"old": cmd, "new": cmd}, runs, envs, cwd=Path(tmp))
+                print(f"{name}: {rev} {t['old']}; this checkout {t['new']}")
+                ratio = t["new"].best / t["old"].best
                 rows.append(
                     row(f"{name}: new / {rev}", f"{ratio:.3f}", f"<= {SLACK}", ratio <= SLACK)
                 )
