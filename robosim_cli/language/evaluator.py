@@ -130,6 +130,9 @@ class Evaluator:
 
     def value(self, obj: str, slot: str, default: Value | None = None) -> Value:
         """The evaluated slot; `default` when absent (or an error when no default)."""
+        memo = self._memo.get((obj, slot))
+        if memo is not None and memo.__class__ is not _Failed:
+            return memo
         if default is not None and slot not in self.objects[obj].slots:
             return default
         return self._slot(obj, slot, None)

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import replace
-from xml.sax.saxutils import quoteattr
 
 from .joints import JointSpec
 
@@ -74,6 +73,8 @@ def expand_balls(
         if j.type != "ball":
             out.append(j)
             continue
+        from xml.sax.saxutils import quoteattr  # urllib's import: only for a ball joint
+
         parts = ball_parts(j, names)
         out += parts
         links += [parts[0].child, parts[1].child]

@@ -44,6 +44,37 @@ def link_inertial(
     if density <= 0:
         reader.bad(obj, "density", f"'density' of '{obj}' must be positive, got {density:g}")
         density = DEFAULT_DENSITY
+    # A link weighed by its drawing alone (no mass, inertia or com of its own) weighs
+    # what another link drawing the very same primitives at that density weighs: a
+    # 2,000-link chain of one template weighs one link (what said nothing is kept).
+    plain = primitives and not any(reader.has(obj, s) for s in ("mass", "inertia", "com"))
+    key = (density, *map(id, primitives))
+    hit = reader.weighed.get(key) if plain else None
+    if hit is not None:
+        body = hit[1]
+    else:
+        said = len(reader.diags.items)
+        body = _weighed(obj, primitives, density, reader, meshes, drawn_ok)
+        if plain and len(reader.diags.items) == said:
+            reader.weighed[key] = (primitives, body)
+    com = reader.numbers(obj, "com", (3,))
+    if com is not None:
+        body = MassProperties(body.mass, np.asarray(com, float), body.inertia)
+    # A given inertia was checked at its slot; computed ones are physical by construction.
+    com = body.com - np.asarray(local_point, float)
+    return MassProperties(body.mass, com, body.inertia.copy())
+
+
+def _weighed(
+    obj: str,
+    primitives: Sequence[Primitive],
+    density: float,
+    reader: SlotReader,
+    meshes: MeshLoader,
+    drawn_ok: bool,
+) -> MassProperties:
+    """The link's body in D from its drawing at `density` and its mass and inertia
+    slots (its com slot is read by the caller)."""
     body: MassProperties | None = None
     # (mass), (inertia) and (com) all given: the geometry is not weighed (a mesh kept
     # as a reference, with no file, needs none)
@@ -99,11 +130,7 @@ def link_inertial(
             f"{where} or (inertia ...)",
         )
         body = placeholder()
-    com = reader.numbers(obj, "com", (3,))
-    if com is not None:
-        body = MassProperties(body.mass, np.asarray(com, float), body.inertia)
-    # A given inertia was checked at its slot; computed ones are physical by construction.
-    return MassProperties(body.mass, body.com - np.asarray(local_point, float), body.inertia)
+    return body
 
 
 def given_inertial(obj: str, reader: SlotReader) -> MassProperties | None:

@@ -3,6 +3,8 @@ and a default, so one compile reports every bad slot together."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from ..errors import Diagnostic, Diagnostics, Note, Pos, error
 from ..language.evaluator import EvalFailure, Evaluator
 from ..language.objects import ResolvedObject, SlotDef
@@ -10,6 +12,7 @@ from ..language.printer import to_lisp
 from ..language.values import NIL, Radians, Value, as_point, is_number
 from ..numbers import LENGTH_LIMIT
 from ..primitives import Point, Primitive
+from ..primitives.mass import MassProperties
 
 
 class SlotReader:
@@ -19,6 +22,8 @@ class SlotReader:
         self.ev = ev
         self.diags = diags
         self._reported: set[tuple[str, str, Pos | None]] = set()
+        # (density, ids of primitives) -> (those primitives, kept alive; their body)
+        self.weighed: dict[tuple, tuple[Sequence[Primitive], MassProperties]] = {}
 
     # -- what the program says ------------------------------------------------------
 
@@ -60,10 +65,11 @@ class SlotReader:
 
     def raw(self, obj: str, slot: str) -> Value | None:
         """The evaluated value; None when absent or when it failed (reported)."""
-        if not self.ev.has(obj, slot):
+        ev = self.ev
+        if slot not in ev.objects[obj].slots:
             return None
         try:
-            return self.ev.value(obj, slot)
+            return ev.value(obj, slot)
         except EvalFailure as exc:
             self.report(exc.diagnostic)
             return None

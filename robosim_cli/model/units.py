@@ -19,6 +19,7 @@ import numpy as np
 from ..errors import Note, Pos, did_you_mean, warning
 from ..language.printer import to_lisp
 from ..language.values import NIL, Symbol
+from ..primitives import Point, Primitive
 from ..primitives.placed import rotation_matrix
 from .joints import JointSpec
 from .links import LinkSpec
@@ -105,34 +106,59 @@ def _size(
     links: Sequence[LinkSpec], joints: Sequence[JointSpec]
 ) -> tuple[float, Where | None, float]:
     """The robot's size at q = 0 (the diagonal of the box around its joint origins and
-    drawings, m), and where its largest single length is written, and that length."""
+    drawings, m), and where its largest single length is written, and that length.
+    (Steps and corners repeat along a chain of one template: each is made once.)"""
     frames: dict[str, np.ndarray] = {}
-    points: list[np.ndarray] = [np.zeros(3)]
+    points: list[np.ndarray] = [np.zeros((1, 3))]
     where: Where | None = None
     biggest = 0.0
+    steps: dict[tuple[Point, Point], tuple[np.ndarray, float]] = {}
     for j in joints:
-        parent = frames.get(j.parent, np.eye(4))
-        step = np.eye(4)
-        step[:3, :3], step[:3, 3] = rotation_matrix(j.rpy), j.xyz
-        frames[j.child] = parent @ step
-        points.append(frames[j.child][:3, 3])
-        length = math.dist(j.xyz, (0.0, 0.0, 0.0))
+        parent = frames.get(j.parent)
+        made = steps.get((j.rpy, j.xyz))
+        if made is None:
+            step = np.eye(4)
+            step[:3, :3], step[:3, 3] = rotation_matrix(j.rpy), j.xyz
+            made = steps[(j.rpy, j.xyz)] = (step, math.dist(j.xyz, (0.0, 0.0, 0.0)))
+        frames[j.child] = (np.eye(4) if parent is None else parent) @ made[0]
+        length = made[1]
         if length > biggest:  # at its model_point (the object, when it has none)
             biggest, where = length, (j.child, None, False)
+    if frames:
+        points.append(np.array([f[:3, 3] for f in frames.values()]))
+    boxes: dict[tuple[int, Point], tuple[np.ndarray, float] | None] = {}
     for link in links:
-        frame = frames.get(link.name, np.eye(4))
+        frame = frames.get(link.name)
+        if frame is None:
+            frame = np.eye(4)
         for p in link.primitives:
-            box = p.bounds()
-            if box is None:
+            corners = _corners(p, link.local_point, boxes)
+            if corners is None:
                 continue
-            corners = np.array([[box[i][0], box[k][1], box[m][2]] for i, k, m in CORNERS])
-            corners -= np.asarray(link.local_point, float)
-            points.extend(corners @ frame[:3, :3].T + frame[:3, 3])
-            length = float(np.linalg.norm(box[1] - box[0]))
-            if length > biggest:
-                biggest, where = length, (link.name, p.pos, bool(p.input_files()))
-    cloud = np.array(points)
+            points.append(corners[0] @ frame[:3, :3].T + frame[:3, 3])
+            if corners[1] > biggest:
+                biggest, where = corners[1], (link.name, p.pos, bool(p.input_files()))
+    cloud = np.concatenate(points)
     return float(np.linalg.norm(cloud.max(axis=0) - cloud.min(axis=0))), where, biggest
+
+
+def _corners(
+    p: Primitive,
+    local_point: Point,
+    boxes: dict[tuple[int, Point], tuple[np.ndarray, float] | None],
+) -> tuple[np.ndarray, float] | None:
+    """The corners of `p`'s bounding box in J and its diagonal; None without one."""
+    key = (id(p), local_point)  # the links hold every primitive while the boxes live
+    if key in boxes:
+        return boxes[key]
+    box = p.bounds()
+    made = None
+    if box is not None:
+        corners = np.array([[box[i][0], box[k][1], box[m][2]] for i, k, m in CORNERS])
+        corners -= np.asarray(local_point, float)
+        made = (corners, float(np.linalg.norm(box[1] - box[0])))
+    boxes[key] = made
+    return made
 
 
 # -- the rules, on numbers alone (a program's checks and a URDF's, sources/urdf_units) --

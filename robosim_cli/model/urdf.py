@@ -12,9 +12,8 @@ import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from xml.sax.saxutils import quoteattr
 
-from ..numbers import num, vec
+from ..numbers import num as _plain_num
 from ..primitives import Primitive
 from .balls import expand_balls
 from .closures import URDF_NAMESPACE, urdf_elements
@@ -28,6 +27,36 @@ class UrdfDocument:
     text: str
     files: dict[Path, bytes] = field(default_factory=dict)  # generated meshes, by path
     polylines: int = 0  # polylines left out (URDF has no line geometry)
+
+
+_NUMBERS: dict[float, str] = {}  # num's texts: a chain writes the same few numbers
+
+
+def num(x: float) -> str:
+    """numbers.num, remembered (the same text for the same value)."""
+    text = _NUMBERS.get(x)
+    if text is None:
+        text = _plain_num(x)
+        if len(_NUMBERS) < 100_000 and x == x:  # NaN is never found again
+            _NUMBERS[x] = text
+    return text
+
+
+def vec(v) -> str:
+    return " ".join([num(c) for c in v])
+
+
+_PLAIN = re.compile(r"[^&<>\"\n\r\t]*")  # what xml.sax.saxutils.quoteattr leaves as it is
+
+
+def quoteattr(text: str) -> str:
+    """xml.sax.saxutils.quoteattr, without its import (urllib's) for the plain names
+    of nearly every robot."""
+    if _PLAIN.fullmatch(text):
+        return f'"{text}"'
+    from xml.sax.saxutils import quoteattr as quote
+
+    return quote(text)
 
 
 SAFE_NAME = re.compile(r"[^A-Za-z0-9_.-]+")
@@ -150,13 +179,13 @@ def _inertial(link: LinkSpec) -> list[str]:
     m = link.inertial
     if m is None:
         return []
-    i = m.inertia
+    i = m.inertia.tolist()
     return [
         "    <inertial>",
         f'      <origin xyz="{vec(m.com)}" rpy="0 0 0"/>',
         f'      <mass value="{num(m.mass)}"/>',
-        f'      <inertia ixx="{num(i[0, 0])}" ixy="{num(i[0, 1])}" ixz="{num(i[0, 2])}" '
-        f'iyy="{num(i[1, 1])}" iyz="{num(i[1, 2])}" izz="{num(i[2, 2])}"/>',
+        f'      <inertia ixx="{num(i[0][0])}" ixy="{num(i[0][1])}" ixz="{num(i[0][2])}" '
+        f'iyy="{num(i[1][1])}" iyz="{num(i[1][2])}" izz="{num(i[2][2])}"/>',
         "    </inertial>",
     ]
 
