@@ -18,6 +18,12 @@ Parts:
   2. robosim on generated chains of 1,000 and 10,000 objects (scaling).
   3. `robosim --help` start-up time.
 
+Targets (issue 24), each against xacro measured in the same run:
+  - robosim's 2,000-link chain in at most 0.1x xacro's time for the same chain;
+  - robosim's 10,000-object chain in at most xacro's 2,000-link time.
+Without xacro both are SKIP. The other checks: the URDFs equivalent, the 10k/1k
+ratio (scaling), `--help`.
+
 Exit status: 0 when every target passes, 1 otherwise (2 when robosim cannot
 be found or fails on the generated input).
 """
@@ -44,8 +50,8 @@ from common import (
 )
 
 # Targets.
-XACRO_SPEEDUP_MIN = 3.0  # xacro time / robosim time, 2,000-link chain
-CHAIN_10K_MAX_S = 3.0  # robosim, 10,000-object chain
+XACRO_RATIO_MAX = 0.1  # robosim time / xacro time, 2,000-link chain
+CHAIN_10K_OVER_XACRO_MAX = 1.0  # robosim 10,000-object time / xacro 2,000-link time
 SCALING_MAX = 12.0  # robosim 10k time / 1k time
 HELP_MAX_S = 0.3  # robosim --help
 
@@ -259,99 +265,10 @@ def main() -> int:
     print()
 
     with workdir("robosim-bench-", args.keep) as tmp:
-        # -- part 1 ------------------------------------------------------------------
-        n = 2000
-        print(f"== 1. {n}-link serial chain: xacro macro vs frame program ==")
-        lsp = tmp / f"chain{n}.lsp"
-        lsp.write_text(frame_program(n))
-        rs_out = tmp / f"chain{n}_robosim.urdf"
-        rs_cmd = [*robosim, "compile", str(lsp), "-o", str(rs_out)]
-        if xacro is None:
-            print(
-                "  xacro not found (neither next to sys.executable nor on PATH): "
-                "skipping part 1 (pip install xacro to enable it)"
-            )
-            rows.append(
-                (
-                    f"xacro/robosim speed-up, {n} links",
-                    "skipped (no xacro)",
-                    f">= {XACRO_SPEEDUP_MIN:g}x",
-                    "SKIP",  # not a missed target: the exit status stays 0
-                )
-            )
-        else:
-            xf = tmp / f"chain{n}.xacro"
-            xf.write_text(xacro_program(n))
-            xa_out = tmp / f"chain{n}_xacro.urdf"
-            xa_cmd = [*xacro, str(xf), "-o", str(xa_out)]
-            print(
-                f"  inputs: {xf.name} ({xf.stat().st_size:,} bytes), "
-                f"{lsp.name} ({lsp.stat().st_size:,} bytes)"
-            )
-            t_x = time_runs(xa_cmd, args.runs, tmp)
-            print(f"  xacro:   {t_x}")
-            t_r = time_runs(rs_cmd, args.runs, tmp)
-            print(f"  robosim: {t_r}")
-            speedup = t_x.best / t_r.best
-            print(f"  speed-up (xacro best / robosim best): {speedup:.2f}x")
-            ok, lines = compare_urdfs(xa_out, rs_out, ["seg_1", "seg_2", "seg_1000", f"seg_{n}"])
-            print("  equivalence check:")
-            print("\n".join(lines))
-            rows += [
-                row(f"xacro {n}-link chain", f"{t_x.best:.3f} s"),
-                row(f"robosim {n}-link chain", f"{t_r.best:.3f} s"),
-                row(
-                    "speed-up xacro/robosim",
-                    f"{speedup:.2f}x",
-                    f">= {XACRO_SPEEDUP_MIN:g}x",
-                    speedup >= XACRO_SPEEDUP_MIN,
-                ),
-                row("URDFs equivalent", "yes" if ok else "NO", "yes", ok),
-            ]
+        t_x = chain_against_xacro(robosim, xacro, args.runs, tmp, rows)
         print()
-
-        # -- part 2 ------------------------------------------------------------------
-        print("== 2. robosim scaling: 1,000 vs 10,000 objects ==")
-        scaling: dict[int, Timing] = {}
-        for size in (1000, 10000):
-            f = tmp / f"chain{size}.lsp"
-            f.write_text(frame_program(size))
-            out = tmp / f"chain{size}.urdf"
-            t = time_runs([*robosim, "compile", str(f), "-o", str(out)], args.runs, tmp)
-            links, joints = count_links_joints(out)
-            good = links == size + 1 and joints == size
-            print(
-                f"  {size:>6} objects: {t}   -> {links} links, {joints} joints"
-                + ("" if good else f"  (EXPECTED {size + 1} links, {size} joints)")
-            )
-            scaling[size] = t
-            if not good:
-                rows.append(
-                    row(
-                        f"robosim {size} chain structure",
-                        f"{links}L/{joints}J",
-                        f"{size + 1}L/{size}J",
-                        False,
-                    )
-                )
-        ratio = scaling[10000].best / scaling[1000].best
-        print(
-            f"  ratio 10k/1k (best/best): {ratio:.2f}x  (sys.getrecursionlimit() untouched: "
-            f"{sys.getrecursionlimit()} here; robosim runs with its own default)"
-        )
-        rows += [
-            row("robosim 1k chain", f"{scaling[1000].best:.3f} s"),
-            row(
-                "robosim 10k chain",
-                f"{scaling[10000].best:.3f} s",
-                f"< {CHAIN_10K_MAX_S:g} s",
-                scaling[10000].best < CHAIN_10K_MAX_S,
-            ),
-            row("ratio 10k/1k", f"{ratio:.2f}x", f"<= {SCALING_MAX:g}x", ratio <= SCALING_MAX),
-        ]
+        scaling(robosim, args.runs, tmp, rows, t_x)
         print()
-
-        # -- part 3 ------------------------------------------------------------------
         print("== 3. robosim --help start-up ==")
         t_h = time_runs([*robosim, "--help"], args.help_runs, tmp)
         print(f"  robosim --help: {t_h}")
@@ -360,10 +277,97 @@ def main() -> int:
         )
         print()
 
-    # -- summary ---------------------------------------------------------------------
     return print_summary(
         f"wall time of whole runs, best of {args.runs}; --help best of {args.help_runs}", rows
     )
+
+
+def chain_against_xacro(
+    robosim: list[str], xacro: list[str] | None, runs: int, tmp: Path, rows: list
+) -> Timing | None:
+    """Part 1: the 2,000-link chain by xacro and by robosim; xacro's timing (None
+    without xacro)."""
+    n = 2000
+    print(f"== 1. {n}-link serial chain: xacro macro vs frame program ==")
+    lsp = tmp / f"chain{n}.lsp"
+    lsp.write_text(frame_program(n))
+    rs_out = tmp / f"chain{n}_robosim.urdf"
+    rs_cmd = [*robosim, "compile", str(lsp), "-o", str(rs_out)]
+    target = f"<= {XACRO_RATIO_MAX:g}x"
+    if xacro is None:
+        print(
+            "  xacro not found (neither next to sys.executable nor on PATH): "
+            "skipping part 1 (pip install xacro to enable it)"
+        )
+        # not a missed target: the exit status stays 0
+        rows.append((f"robosim/xacro, {n} links", "skipped (no xacro)", target, "SKIP"))
+        return None
+    xf = tmp / f"chain{n}.xacro"
+    xf.write_text(xacro_program(n))
+    xa_out = tmp / f"chain{n}_xacro.urdf"
+    xa_cmd = [*xacro, str(xf), "-o", str(xa_out)]
+    print(
+        f"  inputs: {xf.name} ({xf.stat().st_size:,} bytes), "
+        f"{lsp.name} ({lsp.stat().st_size:,} bytes)"
+    )
+    t_x = time_runs(xa_cmd, runs, tmp)
+    print(f"  xacro:   {t_x}")
+    t_r = time_runs(rs_cmd, runs, tmp)
+    print(f"  robosim: {t_r}")
+    ratio = t_r.best / t_x.best
+    print(f"  robosim best / xacro best: {ratio:.3f}x ({1 / ratio:.1f} times faster)")
+    ok, lines = compare_urdfs(xa_out, rs_out, ["seg_1", "seg_2", "seg_1000", f"seg_{n}"])
+    print("  equivalence check:")
+    print("\n".join(lines))
+    rows += [
+        row(f"xacro {n}-link chain", f"{t_x.best:.3f} s"),
+        row(f"robosim {n}-link chain", f"{t_r.best:.3f} s"),
+        row("robosim/xacro, 2000 links", f"{ratio:.3f}x", target, ratio <= XACRO_RATIO_MAX),
+        row("URDFs equivalent", "yes" if ok else "NO", "yes", ok),
+    ]
+    return t_x
+
+
+def scaling(robosim: list[str], runs: int, tmp: Path, rows: list, t_x: Timing | None) -> None:
+    """Part 2: robosim on 1,000 and 10,000 objects; the 10,000 against xacro's 2,000."""
+    print("== 2. robosim scaling: 1,000 vs 10,000 objects ==")
+    timings: dict[int, Timing] = {}
+    for size in (1000, 10000):
+        f = tmp / f"chain{size}.lsp"
+        f.write_text(frame_program(size))
+        out = tmp / f"chain{size}.urdf"
+        t = time_runs([*robosim, "compile", str(f), "-o", str(out)], runs, tmp)
+        links, joints = count_links_joints(out)
+        good = links == size + 1 and joints == size
+        print(
+            f"  {size:>6} objects: {t}   -> {links} links, {joints} joints"
+            + ("" if good else f"  (EXPECTED {size + 1} links, {size} joints)")
+        )
+        timings[size] = t
+        if not good:
+            rows.append(
+                row(
+                    f"robosim {size} chain structure",
+                    f"{links}L/{joints}J",
+                    f"{size + 1}L/{size}J",
+                    False,
+                )
+            )
+    ratio = timings[10000].best / timings[1000].best
+    print(
+        f"  ratio 10k/1k (best/best): {ratio:.2f}x  (sys.getrecursionlimit() untouched: "
+        f"{sys.getrecursionlimit()} here; robosim runs with its own default)"
+    )
+    rows.append(row("robosim 1k chain", f"{timings[1000].best:.3f} s"))
+    best = timings[10000].best
+    target = f"<= {CHAIN_10K_OVER_XACRO_MAX:g}x xacro 2000"
+    if t_x is None:
+        rows.append(("robosim 10k chain", f"{best:.3f} s (no xacro)", target, "SKIP"))
+    else:
+        over = best / t_x.best
+        ok = over <= CHAIN_10K_OVER_XACRO_MAX
+        rows.append(row("robosim 10k chain", f"{best:.3f} s = {over:.2f}x", target, ok))
+    rows.append(row("ratio 10k/1k", f"{ratio:.2f}x", f"<= {SCALING_MAX:g}x", ratio <= SCALING_MAX))
 
 
 if __name__ == "__main__":
