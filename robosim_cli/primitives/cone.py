@@ -6,7 +6,6 @@ from __future__ import annotations
 import math
 import struct
 from dataclasses import dataclass
-from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
@@ -42,6 +41,8 @@ class Cone(Axial):
         return [trimesh_shape(m)]
 
     def urdf_geometry(self, files: UrdfFiles) -> tuple[Point, str]:
+        from xml.sax.saxutils import quoteattr  # here: its import (urllib's) is slow
+
         stem = f"cone_r{num(self.radius)}_h{num(self.height)}"
         filename = files.generated(stem, cone_stl(self.radius, self.height))
         return self.base, f"<mesh filename={quoteattr(filename)}/>"

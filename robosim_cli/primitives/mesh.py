@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
@@ -98,6 +97,8 @@ class Mesh(Primitive):
     def urdf_geometry(self, files: UrdfFiles) -> tuple[Point, str]:
         """A package:// reference unchanged; a file (there or not) as the URDF's
         files name one: relative to its folder."""
+        from xml.sax.saxutils import quoteattr  # here: its import (urllib's) is slow
+
         scale = "" if self.scale == (1.0, 1.0, 1.0) else f' scale="{vec(self.scale)}"'
         name = files.mesh_path(self.path) if self.path is not None else self.reference
         return (0.0, 0.0, 0.0), f"<mesh filename={quoteattr(name)}{scale}/>"

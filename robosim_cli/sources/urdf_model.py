@@ -4,10 +4,9 @@ stderr) read one sentence at a time and located at the element they name."""
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Sequence
 from contextlib import contextmanager
-from typing import TYPE_CHECKING
+from typing import IO, TYPE_CHECKING
 
 from ..errors import Diagnostic, UrdfLoadError
 from .source import RobotSource
@@ -18,11 +17,22 @@ if TYPE_CHECKING:
     from .urdf_diagnostics import UrdfText
 
 
+def _scratch_file() -> IO[bytes]:
+    """An unnamed file: in memory where the system has memfd_create (Linux), else a
+    temporary file (tempfile's import is a few milliseconds of every fk's start-up)."""
+    try:
+        return os.fdopen(os.memfd_create("robosim-stderr"), "w+b")
+    except (AttributeError, OSError):
+        import tempfile
+
+        return tempfile.TemporaryFile(mode="w+b")
+
+
 @contextmanager
 def captured_stderr():
     """Capture what C code writes to file descriptor 2 (urdfdom's reasons)."""
     captured: list[str] = []
-    with tempfile.TemporaryFile(mode="w+b") as tmp:
+    with _scratch_file() as tmp:
         saved = os.dup(2)
         os.dup2(tmp.fileno(), 2)
         try:
@@ -52,12 +62,12 @@ def build_model(source: RobotSource, warnings: list[Diagnostic] | None = None) -
     loads is added to `warnings` (when given)."""
     import pinocchio as pin
 
-    from .urdf_diagnostics import UrdfText
-
-    located = UrdfText(source.urdf_text, source.urdf_file, source.name)
     own = source.kind != "program"  # a program's joints were checked by the compiler
+    # Located messages need urdf_diagnostics: a program that loads without a word never
+    # imports it.
+    located = _located(source) if own else None
     mimics: list[Diagnostic] = []
-    if own:
+    if located is not None:
         from .urdf_diagnostics import axis_errors, mimic_diagnostics
 
         mimics = mimic_diagnostics(located, shipped=source.kind == "bundled")
@@ -77,20 +87,27 @@ def build_model(source: RobotSource, warnings: list[Diagnostic] | None = None) -
     if failure is not None:
         from .urdf_diagnostics import refusal_diagnostics
 
+        located = located or _located(source)
         diags = refusal_diagnostics(located, sentences, str(failure))
         if all(d.pos is None for d in diags):  # urdfdom named no element: robosim's own
             diags = no_link_errors(located) or diags
         reason = "; ".join(s for _, s in sentences) or str(failure)
         raise UrdfRefusedError(source.name, reason, diags) from failure
-    if warnings is not None:
+    if warnings is not None and (sentences or located is not None):
         from .urdf_diagnostics import load_warnings, located_groups
 
         if sentences:
-            warnings.extend(located_groups(located, sentences, "warning"))
-        if own:
+            warnings.extend(located_groups(located or _located(source), sentences, "warning"))
+        if located is not None:
             warnings.extend(mimics)
             warnings.extend(load_warnings(located))
     return model
+
+
+def _located(source: RobotSource) -> UrdfText:
+    from .urdf_diagnostics import UrdfText
+
+    return UrdfText(source.urdf_text, source.urdf_file, source.name)
 
 
 NO_LINK = "the URDF has no <link>: a robot needs at least one"
