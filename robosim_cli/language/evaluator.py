@@ -42,7 +42,7 @@ class EvalFailure(Exception):
         self.missing = missing
 
 
-class _Failed:
+class Failed:
     """A memoised failure: the same failure is raised again for the same slot."""
 
     __slots__ = ("diagnostic", "missing")
@@ -106,7 +106,8 @@ class _Shared:
 class Evaluator:
     def __init__(self, objects: dict[str, ResolvedObject]) -> None:
         self.objects = objects
-        self._memo: dict[tuple[str, str], Value | _Failed] = {}
+        # (object, slot) -> its value, or its failure (raised again when read again)
+        self.memo: dict[tuple[str, str], Value | Failed] = {}
         self._drawn: dict[tuple[str, str], list[Drawing]] = {}  # what each slot drew
         self._active: dict[tuple[str, str], Pos | None] = {}  # insertion-ordered chain
         # id(SlotDef) -> its latest evaluations, for objects that inherit it (a
@@ -130,8 +131,8 @@ class Evaluator:
 
     def value(self, obj: str, slot: str, default: Value | None = None) -> Value:
         """The evaluated slot; `default` when absent (or an error when no default)."""
-        memo = self._memo.get((obj, slot))
-        if memo is not None and memo.__class__ is not _Failed:
+        memo = self.memo.get((obj, slot))
+        if memo is not None and memo.__class__ is not Failed:
             return memo
         if default is not None and slot not in self.objects[obj].slots:
             return default
@@ -162,9 +163,9 @@ class Evaluator:
 
     def _slot(self, obj: str, slot: str, at: Pos | None) -> Value:
         key = (obj, slot)
-        memo = self._memo.get(key)
+        memo = self.memo.get(key)
         if memo is not None:
-            if isinstance(memo, _Failed):
+            if isinstance(memo, Failed):
                 raise memo.again()
             return memo
         if key in self._active:
@@ -184,15 +185,15 @@ class Evaluator:
         except LispError as exc:
             # Raised by a helper that had no node at hand: place it at the value.
             failure = EvalFailure(self._in_context(error(str(exc), sd.value.pos), obj, sd))
-            self._memo[key] = _Failed(failure)
+            self.memo[key] = Failed(failure)
             raise failure from exc
         except EvalFailure as exc:
-            self._memo[key] = _Failed(exc)
+            self.memo[key] = Failed(exc)
             raise
         finally:
             del self._active[key]
             self._frames.pop()
-        self._memo[key] = v
+        self.memo[key] = v
         if frame.drawn:
             self._drawn[key] = frame.drawn
         if frame.reads and self._from_prelude(sd):
@@ -230,14 +231,17 @@ class Evaluator:
         `obj` too, as an evaluation would)."""
         slots = self.objects[obj].slots
         for entry in self._shared[id(sd)]:
-            if all(slots.get(name) is d for name, d in entry.deps):
+            for name, d in entry.deps:
+                if slots.get(name) is not d:
+                    break
+            else:
                 break
         else:
             return None
         for name in entry.reads:
-            if (obj, name) not in self._memo:
+            if (obj, name) not in self.memo:
                 self._slot(obj, name, None)
-        self._memo[key] = entry.value
+        self.memo[key] = entry.value
         self._deps[key] = entry.deps
         if entry.drawn:
             self._drawn[key] = entry.drawn

@@ -198,15 +198,15 @@ def layout_tokens(text: str) -> list[Token]:
     return out
 
 
-# A token of one line (no newline in it), after the white space before it (taken
-# possessively: never given back to `.`). Groups: 1 (, 2 ), 3 NUMBER, 4 SYMBOL, 5 ',
-# 6 STRING, 7 a comment (the rest of the line), 8 anything else. The same terminals as
-# TERMINALS, NUMBER before SYMBOL; a string that goes on to the next line is no STRING
-# here, so it is group 8 and the text is read whole by `_fast_read`.
+# A token of one line (no newline in it), after the white space before it. Groups:
+# 1 (, 2 ), 3 NUMBER, 4 SYMBOL, 5 ', 6 STRING, 7 a comment (the rest of the line),
+# 8 anything else but that white space (no token starts with it, so none can match
+# inside it). The same terminals as TERMINALS, NUMBER before SYMBOL; a string that goes
+# on to the next line is no STRING here: it is group 8, and `_fast_read` reads the text.
 _LINE_TOKEN = re.compile(
-    "[ \t\x0c\r]*+(?:(\\()|(\\))"
+    "[ \t\x0c\r]*(?:(\\()|(\\))"
     r"""|([+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?(?![^\s()'";]))"""
-    r"""|([^\s()'";]+)|(')|("(?:\\.|[^"\\])*")|(;)|(.))"""
+    r"""|([^\s()'";]+)|(')|("(?:\\.|[^"\\])*")|(;)|([^ \t\x0c\r]))"""
 )
 
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from ..errors import Diagnostic, Diagnostics, Note, Pos, error
-from ..language.evaluator import EvalFailure, Evaluator
+from ..language.evaluator import EvalFailure, Evaluator, Failed
 from ..language.objects import ResolvedObject, SlotDef
 from ..language.printer import to_lisp
 from ..language.values import NIL, Radians, Value, as_point, is_number
@@ -65,6 +65,9 @@ class SlotReader:
 
     def raw(self, obj: str, slot: str) -> Value | None:
         """The evaluated value; None when absent or when it failed (reported)."""
+        value = self.ev.memo.get((obj, slot))  # read before: most reads are
+        if value is not None and value.__class__ is not Failed:
+            return value
         ev = self.ev
         if slot not in ev.objects[obj].slots:
             return None
