@@ -18,7 +18,6 @@ from ..errors import JointValueError, LoopError, Pos
 from ..numbers import counted
 from ..sources.urdf_closures import Closures
 from . import mimic
-from .loops import CLOSED, Loops
 from .values import get_q
 
 BATCH_HALVINGS = 3  # close_rows: a row that does not close is given up on sooner
@@ -29,6 +28,9 @@ class Closing:
     home and notes)."""
 
     def __init__(self, kin: Any, closures: Closures, positions: Mapping[str, Pos]) -> None:
+        # Imported here: every Kinematics imports this module, few robots have loops.
+        from .loops import Loops
+
         self.kin = kin
         self.positions = dict(positions)
         self.loops = Loops(
@@ -83,6 +85,8 @@ class Closing:
     def assemble_home(self, q: np.ndarray) -> np.ndarray:
         """The home pose q (mimics applied) with the loops closed from the drawn pose;
         checks each loop's driven joints against its degrees of freedom."""
+        from .loops import CLOSED
+
         name, opened = self.widest(q)
         solved, size = self.loops.newton(q)
         if size >= CLOSED:
