@@ -57,3 +57,75 @@ def test_line_reader_equals_grammar_parser(text):
 @given(st.text(alphabet="()'\" ab1.;\n\t\r\x0b\\e+-", max_size=40))
 def test_line_reader_on_any_text(text):
     assert _fast(text) == _lalr(text)
+
+
+# -- reuse of evaluations, links and joints: the same as computing each afresh ------
+
+CHAIN = """
+(segment
+  (a-kind-of (cyl))
+  (radius 0.05)
+  (depth 0.2)
+  (model_point (list 0 0 (the 'depth)))
+  (rotatez 10)
+  (limits (-90 90)))
+(long (a-kind-of (segment)) (depth 0.4))
+(boxy
+  (a-kind-of (basedraw))
+  (draw (progn (command "box" '(0 0 0) (list (the 'w) 0.1 0.1)) nil))
+  (w 0.1))
+(base (a-kind-of (basedraw)) (children (s1)))
+(s1 (a-kind-of (segment)) (children (s2)))
+(s2 (a-kind-of (segment)) (depth 0.3) (children (s3)))
+(s3 (a-kind-of (long)) (children (s4)))
+(s4 (a-kind-of (long)) (rotatez 0.5) (children (s5)))
+(s5 (a-kind-of (segment)) (joint fixed) (children (b1)))
+(b1 (a-kind-of (boxy)) (children (b2)))
+(b2 (a-kind-of (boxy)) (w 0.3) (children (b3)))
+(b3 (a-kind-of (boxy)) (joint_name wrist) (children (r1)))
+(r1 (a-kind-of (segment)) (depth (the 'depth 's2)) (children (r2)))
+(r2 (a-kind-of (segment)) (children (r3)))
+(r3 (a-kind-of (s4)) (children (r4)))
+(r4 (a-kind-of (segment)) (limits (-1 1)) (mass 2))
+"""
+
+
+def _compiled(tmp_path, text: str):
+    from robosim_cli.model.compile import compile_file
+
+    path = tmp_path / "chain.lsp"
+    path.write_text(text)
+    compiled = compile_file(path)
+    return compiled.urdf.text, [str(d) for d in compiled.warnings]
+
+
+@pytest.mark.parametrize("text", [CHAIN, CHAIN.replace("(rotatez 10)", "(rotatez 0.3)")])
+def test_reuse_gives_what_computing_afresh_gives(tmp_path, monkeypatch, text):
+    from robosim_cli.language import evaluator
+    from robosim_cli.model import replay
+
+    reused = _compiled(tmp_path, text)
+    monkeypatch.setattr(evaluator, "SHARED_PER_SLOT", 0)  # nothing kept: each afresh
+    monkeypatch.setattr(replay, "KEPT_PER_KIND", 0)
+    afresh = _compiled(tmp_path, text)
+    assert reused == afresh
+    assert 'name="wrist"' in reused[0]
+    assert reused[0].count('<box size="0.3 0.1 0.1"/>') == 2  # b2's own width, visual and collision
+
+
+def test_a_link_reused_keeps_its_own_name_and_place(tmp_path):
+    from robosim_cli.model.compile import compile_file
+
+    path = tmp_path / "chain.lsp"
+    path.write_text(CHAIN)
+    robot = compile_file(path).robot
+    lines = CHAIN.split("\n")
+
+    def line_of(name: str) -> int:
+        return next(k for k, t in enumerate(lines, 1) if t.startswith(f"({name} "))
+
+    for name in ("s1", "r2", "b3"):
+        assert robot.link(name).pos.line == line_of(name)
+        assert robot.joint(name if name != "b3" else "wrist").child == name
+    assert robot.joint("r2").parent == "r1"
+    assert robot.joint("r2").pos.line == line_of("r2")  # no joint slot: the object

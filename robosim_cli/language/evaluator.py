@@ -114,6 +114,9 @@ class Evaluator:
         # 10,000-object chain of one template evaluates its expressions once)
         self._shared: dict[int, list[_Shared]] = {}
         self._deps: dict[tuple[str, str], Deps | None] = {}  # None: not to be shared
+        # (object, slot) -> the evaluation it made or reused, when it can be shared: two
+        # slots with the same one have the same value and drawings (model/replay.py)
+        self.evaluations: dict[tuple[str, str], _Shared] = {}
         self._frames: list[_Frame] = []
         self._sizes: dict[int, tuple[tuple, int]] = {}  # big lists measured, kept alive
         self._depth = 0
@@ -132,7 +135,7 @@ class Evaluator:
     def value(self, obj: str, slot: str, default: Value | None = None) -> Value:
         """The evaluated slot; `default` when absent (or an error when no default)."""
         memo = self.memo.get((obj, slot))
-        if memo is not None and memo.__class__ is not Failed:
+        if memo is not None and not isinstance(memo, Failed):
             return memo
         if default is not None and slot not in self.objects[obj].slots:
             return default
@@ -221,6 +224,7 @@ class Evaluator:
         names = tuple(name for _, name, _ in frame.reads)
         values = tuple(value for _, _, value in frame.reads)
         entry = _Shared(kept, v, frame.drawn, names, values)
+        self.evaluations[key] = entry
         entries = self._shared.setdefault(id(sd), [])
         entries.insert(0, entry)
         del entries[SHARED_PER_SLOT:]
@@ -243,6 +247,7 @@ class Evaluator:
                 self._slot(obj, name, None)
         self.memo[key] = entry.value
         self._deps[key] = entry.deps
+        self.evaluations[key] = entry
         if entry.drawn:
             self._drawn[key] = entry.drawn
         if entry.reads and self._from_prelude(sd):

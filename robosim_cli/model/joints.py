@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from ..errors import Pos, did_you_mean, error, has_control, warning
 from ..language.printer import to_lisp
@@ -146,7 +146,6 @@ def joint(obj: str, parent: str, reader: SlotReader, world_parent: bool = False)
         or jtype == "continuous"
         and all(reader.raw(obj, slot) == NIL for slot in ("velocity", "effort"))
     )
-    sd = reader.slot_def(obj, "joint")
     return JointSpec(
         name=joint_name(obj, reader),
         type=jtype,
@@ -159,13 +158,26 @@ def joint(obj: str, parent: str, reader: SlotReader, world_parent: bool = False)
         upper=upper,
         velocity=velocity,
         effort=effort,
-        pos=sd.pos if sd else reader.where(obj),
+        pos=_joint_pos(obj, reader),
         damping=_dynamics(obj, "damping", reader),
         friction=_dynamics(obj, "friction", reader),
         limit=not unlimited,
         home=_home(obj, jtype, (lower, upper), reader),
         driven=driven(obj, jtype, reader),
     )
+
+
+def _joint_pos(obj: str, reader: SlotReader) -> Pos:
+    """Where the joint is said: its `joint` slot, else the object."""
+    sd = reader.slot_def(obj, "joint")
+    return sd.pos if sd else reader.where(obj)
+
+
+def renamed(made: JointSpec, obj: str, parent: str, reader: SlotReader) -> JointSpec:
+    """A joint made for another object (model/replay.py) as the joint of `obj` under
+    `parent`: all that names the object is its own."""
+    name, pos = joint_name(obj, reader), _joint_pos(obj, reader)
+    return replace(made, name=name, parent=parent, child=obj, pos=pos)
 
 
 def joint_name(obj: str, reader: SlotReader) -> str:

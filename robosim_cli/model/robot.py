@@ -13,9 +13,18 @@ from ..errors import Diagnostic, Diagnostics, warning
 from ..language.evaluator import Evaluator
 from ..language.objects import ResolvedObject
 from .closures import ClosureSpec, closures, driven
-from .joints import JointSpec, base_joint, check_follower_homes, joint, mimic, name_slot
+from .joints import (
+    JointSpec,
+    base_joint,
+    check_follower_homes,
+    joint,
+    mimic,
+    name_slot,
+    renamed,
+)
 from .links import LinkSpec, evaluate_all, link
 from .mesh_files import MeshCache, reference_warning
+from .replay import replayed
 from .slots import SlotReader
 from .structure import structure
 from .units import unit_warnings
@@ -84,7 +93,9 @@ def build_robot(
                 )
             )
         evaluate_all(objects[obj], reader)
-        this = link(obj, reader, meshes)
+        this, fresh = replayed(reader, "link", (obj,), link, obj, reader, meshes)
+        if not fresh:  # another object's link: its name and place are this one's
+            this = replace(this, name=obj, pos=reader.where(obj))
         if obj == tree.root:
             driven(obj, None, reader)  # the root has no joint to drive: a warning
             base = base_joint(obj, reader, {*objects})
@@ -92,7 +103,9 @@ def build_robot(
                 joints.append(base)
                 links.append(LinkSpec(name=base.parent, pos=reader.where(obj)))
         else:
-            joints.append(joint(obj, tree.parent_of[obj], reader))
+            parent = tree.parent_of[obj]
+            made, fresh = replayed(reader, "joint", (obj, parent), joint, obj, parent, reader)
+            joints.append(made if fresh else renamed(made, obj, parent, reader))
         links.append(this)
     drawn = [p for lk in links for p in (*lk.primitives, *lk.collisions)]
     if (missing := reference_warning(drawn)) is not None:

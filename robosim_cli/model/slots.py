@@ -24,13 +24,22 @@ class SlotReader:
         self._reported: set[tuple[str, str, Pos | None]] = set()
         # (density, ids of primitives) -> (those primitives, kept alive; their body)
         self.weighed: dict[tuple, tuple[Sequence[Primitive], MassProperties]] = {}
+        # replay.py: the slots touched by the computation running, the reports made,
+        # and the results kept for other objects
+        self.touched: list[tuple[str, str]] | None = None
+        self.reports = 0
+        self.replays: dict[str, list] = {}
 
     # -- what the program says ------------------------------------------------------
 
     def has(self, obj: str, slot: str) -> bool:
+        if self.touched is not None:
+            self.touched.append((obj, slot))
         return self.ev.has(obj, slot)
 
     def slot_def(self, obj: str, slot: str) -> SlotDef | None:
+        if self.touched is not None:
+            self.touched.append((obj, slot))
         return self.ev.slot_def(obj, slot)
 
     def object(self, obj: str) -> ResolvedObject:
@@ -42,12 +51,13 @@ class SlotReader:
 
     def value_pos(self, obj: str, slot: str) -> Pos:
         """Where a slot's value is written (the object, when it has no such slot)."""
-        sd = self.ev.slot_def(obj, slot)
+        sd = self.slot_def(obj, slot)
         return sd.value.pos if sd is not None else self.where(obj)
 
     # -- reporting -----------------------------------------------------------------------
 
     def report(self, diag: Diagnostic) -> None:
+        self.reports += 1
         key = (diag.severity, diag.message, diag.pos)
         if key not in self._reported:
             self._reported.add(key)
@@ -55,7 +65,7 @@ class SlotReader:
 
     def bad(self, obj: str, slot: str, message: str) -> None:
         """An error at the slot's value, with a note when the object inherits it."""
-        sd = self.ev.slot_def(obj, slot)
+        sd = self.slot_def(obj, slot)
         notes = []
         if sd is not None and sd.owner != obj:
             notes.append(Note(self.where(obj), f"inherited by '{obj}' from '{sd.owner}'"))
@@ -65,8 +75,10 @@ class SlotReader:
 
     def raw(self, obj: str, slot: str) -> Value | None:
         """The evaluated value; None when absent or when it failed (reported)."""
+        if self.touched is not None:
+            self.touched.append((obj, slot))
         value = self.ev.memo.get((obj, slot))  # read before: most reads are
-        if value is not None and value.__class__ is not Failed:
+        if value is not None and not isinstance(value, Failed):
             return value
         ev = self.ev
         if slot not in ev.objects[obj].slots:
@@ -80,6 +92,8 @@ class SlotReader:
     def drawing(self, obj: str, slot: str) -> tuple[Value | None, list[Primitive] | None]:
         """(value, primitives) of a draw-like slot: value None when absent or failed
         (reported); primitives None when the slot draws nothing and holds no drawing."""
+        if self.touched is not None:
+            self.touched.append((obj, slot))
         if not self.ev.has(obj, slot):
             return None, None
         try:
