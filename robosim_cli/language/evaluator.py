@@ -101,6 +101,7 @@ class _Shared:
     drawn: list[Drawing]
     reads: tuple[str, ...]  # the slots it read directly, in order
     values: tuple[Value, ...]  # their values
+    noted: bool  # what it read is noted (a prelude slot's: Evaluator._reads)
 
 
 class Evaluator:
@@ -113,7 +114,6 @@ class Evaluator:
         # id(SlotDef) -> its latest evaluations, for objects that inherit it (a
         # 10,000-object chain of one template evaluates its expressions once)
         self._shared: dict[int, list[_Shared]] = {}
-        self._deps: dict[tuple[str, str], Deps | None] = {}  # None: not to be shared
         # (object, slot) -> the evaluation it made or reused, when it can be shared: two
         # slots with the same one have the same value and drawings (model/replay.py)
         self.evaluations: dict[tuple[str, str], _Shared] = {}
@@ -210,20 +210,17 @@ class Evaluator:
         if frame.own_only:
             slots = self.objects[obj].slots
             for _, name, _ in frame.reads:
-                below = self._deps.get((obj, name))
-                if below is None:
-                    self._deps[key] = None
+                below = self.evaluations.get((obj, name))
+                if below is None:  # read a slot that cannot be shared
                     return
                 deps[name] = slots[name]
-                deps.update(below)
+                deps.update(below.deps)
         elif frame.reads:
-            self._deps[key] = None
             return
-        kept = tuple(deps.items())
-        self._deps[key] = kept
         names = tuple(name for _, name, _ in frame.reads)
         values = tuple(value for _, _, value in frame.reads)
-        entry = _Shared(kept, v, frame.drawn, names, values)
+        noted = bool(frame.reads) and self._from_prelude(sd)
+        entry = _Shared(tuple(deps.items()), v, frame.drawn, names, values, noted)
         self.evaluations[key] = entry
         entries = self._shared.setdefault(id(sd), [])
         entries.insert(0, entry)
@@ -242,15 +239,15 @@ class Evaluator:
                 break
         else:
             return None
+        memo = self.memo
         for name in entry.reads:
-            if (obj, name) not in self.memo:
+            if (obj, name) not in memo:
                 self._slot(obj, name, None)
-        self.memo[key] = entry.value
-        self._deps[key] = entry.deps
+        memo[key] = entry.value
         self.evaluations[key] = entry
         if entry.drawn:
             self._drawn[key] = entry.drawn
-        if entry.reads and self._from_prelude(sd):
+        if entry.noted:
             self._reads[key] = [(obj, s, v) for s, v in zip(entry.reads, entry.values)]
         return entry
 

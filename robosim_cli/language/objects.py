@@ -287,12 +287,20 @@ def resolve_inheritance(program: Program) -> dict[str, ResolvedObject]:
     order = _topological(objects, kinds, diags)
     diags.raise_if_errors()
     resolved: dict[str, ResolvedObject] = {}
+    inheritable: dict[str, dict[str, SlotDef]] = {}  # a kind's slots but the structural
     for name in order:  # kinds before the objects of that kind, so each merge is one pass
-        merged = dict(objects[name].slots)
+        own = objects[name].slots
+        parts = [own]
         for k in kinds[name]:
-            for slot, sd in resolved[k].slots.items():
-                if slot not in merged and slot not in STRUCTURAL_SLOTS:
-                    merged[slot] = sd
+            if k not in inheritable:
+                slots = resolved[k].slots
+                inheritable[k] = {s: sd for s, sd in slots.items() if s not in STRUCTURAL_SLOTS}
+            parts.append(inheritable[k])
+        # Updates own, K1, ..., Kn, ..., K1, own: the keys in the order own, K1, K2, ...,
+        # each value the first found (own, then K1, ...: written last), at C speed.
+        merged: dict[str, SlotDef] = {}
+        for part in [*parts, *reversed(parts[:-1])]:
+            merged.update(part)
         resolved[name] = ResolvedObject(objects[name], kinds[name], merged)
     return resolved
 

@@ -10,7 +10,6 @@ the round trip. Deleting the line lifts the refusal.
 
 from __future__ import annotations
 
-import json
 import re
 from pathlib import Path
 
@@ -21,6 +20,8 @@ MARKER = "; robosim import of "
 
 def marker_line(urdf: Path, args: tuple[str, ...] = ()) -> str:
     """The line; `args` (name:=value) JSON-quoted where a shell would need quotes."""
+    import json  # here, not at start-up: every compile imports this module
+
     quoted = (a if PLAIN_ARG.fullmatch(a) else json.dumps(a) for a in args)
     return MARKER + json.dumps(str(urdf.resolve())) + "".join(f" --arg {a}" for a in quoted)
 
@@ -38,6 +39,8 @@ def imported_from(program: Path) -> Path | None:
     line = first.decode("utf-8", "replace").rstrip("\r\n")
     if not line.startswith(MARKER):
         return None
+    import json
+
     try:
         name, _ = json.JSONDecoder().raw_decode(line[len(MARKER) :])  # then args, maybe
     except ValueError:

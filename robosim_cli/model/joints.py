@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 from ..errors import Pos, did_you_mean, error, has_control, warning
 from ..language.printer import to_lisp
@@ -25,6 +25,7 @@ from ..language.values import NIL, Radians, Symbol, Value, is_number, radians_of
 from ..numbers import LENGTH_LIMIT
 from ..primitives import Point
 from .closures import driven
+from .replay import mended
 from .slots import SlotReader
 
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "planar", "floating", "ball")
@@ -177,7 +178,7 @@ def renamed(made: JointSpec, obj: str, parent: str, reader: SlotReader) -> Joint
     """A joint made for another object (model/replay.py) as the joint of `obj` under
     `parent`: all that names the object is its own."""
     name, pos = joint_name(obj, reader), _joint_pos(obj, reader)
-    return replace(made, name=name, parent=parent, child=obj, pos=pos)
+    return mended(made, name=name, parent=parent, child=obj, pos=pos)
 
 
 def joint_name(obj: str, reader: SlotReader) -> str:

@@ -18,25 +18,13 @@ from typing import Any, TypeVar
 from .slots import SlotReader
 
 R = TypeVar("R")
+D = TypeVar("D")
 
 KEPT_PER_KIND = 4  # the latest results kept for each kind of computation
 
-# For a slot of the object in role k: (role, slot, evaluation), evaluation None when
-# the object has no such slot.
-Touched = tuple[tuple[int, str, tuple[int, bool] | None], ...]
-
-
-def evaluation(reader: SlotReader, obj: str, slot: str) -> tuple[int, bool] | None | bool:
-    """What determines slot `slot` of `obj`: None when absent, (the evaluation's
-    identity, whether the slot is the object's own); False when it has no shared
-    evaluation (its value cannot be told equal to another object's)."""
-    sd = reader.ev.objects[obj].slots.get(slot)
-    if sd is None:
-        return None
-    shared = reader.ev.evaluations.get((obj, slot))
-    if shared is None:
-        return False
-    return (id(shared), sd.owner == obj)
+# For each slot touched, of the object in role k: (k, slot, its evaluation or None
+# when the object has no such slot, whether the slot is the object's own).
+Touched = tuple[tuple[int, str, object | None, bool], ...]
 
 
 def replayed(
@@ -46,9 +34,16 @@ def replayed(
     of `kind` whose every touched slot has the same evaluation for the objects of
     `roles` (the object, its parent...). The caller mends what names the object."""
     kept = reader.replays.setdefault(kind, [])
+    objects, evaluations = reader.ev.objects, reader.ev.evaluations
     for touched, result in kept:
-        for role, slot, made in touched:
-            if evaluation(reader, roles[role], slot) != made:
+        for role, slot, made, own in touched:
+            obj = roles[role]
+            if made is None:  # absent then
+                if slot in objects[obj].slots:
+                    break
+            elif evaluations.get((obj, slot)) is not made or own != (
+                objects[obj].slots[slot].owner == obj
+            ):
                 break
         else:
             return result, False
@@ -72,16 +67,29 @@ def replayed(
 def _touched(
     reader: SlotReader, roles: tuple[str, ...], seen: list[tuple[str, str]]
 ) -> Touched | None:
-    """The touched slots as roles and evaluations; None when one cannot be shared."""
-    out: dict[tuple[int, str], tuple[int, bool] | None] = {}
+    """The touched slots as (role, slot, evaluation or None when absent, whether the
+    object's own); None when one has no evaluation to be told by."""
+    out: dict[tuple[int, str], tuple[object | None, bool]] = {}
     for obj, slot in seen:
         if obj not in roles:
             return None
         role = roles.index(obj)
         if (role, slot) in out:
             continue
-        made = evaluation(reader, obj, slot)
-        if made is False:
+        sd = reader.ev.objects[obj].slots.get(slot)
+        if sd is None:
+            out[(role, slot)] = (None, False)
+            continue
+        made = reader.ev.evaluations.get((obj, slot))
+        if made is None:
             return None
-        out[(role, slot)] = made  # type: ignore[assignment]
-    return tuple((role, slot, made) for (role, slot), made in out.items())
+        out[(role, slot)] = (made, sd.owner == obj)
+    return tuple((role, slot, made, own) for (role, slot), (made, own) in out.items())
+
+
+def mended(made: D, **fields: Any) -> D:
+    """A kept result (a frozen dataclass with a __dict__) with the fields that name its
+    object changed: dataclasses.replace without running __init__ and its checks again."""
+    out = object.__new__(type(made))
+    out.__dict__.update(made.__dict__, **fields)
+    return out

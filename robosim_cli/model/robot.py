@@ -24,7 +24,7 @@ from .joints import (
 )
 from .links import LinkSpec, evaluate_all, link
 from .mesh_files import MeshCache, reference_warning
-from .replay import replayed
+from .replay import mended, replayed
 from .slots import SlotReader
 from .structure import structure
 from .units import unit_warnings
@@ -95,7 +95,7 @@ def build_robot(
         evaluate_all(objects[obj], reader)
         this, fresh = replayed(reader, "link", (obj,), link, obj, reader, meshes)
         if not fresh:  # another object's link: its name and place are this one's
-            this = replace(this, name=obj, pos=reader.where(obj))
+            this = mended(this, name=obj, pos=reader.where(obj))
         if obj == tree.root:
             driven(obj, None, reader)  # the root has no joint to drive: a warning
             base = base_joint(obj, reader, {*objects})
