@@ -129,3 +129,22 @@ def test_a_link_reused_keeps_its_own_name_and_place(tmp_path):
         assert robot.joint(name if name != "b3" else "wrist").child == name
     assert robot.joint("r2").parent == "r1"
     assert robot.joint("r2").pos.line == line_of("r2")  # no joint slot: the object
+
+
+@pytest.mark.parametrize(
+    "text", ["arm1", "a b", "it's", 'say "hi"', "a&b<c>", "tab\there", "line\nbreak", "", "é"]
+)
+def test_quoteattr_is_saxutils(text):
+    from xml.sax.saxutils import quoteattr
+
+    from robosim_cli.model.xml_text import quoteattr as ours
+
+    assert ours(text) == quoteattr(text)
+
+
+@pytest.mark.parametrize("x", [0.0, -0.0, 1, 1.0, 0.1, -2.5e-300, 1e16, float("nan"), True, 3])
+def test_remembered_numbers_are_numbers_num(x):
+    from robosim_cli.model.xml_text import num
+    from robosim_cli.numbers import num as plain
+
+    assert num(x) == plain(x) and num(x) == plain(x)  # the second from memory

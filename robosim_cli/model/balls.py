@@ -24,6 +24,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import replace
 
 from .joints import JointSpec
+from .xml_text import quoteattr
 
 AXES = (("z", (0.0, 0.0, 1.0)), ("y", (0.0, 1.0, 0.0)), ("x", (1.0, 0.0, 0.0)))
 
@@ -73,8 +74,6 @@ def expand_balls(
         if j.type != "ball":
             out.append(j)
             continue
-        from xml.sax.saxutils import quoteattr  # urllib's import: only for a ball joint
-
         parts = ball_parts(j, names)
         out += parts
         links += [parts[0].child, parts[1].child]

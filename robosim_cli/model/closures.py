@@ -249,9 +249,7 @@ URDF_NAMESPACE = "urn:robosim:urdf:1"
 
 def urdf_elements(loops: Sequence[ClosureSpec], driven_joints: Sequence[str]) -> list[str]:
     """The extension elements' lines (none for a robot without loops or driven marks)."""
-    from xml.sax.saxutils import quoteattr
-
-    from ..numbers import vec
+    from .xml_text import quoteattr, vec
 
     out: list[str] = []
     for c in loops:

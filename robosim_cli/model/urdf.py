@@ -13,13 +13,13 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..numbers import num as _plain_num
 from ..primitives import Primitive
 from .balls import expand_balls
 from .closures import URDF_NAMESPACE, urdf_elements
 from .joints import JointSpec
 from .links import LinkSpec
 from .robot import RobotSpec
+from .xml_text import num, quoteattr, vec
 
 
 @dataclass
@@ -27,36 +27,6 @@ class UrdfDocument:
     text: str
     files: dict[Path, bytes] = field(default_factory=dict)  # generated meshes, by path
     polylines: int = 0  # polylines left out (URDF has no line geometry)
-
-
-_NUMBERS: dict[float, str] = {}  # num's texts: a chain writes the same few numbers
-
-
-def num(x: float) -> str:
-    """numbers.num, remembered (the same text for the same value)."""
-    text = _NUMBERS.get(x)
-    if text is None:
-        text = _plain_num(x)
-        if len(_NUMBERS) < 100_000 and x == x:  # NaN is never found again
-            _NUMBERS[x] = text
-    return text
-
-
-def vec(v) -> str:
-    return " ".join([num(c) for c in v])
-
-
-_PLAIN = re.compile(r"[^&<>\"\n\r\t]*")  # what xml.sax.saxutils.quoteattr leaves as it is
-
-
-def quoteattr(text: str) -> str:
-    """xml.sax.saxutils.quoteattr, without its import (urllib's) for the plain names
-    of nearly every robot."""
-    if _PLAIN.fullmatch(text):
-        return f'"{text}"'
-    from xml.sax.saxutils import quoteattr as quote
-
-    return quote(text)
 
 
 SAFE_NAME = re.compile(r"[^A-Za-z0-9_.-]+")
@@ -80,8 +50,10 @@ class _LinkFiles:
     ) -> None:
         self.doc, self.out_dir, self.folder, self.link = doc, out_dir, folder, link
         self.absolute = absolute
+        self.used = False  # a file named: the link's text is its own
 
     def generated(self, stem: str, data: bytes) -> str:
+        self.used = True
         base = f"{self.folder}/{file_stem(self.link)}_{stem}"
         rel, k = f"{base}.stl", 1
         while self.doc.files.get(self.out_dir / rel, data) != data:  # two names, one stem
@@ -90,6 +62,7 @@ class _LinkFiles:
         return (self.out_dir.resolve() / rel).as_posix() if self.absolute else rel
 
     def mesh_path(self, path: Path) -> str:
+        self.used = True
         if self.absolute:
             return Path(path).resolve().as_posix()
         return Path(os.path.relpath(path, self.out_dir.resolve())).as_posix()
@@ -109,9 +82,10 @@ def to_urdf(
     extension = urdf_elements(robot.closures, driven) + balls
     xmlns = f" xmlns:robosim={quoteattr(URDF_NAMESPACE)}" if extension else ""
     lines = ['<?xml version="1.0"?>', f"<robot name={quoteattr(name)}{xmlns}>"]
+    bodies: dict[tuple, tuple[list[str], int]] = {}
     for link in robot.links:
         files = _LinkFiles(doc, out_dir, folder, link.name, absolute)
-        lines.extend(_link(link, files, doc))
+        lines.extend(_link(link, files, doc, bodies))
     lines += [f"  <link name={quoteattr(n)}/>" for n in ball_links]  # massless
     for joint in joints:
         lines.extend(_joint(joint))
@@ -121,7 +95,28 @@ def to_urdf(
     return doc
 
 
-def _link(link: LinkSpec, files: _LinkFiles, doc: UrdfDocument) -> list[str]:
+def _link(
+    link: LinkSpec, files: _LinkFiles, doc: UrdfDocument, bodies: dict[tuple, tuple[list[str], int]]
+) -> list[str]:
+    # A link made again from another (model/replay.py) holds the same inertial and
+    # primitives: the same body, unless it names the link (a material, a file).
+    key = (id(link.inertial), id(link.primitives), id(link.collisions), link.local_point)
+    kept = bodies.get(key)
+    if kept is not None:
+        body, polylines = kept
+        doc.polylines += polylines
+    else:
+        before = doc.polylines
+        body = _body(link, files, doc)
+        if not files.used and link.rgba is None and all(p.rgba is None for p in link.primitives):
+            bodies[key] = (body, doc.polylines - before)  # the link holds what the key names
+    if not body:
+        return [f"  <link name={quoteattr(link.name)}/>"]
+    return [f"  <link name={quoteattr(link.name)}>", *body, "  </link>"]
+
+
+def _body(link: LinkSpec, files: _LinkFiles, doc: UrdfDocument) -> list[str]:
+    """The lines inside a <link>: its inertial, visuals and collisions."""
     body: list[str] = _inertial(link)
     materials = _Materials(link)
     for prim in link.primitives:
@@ -131,9 +126,7 @@ def _link(link: LinkSpec, files: _LinkFiles, doc: UrdfDocument) -> list[str]:
         body += _shape("visual", prim, link, files, materials.of(prim))
     for prim in link.collisions:
         body += _shape("collision", prim, link, files, None)
-    if not body:
-        return [f"  <link name={quoteattr(link.name)}/>"]
-    return [f"  <link name={quoteattr(link.name)}>", *body, "  </link>"]
+    return body
 
 
 class _Materials:
