@@ -294,7 +294,7 @@ def unreachable_targets(setup: Setup, n: int, seed: int) -> list:
     from robosim_cli.motion.ik import IkSolver
 
     solver = IkSolver(setup.kin, setup.kin.frame_id(setup.frame))
-    reach = solver._reach
+    reach = solver.reach
     origin = reach.origin if reach.origin is not None else np.zeros(3)
     sampled = setup.targets(20_000, seed + 1)
     farthest = max(float(np.linalg.norm(t.translation - origin)) for t in sampled)

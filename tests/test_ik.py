@@ -289,22 +289,52 @@ def test_degrees_by_default_and_the_table_says_units():
 
 
 def test_unreachable_target_exits_1_with_its_best_residual():
+    # 1.1 m from the UR5's shoulder: out of reach, but within the loose bound of its
+    # offsets at full length, so it is searched and the best it found is reported.
     path = bundled_robots()["ur5_robot"]
     model = direct_model(path)
-    result = run("ik", "ur5_robot", "--frame", "tool0", "--target", "4 0 0.1", "--rad")
+    result = run("ik", "ur5_robot", "--frame", "tool0", "--target", "1.1 0 0.1", "--rad")
     assert_exit(result, 1)
     message = result.stderr
     assert "no solution" in message
+    assert "it stopped improving" in message
     error = float(re.search(r"position error (\S+) m", message).group(1))
     spec = re.search(r"at -j (\S+)", message).group(1)
     assert f"at -j {spec} (joint values in radians)" in message  # --rad: the unit is said
     joints = {k: float(v) for k, v in (p.split("=") for p in spec.split(","))}
     p = frame_pose(model, q_of(model, joints), "tool0").translation
-    # The joints given reach that residual, and no arm of the UR5's size gets closer:
-    # its reach is under the sum of its link offsets in the URDF.
-    assert np.linalg.norm(p - [4, 0, 0.1]) == pytest.approx(error, rel=1e-2)
-    reach = sum(np.linalg.norm(model.jointPlacements[j].translation) for j in range(1, 7))
-    assert error >= 4 - reach - 0.2
+    # The joints given reach that residual, and it is no more than the distance from
+    # the shoulder less the arm's reach (sampled: the farthest of 5000 poses).
+    assert np.linalg.norm(p - [1.1, 0, 0.1]) == pytest.approx(error, rel=1e-2)
+    shoulder = model.jointPlacements[1].translation
+    rng = np.random.default_rng(3)
+    data = model.createData()
+    far = 0.0
+    for _ in range(5000):
+        pin.framesForwardKinematics(model, data, rng.uniform(-np.pi, np.pi, model.nq))
+        far = max(
+            far, float(np.linalg.norm(data.oMf[model.getFrameId("tool0")].translation - shoulder))
+        )
+    gap = np.linalg.norm(np.array([1.1, 0, 0.1]) - shoulder) - far
+    assert gap > 0.05 and error <= gap + 1e-3
+    assert result.stdout == ""
+
+
+def test_target_beyond_the_reach_bound_is_said_at_once():
+    path = bundled_robots()["ur5_robot"]
+    model = direct_model(path)
+    result = run("ik", "ur5_robot", "--frame", "tool0", "--target", "4 0 0.1")
+    assert_exit(result, 1)
+    shoulder = model.jointPlacements[1].translation
+    distance = np.linalg.norm(np.array([4, 0, 0.1]) - shoulder)
+    # every offset after the shoulder joint, and the tool frame's, at full length
+    bound = sum(np.linalg.norm(model.jointPlacements[j].translation) for j in range(2, 7))
+    bound += np.linalg.norm(model.frames[model.getFrameId("tool0")].placement.translation)
+    assert (
+        f"no solution: the target is {distance:.4g} m from shoulder_pan_joint, the first "
+        f"joint that moves tool0, beyond the chain's reach: every offset after it at full "
+        f"length comes to {bound:.4g} m"
+    ) in result.stderr
     assert result.stdout == ""
 
 

@@ -101,7 +101,7 @@ def _ur5():
 
 def test_reach_bound_holds_over_sampled_poses():
     kin, fid, solver = _ur5()
-    reach = solver._reach
+    reach = solver.reach
     # The first moving joint's origin, by Pinocchio: the shoulder pan joint's placement.
     jid = kin.model.getJointId("shoulder_pan_joint")
     assert reach.joint == jid
@@ -118,14 +118,14 @@ def test_reach_bound_holds_over_sampled_poses():
 def test_beyond_reach_is_said_without_a_search():
     kin, fid, solver = _ur5()
     origin = kin.model.jointPlacements[kin.model.getJointId("shoulder_pan_joint")].translation
-    target = pin.SE3(np.eye(3), origin + np.array([0.0, 0.0, solver._reach.bound + 0.01]))
+    target = pin.SE3(np.eye(3), origin + np.array([0.0, 0.0, solver.reach.bound + 0.01]))
     seed = pin.neutral(kin.model)
     result = solver.solve(target, seed)
     assert (result.success, result.stop, result.iterations) == (False, Stop.BEYOND_REACH, 0)
     distance, bound = solver.beyond_reach(target, seed)
     assert math.isclose(distance, bound + 0.01, rel_tol=1e-12)
     # just inside the bound (plus the tolerance) it is searched
-    inside = pin.SE3(np.eye(3), origin + np.array([0.0, 0.0, solver._reach.bound]))
+    inside = pin.SE3(np.eye(3), origin + np.array([0.0, 0.0, solver.reach.bound]))
     assert solver.beyond_reach(inside, seed) is None
 
 
@@ -137,7 +137,7 @@ def test_unreachable_within_the_bound_stops_improving():
     seed = pin.neutral(kin.model)
     samples = _targets(solver, seed, 3000, 4)
     far = max(float(np.linalg.norm(t.translation - origin)) for t in samples)
-    assert 1.02 * far < solver._reach.bound
+    assert 1.02 * far < solver.reach.bound
     rng = np.random.default_rng(5)
     for _ in range(5):
         d = rng.normal(size=3)
@@ -146,7 +146,9 @@ def test_unreachable_within_the_bound_stops_improving():
         result = solver.solve(target, seed)
         assert not result.success
         assert result.stop == Stop.STALLED
-        assert result.iterations <= solver.max_iterations
+        # ...said at a cap: no target is given up before its caps (a rule that did so
+        # lost reachable targets that needed many short starts)
+        assert result.iterations == solver.max_iterations or result.restarts == solver.max_restarts
 
 
 def test_reasons_of_the_caps():
@@ -158,3 +160,29 @@ def test_reasons_of_the_caps():
     no_restarts = IkSolver(kin, fid, max_restarts=0, tolerance=1e-300, angle_tolerance=1e-300)
     assert no_restarts.solve(target, seed).stop == Stop.RESTARTS
     assert solver.solve(target, seed).stop == Stop.SOLVED
+
+
+@pytest.mark.parametrize("name", ["panda", "double_pendulum_continuous", "robots/mobile_base.lsp"])
+def test_batch_seed_is_the_shown_values_configuration(name):
+    # canonical_seed's fast path: bit for bit Kinematics.configuration of the joint
+    # values a solution shows (what typing its -j line gives a single solve).
+    from robosim_cli.motion.targets import canonical_seed, joint_si
+
+    kin = _kin(name)
+    rng = np.random.default_rng(11)
+    settable = {j.name for j in kin.settable}
+    for _ in range(30):
+        q = kin.home().copy()
+        for j in kin.settable:
+            v = rng.uniform(-3, 3)
+            if j.kind == "continuous":
+                q[j.idx_q], q[j.idx_q + 1] = math.cos(v), math.sin(v)
+            else:
+                q[j.idx_q] = v
+        kin.apply_mimics(q[None, :])
+        values = {n: v for n, v in joint_si(kin, q).items() if n in settable}
+        expected = kin.configuration(values, degrees=False, limits=False)
+        for j in kin.joints:
+            if j.kind == "other":
+                expected[j.idx_q : j.idx_q + j.nq] = q[j.idx_q : j.idx_q + j.nq]
+        assert np.array_equal(canonical_seed(kin, q), expected)

@@ -43,6 +43,7 @@ Examples:
   robosim ik panda --frame panda_hand --target "0.5 0 0.4" --format json
   robosim ik ur5_robot --frame tool0 --batch targets.csv -o q.csv     a CSV of targets
   robosim ik ur5_robot --frame tool0 --batch poses.npy -o q.npy       N x 7 in, SI out
+  robosim ik ur5_robot --frame tool0 --batch poses.npy -o q.npy --workers 1   one process
 """
 )
 @source_options
@@ -78,7 +79,7 @@ Examples:
     type=click.Path(exists=True, dir_okay=False, path_type=Path),
     help="Many targets: a .csv with a header x,y,z[,qx,qy,qz,qw | roll,pitch,yaw] "
     "(degrees), or a .npy N x 3 or N x 7 (x y z qx qy qz qw; SI). Each target is seeded "
-    "from the last solution. Needs -o.",
+    "from the last solution in its block of 500 rows. Needs -o.",
 )
 @text_format_option
 @click.option(
@@ -120,6 +121,12 @@ Examples:
 @click.option(
     "--strict", is_flag=True, help="With --batch: exit 1 when any target has no solution."
 )
+@click.option(
+    "--workers",
+    type=click.IntRange(min=1),
+    default=None,
+    help="Worker processes for --batch; 1 runs in this process [default: one per core].",
+)
 @no_unit_warnings_option
 def ik(
     source,
@@ -141,6 +148,7 @@ def ik(
     max_iterations,
     seed,
     strict,
+    workers,
     no_unit_warnings,
 ):
     """Joint values that put FRAME of SOURCE at a target position (and orientation).
@@ -160,10 +168,11 @@ def ik(
     --position-only).
 
     Exit status: 0 when solved; 1 when there is no solution (the message gives
-    the best residuals and the joint values that reached them), or with --batch
+    the best residuals, the joint values that reached them and why the search
+    ended, or that the target is beyond the chain's reach), or with --batch
     when no target (with --strict: not every target) is solved; 2 for a usage
     error. A batch's output is written in full either way, a failed row with
-    success 0 and its best residuals.
+    success 0 and its best residuals; its blocks of 500 rows run on every core.
     """
     from ..output import refuse_inputs
     from ..sources.meshes import source_inputs
@@ -171,12 +180,10 @@ def ik(
     degrees = not rad
     to_stdout = is_stdout(output)
     suffix = output.suffix.lower() if output is not None and not to_stdout else ""
-    fmt = _check_options(target, rpy, quat, batch, output, fmt, position_only, strict, suffix)
-    xyz = (
-        parse_numbers(target, 3, "'--target'", "x y z", LENGTH_LIMIT)
-        if target is not None
-        else None
+    fmt = _check_options(
+        target, rpy, quat, batch, output, fmt, position_only, strict, suffix, workers
     )
+    xyz = None if target is None else parse_numbers(target, 3, "'--target'", "x y z", LENGTH_LIMIT)
     rotation = _orientation(rpy, quat)
     atol = _angle_tolerance(angle_tolerance, degrees)
     refuse_inputs([None if to_stdout else output], [source, batch])
@@ -196,7 +203,7 @@ def ik(
     if targets is not None and position_only and targets.rotations is not None:
         note(f"--position-only: the orientation columns of {batch} are ignored")
     if targets is not None:
-        _batch(kin, solver, frame, targets, batch, output, q_seed, degrees, strict)
+        _batch(kin, solver, frame, targets, batch, output, q_seed, degrees, strict, workers)
         return
     assert xyz is not None
     text = _solve_one(kin, solver, frame, target_pose(xyz, rotation), q_seed, degrees, fmt)
@@ -254,7 +261,7 @@ def _emit(text: str, output, fmt: str) -> None:
         click.echo(text.rstrip("\n"))
 
 
-def _check_options(target, rpy, quat, batch, output, fmt, position_only, strict, suffix):
+def _check_options(target, rpy, quat, batch, output, fmt, position_only, strict, suffix, workers):
     """Usage errors of option combinations; the text format of a single solve."""
     to_stdout = is_stdout(output)
     if rpy is not None and quat is not None:
@@ -270,6 +277,8 @@ def _check_options(target, rpy, quat, batch, output, fmt, position_only, strict,
             raise click.UsageError(f"-o {output}: a .npy output needs --batch")
         if strict:
             raise click.UsageError("--strict is for --batch")
+        if workers is not None:
+            raise click.UsageError("--workers applies to --batch only")
         fmt = text_format(fmt, output, suffix, "ik", strict=True)
     else:
         for name, value in (("--target", target), ("--rpy", rpy), ("--quat", quat)):
@@ -305,14 +314,25 @@ def _solve_one(kin, solver, frame: str, pose, q_seed, degrees: bool, fmt: str) -
     if solver.out_of_reach(freedom, pose):  # no search can succeed: say why at once
         reason = words.cannot(frame, freedom, solver, pose)
         raise InputError(f"no solution: {reason}{words.instead(freedom, solver, batch=False)}")
+    from ..motion.ik_search import Stop
+
     result = solver.solve(pose, q_seed)
+    if result.stop == Stop.BEYOND_REACH:  # not searched
+        distance, bound = solver.beyond_reach(pose, q_seed)
+        raise InputError(
+            f"no solution: the target is {distance:.4g} m from "
+            f"{kin.model.names[solver.reach.joint]}, the first joint that moves {frame}, "
+            f"beyond the chain's reach: every offset after it at full length comes to "
+            f"{bound:.4g} m"
+        )
     report = solution_report(kin, solver, frame, pose, result, degrees)
     if not result.success:
         goal = f"{solver.tolerance:g} m"
         goal += "" if only else f" and {_angle(solver.angle_tolerance, degrees)}"
         raise InputError(
             f"no solution: {frame} did not come within {goal} of the target in "
-            f"{result.iterations} iterations and {result.restarts} restarts; the best: "
+            f"{result.iterations} iterations and {result.restarts} restarts"
+            f"{_stop_words(result.stop)}; the best: "
             f"{report_residuals(report)}, at -j {joint_spec(report, kin)} "
             f"{joint_spec_units(report, kin)}"
             f"{words.too_few(frame, freedom, only)}"
@@ -322,6 +342,17 @@ def _solve_one(kin, solver, frame: str, pose, q_seed, degrees: bool, fmt: str) -
     if fmt == "csv":
         return batch_csv(kin, [result], degrees, only)
     return render_table(report, kin)
+
+
+def _stop_words(stop: str) -> str:
+    """Why a search that found nothing ended (IkResult.stop), for the message."""
+    from ..motion.ik_search import RECENT_STARTS, Stop
+
+    return {
+        Stop.STALLED: f" (it stopped improving: its last {RECENT_STARTS} starts came no closer)",
+        Stop.ITERATIONS: " (--max-iterations)",
+        Stop.RESTARTS: " (its restart cap)",
+    }.get(stop, "")
 
 
 def _angle(rad: float, degrees: bool) -> str:
@@ -350,55 +381,87 @@ def _orientation(rpy: str | None, quat: str | None):
     return rot
 
 
-def _batch(kin, solver, frame, targets, batch, output, q_seed, degrees, strict):
-    import numpy as np
-
-    from ..errors import InputError
-    from ..motion.targets import solve_batch
-    from ..output import atomic_file
+def _batch(kin, solver, frame, targets, batch, output, q_seed, degrees, strict, workers):
+    from ..motion.targets import solve_blocks
     from ..progress import Progress
-    from .ik_report import batch_array, batch_csv
 
     freedom = solver.freedom(q_seed)
-    progress = Progress(len(targets.xyz), "ik")
-    results = solve_batch(solver, kin, targets, q_seed, progress, freedom)
+    n = len(targets.xyz)
+    progress = Progress(n, "ik")
     only = solver.position_only
     npy = not is_stdout(output) and output.suffix.lower() == ".npy"
+    blocks = solve_blocks(solver, kin, targets, q_seed, freedom, workers)
+    failed = _write_batch(kin, blocks, output, npy, n, degrees, only, progress)
     if npy:
-        with atomic_file(output) as fh:
-            np.save(fh, batch_array(kin, results))
-        where = str(output)
         units = "success, position error (m), angle error (rad), joint values in rad and m"
     else:
-        text = batch_csv(kin, results, degrees, only)
         angle = "deg" if degrees else "rad"
         units = (
             f"position_error in m{'' if only else f', angle_error in {angle}'}, "
             f"joint values in {angle} and m"
         )
-        if is_stdout(output):
-            click.echo(text, nl=False)
-            where = "standard output"
-        else:
-            with atomic_file(output) as fh:
-                fh.write(text.encode())
-            where = str(output)
-    failed = [i for i, r in enumerate(results) if not r.success]
-    n = len(results)
+    where = "standard output" if is_stdout(output) else str(output)
     how = "positions only" if only else "poses"
     click.echo(
         f"wrote {where}: {n - len(failed)} of {n} targets solved ({how}, frame {frame}); {units}",
         err=True,
     )
     if failed:
-        shown = ", ".join(targets.where(batch, i) for i in failed[:MAX_FAILURES_LISTED])
-        more = f" and {len(failed) - MAX_FAILURES_LISTED} more" if len(failed) > 5 else ""
-        message = f"{len(failed)} of {n} targets have no solution: {shown}{more}"
-        unmatched = [i for i in failed if solver.out_of_reach(freedom, targets.pose(i))]
-        cannot = _batch_cannot(frame, freedom, solver, [targets.where(batch, i) for i in unmatched])
-        if strict or len(failed) == n:
-            raise InputError(message + f" (their rows hold the best residuals){cannot}")
-        warn(message + f" (success 0 in their rows; --strict makes this exit 1){cannot}")
+        _batch_failures(frame, solver, freedom, targets, batch, failed, strict)
+
+
+def _write_batch(kin, blocks, output, npy, n, degrees, only, progress) -> list[int]:
+    """Every block's rows as it comes (standard output), or into a file that appears
+    complete at the end; the rows that have no solution."""
+    import contextlib
+
+    import numpy as np
+
+    from ..output import atomic_file
+    from .ik_report import batch_array, batch_columns, batch_rows
+
+    failed: list[int] = []
+    array = np.empty((n, 3 + len(kin.settable))) if npy else None
+    with contextlib.ExitStack() as stack:
+        fh = None if is_stdout(output) else stack.enter_context(atomic_file(output))
+        header = ",".join(batch_columns(kin, only)) + "\n"
+        if not npy:
+            _put(fh, header)
+        for start, results in blocks:
+            if array is not None:
+                array[start : start + len(results)] = batch_array(kin, results)
+            else:
+                _put(fh, batch_rows(kin, results, degrees, only, start))
+            failed += [start + k for k, r in enumerate(results) if not r.success]
+            progress(start + len(results))
+        if array is not None:
+            assert fh is not None  # a .npy is never standard output
+            np.save(fh, array)
+    return failed
+
+
+def _put(fh, text: str) -> None:
+    """Text to the file, or to standard output when there is none (as it comes)."""
+    if fh is None:
+        click.echo(text, nl=False)
+    else:
+        fh.write(text.encode())
+
+
+def _batch_failures(frame, solver, freedom, targets, batch, failed, strict) -> None:
+    """The batch's unsolved rows: an error with --strict or when none was solved, else
+    a warning; those no configuration can match are named apart."""
+    from ..errors import InputError
+
+    n = len(targets.xyz)
+    shown = ", ".join(targets.where(batch, i) for i in failed[:MAX_FAILURES_LISTED])
+    more = f" and {len(failed) - MAX_FAILURES_LISTED} more" if len(failed) > 5 else ""
+    message = f"{len(failed)} of {n} targets have no solution: {shown}{more}"
+    unmatched = [i for i in failed if solver.out_of_reach(freedom, targets.pose(i))]
+    cannot = _batch_cannot(frame, freedom, solver, [targets.where(batch, i) for i in unmatched])
+    if strict or len(failed) == n:
+        raise InputError(message + f" (their rows hold the best residuals){cannot}")
+    warn(message + f" (success 0 in their rows; --strict makes this exit 1){cannot}")
 
 
 def _batch_cannot(frame: str, freedom, solver, rows: list[str]) -> str:

@@ -251,10 +251,21 @@ def batch_csv(
 ) -> str:
     """One CSV row per target: index, success (1 or 0), position error (length units),
     angle error (deg, or rad), the settable joints' values (deg or rad, length units)."""
+    header = ",".join(batch_columns(kin, position_only)) + "\n"
+    return header + batch_rows(kin, results, degrees, position_only)
+
+
+def batch_rows(
+    kin: Kinematics,
+    results: Sequence[IkResult],
+    degrees: bool,
+    position_only: bool,
+    start: int = 0,
+) -> str:
+    """batch_csv's rows without the header, the first row's index `start`."""
     out = io.StringIO()
-    out.write(",".join(batch_columns(kin, position_only)) + "\n")
     settable = kin.settable
-    for i, r in enumerate(results):
+    for i, r in enumerate(results, start):
         si = joint_si(kin, r.q)
         cells = [str(i), "1" if r.success else "0", repr(r.position_error)]
         if not position_only:

@@ -79,7 +79,10 @@ class ToolDrag:
         self.scene, self.link = scene, link
         self.frame_id = kin.frame_id(link)
         home = scene.configuration({})
-        full = IkSolver(kin, self.frame_id, max_iterations=LOCAL_ITERATIONS, max_restarts=0)
+        # (closest: dragged out of reach, the arm goes to the closest pose it finds)
+        full = IkSolver(
+            kin, self.frame_id, max_iterations=LOCAL_ITERATIONS, max_restarts=0, closest=True
+        )
         self.freedom = full.freedom(home)
         self.position_only = self.freedom.dof < 6 or self.freedom.turns_about.shape[1] < 3
         self.movable = bool(full.unknowns)
@@ -90,6 +93,7 @@ class ToolDrag:
                 position_only=True,
                 max_iterations=LOCAL_ITERATIONS,
                 max_restarts=0,
+                closest=True,
             )
             if self.position_only
             else full
@@ -100,6 +104,7 @@ class ToolDrag:
             position_only=self.position_only,
             max_iterations=RESTART_ITERATIONS,
             max_restarts=RESTARTS,
+            closest=True,
         )
         self._names = {s.joint for s in scene.sliders()}
 

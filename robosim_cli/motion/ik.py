@@ -25,6 +25,16 @@
   less than STALL_GAIN, or one start took START_ITERATIONS steps), the loop
   starts again from a random configuration within the limits, as TRAC-IK's
   KDL-RR does. The best configuration seen over all starts is returned.
+- Compiled: for a tree robot the starts run in C (_lm.c, packed by ik_kernel.py),
+  the same loop step for step (the same iterations and restarts, q within
+  rounding); restarts, their draws and the final check stay here. Robots with
+  closed loops, and a checkout whose extension is not built, run the loop in
+  Python (ik_search.py). Either way success is Pinocchio's verdict on the answer.
+- Reach: a target farther from the chain's first moving joint than every offset
+  of the chain at full length (reach.ChainReach) is unreachable: it is said at
+  once with the seed as the answer, or, with `closest`, searched for the closest
+  pose (the viewer's drag, path's waypoints). `IkResult.stop` says why a search
+  ended (ik_search.Stop).
 
 Degrees of freedom: `IkSolver.freedom` (see freedom.py).
 
@@ -118,6 +128,7 @@ class IkSolver:
         seed: int = 0,
         clock: Callable[[], float] = time.perf_counter,
         compiled: bool = True,
+        closest: bool = False,
     ) -> None:
         if not 0 <= frame_id < kin.model.nframes:
             raise ValueError(f"frame id {frame_id} is not a frame of {kin.name}")
@@ -135,6 +146,7 @@ class IkSolver:
         self.time_limit = time_limit
         self.clock = clock  # what time_limit is measured by (time.thread_time: CPU time)
         self.seed = seed
+        self.closest = closest  # search a target beyond the reach bound for the closest pose
         self._bits = np.random.PCG64(0)
         self._generator = np.random.Generator(self._bits)
         self.unknowns = unknowns(kin, frame_id)
@@ -144,7 +156,7 @@ class IkSolver:
         if self._loops is not None:  # q is closed after every step: no fast paths
             self._q_run = self._v_run = None
             self._fast_put = False
-        self._reach = ChainReach.of(kin, frame_id, {x.info.name for x in self.unknowns})
+        self.reach = ChainReach.of(kin, frame_id, {x.info.name for x in self.unknowns})
         # The compiled loop (ik_kernel.py) where it can run the chain: tree robots.
         constants = (DAMPING_WEIGHT, DAMPING_FLOOR, STEP_MAX, (1 - STALL_GAIN) ** 2, TURN)
         self._chain = (
@@ -346,7 +358,8 @@ class IkSolver:
             )
             stop = Stop.SOLVED if ok else Stop.CANNOT_MATCH
             return IkResult(q_seed.copy(), ok, position, angle, 0, 0, stop)
-        if self.beyond_reach(target, q_seed) is not None:  # no search can succeed
+        beyond = self.beyond_reach(target, q_seed) is not None  # no search can succeed
+        if beyond and not self.closest:  # said at once, the seed as the answer
             position, angle = self.residuals(q_seed, target)
             return IkResult(q_seed.copy(), False, position, angle, 0, 0, Stop.BEYOND_REACH)
         if self._loops is not None:  # continuation starts from the (closed) seed
@@ -369,18 +382,20 @@ class IkSolver:
         )
         if stop == Stop.SOLVED and not success:  # the compiled loop's rounding at the edge
             stop = Stop.ITERATIONS
+        if beyond:
+            stop = Stop.BEYOND_REACH
         return IkResult(q_best, success, position, angle, iterations, restarts, stop)
 
     def beyond_reach(self, target: pin.SE3, q_seed: np.ndarray) -> tuple[float, float] | None:
         """(the target's distance from the chain's first moving joint, the most the frame
         can be from it) when the target is farther than that bound plus the tolerance
         (see reach.ChainReach), else None; lengths in the robot's unit."""
-        if self._reach is None:
+        if self.reach is None:
             return None
-        distance = self._reach.distance(target.translation, q_seed)
-        if distance <= self._reach.bound + self.tolerance:
+        distance = self.reach.distance(target.translation, q_seed)
+        if distance <= self.reach.bound + self.tolerance:
             return None
-        return distance, self._reach.bound
+        return distance, self.reach.bound
 
     # -- what the frame can match ------------------------------------------------------
 

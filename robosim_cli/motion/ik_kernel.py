@@ -30,15 +30,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
 from ..kinematics import mimic
 
-if TYPE_CHECKING:
-    from .ik import IkSolver
+# The solver is ik.IkSolver, which imports this module (so it is not imported here).
+IkSolver = Any
 
 try:
     from . import _lm  # type: ignore[attr-defined]

@@ -3,26 +3,27 @@ restarts and the two loops that run it, compiled (ik_kernel.py and _lm.c) and in
 Python (robots with closed loops, or where the extension is not built).
 
 Both loops end a search for one reason (`Stop`): the frame within the tolerances;
-the iterations stopped improving (STAGNANT_STARTS starts in a row lowered the
-best error by less than STAGNANT_GAIN, so more restarts are unlikely to help; or
-the iteration cap came after RECENT_STARTS or more such starts); the caps of
-iterations or restarts; or the time limit. (Of 3,000 reachable targets on the
-panda, the UR5 and the Kinova arm, none needed more than 14 restarts; with
-STAGNANT_STARTS 10 two of them were given up.)
+the caps of iterations or restarts; or the time limit. A search that ends at a cap
+after its last RECENT_STARTS starts lowered the best error by less than
+STAGNANT_GAIN of it is said to have stopped improving (more starts are unlikely to
+help), which is what ends most searches for a target out of reach. (The caps alone
+end the search: a rule that stopped after 20 starts without improvement gave up
+targets of the panda that later starts solved, 5 of 10,000.)
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 if TYPE_CHECKING:
     import pinocchio as pin
 
-    from .ik import IkSolver
+# The solver is ik.IkSolver, which imports this module (so it is not imported here).
+IkSolver = Any
 
 DAMPING_WEIGHT = 0.05  # lambda = DAMPING_WEIGHT * |e|^2 + DAMPING_FLOOR
 DAMPING_FLOOR = 1e-9
@@ -34,9 +35,8 @@ UNBOUNDED_SPAN = math.pi  # restarts of a joint without limits: seed +- this
 TURN = 2 * math.pi
 ROTATION_WEIGHT = 0.25  # per unit of the chain's length (see IkSolver)
 
-STAGNANT_STARTS = 20  # starts in a row that lower the best error by less than...
-STAGNANT_GAIN = 1e-3  # ...this fraction of it end the search: it stopped improving
-RECENT_STARTS = 5  # ...and at the iteration cap, this many such starts say the same
+RECENT_STARTS = 5  # starts that lower the best error by less than...
+STAGNANT_GAIN = 1e-3  # ...this fraction of it: at a cap, the search stopped improving
 # A compiled start's status (ik_kernel.py): within the tolerances, stalled, budget spent.
 REACHED, STALLED, SPENT = 1, 2, 3
 
@@ -114,25 +114,22 @@ class Restarts:
         bests = self._bests
         return len(bests) > starts and bests[-1] >= (1 - STAGNANT_GAIN) * bests[-1 - starts]
 
-    def out_of_iterations(self, best_e2: float) -> str:
-        """Why a search that spent its iterations ended: they stopped improving when the
-        last RECENT_STARTS starts did not improve the best, else the iteration cap."""
+    def at_cap(self, best_e2: float, cap: str) -> str:
+        """Why a search that reached `cap` (Stop.ITERATIONS or Stop.RESTARTS) ended: it
+        stopped improving when its last RECENT_STARTS starts did not improve the best."""
         self._bests.append(best_e2)
-        return Stop.STALLED if self._stagnant(RECENT_STARTS) else Stop.ITERATIONS
+        return Stop.STALLED if self._stagnant(RECENT_STARTS) else cap
 
     def next(self, best_e2: float) -> np.ndarray | None:
         """The next start after one that stalled with the best |e|^2 at `best_e2`, or
-        None with `stop` set: the restart cap, the time limit, or no improvement."""
-        solver, bests = self.solver, self._bests
-        bests.append(best_e2)
+        None with `stop` set: the restart cap (or no improvement), the time limit."""
+        solver = self.solver
         if self.count >= solver.max_restarts:
-            self.stop = Stop.RESTARTS
+            self.stop = self.at_cap(best_e2, Stop.RESTARTS)
             return None
+        self._bests.append(best_e2)
         if self.deadline is not None and solver.clock() > self.deadline:
             self.stop = Stop.TIME
-            return None
-        if self._stagnant(STAGNANT_STARTS):
-            self.stop = Stop.STALLED
             return None
         self.count += 1
         if self._rng is None:
@@ -168,7 +165,7 @@ def compiled_search(
         if status == REACHED:
             return best, iterations, restarts.count, Stop.SOLVED
         if status == SPENT:
-            return best, iterations, restarts.count, restarts.out_of_iterations(best_e2)
+            return best, iterations, restarts.count, restarts.at_cap(best_e2, Stop.ITERATIONS)
         x = restarts.next(best_e2)
     return best, iterations, restarts.count, restarts.stop
 
@@ -225,7 +222,7 @@ def python_search(
             stop = Stop.SOLVED if done else Stop.ITERATIONS
             history, started = [e2], iterations
     if stop == Stop.ITERATIONS:
-        stop = restarts.out_of_iterations(best_e2)
+        stop = restarts.at_cap(best_e2, Stop.ITERATIONS)
     return best_x, iterations, restarts.count, stop
 
 

@@ -244,6 +244,7 @@ class _Planner:
                     position_only=position_only,
                     tolerance=self.settings.ik_tolerance,
                     angle_tolerance=self.settings.ik_angle_tolerance,
+                    closest=True,  # a waypoint out of reach: its closest pose is reported
                 )
         return self._solvers[position_only]
 

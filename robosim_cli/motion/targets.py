@@ -1,11 +1,11 @@
 """Targets of inverse kinematics and batches of them: poses from positions and
-quaternions, a batch solved target after target (each seeded from the last
-solution), and joint values read back from q."""
+quaternions, a batch solved target after target in blocks (each seeded from the
+last solution in its block), on every core, and joint values read back from q."""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -13,6 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..kinematics.layer import JointInfo, Kinematics, get_q
+from ..parallel import ordered_map
 from .freedom import Freedom
 from .ik import TURN, IkResult, IkSolver
 from .ik_search import Stop
@@ -78,14 +79,104 @@ def canonical_seed(kin: Kinematics, q: np.ndarray) -> np.ndarray:
     """q as `Kinematics.configuration` builds it from the joint values it shows: the
     seed a solution gives the next target of a batch is then bit for bit the one
     its printed -j values give a single solve."""
-    settable = {j.name for j in kin.settable}
-    values = {n: v for n, v in joint_si(kin, q).items() if n in settable}
-    base = q.copy()
-    out = kin.configuration(values, degrees=False, limits=False)
-    for j in kin.joints:  # multi-dof joints (a floating base) as they were
-        if j.kind == "other":
-            out[j.idx_q : j.idx_q + j.nq] = base[j.idx_q : j.idx_q + j.nq]
+    if kin.loops is not None:  # closed by Kinematics.configuration, as a single solve is
+        settable = {j.name for j in kin.settable}
+        values = {n: v for n, v in joint_si(kin, q).items() if n in settable}
+        base = q.copy()
+        out = kin.configuration(values, degrees=False, limits=False)
+        for j in kin.joints:  # multi-dof joints (a floating base) as they were
+            if j.kind == "other":
+                out[j.idx_q : j.idx_q + j.nq] = base[j.idx_q : j.idx_q + j.nq]
+        return out
+    # The same numbers without the dictionaries: the settable joints' values as they
+    # are (a continuous joint's cos and sin again from its angle in (-pi, pi]), the
+    # other 1-dof joints at home, the mimics from their drivers.
+    home_at, home, continuous = _seed_plan(kin)
+    out = q.copy()
+    out[home_at] = home
+    for iq in continuous:
+        angle = math.atan2(out[iq + 1], out[iq])
+        if angle <= -math.pi:
+            angle += TURN
+        angle += 0.0
+        out[iq], out[iq + 1] = math.cos(angle), math.sin(angle)
+    if kin.mimics:
+        kin.apply_mimics(out[None, :])
     return out
+
+
+_PLANS: dict[int, tuple[Kinematics, tuple[np.ndarray, np.ndarray, list[int]]]] = {}
+
+
+def _seed_plan(kin: Kinematics) -> tuple[np.ndarray, np.ndarray, list[int]]:
+    """canonical_seed's indices for `kin`: where q takes home's values (1-dof joints
+    that are not settable: their home), and the continuous settable joints' q index."""
+    cached = _PLANS.get(id(kin))
+    if cached is not None and cached[0] is kin:
+        return cached[1]
+    settable = {j.name for j in kin.settable}
+    home = kin.home()
+    at: list[int] = []
+    for j in kin.joints:
+        if j.kind != "other" and j.name not in settable:
+            at += range(j.idx_q, j.idx_q + j.nq)
+    continuous = [j.idx_q for j in kin.settable if j.kind == "continuous"]
+    plan = (np.array(at, dtype=int), home[at], continuous)
+    _PLANS[id(kin)] = (kin, plan)
+    return plan
+
+
+BLOCK = 500  # targets: a batch is solved in blocks of this many, each seeded afresh
+
+
+def solve_rows(
+    solver: IkSolver,
+    kin: Kinematics,
+    targets: Targets,
+    q_seed: np.ndarray,
+    rows: range,
+    freedom: Freedom | None = None,
+) -> list[IkResult]:
+    """The targets of `rows`, each seeded from the last solution found among them (the
+    first, and any before a solution, from q_seed): a dense sequence gives a smooth
+    joint sequence. With `freedom`, a target the frame can never match
+    (IkSolver.out_of_reach) is not searched: its result is the seed, unsolved, with
+    the seed's residuals."""
+    results = []
+    seed = q_seed
+    for i in rows:
+        target = targets.pose(i)
+        if freedom is not None and solver.out_of_reach(freedom, target):
+            position, angle = solver.residuals(seed, target)
+            result = IkResult(seed.copy(), False, position, angle, 0, 0, Stop.CANNOT_MATCH)
+        else:
+            result = solver.solve(target, seed)
+        results.append(result)
+        if result.success:
+            seed = canonical_seed(kin, result.q)
+    return results
+
+
+def solve_blocks(
+    solver: IkSolver,
+    kin: Kinematics,
+    targets: Targets,
+    q_seed: np.ndarray,
+    freedom: Freedom | None = None,
+    workers: int | None = 1,
+) -> Iterator[tuple[int, list[IkResult]]]:
+    """Every target, in blocks of BLOCK rows solved by `solve_rows` (each block starts
+    from q_seed), on `workers` processes (None: one per core; see robosim_cli.parallel),
+    yielded in order as (first row, results) as soon as each block and those before
+    it are done. The blocks are the same whatever the workers, so are the results."""
+    n = len(targets.xyz)
+    blocks = [range(s, min(n, s + BLOCK)) for s in range(0, n, BLOCK)]
+
+    def task(rows: range) -> list[IkResult]:  # forked workers inherit the solver
+        return solve_rows(solver, kin, targets, q_seed, rows, freedom)
+
+    for rows, results in zip(blocks, ordered_map(task, blocks, workers=workers)):
+        yield rows.start, results
 
 
 def solve_batch(
@@ -96,22 +187,10 @@ def solve_batch(
     progress: Callable[[int], None] | None = None,
     freedom: Freedom | None = None,
 ) -> list[IkResult]:
-    """Every target, each seeded from the last solution found (the first, and any
-    before a solution, from q_seed): a dense sequence gives a smooth joint sequence.
-    With `freedom`, a target the frame can never match (IkSolver.out_of_reach) is
-    not searched: its result is the seed, unsolved, with the seed's residuals."""
-    results = []
-    seed = q_seed
-    for i in range(len(targets.xyz)):
-        target = targets.pose(i)
-        if freedom is not None and solver.out_of_reach(freedom, target):
-            position, angle = solver.residuals(seed, target)
-            result = IkResult(seed.copy(), False, position, angle, 0, 0, Stop.CANNOT_MATCH)
-        else:
-            result = solver.solve(target, seed)
-        results.append(result)
-        if result.success:
-            seed = canonical_seed(kin, result.q)
+    """Every target, in this process, as `solve_blocks` solves them."""
+    out: list[IkResult] = []
+    for _, results in solve_blocks(solver, kin, targets, q_seed, freedom):
+        out += results
         if progress is not None:
-            progress(i + 1)
-    return results
+            progress(len(out))
+    return out
