@@ -2,7 +2,7 @@
 
 Run from anywhere:
 
-    python bench/bench_fk.py [--n 200000] [--runs 3] [--pose-runs 10] [--urdfpy-n 2000] [--keep]
+    python bench/bench_fk.py [--n 200000] [--runs 5] [--pose-runs 10] [--urdfpy-n 2000] [--keep]
 
 Process figures are wall times of whole subprocess runs (interpreter start-up,
 imports, model building, reading q.npy, the loop and writing out.npy all
@@ -15,12 +15,16 @@ Parts:
   1. a batch of N seeded random UR5 configurations (uniform within the joint
      limits, in the column order `robosim joints ur5_robot` prints), .npy in,
      .npy out, one frame (tool0):
-       (a) `robosim fk ur5_robot --rad --batch q.npy --frame tool0 -o out.npy`;
+       (a) `robosim fk ur5_robot --rad --batch q.npy --frame tool0 -o out.npy`
+           (its workers: one per core);
+       (a1) the same with `--workers 1`, in one process;
        (b) a plain Python script (written to the temporary directory) that
            builds the model with pin.buildModelFromUrdf and loops
-           pin.framesForwardKinematics over the rows;
-     both outputs must agree (np.allclose, atol 1e-9); target robosim/baseline
-     <= 1.3. For comparison, in-process per-configuration figures:
+           pin.framesForwardKinematics over the rows, in one process: the anchor;
+     the three run in turn, each round, and their outputs must be the same bit
+     for bit (np.array_equal); targets robosim/baseline <= 0.55 on every core
+     (issue 24) and <= 1.3 in one process. For comparison, in-process
+     per-configuration figures:
        (c) yourdfpy (update_cfg + get_transform('tool0'), scene graph, no
            meshes) on the first --urdfpy-n configurations, extrapolated to N;
            and Pinocchio's per-configuration time, measured inside the
@@ -37,6 +41,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import re
 import sys
 import time
@@ -50,13 +55,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import Timing, print_summary, robosim_command, row, run, workdir
 
 # Targets.
-BATCH_RATIO_MAX = 1.3  # robosim wall time / baseline wall time, N configurations
+BATCH_RATIO_MAX = 0.55  # robosim wall time / baseline wall time, N configurations, every core
+ONE_PROCESS_RATIO_MAX = 1.3  # the same with --workers 1
 ONE_POSE_MAX_S = 1.0  # robosim fk robots/paper_robot.lsp --joint arm1=45
 HEAVY_MODULES = ("trimesh", "yourdfpy", "matplotlib")  # must stay out of a one-pose fk
 
 ROBOT = "ur5_robot"
 FRAME = "tool0"
-ATOL = 1e-9
 
 REPO = Path(__file__).resolve().parent.parent
 ONE_POSE_PROGRAM = "robots/paper_robot.lsp"
@@ -147,6 +152,30 @@ def time_yourdfpy(urdf: Path, qs: np.ndarray, names: list[str], runs: int):
     return best / len(cfgs), poses
 
 
+def time_batches(robosim: list[str], tmp: Path, q_path: Path, urdf: Path, runs: int):
+    """Wall times of (a) robosim fk on every core, (a1) with --workers 1 and (b) the
+    baseline, run in turn each round; the baseline's best phase times; the outputs."""
+    base_py = tmp / "baseline_fk.py"
+    base_py.write_text(BASELINE)
+    outs = [tmp / "out_robosim.npy", tmp / "out_robosim_1.npy", tmp / "out_baseline.npy"]
+    rs_cmd = [*robosim, "fk", ROBOT, "--rad", "--batch", str(q_path), "--frame", FRAME]
+    cmds = [
+        [*rs_cmd, "-o", str(outs[0])],
+        [*rs_cmd, "-o", str(outs[1]), "--workers", "1"],
+        [sys.executable, str(base_py), str(urdf), str(q_path), str(outs[2]), FRAME],
+    ]
+    times: list[list[float]] = [[], [], []]
+    phases = []
+    for _ in range(runs):  # interleaved, so that drift affects all alike
+        for k, cmd in enumerate(cmds):
+            outs[k].unlink(missing_ok=True)
+            t, proc = run(cmd, tmp)
+            times[k].append(t)
+        phases.append(json.loads(proc.stdout.strip().splitlines()[-1]))
+    ph = {k: min(p[k] for p in phases) for k in ("import", "model", "load", "loop", "save")}
+    return Timing(times[0]), Timing(times[1]), Timing(times[2]), ph, outs
+
+
 # -- part 2: one pose --------------------------------------------------------------------
 
 
@@ -172,7 +201,7 @@ def heavy_imports(cwd: Path) -> tuple[list[str], int]:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--n", type=int, default=200_000, help="configurations (default 200000)")
-    ap.add_argument("--runs", type=int, default=3, help="timed runs per batch figure (default 3)")
+    ap.add_argument("--runs", type=int, default=5, help="timed runs per batch figure (default 5)")
     ap.add_argument(
         "--pose-runs", type=int, default=10, help="timed runs of the one-pose fk (default 10)"
     )
@@ -223,40 +252,29 @@ def main() -> int:
             f"  q.npy: {qs.shape[0]} x {qs.shape[1]} float64, radians, seed {args.seed}, "
             f"uniform within the limits ({q_path.stat().st_size:,} bytes)"
         )
-        base_py = tmp / "baseline_fk.py"
-        base_py.write_text(BASELINE)
-        rs_out, bl_out = tmp / "out_robosim.npy", tmp / "out_baseline.npy"
-        rs_cmd = [*robosim, "fk", ROBOT, "--rad", "--batch", str(q_path), "--frame", FRAME]
-        rs_cmd += ["-o", str(rs_out)]
-        bl_cmd = [sys.executable, str(base_py), str(urdf), str(q_path), str(bl_out), FRAME]
-
-        rs_times, bl_times, phases = [], [], []
-        for _ in range(args.runs):  # alternate the two
-            for p in (rs_out, bl_out):
-                p.unlink(missing_ok=True)
-            t, _ = run(rs_cmd, tmp)
-            rs_times.append(t)
-            t, proc = run(bl_cmd, tmp)
-            bl_times.append(t)
-            phases.append(json.loads(proc.stdout.strip().splitlines()[-1]))
-        t_rs, t_bl = Timing(rs_times), Timing(bl_times)
-        ratio = t_rs.best / t_bl.best
-        print(f"  (a) robosim fk:       {t_rs}")
-        print(f"  (b) baseline script:  {t_bl}")
-        print(f"  ratio robosim/baseline (best/best): {ratio:.3f}  (target <= {BATCH_RATIO_MAX})")
-        ph = {k: min(p[k] for p in phases) for k in ("import", "model", "load", "loop", "save")}
+        t_rs, t_one, t_bl, ph, outs = time_batches(robosim, tmp, q_path, urdf, args.runs)
+        ratio, ratio_one = t_rs.best / t_bl.best, t_one.best / t_bl.best
+        cores = os.cpu_count() or 1
+        print(f"  (a)  robosim fk, {cores} workers (one per core): {t_rs}")
+        print(f"  (a1) robosim fk --workers 1:           {t_one}")
+        print(f"  (b)  baseline script (the anchor):     {t_bl}")
+        print(
+            f"  ratio robosim/baseline (best/best): {ratio:.3f} on {cores} cores "
+            f"(target <= {BATCH_RATIO_MAX}); {ratio_one:.3f} in one process "
+            f"(target <= {ONE_PROCESS_RATIO_MAX})"
+        )
         print(
             "  baseline phases, in-process (best of runs): "
             + ", ".join(f"{k} {v * 1000:.0f} ms" for k, v in ph.items())
         )
-
-        a, b = np.load(rs_out), np.load(bl_out)
-        same_shape = a.shape == b.shape == (n, 1, 4, 4)
-        agree = same_shape and bool(np.allclose(a, b, rtol=0, atol=ATOL))
-        diff = float(np.max(np.abs(a - b))) if a.shape == b.shape else math.inf
+        a, a1, b = (np.load(p) for p in outs)
+        same_shape = a.shape == a1.shape == b.shape == (n, 1, 4, 4)
+        agree = same_shape and np.array_equal(a, b) and np.array_equal(a1, b)
+        diff = max(float(np.max(np.abs(x - b))) for x in (a, a1)) if same_shape else math.inf
         print(
-            f"  outputs: robosim {a.shape}, baseline {b.shape}; max |diff| {diff:.3g}; "
-            f"np.allclose(atol={ATOL:g}): {'yes' if agree else 'NO'}"
+            f"  outputs: robosim {a.shape}, --workers 1 {a1.shape}, baseline {b.shape}; "
+            f"max |diff| {diff:.3g}; the same bit for bit (np.array_equal): "
+            f"{'yes' if agree else 'NO'}"
         )
 
         pin_per = ph["loop"] / n
@@ -287,16 +305,23 @@ def main() -> int:
         rows += [
             row(f"robosim fk batch {n:,}", f"{t_rs.best:.3f} s"),
             row(f"baseline script batch {n:,}", f"{t_bl.best:.3f} s"),
+            row(f"robosim fk batch {n:,}, --workers 1", f"{t_one.best:.3f} s"),
             row(
-                "ratio robosim/baseline",
+                f"ratio robosim/baseline, {cores} cores",
                 f"{ratio:.3f}",
                 f"<= {BATCH_RATIO_MAX}",
                 ratio <= BATCH_RATIO_MAX,
             ),
             row(
-                "batch outputs agree",
+                "ratio robosim/baseline, one process",
+                f"{ratio_one:.3f}",
+                f"<= {ONE_PROCESS_RATIO_MAX}",
+                ratio_one <= ONE_PROCESS_RATIO_MAX,
+            ),
+            row(
+                "batch outputs the same bit for bit",
                 f"{'yes' if agree else 'NO'} (max {diff:.1g})",
-                f"atol {ATOL:g}",
+                "array_equal",
                 agree,
             ),
             row("Pinocchio per configuration", f"{pin_per * 1e6:.2f} us"),

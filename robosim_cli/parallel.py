@@ -3,41 +3,42 @@ in worker processes and yields the results in input order, each as soon as it
 and all before it are done; `chunk_ranges` splits N items into chunks sized for
 the pool.
 
-How it works: `workers` processes are started with the 'fork' start method
-where there is one (Linux, and the BSDs): they inherit the parent's memory as
-it is (a built model, a loaded batch), so nothing is rebuilt or sent ahead and
-a worker starts in about a millisecond. Each worker holds at most one chunk at
-a time (no pipe can fill both ways), and at most `ahead` chunks (default twice
-the workers) are out between the first not yet yielded and the last handed
-out, so the results waiting for an earlier one stay bounded in memory. Only
-the chunks and the results cross between processes (pickled): keep a chunk
-small (a `range` of rows, say) and let the task read the data it inherited.
+How it works: `workers` processes are forked (os.fork, on Linux and the BSDs):
+they inherit the parent's memory as it is (a built model, a loaded batch), so
+nothing is rebuilt or sent ahead and a worker starts in about a millisecond
+(and the multiprocessing package is not even imported). Each worker holds at
+most one chunk at a time (no pipe can fill both ways), and at most `ahead`
+chunks (default twice the workers) are out between the first not yet yielded
+and the last handed out, so the results waiting for an earlier one stay
+bounded in memory. Only the chunks and the results cross between processes
+(pickled): keep a chunk small (a `range` of rows, say) and let the task read
+the data it inherited, and write big results where the parent can see them
+(memory mapped shared, a file) rather than return them.
 
-The task: with 'fork', any callable works, a closure over the parent's state
-included (it is inherited, never pickled). Without 'fork' (macOS and Windows
-start fresh interpreters), the task must pickle: a module-level function or a
-functools.partial of one over picklable arguments.
+The task: any callable, a closure over the parent's state included: it is
+inherited, never pickled. Where there is no fork (Windows; macOS, whose system
+libraries are not fork-safe) every chunk runs in this process, as with
+workers=1.
 
 Errors: an exception in a worker is raised again in the parent, the same type
 with the same arguments and attributes, `from` a WorkerTraceback that carries
 the worker's own traceback; one that cannot cross is a WorkerError naming it.
 A worker that dies (a signal, os._exit) is a WorkerError too, never a hang. On
 any way out (an error, Ctrl-C, the caller closing the iterator early) the
-workers are terminated and joined: no process outlives the call. Workers
-ignore SIGINT: Ctrl-C reaches the parent alone, which stops them; writing the
-output only after the last result (or atomically) leaves nothing half-written.
+workers are killed and reaped: no process outlives the call. Workers ignore
+SIGINT: Ctrl-C reaches the parent alone, which stops them; writing the output
+only after the last result (or atomically) leaves nothing half-written.
 """
 
 from __future__ import annotations
 
-import multiprocessing
 import os
 import pickle
+import select
 import signal
+import struct
 import sys
-import traceback
 from collections.abc import Callable, Iterable, Iterator
-from multiprocessing.connection import Connection, wait
 from typing import Any, TypeVar
 
 C = TypeVar("C")
@@ -64,8 +65,9 @@ def default_workers() -> int:
 
 
 def can_fork() -> bool:
-    """True where workers are forked (inherit the parent's state) rather than spawned."""
-    return "fork" in multiprocessing.get_all_start_methods()
+    """True where workers can be forked: Linux and the BSDs (macOS's system libraries
+    are not safe to fork, and Windows has no fork)."""
+    return hasattr(os, "fork") and sys.platform != "darwin"
 
 
 def chunk_ranges(
@@ -111,7 +113,7 @@ def ordered_map(
     w = default_workers() if workers is None else max(1, workers)
     if hasattr(chunks, "__len__"):
         w = max(1, min(w, len(chunks)))  # type: ignore[arg-type]
-    if w == 1:
+    if w == 1 or not can_fork():
         return _serial(task, chunks, progress)
     return _pooled(task, iter(chunks), w, progress, max(w, ahead or 2 * w))
 
@@ -166,98 +168,159 @@ _END: Any = object()
 
 
 class _Pool:
-    """Worker processes, each with its own pipe and at most one chunk."""
+    """Forked worker processes, each with a pipe either way and at most one chunk."""
 
     def __init__(self, task: Callable[[Any], Any], workers: int) -> None:
-        method = "fork" if can_fork() else "spawn"
-        ctx: Any = multiprocessing.get_context(method)
         for stream in (sys.stdout, sys.stderr):  # a fork must not repeat buffered output
             stream.flush()
-        self.procs: list[Any] = []
-        self.conns: list[Connection] = []
-        self.busy: dict[Connection, int] = {}
+        self.workers: list[_Worker] = []
         try:
             for _ in range(workers):
-                mine, theirs = ctx.Pipe()
-                proc = ctx.Process(target=_worker, args=(task, theirs), daemon=True)
-                proc.start()
-                theirs.close()
-                self.procs.append(proc)
-                self.conns.append(mine)
+                self.workers.append(_Worker.fork(task, self.workers))
         except BaseException:
             self.stop(kill=True)
             raise
 
     @property
     def idle(self) -> bool:
-        return len(self.busy) < len(self.conns)
+        return any(w.chunk is None for w in self.workers)
 
     def give(self, index: int, chunk: Any) -> None:
-        conn = next(c for c in self.conns if c not in self.busy)
-        conn.send((index, chunk))
-        self.busy[conn] = index
+        worker = next(w for w in self.workers if w.chunk is None)
+        _send(worker.to_child, (index, chunk))
+        worker.chunk = index
 
     def take(self) -> tuple[int, bool, Any]:
         """The next result to arrive, from any busy worker: (index, ok, value)."""
-        while True:
-            for conn in wait(list(self.busy)):
-                assert isinstance(conn, Connection)
-                try:
-                    index, ok, value = conn.recv()
-                except EOFError:
-                    proc = self.procs[self.conns.index(conn)]
-                    proc.join(1.0)
-                    raise WorkerError(
-                        f"a worker process stopped (exit code {proc.exitcode}) "
-                        f"while working on chunk {self.busy[conn] + 1}"
-                    ) from None
-                del self.busy[conn]
-                return index, ok, value
+        busy = {w.from_child: w for w in self.workers if w.chunk is not None}
+        poll = select.poll()
+        for fd in busy:
+            poll.register(fd, select.POLLIN)
+        fd = poll.poll()[0][0]
+        worker = busy[fd]
+        chunk = worker.chunk or 0
+        try:
+            index, ok, value = _receive(fd)
+        except EOFError:
+            code = worker.reap()
+            raise WorkerError(
+                f"a worker process stopped ({code}) while working on chunk {chunk + 1}"
+            ) from None
+        worker.chunk = None
+        return index, ok, value
 
     def stop(self, kill: bool) -> None:
-        """Let the workers finish (kill=False) or terminate them; join them all."""
-        for conn, proc in zip(self.conns, self.procs):
+        """Let the workers finish (kill=False: their input ends) or kill them; reap all."""
+        for w in self.workers:
             if kill:
-                proc.terminate()
-            else:
+                w.kill()
+            os.close(w.to_child)  # the worker reads the end of its input and exits
+        for w in self.workers:
+            w.reap()
+            os.close(w.from_child)
+        self.workers = []
+
+
+class _Worker:
+    def __init__(self, pid: int, to_child: int, from_child: int) -> None:
+        self.pid, self.to_child, self.from_child = pid, to_child, from_child
+        self.chunk: int | None = None  # the index of the chunk it works on
+        self.status: str | None = None
+
+    @staticmethod
+    def fork(task: Callable[[Any], Any], others: list[_Worker]) -> _Worker:
+        down_r, down_w = os.pipe()
+        up_r, up_w = os.pipe()
+        pid = os.fork()
+        if pid == 0:  # the worker: never returns into the parent's code
+            code = 1
+            try:
+                signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's
+                for fd in [down_w, up_r, *(f for o in others for f in (o.to_child, o.from_child))]:
+                    os.close(fd)
+                _serve(task, down_r, up_w)
+                code = 0
+            finally:
                 try:
-                    conn.send(None)
-                except OSError:  # already gone
-                    proc.terminate()
-        for proc in self.procs:
-            proc.join(5.0)
-            if proc.is_alive():
-                proc.kill()
-                proc.join()
-        for conn in self.conns:
-            conn.close()
-        self.procs, self.conns, self.busy = [], [], {}
+                    sys.stdout.flush()
+                    sys.stderr.flush()
+                finally:
+                    os._exit(code)
+        os.close(down_r)
+        os.close(up_w)
+        return _Worker(pid, down_w, up_r)
+
+    def kill(self) -> None:
+        if self.status is None:
+            try:
+                os.kill(self.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+
+    def reap(self) -> str:
+        """How the worker ended ('exit code 3', 'signal 9'), waiting for it."""
+        if self.status is None:
+            try:
+                _, status = os.waitpid(self.pid, 0)
+            except ChildProcessError:  # reaped by someone else
+                self.status = "unknown status"
+            else:
+                code = os.waitstatus_to_exitcode(status)
+                self.status = f"signal {-code}" if code < 0 else f"exit code {code}"
+        return self.status
 
 
-def _worker(task: Callable[[Any], Any], conn: Connection) -> None:
-    """A worker's loop: (index, chunk) in, (index, ok, result or error) out."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+def _serve(task: Callable[[Any], Any], down: int, up: int) -> None:
+    """A worker's loop: (index, chunk) in, (index, ok, result or error) out, until
+    its input ends."""
     while True:
         try:
-            message = conn.recv()
-        except EOFError:  # the parent is gone
+            index, chunk = _receive(down)
+        except EOFError:
             return
-        if message is None:
-            return
-        index, chunk = message
         try:
             reply = (index, True, task(chunk))
         except BaseException as exc:  # noqa: BLE001 - every failure goes back to the parent
             reply = (index, False, _error_payload(exc))
         try:
-            conn.send(reply)
-        except (pickle.PicklingError, TypeError, AttributeError) as exc:
-            conn.send((index, False, _error_payload(exc)))
+            data = pickle.dumps(reply, protocol=pickle.HIGHEST_PROTOCOL)
+        except (pickle.PicklingError, TypeError, AttributeError) as exc:  # the result
+            data = pickle.dumps((index, False, _error_payload(exc)))
+        _write_all(up, struct.pack("<Q", len(data)) + data)
+
+
+def _send(fd: int, message: Any) -> None:
+    data = pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL)
+    _write_all(fd, struct.pack("<Q", len(data)) + data)
+
+
+def _receive(fd: int) -> Any:
+    (size,) = struct.unpack("<Q", _read_exactly(fd, 8))
+    return pickle.loads(_read_exactly(fd, size))
+
+
+def _write_all(fd: int, data: bytes) -> None:
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view) :]
+
+
+def _read_exactly(fd: int, size: int) -> bytes:
+    parts, left = [], size
+    while left:
+        part = os.read(fd, min(left, 1 << 20))
+        if not part:
+            raise EOFError
+        parts.append(part)
+        left -= len(part)
+    return b"".join(parts)
 
 
 def _error_payload(exc: BaseException) -> tuple[Any, ...]:
     """What the parent needs to raise the same exception: its class, args, attributes
     and the traceback as text, or (None, description, traceback) when it cannot pickle."""
+    import traceback
+
     text = "".join(traceback.format_exception(exc))
     payload = (type(exc), exc.args, dict(vars(exc)) if hasattr(exc, "__dict__") else {}, text)
     try:

@@ -6,7 +6,6 @@ busy machine) and checks that no worker process outlives the call."""
 from __future__ import annotations
 
 import functools
-import multiprocessing
 import os
 import signal
 import time
@@ -36,7 +35,15 @@ def alarm():
     yield
     signal.alarm(0)
     signal.signal(signal.SIGALRM, old)
-    assert multiprocessing.active_children() == []  # nothing left behind
+    assert no_children()  # nothing left behind, not even a zombie
+
+
+def no_children() -> bool:
+    try:
+        os.waitpid(-1, os.WNOHANG)
+    except ChildProcessError:
+        return True
+    return False
 
 
 def square_sum(chunk: range) -> int:

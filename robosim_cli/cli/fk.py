@@ -68,6 +68,12 @@ Examples:
     "With --batch: .npy (N x frames x 4 x 4, metres) or .csv (- writes CSV).",
 )
 @click.option("--no-limits", is_flag=True, help="Allow values outside the joint limits.")
+@click.option(
+    "--workers",
+    type=click.IntRange(min=1),
+    default=None,
+    help="Worker processes for --batch; 1 runs in this process [default: one per core].",
+)
 def fk(
     source,
     root,
@@ -82,6 +88,7 @@ def fk(
     deg,
     output,
     no_limits,
+    workers,
 ):
     """World pose of every link of SOURCE at the given joint values.
 
@@ -105,6 +112,8 @@ def fk(
         raise click.UsageError(f"-o {output}: batch output must be .npy or .csv (or - for CSV)")
     if batch is not None and (jacobian or fmt is not None):
         raise click.UsageError("--batch writes poses only: --jacobian and --format do not apply")
+    if batch is None and workers is not None:
+        raise click.UsageError("--workers applies to --batch only")
     if batch is None and suffix == ".npy":
         raise click.UsageError(f"-o {output}: a .npy output needs --batch (one pose is text)")
     refuse_inputs([None if to_stdout else output], [source, batch])
@@ -120,7 +129,7 @@ def fk(
     values = joint_values(kin, joint_specs, multi_dof=batch is None, degrees=degrees)
     warn_if_radians(kin, values, degrees)
     if batch is not None:
-        _fk_batch(kin, src, batch, output, frames, values, degrees, deg, not no_limits)
+        _fk_batch(kin, src, batch, output, frames, values, degrees, deg, not no_limits, workers)
         return
     base_q = multidof.configuration(kin, values, degrees, limits=not no_limits)
     pose = report.pose_report(kin, base_q, frames, degrees, jacobian, given=values)
@@ -140,7 +149,9 @@ def fk(
             click.echo(fk_report.TABLE_UNITS, err=True)
 
 
-def _fk_batch(kin, src, batch, output, frames, held, degrees, deg, limits):
+def _fk_batch(kin, src, batch, output, frames, held, degrees, deg, limits, workers):
+    from ..kinematics.batch import write_poses
+    from ..output import is_special
     from ..progress import Progress
     from ..sources.urdf_tree import leaf_links
     from .fk_batch import (
@@ -150,6 +161,7 @@ def _fk_batch(kin, src, batch, output, frames, held, degrees, deg, limits):
         read_batch,
         units_read,
         write_batch,
+        write_npy_rows,
     )
 
     columns, values, lines = read_batch(batch, kin)
@@ -164,14 +176,21 @@ def _fk_batch(kin, src, batch, output, frames, held, degrees, deg, limits):
     qs = kin.batch_configurations(columns, values, batch_degrees, base_q)
     if limits:
         check_batch_mimics(kin, qs, batch_degrees, lines, batch)
-    poses = kin.batch_poses(qs, ids, Progress(len(qs), "fk"))
+    progress = Progress(len(qs), "fk")
     read = units_read(batch, columns, batch_degrees)
-    if is_stdout(output):
-        click.echo(batch_csv_text(poses, names), nl=False)
-        where = "standard output"
+    where = "standard output" if is_stdout(output) else str(output)
+    if output.suffix.lower() == ".npy" and not is_special(output):  # rows written as done
+        write_npy_rows(
+            output,
+            (len(qs), len(ids), 4, 4),
+            lambda put: write_poses(kin.model, qs, ids, put, workers=workers, progress=progress),
+        )
     else:
-        write_batch(output, poses, names)
-        where = str(output)
+        poses = kin.batch_poses(qs, ids, progress, workers=workers)
+        if is_stdout(output):
+            click.echo(batch_csv_text(poses, names), nl=False)
+        else:
+            write_batch(output, poses, names)
     written = "4x4 poses in metres" if output.suffix.lower() == ".npy" else "xyz in metres"
     click.echo(
         f"wrote {where}: {len(qs)} configurations x {len(names)} frames ({', '.join(names)}); "

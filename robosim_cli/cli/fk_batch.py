@@ -9,9 +9,13 @@ caller says which with `degrees`; prismatic columns are metres either way."""
 from __future__ import annotations
 
 import io
+import math
+import os
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from numpy.lib.format import dtype_to_descr, write_array_header_1_0
 
 from ..errors import CompileError, InputError, JointValueError, Pos, error, remember_source
 from ..kinematics.layer import JointInfo, Kinematics
@@ -160,6 +164,30 @@ def write_batch(out: Path, poses: np.ndarray, frames: list[str]) -> None:
     text = batch_csv_text(poses, frames)
     with atomic_file(out) as fh:
         fh.write(text.encode())
+
+
+def write_npy_rows(
+    out: Path, shape: tuple[int, ...], fill: Callable[[Callable[[int, np.ndarray], None]], None]
+) -> None:
+    """A float64 .npy file of `shape`, byte for byte what np.save writes, its rows
+    written by fill(put) as they are done: put(first_row, rows) writes the rows at
+    their place in the (atomically written) file, from this or a forked worker
+    process (os.pwrite on the inherited descriptor), in any order."""
+    row_bytes = math.prod(shape[1:]) * 8
+    with atomic_file(out) as fh:
+        header = {"descr": dtype_to_descr(np.dtype(float)), "fortran_order": False, "shape": shape}
+        write_array_header_1_0(fh, header)
+        fh.flush()
+        fd, start_of_data = fh.fileno(), fh.tell()
+
+        def put(first: int, rows: np.ndarray) -> None:
+            data = np.ascontiguousarray(rows, dtype=float).data.cast("B")
+            offset = start_of_data + first * row_bytes
+            while data:
+                written = os.pwrite(fd, data, offset)
+                data, offset = data[written:], offset + written
+
+        fill(put)
 
 
 def batch_csv_text(poses: np.ndarray, frames: list[str]) -> str:

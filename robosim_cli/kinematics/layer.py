@@ -421,21 +421,13 @@ class Kinematics:
         qs: np.ndarray,
         frame_ids: Sequence[int],
         progress: Callable[[int], None] | None = None,
-        chunk: int = 20000,
+        workers: int | None = 1,
     ) -> np.ndarray:
-        """N x F x 4 x 4 world poses of the frames."""
-        n, ids = qs.shape[0], list(frame_ids)
-        out = np.empty((n, len(ids), 4, 4))
-        model, data = self.model, self.data
-        fk, update = pin.forwardKinematics, pin.updateFramePlacement
-        for start in range(0, n, chunk):
-            for i in range(start, min(n, start + chunk)):
-                fk(model, data, qs[i])
-                for k, fid in enumerate(ids):
-                    out[i, k] = update(model, data, fid).homogeneous
-            if progress is not None:
-                progress(min(n, start + chunk))
-        return out
+        """N x F x 4 x 4 world poses of the frames, bit for bit Pinocchio's
+        framesForwardKinematics; in `workers` processes (kinematics/batch.py)."""
+        from .batch import batch_poses
+
+        return batch_poses(self.model, qs, frame_ids, workers=workers, progress=progress)
 
 
 def kinematics_of(src: RobotSource) -> Kinematics:

@@ -1,0 +1,138 @@
+"""`robosim fk --batch` on every core: the pool's poses are bit for bit those of
+this process (--workers 1) and of Pinocchio's framesForwardKinematics run here
+directly (np.array_equal, not allclose); the CSV output is byte for byte the same.
+
+Pool tests run under test_parallel's generous alarm, which checks that no worker
+is left over."""
+
+from __future__ import annotations
+
+import io
+import json
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from conftest import assert_exit
+from conftest import run_cli as run
+from test_parallel import alarm, no_children  # noqa: F401 - the fixture, autouse
+
+from robosim_cli.kinematics import batch
+from robosim_cli.sources.robot_source import bundled_robots
+
+N = 3 * batch.MIN_ROWS + 17  # several chunks, the last one uneven
+
+
+def ur5():
+    model = pin.buildModelFromUrdf(str(bundled_robots()["ur5_robot"]))
+    rng = np.random.default_rng(24)
+    lo, hi = model.lowerPositionLimit, model.upperPositionLimit
+    return model, rng.uniform(lo, hi, size=(N, model.nq))
+
+
+def pinocchio_poses(model, qs, frames):
+    """framesForwardKinematics over the rows, as a user would write it."""
+    data = model.createData()
+    ids = [model.getFrameId(f) for f in frames]
+    out = np.empty((len(qs), len(ids), 4, 4))
+    for i, q in enumerate(qs):
+        pin.framesForwardKinematics(model, data, q)
+        for k, fid in enumerate(ids):
+            out[i, k] = data.oMf[fid].homogeneous
+    return out
+
+
+def fk_batch(tmp_path, q_path, out_name, *extra):
+    out = tmp_path / out_name
+    result = run("fk", "ur5_robot", "--rad", "--batch", q_path, "-o", out, *extra)
+    assert_exit(result, 0)
+    return out, result
+
+
+@pytest.mark.parametrize("frames", [["tool0"], ["tool0", "wrist_1_link", "base_link"]])
+def test_pool_equals_one_process_and_pinocchio(tmp_path, frames):
+    model, qs = ur5()
+    # .npy columns are `robosim joints` order: for the UR5, Pinocchio's q layout
+    joints = run("joints", "ur5_robot", "--format", "json")
+    assert_exit(joints, 0)
+    names = [j["name"] for j in json.loads(joints.stdout)]
+    assert names == [model.names[j] for j in range(1, model.njoints)]
+    q_path = tmp_path / "q.npy"
+    np.save(q_path, qs)
+    frame_args = [a for f in frames for a in ("--frame", f)]
+    one, r1 = fk_batch(tmp_path, q_path, "one.npy", *frame_args, "--workers", "1")
+    two, r2 = fk_batch(tmp_path, q_path, "two.npy", *frame_args, "--workers", "2")
+    a, b = np.load(one), np.load(two)
+    assert a.shape == (N, len(frames), 4, 4)
+    assert np.array_equal(a, b)
+    expected = pinocchio_poses(model, qs, frames)
+    assert np.array_equal(b, expected)
+    saved = io.BytesIO()
+    np.save(saved, expected)
+    assert two.read_bytes() == one.read_bytes() == saved.getvalue()  # np.save's bytes
+    assert r1.stderr.replace("one.npy", "two.npy") == r2.stderr  # the same summary line
+
+
+def test_csv_output_is_the_same_bytes(tmp_path):
+    _, qs = ur5()
+    q_path = tmp_path / "q.npy"
+    np.save(q_path, qs[:9000])
+    one, _ = fk_batch(tmp_path, q_path, "one.csv", "--workers", "1")
+    two, _ = fk_batch(tmp_path, q_path, "two.csv", "--workers", "2")
+    assert one.read_bytes() == two.read_bytes()
+    root = ET.parse(bundled_robots()["ur5_robot"]).getroot()
+    parents = {j.find("parent").get("link") for j in root.findall("joint")}
+    leaves = [link.get("name") for link in root.findall("link") if link.get("name") not in parents]
+    rows = one.read_text().splitlines()
+    assert len(rows) == 1 + 9000 * len(leaves)  # the header, then each leaf link per row
+    assert {r.split(",")[1] for r in rows[1:]} == set(leaves)
+
+
+def test_batch_poses_in_process_and_pooled():
+    model, qs = ur5()
+    ids = [model.getFrameId("tool0"), model.getFrameId("forearm_link")]
+    expected = pinocchio_poses(model, qs, ["tool0", "forearm_link"])
+    for workers in (1, 2, 3, None):
+        seen: list[int] = []
+        got = batch.batch_poses(model, qs, ids, workers=workers, progress=seen.append)
+        assert np.array_equal(got, expected), workers
+        assert seen == sorted(seen) and seen[-1] == N  # rows done, in order, to the end
+
+
+def test_copying_part_by_part_gives_the_same(monkeypatch):
+    """The fallback where Pinocchio's placement is not one block of 12 numbers."""
+    model, qs = ur5()
+    ids = [model.getFrameId("tool0")]
+    expected = pinocchio_poses(model, qs[:500], ["tool0"])
+    monkeypatch.setattr(batch, "joined", lambda data, fid: None)
+    assert np.array_equal(batch.batch_poses(model, qs[:500], ids), expected)
+
+
+def test_joined_view_follows_pinocchio():
+    model, qs = ur5()
+    data = model.createData()
+    fid = model.getFrameId("tool0")
+    view = batch.joined(data, fid)
+    assert view is not None  # this Pinocchio lays a placement out as one block
+    pin.forwardKinematics(model, data, qs[0])
+    placement = pin.updateFramePlacement(model, data, fid)
+    assert np.array_equal(view[:9].reshape(3, 3).T, placement.rotation)
+    assert np.array_equal(view[9:], placement.translation)
+
+
+def test_empty_and_tiny_batches():
+    model, qs = ur5()
+    ids = [model.getFrameId("tool0")]
+    assert batch.batch_poses(model, qs[:0], ids, workers=2).shape == (0, 1, 4, 4)
+    assert np.array_equal(
+        batch.batch_poses(model, qs[:3], ids, workers=2), pinocchio_poses(model, qs[:3], ["tool0"])
+    )
+
+
+def test_workers_needs_a_batch():
+    result = run("fk", "ur5_robot", "--workers", "2")
+    assert_exit(result, 2)
+    assert "--workers applies to --batch only" in result.output
+    result = run("fk", "ur5_robot", "--workers", "0")
+    assert_exit(result, 2)
