@@ -6,13 +6,14 @@ from __future__ import annotations
 
 import csv
 import io
+import re
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import CompileError, Pos, error
-from ..numbers import parse_number
+from ..numbers import NUMBER_RE, parse_number
 
 
 def csv_rows(text: str) -> tuple[list[list[str]], list[int]]:
@@ -38,8 +39,13 @@ def number_rows(
     """The cells `picks` of every data row (after the header) as numbers. A row of
     other than `width` cells ('the header names 3 columns': `noun`), or a cell that
     is not a finite number, is an error at its line and column."""
+    data = rows[1:]
+    if all(len(row) == width for row in data):
+        fast = _all_numbers(data, picks)
+        if fast is not None:
+            return fast
     values = np.empty((len(rows) - 1, len(picks)))
-    for r, (row, line) in enumerate(zip(rows[1:], lines[1:])):
+    for r, (row, line) in enumerate(zip(data, lines[1:])):
         if len(row) != width:
             message = f"row has {len(row)} values, the header names {width} {noun}"
             raise CompileError([error(message, Pos(str(path), line, 1))])
@@ -49,4 +55,25 @@ def number_rows(
                 message = f"{row[c].strip()!r} is not a finite number"
                 raise CompileError([error(message, Pos(str(path), line, cell_column(row, c)))])
             values[r, k] = value
+    return values
+
+
+# A column of cells, one a line, each a plain decimal as numbers.parse_number takes it
+# (blanks around it allowed): the whole column checked by one match.
+_COLUMN_RE = re.compile(rf"(?:[ \t\r\f\v]*(?:{NUMBER_RE.pattern})[ \t\r\f\v]*\n)*")
+
+
+def _all_numbers(data: Sequence[Sequence[str]], picks: Sequence[int]) -> np.ndarray | None:
+    """The picked cells as numbers when every one is a finite plain decimal, the same
+    doubles parse_number gives (float() of the same text); None otherwise, and the
+    caller finds the first bad cell."""
+    values = np.empty((len(data), len(picks)))
+    for k, c in enumerate(picks):
+        cells = [row[c] for row in data]
+        text = "\n".join(cells) + "\n" if cells else ""
+        if any("\n" in cell for cell in cells) or not _COLUMN_RE.fullmatch(text):
+            return None
+        values[:, k] = [float(cell) for cell in cells]
+    if not np.isfinite(values).all():  # 1e999
+        return None
     return values
