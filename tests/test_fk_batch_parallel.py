@@ -100,13 +100,19 @@ def test_batch_poses_in_process_and_pooled():
         assert seen == sorted(seen) and seen[-1] == N  # rows done, in order, to the end
 
 
-def test_copying_part_by_part_gives_the_same(monkeypatch):
-    """The fallback where Pinocchio's placement is not one block of 12 numbers."""
+@pytest.mark.parametrize("frames", [["tool0"], ["tool0", "forearm_link"]])
+@pytest.mark.parametrize("per_update", [0, 30, 10_000])  # frame by frame, or all frames
+@pytest.mark.parametrize("part_by_part", [False, True])
+def test_each_way_of_computing_gives_the_same(monkeypatch, frames, per_update, part_by_part):
+    """updateFramePlacement per frame or framesForwardKinematics; the placement
+    copied as one block of 12 numbers or (the fallback) its two parts."""
     model, qs = ur5()
-    ids = [model.getFrameId("tool0")]
-    expected = pinocchio_poses(model, qs[:500], ["tool0"])
-    monkeypatch.setattr(batch, "joined", lambda data, fid: None)
-    assert np.array_equal(batch.batch_poses(model, qs[:500], ids), expected)
+    ids = [model.getFrameId(f) for f in frames]
+    expected = pinocchio_poses(model, qs[:2500], frames)
+    monkeypatch.setattr(batch, "FRAMES_PER_UPDATE", per_update)
+    if part_by_part:
+        monkeypatch.setattr(batch, "joined", lambda data, fid: None)
+    assert np.array_equal(batch.batch_poses(model, qs[:2500], ids), expected)
 
 
 def test_joined_view_follows_pinocchio():

@@ -49,7 +49,7 @@ def read_batch(path: Path, kin: Kinematics) -> tuple[list[JointInfo], np.ndarray
             raise InputError(
                 f"expected real numbers, got dtype {values.dtype}", Pos.of_file(str(path))
             )
-        values = values.astype(float)
+        values = values.astype(float, copy=False)  # a float64 array as it is
         bad = np.argwhere(~np.isfinite(values))
         if bad.size:
             r, c = bad[0]

@@ -2,10 +2,11 @@
 own forward kinematics, row by row, so that every pose is bit for bit what
 `pin.framesForwardKinematics` gives, on every core (robosim_cli.parallel).
 
-Per row, `pin.forwardKinematics` and `pin.updateFramePlacement` of the asked
-frames only (the same SE3 product framesForwardKinematics does for all of
-them), then one copy of each placement's 12 numbers from a view of Pinocchio's
-own memory: no Python object per row beyond the row's view of q."""
+Per row, `pin.framesForwardKinematics` for a model of few frames, else
+`pin.forwardKinematics` and `pin.updateFramePlacement` of the asked frames only
+(the same SE3 product framesForwardKinematics does for all of them), then one
+copy of each placement's 12 numbers from a view of Pinocchio's own memory: no
+Python object per row beyond the row's view of q."""
 
 from __future__ import annotations
 
@@ -21,6 +22,11 @@ from ..parallel import can_fork, chunk_ranges, ordered_map
 
 MIN_ROWS = 4000  # per chunk: a few ms of Pinocchio, far above a chunk's hand-over
 CHUNKS_PER_WORKER = 8  # a progress line that moves, and cores that finish together
+# Pinocchio's framesForwardKinematics (every frame, one call) is cheaper than
+# forwardKinematics and an updateFramePlacement call per asked frame while the
+# model has at most this many frames per asked frame (each costs some ns in C++,
+# a Python call some hundred); both compute each frame's oMf the same way.
+FRAMES_PER_UPDATE = 30
 BLOCK_ROWS = 1024  # rows computed between two writes: buffers that stay in the cache
 
 
@@ -108,19 +114,27 @@ def placements(
     """buf[:len(qs)] (rows x F x 12): each frame's rotation (column-major) and
     translation at each row of qs, as Pinocchio's data.oMf holds them; views:
     joined(data, id) of each frame."""
-    fk, update = pin.forwardKinematics, pin.updateFramePlacement
+    fk, update, every = pin.forwardKinematics, pin.updateFramePlacement, None
+    if model.nframes <= FRAMES_PER_UPDATE * len(ids):  # one call for all beats one per frame
+        every = pin.framesForwardKinematics
     first = views[0] if views else None
     if len(ids) == 1 and first is not None:  # the common case, one frame: no inner loop
         fid, put = ids[0], buf[:, 0].__setitem__
+        if every is not None:
+            for i, q in enumerate(qs):
+                every(model, data, q)
+                put(i, first)
+            return
         for i, q in enumerate(qs):
             fk(model, data, q)
             update(model, data, fid)
             put(i, first)
         return
     for i, q in enumerate(qs):
-        fk(model, data, q)
+        (fk if every is None else every)(model, data, q)
         for k, fid in enumerate(ids):
-            update(model, data, fid)
+            if every is None:
+                update(model, data, fid)
             view = views[k]
             if view is not None:
                 buf[i, k] = view
