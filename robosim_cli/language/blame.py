@@ -1,14 +1,16 @@
-"""Which of the user's slots an error inside an inherited expression is blamed on:
-the one whose value is the offending value, or holds it, or shares a number with it."""
+"""Where the evaluator's errors are said: which of the user's slots an error inside an
+inherited expression is blamed on (the one whose value is the offending value, or holds
+it, or shares a number with it); a slot that depends on itself; a missing slot."""
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from ..errors import Diagnostic, Note, Pos, close_matches, did_you_mean, error
 from .values import Value
 
 if TYPE_CHECKING:
-    from .objects import ResolvedObject
+    from .objects import ResolvedObject, SlotDef
 
 
 def blame(
@@ -60,3 +62,48 @@ def _contains(container: Value, part: Value, budget: int = 10_000) -> bool:
         if isinstance(x, tuple):
             stack.extend(x)
     return False
+
+
+def cycle_error(
+    objects: dict[str, ResolvedObject],
+    active: list[tuple[str, str]],
+    key: tuple[str, str],
+    at: Pos | None,
+) -> Diagnostic:
+    """`key` read again while `active` (the slots being evaluated, in order) holds it."""
+    chain = active[active.index(key) :] + [key]
+    text = " -> ".join(f"{o}.{s}" for o, s in chain)
+    notes = tuple(
+        Note(objects[o].slots[s].pos, f"'{s}' of '{o}' is defined here") for o, s in chain[:-1]
+    )
+    return error(f"slot depends on itself: {text}", at, *notes)
+
+
+def missing_slot(
+    objects: dict[str, ResolvedObject],
+    reading: tuple[str, SlotDef] | None,
+    obj: str,
+    slot: str,
+    at: Pos | None,
+) -> Diagnostic:
+    """`obj` has no slot `slot`, read at `at` while evaluating `reading` (the object and
+    the SlotDef being evaluated, if any)."""
+    od = objects[obj].definition
+    if reading is not None and reading[0] == obj and reading[1].owner != obj:
+        sd = reading[1]
+        # An inherited expression reads a slot the user's object lacks: say so at
+        # the user's object, at its likely misspelling when it has one.
+        own = {n: s for n, s in objects[obj].slots.items() if s.owner == obj}
+        close = close_matches(slot, own)
+        reader = f"'{sd.name}' (inherited from '{sd.owner}')"
+        message = f"'{obj}' has no slot '{slot}', which {reader} reads"
+        notes = [Note(at, f"'{sd.name}' of '{sd.owner}' reads '{slot}' here")]
+        if close:
+            typo = own[close[0]]
+            message += f"; its slot '{close[0]}' looks like a misspelling of '{slot}'"
+            return error(message, typo.pos, *notes)
+        return error(message, od.pos, *notes)
+    hint = did_you_mean(slot, objects[obj].slots)
+    return error(
+        f"'{obj}' has no slot '{slot}'{hint}", at, Note(od.pos, f"'{obj}' is defined here")
+    )

@@ -12,14 +12,16 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import Diagnostic, Note, Pos, close_matches, did_you_mean, error
+from ..errors import Diagnostic, Note, Pos, did_you_mean, error
 from ..primitives import Primitive
 from . import functions as F
 from .blame import blame as _blame
+from .blame import cycle_error, missing_slot
 from .commands import WRAPPERS, make_command, make_mesh
-from .objects import ResolvedObject, SlotDef
+from .objects import STRUCTURAL_SLOTS, ResolvedObject, SlotDef
 from .printer import MESSAGE_CHARS, to_lisp
 from .reader import Lst, Node, Num, Str, Sym
+from .sharing import SHARED_PER_SLOT, Shared
 from .values import NIL, Drawing, LispError, Symbol, T, Value, check_value, drawings_in
 
 MAX_DEPTH = 150  # nested evaluations; beyond it a located error, never RecursionError
@@ -85,25 +87,6 @@ class _Frame:
     own_only: bool = True  # read no other object's slot (no (the 'slot 'object))
 
 
-# What a slot's value depends on: (slot, SlotDef) of the object evaluated, for every
-# slot it read, directly or through the slots it read.
-Deps = tuple[tuple[str, SlotDef], ...]
-SHARED_PER_SLOT = 4  # evaluations kept for reuse per inherited SlotDef (the latest)
-
-
-@dataclass(frozen=True)
-class _Shared:
-    """One successful evaluation of a SlotDef, for another object that sees the same
-    SlotDefs for every slot it depends on (its value is then the same)."""
-
-    deps: Deps
-    value: Value
-    drawn: list[Drawing]
-    reads: tuple[str, ...]  # the slots it read directly, in order
-    values: tuple[Value, ...]  # their values
-    noted: bool  # what it read is noted (a prelude slot's: Evaluator._reads)
-
-
 class Evaluator:
     def __init__(self, objects: dict[str, ResolvedObject]) -> None:
         self.objects = objects
@@ -113,10 +96,13 @@ class Evaluator:
         self._active: dict[tuple[str, str], Pos | None] = {}  # insertion-ordered chain
         # id(SlotDef) -> its latest evaluations, for objects that inherit it (a
         # 10,000-object chain of one template evaluates its expressions once)
-        self._shared: dict[int, list[_Shared]] = {}
+        self._shared: dict[int, list[Shared]] = {}
         # (object, slot) -> the evaluation it made or reused, when it can be shared: two
         # slots with the same one have the same value and drawings (model/replay.py)
-        self.evaluations: dict[tuple[str, str], _Shared] = {}
+        self.evaluations: dict[tuple[str, str], Shared] = {}
+        # ids of an object's SlotDefs (but the structural) -> an object whose every slot
+        # evaluated so that an object seeing the same SlotDefs takes them all over
+        self._alike: dict[tuple[int, ...], str] = {}
         self._frames: list[_Frame] = []
         self._sizes: dict[int, tuple[tuple, int]] = {}  # big lists measured, kept alive
         self._depth = 0
@@ -140,6 +126,44 @@ class Evaluator:
         if default is not None and slot not in self.objects[obj].slots:
             return default
         return self._slot(obj, slot, None)
+
+    def evaluate_every(self, obj: str) -> list[EvalFailure]:
+        """Evaluate every slot `obj` sees but the structural ones, in order; the failures.
+        An object that sees the very SlotDefs another one saw, every one evaluated and
+        shareable, takes that one's evaluations over at once (as slot by slot)."""
+        slots = self.objects[obj].slots
+        names = [s for s in slots if s not in STRUCTURAL_SLOTS]
+        key = tuple([id(slots[s]) for s in names])  # the SlotDefs live as long as objects
+        like = self._alike.get(key)
+        if like is not None and self._take_over(obj, like, names):
+            return []
+        failures = []
+        for s in names:
+            try:
+                self.value(obj, s)
+            except EvalFailure as exc:
+                failures.append(exc)
+        made = [self.evaluations.get((obj, s)) for s in names]
+        if (
+            SHARED_PER_SLOT
+            and not failures
+            and all(
+                m is not None and not any(d in STRUCTURAL_SLOTS for d, _ in m.deps) for m in made
+            )
+        ):
+            self._alike[key] = obj
+        return failures
+
+    def _take_over(self, obj: str, like: str, names: list[str]) -> bool:
+        """The evaluations of `like` as those of `obj` (which sees the same SlotDefs),
+        each as `_reuse` takes it over; False when a slot is `obj`'s own."""
+        slots = self.objects[obj].slots
+        if any(slots[s].owner == obj for s in names):
+            return False
+        for s in names:
+            if (obj, s) not in self.memo:  # else read before, from another object
+                self._adopt((obj, s), self.evaluations[(like, s)])
+        return True
 
     def user_reads(self, obj: str, slot: str) -> list[tuple[str, str, Value]]:
         """The user's slots (object, slot, value) behind `slot` of `obj`: those it read,
@@ -172,10 +196,13 @@ class Evaluator:
                 raise memo.again()
             return memo
         if key in self._active:
-            raise EvalFailure(self._cycle_error(key, at))
+            raise EvalFailure(cycle_error(self.objects, list(self._active), key, at))
         sd = self.objects[obj].slots.get(slot)
         if sd is None:
-            raise EvalFailure(self._missing_slot(obj, slot, at), missing=(obj, slot))
+            frame = self._frames[-1] if self._frames else None
+            reading = (frame.obj, frame.sd) if frame is not None else None
+            diag = missing_slot(self.objects, reading, obj, slot, at)
+            raise EvalFailure(diag, missing=(obj, slot))
         if sd.owner != obj and id(sd) in self._shared:
             reused = self._reuse(obj, key, sd)
             if reused is not None:
@@ -220,13 +247,13 @@ class Evaluator:
         names = tuple(name for _, name, _ in frame.reads)
         values = tuple(value for _, _, value in frame.reads)
         noted = bool(frame.reads) and self._from_prelude(sd)
-        entry = _Shared(tuple(deps.items()), v, frame.drawn, names, values, noted)
+        entry = Shared(tuple(deps.items()), v, frame.drawn, names, values, noted)
         self.evaluations[key] = entry
         entries = self._shared.setdefault(id(sd), [])
         entries.insert(0, entry)
         del entries[SHARED_PER_SLOT:]
 
-    def _reuse(self, obj: str, key: tuple[str, str], sd: SlotDef) -> _Shared | None:
+    def _reuse(self, obj: str, key: tuple[str, str], sd: SlotDef) -> Shared | None:
         """An evaluation of `sd` for another object whose every dependency is the same
         SlotDef for `obj`: taken over as `obj`'s own (what it read is evaluated for
         `obj` too, as an evaluation would)."""
@@ -239,17 +266,21 @@ class Evaluator:
                 break
         else:
             return None
-        memo = self.memo
         for name in entry.reads:
-            if (obj, name) not in memo:
+            if (obj, name) not in self.memo:
                 self._slot(obj, name, None)
-        memo[key] = entry.value
+        self._adopt(key, entry)
+        return entry
+
+    def _adopt(self, key: tuple[str, str], entry: Shared) -> None:
+        """Another object's evaluation as that of `key`, what it read noted as read here."""
+        self.memo[key] = entry.value
         self.evaluations[key] = entry
         if entry.drawn:
             self._drawn[key] = entry.drawn
         if entry.noted:
+            obj = key[0]
             self._reads[key] = [(obj, s, v) for s, v in zip(entry.reads, entry.values)]
-        return entry
 
     def _failure(self, exc: LispError, node: Lst, obj: str) -> EvalFailure:
         """A located error for a failed call. In an inherited expression, the user's
@@ -297,37 +328,6 @@ class Evaluator:
         od = self.objects[obj].definition
         note = Note(od.pos, f"while evaluating '{sd.name}' of '{obj}', inherited from '{sd.owner}'")
         return Diagnostic(diag.severity, diag.message, diag.pos, diag.notes + (note,))
-
-    def _cycle_error(self, key: tuple[str, str], at: Pos | None) -> Diagnostic:
-        chain = list(self._active)
-        chain = chain[chain.index(key) :] + [key]
-        text = " -> ".join(f"{o}.{s}" for o, s in chain)
-        notes = tuple(
-            Note(self.objects[o].slots[s].pos, f"'{s}' of '{o}' is defined here")
-            for o, s in chain[:-1]
-        )
-        return error(f"slot depends on itself: {text}", at, *notes)
-
-    def _missing_slot(self, obj: str, slot: str, at: Pos | None) -> Diagnostic:
-        od = self.objects[obj].definition
-        frame = self._frames[-1] if self._frames else None
-        if frame is not None and frame.obj == obj and frame.sd.owner != obj:
-            # An inherited expression reads a slot the user's object lacks: say so at
-            # the user's object, at its likely misspelling when it has one.
-            own = {n: sd for n, sd in self.objects[obj].slots.items() if sd.owner == obj}
-            close = close_matches(slot, own)
-            reader = f"'{frame.sd.name}' (inherited from '{frame.sd.owner}')"
-            message = f"'{obj}' has no slot '{slot}', which {reader} reads"
-            notes = [Note(at, f"'{frame.sd.name}' of '{frame.sd.owner}' reads '{slot}' here")]
-            if close:
-                typo = own[close[0]]
-                message += f"; its slot '{close[0]}' looks like a misspelling of '{slot}'"
-                return error(message, typo.pos, *notes)
-            return error(message, od.pos, *notes)
-        hint = did_you_mean(slot, self.objects[obj].slots)
-        return error(
-            f"'{obj}' has no slot '{slot}'{hint}", at, Note(od.pos, f"'{obj}' is defined here")
-        )
 
     # -- expressions ----------------------------------------------------------------
 

@@ -67,9 +67,8 @@ class LinkSpec:
 def evaluate_all(ro: ResolvedObject, reader: SlotReader) -> None:
     """Evaluate every slot an object sees; warn about misspelt slots robosim reads
     (a misspelt placement slot would otherwise be silently ignored)."""
-    for slot in ro.slots:
-        if slot not in STRUCTURAL_SLOTS:
-            reader.raw(ro.name, slot)
+    for failure in reader.ev.evaluate_every(ro.name):
+        reader.report(failure.diagnostic)
     for slot, sd in ro.definition.slots.items():
         if slot not in KNOWN_SLOTS:
             close = difflib.get_close_matches(slot, KNOWN_SLOTS, n=1, cutoff=0.85)
