@@ -22,6 +22,11 @@ PYTHONDONTWRITEBYTECODE is dropped for the runs): a user's installed copy has it
 files, and a checkout whose sources changed since their .pyc would otherwise compile
 them on every run.
 
+    python bench/bench_startup.py --imports N [--runs 5]
+
+lists the N costliest modules fk and --help import beyond their anchors' (each module's
+own time under -X importtime, the least of the runs): where the start-up still goes.
+
     python bench/bench_startup.py --against REV
 
 times `--help` and the fk command of this checkout and of git revision REV (a
@@ -109,7 +114,12 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--runs", type=int, default=15, help="timed runs per figure (default 15)")
     ap.add_argument("--against", metavar="REV", help="compare with git revision REV, side by side")
+    ap.add_argument(
+        "--imports", type=int, metavar="N", help="list the N costliest imports beyond the anchors"
+    )
     args = ap.parse_args()
+    if args.imports:
+        return imports(args.imports, args.runs)
     if args.against:
         return against(args.against, args.runs)
     robosim = robosim_command()
@@ -156,6 +166,44 @@ def main() -> int:
             row("compile imports pinocchio/trimesh", heavy, "[]", heavy == "[]"),
         ],
     )
+
+
+def _import_times(cmd: list[str]) -> dict[str, int]:
+    """Module -> its own import time in microseconds, from one run under -X importtime."""
+    proc = subprocess.run(cmd, env=ENV, cwd=ROOT, stdin=subprocess.DEVNULL, capture_output=True)
+    out: dict[str, int] = {}
+    for line in proc.stderr.decode().splitlines():
+        if line.startswith("import time:") and "self [us]" not in line:
+            own, _, name = line.removeprefix("import time:").split("|")
+            out[name.strip()] = int(own)
+    return out
+
+
+def imports(n: int, runs: int) -> int:
+    """What fk and --help import beyond their anchors: each module's own import time,
+    the least of `runs` runs (-X importtime), costliest first."""
+    py = [sys.executable, "-X", "importtime"]
+    pairs = {
+        "robosim fk robots/paper_robot.lsp --joint arm1=45": (
+            ["-c", "import pinocchio, numpy, click"],
+            ["-m", "robosim_cli.cli", *FK_ARGS],
+        ),
+        "robosim --help": (["-c", "import click"], ["-m", "robosim_cli.cli", "--help"]),
+    }
+    for name, (anchor, command) in pairs.items():
+        _timed([*py[:1], *command])  # byte-code caches
+        known: set[str] = set()
+        least: dict[str, int] = {}
+        for _ in range(runs):
+            known |= set(_import_times([*py, *anchor]))
+            for module, us in _import_times([*py, *command]).items():
+                least[module] = min(least.get(module, us), us)
+        extra = sorted(((us, m) for m, us in least.items() if m not in known), reverse=True)
+        total = sum(us for us, _ in extra) / 1000
+        print(f"{name}: {len(extra)} modules beyond the anchor's, {total:.1f} ms")
+        for us, module in extra[:n]:
+            print(f"  {us / 1000:6.2f} ms  {module}")
+    return 0
 
 
 def against(rev: str, runs: int) -> int:
