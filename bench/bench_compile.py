@@ -7,7 +7,11 @@ Run from anywhere:
 Every figure is the wall time of a whole subprocess run (interpreter start-up,
 imports, parsing, compiling and writing the URDF included), on both sides.
 Each is reported as the best (minimum) of N runs; the median is printed beside
-it. Generated inputs and outputs go to a temporary directory, never into the
+it. Each command runs once untimed first, with byte-code writing allowed, so that
+the timed runs start from cached byte code as an installation's do (with
+PYTHONDONTWRITEBYTECODE set, each run would compile every changed module again).
+
+Generated inputs and outputs go to a temporary directory, never into the
 repository. Nothing here touches Python's recursion limit: robosim runs in its
 own interpreter with the default limit.
 
@@ -32,6 +36,8 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
+import subprocess
 import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -72,6 +78,13 @@ TOL = 1e-9
 def xacro_command() -> list[str] | None:
     exe = find_executable("xacro")
     return [exe] if exe else None
+
+
+def timed(cmd: list[str], runs: int, cwd: Path) -> Timing:
+    """`runs` timed runs of `cmd` after one untimed run that may write byte code."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    subprocess.run(cmd, cwd=cwd, env=env, stdin=subprocess.DEVNULL, capture_output=True)
+    return time_runs(cmd, runs, cwd)
 
 
 # -- generated inputs ---------------------------------------------------------------
@@ -270,7 +283,7 @@ def main() -> int:
         scaling(robosim, args.runs, tmp, rows, t_x)
         print()
         print("== 3. robosim --help start-up ==")
-        t_h = time_runs([*robosim, "--help"], args.help_runs, tmp)
+        t_h = timed([*robosim, "--help"], args.help_runs, tmp)
         print(f"  robosim --help: {t_h}")
         rows.append(
             row("robosim --help", f"{t_h.best:.3f} s", f"< {HELP_MAX_S:g} s", t_h.best < HELP_MAX_S)
@@ -310,9 +323,9 @@ def chain_against_xacro(
         f"  inputs: {xf.name} ({xf.stat().st_size:,} bytes), "
         f"{lsp.name} ({lsp.stat().st_size:,} bytes)"
     )
-    t_x = time_runs(xa_cmd, runs, tmp)
+    t_x = timed(xa_cmd, runs, tmp)
     print(f"  xacro:   {t_x}")
-    t_r = time_runs(rs_cmd, runs, tmp)
+    t_r = timed(rs_cmd, runs, tmp)
     print(f"  robosim: {t_r}")
     ratio = t_r.best / t_x.best
     print(f"  robosim best / xacro best: {ratio:.3f}x ({1 / ratio:.1f} times faster)")
@@ -336,7 +349,7 @@ def scaling(robosim: list[str], runs: int, tmp: Path, rows: list, t_x: Timing | 
         f = tmp / f"chain{size}.lsp"
         f.write_text(frame_program(size))
         out = tmp / f"chain{size}.urdf"
-        t = time_runs([*robosim, "compile", str(f), "-o", str(out)], runs, tmp)
+        t = timed([*robosim, "compile", str(f), "-o", str(out)], runs, tmp)
         links, joints = count_links_joints(out)
         good = links == size + 1 and joints == size
         print(

@@ -12,10 +12,12 @@ import sys
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
-from typing import Union
+from typing import TYPE_CHECKING, Union
 
 from ..errors import CompileError, InputError, Pos, error, remember_source
-from .parens import Token, extra_close, never_closed
+
+if TYPE_CHECKING:  # parens.py is for syntax errors: imported when one is said
+    from .parens import Token
 
 
 @dataclass(frozen=True, slots=True)
@@ -183,6 +185,8 @@ def _scanner_from_grammar() -> tuple[str, frozenset[str]]:
 def layout_tokens(text: str) -> list[Token]:
     """Every token of `text` with where it starts and ends, as the scanner reads it
     (comments and white space left out): what parens.py reads the layout from."""
+    from .parens import Token
+
     pattern, ignored = _scanner()
     out: list[Token] = []
     line, line_start = 1, 0
@@ -354,6 +358,8 @@ def _not_utf8(path: Path, exc: UnicodeDecodeError):
 
 def _syntax_error(exc, text: str, file: str):
     import lark
+
+    from .parens import extra_close, never_closed
 
     line, col = getattr(exc, "line", 0), getattr(exc, "column", 0)
     if isinstance(exc, lark.exceptions.UnexpectedEOF) or line in (0, -1):
