@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import gc
 from collections.abc import Iterator, MutableMapping
-from importlib import import_module
 
 import click
 
@@ -75,7 +74,9 @@ class LazyCommands(MutableMapping[str, click.Command]):
     def __getitem__(self, name: str) -> click.Command:
         if name not in self.loaded:
             module, _ = self.table[name]  # KeyError: no such command
-            self.loaded[name] = getattr(import_module(f".{module}", __package__), module)
+            # __import__, not importlib.import_module: -X importtime reports only the former
+            found = __import__(f"{__package__}.{module}", fromlist=[module])
+            self.loaded[name] = getattr(found, module)
         return self.loaded[name]
 
     def __setitem__(self, name: str, command: click.Command) -> None:
