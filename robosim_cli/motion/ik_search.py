@@ -4,9 +4,10 @@ Python (robots with closed loops, or where the extension is not built).
 
 Both loops end a search for one reason (`Stop`): the frame within the tolerances;
 the caps of iterations or restarts; or the time limit. A search that ends at a cap
-after its last RECENT_STARTS starts lowered the best error by less than
-STAGNANT_GAIN of it is said to have stopped improving (more starts are unlikely to
-help), which is what ends most searches for a target out of reach. (The caps alone
+after its last RECENT_STARTS starts lowered the best |e|^2 by less than
+STAGNANT_GAIN of it (|e| by 5 %) is said to have stopped improving (more starts
+are unlikely to help), which is what ends the searches for a target out of reach:
+400 of them on the panda and the UR5, each within 2.5 ms (bench_ik.py). (The caps alone
 end the search: a rule that stopped after 20 starts without improvement gave up
 targets of the panda that later starts solved, 5 of 10,000.)
 """
@@ -36,7 +37,7 @@ TURN = 2 * math.pi
 ROTATION_WEIGHT = 0.25  # per unit of the chain's length (see IkSolver)
 
 RECENT_STARTS = 5  # starts that lower the best error by less than...
-STAGNANT_GAIN = 1e-3  # ...this fraction of it: at a cap, the search stopped improving
+STAGNANT_GAIN = 0.1  # ...this fraction of |e|^2 (5 % of |e|): at a cap, it stopped improving
 # A compiled start's status (ik_kernel.py): within the tolerances, stalled, budget spent.
 REACHED, STALLED, SPENT = 1, 2, 3
 
