@@ -77,16 +77,17 @@ def test_pool_equals_one_process_and_pinocchio(tmp_path, frames):
 def test_csv_output_is_the_same_bytes(tmp_path):
     _, qs = ur5()
     q_path = tmp_path / "q.npy"
-    np.save(q_path, qs[:9000])
+    rows = 2 * batch.MIN_ROWS + 5  # two chunks: the pool
+    np.save(q_path, qs[:rows])
     one, _ = fk_batch(tmp_path, q_path, "one.csv", "--workers", "1")
     two, _ = fk_batch(tmp_path, q_path, "two.csv", "--workers", "2")
     assert one.read_bytes() == two.read_bytes()
     root = ET.parse(bundled_robots()["ur5_robot"]).getroot()
     parents = {j.find("parent").get("link") for j in root.findall("joint")}
     leaves = [link.get("name") for link in root.findall("link") if link.get("name") not in parents]
-    rows = one.read_text().splitlines()
-    assert len(rows) == 1 + 9000 * len(leaves)  # the header, then each leaf link per row
-    assert {r.split(",")[1] for r in rows[1:]} == set(leaves)
+    lines = one.read_text().splitlines()
+    assert len(lines) == 1 + rows * len(leaves)  # the header, then each leaf link per row
+    assert {r.split(",")[1] for r in lines[1:]} == set(leaves)
 
 
 def test_batch_poses_in_process_and_pooled():
@@ -109,6 +110,7 @@ def test_each_way_of_computing_gives_the_same(monkeypatch, frames, per_update, p
     model, qs = ur5()
     ids = [model.getFrameId(f) for f in frames]
     expected = pinocchio_poses(model, qs[:2500], frames)
+    monkeypatch.setattr(batch, "WORTH_ROWS", 10**9)  # row by row, no copies of the robot
     monkeypatch.setattr(batch, "FRAMES_PER_UPDATE", per_update)
     if part_by_part:
         monkeypatch.setattr(batch, "joined", lambda data, fid: None)
@@ -142,3 +144,59 @@ def test_workers_needs_a_batch():
     assert "--workers applies to --batch only" in result.output
     result = run("fk", "ur5_robot", "--workers", "0")
     assert_exit(result, 2)
+
+
+def random_rows(model, n, seed):
+    """n random configurations: within the limits, continuous joints as cos, sin."""
+    rng = np.random.default_rng(seed)
+    lo = np.maximum(model.lowerPositionLimit, -np.pi)
+    hi = np.minimum(model.upperPositionLimit, np.pi)
+    qs = rng.uniform(lo, hi, size=(n, model.nq))
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        if joint.nq == 2 and joint.nv == 1:  # continuous: a unit (cos, sin)
+            angle = rng.uniform(-np.pi, np.pi, n)
+            qs[:, joint.idx_q], qs[:, joint.idx_q + 1] = np.cos(angle), np.sin(angle)
+    return qs
+
+
+@pytest.mark.parametrize(
+    "robot, frames",
+    [
+        ("ur5_robot", ["tool0", "base_link", "universe"]),
+        ("panda", ["panda_hand", "panda_leftfinger"]),
+        ("kinova", ["j2s6s200_end_effector"]),  # continuous joints: q holds cos, sin
+    ],
+)
+def test_several_rows_per_call_are_the_same_bits(robot, frames):
+    from robosim_cli.kinematics.replicas import Replicas
+
+    model = pin.buildModelFromUrdf(str(bundled_robots()[robot]))
+    ids = [model.getFrameId(f) for f in frames]
+    qs = random_rows(model, 2 * batch.MIN_ROWS + 1, 5)  # odd: the last call is padded
+    side = Replicas.of(model, ids)
+    assert side is not None and side.copies >= 2
+    buf = np.empty((len(qs), len(ids), 12))
+    side.placements(qs, buf)
+    got = np.empty((len(qs), len(ids), 4, 4))
+    batch.homogeneous(buf, got)
+    expected = pinocchio_poses(model, qs, frames)
+    assert got.tobytes() == expected.tobytes()  # bit for bit, signed zeros included
+    pooled = batch.batch_poses(model, qs, ids, workers=2)  # two chunks: the pool
+    assert pooled.tobytes() == expected.tobytes()
+
+
+def test_no_copies_where_they_would_not_pay_or_cannot_be_made(monkeypatch):
+    from robosim_cli.kinematics import replicas
+
+    model, _ = ur5()
+    ids = [model.getFrameId("tool0")]
+    assert replicas.Replicas.of(model, []) is None
+    chain = pin.Model()  # 30 joints: one copy is already a big Data
+    for j in range(30):
+        chain.addJoint(j, pin.JointModelRZ(), pin.SE3.Identity(), f"j{j}")
+    assert replicas.Replicas.of(chain, [0]) is None
+    monkeypatch.setattr(replicas, "OWN_Q_JOINTS", ("JointModelMimic",))  # none of the UR5's
+    assert replicas.Replicas.of(model, ids) is None
+    qs = ur5()[1][:2500]  # and then the row-by-row way, the same poses
+    assert np.array_equal(batch.batch_poses(model, qs, ids), pinocchio_poses(model, qs, ["tool0"]))

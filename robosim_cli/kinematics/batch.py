@@ -1,12 +1,16 @@
 """Many configurations' frame poses (`robosim fk --batch`, paths): Pinocchio's
-own forward kinematics, row by row, so that every pose is bit for bit what
-`pin.framesForwardKinematics` gives, on every core (robosim_cli.parallel).
+own forward kinematics, so that every pose is bit for bit what
+`pin.framesForwardKinematics` gives row by row, on every core
+(robosim_cli.parallel).
 
-Per row, `pin.framesForwardKinematics` for a model of few frames, else
-`pin.forwardKinematics` and `pin.updateFramePlacement` of the asked frames only
-(the same SE3 product framesForwardKinematics does for all of them), then one
-copy of each placement's 12 numbers from a view of Pinocchio's own memory: no
-Python object per row beyond the row's view of q."""
+A batch of some thousand rows runs several rows per Pinocchio call, on a model
+of a few copies of the robot side by side (kinematics/replicas.py: the same
+operations on the same numbers). Otherwise per row `pin.framesForwardKinematics`
+for a model of few frames, else `pin.forwardKinematics` and
+`pin.updateFramePlacement` of the asked frames only (the same SE3 product
+framesForwardKinematics does for all of them). Either way one copy of each
+placement's 12 numbers from a view of Pinocchio's own memory: no Python object
+per row beyond the row's view of q."""
 
 from __future__ import annotations
 
@@ -19,8 +23,9 @@ import numpy as np
 import pinocchio as pin
 
 from ..parallel import can_fork, chunk_ranges, ordered_map
+from .replicas import WORTH_ROWS, Replicas, frames_view
 
-MIN_ROWS = 4000  # per chunk: a few ms of Pinocchio, far above a chunk's hand-over
+MIN_ROWS = 10_000  # per chunk: some ms of Pinocchio, far above a fork and a hand-over
 CHUNKS_PER_WORKER = 8  # a progress line that moves, and cores that finish together
 # Pinocchio's framesForwardKinematics (every frame, one call) is cheaper than
 # forwardKinematics and an updateFramePlacement call per asked frame while the
@@ -72,7 +77,9 @@ def write_poses(
     process that computed it, a forked worker's (os.pwrite to a file descriptor
     the worker inherited works), blocks in no particular order."""
     ranges = pose_chunks(qs.shape[0], workers)
-    task = functools.partial(_poses_of, model, qs, list(frame_ids), write)
+    ids = list(frame_ids)
+    side = Replicas.of(model, ids) if qs.shape[0] >= WORTH_ROWS else None
+    task = functools.partial(_poses_of, model, side, qs, ids, write)
     done = None if progress is None else (lambda k: progress(ranges[k - 1].stop))
     for _ in ordered_map(task, ranges, workers=workers, progress=done):
         pass
@@ -85,6 +92,7 @@ def pose_chunks(n: int, workers: int | None) -> list[range]:
 
 def _poses_of(
     model: pin.Model,
+    side: Replicas | None,
     qs: np.ndarray,
     ids: list[int],
     write: Callable[[int, np.ndarray], None],
@@ -92,13 +100,17 @@ def _poses_of(
 ) -> None:
     """write() the frames' 4x4 world poses at qs[rows], block by block: small
     buffers, used again, so no fresh memory (no page faults) per block."""
-    data = model.createData()
-    views = [joined(data, f) for f in ids]
-    step = max(1, min(BLOCK_ROWS, len(rows)))
+    data = model.createData() if side is None else side.data
+    views = [joined(data, f) for f in ids] if side is None else []
+    step = BLOCK_ROWS if side is None else (BLOCK_ROWS // side.copies) * side.copies
+    step = max(1, min(step, len(rows)))
     buf, poses = np.empty((step, len(ids), 12)), np.empty((step, len(ids), 4, 4))
     for start in range(rows.start, rows.stop, step):
         block = qs[start : min(rows.stop, start + step)]
-        placements(model, data, block, ids, views, buf)
+        if side is None:
+            placements(model, data, block, ids, views, buf)
+        else:
+            side.placements(block, buf)
         homogeneous(buf[: len(block)], poses[: len(block)])
         write(start, poses[: len(block)])
 
@@ -146,24 +158,9 @@ def placements(
 
 def joined(data: pin.Data, fid: int) -> np.ndarray | None:
     """A read-only view of the 12 numbers of data.oMf[fid] in Pinocchio's memory
-    (its 3x3 rotation, column-major, and right after it the translation), which
-    follows the placement as Pinocchio updates it; None unless they are laid
-    out so and a placement written through data.oMf shows in it (the caller
-    then copies the two parts)."""
-    placement = data.oMf[fid]
-    rot, trans = placement.rotation, placement.translation
-    start = rot.__array_interface__["data"][0]
-    if (
-        rot.flags.owndata
-        or rot.strides != (8, 24)
-        or trans.strides != (8,)
-        or trans.__array_interface__["data"][0] != start + 72
-    ):
-        return None
-    view = np.lib.stride_tricks.as_strided(rot, shape=(12,), strides=(8,), writeable=False)
-    marker = np.array([0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.5, -2.5, 3.5])
-    data.oMf[fid] = pin.SE3(marker[:9].reshape(3, 3).T.copy(), marker[9:].copy())
-    return view if np.array_equal(view, marker) else None
+    (replicas.frames_view), or None (the caller then copies the two parts)."""
+    view = frames_view(data, fid, 1)
+    return None if view is None else view[0]
 
 
 def homogeneous(block: np.ndarray, out: np.ndarray) -> None:
