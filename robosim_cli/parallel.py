@@ -187,7 +187,10 @@ class _Pool:
 
     def give(self, index: int, chunk: Any) -> None:
         worker = next(w for w in self.workers if w.chunk is None)
-        _send(worker.to_child, (index, chunk))
+        try:
+            _send(worker.to_child, (index, chunk))
+        except BrokenPipeError:  # it died between two chunks
+            raise WorkerError(f"a worker process stopped ({worker.reap()})") from None
         worker.chunk = index
 
     def take(self) -> tuple[int, bool, Any]:

@@ -183,6 +183,17 @@ def test_dead_worker_is_an_error_not_a_hang():
         list(ordered_map(die, [1, 2, 3], workers=2))
 
 
+def die_on_first(chunk: int) -> int:
+    if chunk == 0:
+        os._exit(4)  # the other worker keeps going; this one is gone before its next chunk
+    return chunk
+
+
+def test_worker_dead_between_chunks_is_an_error():
+    with pytest.raises(WorkerError, match="exit code 4"):
+        list(ordered_map(die_on_first, list(range(40)), workers=2))
+
+
 def test_closing_early_stops_the_workers():
     it = ordered_map(slow_first, [range(k, k + 1) for k in range(50)], workers=2)
     assert next(it) == [0]
