@@ -220,13 +220,11 @@ def _read_lines(text: str, file: str) -> list[Node] | None:
     stack: list[list] = [[]]
     opened: list[Pos] = []
     quotes: list[int] = []  # stack depth at which a quote waits for its datum
-    top = stack[0]
     for line, chars in enumerate(text.split("\n"), 1):
         for m in _LINE_TOKEN.finditer(chars):
             kind = m.lastindex
             if kind == 1:
-                top = []
-                stack.append(top)
+                stack.append([])
                 opened.append(Pos(file, line, m.start(1) + 1))
                 continue
             if kind == 2:
@@ -239,8 +237,7 @@ def _read_lines(text: str, file: str) -> list[Node] | None:
                 node = Sym(m.group(4), Pos(file, line, m.start(4) + 1))
             elif kind == 5:
                 pos = Pos(file, line, m.start(5) + 1)
-                top = [Sym("quote", pos)]
-                stack.append(top)
+                stack.append([Sym("quote", pos)])
                 opened.append(pos)
                 quotes.append(len(stack))
                 continue
@@ -250,16 +247,21 @@ def _read_lines(text: str, file: str) -> list[Node] | None:
                 break
             else:
                 return None
-            # A completed datum closes every quote waiting directly on it.
-            while quotes and quotes[-1] == len(stack):
-                quotes.pop()
-                stack[-1].append(node)
-                node = Lst(tuple(stack.pop()), opened.pop())
-            top = stack[-1]
-            top.append(node)
+            if quotes:
+                node = _quoted(node, stack, opened, quotes)
+            stack[-1].append(node)
     if len(stack) != 1:
         return None
     return stack[0]
+
+
+def _quoted(node: Node, stack: list[list], opened: list[Pos], quotes: list[int]) -> Node:
+    """A completed datum closes every quote waiting directly on it: the datum to add."""
+    while quotes and quotes[-1] == len(stack):
+        quotes.pop()
+        stack[-1].append(node)
+        node = Lst(tuple(stack.pop()), opened.pop())
+    return node
 
 
 def _fast_read(text: str, file: str) -> list[Node] | None:
@@ -304,11 +306,8 @@ def _fast_read(text: str, file: str) -> list[Node] | None:
                 line_start = start + tok.rindex("\n") + 1
         else:
             return None
-        # A completed datum closes every quote waiting directly on it.
-        while quotes and quotes[-1] == len(stack):
-            quotes.pop()
-            stack[-1].append(node)
-            node = Lst(tuple(stack.pop()), opened.pop())
+        if quotes:
+            node = _quoted(node, stack, opened, quotes)
         stack[-1].append(node)
     if len(stack) != 1:
         return None
