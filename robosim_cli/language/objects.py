@@ -198,7 +198,7 @@ def _collect(
         written = form.items[0]
         # A name the reader would misread ("1", "a b") is written as a string.
         head = written if isinstance(written, Sym) else Sym(written.value, written.pos)
-        if has_control(head.name):
+        if not head.name.isprintable() and has_control(head.name):  # isprintable: fast
             shown = escaped(head.name)
             diags.add(error(f"object name '{shown}' holds a control character", head.pos))
             continue
