@@ -48,7 +48,7 @@ def link_inertial(
     # what another link drawing the very same primitives at that density weighs: a
     # 2,000-link chain of one template weighs one link (what said nothing is kept).
     plain = primitives and not any(reader.has(obj, s) for s in ("mass", "inertia", "com"))
-    key = (density, *map(id, primitives))
+    key = (density, drawn_ok, *map(id, primitives))
     hit = reader.weighed.get(key) if plain else None
     if hit is not None:
         body = hit[1]

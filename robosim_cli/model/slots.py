@@ -22,7 +22,7 @@ class SlotReader:
         self.ev = ev
         self.diags = diags
         self._reported: set[tuple[str, str, Pos | None]] = set()
-        # (density, ids of primitives) -> (those primitives, kept alive; their body)
+        # (density, drawn_ok, ids of primitives) -> (those primitives, kept alive; the body)
         self.weighed: dict[tuple, tuple[Sequence[Primitive], MassProperties]] = {}
         # replay.py: the slots touched by the computation running, the reports made,
         # and the results kept for other objects
