@@ -7,9 +7,10 @@ Run from anywhere:
 Process figures are wall times of whole subprocess runs (interpreter start-up,
 imports, model building, reading q.npy, the loop and writing out.npy all
 included), reported as the best (minimum) of N runs with the median beside
-it. The two batch commands are run alternately, so that drift in the machine's
+it. The batch commands are run in turn, round after round, so that drift in the machine's
 speed affects both alike. Generated inputs and outputs go to a temporary
-directory, never into the repository.
+directory, never into the repository; robosim_cli is byte-compiled first (its
+.pyc files in __pycache__, as an installed package has them).
 
 Parts:
   1. a batch of N seeded random UR5 configurations (uniform within the joint
@@ -39,6 +40,7 @@ Exit status: 0 when every target passes, 1 otherwise (2 when a command fails).
 from __future__ import annotations
 
 import argparse
+import compileall
 import json
 import math
 import os
@@ -228,6 +230,10 @@ def main() -> int:
         )
         return 2
 
+    # Byte-compiled first, as an installed package is: with PYTHONDONTWRITEBYTECODE set
+    # (or a source edited since its last .pyc), every run would compile the changed
+    # modules again, a cost the baseline (installed numpy and Pinocchio) never pays.
+    compileall.compile_dir(str(REPO / "robosim_cli"), quiet=1)
     print(f"python:  {sys.executable} ({sys.version.split()[0]})")
     print(f"robosim: {' '.join(robosim)}")
     print(f"urdf:    {urdf}")
