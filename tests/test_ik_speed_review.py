@@ -7,6 +7,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -340,3 +341,62 @@ def test_batch_row_is_the_single_solve_from_the_previous_rows_printed_values(tmp
         if [line[n] for n in joints] != [rows[i][n] for n in joints]:
             mismatched.append(i)
     assert mismatched == []
+
+
+def test_too_few_freedoms_message_counts_one_other_in_the_singular():
+    # The four-bar's coupler origin moves on a circle (1 degree of freedom) in the plane
+    # z = 0.01; a target in that plane off the circle (inside it: within the reach bound)
+    # is searched and fails with "(x and y; the 1 others match what coupler keeps)".
+    result = _invoke(
+        ["ik", REPO / "robots" / "fourbar.lsp", "--frame", "coupler", "--target", "0.05 0 0.01"]
+    )
+    assert isinstance(result.exception, SystemExit), result.output
+    assert result.exit_code == 1, result.output
+    assert "1 degree of freedom" in result.output
+    assert "the 1 others" not in result.output
+
+
+def test_batch_to_a_terminal_keeps_progress_out_of_the_csv_rows(tmp_path):
+    # `-o -` on a terminal: the progress line ("\rik: 2000/16000 (12%) 1.1 s", no newline)
+    # and the streamed rows share the screen, so a row is glued to the progress text
+    # ("... 1.1 s2000,1,1.4e-10,..."). Run in a pseudo-terminal, both streams on it.
+    import os
+    import pty
+    import subprocess
+    import sys
+
+    model = pin.buildModelFromUrdf(str(bundled_robots()["ur5_robot"]))
+    data = model.createData()
+    fid = model.getFrameId("tool0")
+    rng = np.random.default_rng(8)
+    poses = []
+    for _ in range(16000):
+        pin.framesForwardKinematics(model, data, rng.uniform(-np.pi, np.pi, model.nq))
+        m = data.oMf[fid]
+        poses.append([*m.translation, *pin.Quaternion(m.rotation).coeffs()])
+    batch = tmp_path / "poses.npy"
+    np.save(batch, np.array(poses))
+    main, side = pty.openpty()
+    args = ["ik", "ur5_robot", "--frame", "tool0", "--batch", str(batch), "-o", "-"]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "robosim_cli.cli", *args, "--workers", "2"],
+        stdin=subprocess.DEVNULL,
+        stdout=side,
+        stderr=side,
+    )
+    os.close(side)
+    chunks = []
+    while True:
+        try:
+            chunk = os.read(main, 1 << 16)
+        except OSError:  # the terminal's other side closed
+            break
+        if not chunk:
+            break
+        chunks.append(chunk)
+    assert proc.wait() == 0
+    os.close(main)
+    screen = b"".join(chunks).decode()
+    # a progress text followed on the same line by anything but the end of the line
+    glued = re.findall(r"ik: \d+/\d+ \(\s*\d+%\)\s+[\d.]+ s[^\r\n]+", screen)
+    assert glued == []
