@@ -287,21 +287,26 @@ def test_batch_npy_coordinate_beyond_the_limit_is_an_error_naming_its_row(tmp_pa
 # -- batches --------------------------------------------------------------------------------
 
 
+def _ur5_poses(n: int, seed: int) -> list[list[float]]:
+    """Poses (x y z qx qy qz qw) of the UR5's tool0 at seeded configurations, by Pinocchio."""
+    model = pin.buildModelFromUrdf(str(bundled_robots()["ur5_robot"]))
+    data = model.createData()
+    fid = model.getFrameId("tool0")
+    rng = np.random.default_rng(seed)
+    poses = []
+    for _ in range(n):
+        pin.framesForwardKinematics(model, data, rng.uniform(-np.pi, np.pi, model.nq))
+        m = data.oMf[fid]
+        poses.append([*m.translation, *pin.Quaternion(m.rotation).coeffs()])
+    return poses
+
+
 def test_batch_row_is_the_single_solve_from_the_previous_rows_printed_values(tmp_path):
     # ik.md, Determinism: "a batch row is the single solve of its target from the previous
     # row's joint values". The CSV's degrees do not read back to the radians the batch
     # seeded the next row with, so `-j` with them gives other last digits, and at some
     # rows another solution altogether (with --rad the rows are reproduced exactly).
-    model = pin.buildModelFromUrdf(str(bundled_robots()["ur5_robot"]))
-    data = model.createData()
-    fid = model.getFrameId("tool0")
-    rng = np.random.default_rng(3)
-    poses = []
-    for _ in range(12):
-        q = rng.uniform(-np.pi, np.pi, model.nq)
-        pin.framesForwardKinematics(model, data, q)
-        m = data.oMf[fid]
-        poses.append([*m.translation, *pin.Quaternion(m.rotation).coeffs()])
+    poses = _ur5_poses(12, 3)
     batch = tmp_path / "poses.npy"
     np.save(batch, np.array(poses))
     out = tmp_path / "q.csv"
@@ -365,15 +370,7 @@ def test_batch_to_a_terminal_keeps_progress_out_of_the_csv_rows(tmp_path):
     import subprocess
     import sys
 
-    model = pin.buildModelFromUrdf(str(bundled_robots()["ur5_robot"]))
-    data = model.createData()
-    fid = model.getFrameId("tool0")
-    rng = np.random.default_rng(8)
-    poses = []
-    for _ in range(16000):
-        pin.framesForwardKinematics(model, data, rng.uniform(-np.pi, np.pi, model.nq))
-        m = data.oMf[fid]
-        poses.append([*m.translation, *pin.Quaternion(m.rotation).coeffs()])
+    poses = _ur5_poses(16000, 8)
     batch = tmp_path / "poses.npy"
     np.save(batch, np.array(poses))
     main, side = pty.openpty()
