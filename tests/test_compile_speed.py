@@ -148,3 +148,39 @@ def test_remembered_numbers_are_numbers_num(x):
     from robosim_cli.numbers import num as plain
 
     assert num(x) == plain(x) and num(x) == plain(x)  # the second from memory
+
+
+@pytest.mark.parametrize("program", ["six_axis.lsp", "scara.lsp", "paper_robot.lsp"])
+def test_robot_size_is_the_box_around_every_corner(program):
+    """units._size moves every box at once: the same numbers as box by box."""
+    import math
+    from pathlib import Path
+
+    import numpy as np
+
+    from robosim_cli.model.compile import compile_file
+    from robosim_cli.model.units import _size
+    from robosim_cli.primitives.placed import rotation_matrix
+
+    robot = compile_file(Path(__file__).parent.parent / "robots" / program).robot
+    frames: dict[str, np.ndarray] = {}
+    points = [np.zeros(3)]
+    for j in robot.joints:
+        step = np.eye(4)
+        step[:3, :3], step[:3, 3] = rotation_matrix(j.rpy), j.xyz
+        frames[j.child] = frames.get(j.parent, np.eye(4)) @ step
+        points.append(frames[j.child][:3, 3])
+    for link in robot.links:
+        frame = frames.get(link.name, np.eye(4))
+        for p in link.primitives:
+            box = p.bounds()
+            if box is None:
+                continue
+            for i in (0, 1):
+                for k in (0, 1):
+                    for m in (0, 1):
+                        corner = np.array([box[i][0], box[k][1], box[m][2]]) - link.local_point
+                        points.append(frame[:3, :3] @ corner + frame[:3, 3])
+    cloud = np.array(points)
+    expected = float(np.linalg.norm(cloud.max(axis=0) - cloud.min(axis=0)))
+    assert math.isclose(_size(robot.links, robot.joints)[0], expected, rel_tol=1e-12)

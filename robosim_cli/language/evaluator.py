@@ -100,9 +100,10 @@ class Evaluator:
         # (object, slot) -> the evaluation it made or reused, when it can be shared: two
         # slots with the same one have the same value and drawings (model/replay.py)
         self.evaluations: dict[tuple[str, str], Shared] = {}
-        # ids of an object's SlotDefs (but the structural) -> an object whose every slot
-        # evaluated so that an object seeing the same SlotDefs takes them all over
-        self._alike: dict[tuple[int, ...], str] = {}
+        # ids of an object's SlotDefs (but the structural) -> their owners and their
+        # evaluations for an object whose every slot evaluated and can be shared: an
+        # object seeing the same SlotDefs, none its own, takes them all over
+        self._alike: dict[tuple[int, ...], tuple[frozenset[str], list[tuple[str, Shared]]]] = {}
         self._frames: list[_Frame] = []
         self._sizes: dict[int, tuple[tuple, int]] = {}  # big lists measured, kept alive
         self._depth = 0
@@ -135,7 +136,11 @@ class Evaluator:
         names = [s for s in slots if s not in STRUCTURAL_SLOTS]
         key = tuple([id(slots[s]) for s in names])  # the SlotDefs live as long as objects
         like = self._alike.get(key)
-        if like is not None and self._take_over(obj, like, names):
+        if like is not None and obj not in like[0]:  # none of the slots is obj's own
+            memo = self.memo
+            for s, entry in like[1]:
+                if (obj, s) not in memo:  # else read before, from another object
+                    self._adopt((obj, s), entry)
             return []
         failures = []
         for s in names:
@@ -143,27 +148,17 @@ class Evaluator:
                 self.value(obj, s)
             except EvalFailure as exc:
                 failures.append(exc)
-        made = [self.evaluations.get((obj, s)) for s in names]
+        made = [(s, self.evaluations.get((obj, s))) for s in names]
         if (
             SHARED_PER_SLOT
             and not failures
             and all(
-                m is not None and not any(d in STRUCTURAL_SLOTS for d, _ in m.deps) for m in made
+                m is not None and not any(d in STRUCTURAL_SLOTS for d, _ in m.deps) for _, m in made
             )
         ):
-            self._alike[key] = obj
+            owners = frozenset(slots[s].owner for s in names)
+            self._alike[key] = (owners, [(s, m) for s, m in made if m is not None])
         return failures
-
-    def _take_over(self, obj: str, like: str, names: list[str]) -> bool:
-        """The evaluations of `like` as those of `obj` (which sees the same SlotDefs),
-        each as `_reuse` takes it over; False when a slot is `obj`'s own."""
-        slots = self.objects[obj].slots
-        if any(slots[s].owner == obj for s in names):
-            return False
-        for s in names:
-            if (obj, s) not in self.memo:  # else read before, from another object
-                self._adopt((obj, s), self.evaluations[(like, s)])
-        return True
 
     def user_reads(self, obj: str, slot: str) -> list[tuple[str, str, Value]]:
         """The user's slots (object, slot, value) behind `slot` of `obj`: those it read,

@@ -83,6 +83,8 @@ def _order_children(objects: dict[str, ResolvedObject], children: dict[str, list
     """Children in the order the parent lists them, then in program order."""
     rank = {n: i for i, n in enumerate(objects)}
     for parent, kids in children.items():
+        if len(kids) < 2:  # nothing to order (a chain: every parent but the last)
+            continue
         listed = [s.name for s in objects[parent].definition.names("children")]
         pos = {n: i for i, n in enumerate(listed)}
         kids.sort(key=lambda k: (pos.get(k, len(listed)), rank[k]))

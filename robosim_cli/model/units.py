@@ -127,17 +127,23 @@ def _size(
     if frames:
         points.append(np.array([f[:3, 3] for f in frames.values()]))
     boxes: dict[tuple[int, Point], tuple[np.ndarray, float] | None] = {}
+    placed: list[np.ndarray] = []  # each box's frame J, and its corners in J
+    corners_in_j: list[np.ndarray] = []
+    eye = np.eye(4)
     for link in links:
-        frame = frames.get(link.name)
-        if frame is None:
-            frame = np.eye(4)
+        frame = frames.get(link.name, eye)
         for p in link.primitives:
             corners = _corners(p, link.local_point, boxes)
             if corners is None:
                 continue
-            points.append(corners[0] @ frame[:3, :3].T + frame[:3, 3])
+            placed.append(frame)
+            corners_in_j.append(corners[0])
             if corners[1] > biggest:
                 biggest, where = corners[1], (link.name, p.pos, bool(p.input_files()))
+    if placed:  # every box moved at once: the same products as one box at a time
+        f = np.array(placed)
+        moved = np.array(corners_in_j) @ f[:, :3, :3].transpose(0, 2, 1) + f[:, None, :3, 3]
+        points.append(moved.reshape(-1, 3))
     cloud = np.concatenate(points)
     return float(np.linalg.norm(cloud.max(axis=0) - cloud.min(axis=0))), where, biggest
 
