@@ -250,9 +250,7 @@ def _read_lines(text: str, file: str) -> list[Node] | None:
             if quotes:
                 node = _quoted(node, stack, opened, quotes)
             stack[-1].append(node)
-    if len(stack) != 1:
-        return None
-    return stack[0]
+    return stack[0] if len(stack) == 1 else None  # else a list never closed
 
 
 def _quoted(node: Node, stack: list[list], opened: list[Pos], quotes: list[int]) -> Node:
@@ -309,9 +307,7 @@ def _fast_read(text: str, file: str) -> list[Node] | None:
         if quotes:
             node = _quoted(node, stack, opened, quotes)
         stack[-1].append(node)
-    if len(stack) != 1:
-        return None
-    return stack[0]
+    return stack[0] if len(stack) == 1 else None  # else a list never closed
 
 
 class MissingFileError(InputError):
