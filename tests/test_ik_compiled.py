@@ -162,16 +162,18 @@ def test_reasons_of_the_caps():
     assert solver.solve(target, seed).stop == Stop.SOLVED
 
 
+@pytest.mark.parametrize("degrees", [True, False])
 @pytest.mark.parametrize("name", ["panda", "double_pendulum_continuous", "robots/mobile_base.lsp"])
-def test_batch_seed_is_the_shown_values_configuration(name):
+def test_batch_seed_is_the_shown_values_configuration(name, degrees):
     # canonical_seed's fast path: bit for bit Kinematics.configuration of the joint
-    # values a solution shows (what typing its -j line gives a single solve).
+    # values a solution shows, in degrees or radians (what typing its -j line gives a
+    # single solve).
     from robosim_cli.motion.targets import canonical_seed, joint_si
 
     kin = _kin(name)
     rng = np.random.default_rng(11)
-    settable = {j.name for j in kin.settable}
-    for _ in range(30):
+    settable = {j.name: j for j in kin.settable}
+    for _ in range(60):
         q = kin.home().copy()
         for j in kin.settable:
             v = rng.uniform(-3, 3)
@@ -180,9 +182,25 @@ def test_batch_seed_is_the_shown_values_configuration(name):
             else:
                 q[j.idx_q] = v
         kin.apply_mimics(q[None, :])
-        values = {n: v for n, v in joint_si(kin, q).items() if n in settable}
-        expected = kin.configuration(values, degrees=False, limits=False)
+        shown = {
+            n: settable[n].user_value(v, degrees)
+            for n, v in joint_si(kin, q).items()
+            if n in settable
+        }
+        # the shown values as text and back, as a user types them
+        typed = {n: float(repr(v)) for n, v in shown.items()}
+        expected = kin.configuration(typed, degrees=degrees, limits=False)
         for j in kin.joints:
             if j.kind == "other":
                 expected[j.idx_q : j.idx_q + j.nq] = q[j.idx_q : j.idx_q + j.nq]
-        assert np.array_equal(canonical_seed(kin, q), expected)
+        assert np.array_equal(canonical_seed(kin, q, degrees), expected)
+
+
+def test_shown_radians_is_user_values_round_trip():
+    from robosim_cli.motion.targets import shown_radians
+
+    info = _kin("ur5_robot").settable[0]
+    rng = np.random.default_rng(12)
+    for scale in (1e-6, 1e-3, 0.1, 1.0, 3.0, 100.0):
+        for si in rng.uniform(-scale, scale, 3000):
+            assert shown_radians(info, float(si)) == math.radians(info.user_value(float(si), True))

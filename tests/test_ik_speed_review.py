@@ -98,7 +98,8 @@ def _same_search(kin, fid: int, target: pin.SE3, seed: np.ndarray, position_only
     and both end the same way after the same iterations and restarts, q within rounding."""
     compiled = IkSolver(kin, fid, position_only=position_only)
     python = IkSolver(kin, fid, position_only=position_only, compiled=False)
-    assert compiled._chain is not None  # the compiled loop runs this chain
+    # (the compiled loop may decline a chain, as it does a mimic of a continuous joint:
+    # then the default solver runs the Python loop; either way it must agree)
     a, b = compiled.solve(target, seed), python.solve(target, seed)
     assert b.success
     _check_solution(kin, fid, b.q, target, position_only)
@@ -179,6 +180,15 @@ def test_reach_bound_counts_a_passive_loop_joint_before_the_first_settable_joint
 
 
 # -- the compiled loop against the Python loop ------------------------------------------------
+
+
+def test_compiled_loop_declines_a_mimic_of_a_continuous_joint(tmp_path):
+    for name, text in (
+        ("mm.urdf", MIMIC_OF_CONTINUOUS_MIMIC),
+        ("cm.urdf", PRISMATIC_MIMIC_OF_CONTINUOUS),
+    ):
+        kin = _kin(_write(tmp_path, name, text))
+        assert IkSolver(kin, kin.model.getFrameId("T"))._chain is None
 
 
 def test_compiled_loop_follows_a_mimic_of_a_continuous_mimic(tmp_path):

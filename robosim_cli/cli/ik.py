@@ -26,7 +26,6 @@ from .options import (
 )
 
 DEFAULT_ANGLE_TOLERANCE = 1e-5  # rad
-MAX_FAILURES_LISTED = 5
 
 
 SEED_MAX = 2**63 - 1
@@ -189,7 +188,6 @@ def ik(
     refuse_inputs([None if to_stdout else output], [source, batch])
     src, kin = load(source, root, package_dirs, xacro_args)
     refuse_inputs([None if to_stdout else output], source_inputs(src))
-    from ..motion.targets import target_pose
 
     fid = kin.frame_id(frame)  # an unknown frame is the first error, before -j's
     values = joint_values(kin, joint_specs)
@@ -202,12 +200,13 @@ def ik(
         note("no orientation given: solving for the position only (--position-only)")
     if targets is not None and position_only and targets.rotations is not None:
         note(f"--position-only: the orientation columns of {batch} are ignored")
-    if targets is not None:
-        _batch(kin, solver, frame, targets, batch, output, q_seed, degrees, strict, workers)
-        return
-    assert xyz is not None
-    text = _solve_one(kin, solver, frame, target_pose(xyz, rotation), q_seed, degrees, fmt)
-    _emit(text, output, fmt)
+    if targets is None:
+        assert xyz is not None
+        text = _solve_one(kin, solver, frame, (xyz, rotation), q_seed, degrees, fmt)
+        return _emit(text, output, fmt)
+    from .ik_batch import solve_batch_rows
+
+    solve_batch_rows(kin, solver, frame, targets, batch, output, q_seed, degrees, strict, workers)
 
 
 def _targets(kin, fid: int, xyz, batch: Path | None, no_unit_warnings: bool):
@@ -295,10 +294,12 @@ def _check_options(target, rpy, quat, batch, output, fmt, position_only, strict,
     return fmt
 
 
-def _solve_one(kin, solver, frame: str, pose, q_seed, degrees: bool, fmt: str) -> str:
-    """One target's solution as text in `fmt`; InputError when there is none."""
+def _solve_one(kin, solver, frame: str, where, q_seed, degrees: bool, fmt: str) -> str:
+    """One target's solution (`where`: its xyz and rotation) as text in `fmt`;
+    InputError when there is none."""
     from ..errors import InputError
     from ..motion import freedom_text as words
+    from ..motion.targets import target_pose
     from .ik_report import (
         batch_csv,
         joint_spec,
@@ -309,22 +310,16 @@ def _solve_one(kin, solver, frame: str, pose, q_seed, degrees: bool, fmt: str) -
         solution_report,
     )
 
+    pose = target_pose(*where)
     only = solver.position_only
     freedom = solver.freedom(q_seed)
     if solver.out_of_reach(freedom, pose):  # no search can succeed: say why at once
         reason = words.cannot(frame, freedom, solver, pose)
         raise InputError(f"no solution: {reason}{words.instead(freedom, solver, batch=False)}")
-    from ..motion.ik_search import Stop
-
+    beyond = solver.beyond_reach(pose, q_seed)
+    if beyond is not None:  # nor can it here
+        raise InputError(f"no solution: {_beyond_words(kin, solver, frame, *beyond)}")
     result = solver.solve(pose, q_seed)
-    if result.stop == Stop.BEYOND_REACH:  # not searched
-        distance, bound = solver.beyond_reach(pose, q_seed)
-        raise InputError(
-            f"no solution: the target is {distance:.4g} m from "
-            f"{kin.model.names[solver.reach.joint]}, the first joint that moves {frame}, "
-            f"beyond the chain's reach: every offset after it at full length comes to "
-            f"{bound:.4g} m"
-        )
     report = solution_report(kin, solver, frame, pose, result, degrees)
     if not result.success:
         goal = f"{solver.tolerance:g} m"
@@ -342,6 +337,16 @@ def _solve_one(kin, solver, frame: str, pose, q_seed, degrees: bool, fmt: str) -
     if fmt == "csv":
         return batch_csv(kin, [result], degrees, only)
     return render_table(report, kin)
+
+
+def _beyond_words(kin, solver, frame: str, distance: float, bound: float) -> str:
+    """Why a target beyond the chain's reach bound has no solution."""
+    assert solver.reach is not None
+    return (
+        f"the target is {distance:.4g} m from {kin.model.names[solver.reach.joint]}, the "
+        f"first joint that moves {frame}, beyond the chain's reach: every offset after "
+        f"it at full length comes to {bound:.4g} m"
+    )
 
 
 def _stop_words(stop: str) -> str:
@@ -379,101 +384,3 @@ def _orientation(rpy: str | None, quat: str | None):
     if abs(norm - 1) > 1e-3:
         warn(f"--quat {quat}: not a unit quaternion (length {norm:.6g}); normalised")
     return rot
-
-
-def _batch(kin, solver, frame, targets, batch, output, q_seed, degrees, strict, workers):
-    from ..motion.targets import solve_blocks
-    from ..progress import Progress
-
-    freedom = solver.freedom(q_seed)
-    n = len(targets.xyz)
-    progress = Progress(n, "ik")
-    only = solver.position_only
-    npy = not is_stdout(output) and output.suffix.lower() == ".npy"
-    blocks = solve_blocks(solver, kin, targets, q_seed, freedom, workers)
-    failed = _write_batch(kin, blocks, output, npy, n, degrees, only, progress)
-    if npy:
-        units = "success, position error (m), angle error (rad), joint values in rad and m"
-    else:
-        angle = "deg" if degrees else "rad"
-        units = (
-            f"position_error in m{'' if only else f', angle_error in {angle}'}, "
-            f"joint values in {angle} and m"
-        )
-    where = "standard output" if is_stdout(output) else str(output)
-    how = "positions only" if only else "poses"
-    click.echo(
-        f"wrote {where}: {n - len(failed)} of {n} targets solved ({how}, frame {frame}); {units}",
-        err=True,
-    )
-    if failed:
-        _batch_failures(frame, solver, freedom, targets, batch, failed, strict)
-
-
-def _write_batch(kin, blocks, output, npy, n, degrees, only, progress) -> list[int]:
-    """Every block's rows as it comes (standard output), or into a file that appears
-    complete at the end; the rows that have no solution."""
-    import contextlib
-
-    import numpy as np
-
-    from ..output import atomic_file
-    from .ik_report import batch_array, batch_columns, batch_rows
-
-    failed: list[int] = []
-    array = np.empty((n, 3 + len(kin.settable))) if npy else None
-    with contextlib.ExitStack() as stack:
-        fh = None if is_stdout(output) else stack.enter_context(atomic_file(output))
-        header = ",".join(batch_columns(kin, only)) + "\n"
-        if not npy:
-            _put(fh, header)
-        for start, results in blocks:
-            if array is not None:
-                array[start : start + len(results)] = batch_array(kin, results)
-            else:
-                _put(fh, batch_rows(kin, results, degrees, only, start))
-            failed += [start + k for k, r in enumerate(results) if not r.success]
-            progress(start + len(results))
-        if array is not None:
-            assert fh is not None  # a .npy is never standard output
-            np.save(fh, array)
-    return failed
-
-
-def _put(fh, text: str) -> None:
-    """Text to the file, or to standard output when there is none (as it comes)."""
-    if fh is None:
-        click.echo(text, nl=False)
-    else:
-        fh.write(text.encode())
-
-
-def _batch_failures(frame, solver, freedom, targets, batch, failed, strict) -> None:
-    """The batch's unsolved rows: an error with --strict or when none was solved, else
-    a warning; those no configuration can match are named apart."""
-    from ..errors import InputError
-
-    n = len(targets.xyz)
-    shown = ", ".join(targets.where(batch, i) for i in failed[:MAX_FAILURES_LISTED])
-    more = f" and {len(failed) - MAX_FAILURES_LISTED} more" if len(failed) > 5 else ""
-    message = f"{len(failed)} of {n} targets have no solution: {shown}{more}"
-    unmatched = [i for i in failed if solver.out_of_reach(freedom, targets.pose(i))]
-    cannot = _batch_cannot(frame, freedom, solver, [targets.where(batch, i) for i in unmatched])
-    if strict or len(failed) == n:
-        raise InputError(message + f" (their rows hold the best residuals){cannot}")
-    warn(message + f" (success 0 in their rows; --strict makes this exit 1){cannot}")
-
-
-def _batch_cannot(frame: str, freedom, solver, rows: list[str]) -> str:
-    """The batch's rows no configuration can match (not searched), and why."""
-    from ..motion import freedom_text as words
-
-    if not rows:
-        return ""
-    shown = ", ".join(rows[:MAX_FAILURES_LISTED])
-    more = f" and {len(rows) - MAX_FAILURES_LISTED} more" if len(rows) > MAX_FAILURES_LISTED else ""
-    return (
-        f". Of these, {shown}{more} ask for what {frame} cannot match and were not "
-        f"searched (their rows hold the seed's residuals): "
-        f"{words.cannot(frame, freedom, solver, None)}{words.instead(freedom, solver, batch=True)}"
-    )

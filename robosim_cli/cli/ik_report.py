@@ -19,7 +19,7 @@ from ..kinematics.transforms import quaternions, rpy_matrix
 from ..motion.freedom_text import residual_text
 from ..motion.ik import IkResult, IkSolver
 from ..motion.targets import Targets, joint_si, quaternion_matrix
-from ..numbers import fixed_decimals, num
+from ..numbers import LENGTH_LIMIT, fixed_decimals, num
 from .csv_rows import cell_column, csv_rows, number_rows
 
 POSITION = ("x", "y", "z")
@@ -62,6 +62,13 @@ def _read_npy_targets(path: Path) -> Targets:
         raise InputError(
             f"{path}: row {r + 1}, column {c + 1} ({names[c]}) is {values[r, c]}, "
             "not a finite number"
+        )
+    far = np.argwhere(np.abs(values[:, :3]) > LENGTH_LIMIT)
+    if far.size:
+        r, c = far[0]
+        raise InputError(
+            f"{path}: row {r + 1}, column {c + 1} ({POSITION[c]}) is {values[r, c]:g}, beyond "
+            f"the +-{LENGTH_LIMIT:g} (length units) a target may be"
         )
     rotations = None
     if values.shape[1] == 7:
@@ -126,6 +133,7 @@ def _read_csv_targets(path: Path) -> Targets:
             raise header_error(f"the orientation lacks column {lacking}")
     columns = [names.index(n) for n in (*POSITION, *(has_quat or has_rpy))]
     values = number_rows(path, rows, lines, columns, len(names), "columns")
+    _within_limits(path, rows, lines, values, columns, bool(has_rpy))
     rotations = None
     if has_quat:
         rotations = np.empty((len(values), 3, 3))
@@ -139,6 +147,20 @@ def _read_csv_targets(path: Path) -> Targets:
         rotations = np.array([rpy_matrix(*np.radians(v[3:])) for v in values])
     kind = "quat" if has_quat else "rpy" if has_rpy else None
     return Targets(values[:, :3].copy(), rotations, lines[1:], kind)
+
+
+def _within_limits(path: Path, rows, lines, values: np.ndarray, columns, rpy: bool) -> None:
+    """A position beyond +-LENGTH_LIMIT (length units), or a roll, pitch or yaw beyond
+    +-1e9 degrees, is an error at its cell, as --target and --rpy refuse them."""
+    width = 6 if rpy else 3
+    far = np.argwhere(np.abs(values[:, :width]) > LENGTH_LIMIT)
+    if not far.size:
+        return
+    r, k = far[0]
+    what = "length units" if k < 3 else "degrees"
+    message = f"{values[r, k]:g} is beyond the +-{LENGTH_LIMIT:g} ({what}) a target may be"
+    at = Pos(str(path), lines[r + 1], cell_column(rows[r + 1], columns[k]))
+    raise CompileError([error(message, at)])
 
 
 def ik_units(kin: Kinematics, degrees: bool, position_only: bool) -> dict:

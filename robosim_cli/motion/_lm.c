@@ -34,15 +34,15 @@ enum {
     H_SIZE
 };
 #define JW 17 /* R (9, row-major), p (3), axis (3), factor, offset */
-/* ints layout: m, n, position_only, window, start_iterations, then per joint
- * kind, src, src_continuous; then per unknown: wide (0/1); then per unknown: lower_finite,
- * upper_finite are implied by the limits given in model after the frame: lower (n), upper (n) */
+/* ints layout: m, n, position_only, window, start_iterations, then per joint kind and
+ * src (its unknown), then per unknown wide (0/1); the limits are in model, after the
+ * frame: lower (n), upper (n) */
 enum { I_M, I_N, I_POS_ONLY, I_WINDOW, I_START_ITERS, I_SIZE };
 
 typedef struct {
     int m, n, pos_only, window, start_iters;
     const double *hdr, *joints, *frame, *lower, *upper;
-    const long long *kind, *src, *src_cont, *wide;
+    const long long *kind, *src, *wide;
     const double *target; /* 16, row-major */
 } Chain;
 
@@ -152,11 +152,7 @@ static double evaluate(const Chain *c, const double *x, double *e, double *jac, 
         memcpy(r, tmp, sizeof tmp);
         int kind = (int)c->kind[j];
         double value = 0;
-        if (kind != K_FIXED) {
-            double xs = x[c->src[j]];
-            if (c->src_cont[j] && c->src[j] >= 0 && jm[15] != 1.0) xs = atan2(sin(xs), cos(xs));
-            value = jm[15] * xs + jm[16];
-        }
+        if (kind != K_FIXED) value = jm[15] * x[c->src[j]] + jm[16];
         mat_vec(r, jm + 12, zw[j]); /* the world axis (motion about it leaves it) */
         if (kind == K_REVOLUTE) {
             double rot[9];
@@ -392,7 +388,7 @@ static PyObject *py_start(PyObject *self, PyObject *args) {
     if (c.m > MAXJ || c.n > MAXJ || c.n < 1 || (size_t)xb.len != sizeof(double) * c.n ||
         (size_t)bb.len != sizeof(double) * c.n || tb.len != 16 * (Py_ssize_t)sizeof(double) ||
         (size_t)mb.len != sizeof(double) * (H_SIZE + JW * c.m + 12 + 2 * c.n) ||
-        (size_t)ib.len != sizeof(long long) * (I_SIZE + 3 * c.m + c.n)) {
+        (size_t)ib.len != sizeof(long long) * (I_SIZE + 2 * c.m + c.n)) {
         PyErr_SetString(PyExc_ValueError, "_lm.start: arrays do not match the chain's sizes");
         goto out;
     }
@@ -401,8 +397,7 @@ static PyObject *py_start(PyObject *self, PyObject *args) {
     c.start_iters = (int)ints[I_START_ITERS];
     c.kind = ints + I_SIZE;
     c.src = c.kind + c.m;
-    c.src_cont = c.src + c.m;
-    c.wide = c.src_cont + c.m;
+    c.wide = c.src + c.m;
     c.hdr = mb.buf;
     c.joints = c.hdr + H_SIZE;
     c.frame = c.joints + JW * c.m;

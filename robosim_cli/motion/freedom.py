@@ -14,6 +14,7 @@ target that asks otherwise, for which no search can succeed.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -55,8 +56,9 @@ class Freedom:
         """How far `target` is from every pose the frame can take, by what never
         changes: (length units, radians). 0 where nothing tells (b >= 2)."""
         gap = target.translation - self.home.translation
-        along = self.moves_along
-        position = float(np.linalg.norm(gap - along @ (along.T @ gap)))
+        # along what the origin never moves (the complement of moves_along): taken
+        # directly, not as gap less its part along, which far targets round to a gap
+        position = float(np.linalg.norm(self._fixed_directions.T @ gap))
         b = self.turns_about.shape[1]
         if b == 0:
             angle = float(np.linalg.norm(pin.log3(self.home.rotation.T @ target.rotation)))
@@ -67,6 +69,15 @@ class Freedom:
         else:
             angle = 0.0
         return position, angle
+
+    @functools.cached_property
+    def _fixed_directions(self) -> np.ndarray:
+        """3 x (3 - a) orthonormal columns: the directions `moves_along` leaves out."""
+        a = self.moves_along.shape[1]
+        if a == 3:
+            return np.zeros((3, 0))
+        u, _, _ = np.linalg.svd(np.hstack([self.moves_along, np.zeros((3, 3 - a))]))
+        return u[:, a:]
 
     def fixed(self, position_only: bool) -> int:
         """How many numbers of a target's pose never change: those `mismatch` checks."""

@@ -160,7 +160,8 @@ def too_few(frame: str, freedom, position_only: bool) -> str:
     wanted = asked - fixed
     moves = _moves(freedom, position_only)
     listed = f"{_listed(moves)}; " if moves and len(moves) == wanted else ""
-    why = f" ({listed}the {fixed} others match what {frame} keeps)" if fixed else ""
+    others = "the other matches" if fixed == 1 else f"the {fixed} others match"
+    why = f" ({listed}{others} what {frame} keeps)" if fixed else ""
     hint = ""
     if not position_only and position_free(freedom):
         hint = " (--position-only solves for the position alone)"

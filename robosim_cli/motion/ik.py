@@ -156,7 +156,7 @@ class IkSolver:
         if self._loops is not None:  # q is closed after every step: no fast paths
             self._q_run = self._v_run = None
             self._fast_put = False
-        self.reach = ChainReach.of(kin, frame_id, {x.info.name for x in self.unknowns})
+        self.reach = ChainReach.of(kin, frame_id)
         # The compiled loop (ik_kernel.py) where it can run the chain: tree robots.
         constants = (DAMPING_WEIGHT, DAMPING_FLOOR, STEP_MAX, (1 - STALL_GAIN) ** 2, TURN)
         self._chain = (

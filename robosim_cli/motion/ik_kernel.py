@@ -14,13 +14,15 @@ Layout, which _lm.c reads (both sides name their offsets the same):
     (1 and 0, or a mimic's), then the frame's R (9) and p (3) on its joint, then the
     unknowns' lower (n) and upper (n) limits;
   ints (int64): m, n, position only, STALL_WINDOW, START_ITERATIONS, then per joint
-    its kind (0 fixed at the seed, 1 revolute, 2 prismatic), its unknown's column,
-    whether that unknown is a continuous joint, then per unknown whether it turns
-    the other way at a limit (a revolute joint whose range spans a turn).
+    its kind (0 fixed at the seed, 1 revolute, 2 prismatic) and its unknown's column,
+    then per unknown whether it turns the other way at a limit (a revolute joint
+    whose range spans a turn).
 
 Chains with joints that are neither 1-dof nor moved by the unknowns (a planar
 base, say) hold them fixed at the seed's values (`Chain.at_seed`). Robots with
-closed loops use the Python loop, which closes them after every step.
+closed loops use the Python loop, which closes them after every step, and so do
+chains with a mimic of a continuous joint (its angle is taken in (-pi, pi] on the
+way, which no multiplier and offset say).
 
 `None` from `Chain.of` when the extension is not built (a source checkout never
 installed): the solver then runs its Python loop, which gives the same answers.
@@ -92,11 +94,10 @@ class Chain:
             [len(rows), n, int(solver.position_only), window, start]
             + kinds
             + [r[2] for r in rows]
-            + [r[3] for r in rows]
             + [int(w) for w in wide],
             dtype=np.int64,
         )
-        fixed = [(i, r[4]) for i, r in enumerate(rows) if r[1] == FIXED]
+        fixed = [(i, r[3]) for i, r in enumerate(rows) if r[1] == FIXED]
         return Chain(np.ascontiguousarray(model), ints, fixed)
 
     def at_seed(self, solver: IkSolver, q_seed: np.ndarray) -> np.ndarray:
@@ -128,13 +129,12 @@ class Chain:
         return self._start(model, self.ints, target, x, best, budget, best_e2)  # type: ignore[no-any-return]
 
 
-def _joints(solver: IkSolver) -> list[tuple[list[float], int, int, int, int]] | None:
+def _joints(solver: IkSolver) -> list[tuple[list[float], int, int, int]] | None:
     """Per joint on the chain: (its placement, axis, multiplier and offset as 17 numbers,
-    kind, unknown's column, whether that unknown is continuous, joint id); None when a
-    joint is of a kind the compiled loop has no motion for and yet moves with the unknowns."""
+    kind, unknown's column, joint id); None when the compiled loop cannot follow a joint
+    (a mimic of a continuous joint, a multiplier that is not a number)."""
     kin, model = solver.kin, solver.model
     column = {name: k for k, name in enumerate(solver.names)}
-    continuous = {u.info.name for u in solver.unknowns if u.info.kind == "continuous"}
     chain = list(model.supports[model.frames[solver.frame_id].parentJoint])[1:]
     if len(chain) > MAX_JOINTS or len(solver.unknowns) > MAX_JOINTS:
         return None
@@ -143,6 +143,8 @@ def _joints(solver: IkSolver) -> list[tuple[list[float], int, int, int, int]] | 
         name = model.names[jid]
         info = kin.joint_info(name)
         driver, factor, offset = mimic.chain(kin.mimics, name)
+        if _through_continuous(kin, name):  # a wrapped angle on the way: not linear in x
+            return None
         k = column.get(driver)
         placement = model.jointPlacements[jid]
         kind = {"revolute": REVOLUTE, "continuous": REVOLUTE, "prismatic": PRISMATIC}.get(
@@ -160,7 +162,23 @@ def _joints(solver: IkSolver) -> list[tuple[list[float], int, int, int, int]] | 
             factor,
             offset,
         ]
-        rows.append((numbers, kind, k, int(driver in continuous), jid))
+        rows.append((numbers, kind, k, jid))
     if not any(r[1] != FIXED for r in rows):
         return None
     return rows
+
+
+def _through_continuous(kin, name: str) -> bool:
+    """Whether the mimic joint `name` follows a continuous joint, directly or through
+    other mimics: Python's mimics take such a joint's angle in (-pi, pi], so the
+    follower's value is not the multiplier times the unknown plus the offset."""
+    seen = {name}
+    cur = name
+    while cur in kin.mimics:
+        cur = kin.mimics[cur][0]
+        if cur in seen:
+            return False
+        seen.add(cur)
+        if kin.joint_info(cur).kind == "continuous":
+            return True
+    return False

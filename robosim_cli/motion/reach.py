@@ -51,14 +51,17 @@ class ChainReach:
     model: pin.Model  # for the origin at a seed, when joints before it move
 
     @staticmethod
-    def of(kin: Kinematics, frame_id: int, moving: set[str]) -> ChainReach | None:
-        """The reach of `frame_id` whose chain's joints named in `moving` move (the others
-        stay at the seed), or None when no bound is known: a multi-dof joint or an
-        unbounded stroke after the first moving joint, or none moves."""
+    def of(kin: Kinematics, frame_id: int) -> ChainReach | None:
+        """The reach of `frame_id` from the first 1-dof joint of its chain (any of them
+        may move: a settable joint, a mimic of one elsewhere, a passive joint), or None
+        when no bound is known: a robot with closed loops, a multi-dof joint or an
+        unbounded stroke after that joint, or no 1-dof joint on the chain."""
         model = kin.model
+        if kin.loops is not None:
+            return None
         frame = model.frames[frame_id]
         chain = list(model.supports[frame.parentJoint])[1:]
-        first = next((k for k, j in enumerate(chain) if model.names[j] in moving), None)
+        first = next((k for k, j in enumerate(chain) if kin.joints[j - 1].kind != "other"), None)
         if first is None:
             return None
         total = float(np.linalg.norm(frame.placement.translation))

@@ -75,15 +75,19 @@ def joint_si(kin: Kinematics, q: np.ndarray) -> dict[str, float]:
     return out
 
 
-def canonical_seed(kin: Kinematics, q: np.ndarray) -> np.ndarray:
-    """q as `Kinematics.configuration` builds it from the joint values it shows: the
-    seed a solution gives the next target of a batch is then bit for bit the one
-    its printed -j values give a single solve."""
+def canonical_seed(kin: Kinematics, q: np.ndarray, degrees: bool = True) -> np.ndarray:
+    """q as `Kinematics.configuration` builds it from the joint values it shows (in
+    degrees, or radians): the seed a solution gives the next target of a batch is
+    then bit for bit the one its printed -j values give a single solve."""
     if kin.loops is not None:  # closed by Kinematics.configuration, as a single solve is
-        settable = {j.name for j in kin.settable}
-        values = {n: v for n, v in joint_si(kin, q).items() if n in settable}
+        settable = {j.name: j for j in kin.settable}
+        values = {
+            n: settable[n].user_value(v, degrees)
+            for n, v in joint_si(kin, q).items()
+            if n in settable
+        }
         base = q.copy()
-        out = kin.configuration(values, degrees=False, limits=False)
+        out = kin.configuration(values, degrees=degrees, limits=False)
         for j in kin.joints:  # multi-dof joints (a floating base) as they were
             if j.kind == "other":
                 out[j.idx_q : j.idx_q + j.nq] = base[j.idx_q : j.idx_q + j.nq]
@@ -91,26 +95,47 @@ def canonical_seed(kin: Kinematics, q: np.ndarray) -> np.ndarray:
     # The same numbers without the dictionaries: the settable joints' values as they
     # are (a continuous joint's cos and sin again from its angle in (-pi, pi]), the
     # other 1-dof joints at home, the mimics from their drivers.
-    home_at, home, continuous = _seed_plan(kin)
+    home_at, home, continuous, revolute = _seed_plan(kin)
     out = q.copy()
     out[home_at] = home
-    for iq in continuous:
+    if degrees:  # a revolute joint's shown degrees read back
+        for iq, info in revolute:
+            out[iq] = shown_radians(info, float(out[iq]))
+    for iq, info in continuous:
         angle = math.atan2(out[iq + 1], out[iq])
         if angle <= -math.pi:
             angle += TURN
         angle += 0.0
+        if degrees:
+            angle = shown_radians(info, angle)
         out[iq], out[iq + 1] = math.cos(angle), math.sin(angle)
     if kin.mimics:
         kin.apply_mimics(out[None, :])
     return out
 
 
-_PLANS: dict[int, tuple[Kinematics, tuple[np.ndarray, np.ndarray, list[int]]]] = {}
+def shown_radians(info: JointInfo, si: float) -> float:
+    """The radians of the degrees an angle `si` is shown as (JointInfo.user_value):
+    what typing the shown value gives. Nearly always si itself; when no double in
+    degrees converts back to si, degrees(si)'s radians (user_value's own answer then)."""
+    x = math.degrees(si)
+    back = math.radians(x)
+    if back == si:
+        return si
+    if math.radians(math.nextafter(x, math.inf)) == si or (
+        math.radians(math.nextafter(x, -math.inf)) == si
+    ):  # a neighbour converts back (at a rounding tie): ask user_value itself
+        return math.radians(info.user_value(si, True))
+    return back
 
 
-def _seed_plan(kin: Kinematics) -> tuple[np.ndarray, np.ndarray, list[int]]:
+_PLANS: dict[int, tuple[Kinematics, tuple]] = {}
+
+
+def _seed_plan(kin: Kinematics) -> tuple:
     """canonical_seed's indices for `kin`: where q takes home's values (1-dof joints
-    that are not settable: their home), and the continuous settable joints' q index."""
+    that are not settable: their home), and the settable continuous and revolute
+    joints' q index and info."""
     cached = _PLANS.get(id(kin))
     if cached is not None and cached[0] is kin:
         return cached[1]
@@ -120,8 +145,9 @@ def _seed_plan(kin: Kinematics) -> tuple[np.ndarray, np.ndarray, list[int]]:
     for j in kin.joints:
         if j.kind != "other" and j.name not in settable:
             at += range(j.idx_q, j.idx_q + j.nq)
-    continuous = [j.idx_q for j in kin.settable if j.kind == "continuous"]
-    plan = (np.array(at, dtype=int), home[at], continuous)
+    continuous = [(j.idx_q, j) for j in kin.settable if j.kind == "continuous"]
+    revolute = [(j.idx_q, j) for j in kin.settable if j.kind == "revolute"]
+    plan = (np.array(at, dtype=int), home[at], continuous, revolute)
     _PLANS[id(kin)] = (kin, plan)
     return plan
 
@@ -136,12 +162,13 @@ def solve_rows(
     q_seed: np.ndarray,
     rows: range,
     freedom: Freedom | None = None,
+    degrees: bool = True,
 ) -> list[IkResult]:
     """The targets of `rows`, each seeded from the last solution found among them (the
     first, and any before a solution, from q_seed): a dense sequence gives a smooth
     joint sequence. With `freedom`, a target the frame can never match
     (IkSolver.out_of_reach) is not searched: its result is the seed, unsolved, with
-    the seed's residuals."""
+    the seed's residuals, as is one beyond the chain's reach (IkSolver.solve)."""
     results = []
     seed = q_seed
     for i in rows:
@@ -153,7 +180,7 @@ def solve_rows(
             result = solver.solve(target, seed)
         results.append(result)
         if result.success:
-            seed = canonical_seed(kin, result.q)
+            seed = canonical_seed(kin, result.q, degrees)
     return results
 
 
@@ -164,6 +191,7 @@ def solve_blocks(
     q_seed: np.ndarray,
     freedom: Freedom | None = None,
     workers: int | None = 1,
+    degrees: bool = True,
 ) -> Iterator[tuple[int, list[IkResult]]]:
     """Every target, in blocks of BLOCK rows solved by `solve_rows` (each block starts
     from q_seed), on `workers` processes (None: one per core; see robosim_cli.parallel),
@@ -173,7 +201,7 @@ def solve_blocks(
     blocks = [range(s, min(n, s + BLOCK)) for s in range(0, n, BLOCK)]
 
     def task(rows: range) -> list[IkResult]:  # forked workers inherit the solver
-        return solve_rows(solver, kin, targets, q_seed, rows, freedom)
+        return solve_rows(solver, kin, targets, q_seed, rows, freedom, degrees)
 
     for rows, results in zip(blocks, ordered_map(task, blocks, workers=workers)):
         yield rows.start, results
@@ -186,10 +214,11 @@ def solve_batch(
     q_seed: np.ndarray,
     progress: Callable[[int], None] | None = None,
     freedom: Freedom | None = None,
+    degrees: bool = True,
 ) -> list[IkResult]:
     """Every target, in this process, as `solve_blocks` solves them."""
     out: list[IkResult] = []
-    for _, results in solve_blocks(solver, kin, targets, q_seed, freedom):
+    for _, results in solve_blocks(solver, kin, targets, q_seed, freedom, 1, degrees):
         out += results
         if progress is not None:
             progress(len(out))
