@@ -90,3 +90,16 @@ def test_a_misspelt_command_is_offered_the_closest():
     result = CliRunner().invoke(cli, ["fkk"])
     assert isinstance(result.exception, SystemExit) and result.exit_code == 2
     assert "No such command 'fkk'. Did you mean 'fk'?" in result.output
+
+
+def test_robots_folder_is_the_installed_distributions():
+    # found beside the installed packages without importlib.metadata: the same folder
+    # the distribution's own metadata names
+    import importlib.metadata
+    from pathlib import Path
+
+    from robosim_cli.sources.robot_source import ROBOTS_DATA, robots_folder
+
+    dist = importlib.metadata.distribution("example-robot-data")
+    assert robots_folder() == Path(str(dist.locate_file(ROBOTS_DATA)))
+    assert (robots_folder() / "ur_description").is_dir()

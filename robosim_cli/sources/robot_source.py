@@ -31,8 +31,20 @@ if TYPE_CHECKING:
     from ..model.compile import Compiled
 
 
+ROBOTS_DATA = "cmeel.prefix/share/example-robot-data/robots"  # in the wheel's site-packages
+
+
+@lru_cache(maxsize=1)
 def robots_folder() -> Path:
-    """example-robot-data's robots/ folder (the wheel ships data, no module)."""
+    """example-robot-data's robots/ folder (the wheel ships data, no module): looked
+    for beside the installed packages first (a few stat calls), then asked of
+    importlib.metadata (some 30 ms of imports)."""
+    import sys
+
+    for entry in sys.path:
+        folder = Path(entry or ".") / ROBOTS_DATA
+        if entry and folder.is_dir():
+            return folder
     import importlib.metadata  # here: a program or URDF file never pays for it
 
     try:
@@ -41,7 +53,7 @@ def robots_folder() -> Path:
         raise SourceError(
             "example-robot-data is not installed (pip install example-robot-data)"
         ) from exc
-    return Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data/robots")))
+    return Path(str(dist.locate_file(ROBOTS_DATA)))
 
 
 @lru_cache(maxsize=1)
