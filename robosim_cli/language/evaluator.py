@@ -9,7 +9,6 @@ the network or the environment.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import Diagnostic, Note, Pos, did_you_mean, error
@@ -76,15 +75,18 @@ def quote_value(node: Node) -> Value:
     return done[id(node)]
 
 
-@dataclass
 class _Frame:
-    """One slot being evaluated: what it read with `the` and what it drew."""
+    """One slot being evaluated: what it read with `the` and what it drew. (A plain
+    class: one is made per slot evaluated, and a dataclass costs start-up time.)"""
 
-    obj: str
-    sd: SlotDef
-    reads: list[tuple[str, str, Value]] = field(default_factory=list)
-    drawn: list[Drawing] = field(default_factory=list)
-    own_only: bool = True  # read no other object's slot (no (the 'slot 'object))
+    __slots__ = ("obj", "sd", "reads", "drawn", "own_only")
+
+    def __init__(self, obj: str, sd: SlotDef) -> None:
+        self.obj = obj
+        self.sd = sd
+        self.reads: list[tuple[str, str, Value]] = []
+        self.drawn: list[Drawing] = []
+        self.own_only = True  # read no other object's slot (no (the 'slot 'object))
 
 
 class Evaluator:

@@ -5,8 +5,6 @@ them)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from .objects import SlotDef
 from .values import Drawing, Value
 
@@ -16,14 +14,25 @@ Deps = tuple[tuple[str, SlotDef], ...]
 SHARED_PER_SLOT = 4  # evaluations kept for reuse per inherited SlotDef (the latest)
 
 
-@dataclass(frozen=True)
 class Shared:
     """One successful evaluation of a SlotDef, for another object that sees the same
-    SlotDefs for every slot it depends on (its value is then the same)."""
+    SlotDefs for every slot it depends on (its value is then the same). Told apart by
+    identity (model/replay.py); a plain class, made once per slot evaluated afresh."""
 
-    deps: Deps
-    value: Value
-    drawn: list[Drawing]
-    reads: tuple[str, ...]  # the slots it read directly, in order
-    values: tuple[Value, ...]  # their values
-    noted: bool  # what it read is noted (a prelude slot's: Evaluator._reads)
+    __slots__ = ("deps", "value", "drawn", "reads", "values", "noted")
+
+    def __init__(
+        self,
+        deps: Deps,
+        value: Value,
+        drawn: list[Drawing],
+        reads: tuple[str, ...],
+        values: tuple[Value, ...],
+        noted: bool,
+    ) -> None:
+        self.deps = deps
+        self.value = value
+        self.drawn = drawn
+        self.reads = reads  # the slots it read directly, in order
+        self.values = values  # their values
+        self.noted = noted  # what it read is noted (a prelude slot's: Evaluator._reads)
