@@ -387,12 +387,19 @@ def bench_batch(args, peers: Peers, tmp: Path, clock) -> list:
     ratio = Timing(t_all).best / Timing(t_single).best
     print(f"  {args.batch_big:,} targets, one worker: {Timing(t_single)}")
     print(f"  {args.batch_big:,} targets, {os.cpu_count()} workers: {Timing(t_all)}")
+    solving = in_process_scaling(setup, targets[: args.batch_big], args.runs)
     rows += [
         row(
-            f"ik --batch {args.batch_big:,}: every core / one",
+            f"ik --batch {args.batch_big:,}: every core / one, whole process",
             f"{ratio:.3f} ({Timing(t_all).best:.2f} / {Timing(t_single).best:.2f} s)",
             f"<= {PARALLEL_MAX}",
             ratio <= PARALLEL_MAX,
+        ),
+        row(
+            f"ik --batch {args.batch_big:,}: every core / one, solving in process",
+            f"{solving[0]:.3f} ({solving[2]:.2f} / {solving[1]:.2f} s)",
+            f"<= {PARALLEL_MAX}",
+            solving[0] <= PARALLEL_MAX,
         ),
         row(
             "ik --batch rows, one worker vs every core",
@@ -401,7 +408,68 @@ def bench_batch(args, peers: Peers, tmp: Path, clock) -> list:
             same,
         ),  # fmt: skip
     ]
+    if args.against:
+        old = against(args.against, [*base, str(big), "-o", str(tmp / "old.npy")], tmp)
+        print(f"  {args.batch_big:,} targets, the code of {args.against} (one process): {old}")
+        r = Timing(t_all).best / old.best
+        rows.append(
+            row(
+                f"ik --batch {args.batch_big:,}: every core / {args.against}'s single process",
+                f"{r:.3f} ({Timing(t_all).best:.2f} / {old.best:.2f} s)",
+                f"<= {PARALLEL_MAX}",
+                r <= PARALLEL_MAX,
+            )  # fmt: skip
+        )
     return rows
+
+
+def in_process_scaling(setup: Setup, poses, runs: int) -> tuple[float, float, float]:
+    """The batch's solving alone (motion.targets.solve_blocks, no start-up, no reading
+    or writing), wall time, one worker and every core alternately, best of `runs`:
+    (ratio, one worker's seconds, every core's)."""
+    from robosim_cli.motion.ik import IkSolver
+    from robosim_cli.motion.targets import Targets, solve_blocks
+
+    solver = IkSolver(setup.kin, setup.kin.frame_id(setup.frame))
+    xyz = np.array([p.translation for p in poses])
+    targets = Targets(xyz, np.array([p.rotation for p in poses]), None, "quat")
+    seed = setup.kin.configuration({}, limits=False)
+    best = {1: math.inf, None: math.inf}
+    for _ in range(runs):
+        for workers in best:
+            t0 = time.perf_counter()
+            for _ in solve_blocks(solver, setup.kin, targets, seed, None, workers):
+                pass
+            best[workers] = min(best[workers], time.perf_counter() - t0)
+    print(
+        f"  solving {len(poses):,} targets in process: one worker {best[1]:.3f} s, "
+        f"every core {best[None]:.3f} s"
+    )
+    return best[None] / best[1], best[1], best[None]
+
+
+def against(rev: str, argv: list[str], tmp: Path) -> Timing:
+    """`argv` (robosim ... without --workers) with the code of git revision `rev`, from a
+    temporary worktree on PYTHONPATH, run from `tmp` (so no checkout shadows it)."""
+    import subprocess
+
+    repo = Path(__file__).resolve().parent.parent
+    old = tmp / "old-code"
+    subprocess.run(["git", "-C", str(repo), "worktree", "add", "--detach", str(old), rev],
+                   check=True, capture_output=True)  # fmt: skip
+    try:
+        env = {**os.environ, "PYTHONPATH": str(old)}
+        cmd = [sys.executable, "-m", "robosim_cli.cli", *argv[argv.index("ik") :]]
+        t0 = time.perf_counter()
+        proc = subprocess.run(cmd, cwd=tmp, env=env, capture_output=True, text=True,
+                              stdin=subprocess.DEVNULL)  # fmt: skip
+        seconds = time.perf_counter() - t0
+        if proc.returncode != 0:
+            raise SystemExit(f"{rev}: {' '.join(cmd)} failed: {proc.stderr[-2000:]}")
+    finally:
+        subprocess.run(["git", "-C", str(repo), "worktree", "remove", "--force", str(old)],
+                       check=False, capture_output=True)  # fmt: skip
+    return Timing([seconds])
 
 
 def robot_rows(name: str, tallies: dict[str, Tally], unreachable) -> list:
@@ -460,6 +528,7 @@ def main() -> int:
     ap.add_argument("--wall", action="store_true", help="wall time instead of CPU time")
     ap.add_argument("--keep", action="store_true", help="keep the temporary directory")
     ap.add_argument("--no-batch", action="store_true", help="leave part 3 out")
+    ap.add_argument("--against", metavar="REV", help="part 3's big batch with REV's code too")
     args = ap.parse_args()
     clock = time.perf_counter if args.wall else time.thread_time
     clock_name = "wall time" if args.wall else "CPU time of the solving thread"
@@ -480,7 +549,7 @@ def main() -> int:
     print()
     rows = []
     with workdir("robosim-bench-ik-", args.keep) as tmp:
-        for name in args.robots.split(","):
+        for name in [r for r in args.robots.split(",") if r]:
             frame = ROBOTS[name]
             print(f"== {name}, frame {frame} ==")
             setup = Setup(name, frame, peers, tmp)
