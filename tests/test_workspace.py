@@ -648,7 +648,11 @@ def test_the_sources_a_worker_is_checked_for_are_those_a_chunk_task_loads():
         [sys.executable, "-c", code], capture_output=True, text=True, timeout=CEILING
     )
     assert proc.returncode == 0, proc.stderr
-    assert sorted(proc.stdout.split()) == sorted(engine.TASK_MODULES)
+    # kinematics.loops is loaded only by chunks of a robot with closed loops
+    # (kinematics/closing.py imports it then), which the list covers too
+    only_loops = {"robosim_cli.kinematics.loops"}
+    assert sorted(proc.stdout.split()) == sorted(set(engine.TASK_MODULES) - only_loops)
+    assert only_loops <= set(engine.TASK_MODULES)
 
 
 def test_workers_without_robosim_or_with_other_sources_are_an_error(monkeypatch):
