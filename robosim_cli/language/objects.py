@@ -10,7 +10,6 @@ inherited (Table 2's arm2, a kind of arm1, must not become its own child).
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import (
@@ -26,24 +25,32 @@ from ..errors import (
     has_control,
 )
 from .reader import Lst, MissingFileError, Node, Str, Sym, read_file, read_text, to_text
+from .record import FrozenRecord, Record
 
 STRUCTURAL_SLOTS = frozenset({"a-kind-of", "children", "parents"})
 
 
-@dataclass(frozen=True)
-class SlotDef:
-    name: str
-    value: Node
-    owner: str  # the object that defines it
-    pos: Pos  # position of the `(SLOT VALUE)` form
+# Plain classes (language/record.py): no dataclass to build at start-up.
+class SlotDef(FrozenRecord):
+    __slots__ = FIELDS = ("name", "value", "owner", "pos")
+
+    def __init__(self, name: str, value: Node, owner: str, pos: Pos) -> None:
+        self.name = name
+        self.value = value
+        self.owner = owner  # the object that defines it
+        self.pos = pos  # position of the `(SLOT VALUE)` form
 
 
-@dataclass(frozen=True)
-class ObjectDef:
-    name: str
-    pos: Pos
-    slots: dict[str, SlotDef]
-    from_prelude: bool = False
+class ObjectDef(FrozenRecord):
+    __slots__ = FIELDS = ("name", "pos", "slots", "from_prelude")
+
+    def __init__(
+        self, name: str, pos: Pos, slots: dict[str, SlotDef], from_prelude: bool = False
+    ) -> None:
+        self.name = name
+        self.pos = pos
+        self.slots = slots
+        self.from_prelude = from_prelude
 
     def names(self, slot: str) -> list[Sym]:
         """A structural slot's value as a list of names (validated by `check_names`)."""
@@ -64,20 +71,31 @@ class ObjectDef:
         return []
 
 
-@dataclass
-class Program:
-    objects: dict[str, ObjectDef]
-    files: list[Path]
-    warnings: list[Diagnostic] = field(default_factory=list)
+class Program(Record):
+    __slots__ = FIELDS = ("objects", "files", "warnings")
+
+    def __init__(
+        self,
+        objects: dict[str, ObjectDef],
+        files: list[Path],
+        warnings: list[Diagnostic] | None = None,
+    ) -> None:
+        self.objects = objects
+        self.files = files
+        self.warnings = [] if warnings is None else warnings
 
 
-@dataclass(frozen=True)
-class ResolvedObject:
+class ResolvedObject(FrozenRecord):
     """An object with every slot it can see, own or inherited, looked up once."""
 
-    definition: ObjectDef
-    kinds: tuple[str, ...]  # its a-kind-of objects, in lookup order
-    slots: dict[str, SlotDef]  # first-found wins, own slots first
+    __slots__ = FIELDS = ("definition", "kinds", "slots")
+
+    def __init__(
+        self, definition: ObjectDef, kinds: tuple[str, ...], slots: dict[str, SlotDef]
+    ) -> None:
+        self.definition = definition
+        self.kinds = kinds  # its a-kind-of objects, in lookup order
+        self.slots = slots  # first-found wins, own slots first
 
     @property
     def name(self) -> str:

@@ -3,18 +3,22 @@ and `robosim show` start from."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 
 from .evaluator import Evaluator
 from .objects import Program, ResolvedObject, load_program, resolve_inheritance
+from .record import Record
 
 
-@dataclass
-class LoadedProgram:
-    program: Program
-    objects: dict[str, ResolvedObject]
-    evaluator: Evaluator
+class LoadedProgram(Record):
+    __slots__ = FIELDS = ("program", "objects", "evaluator")
+
+    def __init__(
+        self, program: Program, objects: dict[str, ResolvedObject], evaluator: Evaluator
+    ) -> None:
+        self.program = program
+        self.objects = objects
+        self.evaluator = evaluator
 
 
 def load(path: Path, text: str | None = None) -> LoadedProgram:

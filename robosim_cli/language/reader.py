@@ -9,39 +9,48 @@ from __future__ import annotations
 
 import re
 import sys
-from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING, Union
 
 from ..errors import CompileError, InputError, Pos, error, remember_source
+from .record import FrozenRecord
 
 if TYPE_CHECKING:  # parens.py is for syntax errors: imported when one is said
     from .parens import Token
 
 
-@dataclass(frozen=True, slots=True)
-class Num:
-    value: int | float
-    pos: Pos
+# The syntax tree's nodes: plain classes (language/record.py), made by the thousand.
+class Num(FrozenRecord):
+    __slots__ = FIELDS = ("value", "pos")
+
+    def __init__(self, value: int | float, pos: Pos) -> None:
+        self.value = value
+        self.pos = pos
 
 
-@dataclass(frozen=True, slots=True)
-class Str:
-    value: str
-    pos: Pos
+class Str(FrozenRecord):
+    __slots__ = FIELDS = ("value", "pos")
+
+    def __init__(self, value: str, pos: Pos) -> None:
+        self.value = value
+        self.pos = pos
 
 
-@dataclass(frozen=True, slots=True)
-class Sym:
-    name: str
-    pos: Pos
+class Sym(FrozenRecord):
+    __slots__ = FIELDS = ("name", "pos")
+
+    def __init__(self, name: str, pos: Pos) -> None:
+        self.name = name
+        self.pos = pos
 
 
-@dataclass(frozen=True, slots=True)
-class Lst:
-    items: tuple[Node, ...]
-    pos: Pos
+class Lst(FrozenRecord):
+    __slots__ = FIELDS = ("items", "pos")
+
+    def __init__(self, items: tuple[Node, ...], pos: Pos) -> None:
+        self.items = items
+        self.pos = pos
 
 
 Node = Union[Num, Str, Sym, Lst]

@@ -9,15 +9,19 @@ from __future__ import annotations
 
 import math
 import sys
-from dataclasses import dataclass
 from typing import TypeGuard, Union
 
 from ..primitives import Point, Primitive
+from .record import FrozenRecord
 
 
-@dataclass(frozen=True, slots=True)
-class Symbol:
-    name: str
+class Symbol(FrozenRecord):
+    """A name as a value (a plain class, language/record.py)."""
+
+    __slots__ = FIELDS = ("name",)
+
+    def __init__(self, name: str) -> None:
+        self.name = name
 
     def __str__(self) -> str:
         return self.name
@@ -27,11 +31,13 @@ NIL: tuple = ()
 T = Symbol("t")
 
 
-@dataclass(frozen=True)
-class Drawing:
+class Drawing(FrozenRecord):
     """The value of `(command ...)` / `(mesh ...)`: primitives in the object's D frame."""
 
-    primitives: tuple[Primitive, ...]
+    __slots__ = FIELDS = ("primitives",)
+
+    def __init__(self, primitives: tuple[Primitive, ...]) -> None:
+        self.primitives = primitives
 
 
 class Radians(float):

@@ -22,11 +22,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 from ..errors import Pos, did_you_mean, error, warning
 from ..language.printer import to_lisp
 from ..language.reader import Lst, Node
+from ..language.record import FrozenRecord
 from ..language.values import NIL, Symbol, T, Value, is_number
 from ..numbers import LENGTH_LIMIT
 from ..primitives import Point
@@ -37,20 +37,33 @@ CLOSURE_SLOTS = ("closes", "close_joint", "close_axis", "driven")
 ENTRY_FORM = "(OBJECT POINT_OF_OBJECT POINT_OF_MINE)"
 
 
-@dataclass(frozen=True)
-class ClosureSpec:
+class ClosureSpec(FrozenRecord):
     """One closure: `child`'s point `child_xyz` meets `parent`'s point `parent_xyz`
     (link frames, the program's lengths); `axis` a unit vector in the child's link
-    frame (revolute); `pos` the program's `(OBJECT ...)` entry."""
+    frame (revolute); `pos` the program's `(OBJECT ...)` entry. (A plain class,
+    language/record.py.)"""
 
-    name: str
-    type: str  # one of CLOSE_JOINT_TYPES
-    parent: str  # the object closed onto
-    parent_xyz: Point
-    child: str  # the object whose `closes` slot it is
-    child_xyz: Point
-    axis: Point = (0.0, 0.0, 1.0)
-    pos: Pos | None = None
+    FIELDS = ("name", "type", "parent", "parent_xyz", "child", "child_xyz", "axis", "pos")
+
+    def __init__(
+        self,
+        name: str,
+        type: str,
+        parent: str,
+        parent_xyz: Point,
+        child: str,
+        child_xyz: Point,
+        axis: Point = (0.0, 0.0, 1.0),
+        pos: Pos | None = None,
+    ) -> None:
+        self.name = name
+        self.type = type  # one of CLOSE_JOINT_TYPES
+        self.parent = parent  # the object closed onto
+        self.parent_xyz = parent_xyz
+        self.child = child  # the object whose `closes` slot it is
+        self.child_xyz = child_xyz
+        self.axis = axis
+        self.pos = pos
 
 
 def driven(obj: str, jtype: str | None, reader: SlotReader) -> bool:

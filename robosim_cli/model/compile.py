@@ -5,20 +5,24 @@ The CLI and the kinematics sources call these and nothing else of the compiler.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import Diagnostic
 from ..language.program import LoadedProgram, load
+from ..language.record import Record
 from .robot import RobotSpec, build_robot
 from .urdf import UrdfDocument, to_urdf
 
 
-@dataclass
-class Compiled:
-    loaded: LoadedProgram
-    robot: RobotSpec
-    urdf: UrdfDocument
+class Compiled(Record):
+    """A program compiled (a plain class, language/record.py)."""
+
+    __slots__ = FIELDS = ("loaded", "robot", "urdf")
+
+    def __init__(self, loaded: LoadedProgram, robot: RobotSpec, urdf: UrdfDocument) -> None:
+        self.loaded = loaded
+        self.robot = robot
+        self.urdf = urdf
 
     @property
     def warnings(self) -> list[Diagnostic]:

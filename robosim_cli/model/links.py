@@ -3,15 +3,13 @@ every slot it sees evaluates (so `check` reports errors in any of them)."""
 
 from __future__ import annotations
 
-import difflib
-from dataclasses import dataclass
-
 from ..errors import InputError, Pos, did_you_mean, error, warning
 from ..language.commands import rgba_of
 from ..language.evaluator import FUNCTION_NAMES
 from ..language.objects import STRUCTURAL_SLOTS, ResolvedObject
 from ..language.printer import to_lisp
 from ..language.reader import Lst, Sym
+from ..language.record import FrozenRecord
 from ..language.values import NIL
 from ..primitives import RGBA, MeshLoader, Point, Primitive
 from ..primitives.mass import MassProperties
@@ -53,15 +51,30 @@ KNOWN_SLOTS = (
 )
 
 
-@dataclass(frozen=True, kw_only=True)
-class LinkSpec:
-    name: str
-    pos: Pos
-    local_point: Point = (0.0, 0.0, 0.0)  # geometry frame D = J · Trans(-local_point)
-    primitives: tuple[Primitive, ...] = ()
-    rgba: RGBA | None = None
-    inertial: MassProperties | None = None  # centre of mass in J; None for the world link
-    collisions: tuple[Primitive, ...] = ()  # in D, like the primitives
+class LinkSpec(FrozenRecord):
+    """One link (a plain class, language/record.py; with a __dict__: model/replay.py's
+    `mended` copies one)."""
+
+    FIELDS = ("name", "pos", "local_point", "primitives", "rgba", "inertial", "collisions")
+
+    def __init__(
+        self,
+        *,
+        name: str,
+        pos: Pos,
+        local_point: Point = (0.0, 0.0, 0.0),
+        primitives: tuple[Primitive, ...] = (),
+        rgba: RGBA | None = None,
+        inertial: MassProperties | None = None,
+        collisions: tuple[Primitive, ...] = (),
+    ) -> None:
+        self.name = name
+        self.pos = pos
+        self.local_point = local_point  # geometry frame D = J · Trans(-local_point)
+        self.primitives = primitives
+        self.rgba = rgba
+        self.inertial = inertial  # centre of mass in J; None for the world link
+        self.collisions = collisions  # in D, like the primitives
 
 
 def evaluate_all(ro: ResolvedObject, reader: SlotReader) -> None:
@@ -71,6 +84,8 @@ def evaluate_all(ro: ResolvedObject, reader: SlotReader) -> None:
         reader.report(failure.diagnostic)
     for slot, sd in ro.definition.slots.items():
         if slot not in KNOWN_SLOTS:
+            import difflib  # a slot robosim does not read: rare
+
             close = difflib.get_close_matches(slot, KNOWN_SLOTS, n=1, cutoff=0.85)
             if close:
                 reader.report(

@@ -2,17 +2,20 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from ..errors import Diagnostics, Note, Pos, did_you_mean, error, warning
 from ..language.objects import ResolvedObject, check_names
+from ..language.record import FrozenRecord
 
 
-@dataclass(frozen=True)
-class Structure:
-    root: str
-    parent_of: dict[str, str]  # child -> parent
-    order: tuple[str, ...]  # depth first from the root, children as their parent lists them
+class Structure(FrozenRecord):
+    """The tree (a plain class, language/record.py)."""
+
+    __slots__ = FIELDS = ("root", "parent_of", "order")
+
+    def __init__(self, root: str, parent_of: dict[str, str], order: tuple[str, ...]) -> None:
+        self.root = root
+        self.parent_of = parent_of  # child -> parent
+        self.order = order  # depth first from the root, children as their parent lists them
 
 
 def structure(

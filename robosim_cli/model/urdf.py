@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import os
 import re
-from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..language.record import Record
 from ..primitives import Primitive
 from .balls import expand_balls
 from .closures import URDF_NAMESPACE, urdf_elements
@@ -22,11 +22,17 @@ from .robot import RobotSpec
 from .xml_text import num, quoteattr, vec
 
 
-@dataclass
-class UrdfDocument:
-    text: str
-    files: dict[Path, bytes] = field(default_factory=dict)  # generated meshes, by path
-    polylines: int = 0  # polylines left out (URDF has no line geometry)
+class UrdfDocument(Record):
+    """The URDF text and its generated files (a plain class, language/record.py)."""
+
+    __slots__ = FIELDS = ("text", "files", "polylines")
+
+    def __init__(
+        self, text: str, files: dict[Path, bytes] | None = None, polylines: int = 0
+    ) -> None:
+        self.text = text
+        self.files = {} if files is None else files  # generated meshes, by path
+        self.polylines = polylines  # polylines left out (URDF has no line geometry)
 
 
 SAFE_NAME = re.compile(r"[^A-Za-z0-9_.-]+")
