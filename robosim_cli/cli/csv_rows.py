@@ -6,14 +6,13 @@ from __future__ import annotations
 
 import csv
 import io
-import re
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import CompileError, Pos, error
-from ..numbers import NUMBER_RE, parse_number
+from ..numbers import parse_number
 
 
 def csv_rows(text: str) -> tuple[list[list[str]], list[int]]:
@@ -58,9 +57,10 @@ def number_rows(
     return values
 
 
-# A column of cells, one a line, each a plain decimal as numbers.parse_number takes it
-# (blanks around it allowed): the whole column checked by one match.
-_COLUMN_RE = re.compile(rf"(?:[ \t\r\f\v]*(?:{NUMBER_RE.pattern})[ \t\r\f\v]*\n)*")
+# What a plain decimal is made of (numbers.parse_number's, with the blanks around it):
+# in this alphabet float() takes exactly what parse_number does ("nan", "inf", "1_0"
+# and other scripts' digits need other characters).
+_DECIMAL_CHARS = str.maketrans("", "", "0123456789+-.eE \t\r\f\v")
 
 
 def _all_numbers(data: Sequence[Sequence[str]], picks: Sequence[int]) -> np.ndarray | None:
@@ -70,10 +70,12 @@ def _all_numbers(data: Sequence[Sequence[str]], picks: Sequence[int]) -> np.ndar
     values = np.empty((len(data), len(picks)))
     for k, c in enumerate(picks):
         cells = [row[c] for row in data]
-        text = "\n".join(cells) + "\n" if cells else ""
-        if any("\n" in cell for cell in cells) or not _COLUMN_RE.fullmatch(text):
+        if "".join(cells).translate(_DECIMAL_CHARS):  # a character no decimal has
             return None
-        values[:, k] = [float(cell) for cell in cells]
+        try:
+            values[:, k] = [float(cell) for cell in cells]
+        except ValueError:  # "1e", "1.2.3", "", "1 2": the caller says where
+            return None
     if not np.isfinite(values).all():  # 1e999
         return None
     return values
