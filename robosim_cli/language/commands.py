@@ -3,7 +3,8 @@
 `(command "box" ...)` and friends check their arguments here and make the
 primitive classes of robosim_cli.primitives; `(mesh "file" scale)` looks whether
 the file exists (the one place evaluation looks at the filesystem): one that does
-not, and a package:// name, are kept as references.
+not, and a package:// name, are kept as references. Each primitive's module is
+imported when a call first makes one: a program loads only the kinds it draws.
 """
 
 from __future__ import annotations
@@ -15,8 +16,7 @@ from pathlib import Path
 
 from ..errors import Pos
 from ..numbers import LENGTH_LIMIT, MIN_SIZE
-from ..primitives import RGBA, Box, Cone, Cylinder, Mesh, Placed, Point, Polyline, Primitive, Sphere
-from ..primitives.placed import rotation_matrix
+from ..primitives import RGBA, Point, Primitive
 from .printer import kind_of, to_lisp
 from .values import Drawing, LispError, Value, as_point, is_number, radians_of
 
@@ -71,24 +71,33 @@ def _box(args: tuple) -> Primitive:
             # a 2-D point (x y) has z = 0 and no entry of its own for it
             args[1][flat[0]] if flat[0] < len(args[1]) else None,
         )
+    from ..primitives.box import Box
+
     return Box(a, b)
 
 
-def _axial(cls: type[Cylinder] | type[Cone]) -> Callable[[tuple], Primitive]:
+def _axial(cmd: str) -> Callable[[tuple], Primitive]:
     """ "cylinder" and "cone": a base centre, a radius and a height."""
-    cmd = cls.kind
 
     def make(args: tuple) -> Primitive:
         _arity(cmd, args, 3, "a base centre, a radius and a height")
         base = _point(cmd, args[0])  # checked in the order they are written
         radius, height = _positive(cmd, "radius", args[1]), _length(cmd, "height", args[2])
-        return cls(base, radius, height)
+        if cmd == "cone":
+            from ..primitives.cone import Cone
+
+            return Cone(base, radius, height)
+        from ..primitives.cylinder import Cylinder
+
+        return Cylinder(base, radius, height)
 
     return make
 
 
 def _sphere(args: tuple) -> Primitive:
     _arity("sphere", args, 2, "a centre and a radius")
+    from ..primitives.sphere import Sphere
+
     return Sphere(_point("sphere", args[0]), _positive("sphere", "radius", args[1]))
 
 
@@ -101,16 +110,19 @@ def _line(args: tuple) -> Primitive:
         raise LispError('"line" needs at least two points')
     if closed and len(pts) < 3:
         raise LispError('"line" closed with "c" needs at least three points')
+    from ..primitives.line import Polyline
+
     return Polyline(pts, closed)
 
 
-# The AutoCAD command of each primitive class -> its argument form.
+# The AutoCAD command of each primitive class (its `kind`: tests/test_record.py
+# checks they agree) -> its argument form, which imports the class.
 COMMANDS: dict[str, Callable[[tuple], Primitive]] = {
-    Box.kind: _box,
-    Cylinder.kind: _axial(Cylinder),
-    Cone.kind: _axial(Cone),
-    Sphere.kind: _sphere,
-    Polyline.kind: _line,
+    "box": _box,
+    "cylinder": _axial("cylinder"),
+    "cone": _axial("cone"),
+    "sphere": _sphere,
+    "line": _line,
 }
 
 
@@ -137,6 +149,8 @@ def make_mesh(args: tuple, folder: Path, at: Pos | None = None) -> Drawing:
     if "\0" in name or any(len(part) > 255 for part in Path(name).parts):
         raise LispError(f"mesh file name {to_lisp(name)} cannot be a file name")
     scale = _mesh_scale(args)
+    from ..primitives.mesh import Mesh
+
     if URI.match(name):  # package://...: looked up by the commands that read the URDF
         return Drawing((Mesh(None, scale, reference=name, name_pos=at),))
     try:
@@ -190,6 +204,10 @@ def make_place(xyz: Value, rpy: Value, primitives: list[Primitive]) -> Drawing:
     if any(abs(a) > LENGTH_LIMIT for a in rpy):
         raise LispError(f"place: the rotation {to_lisp(rpy)} is beyond ±{LENGTH_LIMIT:g}", rpy)
     angles = (radians_of(rpy[0]), radians_of(rpy[1]), radians_of(rpy[2]))
+    from ..primitives.line import Polyline
+    from ..primitives.placed import Placed
+    from ..primitives.rotation import rotation_matrix
+
     out: list[Primitive] = []
     for p in primitives:
         # the colour and the name belong to the placed primitive, not to what it places

@@ -5,9 +5,10 @@ classes here are made on every command.
 
 A subclass names its fields, in order, in `FIELDS` (and, for one without a
 __dict__, in __slots__) and writes its own __init__. Equality and repr are the
-dataclass's: same class and equal fields in order; `Name(field=value, ...)`.
-`dataclasses.replace` does not work on them (tests/test_record.py checks that no
-code calls it on one).
+dataclass's: same class and equal fields in order; `Name(field=value, ...)`
+(tests/test_record.py holds each against the dataclass it replaces).
+`dataclasses.replace` does not work on them: a class that is copied with changes
+stays a dataclass.
 """
 
 from __future__ import annotations

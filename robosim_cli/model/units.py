@@ -20,7 +20,7 @@ from ..errors import Note, Pos, did_you_mean, warning
 from ..language.printer import to_lisp
 from ..language.values import NIL, Symbol
 from ..primitives import Point, Primitive
-from ..primitives.placed import rotation_matrix
+from ..primitives.rotation import rotation_matrix
 from .joints import JointSpec
 from .links import LinkSpec
 from .slots import SlotReader

@@ -7,10 +7,10 @@ from __future__ import annotations
 
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import Diagnostic, Note, Pos, format_diagnostic
+from ..language.record import FrozenRecord
 from .packages import (
     FILE_URI,
     PACKAGE_URI,
@@ -22,17 +22,22 @@ from .packages import (
 from .source import RobotSource
 
 
-@dataclass(frozen=True)
-class MissingMesh:
+class MissingMesh(FrozenRecord):
     """A URDF visual's mesh that was left out: its name, where robosim looked (or
     why it did not read it), the <mesh> element (when the URDF is a file), and why:
     "not found", "not a file" (a folder, a FIFO...), "unsupported" (a URI scheme
-    robosim does not read) or "unnamed" (no file name)."""
+    robosim does not read) or "unnamed" (no file name). (A plain class,
+    language/record.py.)"""
 
-    filename: str
-    looked: str
-    pos: Pos | None = None
-    kind: str = "not found"
+    __slots__ = FIELDS = ("filename", "looked", "pos", "kind")
+
+    def __init__(
+        self, filename: str, looked: str, pos: Pos | None = None, kind: str = "not found"
+    ) -> None:
+        self.filename = filename
+        self.looked = looked
+        self.pos = pos
+        self.kind = kind
 
     @property
     def note(self) -> str:

@@ -5,12 +5,12 @@ the folders above the URDF, example-robot-data), and file:// URIs."""
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 from urllib.parse import unquote
 
 from ..errors import Diagnostic
+from ..language.record import FrozenRecord
 from .source import RobotSource
 
 
@@ -38,14 +38,17 @@ def _package_name(manifest: Path) -> str | None:
     return name.strip() if name else None
 
 
-@dataclass(frozen=True)
-class Crawl:
+class Crawl(FrozenRecord):
     """The ROS packages found below a folder: package.xml <name> -> folder; how
-    many folders were read, and whether MAX_CRAWLED stopped the crawl."""
+    many folders were read, and whether MAX_CRAWLED stopped the crawl. (A plain
+    class, language/record.py.)"""
 
-    found: dict[str, Path]
-    read: int
-    stopped: bool
+    __slots__ = FIELDS = ("found", "read", "stopped")
+
+    def __init__(self, found: dict[str, Path], read: int, stopped: bool) -> None:
+        self.found = found
+        self.read = read
+        self.stopped = stopped
 
 
 @lru_cache(maxsize=64)

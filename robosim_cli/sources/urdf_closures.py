@@ -26,8 +26,8 @@ points only. Inside a loop a joint is passive (solved for) unless a
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
+from ..language.record import FrozenRecord
 from .urdf_xml import urdf_root
 
 NAMESPACE = "urn:robosim:urdf:1"
@@ -37,21 +37,37 @@ CLOSURE_TYPES = ("revolute", "ball", "weld")
 Vec = tuple[float, float, float]
 
 
-@dataclass(frozen=True)
-class Closure:
-    name: str
-    type: str  # one of CLOSURE_TYPES
-    parent: str  # link
-    parent_xyz: Vec  # in the parent link's frame, metres
-    child: str  # link
-    child_xyz: Vec  # in the child link's frame, metres
-    axis: Vec = (0.0, 0.0, 1.0)  # revolute: unit, in the child link's frame
+# Plain classes (language/record.py): no dataclass to build at start-up.
+class Closure(FrozenRecord):
+    __slots__ = FIELDS = ("name", "type", "parent", "parent_xyz", "child", "child_xyz", "axis")
+
+    def __init__(
+        self,
+        name: str,
+        type: str,
+        parent: str,
+        parent_xyz: Vec,
+        child: str,
+        child_xyz: Vec,
+        axis: Vec = (0.0, 0.0, 1.0),
+    ) -> None:
+        self.name = name
+        self.type = type  # one of CLOSURE_TYPES
+        self.parent = parent  # link
+        self.parent_xyz = parent_xyz  # in the parent link's frame, metres
+        self.child = child  # link
+        self.child_xyz = child_xyz  # in the child link's frame, metres
+        self.axis = axis  # revolute: unit, in the child link's frame
 
 
-@dataclass(frozen=True)
-class Closures:
-    loops: tuple[Closure, ...] = ()
-    driven: frozenset[str] = frozenset()  # joints inside loops that are driven
+class Closures(FrozenRecord):
+    __slots__ = FIELDS = ("loops", "driven")
+
+    def __init__(
+        self, loops: tuple[Closure, ...] = (), driven: frozenset[str] = frozenset()
+    ) -> None:
+        self.loops = loops
+        self.driven = driven  # joints inside loops that are driven
 
     def __bool__(self) -> bool:
         return bool(self.loops)

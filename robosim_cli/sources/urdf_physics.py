@@ -288,7 +288,7 @@ def _geometry_bounds(link: ET.Element):
     has none, or one that is a mesh or does not read."""
     import numpy as np
 
-    from ..primitives.placed import rotation_matrix
+    from ..primitives.rotation import rotation_matrix
 
     los, his = [], []
     for shape in [*link.findall("visual"), *link.findall("collision")]:

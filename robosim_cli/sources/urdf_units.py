@@ -28,7 +28,7 @@ from ..model.units import (
     speed_slip,
     stroke_slip,
 )
-from ..primitives.placed import rotation_matrix
+from ..primitives.rotation import rotation_matrix
 from .urdf_diagnostics import UrdfText
 from .urdf_physics import NO_MESH, _At, _half_extents, _numbers, _vector, located_tree
 
