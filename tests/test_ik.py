@@ -998,8 +998,8 @@ def test_batch_rows_beyond_the_frame_are_not_searched_and_said(tmp_path, scara):
     result = run(*args)
     assert_exit(result, 0)
     explained = (
-        f". Of these, {batch}:3 ask for what tool cannot match and were not searched (their "
-        "rows hold the seed's residuals): tool has 4 degrees of freedom (x, y, z and yaw about "
+        f". Of these, {batch}:3 asks for what tool cannot match and was not searched: "
+        "tool has 4 degrees of freedom (x, y, z and yaw about "
         "z) and its targets ask for poses it never takes: its roll and pitch are always 0 and 0 deg; ask for only "
         "what it can match: roll,pitch columns of 0,0 (degrees, any yaw) or --position-only for the "
         "position alone\n"

@@ -100,44 +100,53 @@ def _batch_failures(kin, frame, solver, freedom, targets, batch, failed, strict,
 
     n = len(targets.xyz)
     rows = [i for i, _ in failed]
-    shown = ", ".join(targets.where(batch, i) for i in rows[:MAX_FAILURES_LISTED])
-    more = f" and {len(rows) - MAX_FAILURES_LISTED} more" if len(rows) > 5 else ""
-    message = f"{len(rows)} of {n} targets have no solution: {shown}{more}"
-    unmatched = [targets.where(batch, i) for i, stop in failed if stop == Stop.CANNOT_MATCH]
+    message = f"{len(rows)} of {n} targets have no solution: {_listed(targets, batch, rows)}"
+    unmatched = [i for i, stop in failed if stop == Stop.CANNOT_MATCH]
     far = [i for i, stop in failed if stop == Stop.BEYOND_REACH]
-    cannot = _batch_cannot(frame, freedom, solver, unmatched)
-    cannot += _batch_beyond(kin, frame, solver, targets, batch, far, q_seed)
-    held = "the best residuals" if len(unmatched) + len(far) < len(rows) else "the seed's residuals"
+    cannot = _batch_cannot(frame, freedom, solver, targets, batch, unmatched)
+    cannot += _batch_beyond(kin, frame, solver, targets, batch, far)
     if strict or len(rows) == n:
+        unsearched = len(unmatched) + len(far)
+        held = {0: "the best residuals", len(rows): "the seed's residuals"}.get(
+            unsearched, "the best residuals, the seed's where not searched"
+        )
         raise InputError(message + f" (their rows hold {held}){cannot}")
     warn(message + f" (success 0 in their rows; --strict makes this exit 1){cannot}")
 
 
-def _batch_beyond(kin, frame, solver, targets, batch, rows: list[int], q_seed) -> str:
+def _listed(targets, batch, rows: list[int]) -> str:
+    """The first MAX_FAILURES_LISTED rows' places, and how many more."""
+    shown = ", ".join(targets.where(batch, i) for i in rows[:MAX_FAILURES_LISTED])
+    more = len(rows) - MAX_FAILURES_LISTED
+    return shown + (f" and {more} more" if more > 0 else "")
+
+
+def _not_searched(rows: list[int]) -> str:
+    return f"{'was' if len(rows) == 1 else 'were'} not searched"
+
+
+def _batch_beyond(kin, frame, solver, targets, batch, rows: list[int]) -> str:
     """The batch's rows beyond the chain's reach (not searched), and how far."""
     if not rows:
         return ""
     assert solver.reach is not None
-    shown = ", ".join(targets.where(batch, i) for i in rows[:MAX_FAILURES_LISTED])
-    more = f" and {len(rows) - MAX_FAILURES_LISTED} more" if len(rows) > MAX_FAILURES_LISTED else ""
+    lie = "lies" if len(rows) == 1 else "lie"
     return (
-        f". Of these, {shown}{more} lie beyond {frame}'s reach and were not searched (their "
-        f"rows hold the seed's residuals): farther from "
-        f"{kin.model.names[solver.reach.joint]} than every offset of the chain after it at "
-        f"full length, {solver.reach.bound:.4g} m"
+        f". Of these, {_listed(targets, batch, rows)} {lie} beyond {frame}'s reach and "
+        f"{_not_searched(rows)}: farther from {kin.model.names[solver.reach.joint]} than "
+        f"every offset of the chain after it at full length, {solver.reach.bound:.4g} m"
     )
 
 
-def _batch_cannot(frame: str, freedom, solver, rows: list[str]) -> str:
+def _batch_cannot(frame: str, freedom, solver, targets, batch, rows: list[int]) -> str:
     """The batch's rows no configuration can match (not searched), and why."""
     from ..motion import freedom_text as words
 
     if not rows:
         return ""
-    shown = ", ".join(rows[:MAX_FAILURES_LISTED])
-    more = f" and {len(rows) - MAX_FAILURES_LISTED} more" if len(rows) > MAX_FAILURES_LISTED else ""
+    ask = "asks" if len(rows) == 1 else "ask"
     return (
-        f". Of these, {shown}{more} ask for what {frame} cannot match and were not "
-        f"searched (their rows hold the seed's residuals): "
+        f". Of these, {_listed(targets, batch, rows)} {ask} for what {frame} cannot match "
+        f"and {_not_searched(rows)}: "
         f"{words.cannot(frame, freedom, solver, None)}{words.instead(freedom, solver, batch=True)}"
     )
