@@ -1,5 +1,7 @@
-"""The plain classes that stand in for dataclasses (robosim_cli/language/record.py) and
-the primitives loaded by need (robosim_cli/primitives/__init__.py, language/commands.py).
+"""Start-up structure: the plain classes that stand in for dataclasses
+(robosim_cli/language/record.py), the primitives loaded by need
+(robosim_cli/primitives/__init__.py, language/commands.py) and difflib left unloaded
+while no slot a program adds is near a known one (model/links.py).
 
 Each plain class is held against the dataclass it replaces, built here from its fields:
 the same repr, equality and hash (or none), its __init__ taking exactly its fields, and
@@ -12,9 +14,12 @@ from __future__ import annotations
 
 import ast
 import dataclasses
+import difflib
 import importlib
 import inspect
 import pickle
+import random
+import string
 import subprocess
 import sys
 from pathlib import Path
@@ -25,7 +30,7 @@ from robosim_cli import primitives
 from robosim_cli.language import commands, objects, program, reader, values
 from robosim_cli.language.record import FrozenRecord, Record
 from robosim_cli.model import closures, compile, links, structure, urdf
-from robosim_cli.sources import meshes, packages, urdf_closures
+from robosim_cli.sources import meshes, packages, source, urdf_closures
 
 ROBOTS = Path(__file__).resolve().parent.parent / "robots"
 
@@ -51,6 +56,7 @@ PLAIN = [
     (urdf_closures.Closure, True),
     (urdf_closures.Closures, True),
     (packages.Crawl, True),
+    (source.RobotSource, True),
 ]
 
 
@@ -144,3 +150,39 @@ def test_a_program_drawing_other_kinds_loads_them(tmp_path):
     kinds = {m.rsplit(".", 1)[1] for m in loaded - {"robosim_cli.primitives"}}
     assert {"sphere", "cone", "placed", "line"} <= kinds
     assert "mesh" not in kinds
+
+
+def test_a_misspelt_slot_is_found_as_difflib_finds_it():
+    rng = random.Random(24)
+    words = {"width", "height", "length", "depth", "radius", "densty", "colour", "x"}
+    for known in links.KNOWN_SLOTS:
+        for _ in range(40):
+            w = list(known)
+            for _ in range(rng.randint(1, 3)):
+                i, c = rng.randrange(len(w) + 1), rng.choice(string.ascii_lowercase + "_-")
+                op = rng.randrange(3)
+                if op == 0 and i < len(w):
+                    w[i] = c
+                elif op == 1:
+                    w.insert(i, c)
+                elif i < len(w):
+                    del w[i]
+            words.add("".join(w) or "x")
+    found = 0
+    for word in sorted(words - set(links.KNOWN_SLOTS)):
+        close = difflib.get_close_matches(word, links.KNOWN_SLOTS, n=1, cutoff=0.85)
+        assert links.misspelling_of(word) == (close[0] if close else None), word
+        found += bool(close)
+    assert 100 < found < len(words) - 100  # both answers are well exercised
+
+
+def test_fk_of_a_program_without_near_misses_leaves_difflib_unloaded():
+    code = (
+        "import contextlib, io, sys\n"
+        "from robosim_cli.cli import cli\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n"
+        f"    cli(['fk', {str(ROBOTS / 'paper_robot.lsp')!r}], standalone_mode=False)\n"
+        "print('difflib' in sys.modules)\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert proc.stdout.split() == ["False"]

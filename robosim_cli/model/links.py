@@ -3,6 +3,9 @@ every slot it sees evaluates (so `check` reports errors in any of them)."""
 
 from __future__ import annotations
 
+from collections import Counter
+from functools import lru_cache
+
 from ..errors import InputError, Pos, did_you_mean, error, warning
 from ..language.commands import rgba_of
 from ..language.evaluator import FUNCTION_NAMES
@@ -84,17 +87,39 @@ def evaluate_all(ro: ResolvedObject, reader: SlotReader) -> None:
         reader.report(failure.diagnostic)
     for slot, sd in ro.definition.slots.items():
         if slot not in KNOWN_SLOTS:
-            import difflib  # a slot robosim does not read: rare
-
-            close = difflib.get_close_matches(slot, KNOWN_SLOTS, n=1, cutoff=0.85)
-            if close:
+            close = misspelling_of(slot)
+            if close is not None:
                 reader.report(
                     warning(
                         f"slot '{slot}' of '{ro.name}' looks like a misspelling of "
-                        f"'{close[0]}', which robosim reads",
+                        f"'{close}', which robosim reads",
                         sd.pos,
                     )
                 )
+
+
+MISSPELT = 0.85  # difflib's ratio to a known slot from which a slot reads as misspelt
+_LETTERS: dict[str, Counter[str]] = {}  # each known slot's letters, counted
+
+
+@lru_cache(maxsize=256)
+def misspelling_of(slot: str) -> str | None:
+    """The known slot `slot` looks like a misspelling of (difflib.get_close_matches at
+    MISSPELT), or None. difflib is imported only when some known slot has letters
+    enough in common (difflib's quick_ratio, which bounds its ratio from above, at
+    least MISSPELT): the slots a program adds seldom have."""
+    if not _LETTERS:
+        _LETTERS.update((known, Counter(known)) for known in KNOWN_SLOTS)
+    letters = Counter(slot)
+    if not any(
+        2.0 * (letters & counted).total() / (len(slot) + len(known)) >= MISSPELT
+        for known, counted in _LETTERS.items()
+    ):
+        return None
+    import difflib
+
+    close = difflib.get_close_matches(slot, KNOWN_SLOTS, n=1, cutoff=MISSPELT)
+    return close[0] if close else None
 
 
 def link(obj: str, reader: SlotReader, meshes: MeshLoader) -> LinkSpec:

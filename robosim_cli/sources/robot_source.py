@@ -159,19 +159,23 @@ def bundled_source(name: str, user_package_dirs: tuple[Path, ...] = ()) -> Robot
     return RobotSource(name, "bundled", text, p.parent, package_dirs(), None, p, user_package_dirs)
 
 
-def program_source(compiled: Compiled, name: str, base_dir: Path) -> RobotSource:
+def program_source(
+    compiled: Compiled,
+    name: str,
+    base_dir: Path,
+    path: Path | None = None,
+    user_package_dirs: tuple[Path, ...] = (),
+) -> RobotSource:
     """A compiled program as a source; its URDF's relative paths resolve from `base_dir`."""
-    return RobotSource(name, "program", compiled.urdf.text, base_dir.resolve(), (), compiled)
+    text, folder = compiled.urdf.text, base_dir.resolve()
+    return RobotSource(name, "program", text, folder, (), compiled, path, user_package_dirs)
 
 
 def _program(path: Path, root: str | None, user_dirs: tuple[Path, ...]) -> RobotSource:
-    from dataclasses import replace
-
     from ..model.compile import compile_file
 
     compiled = compile_file(path, out_dir=path.parent, root=root)
-    src = program_source(compiled, path.stem, path.parent)
-    return replace(src, path=path, user_package_dirs=user_dirs)
+    return program_source(compiled, path.stem, path.parent, path, user_dirs)
 
 
 def _urdf_file(path: Path, user_dirs: tuple[Path, ...] = ()) -> RobotSource:
