@@ -1,7 +1,8 @@
 """Start-up structure: the plain classes that stand in for dataclasses
 (robosim_cli/language/record.py), the primitives loaded by need
 (robosim_cli/primitives/__init__.py, language/commands.py) and difflib left unloaded
-while no slot a program adds is near a known one (model/links.py).
+while no slot a program adds is near a known one (model/links.py), and no XML parser
+while no URDF is read (sources/urdf_xml.py).
 
 Each plain class is held against the dataclass it replaces, built here from its fields:
 the same repr, equality and hash (or none), its __init__ taking exactly its fields, and
@@ -176,13 +177,14 @@ def test_a_misspelt_slot_is_found_as_difflib_finds_it():
     assert 100 < found < len(words) - 100  # both answers are well exercised
 
 
-def test_fk_of_a_program_without_near_misses_leaves_difflib_unloaded():
+def test_fk_of_a_program_loads_neither_difflib_nor_an_xml_parser():
+    # No slot of paper_robot.lsp is near a known one, and its URDF is built, not read.
     code = (
         "import contextlib, io, sys\n"
         "from robosim_cli.cli import cli\n"
         "with contextlib.redirect_stdout(io.StringIO()):\n"
         f"    cli(['fk', {str(ROBOTS / 'paper_robot.lsp')!r}], standalone_mode=False)\n"
-        "print('difflib' in sys.modules)\n"
+        "print([m in sys.modules for m in ('difflib', 'xml.etree.ElementTree', 'pyexpat')])\n"
     )
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert proc.stdout.split() == ["False"]
+    assert proc.stdout.strip().splitlines()[-1] == "[False, False, False]"

@@ -138,7 +138,8 @@ def make_command(args: tuple) -> Drawing:
 
 
 MESH_SUFFIXES = (".stl", ".obj", ".dae", ".glb", ".gltf", ".ply")
-URI = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]+://")  # package://, file://: no file looked for
+# package://, file://: no file looked for (compiled when first used: re caches it)
+URI = r"^[A-Za-z][A-Za-z0-9+.-]+://"
 
 
 def make_mesh(args: tuple, folder: Path, at: Pos | None = None) -> Drawing:
@@ -151,7 +152,7 @@ def make_mesh(args: tuple, folder: Path, at: Pos | None = None) -> Drawing:
     scale = _mesh_scale(args)
     from ..primitives.mesh import Mesh
 
-    if URI.match(name):  # package://...: looked up by the commands that read the URDF
+    if re.match(URI, name):  # package://...: looked up by the commands that read the URDF
         return Drawing((Mesh(None, scale, reference=name, name_pos=at),))
     try:
         path = (folder / name).parent.resolve() / Path(name).name

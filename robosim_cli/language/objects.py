@@ -203,7 +203,7 @@ def _include_target(form: Node, diags: Diagnostics) -> Str | None:
     return args[0]
 
 
-_TYPO_RE = re.compile(r"^([A-Za-z_-]*[A-Za-z_])(-?\d+(\.\d*)?)$")
+_TYPO_RE = r"^([A-Za-z_-]*[A-Za-z_])(-?\d+(\.\d*)?)$"  # compiled when first used
 
 
 def _collect(
@@ -261,7 +261,7 @@ def _slot(item: Node, owner: str, diags: Diagnostics) -> SlotDef | None:
     values = item.items[1:]
     if not values:
         hint = ""
-        m = _TYPO_RE.match(name)
+        m = re.match(_TYPO_RE, name)
         if m:
             hint = f" (did you mean '({m.group(1)} {m.group(2)})'?)"
         diags.add(error(f"slot '{name}' of '{owner}' has no value{hint}", item.items[0].pos))

@@ -42,6 +42,8 @@ Mimic = tuple[str, float, float]  # (driving joint, multiplier, offset in SI uni
 
 @dataclass(frozen=True, kw_only=True)
 class JointSpec:
+    """One joint of the robot, between two links."""
+
     name: str
     type: str
     parent: str

@@ -32,6 +32,8 @@ from .units import unit_warnings
 
 @dataclass(frozen=True)
 class RobotSpec:
+    """The robot a program compiles to: its links, joints and closures."""
+
     name: str  # the program's: names the generated mesh folder
     root: str
     links: tuple[LinkSpec, ...]  # depth first from the root

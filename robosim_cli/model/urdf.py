@@ -35,14 +35,14 @@ class UrdfDocument(Record):
         self.polylines = polylines  # polylines left out (URDF has no line geometry)
 
 
-SAFE_NAME = re.compile(r"[^A-Za-z0-9_.-]+")
+SAFE_NAME = r"[^A-Za-z0-9_.-]+"  # compiled when first used (re caches it)
 MAX_STEM = 64  # characters of a link name kept in a generated file name
 
 
 def file_stem(name: str) -> str:
     """A link name as part of a file name: letters, digits, _ . - only, no leading dot
     (so never '..'), bounded in length."""
-    stem = SAFE_NAME.sub("_", name).lstrip(".")[:MAX_STEM]
+    stem = re.sub(SAFE_NAME, "_", name).lstrip(".")[:MAX_STEM]
     return stem or "link"
 
 

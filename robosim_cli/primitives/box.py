@@ -13,6 +13,8 @@ from .mass import MassProperties
 
 @dataclass(frozen=True)
 class Box(Primitive):
+    """An axis-aligned box by two opposite corners."""
+
     corner1: Point
     corner2: Point
 

@@ -54,6 +54,8 @@ class Axial(Primitive):
 
 @dataclass(frozen=True)
 class Cylinder(Axial):
+    """A cylinder along z from its base centre."""
+
     kind = "cylinder"
 
     def _radii(self) -> tuple[float, float]:

@@ -14,6 +14,8 @@ import numpy as np
 
 @dataclass(frozen=True)
 class MassProperties:
+    """A body's mass, centre of mass and inertia about that centre."""
+
     mass: float
     com: np.ndarray  # (3,)
     inertia: np.ndarray  # (3, 3) about the centre of mass

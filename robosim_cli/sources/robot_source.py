@@ -212,7 +212,8 @@ def _urdf_file(path: Path, user_dirs: tuple[Path, ...] = ()) -> RobotSource:
     return file_source(path, text, user_dirs, warnings)
 
 
-DECLARED_ENCODING = re.compile(rb"""^\s*<\?xml[^>]*\bencoding\s*=\s*["']([A-Za-z0-9._:-]+)["']""")
+# compiled when first used (re caches it), not at start-up
+DECLARED_ENCODING = rb"""^\s*<\?xml[^>]*\bencoding\s*=\s*["']([A-Za-z0-9._:-]+)["']"""
 
 
 def _not_utf8_urdf(path: Path, exc: UnicodeDecodeError) -> Diagnostic:
@@ -223,7 +224,7 @@ def _not_utf8_urdf(path: Path, exc: UnicodeDecodeError) -> Diagnostic:
 
     found = _not_utf8(path, exc)
     data = exc.object if isinstance(exc.object, bytes) else b""
-    declared = DECLARED_ENCODING.match(data[:200])
+    declared = re.match(DECLARED_ENCODING, data[:200])
     if declared is None or declared.group(1).decode().lower().replace("_", "-") in UTF8_NAMES:
         return found
     name = declared.group(1).decode()

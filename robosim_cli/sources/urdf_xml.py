@@ -10,9 +10,12 @@ column where each element starts, for diagnostics.
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
 from functools import lru_cache
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # imported where a URDF is parsed: not on every command
+    import xml.etree.ElementTree as ET
 
 
 def parse_plain(text: str) -> tuple[ET.Element, dict[ET.Element, tuple[int, int]]]:
@@ -20,6 +23,7 @@ def parse_plain(text: str) -> tuple[ET.Element, dict[ET.Element, tuple[int, int]
     both 1-based. Raises ET.ParseError (with .position) for XML that is not
     well-formed."""
     import pyexpat
+    import xml.etree.ElementTree as ET
 
     builder = ET.TreeBuilder()
     parser = pyexpat.ParserCreate()  # no namespace_separator: prefixes are not resolved
@@ -47,6 +51,8 @@ def urdf_root(text: str) -> ET.Element:
     """The root element of a URDF, strict where it can be, without namespaces
     where only they fail (see the module's note). Do not modify the tree: it is
     shared between callers."""
+    import xml.etree.ElementTree as ET
+
     try:
         return ET.fromstring(text)
     except ET.ParseError:
@@ -57,6 +63,8 @@ def namespace_problem(text: str) -> ET.ParseError | None:
     """The strict parser's error when the text is well-formed XML that breaks
     only namespace rules (an unbound prefix...); None when the strict parse
     succeeds. Raises the error when the text is not well-formed XML at all."""
+    import xml.etree.ElementTree as ET
+
     try:
         ET.fromstring(text)
     except ET.ParseError as strict:

@@ -79,7 +79,8 @@ def xacro_source(
 
 
 # <xacro:arg name="NAME" ...> declares an arg, $(arg NAME) uses one
-ARG_NAMED = re.compile(r"""<xacro:arg\b[^>]*?\bname\s*=\s*["']([^"']*)["']|\$\(arg\s+([^\s)]+)""")
+# compiled when first used (re caches it), not at start-up
+ARG_NAMED = r"""<xacro:arg\b[^>]*?\bname\s*=\s*["']([^"']*)["']|\$\(arg\s+([^\s)]+)"""
 
 
 def _undeclared_args(path: Path, args: Mapping[str, str]) -> tuple[Diagnostic, ...]:
@@ -96,7 +97,7 @@ def _undeclared_args(path: Path, args: Mapping[str, str]) -> tuple[Diagnostic, .
             text = Path(file).read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError):
             continue
-        known.update(a or b for a, b in ARG_NAMED.findall(text))
+        known.update(a or b for a, b in re.findall(ARG_NAMED, text))
     return tuple(
         warning(
             f'--arg {name}:=...: no <xacro:arg name="{name}"> or $(arg {name}) in this '
