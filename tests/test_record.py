@@ -100,7 +100,7 @@ def test_the_command_table_names_each_primitive_by_its_own_kind():
     classes = [primitives.Box, primitives.Cylinder, primitives.Cone, primitives.Sphere]
     kinds = [cls.kind for cls in (*classes, primitives.Polyline)]
     assert list(commands.COMMANDS) == kinds
-    for name, module_name in primitives.KINDS.items():
+    for name, module_name in primitives.LAZY.items():
         module = importlib.import_module(f"robosim_cli.primitives.{module_name}")
         assert getattr(module, name) is getattr(primitives, name)
         assert getattr(module, name).__name__ == name

@@ -8,11 +8,15 @@ Imports trimesh only when a file is read.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import CompileError, Diagnostic, InputError, Note, Pos, error, warning
-from ..primitives import RGBA, Point, Primitive, Shape
+from ..primitives import RGBA, Point, Primitive
+
+if TYPE_CHECKING:  # built where a mesh file is read
+    from ..primitives.shape import Shape
 
 MESH_GREY: RGBA = (0.72, 0.72, 0.74, 1.0)  # a mesh file that names no colour
 
@@ -35,6 +39,8 @@ class MeshCache:
                 if pos is None:
                     raise
                 raise CompileError([error(exc.message, pos)]) from exc
+        from ..primitives.shape import Shape
+
         s = np.asarray(scale, float)
         return [Shape(v.vertices * s, v.faces, None, v.rgba) for v in self._cache[path]]
 
@@ -139,6 +145,8 @@ def _load_mesh_file(path: Path) -> list[Shape]:
 
     import trimesh
 
+    from ..primitives.shape import Shape
+
     if path.suffix.lower() == ".stl":
         _check_stl(path)
     try:
@@ -185,6 +193,8 @@ def _load_mesh_file(path: Path) -> list[Shape]:
 def _merged(part: Shape) -> Shape:
     """Duplicate vertices merged (what trimesh's processing does on load)."""
     import trimesh
+
+    from ..primitives.shape import Shape
 
     mesh = trimesh.Trimesh(part.vertices, part.faces, process=True)
     return Shape(

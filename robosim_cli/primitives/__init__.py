@@ -15,7 +15,7 @@ from __future__ import annotations
 from importlib import import_module
 from typing import TYPE_CHECKING
 
-from .base import RGBA, MeshLoader, Point, Primitive, Shape, UrdfFiles
+from .base import RGBA, MeshLoader, Point, Primitive, UrdfFiles
 
 if TYPE_CHECKING:
     from .box import Box
@@ -24,25 +24,28 @@ if TYPE_CHECKING:
     from .line import Polyline
     from .mesh import Mesh
     from .placed import Placed
+    from .shape import Shape
     from .sphere import Sphere
 
-# Each primitive class -> the module of this package that holds it.
-KINDS = {
+# Each primitive class, and Shape (what they draw), -> the module of this package
+# that holds it.
+LAZY = {
     "Box": "box",
     "Cone": "cone",
     "Cylinder": "cylinder",
     "Mesh": "mesh",
     "Placed": "placed",
     "Polyline": "line",
+    "Shape": "shape",
     "Sphere": "sphere",
 }
 
 
-def __getattr__(name: str) -> type[Primitive]:
-    module = KINDS.get(name)
+def __getattr__(name: str) -> type:
+    module = LAZY.get(name)
     if module is None:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    cls: type[Primitive] = getattr(import_module(f"{__name__}.{module}"), name)
+    cls: type = getattr(import_module(f"{__name__}.{module}"), name)
     globals()[name] = cls  # found directly from now on
     return cls
 

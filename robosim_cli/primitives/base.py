@@ -24,28 +24,10 @@ if TYPE_CHECKING:
     import manifold3d
     from typing_extensions import Self
 
+    from .shape import MeshReference, Shape
+
 Point = tuple[float, float, float]
 RGBA = tuple[float, float, float, float]
-
-
-@dataclass(frozen=True)
-class Shape:
-    """Triangles or line segments in the primitive's frame; a colour if it names one."""
-
-    vertices: np.ndarray  # (N, 3) float
-    faces: np.ndarray | None  # (M, 3) int for triangles; None for lines
-    segments: np.ndarray | None  # (K, 2) int vertex pairs for lines
-    rgba: RGBA | None = None
-
-
-@dataclass(frozen=True)
-class MeshReference:
-    """A mesh drawn whose file is not there: the name as written, where the file
-    would be (None for a package:// name) and the (mesh ...) call."""
-
-    name: str
-    path: Path | None
-    pos: Pos | None
 
 
 class MeshLoader(Protocol):
@@ -149,8 +131,3 @@ class Primitive:
     def missing_meshes(self) -> tuple[MeshReference, ...]:
         """The meshes it draws whose file is not there (kept as references)."""
         return ()
-
-
-def trimesh_shape(mesh) -> Shape:
-    """A trimesh.Trimesh as a Shape."""
-    return Shape(np.asarray(mesh.vertices, float), np.asarray(mesh.faces, np.int64), None)

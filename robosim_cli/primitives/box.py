@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..numbers import vec
-from .base import MeshLoader, Point, Primitive, Shape, UrdfFiles, fmt_point, trimesh_shape
+from .base import MeshLoader, Point, Primitive, UrdfFiles, fmt_point
 from .mass import MassProperties
+
+if TYPE_CHECKING:  # what it draws: built by the commands that draw
+    from .shape import Shape
 
 
 @dataclass(frozen=True)
@@ -52,6 +56,8 @@ class Box(Primitive):
     def shapes(self, sections: int, meshes: MeshLoader) -> list[Shape]:
         """Its 8 vertices are exactly the corners."""
         import trimesh
+
+        from .shape import trimesh_shape
 
         return [trimesh_shape(trimesh.creation.box(bounds=self.bounds()))]
 

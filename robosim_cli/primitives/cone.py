@@ -10,9 +10,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..numbers import num
-from .base import MeshLoader, Point, Shape, UrdfFiles, trimesh_shape
+from .base import MeshLoader, Point, UrdfFiles
 from .cylinder import Axial
 from .mass import MassProperties
+from .shape import Shape, trimesh_shape
 
 CONE_SECTIONS = 48  # facets of the generated STL
 

@@ -5,12 +5,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..numbers import num
-from .base import MeshLoader, Point, Primitive, Shape, UrdfFiles, fmt_point, trimesh_shape
+from .base import MeshLoader, Point, Primitive, UrdfFiles, fmt_point
 from .mass import MassProperties
+
+if TYPE_CHECKING:  # what it draws: built by the commands that draw
+    from .shape import Shape
 
 
 @dataclass(frozen=True)
@@ -70,6 +74,8 @@ class Cylinder(Axial):
 
     def shapes(self, sections: int, meshes: MeshLoader) -> list[Shape]:
         import trimesh
+
+        from .shape import trimesh_shape
 
         m = trimesh.creation.cylinder(
             radius=self.radius, height=abs(self.height), sections=sections

@@ -8,7 +8,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .base import MeshLoader, Point, Primitive, Shape, fmt_point
+from .base import MeshLoader, Point, Primitive, fmt_point
+from .shape import Shape
 
 
 @dataclass(frozen=True)

@@ -15,8 +15,9 @@ import numpy as np
 
 from ..errors import CompileError, Pos, error
 from ..numbers import vec
-from .base import MeshLoader, MeshReference, Point, Primitive, Shape, UrdfFiles, fmt_point
+from .base import MeshLoader, Point, Primitive, UrdfFiles, fmt_point
 from .mass import MassProperties
+from .shape import MeshReference, Shape
 
 
 @dataclass(frozen=True)

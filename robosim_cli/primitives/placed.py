@@ -12,9 +12,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .base import MeshLoader, Point, Primitive, Shape, UrdfFiles, fmt_point
+from .base import MeshLoader, Point, Primitive, UrdfFiles, fmt_point
 from .mass import MassProperties
 from .rotation import matrix_rpy, rotation_matrix
+from .shape import Shape
 
 
 @dataclass(frozen=True)

@@ -8,8 +8,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..numbers import num
-from .base import MeshLoader, Point, Primitive, Shape, UrdfFiles, fmt_point, trimesh_shape
+from .base import MeshLoader, Point, Primitive, UrdfFiles, fmt_point
 from .mass import MassProperties
+from .shape import Shape, trimesh_shape
 
 
 @dataclass(frozen=True)
