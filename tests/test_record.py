@@ -13,7 +13,6 @@ interpreter.
 
 from __future__ import annotations
 
-import ast
 import dataclasses
 import difflib
 import importlib
@@ -26,6 +25,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from test_cli_startup import loaded_modules
 
 from robosim_cli import primitives
 from robosim_cli.language import commands, objects, program, reader, values
@@ -120,18 +120,7 @@ def test_each_command_makes_its_kind(name):
 
 def loaded_primitives(*args: str) -> set[str]:
     """The robosim_cli.primitives modules a fresh interpreter holds after `robosim ARGS`."""
-    code = (
-        "import contextlib, io, sys\n"
-        "from robosim_cli.cli import cli\n"
-        "with contextlib.redirect_stdout(io.StringIO()):\n"
-        "    try:\n"
-        f"        cli({list(args)!r}, prog_name='robosim')\n"
-        "    except SystemExit as exc:\n"
-        "        assert exc.code == 0, exc.code\n"
-        "print(sorted(m for m in sys.modules if m.startswith('robosim_cli.primitives')))\n"
-    )
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    return set(ast.literal_eval(proc.stdout.strip().splitlines()[-1]))
+    return {m for m in loaded_modules(*args) if m.startswith("robosim_cli.primitives")}
 
 
 def test_fk_loads_only_the_primitives_its_program_draws():
