@@ -148,4 +148,11 @@ def main() -> None:
     # The compiler allocates many small, long-lived nodes; collecting less often
     # saves about a sixth of a 10,000-object compile (mypy does the same).
     gc.set_threshold(200_000, 30, 30)
-    cli(prog_name="robosim")
+    try:
+        cli(prog_name="robosim")
+    finally:
+        # The process is ending: its last collection would walk every object the run
+        # made (a model, a program's nodes) to free what the OS frees anyway. Frozen
+        # into the permanent generation they are left to it (some 25 ms of fk's
+        # 250 ms). Finalizers registered with weakref.finalize still run.
+        gc.freeze()

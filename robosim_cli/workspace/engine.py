@@ -185,6 +185,7 @@ TASK_MODULES = (
     "robosim_cli.sources.urdf_model",
     "robosim_cli.sources.urdf_tree",
     "robosim_cli.sources.urdf_xml",
+    "robosim_cli.language.record",
     "robosim_cli.errors",
     "robosim_cli.numbers",
 )
