@@ -38,9 +38,12 @@ Part 3, whole processes on panda (panda_hand): `robosim ik panda --frame
 panda_hand --batch T.csv -o q.npy` on --batch targets and on one; the cost of
 each extra target, (t_batch - t_one) / (batch - 1), beside ik_LM's in-process
 time per target on the same targets (mid seed, tol 5e-11, 30 x 100). Then
---batch-big targets with `--workers 1` and with every core. Targets: the extra
-target's cost <= ik_LM's; every core in <= 0.5 x one core's time; the rows of
-both identical.
+--batch-big targets with `--workers 1` and with every core, as whole processes
+and the solving alone in process, beside the machine's own floor: a plain Python
+loop alone and one per core forked side by side (their ratio over the cores is
+the best every core can do against one; 0.5 with two independent cores). With
+--against REV, the big batch with REV's code too. Targets: the extra target's
+cost <= ik_LM's; every core in <= 0.5 x one core's time; the rows identical.
 
 Exit status: 0 when every target passes, 1 otherwise (2 when a command fails).
 """
@@ -388,6 +391,7 @@ def bench_batch(args, peers: Peers, tmp: Path, clock) -> list:
     print(f"  {args.batch_big:,} targets, one worker: {Timing(t_single)}")
     print(f"  {args.batch_big:,} targets, {os.cpu_count()} workers: {Timing(t_all)}")
     solving = in_process_scaling(setup, targets[: args.batch_big], args.runs)
+    floor = cores_floor(args.runs)
     rows += [
         row(
             f"ik --batch {args.batch_big:,}: every core / one, whole process",
@@ -406,7 +410,8 @@ def bench_batch(args, peers: Peers, tmp: Path, clock) -> list:
             "identical" if same else "DIFFER",
             "identical",
             same,
-        ),  # fmt: skip
+        ),
+        row("the machine's floor: cores side by side / 1 alone, halved", f"{floor:.3f}"),
     ]
     if args.against:
         old = against(args.against, [*base, str(big), "-o", str(tmp / "old.npy")], tmp)
@@ -446,6 +451,39 @@ def in_process_scaling(setup: Setup, poses, runs: int) -> tuple[float, float, fl
         f"every core {best[None]:.3f} s"
     )
     return best[None] / best[1], best[1], best[None]
+
+
+def _spin() -> None:
+    s = 0
+    for i in range(10_000_000):
+        s += i
+
+
+def cores_floor(runs: int) -> float:
+    """What this machine's cores allow: a plain Python loop run alone, then one per
+    core forked side by side (wall time, best of `runs`); that ratio over the number
+    of cores is the best a batch on every core can be against one (1 / cores when
+    the cores are independent)."""
+    alone = side = math.inf
+    n = os.cpu_count() or 1
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        _spin()
+        alone = min(alone, time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        pids = []
+        for _ in range(n - 1):
+            pid = os.fork()
+            if pid == 0:
+                _spin()
+                os._exit(0)
+            pids.append(pid)
+        _spin()
+        for pid in pids:
+            os.waitpid(pid, 0)
+        side = min(side, time.perf_counter() - t0)
+    print(f"  a plain loop alone {alone:.3f} s, {n} side by side {side:.3f} s")
+    return side / alone / n
 
 
 def against(rev: str, argv: list[str], tmp: Path) -> Timing:
