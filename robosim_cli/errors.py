@@ -267,6 +267,10 @@ class UnknownNameError(InputError):
     def __init__(self, kind: str, name: str, valid: Iterable[str], hint: str = "") -> None:
         self.kind, self.name = kind, name
         self.valid = by_closeness(name, valid)
+        suggested = close_matches(name, self.valid)
+        if suggested:  # the suggestion heads the list 'closest first', as it says
+            self.valid.remove(suggested[0])
+            self.valid.insert(0, suggested[0])
         shown = self.valid[:12]
         more = (
             f", ... ({len(self.valid) - len(shown)} more)" if len(self.valid) > len(shown) else ""
@@ -275,7 +279,8 @@ class UnknownNameError(InputError):
             listing = f"; valid {kind}s, closest first: {', '.join(shown)}{more}"
         else:
             listing = f"; the robot has no {kind}s that take a value" if kind == "joint" else ""
-        super().__init__(f"unknown {kind} '{name}'{did_you_mean(name, self.valid)}{listing}{hint}")
+        hinted = f" (did you mean '{suggested[0]}'?)" if suggested else ""
+        super().__init__(f"unknown {kind} '{name}'{hinted}{listing}{hint}")
 
 
 class JointValueError(InputError):
