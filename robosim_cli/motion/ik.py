@@ -76,6 +76,7 @@ from .ik_search import (
     STEP_MAX,
     TURN,
     UNBOUNDED_SPAN,
+    Restarts,
     Stop,
     compiled_search,
     python_search,
@@ -367,14 +368,10 @@ class IkSolver:
         clock, limit = self.clock, self.time_limit
         deadline = None if limit is None else clock() + limit
         x_seed = self.values(q_seed).clip(self.lower, self.upper)
-        if self._chain is not None:
-            best_x, iterations, restarts, stop = compiled_search(
-                self, target, q_seed, x_seed, deadline
-            )
-        else:
-            best_x, iterations, restarts, stop = python_search(
-                self, target, q_seed, x_seed, deadline
-            )
+        search = compiled_search if self._chain is not None else python_search
+        best_x, iterations, restarts, stop = search(
+            Restarts(self, target, q_seed, x_seed, deadline)
+        )
         q_best = self.configuration(q_seed, best_x)
         position, angle = self.residuals(q_best, target)
         success = position <= self.tolerance and (

@@ -140,24 +140,19 @@ class Restarts:
         return self._rng.random(len(lo)) * span + lo
 
 
-def compiled_search(
-    solver: IkSolver,
-    target: pin.SE3,
-    q_seed: np.ndarray,
-    x_seed: np.ndarray,
-    deadline: float | None,
-) -> tuple[np.ndarray, int, int, str]:
-    """The search by the compiled loop, one start at a time: (the best point,
-    iterations, restarts, why it stopped)."""
+def compiled_search(restarts: Restarts) -> tuple[np.ndarray, int, int, str]:
+    """The search by the compiled loop, one start at a time, restarted by `restarts`
+    (which holds the solver, the target, the seeds and the deadline): (the best
+    point, iterations, restarts, why it stopped)."""
+    solver = restarts.solver
     chain = solver._chain
     assert chain is not None
-    model = chain.at_seed(solver, q_seed)
-    pose = np.ascontiguousarray(target.homogeneous)
-    x: np.ndarray | None = x_seed.copy()
-    best = x_seed.copy()
+    model = chain.at_seed(solver, restarts.q_seed)
+    pose = np.ascontiguousarray(restarts.target.homogeneous)
+    x: np.ndarray | None = restarts.x_seed.copy()
+    best = restarts.x_seed.copy()
     best_e2 = math.inf
     iterations = 0
-    restarts = Restarts(solver, target, q_seed, x_seed, deadline)
     while x is not None:
         status, steps, _, best_e2 = chain.start(
             model, pose, x, best, solver.max_iterations - iterations, best_e2
@@ -171,21 +166,16 @@ def compiled_search(
     return best, iterations, restarts.count, restarts.stop
 
 
-def python_search(
-    solver: IkSolver,
-    target: pin.SE3,
-    q_seed: np.ndarray,
-    x_seed: np.ndarray,
-    deadline: float | None,
-) -> tuple[np.ndarray, int, int, str]:
+def python_search(restarts: Restarts) -> tuple[np.ndarray, int, int, str]:
     """The same search in Python: (the best point, iterations, restarts, why it stopped)."""
+    solver, target, q_seed = restarts.solver, restarts.target, restarts.q_seed
+    x_seed, deadline = restarts.x_seed, restarts.deadline
     clock: Callable[[], float] = solver.clock
     x = x_seed
     put, evaluate = solver._put, solver._evaluate
     e, jac, e2, done = evaluate(put(q_seed, x), target)
     best_x, best_e2 = x, e2
     iterations = started = 0
-    restarts = Restarts(solver, target, q_seed, x_seed, deadline)
     history = [e2]
     lower, upper = solver.lower, solver.upper
     window, keep = STALL_WINDOW, (1 - STALL_GAIN) ** 2
