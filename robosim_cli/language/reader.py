@@ -256,19 +256,23 @@ def _read_lines(text: str, file: str) -> list[Node] | None:
                 break
             else:
                 return None
-            if quotes:
-                node = _quoted(node, stack, opened, quotes)
-            stack[-1].append(node)
-    return stack[0] if len(stack) == 1 else None  # else a list never closed
+            _add(node, stack, opened, quotes)
+    return _finished(stack)
 
 
-def _quoted(node: Node, stack: list[list], opened: list[Pos], quotes: list[int]) -> Node:
-    """A completed datum closes every quote waiting directly on it: the datum to add."""
+def _add(node: Node, stack: list[list], opened: list[Pos], quotes: list[int]) -> None:
+    """A completed datum into the list being read, after it closes every quote waiting
+    directly on it (the fast readers' one way to add a datum)."""
     while quotes and quotes[-1] == len(stack):
         quotes.pop()
         stack[-1].append(node)
         node = Lst(tuple(stack.pop()), opened.pop())
-    return node
+    stack[-1].append(node)
+
+
+def _finished(stack: list[list]) -> list[Node] | None:
+    """The forms read, or None when a list was never closed."""
+    return stack[0] if len(stack) == 1 else None
 
 
 def _fast_read(text: str, file: str) -> list[Node] | None:
@@ -313,10 +317,8 @@ def _fast_read(text: str, file: str) -> list[Node] | None:
                 line_start = start + tok.rindex("\n") + 1
         else:
             return None
-        if quotes:
-            node = _quoted(node, stack, opened, quotes)
-        stack[-1].append(node)
-    return stack[0] if len(stack) == 1 else None  # else a list never closed
+        _add(node, stack, opened, quotes)
+    return _finished(stack)
 
 
 class MissingFileError(InputError):

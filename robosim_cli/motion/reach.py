@@ -49,6 +49,7 @@ class ChainReach:
     bound: float  # length units
     origin: np.ndarray | None  # the joint's origin in the world, when no joint before it moves
     model: pin.Model  # for the origin at a seed, when joints before it move
+    data: pin.Data  # its own, made once
 
     @staticmethod
     def of(kin: Kinematics, frame_id: int) -> ChainReach | None:
@@ -82,14 +83,14 @@ class ChainReach:
         origin = None
         if model.parents[jid] == 0:
             origin = np.array(model.jointPlacements[jid].translation)
-        return ChainReach(jid, total, origin, model)
+        return ChainReach(jid, total, origin, model, model.createData())
 
     def distance(self, point: np.ndarray, q_seed: np.ndarray) -> float:
         """The distance from the first moving joint's origin to `point` (the joints
         before it at q_seed's values)."""
         origin = self.origin
         if origin is None:
-            data = self.model.createData()
+            data = self.data
             pin.forwardKinematics(self.model, data, q_seed)
             parent = self.model.parents[self.joint]
             origin = data.oMi[parent].act(self.model.jointPlacements[self.joint].translation)
